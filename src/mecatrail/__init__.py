@@ -1,0 +1,1 @@
+"""mecatrail: kinematics of Mecanum, omni and conventional wheeled robots with trailers."""

@@ -1,0 +1,55 @@
+"""The ``mecatrail`` command line.
+
+Each subcommand lives in its own module of this package with two functions:
+``register(subparsers)`` adds its parser (and sets ``handler``), ``handler(args)`` runs it and
+returns the exit status. Bad input raises :class:`~mecatrail.errors.MecatrailError`, which
+:func:`main` turns into one line on standard error and exit status 2.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Sequence
+
+from mecatrail.cli.common import OneLineParser
+from mecatrail.errors import MecatrailError
+
+#: Subcommand modules, in the order ``--help`` lists them.
+COMMANDS: tuple[str, ...] = ("analyze", "equations")
+
+
+def build_parser() -> OneLineParser:
+    """The argument parser with every subcommand."""
+    parser = OneLineParser(
+        prog="mecatrail",
+        description=(
+            "Kinematics of wheeled mobile robots (Mecanum, omni, conventional wheels) with "
+            "trailers: constraints derived from the geometry, their analysis, simulation."
+        ),
+    )
+    subparsers = parser.add_subparsers(
+        dest="command", metavar="COMMAND", parser_class=OneLineParser
+    )
+    subparsers.required = True
+    for name in COMMANDS:
+        importlib.import_module(f"mecatrail.cli.{name}").register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit status (0 success, 2 bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        status = args.handler(args)
+    except MecatrailError as exc:
+        print(f"mecatrail: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+    return int(status or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

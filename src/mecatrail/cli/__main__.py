@@ -1,0 +1,5 @@
+"""``python -m mecatrail.cli``."""
+
+from mecatrail.cli import main
+
+raise SystemExit(main())
