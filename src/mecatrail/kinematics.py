@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import sympy as sp
@@ -154,6 +154,27 @@ def _numeric_system(
 
 
 def solve(
+    train_or_constraints: Train | Constraints,
+    independent: Sequence[str] | None = None,
+) -> Kinematics:
+    """Solve the constraints for ``q_dot = G(q) u`` (memoized per train and choice).
+
+    See :func:`solve_uncached` for the parameters.
+    """
+    train = (
+        train_or_constraints.train
+        if isinstance(train_or_constraints, Constraints)
+        else train_or_constraints
+    )
+    return _solve_cached(train, None if independent is None else tuple(independent))
+
+
+@lru_cache(maxsize=64)
+def _solve_cached(train: Train, independent: tuple[str, ...] | None) -> Kinematics:
+    return solve_uncached(derive(train), independent)
+
+
+def solve_uncached(
     train_or_constraints: Train | Constraints,
     independent: Sequence[str] | None = None,
 ) -> Kinematics:
