@@ -41,7 +41,9 @@ def _expr(value: ExprLike, where: str) -> sp.Expr:
     if isinstance(value, sp.Basic):
         if value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
             raise MecatrailError(f"{where}: value {value} is not finite")
-        return sp.sympify(value)
+        # the same name is the same (real) symbol everywhere, however the caller made it
+        renamed = {s: symbol(s.name) for s in value.free_symbols if isinstance(s, sp.Symbol)}
+        return sp.sympify(value).xreplace(renamed)
     return parse_expression(value, None, where)
 
 
@@ -82,7 +84,7 @@ class Parameter:
         value = self.value
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise MecatrailError(f"parameter {self.name}: value {value!r} is not a number")
-        if not math.isfinite(value):
+        if (isinstance(value, int) and abs(value) > 1e300) or not math.isfinite(value):
             raise MecatrailError(f"parameter {self.name}: value {value!r} is not finite")
         if self.unit not in ("m", "rad", ""):
             raise MecatrailError(
@@ -364,7 +366,10 @@ class Train:
             unknown = sorted(str(s) for s in expr.free_symbols if s not in values)
             if unknown:
                 raise unknown_name(f"{where} ({expr})", unknown[0], self._index)
-            number = float(expr.subs(values))
+            try:
+                number = float(expr.subs(values))
+            except (TypeError, OverflowError):
+                raise MecatrailError(f"{where}: {expr} is not a real number") from None
             if not math.isfinite(number):
                 raise MecatrailError(f"{where}: {expr} = {number} is not finite")
             if kind == "length" and number <= 0:
