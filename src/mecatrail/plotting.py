@@ -17,6 +17,7 @@ from typing import Any, cast
 import matplotlib as mpl
 import numpy as np
 import sympy as sp
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
@@ -262,7 +263,7 @@ class TrainDrawing:
         x, y = (float(self.trajectory[n][index]) for n in body.position)
         return x, y, float(self.headings[body.heading][index])
 
-    def update(self, index: int) -> list[object]:
+    def update(self, index: int) -> list[Artist]:
         """Move every artist to sample ``index``; returns the artists."""
         poses = [self.pose(k, index) for k in range(len(self.shapes))]
         for k, (shape, (x, y, h)) in enumerate(zip(self.shapes, poses, strict=True)):

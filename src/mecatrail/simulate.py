@@ -17,6 +17,7 @@ choice by :func:`~mecatrail.numeric.compile_kinematics`; the integrator is
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
@@ -198,7 +199,13 @@ def simulate(
         if name not in train.coordinates:
             raise unknown_name("prescribed coordinate", name, train.coordinates)
     chosen, input_values = _resolve_independent(scenario, user_inputs, prescribed, independent)
-    kinematics = solve(train, chosen)
+    try:
+        # G is symbolic in the parameters: changed values need no new derivation
+        kinematics = solve(scenario.train, chosen)
+    except MecatrailError as exc:
+        if not prescribed:
+            raise
+        raise MecatrailError(f"prescribe {', '.join(prescribed)}: {exc}") from None
     nk = numeric(kinematics)
     names = nk.independent
     for name in input_values:
@@ -242,7 +249,7 @@ def simulate(
             )
         values[name] = start
     values.update(given)
-    q0 = initial_state(kinematics.constraints, values)
+    q0 = initial_state(dataclasses.replace(kinematics.constraints, train=train), values)
 
     t_end = float(scenario.t_end if t_end is None else t_end)
     times = sample_times(t_end, dt, t_eval)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,20 +128,13 @@ class Trajectory:
 
     # -- export ------------------------------------------------------------------------
     def to_csv(self, path: str | Path | None = None) -> str:
-        """The samples as CSV (header: :attr:`columns`; 17 significant digits, lossless).
+        """The samples as CSV (header: :attr:`columns`; shortest round-trip decimals, lossless).
 
         Written to ``path`` when given; the text is returned either way.
         """
-        buffer = io.StringIO()
-        np.savetxt(
-            buffer,
-            self.table(),
-            delimiter=",",
-            fmt="%.17g",
-            header=",".join(self.columns),
-            comments="",
-        )
-        text = buffer.getvalue()
+        lines = [",".join(self.columns)]
+        lines += [",".join(map(repr, row)) for row in self.table().tolist()]
+        text = "\n".join(lines) + "\n"
         if path is not None:
             Path(path).write_text(text)
         return text

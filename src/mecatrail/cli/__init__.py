@@ -16,7 +16,7 @@ from mecatrail.cli.common import OneLineParser
 from mecatrail.errors import MecatrailError
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("analyze", "equations", "preset")
+COMMANDS: tuple[str, ...] = ("analyze", "equations", "preset", "simulate", "figures", "animate")
 
 
 def build_parser() -> OneLineParser:

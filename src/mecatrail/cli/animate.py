@@ -1,0 +1,47 @@
+"""``mecatrail animate``: a top-view animation (GIF, or MP4 where ffmpeg exists).
+
+Takes the options of ``mecatrail simulate`` and ``--output FILE.gif``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from mecatrail.animation import animate
+from mecatrail.cli.simulate import add_motion_options, run_simulation
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``animate`` subcommand."""
+    parser = subparsers.add_parser(
+        "animate",
+        help="animate the motion seen from above (GIF or MP4)",
+        description=__doc__,
+    )
+    add_motion_options(parser)
+    parser.add_argument(
+        "--output", "-o", required=True, metavar="FILE", help="FILE.gif or FILE.mp4"
+    )
+    parser.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
+    parser.add_argument(
+        "--speed", type=float, default=1.0, help="seconds of motion per second of film"
+    )
+    parser.add_argument("--max-frames", type=int, default=400, help="at most this many frames")
+    parser.add_argument("--dpi", type=int, default=100, help="resolution (default 100)")
+    parser.set_defaults(handler=handler)
+
+
+def handler(args: argparse.Namespace) -> int:
+    """Run ``animate``; prints the file written."""
+    trajectory = run_simulation(args)
+    path = animate(
+        trajectory,
+        args.output,
+        fps=args.fps,
+        speed=args.speed,
+        max_frames=args.max_frames,
+        dpi=args.dpi,
+    )
+    print(path)
+    return 0

@@ -1,0 +1,53 @@
+"""``mecatrail figures``: write the paper's Figs. 4-10 and a top view of each example."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from mecatrail.figures import FIGURES, write_figures
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``figures`` subcommand."""
+    parser = subparsers.add_parser(
+        "figures",
+        help="reproduce the paper's Figs. 4-10 (PNG and PDF) and top views",
+        description=__doc__,
+    )
+    parser.add_argument(
+        "--out", default="figures", metavar="DIR", help="output directory (default figures)"
+    )
+    parser.add_argument(
+        "--format",
+        action="append",
+        dest="formats",
+        metavar="FMT",
+        help="file type, repeatable (default: png and pdf)",
+    )
+    parser.add_argument(
+        "--dpi", type=int, default=200, help="resolution of PNG files (default 200)"
+    )
+    parser.add_argument(
+        "--dt", type=float, default=0.01, help="sampling interval of the curves [s]"
+    )
+    parser.add_argument(
+        "--only",
+        action="append",
+        metavar="NAME",
+        help=f"only this figure, repeatable ({', '.join(f.name for f in FIGURES)})",
+    )
+    parser.set_defaults(handler=handler)
+
+
+def handler(args: argparse.Namespace) -> int:
+    """Run ``figures``; prints each file written."""
+    for path in write_figures(
+        args.out,
+        formats=args.formats or ("png", "pdf"),
+        dpi=args.dpi,
+        dt=args.dt,
+        names=args.only,
+    ):
+        print(path)
+    return 0
