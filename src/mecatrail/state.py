@@ -30,6 +30,12 @@ def initial_state(constraints: Constraints, values: Mapping[str, float]) -> np.n
     names = [str(q) for q in constraints.coordinates]
     for name, value in values.items():
         if name not in names:
+            if name in constraints.train.derived_angles:
+                angles = ", ".join(h.angle for h in constraints.train.hitches)
+                raise MecatrailError(
+                    f"initial value: {name!r} is a trailer heading, not a coordinate; give "
+                    f"the hitch angle instead ({angles})"
+                )
             raise unknown_name("initial value", name, names)
         if not math.isfinite(float(value)):
             raise MecatrailError(f"initial value {name}: {value!r} is not finite")
