@@ -16,7 +16,9 @@ from mecatrail.cli.common import OneLineParser
 from mecatrail.errors import MecatrailError
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("analyze", "equations", "preset", "simulate", "figures", "animate")
+COMMANDS: tuple[str, ...] = (
+    "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench",
+)  # fmt: skip
 
 
 def build_parser() -> OneLineParser:
