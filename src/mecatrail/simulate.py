@@ -105,6 +105,8 @@ def _resolve_independent(
     chosen: tuple[str, ...] | None
     if prescribe:
         chosen = tuple(name + DOT for name in prescribe) + tuple(user_inputs)
+        if default is not None and set(chosen) == set(default):
+            chosen = default  # the same choice: reuse its derivation
         return chosen, dict(user_inputs)
     if independent is not None:
         chosen = tuple(independent)
