@@ -137,7 +137,7 @@ class Wheel:
         if len(position) != 2:
             raise MecatrailError(f"{where}: position {self.position!r} must be (xi, eta)")
         roller = _expr(self.roller_angle, f"{where}: roller_angle")
-        if kind is not WheelKind.MECANUM and roller != 0:
+        if kind is not WheelKind.MECANUM and not roller.is_zero:
             raise MecatrailError(
                 f"{where}: roller_angle {roller} is only allowed for a mecanum wheel "
                 f"(a {kind.value} wheel has roller angle 0)"
