@@ -58,6 +58,11 @@ def _generator_digest() -> str:
 
 def train_key(train: Train, independent: Sequence[str] | None) -> str:
     """Hash of what the kernel depends on: the train's structure and the code generator."""
+    return _train_key(train, None if independent is None else tuple(independent))
+
+
+@lru_cache(maxsize=256)
+def _train_key(train: Train, independent: tuple[str, ...] | None) -> str:
     structure = {
         "bodies": repr(train.bodies),
         "hitches": repr(train.hitches),
