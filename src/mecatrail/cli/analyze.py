@@ -1,0 +1,54 @@
+"""``mecatrail analyze``: counts, holonomic integrals and the Chaplygin test of a train."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from mecatrail.analysis import Analysis, analyze
+from mecatrail.cli.common import add_source, load_source
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "analyze",
+        help="count coordinates, equations and degrees of freedom; classify the constraints",
+        description=(
+            "Derive the constraints of a preset or train file from its geometry and report "
+            "the number of coordinates, independent constraint equations and degrees of "
+            "freedom, how many constraints are holonomic (from the rank of the Lie-bracket "
+            "closure) with each integral found in closed form, and whether the system is a "
+            "Chaplygin system."
+        ),
+    )
+    add_source(parser)
+    parser.add_argument("--json", action="store_true", help="print a JSON object instead")
+    parser.set_defaults(handler=handler)
+
+
+def report(analysis: Analysis) -> str:
+    """The analysis as readable text."""
+    lines = [
+        f"train:           {analysis.train.name}",
+        f"coordinates:     {len(analysis.coordinates)} ({' '.join(analysis.coordinates)})",
+        f"equations:       {analysis.equations}",
+        f"dof:             {analysis.dof} (independent: {' '.join(analysis.independent)})",
+        f"closure rank:    {analysis.closure_rank}",
+        f"holonomic:       {analysis.holonomic}",
+        f"non-holonomic:   {analysis.nonholonomic}",
+        f"chaplygin:       {'yes' if analysis.chaplygin else 'no'} ({analysis.chaplygin_reason})",
+        f"integrals ({len(analysis.integrals)} of {analysis.holonomic} in closed form):",
+    ]
+    lines += [f"  {integral}" for integral in analysis.integrals]
+    return "\n".join(lines)
+
+
+def handler(args: argparse.Namespace) -> int:
+    scenario = load_source(args.source)
+    independent = scenario.independent or None
+    analysis = analyze(scenario.train, independent)
+    if args.json:
+        print(json.dumps(analysis.to_dict(), indent=2))
+    else:
+        print(report(analysis))
+    return 0

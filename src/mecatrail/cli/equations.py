@@ -1,0 +1,60 @@
+"""``mecatrail equations``: the derived kinematic equations, as text or LaTeX."""
+
+from __future__ import annotations
+
+import argparse
+
+from mecatrail.cli.common import add_source, load_source
+from mecatrail.errors import MecatrailError
+from mecatrail.expressions import parse_expression
+from mecatrail.kinematics import solve
+from mecatrail.printing import equations_latex, equations_text
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "equations",
+        help="print the kinematic equations q_dot = G(q) u derived from the geometry",
+        description=(
+            "Print one equation per dependent velocity, solved for the independent "
+            "velocities (the paper's choice unless --independent is given)."
+        ),
+    )
+    add_source(parser)
+    parser.add_argument("--latex", action="store_true", help="print a LaTeX align environment")
+    parser.add_argument(
+        "--subs",
+        action="append",
+        default=[],
+        metavar="NAME=EXPR",
+        help="substitute a parameter symbolically, e.g. --subs delta=pi/4 (repeatable)",
+    )
+    parser.add_argument(
+        "--independent",
+        metavar="NAMES",
+        help="comma-separated independent velocities, e.g. x_C_dot,y_C_dot,psi_dot",
+    )
+    parser.set_defaults(handler=handler)
+
+
+def handler(args: argparse.Namespace) -> int:
+    scenario = load_source(args.source)
+    parameters = [p.name for p in scenario.train.parameters]
+    values = {}
+    for item in args.subs:
+        name, sep, text = item.partition("=")
+        if not sep:
+            raise MecatrailError(f"--subs: {item!r} is not NAME=EXPR")
+        if name not in parameters:
+            from mecatrail.errors import unknown_name
+
+            raise unknown_name("--subs", name, parameters)
+        values[name] = parse_expression(text, parameters, f"--subs {name}")
+    independent = (
+        tuple(s.strip() for s in args.independent.split(",") if s.strip())
+        if args.independent
+        else scenario.independent or None
+    )
+    kin = solve(scenario.train, independent)
+    print(equations_latex(kin, values) if args.latex else equations_text(kin, values))
+    return 0
