@@ -240,7 +240,8 @@ def test_reversing_the_inputs_retraces_the_path(
     nk = _compiled(name)
     forward = _path(nk, q0, u, p)
     back = _path(nk, forward[:, -1], -u, p)
-    assert np.allclose(back[:, ::-1], forward, atol=1e-7)
+    scale = max(1.0, float(np.abs(forward).max()))  # wheel angles grow to tens of rad
+    assert np.abs(back[:, ::-1] - forward).max() < 1e-7 * scale
 
 
 # -- train files --------------------------------------------------------------------------
