@@ -105,15 +105,20 @@ def _close(name: str, q: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def _path(
-    nk: NumericKinematics, q0: np.ndarray, u: np.ndarray, p: np.ndarray, t_end: float = 3.0
+    nk: NumericKinematics,
+    q0: np.ndarray,
+    u: np.ndarray,
+    p: np.ndarray,
+    t_end: float = 3.0,
+    rtol: float = 1e-11,
 ) -> np.ndarray:
     result = solve_ivp(
         lambda t, q: nk.qdot(q, u, p),
         (0.0, t_end),
         q0,
         method="DOP853",
-        rtol=1e-11,
-        atol=1e-12,
+        rtol=rtol,
+        atol=rtol / 10,
         t_eval=np.linspace(0.0, t_end, 31),
     )
     assert result.success
@@ -238,8 +243,10 @@ def test_reversing_the_inputs_retraces_the_path(
 ) -> None:
     name, p, u, q0 = case
     nk = _compiled(name)
-    forward = _path(nk, q0, u, p)
-    back = _path(nk, forward[:, -1], -u, p)
+    # backing up, the trailer's angle is unstable (it folds), so integration errors grow
+    # like exp(lambda t): a short run at a tight tolerance keeps that growth small
+    forward = _path(nk, q0, u, p, t_end=1.0, rtol=1e-13)
+    back = _path(nk, forward[:, -1], -u, p, t_end=1.0, rtol=1e-13)
     scale = max(1.0, float(np.abs(forward).max()))  # wheel angles grow to tens of rad
     assert np.abs(back[:, ::-1] - forward).max() < 1e-7 * scale
 

@@ -27,6 +27,7 @@ from mecatrail.errors import MecatrailError
 from mecatrail.geometry import Train
 from mecatrail.kinematics import Kinematics, generic_point, numeric_rank, solve
 from mecatrail.liealgebra import closure_rank
+from mecatrail.singular import singularities
 from mecatrail.symbols import DOT, symbol
 
 _MAX_CHOICES = 256
@@ -83,6 +84,10 @@ class Analysis:
         Whether the system is a Chaplygin system in the paper's sense.
     chaplygin_reason
         Why it is or is not.
+    singularities
+        Where the admissible velocities are undefined: parameter values for which ``G`` is
+        undefined everywhere, wheel layouts that lose rank, and singular configurations
+        (:mod:`mecatrail.singular`); empty when there are none.
     """
 
     train: Train = field(repr=False)
@@ -96,6 +101,7 @@ class Analysis:
     integrals: tuple[Integral, ...]
     chaplygin: bool
     chaplygin_reason: str
+    singularities: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, object]:
         """A JSON-ready summary."""
@@ -112,6 +118,7 @@ class Analysis:
             "integrals_found": len(self.integrals),
             "chaplygin": self.chaplygin,
             "chaplygin_reason": self.chaplygin_reason,
+            "singularities": list(self.singularities),
         }
 
 
@@ -150,6 +157,7 @@ def analyze(train: Train, independent: tuple[str, ...] | None = None) -> Analysi
         integrals=tuple(integrals),
         chaplygin=chaplygin,
         chaplygin_reason=reason,
+        singularities=tuple(singularities(kin).messages()),
     )
 
 
@@ -275,17 +283,21 @@ def chaplygin_test(kin: Kinematics, integrals: list[Integral]) -> tuple[bool, st
             if c in independent_q or coefficient == 0 or coefficient.free_symbols & set(q):
                 continue
             constant = next(iter(integral.solution.free_symbols - set(q) - _params(kin)), 0)
-            solved = sp.solve(sp.Eq(integral.expr, constant), c, dict=True)
-            if len(solved) == 1:
-                choices.append((c, solved[0][c]))
+            # the integral is linear in c with a constant coefficient: solve directly
+            rest = sp.expand(integral.expr - coefficient * c)
+            choices.append((c, sp.expand((constant - rest) / coefficient)))
         options.append(choices or [(sp.Integer(0), sp.Integer(0))])
     first_reason = ""
+    seen: set[frozenset[sp.Symbol]] = set()
     for n_tried, choice in enumerate(itertools.product(*options)):
         if n_tried >= _MAX_CHOICES:
             break
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
+        if frozenset(eliminated) in seen:
+            continue
+        seen.add(frozenset(eliminated))
         substitution = _resolve(eliminated)
         failure = _chaplygin_failure(kin, independent_q, substitution)
         if failure is None:
@@ -328,11 +340,10 @@ def _resolve(eliminated: dict[sp.Symbol, sp.Expr]) -> dict[sp.Symbol, sp.Expr]:
     """Substitute eliminated coordinates into each other until none is left on the right."""
     result = dict(eliminated)
     for _ in range(len(result) + 1):
-        updated = {c: sp.expand(e.subs(result)) for c, e in result.items()}
-        if updated == result:
+        if not any(e.has(*result) for e in result.values()):
             break
-        result = updated
-    return result
+        result = {c: e.xreplace(result) for c, e in result.items()}
+    return {c: sp.expand(e) for c, e in result.items()}
 
 
 def _chaplygin_failure(
@@ -344,7 +355,7 @@ def _chaplygin_failure(
         if rate in kin.independent or coordinate in substitution:
             continue
         for j, u in enumerate(kin.independent):
-            coefficient = kin.G[i, j].subs(substitution)
+            coefficient = kin.G[i, j].xreplace(substitution)
             suspects = sorted(
                 (s for s in coefficient.free_symbols & q if s not in independent_q), key=str
             )

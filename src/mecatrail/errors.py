@@ -16,7 +16,8 @@ class MecatrailError(ValueError):
 def unknown_name(field: str, value: str, known: Iterable[str]) -> MecatrailError:
     """An error for a name that is not one of ``known``, with a "did you mean" for near misses."""
     choices = sorted(set(known))
-    close = difflib.get_close_matches(value, choices, n=1, cutoff=0.6)
+    folded = [c for c in choices if c.lower() == value.lower()]
+    close = folded or difflib.get_close_matches(value, choices, n=1, cutoff=0.6)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     allowed = ", ".join(choices) if len(choices) <= 24 else ", ".join(choices[:24]) + ", ..."
     return MecatrailError(f"{field}: unknown name {value!r}{hint} (known: {allowed})")

@@ -20,6 +20,7 @@ from mecatrail.geometry import Train
 from mecatrail.symbols import DOT, symbol
 
 _RANK_TOL = 1e-9
+_TRIGSIMP_OPS = 24
 
 
 def generic_point(constraints: Constraints, seed: int = 1) -> dict[sp.Symbol, float]:
@@ -247,10 +248,67 @@ def solve_uncached(
 
 
 def _tidy(coefficient: sp.Expr) -> sp.Expr:
-    """Cheap simplification of one coefficient of ``G``."""
+    """Cheap simplification of one coefficient of ``G`` (trigonometric simplification only
+    for short coefficients, where it is cheap and helps the printed form most)."""
     if coefficient == 0 or coefficient.is_number:
         return coefficient
-    return sp.factor_terms(sp.trigsimp(sp.cancel(coefficient)))
+    cancelled = sp.factor_terms(sp.cancel(coefficient))
+    if sp.count_ops(cancelled) > _TRIGSIMP_OPS:
+        return cancelled
+    return sp.factor_terms(sp.trigsimp(cancelled))
+
+
+def _solve_by_body(
+    constraints: Constraints,
+    matrix: sp.Matrix,
+    variables: tuple[sp.Symbol, ...],
+    rows: list[int],
+    unknown_idx: list[int],
+    u: list[sp.Symbol],
+) -> dict[sp.Symbol, sp.Expr] | None:
+    """Solve body by body, front to back: the lead body's wheel rows for its unknowns, then
+    for each trailer its hitch rows and wheel rows for its own unknowns, the bodies in front
+    already known. The rows are block lower triangular in this order, so each block is a
+    small square system. Returns ``None`` when the blocks are not square (then the caller
+    solves all rows at once)."""
+    train = constraints.train
+    n_frame = len(constraints.frame)
+    labels = [""] * n_frame + [row.label for row in constraints.rows]
+    unknown = {variables[i] for i in unknown_idx}
+    solution: dict[sp.Symbol, sp.Expr] = {}
+    for k, body in enumerate(train.bodies):
+        owners = {w.name for w in body.wheels}
+        angle = train.hitches[k - 1].angle if k else body.heading
+        block = [
+            i
+            for i in rows
+            if labels[i].split(" ")[1].rstrip(":")
+            in (owners if labels[i].startswith("wheel") else {angle} if k else set())
+        ]
+        names = [*constraints.quasi[2 * k : 2 * k + 2]] + [
+            symbol(n + DOT) for n in (angle, *(w.name for w in body.wheels))
+        ]
+        block_unknowns = [v for v in names if v in unknown]
+        if len(block) != len(block_unknowns):
+            return None
+        columns = [variables.index(v) for v in block_unknowns]
+        a = matrix.extract(block, columns)
+        rest = []
+        for i in block:
+            others = sum(
+                (matrix[i, j] * variables[j] for j in range(len(variables)) if j not in columns),
+                sp.Integer(0),
+            )
+            rest.append(-sp.expand(others.xreplace(solution)))
+        if a.det() == 0:
+            return None
+        x = a.LUsolve(sp.Matrix(rest))
+        for v, expr in zip(block_unknowns, x, strict=True):
+            expanded = sp.expand(expr)
+            solution[v] = sum((sp.cancel(expanded.coeff(w)) * w for w in u), sp.Integer(0))
+    if set(solution) != unknown:
+        return None
+    return solution
 
 
 def _solve_staged(
@@ -277,14 +335,18 @@ def _solve_staged(
         for i, n in enumerate(names)
         if n not in independent and (not staged or n not in positions)
     ]
-    unknowns = [variables[i] for i in unknown_idx]
-    a = matrix.extract(first, unknown_idx)
-    b = -matrix.extract(first, [names.index(n) for n in independent]) * sp.Matrix(u)
-    equations = [sp.Eq((a[i, :] * sp.Matrix(unknowns))[0], b[i]) for i in range(a.rows)]
-    found = sp.solve(equations, unknowns, dict=True, simplify=False, rational=False)
-    if len(found) != 1:
-        raise MecatrailError("constraints: the velocity system has no unique solution")
-    solution = {k: sp.expand(v) for k, v in found[0].items()}
+    solution = (
+        _solve_by_body(constraints, matrix, variables, first, unknown_idx, u) if staged else None
+    )
+    if solution is None:
+        unknowns = [variables[i] for i in unknown_idx]
+        a = matrix.extract(first, unknown_idx)
+        b = -matrix.extract(first, [names.index(n) for n in independent]) * sp.Matrix(u)
+        equations = [sp.Eq((a[i, :] * sp.Matrix(unknowns))[0], b[i]) for i in range(a.rows)]
+        found = sp.solve(equations, unknowns, dict=True, simplify=False, rational=False)
+        if len(found) != 1:
+            raise MecatrailError("constraints: the velocity system has no unique solution")
+        solution = {k: sp.expand(v) for k, v in found[0].items()}
     if staged:
         for expr in constraints.frame:
             target = next(r for r in constraints.rates if sp.expand(expr).coeff(r) == 1)

@@ -17,6 +17,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import sympy as sp
 
+from mecatrail.jets import JetAlgebra, evaluate
 from mecatrail.kinematics import numeric_rank
 
 
@@ -33,6 +34,7 @@ def closure_rank(
     q: sp.Matrix,
     points: Sequence[Mapping[sp.Symbol, float]],
     max_depth: int | None = None,
+    order: int = 6,
 ) -> int:
     """Generic rank of the involutive closure of ``fields``.
 
@@ -40,55 +42,77 @@ def closure_rank(
     ``v`` added at the previous depth; a new vector is kept only if it raises the rank at the
     sample ``points`` (the rank of a distribution is the largest over generic points). The
     search stops when a depth adds nothing or the rank reaches ``len(q)``.
+
+    The brackets are computed on jets (:mod:`mecatrail.jets`): truncated Taylor series of the
+    fields at each point, so the iterated derivatives cost no symbolic expression swell. A
+    bracket of depth ``d`` needs order ``d - 1``; if the search runs out of order before it
+    ends, it starts again with a higher one.
     """
     n = len(q)
+    coordinates = list(q)
+    used = sorted(set().union(*(f.free_symbols for f in fields)) & set(coordinates), key=str)
+    while True:
+        rank, exhausted = _closure_rank_jets(fields, coordinates, used, points, max_depth, order)
+        if not exhausted or rank == n or order >= 24:
+            return rank
+        order *= 2
 
-    exact_points = [{s: sp.Float(v, 30) for s, v in point.items()} for point in points]
 
-    def values(vector: sp.Matrix) -> np.ndarray:
-        return np.concatenate(
-            [
-                np.array([float(e.xreplace(point)) for e in vector], dtype=float)
-                for point in exact_points
-            ]
+def _closure_rank_jets(
+    fields: list[sp.Matrix],
+    coordinates: list[sp.Symbol],
+    used: list[sp.Symbol],
+    points: Sequence[Mapping[sp.Symbol, float]],
+    max_depth: int | None,
+    order: int,
+) -> tuple[int, bool]:
+    n = len(coordinates)
+    algebra = JetAlgebra(max(len(used), 1), order)
+    slots = [coordinates.index(v) for v in used]
+    variables = used or [sp.Dummy()]
+    # jets[k][point] has shape (n, N); valid order per vector
+    base = [[evaluate(list(f), variables, point, algebra) for point in points] for f in fields]
+
+    def bracket_jets(f: list[np.ndarray], g: list[np.ndarray]) -> list[np.ndarray]:
+        result = []
+        for fp, gp in zip(f, g, strict=True):
+            total = np.zeros_like(fp)
+            for v, slot in enumerate(slots):
+                total += algebra.mul(fp[slot], algebra.derivative(gp, v))
+                total -= algebra.mul(gp[slot], algebra.derivative(fp, v))
+            result.append(total)
+        return result
+
+    samples: list[list[np.ndarray]] = []
+
+    def rank(candidate: list[np.ndarray] | None = None) -> int:
+        vectors = [*samples, candidate] if candidate is not None else samples
+        if not vectors:
+            return 0
+        return max(
+            numeric_rank(np.array([v[k][:, 0] for v in vectors])) for k in range(len(points))
         )
 
-    basis: list[sp.Matrix] = []
-    samples: list[np.ndarray] = []
-
-    def rank_with(candidate: np.ndarray) -> int:
-        stacked = np.array([*samples, candidate])
-        per_point = stacked.reshape(len(stacked), len(points), n)
-        return max(numeric_rank(per_point[:, k, :]) for k in range(len(points)))
-
-    def current_rank() -> int:
-        if not samples:
-            return 0
-        per_point = np.array(samples).reshape(len(samples), len(points), n)
-        return max(numeric_rank(per_point[:, k, :]) for k in range(len(points)))
-
-    frontier: list[sp.Matrix] = []
-    for field_ in fields:
-        sample = values(field_)
-        if rank_with(sample) > current_rank():
-            basis.append(field_)
-            samples.append(sample)
-            frontier.append(field_)
+    frontier: list[tuple[list[np.ndarray], int]] = []
+    for jets_ in base:
+        if rank(jets_) > rank():
+            samples.append(jets_)
+            frontier.append((jets_, order))
     depth = 1
-    while frontier and current_rank() < n and (max_depth is None or depth < max_depth):
-        new: list[sp.Matrix] = []
-        for g in fields:
-            for v in frontier:
-                candidate = bracket(g, v, q)
-                if candidate.is_zero_matrix:
+    exhausted = False
+    while frontier and rank() < n and (max_depth is None or depth < max_depth):
+        new: list[tuple[list[np.ndarray], int]] = []
+        for g in base:
+            for v, valid in frontier:
+                if valid < 1:
+                    exhausted = True
                     continue
-                sample = values(candidate)
-                if rank_with(sample) > current_rank():
-                    basis.append(candidate)
-                    samples.append(sample)
-                    new.append(candidate)
-                    if current_rank() == n:
-                        return n
+                candidate = bracket_jets(g, v)
+                if rank(candidate) > rank():
+                    samples.append(candidate)
+                    new.append((candidate, valid - 1))
+                    if rank() == n:
+                        return n, False
         frontier = new
         depth += 1
-    return current_rank()
+    return rank(), exhausted

@@ -100,7 +100,7 @@ NAMESPACE: dict[str, Any] = {
         "log",
         "sqrt",
     )
-} | {"Abs": abs, "abs": abs}
+} | {"Abs": abs, "abs": abs, "pi": math.pi, "E": math.e, "e": math.e}
 
 
 @dataclass(frozen=True, eq=False)

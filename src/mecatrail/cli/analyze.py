@@ -40,6 +40,8 @@ def report(analysis: Analysis) -> str:
         f"integrals ({len(analysis.integrals)} of {analysis.holonomic} in closed form):",
     ]
     lines += [f"  {integral}" for integral in analysis.integrals]
+    lines.append(f"singularities:   {'none' if not analysis.singularities else ''}".rstrip())
+    lines += [f"  {message}" for message in analysis.singularities]
     return "\n".join(lines)
 
 

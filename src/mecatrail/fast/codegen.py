@@ -45,7 +45,7 @@ _BEGIN = "# >>> kernel"
 _END = "# <<< kernel"
 _MATH = (
     "acos", "asin", "atan", "atan2", "cos", "cosh", "exp", "log", "sin", "sinh", "sqrt", "tan",
-    "tanh",
+    "tanh", "pi", "e",
 )  # fmt: skip
 
 
