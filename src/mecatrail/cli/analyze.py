@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
-from mecatrail.analysis import Analysis, analyze
 from mecatrail.cli.common import add_source, load_source
+
+if TYPE_CHECKING:
+    from mecatrail.analysis import Analysis
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,6 +49,8 @@ def report(analysis: Analysis) -> str:
 
 
 def handler(args: argparse.Namespace) -> int:
+    from mecatrail.analysis import analyze  # lazy: keeps the CLI's start-up light
+
     scenario = load_source(args.source)
     independent = scenario.independent or None
     analysis = analyze(scenario.train, independent)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from mecatrail.animation import animate
 from mecatrail.cli.simulate import add_motion_options, run_simulation
 
 
@@ -34,6 +33,8 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``animate``; prints the file written."""
+    from mecatrail.animation import animate  # lazy: matplotlib only when drawing
+
     trajectory = run_simulation(args)
     path = animate(
         trajectory,

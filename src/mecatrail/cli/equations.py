@@ -7,8 +7,6 @@ import argparse
 from mecatrail.cli.common import add_source, load_source
 from mecatrail.errors import MecatrailError
 from mecatrail.expressions import parse_expression
-from mecatrail.kinematics import solve
-from mecatrail.printing import equations_latex, equations_text
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -38,6 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def handler(args: argparse.Namespace) -> int:
+    from mecatrail.kinematics import solve  # lazy: keeps the CLI's start-up light
+    from mecatrail.printing import equations_latex, equations_text
+
     scenario = load_source(args.source)
     parameters = [p.name for p in scenario.train.parameters]
     values = {}

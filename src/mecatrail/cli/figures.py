@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from mecatrail.figures import FIGURES, write_figures
-
 
 def register(subparsers: Any) -> None:
     """Add the ``figures`` subcommand."""
@@ -35,13 +33,15 @@ def register(subparsers: Any) -> None:
         "--only",
         action="append",
         metavar="NAME",
-        help=f"only this figure, repeatable ({', '.join(f.name for f in FIGURES)})",
+        help="only this figure, e.g. fig04-alpha or top-four-mecanum-trailer (repeatable)",
     )
     parser.set_defaults(handler=handler)
 
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``figures``; prints each file written."""
+    from mecatrail.figures import write_figures  # lazy: matplotlib only when drawing
+
     for path in write_figures(
         args.out,
         formats=args.formats or ("png", "pdf"),

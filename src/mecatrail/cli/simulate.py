@@ -16,13 +16,14 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mecatrail.cli.common import add_source, load_source
 from mecatrail.errors import MecatrailError
 from mecatrail.expressions import parse_expression
-from mecatrail.simulate import simulate
-from mecatrail.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mecatrail.trajectory import Trajectory
 
 _OUTPUTS = (".csv", ".json")
 
@@ -91,6 +92,8 @@ def add_motion_options(parser: argparse.ArgumentParser) -> None:
 
 
 def run_simulation(args: argparse.Namespace) -> Trajectory:
+    from mecatrail.simulate import simulate  # lazy: keeps the CLI's start-up light
+
     """The trajectory the shared options describe."""
     scenario = load_source(args.source)
     parameters = {k: number(v, f"--param {k}") for k, v in pairs(args.param, "--param").items()}
