@@ -188,7 +188,7 @@ def simulate(
     Examples
     --------
     >>> traj = simulate("two-mecanum-trailer", t_end=2.0, dt=1.0)
-    >>> round(float(traj["alpha"][0]), 6), traj["phi1_dot"][0]
+    >>> round(float(traj["alpha"][0]), 6), float(traj["phi1_dot"][0])
     (1.570796, 10.0)
     """
     scenario = _scenario(source)

@@ -224,8 +224,12 @@ def _factors(kinematics: Kinematics) -> tuple[Factor, ...]:
                 rows = found.setdefault(factor, [])
                 if str(rate) not in rows:
                     rows.append(str(rate))
+    # a length parameter is positive by validation (geometry.Parameter), so it cannot vanish
+    positive = {symbol(p.name) for p in kinematics.train.parameters if p.unit == "m"}
     result = []
     for factor, rows in found.items():
+        if factor in positive:
+            continue
         depends = tuple(str(q) for q in kinematics.coordinates if q in factor.free_symbols)
         unknown = {str(s) for s in factor.free_symbols} - coordinates
         unknown -= {p.name for p in kinematics.train.parameters}
