@@ -88,3 +88,18 @@ def test_parquet(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
 
         assert status == 0
         assert pq.read_table(out).num_rows == 3
+
+
+def test_chunked_run_writes_the_same_table(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Integrating chunk k + 1 while writing chunk k must not change a single row."""
+    from mecatrail.cli import sweep
+
+    args = ("--samples", "7", "--vary", "b_S=0.1:0.2", "--vary", "alpha=1:2", "--t-end", "2")
+    assert _sweep(*args) == 0
+    whole = capsys.readouterr().out
+    monkeypatch.setattr(sweep, "_CHUNK", 3)
+    assert _sweep(*args) == 0
+    chunked = capsys.readouterr().out
+    assert chunked == whole and len(whole.splitlines()) == 8

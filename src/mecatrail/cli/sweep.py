@@ -20,6 +20,9 @@ import argparse
 import importlib.util
 import math
 import sys
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
@@ -27,7 +30,10 @@ import numpy as np
 
 from mecatrail.cli.common import add_source, load_source
 from mecatrail.errors import MecatrailError, unknown_name
-from mecatrail.fast import load_kernel, simulate_batch, status_message
+from mecatrail.fast import BatchResult, load_kernel, simulate_batch, status_message
+
+#: Trajectories per chunk: one is integrated while the one before is written.
+_CHUNK = 20_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -89,9 +95,20 @@ def _write(columns: dict[str, np.ndarray], output: str | None) -> None:
             _write_csv(columns, handle)
 
 
-def _write_csv(columns: dict[str, np.ndarray], handle: IO[str]) -> None:
+@contextmanager
+def _open(output: str | None) -> Iterator[IO[str]]:
+    """The output file, or standard output when there is none."""
+    if output is None:
+        yield sys.stdout
+        return
+    with open(output, "w", encoding="utf-8", newline="") as handle:
+        yield handle
+
+
+def _write_csv(columns: dict[str, np.ndarray], handle: IO[str], header: bool = True) -> None:
     """One row per trajectory; floats as ``%.17g`` (round-trip exact), integers as such."""
-    handle.write(",".join(columns) + "\n")
+    if header:
+        handle.write(",".join(columns) + "\n")
     values = list(columns.values())
     row_format = ",".join("%d" if np.asarray(v).dtype.kind == "i" else "%.17g" for v in values)
     rows = np.column_stack([np.asarray(v, dtype=float) for v in values]).tolist()
@@ -132,33 +149,59 @@ def handler(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    with tqdm(
-        total=n, file=sys.stderr, unit="traj", delay=1.5, disable=not sys.stderr.isatty()
-    ) as bar:
-        result = simulate_batch(
+    def run(a: int, b: int) -> BatchResult:
+        return simulate_batch(
             scenario,
-            n,
-            parameters=groups["parameter"],
-            inputs=groups["input"],
-            initial=groups["initial"],
+            b - a,
+            parameters={k: v[a:b] for k, v in groups["parameter"].items()},
+            inputs={k: v[a:b] for k, v in groups["input"].items()},
+            initial={k: v[a:b] for k, v in groups["initial"].items()},
             t_end=args.t_end,
             progress=bar.update,
         )
-    failed = np.flatnonzero(~result.ok)
-    if failed.size:
+
+    def table(a: int, result: BatchResult) -> dict[str, np.ndarray]:
+        failed = np.flatnonzero(~result.ok)
+        if failed.size:
+            failures.append((int(failed.size), int(result.status[failed[0]]), a + int(failed[0])))
+            result.q_end[failed] = np.nan
+        b = a + len(result.ok)
+        columns: dict[str, np.ndarray] = {"sample": np.arange(a, b)}
+        for name, values in drawn.items():
+            columns[name + "_0" if known[name] == "initial" else name] = values[a:b]
+        for name in result.coordinates:
+            columns[name] = result.end(name)
+        for hitch in train.hitches:
+            columns[f"max_abs_{hitch.angle}"] = result.abs_max(hitch.angle)
+        return columns
+
+    failures: list[tuple[int, int, int]] = []
+    parquet = args.output is not None and Path(args.output).suffix.lower() == ".parquet"
+    # CSV: integrate chunk k + 1 (numba threads, GIL released) while chunk k is formatted
+    size = n if parquet or n <= _CHUNK else _CHUNK
+    bounds = [(a, min(a + size, n)) for a in range(0, n, size)]
+    with tqdm(
+        total=n, file=sys.stderr, unit="traj", delay=1.5, disable=not sys.stderr.isatty()
+    ) as bar:
+        if parquet:
+            _write(table(0, run(0, n)), args.output)
+        else:
+            with (
+                ThreadPoolExecutor(max_workers=1) as pool,
+                _open(args.output) as handle,
+            ):
+                pending = pool.submit(run, *bounds[0])
+                for k, (a, _) in enumerate(bounds):
+                    result = pending.result()
+                    if k + 1 < len(bounds):
+                        pending = pool.submit(run, *bounds[k + 1])
+                    _write_csv(table(a, result), handle, header=k == 0)
+    if failures:
+        count = sum(f[0] for f in failures)
         print(
-            f"mecatrail sweep: warning: {failed.size} of {n} trajectories did not reach the "
-            f"end time ({status_message(result.status[failed[0]])}, first: sample "
-            f"{failed[0]}); their final values are NaN",
+            f"mecatrail sweep: warning: {count} of {n} trajectories did not reach the "
+            f"end time ({status_message(failures[0][1])}, first: sample "
+            f"{failures[0][2]}); their final values are NaN",
             file=sys.stderr,
         )
-        result.q_end[failed] = np.nan
-    columns: dict[str, np.ndarray] = {"sample": np.arange(n)}
-    for name, values in drawn.items():
-        columns[name + "_0" if known[name] == "initial" else name] = values
-    for name in result.coordinates:
-        columns[name] = result.end(name)
-    for hitch in train.hitches:
-        columns[f"max_abs_{hitch.angle}"] = result.abs_max(hitch.angle)
-    _write(columns, args.output)
     return 0
