@@ -76,11 +76,10 @@ def _names(expr: sp.Expr) -> dict[sp.Symbol, str]:
 
 
 def substituted(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> list[sp.Eq]:
-    """The equations with some parameters replaced (``{"delta": pi/4}``), tidied."""
+    """The equations with some parameters replaced (``{"delta": pi/4}``), each coefficient
+    of an independent velocity simplified for reading."""
     equations = list(kin.equations)
-    if not values:
-        return equations
-    substitution = {sp.Symbol(k, real=True): v for k, v in values.items()}
+    substitution = {sp.Symbol(k, real=True): v for k, v in (values or {}).items()}
     result = []
     for eq in equations:
         rhs = sp.expand(eq.rhs.subs(substitution))
