@@ -149,3 +149,19 @@ def test_cli_equations_text_and_latex(capsys: pytest.CaptureFixture[str]) -> Non
     assert "\\delta" not in latex
     assert main(["equations", "four-mecanum", "--subs", "delt=1"]) == 2
     assert "did you mean 'delta'" in capsys.readouterr().err
+
+
+def test_every_parameter_of_the_presets_and_parts_has_a_description() -> None:
+    trains = [preset(name).train for name in PRESETS] + [_custom_train()]
+    for train in trains:
+        for parameter in train.parameters:
+            assert parameter.description, f"{train.name}: {parameter.name} has no description"
+            assert parameter.unit in ("m", "rad")
+
+
+def test_the_package_exports_the_main_verbs() -> None:
+    import mecatrail as mt
+
+    for name in mt.__all__:
+        assert getattr(mt, name) is not None, name
+    assert mt.solve(mt.preset("differential").train).G.shape == (5, 2)

@@ -30,6 +30,7 @@ DESCRIPTIONS: dict[str, tuple[str, str]] = {
     "b_C": ("m", "distance from C back to the hitch joint Q"),
     "b_S": ("m", "distance from the hitch joint Q back to the trailer's axle centre S"),
     "delta": ("rad", "angle between the roller axis and the Mecanum wheel plane"),
+    "b_T": ("m", "distance from a trailer's axle centre back to the next hitch joint"),
 }
 
 
