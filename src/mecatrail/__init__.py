@@ -16,27 +16,26 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from mecatrail.analysis import Analysis, Integral, analyze
-from mecatrail.constraints import Constraints, derive
-from mecatrail.errors import MecatrailError
-from mecatrail.geometry import (
-    Body,
-    Hitch,
-    Parameter,
-    Train,
-    Wheel,
-    WheelKind,
-    conventional,
-    mecanum,
-    omni,
-)
-from mecatrail.kinematics import Kinematics, solve
-from mecatrail.presets import PRESETS, Scenario, preset
-from mecatrail.trainfile import read, write
-
 if TYPE_CHECKING:
+    from mecatrail.analysis import Analysis, Integral, analyze
+    from mecatrail.constraints import Constraints, derive
+    from mecatrail.errors import MecatrailError
     from mecatrail.fast import BatchResult, simulate_batch
+    from mecatrail.geometry import (
+        Body,
+        Hitch,
+        Parameter,
+        Train,
+        Wheel,
+        WheelKind,
+        conventional,
+        mecanum,
+        omni,
+    )
+    from mecatrail.kinematics import Kinematics, solve
+    from mecatrail.presets import PRESETS, Scenario, preset
     from mecatrail.simulate import simulate
+    from mecatrail.trainfile import read, write
     from mecatrail.trajectory import Trajectory
 
 __all__ = [
@@ -68,12 +67,35 @@ __all__ = [
     "write",
 ]
 
+#: Where each name lives. Everything is imported on first use, so that importing one
+#: submodule (the CLI, the fast path's cached kernels) does not pull in the others.
 _LAZY = {
-    # imported on first use: SciPy's integrators and numba are heavier than the rest
-    "simulate": ("mecatrail.simulate", "simulate"),
-    "Trajectory": ("mecatrail.trajectory", "Trajectory"),
-    "simulate_batch": ("mecatrail.fast", "simulate_batch"),
-    "BatchResult": ("mecatrail.fast", "BatchResult"),
+    "Analysis": "mecatrail.analysis",
+    "Integral": "mecatrail.analysis",
+    "analyze": "mecatrail.analysis",
+    "Constraints": "mecatrail.constraints",
+    "derive": "mecatrail.constraints",
+    "MecatrailError": "mecatrail.errors",
+    "BatchResult": "mecatrail.fast",
+    "simulate_batch": "mecatrail.fast",
+    "Body": "mecatrail.geometry",
+    "Hitch": "mecatrail.geometry",
+    "Parameter": "mecatrail.geometry",
+    "Train": "mecatrail.geometry",
+    "Wheel": "mecatrail.geometry",
+    "WheelKind": "mecatrail.geometry",
+    "conventional": "mecatrail.geometry",
+    "mecanum": "mecatrail.geometry",
+    "omni": "mecatrail.geometry",
+    "Kinematics": "mecatrail.kinematics",
+    "solve": "mecatrail.kinematics",
+    "PRESETS": "mecatrail.presets",
+    "Scenario": "mecatrail.presets",
+    "preset": "mecatrail.presets",
+    "simulate": "mecatrail.simulate",
+    "read": "mecatrail.trainfile",
+    "write": "mecatrail.trainfile",
+    "Trajectory": "mecatrail.trajectory",
 }
 
 
@@ -81,6 +103,5 @@ def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
-        module, attribute = _LAZY[name]
-        return getattr(importlib.import_module(module), attribute)
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'mecatrail' has no attribute {name!r}")
