@@ -3,18 +3,26 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import sympy as sp
 
+from mecatrail.errors import MecatrailError
 from mecatrail.jets import JetAlgebra, evaluate
 from mecatrail.kinematics import generic_point, solve
-from mecatrail.liealgebra import bracket, closure_rank
+from mecatrail.liealgebra import bracket, closure_rank, jet_bracket
 from mecatrail.presets import preset
 from mecatrail.symbols import symbol
 
 
 def test_jet_coefficients_are_taylor_coefficients() -> None:
     x, y = symbol("x"), symbol("y")
-    expr = sp.sin(x + 2 * y) / (3 + sp.cos(x)) + sp.sqrt(2 + x * y)
+    expr = (
+        sp.sin(x + 2 * y) / (3 + sp.cos(x))
+        + sp.sqrt(2 + x * y)
+        + sp.tan(x - y) * sp.exp(y)
+        + sp.log(4 + x)
+        + (x - 3) ** -3
+    )
     algebra = JetAlgebra(2, 4)
     point = {x: 0.3, y: -0.7}
     jet = evaluate([expr], [x, y], point, algebra)[0]
@@ -38,15 +46,7 @@ def test_depth_two_brackets_agree_with_symbolic_brackets() -> None:
     algebra = JetAlgebra(len(used), 3)
     j1, j2 = (evaluate(list(f), used, point, algebra) for f in (f1, f2))
     slots = [list(kin.coordinates).index(v) for v in used]
-
-    def jet_bracket(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        total = np.zeros_like(a)
-        for v, slot in enumerate(slots):
-            total += algebra.mul(a[slot], algebra.derivative(b, v))
-            total -= algebra.mul(b[slot], algebra.derivative(a, v))
-        return total
-
-    value = jet_bracket(j1, jet_bracket(j1, j2))[:, 0]
+    value = jet_bracket(algebra, slots, j1, jet_bracket(algebra, slots, j1, j2))[:, 0]
     assert np.allclose(value, expected, atol=1e-10)
 
 
@@ -60,3 +60,11 @@ def test_closure_of_the_unicycle_is_everything() -> None:
     x, y, th = (symbol(n) for n in ("x", "y", "th"))
     fields = [sp.Matrix([sp.cos(th), sp.sin(th), 0]), sp.Matrix([0, 0, 1])]
     assert closure_rank(fields, sp.Matrix([x, y, th]), [{x: 0.1, y: 0.2, th: 0.3}]) == 3
+
+
+def test_jets_refuse_points_without_a_taylor_series() -> None:
+    x = symbol("x")
+    algebra = JetAlgebra(1, 3)
+    for expr in (sp.sqrt(x), 1 / x, sp.log(x)):
+        with pytest.raises(MecatrailError):
+            evaluate([expr], [x], {x: -2.0 if expr != 1 / x else 0.0}, algebra)

@@ -9,7 +9,8 @@ Everything is computed from the derived constraints by general methods:
 * the **integrals** are found in closed form: each hitch closure (eq. 23) is one pair, and
   every combination of wheel rows with constant coefficients that eliminates the body-frame
   velocities leaves a constant-coefficient relation between rates, which integrates at once
-  (e.g. eq. 12). Each integral is checked to annihilate ``G``;
+  (e.g. eq. 12). The tests check that each annihilates ``G`` and that their number equals
+  the holonomic count;
 * the **Chaplygin test** (paper, Sec. 3, after Neimark and Fufaev): after eliminating what
   the integrals fix, the coefficients of the dependent velocities must contain only the
   independent coordinates (those whose rates are the inputs).

@@ -87,6 +87,8 @@ def parse_expression(text: object, names: Iterable[str] | None, field: str) -> s
         raise MecatrailError(f"{field}: cannot evaluate {text!r}: {exc}") from exc
     if result.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
         raise MecatrailError(f"{field}: expression {text!r} is not finite")
+    if result.has(sp.I) or (result.is_number and result.is_real is False):
+        raise MecatrailError(f"{field}: expression {text!r} is not real")
     return result
 
 

@@ -58,7 +58,14 @@ class Signal:
 def _compiled(expr: sp.Expr) -> TimeFunction:
     function = sp.lambdify(T, expr, modules="math")
     if expr.free_symbols:
-        return lambda t: float(function(t))
+
+        def value(t: float) -> float:
+            try:
+                return float(function(t))
+            except (TypeError, ValueError, ZeroDivisionError, OverflowError) as exc:
+                raise MecatrailError(f"{expr} is not defined at t = {t!r} ({exc})") from exc
+
+        return value
     number = float(expr)
     return lambda t: number
 

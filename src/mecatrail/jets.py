@@ -106,8 +106,12 @@ def _taylor(name: str, x0: float, order: int, exponent: float = 1.0) -> list[flo
     if name == "exp":
         return [math.exp(x0) / math.factorial(k) for k in range(order + 1)]
     if name == "log":
+        if not x0 > 0:
+            raise MecatrailError(f"jets: log at {x0!r} is not defined")
         return [math.log(x0)] + [(-1) ** (k - 1) / (k * x0**k) for k in range(1, order + 1)]
     if name == "pow":
+        if (x0 < 0 and not float(exponent).is_integer()) or (x0 == 0 and exponent < order):
+            raise MecatrailError(f"jets: {x0!r} ** {exponent!r} has no Taylor series there")
         coefficients, binomial = [], 1.0
         for k in range(order + 1):
             coefficients.append(binomial * x0 ** (exponent - k))

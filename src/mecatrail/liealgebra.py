@@ -29,6 +29,23 @@ def bracket(f: sp.Matrix, g: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
     return g.jacobian(q) * f - f.jacobian(q) * g
 
 
+def jet_bracket(
+    algebra: JetAlgebra, slots: Sequence[int], f: np.ndarray, g: np.ndarray
+) -> np.ndarray:
+    r"""The Lie bracket of two fields given as jets, shape ``(n, N)``.
+
+    .. math:: [f, g]_i = \sum_v f_v\,\partial_v g_i - g_v\,\partial_v f_i
+
+    where ``v`` runs over the jet variables and ``slots[v]`` is the component of the
+    coordinate that variable stands for; the other coordinates do not enter the fields.
+    """
+    total = np.zeros_like(f)
+    for v, slot in enumerate(slots):
+        total += algebra.mul(f[slot], algebra.derivative(g, v))
+        total -= algebra.mul(g[slot], algebra.derivative(f, v))
+    return total
+
+
 def closure_rank(
     fields: list[sp.Matrix],
     q: sp.Matrix,
@@ -74,14 +91,7 @@ def _closure_rank_jets(
     base = [[evaluate(list(f), variables, point, algebra) for point in points] for f in fields]
 
     def bracket_jets(f: list[np.ndarray], g: list[np.ndarray]) -> list[np.ndarray]:
-        result = []
-        for fp, gp in zip(f, g, strict=True):
-            total = np.zeros_like(fp)
-            for v, slot in enumerate(slots):
-                total += algebra.mul(fp[slot], algebra.derivative(gp, v))
-                total -= algebra.mul(gp[slot], algebra.derivative(fp, v))
-            result.append(total)
-        return result
+        return [jet_bracket(algebra, slots, fp, gp) for fp, gp in zip(f, g, strict=True)]
 
     samples: list[list[np.ndarray]] = []
 

@@ -31,6 +31,7 @@ from mecatrail.inputs import Signal, TimeLike, signal
 from mecatrail.kinematics import Kinematics, solve
 from mecatrail.numeric import NumericKinematics, compile_kinematics
 from mecatrail.presets import Scenario, preset
+from mecatrail.singular import check_parameters
 from mecatrail.state import initial_state
 from mecatrail.symbols import DOT
 from mecatrail.trajectory import Trajectory
@@ -256,6 +257,7 @@ def simulate(
     t_end = float(scenario.t_end if t_end is None else t_end)
     times = sample_times(t_end, dt, t_eval)
     p = np.array([train.parameter_values[n] for n in nk.parameters])
+    check_parameters(kinematics, train)
     # u_j(t): an input's value, or a prescribed coordinate's rate (0 if it is constant)
     u_funcs = [
         s.rate if name[: -len(DOT)] in prescribed else s.value

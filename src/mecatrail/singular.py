@@ -344,6 +344,24 @@ def _point(kinematics: Kinematics, state: Mapping[str, float] | Sequence[float] 
     return np.array(values)
 
 
+def check_parameters(kinematics: Kinematics, train: Train) -> None:
+    """Raise if a parameter factor of ``kinematics``' :math:`G` vanishes at ``train``'s
+    parameter values (``G`` derived once, simulated with other values: for example
+    ``l_C cos(delta) + rho sin(delta) = 0`` for ``delta = -pi/4`` and ``rho = l_C``).
+
+    Raises
+    ------
+    MecatrailError
+        Naming the factor and the rows of ``G`` it makes undefined.
+    """
+    for factor in singularities(kinematics).parameter:
+        if _parameter_value(factor.expr, train) == 0.0:
+            raise MecatrailError(
+                f"parameters: {factor.expr} = 0 at these values, so G is undefined everywhere "
+                f"(rows {', '.join(factor.rates)}); change the parameters"
+            )
+
+
 def singular_at(
     kinematics: Kinematics,
     state: Mapping[str, float] | Sequence[float] | np.ndarray,

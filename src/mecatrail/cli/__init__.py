@@ -50,6 +50,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except OSError as exc:  # unwritable output, a directory given as a file, ...
+        name = f" {exc.filename}" if exc.filename else ""
+        print(f"mecatrail: error:{name}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     return int(status or 0)
 
 

@@ -33,8 +33,10 @@ def load_source(source: str) -> Scenario:
     """The scenario of a preset name or a train file path."""
     if source.endswith(".toml") or Path(source).suffix or "/" in source:
         path = Path(source)
-        if not path.is_file():
+        if not path.exists():
             raise MecatrailError(f"train file: {source!r} does not exist")
+        if not path.is_file():
+            raise MecatrailError(f"train file: {source!r} is not a file")
         trainfile = importlib.import_module("mecatrail.trainfile")
         scenario: Scenario = trainfile.read(path)
         return scenario

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+import sympy as sp
+
 from mecatrail.cli.common import add_source, load_source
 from mecatrail.errors import MecatrailError
 from mecatrail.expressions import parse_expression
@@ -51,6 +53,16 @@ def handler(args: argparse.Namespace) -> int:
 
             raise unknown_name("--subs", name, parameters)
         values[name] = parse_expression(text, parameters, f"--subs {name}")
+    # the substituted values must make a valid train (positive lengths, roller angles in
+    # (-90, 90) degrees), checked at the train's values of the other parameters
+    numbers = {p.name: p.value for p in scenario.train.parameters}
+    check = {}
+    for name, expr in values.items():
+        value = expr.subs({sp.Symbol(k, real=True): v for k, v in numbers.items()})
+        if not value.is_number or value.is_real is False:
+            raise MecatrailError(f"--subs {name}: {expr} is not a real value")
+        check[name] = float(value)
+    scenario.train.with_parameters(check)
     independent = (
         tuple(s.strip() for s in args.independent.split(",") if s.strip())
         if args.independent

@@ -82,7 +82,12 @@ def add_motion_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--dt", type=float, default=0.01, metavar="DT", help="sampling interval [s] (default 0.01)"
     )
-    parser.add_argument("--method", default="DOP853", help="solve_ivp method (default DOP853)")
+    parser.add_argument(
+        "--method",
+        default="DOP853",
+        choices=("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"),
+        help="solve_ivp method (default DOP853)",
+    )
     parser.add_argument(
         "--rtol", type=float, default=1e-10, help="relative tolerance (default 1e-10)"
     )

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+import sympy as sp
 from numpy.typing import ArrayLike
 
 from mecatrail.errors import MecatrailError, unknown_name
@@ -132,11 +133,27 @@ def _size(n: int | None, *groups: Mapping[str, ArrayLike] | None) -> int:
 
 
 def _check_lengths(train: Train, names: Sequence[str], values: np.ndarray) -> None:
+    """Every row's lengths positive and roller angles in (-90 deg, 90 deg), as
+    :class:`~mecatrail.geometry.Train` checks one set of values."""
     for j, name in enumerate(names):
         if train.parameter(name).unit == "m" and not (values[:, j] > 0).all():
             i = int(np.argmin(values[:, j] > 0))
             raise MecatrailError(
                 f"parameter {name}: length {values[i, j]!r} m (row {i}) must be positive"
+            )
+    columns = {name: values[:, j] for j, name in enumerate(names)}
+    for wheel in train.wheels:
+        if wheel.roller_angle.is_number:
+            continue
+        symbols = sorted(wheel.roller_angle.free_symbols, key=str)
+        angle = sp.lambdify(symbols, wheel.roller_angle, modules="numpy")
+        row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
+        bad = ~(np.abs(row_values) < np.pi / 2)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise MecatrailError(
+                f"wheel {wheel.name}: roller_angle {wheel.roller_angle} = {row_values[i]:g} rad "
+                f"(row {i}) must lie in the open interval (-90 deg, 90 deg)"
             )
 
 
