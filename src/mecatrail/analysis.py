@@ -190,9 +190,7 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
     rate_of = dict(zip(constraints.rates, q, strict=True))
     for k, body in enumerate(train.bodies):
         quasi = list(constraints.quasi[2 * k : 2 * k + 2])
-        rows = [row for row in constraints.rows if row.label.startswith("wheel ")]
-        names = {w.name for w in body.wheels}
-        rows = [row for row in rows if row.label.split()[1].rstrip(":") in names]
+        rows = [row for row in constraints.rows if row.kind == "wheel" and row.body == k]
         # write the rows in the body's own heading rate omega (eq. 24 solved for the rate
         # of the last angle that enters the heading)
         heading_rate = _heading_rate(kin, k)

@@ -32,10 +32,16 @@ class Row:
         Which wheel or hitch it comes from and which law, for reports.
     expr
         The residual.
+    body
+        Index of the body it belongs to (a hitch row belongs to the trailer behind it).
+    kind
+        ``"wheel"`` or ``"hitch"``.
     """
 
     label: str
     expr: sp.Expr
+    body: int = 0
+    kind: str = "wheel"
 
 
 def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
@@ -170,7 +176,7 @@ def derive(train: Train) -> Constraints:
                 residual = laws.roller_constraint(
                     wheel_v, wheel.heading, angle_of_roller, wheel.radius, wheel_rate
                 )
-                rows.append(Row(f"wheel {wheel.name}: {label}", sp.expand(residual)))
+                rows.append(Row(f"wheel {wheel.name}: {label}", sp.expand(residual), k))
 
         if k > 0:
             hitch = train.hitches[k - 1]
@@ -226,6 +232,8 @@ def _hitch_rows(
         Row(
             f"hitch {angle}: closure along {axes[i]} (eq. 23)",
             simplify_linear(in_trailer[i], variables),
+            k,
+            "hitch",
         )
         for i in range(2)
     ]

@@ -273,18 +273,12 @@ def _solve_by_body(
     solves all rows at once)."""
     train = constraints.train
     n_frame = len(constraints.frame)
-    labels = [""] * n_frame + [row.label for row in constraints.rows]
     unknown = {variables[i] for i in unknown_idx}
     solution: dict[sp.Symbol, sp.Expr] = {}
+    owner = [-1] * n_frame + [row.body for row in constraints.rows]
     for k, body in enumerate(train.bodies):
-        owners = {w.name for w in body.wheels}
         angle = train.hitches[k - 1].angle if k else body.heading
-        block = [
-            i
-            for i in rows
-            if labels[i].split(" ")[1].rstrip(":")
-            in (owners if labels[i].startswith("wheel") else {angle} if k else set())
-        ]
+        block = [i for i in rows if owner[i] == k]
         names = [*constraints.quasi[2 * k : 2 * k + 2]] + [
             symbol(n + DOT) for n in (angle, *(w.name for w in body.wheels))
         ]

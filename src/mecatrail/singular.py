@@ -274,8 +274,7 @@ def layout_issues(train: Train) -> tuple[LayoutIssue, ...]:
             constraints.quasi[2 * k + 1],
             symbol(angle + "_dot"),
         ]
-        labels = tuple(f"wheel {w.name}:" for w in body.wheels)
-        rows = [r for r in constraints.rows if r.label.startswith(labels)]
+        rows = [r for r in constraints.rows if r.kind == "wheel" and r.body == k]
         matrix = np.array(
             [[float(sp.expand(r.expr).coeff(c).subs(point)) for c in columns] for r in rows],
             dtype=float,
