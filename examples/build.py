@@ -11,9 +11,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from mecatrail import parts, trainfile
-from mecatrail.geometry import Body, Parameter, Train, omni
-from mecatrail.presets import PRESETS, Scenario
+from mecatrail.model import parts
+from mecatrail.io import trainfile
+from mecatrail.model.geometry import Body, Parameter, Train, omni
+from mecatrail.model.presets import PRESETS, Scenario
 
 HERE = Path(__file__).parent
 

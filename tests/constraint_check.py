@@ -1,6 +1,6 @@
 """Residuals of a train's original constraints along a simulated trajectory (test helper).
 
-The constraints are evaluated from :mod:`mecatrail.constraints` directly -- the Pfaffian form
+The constraints are evaluated from :mod:`mecatrail.constraints.derive` directly -- the Pfaffian form
 ``A(q) q_dot = 0`` of every wheel's rolling condition and every hitch's velocity closure, and
 the position-level hitch closures (eq. 23) -- not from the ``G(q)`` the simulation used.
 """
@@ -12,10 +12,10 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from mecatrail.constraints import Constraints
-from mecatrail.geometry import Train
-from mecatrail.kinematics import solve
-from mecatrail.trajectory import Trajectory
+from mecatrail.analysis.kinematics import solve
+from mecatrail.constraints.derive import Constraints
+from mecatrail.model.geometry import Train
+from mecatrail.simulation.trajectory import Trajectory
 
 
 @lru_cache(maxsize=16)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from mecatrail.symbols import symbol
+from mecatrail.core.symbols import symbol
 
 x_C, y_C, psi, alpha, chi = (symbol(n) for n in ("x_C", "y_C", "psi", "alpha", "chi"))
 R_C, R_S, rho, l_C, l_S, b_C, b_S = (

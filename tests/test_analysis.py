@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from mecatrail import parts
-from mecatrail.analysis import analyze
+from mecatrail.analysis.kinematics import generic_point, solve
+from mecatrail.analysis.report import analyze
 from mecatrail.cli import main
-from mecatrail.kinematics import generic_point, solve
-from mecatrail.presets import PRESETS, preset
+from mecatrail.model import parts
+from mecatrail.model.presets import PRESETS, preset
 
 PAPER = {
     # name: (coordinates, equations, dof)

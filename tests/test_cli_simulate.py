@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import mecatrail.cli as cli
-from mecatrail.presets import preset
+from mecatrail.model.presets import preset
 
 
 @pytest.fixture(autouse=True)

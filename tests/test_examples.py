@@ -10,8 +10,8 @@ import pytest
 
 from constraint_check import residuals
 from mecatrail.cli import main
-from mecatrail.simulate import simulate
-from mecatrail.trainfile import read
+from mecatrail.io.trainfile import read
+from mecatrail.simulation.simulator import simulate
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.toml"))
 

@@ -11,12 +11,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mecatrail.errors import MecatrailError
-from mecatrail.fast import load_kernel, simulate_batch
-from mecatrail.kinematics import solve
-from mecatrail.numeric import compile_kinematics
-from mecatrail.presets import preset
-from mecatrail.state import initial_state
+from mecatrail.analysis.kinematics import solve
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model.presets import preset
+from mecatrail.numeric.evaluate import compile_kinematics
+from mecatrail.simulation.batch import simulate_batch
+from mecatrail.simulation.initial import initial_state
+from mecatrail.simulation.kernel import load_kernel
 
 FOUR = preset("four-mecanum-trailer")
 TWO = preset("two-mecanum-trailer")
@@ -177,11 +178,13 @@ def test_second_process_loads_from_the_disk_cache() -> None:
     kernel = load_kernel(FOUR.train, FOUR.independent)
     expected = simulate_batch(FOUR).q_end[0]
     code = (
-        "import sys, time; from mecatrail.presets import preset; "
-        "from mecatrail.fast import load_kernel, simulate_batch; "
+        "import sys, time; from mecatrail.model.presets import preset; "
+        "from mecatrail.simulation.batch import simulate_batch; "
+        "from mecatrail.simulation.kernel import load_kernel; "
         "s = preset('four-mecanum-trailer'); k = load_kernel(s.train, s.independent); "
         "print(k.origin); print(repr(simulate_batch(s).q_end[0].tolist())); "
-        "print('sympy.solvers.solveset' in sys.modules and 'mecatrail.kinematics' in sys.modules)"
+        "print('sympy.solvers.solveset' in sys.modules "
+        "and 'mecatrail.analysis.kinematics' in sys.modules)"
     )
     out = subprocess.run(
         [sys.executable, "-c", code],

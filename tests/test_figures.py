@@ -13,11 +13,11 @@ import matplotlib.pyplot as plt
 import pytest
 from PIL import Image
 
-from mecatrail.animation import animate, frame_indices
-from mecatrail.errors import MecatrailError
-from mecatrail.figures import FIGURES, write_figures
-from mecatrail.plotting import label, unit
-from mecatrail.simulate import simulate
+from mecatrail.core.errors import MecatrailError
+from mecatrail.present.animation import animate, frame_indices
+from mecatrail.present.figures import FIGURES, write_figures
+from mecatrail.present.plotting import label, unit
+from mecatrail.simulation.simulator import simulate
 
 
 @pytest.fixture(scope="module")

@@ -13,10 +13,10 @@ import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mecatrail import trainfile
-from mecatrail.errors import MecatrailError
-from mecatrail.expressions import parse_expression
-from mecatrail.presets import preset
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.expressions import parse_expression
+from mecatrail.io import trainfile
+from mecatrail.model.presets import preset
 
 FUZZ = settings(
     max_examples=150,

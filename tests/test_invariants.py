@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from mecatrail.kinematics import solve
-from mecatrail.presets import preset
-from mecatrail.simulate import simulate
-from mecatrail.trajectory import Trajectory
+from mecatrail.analysis.kinematics import solve
+from mecatrail.model.presets import preset
+from mecatrail.simulation.simulator import simulate
+from mecatrail.simulation.trajectory import Trajectory
 
 TOL = 1e-8
 T_END = 1000.0

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from mecatrail.kinematics import generic_point, solve
-from mecatrail.presets import PRESETS, preset
+from mecatrail.analysis.kinematics import generic_point, solve
+from mecatrail.model.presets import PRESETS, preset
 
 
 @pytest.mark.parametrize("name", list(PRESETS))

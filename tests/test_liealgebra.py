@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from mecatrail.errors import MecatrailError
-from mecatrail.jets import JetAlgebra, evaluate
-from mecatrail.kinematics import generic_point, solve
-from mecatrail.liealgebra import bracket, closure_rank, jet_bracket
-from mecatrail.presets import preset
-from mecatrail.symbols import symbol
+from mecatrail.analysis.jets import JetAlgebra, evaluate
+from mecatrail.analysis.kinematics import generic_point, solve
+from mecatrail.analysis.liealgebra import bracket, closure_rank, jet_bracket
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.symbols import symbol
+from mecatrail.model.presets import preset
 
 
 def test_jet_coefficients_are_taylor_coefficients() -> None:

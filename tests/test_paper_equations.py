@@ -11,12 +11,12 @@ from __future__ import annotations
 import sympy as sp
 
 import paper
-from mecatrail import parts
-from mecatrail.constraints import derive
-from mecatrail.geometry import Train
-from mecatrail.kinematics import Kinematics, solve
-from mecatrail.presets import preset
-from mecatrail.symbols import symbol
+from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.constraints.derive import derive
+from mecatrail.core.symbols import symbol
+from mecatrail.model import parts
+from mecatrail.model.geometry import Train
+from mecatrail.model.presets import preset
 
 DELTA = {symbol("delta"): sp.pi / 4}
 

@@ -9,9 +9,9 @@ import pytest
 import sympy as sp
 
 from constraint_check import residuals
-from mecatrail.errors import MecatrailError
-from mecatrail.presets import preset
-from mecatrail.simulate import simulate
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model.presets import preset
+from mecatrail.simulation.simulator import simulate
 
 R_C, b_S, OMEGA = 0.05, 0.12, 10.0
 

@@ -27,11 +27,12 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from mecatrail import parts, trainfile
-from mecatrail.geometry import Body, Parameter, Train, Wheel, WheelKind
-from mecatrail.kinematics import Kinematics, solve
-from mecatrail.numeric import NumericKinematics, compile_kinematics
-from mecatrail.presets import Scenario, preset
+from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.io import trainfile
+from mecatrail.model import parts
+from mecatrail.model.geometry import Body, Parameter, Train, Wheel, WheelKind
+from mecatrail.model.presets import Scenario, preset
+from mecatrail.numeric.evaluate import NumericKinematics, compile_kinematics
 
 PROPS = settings(
     max_examples=12,
@@ -159,7 +160,7 @@ def layouts(draw: Any) -> Train:
 @settings(PROPS, max_examples=3)
 @given(layouts(), st.integers(0, 10**6))
 def test_pfaffian_annihilates_G_for_random_wheel_layouts(train: Train, seed: int) -> None:
-    from mecatrail.errors import MecatrailError
+    from mecatrail.core.errors import MecatrailError
 
     try:
         kin = solve(train, ["x_C_dot", "y_C_dot", "psi_dot"])

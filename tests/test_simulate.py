@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from constraint_check import residuals
-from mecatrail.errors import MecatrailError
-from mecatrail.presets import preset
-from mecatrail.simulate import sample_times, simulate
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model.presets import preset
+from mecatrail.simulation.simulator import sample_times, simulate
 
 # the paper's two-wheel example (Section 4): omega = phi1_dot = 10 rad/s, psi = pi/4
 R_C, R_S, l_S, b_S, OMEGA = 0.05, 0.03, 0.10, 0.12, 10.0

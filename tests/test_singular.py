@@ -7,12 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from mecatrail import parts, singular
-from mecatrail.errors import MecatrailError
-from mecatrail.geometry import Body, mecanum, omni
-from mecatrail.kinematics import solve
-from mecatrail.presets import PRESETS, preset
-from mecatrail.simulate import simulate
+from mecatrail.analysis import singular
+from mecatrail.analysis.kinematics import solve
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model import parts
+from mecatrail.model.geometry import Body, mecanum, omni
+from mecatrail.model.presets import PRESETS, preset
+from mecatrail.simulation.simulator import simulate
 
 
 def _heading_driven():

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mecatrail.cli as cli
-from mecatrail.presets import preset
+from mecatrail.model.presets import preset
 
 COORDINATES = preset("four-mecanum-trailer").train.coordinates
 

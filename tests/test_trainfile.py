@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from mecatrail import trainfile
 from mecatrail.cli import COMMANDS
-from mecatrail.errors import MecatrailError
-from mecatrail.presets import PRESETS, preset
+from mecatrail.core.errors import MecatrailError
+from mecatrail.io import trainfile
+from mecatrail.model.presets import PRESETS, preset
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 CLI_READY = all(importlib.util.find_spec(f"mecatrail.cli.{c}") for c in COMMANDS)
@@ -182,8 +182,8 @@ def test_read_missing_file(tmp_path: Path) -> None:
 def test_writer_refuses_what_it_cannot_read_back() -> None:
     import sympy as sp
 
-    from mecatrail.geometry import Body, Parameter, Train, conventional
-    from mecatrail.symbols import symbol
+    from mecatrail.core.symbols import symbol
+    from mecatrail.model.geometry import Body, Parameter, Train, conventional
 
     odd = conventional("w", (0, sp.sec(symbol("l"))), 0.1)
     train = Train(

@@ -10,15 +10,26 @@ from pathlib import Path
 
 import pytest
 
-from mecatrail import cli, parts, trainfile
-from mecatrail.constraints import derive
-from mecatrail.errors import MecatrailError
-from mecatrail.expressions import parse_expression
-from mecatrail.geometry import Body, Hitch, Parameter, Train, Wheel, conventional, mecanum, omni
-from mecatrail.kinematics import solve
-from mecatrail.presets import Scenario, preset
-from mecatrail.simulate import simulate
-from mecatrail.state import initial_state
+from mecatrail import cli
+from mecatrail.analysis.kinematics import solve
+from mecatrail.constraints.derive import derive
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.expressions import parse_expression
+from mecatrail.io import trainfile
+from mecatrail.model import parts
+from mecatrail.model.geometry import (
+    Body,
+    Hitch,
+    Parameter,
+    Train,
+    Wheel,
+    conventional,
+    mecanum,
+    omni,
+)
+from mecatrail.model.presets import Scenario, preset
+from mecatrail.simulation.initial import initial_state
+from mecatrail.simulation.simulator import simulate
 
 FOUR = preset("four-mecanum-trailer")
 

@@ -4,24 +4,35 @@ The main jobs, as lowercase verbs::
 
     import mecatrail as mt
     scenario = mt.preset("four-mecanum-trailer")     # or mt.read("my-robot.toml")
-    kin = mt.solve(scenario.train)                    # q_dot = G(q) u, derived
-    result = mt.analyze(scenario.train)               # counts, integrals, Chaplygin test
+    kin = mt.solve(scenario)                          # q_dot = G(q) u, derived
+    result = mt.analyze(scenario)                     # counts, integrals, Chaplygin test
     traj = mt.simulate(scenario)                      # a Trajectory: to_csv(), plot(), ...
     batch = mt.simulate_batch(scenario, 1000, parameters={"b_S": ...})
 
-Trains are composed from :mod:`mecatrail.parts` (or :mod:`mecatrail.geometry` directly).
+Trains are composed from :mod:`mecatrail.parts` (:mod:`mecatrail.model.parts`) or from
+:mod:`mecatrail.model.geometry` directly. The sub-packages are the layers, each importing only
+those below it: ``core`` < ``model`` < ``constraints`` < ``analysis`` < ``numeric`` <
+``simulation`` < ``present`` < ``io`` < ``cli`` (see ``docs/design.md``).
 """
 
 from __future__ import annotations
 
+import importlib
+import importlib.abc
+import importlib.machinery
+import types
+import warnings
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from mecatrail.analysis import Analysis, Integral, analyze
-    from mecatrail.constraints import Constraints, derive
-    from mecatrail.errors import MecatrailError
-    from mecatrail.fast import BatchResult, simulate_batch
-    from mecatrail.geometry import (
+    from mecatrail.analysis.kinematics import Kinematics, solve
+    from mecatrail.analysis.report import Analysis, Integral, analyze
+    from mecatrail.constraints.derive import Constraints, derive
+    from mecatrail.core.errors import MecatrailError
+    from mecatrail.io.trainfile import read, write
+    from mecatrail.model import parts
+    from mecatrail.model.geometry import (
         Body,
         Hitch,
         Parameter,
@@ -32,11 +43,10 @@ if TYPE_CHECKING:
         mecanum,
         omni,
     )
-    from mecatrail.kinematics import Kinematics, solve
-    from mecatrail.presets import PRESETS, Scenario, preset
-    from mecatrail.simulate import simulate
-    from mecatrail.trainfile import read, write
-    from mecatrail.trajectory import Trajectory
+    from mecatrail.model.presets import PRESETS, Scenario, preset
+    from mecatrail.simulation.batch import BatchResult, simulate_batch
+    from mecatrail.simulation.simulator import simulate
+    from mecatrail.simulation.trajectory import Trajectory
 
 __all__ = [
     "PRESETS",
@@ -59,6 +69,7 @@ __all__ = [
     "derive",
     "mecanum",
     "omni",
+    "parts",
     "preset",
     "read",
     "simulate",
@@ -68,40 +79,108 @@ __all__ = [
 ]
 
 #: Where each name lives. Everything is imported on first use, so that importing one
-#: submodule (the CLI, the fast path's cached kernels) does not pull in the others.
+#: submodule (the CLI, the compiled kernels) does not pull in the others.
 _LAZY = {
-    "Analysis": "mecatrail.analysis",
-    "Integral": "mecatrail.analysis",
-    "analyze": "mecatrail.analysis",
-    "Constraints": "mecatrail.constraints",
-    "derive": "mecatrail.constraints",
-    "MecatrailError": "mecatrail.errors",
-    "BatchResult": "mecatrail.fast",
-    "simulate_batch": "mecatrail.fast",
-    "Body": "mecatrail.geometry",
-    "Hitch": "mecatrail.geometry",
-    "Parameter": "mecatrail.geometry",
-    "Train": "mecatrail.geometry",
-    "Wheel": "mecatrail.geometry",
-    "WheelKind": "mecatrail.geometry",
-    "conventional": "mecatrail.geometry",
-    "mecanum": "mecatrail.geometry",
-    "omni": "mecatrail.geometry",
-    "Kinematics": "mecatrail.kinematics",
-    "solve": "mecatrail.kinematics",
-    "PRESETS": "mecatrail.presets",
-    "Scenario": "mecatrail.presets",
-    "preset": "mecatrail.presets",
-    "simulate": "mecatrail.simulate",
-    "read": "mecatrail.trainfile",
-    "write": "mecatrail.trainfile",
-    "Trajectory": "mecatrail.trajectory",
-}
+    "Analysis": "mecatrail.analysis.report",
+    "Integral": "mecatrail.analysis.report",
+    "analyze": "mecatrail.analysis.report",
+    "Constraints": "mecatrail.constraints.derive",
+    "derive": "mecatrail.constraints.derive",
+    "MecatrailError": "mecatrail.core.errors",
+    "BatchResult": "mecatrail.simulation.batch",
+    "simulate_batch": "mecatrail.simulation.batch",
+    **dict.fromkeys(
+        ("Body", "Hitch", "Parameter", "Train", "Wheel", "WheelKind", "conventional",
+         "mecanum", "omni"),
+        "mecatrail.model.geometry",
+    ),
+    "Kinematics": "mecatrail.analysis.kinematics",
+    "solve": "mecatrail.analysis.kinematics",
+    "PRESETS": "mecatrail.model.presets",
+    "Scenario": "mecatrail.model.presets",
+    "preset": "mecatrail.model.presets",
+    "simulate": "mecatrail.simulation.simulator",
+    "read": "mecatrail.io.trainfile",
+    "write": "mecatrail.io.trainfile",
+    "Trajectory": "mecatrail.simulation.trajectory",
+}  # fmt: skip
+
+#: Modules, reachable as attributes of the package.
+_MODULES = {"parts": "mecatrail.model.parts"}
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        import importlib
-
         return getattr(importlib.import_module(_LAZY[name]), name)
+    if name in _MODULES:
+        return importlib.import_module(_MODULES[name])
     raise AttributeError(f"module 'mecatrail' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(__all__) | set(globals()))
+
+
+# --- import paths of mecatrail 0.1 ------------------------------------------------------------
+
+#: Modules of the flat 0.1 layout and where they live now. ``None``: the name is a verb of the
+#: package now (``mecatrail.simulate`` is the function), so the old module path cannot be kept.
+_MOVED: dict[str, str | None] = {
+    "errors": "mecatrail.core.errors",
+    "symbols": "mecatrail.core.symbols",
+    "expressions": "mecatrail.core.expressions",
+    "geometry": "mecatrail.model.geometry",
+    "parts": "mecatrail.model.parts",
+    "presets": "mecatrail.model.presets",
+    "laws": "mecatrail.constraints.laws",
+    "kinematics": "mecatrail.analysis.kinematics",
+    "jets": "mecatrail.analysis.jets",
+    "liealgebra": "mecatrail.analysis.liealgebra",
+    "singular": "mecatrail.analysis.singular",
+    "fast": "mecatrail.simulation",
+    "inputs": "mecatrail.simulation.inputs",
+    "state": "mecatrail.simulation.initial",
+    "trajectory": "mecatrail.simulation.trajectory",
+    "printing": "mecatrail.present.printing",
+    "plotting": "mecatrail.present.plotting",
+    "animation": "mecatrail.present.animation",
+    "figures": "mecatrail.present.figures",
+    "trainfile": "mecatrail.io.trainfile",
+    "simulate": None,
+}
+
+
+class _OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Finds the 0.1 module paths: a thin alias of the new module, with a deprecation
+    warning naming the new path, or an error naming it where the name is a verb now."""
+
+    def find_spec(
+        self, fullname: str, path: Sequence[str] | None, target: types.ModuleType | None = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        head, _, tail = fullname.partition(".")
+        if head != "mecatrail" or tail not in _MOVED:
+            return None
+        return importlib.machinery.ModuleSpec(fullname, self)
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> types.ModuleType:
+        new = _MOVED[spec.name.partition(".")[2]]
+        if new is None:
+            raise ModuleNotFoundError(
+                f"{spec.name} is the function mecatrail.simulate now; import it as "
+                "'from mecatrail import simulate' (module: mecatrail.simulation.simulator)",
+                name=spec.name,
+            )
+        warnings.warn(f"{spec.name} moved to {new}", DeprecationWarning, stacklevel=2)
+        target = importlib.import_module(new)
+        alias = types.ModuleType(spec.name, f"Moved to :mod:`{new}`.")
+        alias.__dict__["__getattr__"] = lambda name: getattr(target, name)
+        return alias
+
+    def exec_module(self, module: types.ModuleType) -> None:
+        return None
+
+
+import sys as _sys  # noqa: E402
+
+if not any(isinstance(f, _OldPaths) for f in _sys.meta_path):
+    _sys.meta_path.append(_OldPaths())

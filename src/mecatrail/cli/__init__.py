@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from mecatrail.cli.common import OneLineParser
-from mecatrail.errors import MecatrailError
+from mecatrail.core.errors import MecatrailError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 from mecatrail.cli.common import add_source, load_source
 
 if TYPE_CHECKING:
-    from mecatrail.analysis import Analysis
+    from mecatrail.analysis.report import Analysis
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -49,7 +49,7 @@ def report(analysis: Analysis) -> str:
 
 
 def handler(args: argparse.Namespace) -> int:
-    from mecatrail.analysis import analyze  # lazy: keeps the CLI's start-up light
+    from mecatrail.analysis.report import analyze  # lazy: keeps the CLI's start-up light
 
     scenario = load_source(args.source)
     independent = scenario.independent or None

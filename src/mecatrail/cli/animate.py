@@ -33,7 +33,7 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``animate``; prints the file written."""
-    from mecatrail.animation import animate  # lazy: matplotlib only when drawing
+    from mecatrail.present.animation import animate  # lazy: matplotlib only when drawing
 
     trajectory = run_simulation(args)
     path = animate(

@@ -25,7 +25,7 @@ from collections.abc import Callable
 import numpy as np
 
 from mecatrail.cli.common import add_source, load_source
-from mecatrail.presets import Scenario
+from mecatrail.model.presets import Scenario
 
 _TIGHT = {"rtol": 1e-13, "atol": 1e-15, "guard": 0.05}
 
@@ -60,8 +60,8 @@ def _baseline(scenario: Scenario) -> tuple[Callable[..., object], np.ndarray]:
     """``f(t, q, p, u)`` by lambdify from mecatrail's symbolic ``G``; the initial state."""
     import sympy as sp
 
-    from mecatrail.kinematics import solve
-    from mecatrail.state import initial_state
+    from mecatrail.analysis.kinematics import solve
+    from mecatrail.simulation.initial import initial_state
 
     kin = solve(scenario.train, scenario.independent or None)
     p = kin.constraints.parameter_symbols
@@ -94,7 +94,8 @@ def handler(args: argparse.Namespace) -> int:
     """Run the benchmark and print the table."""
     from scipy.integrate import solve_ivp
 
-    from mecatrail.fast import load_kernel, simulate_batch
+    from mecatrail.simulation.batch import simulate_batch
+    from mecatrail.simulation.kernel import load_kernel
 
     scenario = load_source(args.source)
     train = scenario.train
@@ -171,7 +172,8 @@ def _check_reference(
     """Largest error of the tight compiled reference against ``solve_ivp`` on 20 samples."""
     from scipy.integrate import solve_ivp
 
-    from mecatrail.fast import load_kernel, simulate_batch
+    from mecatrail.simulation.batch import simulate_batch
+    from mecatrail.simulation.kernel import load_kernel
 
     kernel = load_kernel(scenario.train, scenario.independent or None)
     values = scenario.train.parameter_values

@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 from typing import NoReturn
 
-from mecatrail.errors import MecatrailError
-from mecatrail.presets import PRESETS, Scenario, preset
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model.presets import PRESETS, Scenario, preset
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -37,7 +37,7 @@ def load_source(source: str) -> Scenario:
             raise MecatrailError(f"train file: {source!r} does not exist")
         if not path.is_file():
             raise MecatrailError(f"train file: {source!r} is not a file")
-        trainfile = importlib.import_module("mecatrail.trainfile")
+        trainfile = importlib.import_module("mecatrail.io.trainfile")
         scenario: Scenario = trainfile.read(path)
         return scenario
     return preset(source)

@@ -7,8 +7,8 @@ import argparse
 import sympy as sp
 
 from mecatrail.cli.common import add_source, load_source
-from mecatrail.errors import MecatrailError
-from mecatrail.expressions import parse_expression
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.expressions import parse_expression
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -38,8 +38,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def handler(args: argparse.Namespace) -> int:
-    from mecatrail.kinematics import solve  # lazy: keeps the CLI's start-up light
-    from mecatrail.printing import equations_latex, equations_text
+    from mecatrail.analysis.kinematics import solve  # lazy: keeps the CLI's start-up light
+    from mecatrail.present.printing import equations_latex, equations_text
 
     scenario = load_source(args.source)
     parameters = [p.name for p in scenario.train.parameters]
@@ -49,7 +49,7 @@ def handler(args: argparse.Namespace) -> int:
         if not sep:
             raise MecatrailError(f"--subs: {item!r} is not NAME=EXPR")
         if name not in parameters:
-            from mecatrail.errors import unknown_name
+            from mecatrail.core.errors import unknown_name
 
             raise unknown_name("--subs", name, parameters)
         values[name] = parse_expression(text, parameters, f"--subs {name}")

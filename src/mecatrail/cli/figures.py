@@ -40,7 +40,7 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``figures``; prints each file written."""
-    from mecatrail.figures import write_figures  # lazy: matplotlib only when drawing
+    from mecatrail.present.figures import write_figures  # lazy: matplotlib only when drawing
 
     for path in write_figures(
         args.out,

@@ -14,9 +14,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from mecatrail import trainfile
-from mecatrail.errors import MecatrailError
-from mecatrail.presets import PRESETS, preset
+from mecatrail.core.errors import MecatrailError
+from mecatrail.io import trainfile
+from mecatrail.model.presets import PRESETS, preset
 
 
 def register(subparsers: Any) -> None:

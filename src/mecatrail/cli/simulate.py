@@ -19,11 +19,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from mecatrail.cli.common import add_source, load_source
-from mecatrail.errors import MecatrailError
-from mecatrail.expressions import parse_expression
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.expressions import parse_expression
 
 if TYPE_CHECKING:
-    from mecatrail.trajectory import Trajectory
+    from mecatrail.simulation.trajectory import Trajectory
 
 _OUTPUTS = (".csv", ".json")
 
@@ -97,7 +97,7 @@ def add_motion_options(parser: argparse.ArgumentParser) -> None:
 
 
 def run_simulation(args: argparse.Namespace) -> Trajectory:
-    from mecatrail.simulate import simulate  # lazy: keeps the CLI's start-up light
+    from mecatrail.simulation.simulator import simulate  # lazy: keeps the CLI's start-up light
 
     """The trajectory the shared options describe."""
     scenario = load_source(args.source)

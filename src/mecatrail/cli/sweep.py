@@ -11,7 +11,7 @@ Columns: ``sample``; the drawn values (parameters and inputs by name, initial va
 ``<name>_0``); the final value of every coordinate; ``max_abs_<angle>``, the largest
 ``|angle|`` over the accepted steps, for each hitch angle. CSV to standard output, or to
 ``FILE``; Parquet when ``FILE`` ends in ``.parquet`` (needs pyarrow). Runs on the compiled
-fast path (:mod:`mecatrail.fast`), at rtol 1e-10, atol 1e-12.
+fast path (:mod:`mecatrail.simulation.batch`), at rtol 1e-10, atol 1e-12.
 """
 
 from __future__ import annotations
@@ -29,8 +29,9 @@ from typing import IO
 import numpy as np
 
 from mecatrail.cli.common import add_source, load_source
-from mecatrail.errors import MecatrailError, unknown_name
-from mecatrail.fast import BatchResult, load_kernel, simulate_batch, status_message
+from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.simulation.batch import BatchResult, simulate_batch, status_message
+from mecatrail.simulation.kernel import load_kernel
 
 #: Trajectories per chunk: one is integrated while the one before is written.
 _CHUNK = 20_000

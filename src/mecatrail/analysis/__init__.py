@@ -1,0 +1,15 @@
+"""From the constraints to ``q_dot = G(q) u`` and what it says: counts, holonomic and
+non-holonomic constraints (Lie closure on jets), integrals, the Chaplygin test, singularities."""
+
+from mecatrail.core.lazy import exports
+
+__getattr__, __dir__ = exports(
+    __name__,
+    {
+        "Kinematics": "mecatrail.analysis.kinematics",
+        "solve": "mecatrail.analysis.kinematics",
+        "Analysis": "mecatrail.analysis.report",
+        "Integral": "mecatrail.analysis.report",
+        "analyze": "mecatrail.analysis.report",
+    },
+)

@@ -1,0 +1,128 @@
+"""Lie brackets of vector fields and the rank of the closure of a distribution.
+
+The admissible velocities span the distribution :math:`\\Delta = \\operatorname{span}\\{g_1,
+\\dots, g_m\\}` (the columns of ``G``). By Frobenius (and Chow-Rashevskii for the
+reachable set), the number of independent integrals of the constraints is
+:math:`n - \\operatorname{rank}\\bar\\Delta` where :math:`\\bar\\Delta` is the smallest
+involutive distribution containing :math:`\\Delta`: it is spanned by the fields and their
+iterated brackets
+
+.. math:: [f, g] = \\frac{\\partial g}{\\partial q} f - \\frac{\\partial f}{\\partial q} g.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import sympy as sp
+
+from mecatrail.analysis.jets import JetAlgebra, evaluate
+from mecatrail.analysis.kinematics import numeric_rank
+
+
+def bracket(f: sp.Matrix, g: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
+    r"""The Lie bracket.
+
+    .. math:: [f, g] = \frac{\partial g}{\partial q} f - \frac{\partial f}{\partial q} g
+    """
+    return g.jacobian(q) * f - f.jacobian(q) * g
+
+
+def jet_bracket(
+    algebra: JetAlgebra, slots: Sequence[int], f: np.ndarray, g: np.ndarray
+) -> np.ndarray:
+    r"""The Lie bracket of two fields given as jets, shape ``(n, N)``.
+
+    .. math:: [f, g]_i = \sum_v f_v\,\partial_v g_i - g_v\,\partial_v f_i
+
+    where ``v`` runs over the jet variables and ``slots[v]`` is the component of the
+    coordinate that variable stands for; the other coordinates do not enter the fields.
+    """
+    total = np.zeros_like(f)
+    for v, slot in enumerate(slots):
+        total += algebra.mul(f[slot], algebra.derivative(g, v))
+        total -= algebra.mul(g[slot], algebra.derivative(f, v))
+    return total
+
+
+def closure_rank(
+    fields: list[sp.Matrix],
+    q: sp.Matrix,
+    points: Sequence[Mapping[sp.Symbol, float]],
+    max_depth: int | None = None,
+    order: int = 6,
+) -> int:
+    """Generic rank of the involutive closure of ``fields``.
+
+    Brackets are formed breadth first, ``[g_i, v]`` for each field ``g_i`` and each vector
+    ``v`` added at the previous depth; a new vector is kept only if it raises the rank at the
+    sample ``points`` (the rank of a distribution is the largest over generic points). The
+    search stops when a depth adds nothing or the rank reaches ``len(q)``.
+
+    The brackets are computed on jets (:mod:`.jets`): truncated Taylor series of the
+    fields at each point, so the iterated derivatives cost no symbolic expression swell. A
+    bracket of depth ``d`` needs order ``d - 1``; if the search runs out of order before it
+    ends, it starts again with a higher one.
+    """
+    n = len(q)
+    coordinates = list(q)
+    used = sorted(set().union(*(f.free_symbols for f in fields)) & set(coordinates), key=str)
+    while True:
+        rank, exhausted = _closure_rank_jets(fields, coordinates, used, points, max_depth, order)
+        if not exhausted or rank == n or order >= 24:
+            return rank
+        order *= 2
+
+
+def _closure_rank_jets(
+    fields: list[sp.Matrix],
+    coordinates: list[sp.Symbol],
+    used: list[sp.Symbol],
+    points: Sequence[Mapping[sp.Symbol, float]],
+    max_depth: int | None,
+    order: int,
+) -> tuple[int, bool]:
+    n = len(coordinates)
+    algebra = JetAlgebra(max(len(used), 1), order)
+    slots = [coordinates.index(v) for v in used]
+    variables = used or [sp.Dummy()]
+    # jets[k][point] has shape (n, N); valid order per vector
+    base = [[evaluate(list(f), variables, point, algebra) for point in points] for f in fields]
+
+    def bracket_jets(f: list[np.ndarray], g: list[np.ndarray]) -> list[np.ndarray]:
+        return [jet_bracket(algebra, slots, fp, gp) for fp, gp in zip(f, g, strict=True)]
+
+    samples: list[list[np.ndarray]] = []
+
+    def rank(candidate: list[np.ndarray] | None = None) -> int:
+        vectors = [*samples, candidate] if candidate is not None else samples
+        if not vectors:
+            return 0
+        return max(
+            numeric_rank(np.array([v[k][:, 0] for v in vectors])) for k in range(len(points))
+        )
+
+    frontier: list[tuple[list[np.ndarray], int]] = []
+    for jets_ in base:
+        if rank(jets_) > rank():
+            samples.append(jets_)
+            frontier.append((jets_, order))
+    depth = 1
+    exhausted = False
+    while frontier and rank() < n and (max_depth is None or depth < max_depth):
+        new: list[tuple[list[np.ndarray], int]] = []
+        for g in base:
+            for v, valid in frontier:
+                if valid < 1:
+                    exhausted = True
+                    continue
+                candidate = bracket_jets(g, v)
+                if rank(candidate) > rank():
+                    samples.append(candidate)
+                    new.append((candidate, valid - 1))
+                    if rank() == n:
+                        return n, False
+        frontier = new
+        depth += 1
+    return rank(), exhausted

@@ -1,0 +1,239 @@
+"""Constraints of a train, derived from its geometry by applying each law of :mod:`laws`.
+
+For every body ``b`` with heading :math:`\\theta_b` the derivation introduces the body-frame
+velocity :math:`(V_{\\xi b}, V_{\\eta b})` of its reference point as quasi-velocities, and
+its angular velocity :math:`\\Omega_b = \\dot\\theta_b` (the lead heading's rate plus the rates
+of the hitch angles in front of it, eq. 24). Then
+
+* each Mecanum or omni wheel gives one row of eq. (9), each conventional wheel two (eq. 15);
+* each hitch gives the time derivative of its closure (eq. 23), in the trailer's frame;
+* each body gives the frame relations (eq. 2) between its world rates and quasi-velocities.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy as sp
+
+from mecatrail.constraints import laws
+from mecatrail.core.symbols import rate, symbol
+from mecatrail.model.geometry import Train, WheelKind
+
+
+@dataclass(frozen=True)
+class Row:
+    """One velocity constraint ``expr = 0``, linear in quasi-velocities and rates.
+
+    Attributes
+    ----------
+    label
+        Which wheel or hitch it comes from and which law, for reports.
+    expr
+        The residual.
+    body
+        Index of the body it belongs to (a hitch row belongs to the trailer behind it).
+    kind
+        ``"wheel"`` or ``"hitch"``.
+    """
+
+    label: str
+    expr: sp.Expr
+    body: int = 0
+    kind: str = "wheel"
+
+
+def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
+    """Simplify ``expr``, linear in ``variables``, coefficient by coefficient."""
+    expanded = sp.expand(expr)
+    result = sp.Integer(0)
+    for variable in variables:
+        coefficient = expanded.coeff(variable)
+        if coefficient != 0:
+            result += sp.trigsimp(sp.factor_terms(sp.simplify(coefficient))) * variable
+    rest = sp.simplify(expanded - sum((expanded.coeff(v) * v for v in variables), sp.Integer(0)))
+    return result + rest
+
+
+@dataclass(frozen=True, eq=False)
+class Constraints:
+    """The derived constraint system of a train.
+
+    Attributes
+    ----------
+    train
+        The geometry it was derived from.
+    coordinates, rates
+        Generalized coordinates ``q`` and velocities ``q_dot``, as symbols.
+    quasi
+        Body-frame velocities ``V_xi_<body>, V_eta_<body>`` of each body.
+    headings
+        Each body's heading as an expression in the coordinates.
+    frame
+        Frame relations (eq. 2), ``x_dot - (V_xi cos - V_eta sin) = 0`` and so on.
+    rows
+        Wheel and hitch velocity constraints, in quasi-velocities and rates.
+    closures
+        Position-level hitch closures (eq. 23), each component ``= 0``.
+    """
+
+    train: Train
+    coordinates: tuple[sp.Symbol, ...]
+    rates: tuple[sp.Symbol, ...]
+    quasi: tuple[sp.Symbol, ...]
+    headings: tuple[sp.Expr, ...]
+    frame: tuple[sp.Expr, ...]
+    rows: tuple[Row, ...]
+    closures: tuple[sp.Expr, ...]
+
+    @cached_property
+    def pfaffian(self) -> sp.Matrix:
+        r"""The constraints in generalized velocities only, :math:`A(q)\,\dot q = 0`.
+
+        The quasi-velocities are replaced by eq. (1); one row per entry of :attr:`rows`.
+        """
+        substitution = self.quasi_in_rates
+        matrix = []
+        for row in self.rows:
+            expr = row.expr.subs(substitution)
+            matrix.append([sp.simplify(sp.expand(expr).coeff(r)) for r in self.rates])
+        return sp.Matrix(matrix)
+
+    @cached_property
+    def quasi_in_rates(self) -> dict[sp.Symbol, sp.Expr]:
+        """Eq. (1): each quasi-velocity in terms of the world rates of its body."""
+        result: dict[sp.Symbol, sp.Expr] = {}
+        for k, body in enumerate(self.train.bodies):
+            xdot, ydot = (rate(name) for name in body.position)
+            v = laws.body_velocity(sp.Matrix([xdot, ydot]), self.headings[k])
+            result[self.quasi[2 * k]] = v[0]
+            result[self.quasi[2 * k + 1]] = v[1]
+        return result
+
+    @cached_property
+    def hitched_positions(self) -> dict[sp.Symbol, sp.Expr]:
+        """Each trailer's position from its hitch closure (eq. 23), in the other coordinates:
+        ``x_S = x_C - b_C cos(psi) - b_S cos(psi + alpha)`` and so on, front to back."""
+        result: dict[sp.Symbol, sp.Expr] = {}
+        for k, body in enumerate(self.train.bodies[1:]):
+            for axis, name in enumerate(body.position):
+                target = symbol(name)
+                closure = self.closures[2 * k + axis]
+                # the closure is linear in the trailer's position with coefficient -1
+                result[target] = sp.expand(closure + target).subs(result)
+        return result
+
+    @property
+    def parameter_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The train's parameters, as symbols, in the train's order."""
+        return tuple(symbol(p.name) for p in self.train.parameters)
+
+
+def derive(train: Train) -> Constraints:
+    """Derive the constraints of ``train`` from its geometry.
+
+    Examples
+    --------
+    >>> from mecatrail.model.presets import preset
+    >>> c = derive(preset("four-mecanum").train)
+    >>> len(c.rows), len(c.coordinates)
+    (4, 7)
+    """
+    coordinates = tuple(symbol(name) for name in train.coordinates)
+    rates = tuple(rate(name) for name in train.coordinates)
+    quasi: list[sp.Symbol] = []
+    headings: list[sp.Expr] = []
+    omegas: list[sp.Expr] = []
+    frame: list[sp.Expr] = []
+    rows: list[Row] = []
+    closures: list[sp.Expr] = []
+
+    for k, body in enumerate(train.bodies):
+        if k == 0:
+            heading: sp.Expr = symbol(body.heading)
+            omega: sp.Expr = rate(body.heading)
+        else:
+            angle = train.hitches[k - 1].angle
+            heading = headings[k - 1] + symbol(angle)
+            omega = omegas[k - 1] + rate(angle)
+        headings.append(heading)
+        omegas.append(omega)
+        v = sp.Matrix([symbol(f"V_xi_{body.name}"), symbol(f"V_eta_{body.name}")])
+        quasi += [v[0], v[1]]
+        world = laws.world_velocity(v, heading)
+        for axis, name in enumerate(body.position):
+            frame.append(rate(name) - world[axis])
+
+        for wheel in body.wheels:
+            wheel_v = laws.point_velocity(v, omega, sp.Matrix(wheel.position))
+            wheel_rate = rate(wheel.name)
+            if wheel.kind is WheelKind.CONVENTIONAL:
+                laws_applied = [("rolling", sp.Integer(0)), ("no lateral slip", sp.pi / 2)]
+            else:
+                laws_applied = [("rolling along the roller axis", wheel.roller_angle)]
+            for label, angle_of_roller in laws_applied:
+                residual = laws.roller_constraint(
+                    wheel_v, wheel.heading, angle_of_roller, wheel.radius, wheel_rate
+                )
+                rows.append(Row(f"wheel {wheel.name}: {label}", sp.expand(residual), k))
+
+        if k > 0:
+            hitch = train.hitches[k - 1]
+            front = train.bodies[k - 1]
+            closure = laws.hitch_closure(
+                sp.Matrix([symbol(n) for n in front.position]),
+                headings[k - 1],
+                hitch.b_front,
+                sp.Matrix([symbol(n) for n in body.position]),
+                heading,
+                hitch.b_rear,
+            )
+            closures += list(closure)
+            rows += _hitch_rows(closure, hitch.angle, coordinates, rates, headings, quasi, train, k)
+
+    return Constraints(
+        train=train,
+        coordinates=coordinates,
+        rates=rates,
+        quasi=tuple(quasi),
+        headings=tuple(headings),
+        frame=tuple(frame),
+        rows=tuple(rows),
+        closures=tuple(closures),
+    )
+
+
+def _hitch_rows(
+    closure: sp.Matrix,
+    angle: str,
+    coordinates: tuple[sp.Symbol, ...],
+    rates: tuple[sp.Symbol, ...],
+    headings: list[sp.Expr],
+    quasi: list[sp.Symbol],
+    train: Train,
+    k: int,
+) -> list[Row]:
+    """Time derivative of a hitch closure, world rates replaced by eq. (2), in the trailer's
+    frame (rotated by :math:`R(\\theta_k)^T`), so its coefficients depend on the hitch angle
+    only."""
+    derivative = closure.jacobian(sp.Matrix(coordinates)) * sp.Matrix(rates)
+    substitution = {}
+    for j in (k - 1, k):
+        body = train.bodies[j]
+        v = sp.Matrix(quasi[2 * j : 2 * j + 2])
+        world = laws.world_velocity(v, headings[j])
+        for axis, name in enumerate(body.position):
+            substitution[rate(name)] = world[axis]
+    in_trailer = laws.rotation(headings[k]).T * derivative.subs(substitution)
+    variables = tuple(quasi) + rates
+    axes = ("xi", "eta")
+    return [
+        Row(
+            f"hitch {angle}: closure along {axes[i]} (eq. 23)",
+            simplify_linear(in_trailer[i], variables),
+            k,
+            "hitch",
+        )
+        for i in range(2)
+    ]

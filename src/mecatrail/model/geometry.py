@@ -1,0 +1,386 @@
+"""Geometry of a vehicle train, as data: wheels, bodies, hitches, parameters, trains.
+
+Every length and angle is a SymPy expression in the train's parameters (``"rho"``,
+``"-delta"``, ``0.15``), so the constraints derived from the geometry stay symbolic and the
+same description serves numbers and formulas alike. Conventions (paper, Figs. 1-2): body
+frame xi forward, eta to the left; a trailer's reference point is its axle centre; the hitch
+joint Q lies ``b_front`` behind the front body's reference point and ``b_rear`` ahead of the
+trailer's axle centre (eq. 23). SI units, angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import TypeAlias
+
+import sympy as sp
+
+from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.expressions import parse_expression
+from mecatrail.core.symbols import DOT, symbol
+
+_ZERO = sp.Integer(0)
+ExprLike: TypeAlias = "sp.Expr | float | int | str"
+
+
+class WheelKind(StrEnum):
+    """How a wheel touches the ground."""
+
+    MECANUM = "mecanum"
+    """Rollers at a signed angle to the wheel plane; rolls without slip along the roller axis."""
+    OMNI = "omni"
+    """Rollers at angle 0 (axis in the wheel plane): free sideways, rolls along its plane."""
+    CONVENTIONAL = "conventional"
+    """A fixed wheel: rolls without slip and does not slip sideways."""
+
+
+def _expr(value: ExprLike, where: str) -> sp.Expr:
+    if isinstance(value, sp.Basic):
+        if value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+            raise MecatrailError(f"{where}: value {value} is not finite")
+        # the same name is the same (real) symbol everywhere, however the caller made it
+        renamed = {s: symbol(s.name) for s in value.free_symbols if isinstance(s, sp.Symbol)}
+        return sp.sympify(value).xreplace(renamed)
+    return parse_expression(value, None, where)
+
+
+def _identifier(name: object, where: str) -> str:
+    if not isinstance(name, str) or not name.isidentifier() or name.startswith("_"):
+        raise MecatrailError(
+            f"{where}: {name!r} is not a valid name (letters, digits and '_', "
+            "not starting with a digit or '_')"
+        )
+    if name.endswith(DOT):
+        raise MecatrailError(f"{where}: {name!r} may not end in {DOT!r} (reserved for rates)")
+    return name
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named parameter of a train with its value.
+
+    Attributes
+    ----------
+    name
+        Symbol name, e.g. ``"R_C"``.
+    value
+        Value in SI units (metres for lengths, radians for angles).
+    unit
+        ``"m"`` for a length (must be positive), ``"rad"`` for an angle, ``""`` otherwise.
+    description
+        What the parameter is, in words.
+    """
+
+    name: str
+    value: float
+    unit: str = "m"
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        _identifier(self.name, "parameter name")
+        value = self.value
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise MecatrailError(f"parameter {self.name}: value {value!r} is not a number")
+        if (isinstance(value, int) and abs(value) > 1e300) or not math.isfinite(value):
+            raise MecatrailError(f"parameter {self.name}: value {value!r} is not finite")
+        if self.unit not in ("m", "rad", ""):
+            raise MecatrailError(
+                f"parameter {self.name}: unit {self.unit!r} is not one of 'm', 'rad', ''"
+            )
+        if self.unit == "m" and value <= 0:
+            raise MecatrailError(f"parameter {self.name}: length {value!r} m must be positive")
+        object.__setattr__(self, "value", float(value))
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """A wheel fixed to a body.
+
+    Attributes
+    ----------
+    name
+        Name of the wheel's rotation angle, a generalized coordinate (``"phi1"``).
+    kind
+        Mecanum, omni or conventional.
+    position
+        ``(xi, eta)`` of the wheel centre in the body frame [m].
+    radius
+        Wheel radius [m].
+    roller_angle
+        Signed angle ``delta`` between the roller axis and the wheel plane [rad], in
+        (-pi/2, pi/2). Mecanum wheels only; 0 for omni and conventional wheels.
+    heading
+        Angle of the wheel plane from the body's xi axis [rad]; 0 for a wheel rolling
+        forward.
+    """
+
+    name: str
+    kind: WheelKind
+    position: tuple[sp.Expr, sp.Expr]
+    radius: sp.Expr
+    roller_angle: sp.Expr = _ZERO
+    heading: sp.Expr = _ZERO
+
+    def __post_init__(self) -> None:
+        _identifier(self.name, "wheel name")
+        where = f"wheel {self.name}"
+        try:
+            kind = WheelKind(self.kind)
+        except ValueError:
+            raise unknown_name(
+                f"{where}: kind", str(self.kind), [k.value for k in WheelKind]
+            ) from None
+        position = tuple(self.position)
+        if len(position) != 2:
+            raise MecatrailError(f"{where}: position {self.position!r} must be (xi, eta)")
+        roller = _expr(self.roller_angle, f"{where}: roller_angle")
+        if kind is not WheelKind.MECANUM and not roller.is_zero:
+            raise MecatrailError(
+                f"{where}: roller_angle {roller} is only allowed for a mecanum wheel "
+                f"(a {kind.value} wheel has roller angle 0)"
+            )
+        object.__setattr__(self, "kind", kind)
+        object.__setattr__(
+            self,
+            "position",
+            (
+                _expr(position[0], f"{where}: position xi"),
+                _expr(position[1], f"{where}: position eta"),
+            ),
+        )
+        object.__setattr__(self, "radius", _expr(self.radius, f"{where}: radius"))
+        object.__setattr__(self, "roller_angle", roller)
+        object.__setattr__(self, "heading", _expr(self.heading, f"{where}: heading"))
+
+    def expressions(self) -> dict[str, sp.Expr]:
+        """The wheel's geometric quantities by field name."""
+        return {
+            "position xi": self.position[0],
+            "position eta": self.position[1],
+            "radius": self.radius,
+            "roller_angle": self.roller_angle,
+            "heading": self.heading,
+        }
+
+
+def mecanum(
+    name: str,
+    position: tuple[ExprLike, ExprLike],
+    radius: ExprLike,
+    roller_angle: ExprLike,
+    heading: ExprLike = 0,
+) -> Wheel:
+    """A Mecanum wheel with signed roller angle ``roller_angle``."""
+    return Wheel(name, WheelKind.MECANUM, position, radius, roller_angle, heading)
+
+
+def omni(
+    name: str, position: tuple[ExprLike, ExprLike], radius: ExprLike, heading: ExprLike = 0
+) -> Wheel:
+    """An omni wheel (rollers with axes in the wheel plane, roller angle 0)."""
+    return Wheel(name, WheelKind.OMNI, position, radius, 0, heading)
+
+
+def conventional(
+    name: str, position: tuple[ExprLike, ExprLike], radius: ExprLike, heading: ExprLike = 0
+) -> Wheel:
+    """A conventional fixed wheel."""
+    return Wheel(name, WheelKind.CONVENTIONAL, position, radius, 0, heading)
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body with its wheels.
+
+    Attributes
+    ----------
+    name
+        Suffix of the body's position coordinates: ``"C"`` gives ``x_C``, ``y_C``.
+    heading
+        Name of the body's heading angle from the world X axis (``"psi"``, ``"chi"``).
+    wheels
+        The body's wheels.
+    """
+
+    name: str
+    heading: str
+    wheels: tuple[Wheel, ...]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not (("x_" + self.name).isidentifier()):
+            raise MecatrailError(f"body name: {self.name!r} is not a valid name")
+        _identifier(self.heading, f"body {self.name}: heading")
+        wheels = tuple(self.wheels)
+        for wheel in wheels:
+            if not isinstance(wheel, Wheel):
+                raise MecatrailError(f"body {self.name}: wheels: {wheel!r} is not a Wheel")
+        object.__setattr__(self, "wheels", wheels)
+
+    @property
+    def position(self) -> tuple[str, str]:
+        """Names of the reference point's world coordinates."""
+        return (f"x_{self.name}", f"y_{self.name}")
+
+
+@dataclass(frozen=True)
+class Hitch:
+    """Two rods joined by a free joint Q between a front body and the trailer behind it.
+
+    Attributes
+    ----------
+    b_front
+        Distance of Q behind the front body's reference point, on its longitudinal axis [m].
+    b_rear
+        Distance of Q ahead of the trailer's axle centre, on its longitudinal axis [m].
+    angle
+        Name of the rod angle, the trailer's heading minus the front body's (eq. 24).
+    """
+
+    b_front: sp.Expr
+    b_rear: sp.Expr
+    angle: str = "alpha"
+
+    def __post_init__(self) -> None:
+        _identifier(self.angle, "hitch angle")
+        object.__setattr__(self, "b_front", _expr(self.b_front, f"hitch {self.angle}: b_front"))
+        object.__setattr__(self, "b_rear", _expr(self.b_rear, f"hitch {self.angle}: b_rear"))
+
+
+@dataclass(frozen=True)
+class Train:
+    """A lead body followed by zero or more trailers, each hitched to the body in front.
+
+    Attributes
+    ----------
+    bodies
+        The lead body first, then the trailers in order.
+    hitches
+        ``hitches[k]`` joins ``bodies[k]`` (front) and ``bodies[k + 1]`` (rear).
+    parameters
+        Every parameter the geometry uses, with its value.
+    name
+        A label for reports.
+    """
+
+    bodies: tuple[Body, ...]
+    hitches: tuple[Hitch, ...] = ()
+    parameters: tuple[Parameter, ...] = ()
+    name: str = ""
+    _index: dict[str, Parameter] = field(init=False, repr=False, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        bodies = tuple(self.bodies)
+        hitches = tuple(self.hitches)
+        parameters = tuple(self.parameters)
+        object.__setattr__(self, "bodies", bodies)
+        object.__setattr__(self, "hitches", hitches)
+        object.__setattr__(self, "parameters", parameters)
+        if not bodies:
+            raise MecatrailError("train: bodies is empty; a train needs at least a lead body")
+        if len(hitches) != len(bodies) - 1:
+            raise MecatrailError(
+                f"train: {len(bodies)} bodies need {len(bodies) - 1} hitches, got {len(hitches)}"
+            )
+        index: dict[str, Parameter] = {}
+        for parameter in parameters:
+            if parameter.name in index:
+                raise MecatrailError(f"train: parameter {parameter.name!r} is given twice")
+            index[parameter.name] = parameter
+        object.__setattr__(self, "_index", index)
+        names = self.coordinates + tuple(self.derived_angles.values())
+        seen: set[str] = set()
+        for name in names:
+            if name in seen:
+                raise MecatrailError(f"train: the name {name!r} is used twice")
+            if name in index:
+                raise MecatrailError(f"train: {name!r} is both a coordinate and a parameter")
+            seen.add(name)
+        self._check_geometry()
+
+    # -- names -------------------------------------------------------------------------
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """Generalized coordinates, in order: for the lead body ``x, y, heading``, its wheel
+        angles; for each trailer ``x, y``, the hitch angle, its wheel angles."""
+        names: list[str] = []
+        for k, body in enumerate(self.bodies):
+            names += body.position
+            names.append(body.heading if k == 0 else self.hitches[k - 1].angle)
+            names += [wheel.name for wheel in body.wheels]
+        return tuple(names)
+
+    @property
+    def rates(self) -> tuple[str, ...]:
+        """Names of the generalized velocities: each coordinate with the suffix ``_dot``."""
+        return tuple(name + DOT for name in self.coordinates)
+
+    @property
+    def derived_angles(self) -> dict[str, str]:
+        """Trailer headings, which are not coordinates: name -> body name."""
+        return {body.heading: body.name for body in self.bodies[1:]}
+
+    @property
+    def parameter_values(self) -> dict[str, float]:
+        """Parameter values by name."""
+        return {p.name: p.value for p in self.parameters}
+
+    def parameter(self, name: str) -> Parameter:
+        """The parameter called ``name``."""
+        try:
+            return self._index[name]
+        except KeyError:
+            raise unknown_name("parameter", name, self._index) from None
+
+    def with_parameters(self, values: Mapping[str, float]) -> Train:
+        """A copy of the train with some parameter values replaced."""
+        for name in values:
+            self.parameter(name)
+        parameters = tuple(
+            Parameter(p.name, values.get(p.name, p.value), p.unit, p.description)
+            for p in self.parameters
+        )
+        return Train(self.bodies, self.hitches, parameters, self.name)
+
+    @property
+    def wheels(self) -> tuple[Wheel, ...]:
+        """All wheels of all bodies, in coordinate order."""
+        return tuple(wheel for body in self.bodies for wheel in body.wheels)
+
+    # -- checks ------------------------------------------------------------------------
+    def _quantities(self) -> Iterable[tuple[str, sp.Expr, str]]:
+        for body in self.bodies:
+            for wheel in body.wheels:
+                for label, expr in wheel.expressions().items():
+                    kind = {"radius": "length", "roller_angle": "roller"}.get(label, "any")
+                    yield f"body {body.name}: wheel {wheel.name}: {label}", expr, kind
+        for hitch in self.hitches:
+            yield f"hitch {hitch.angle}: b_front", hitch.b_front, "nonnegative"
+            yield f"hitch {hitch.angle}: b_rear", hitch.b_rear, "length"
+
+    def _check_geometry(self) -> None:
+        values = {symbol(p.name): p.value for p in self.parameters}
+        for where, expr, kind in self._quantities():
+            unknown = sorted(str(s) for s in expr.free_symbols if s not in values)
+            if unknown:
+                raise unknown_name(f"{where} ({expr})", unknown[0], self._index)
+            try:
+                number = float(expr.subs(values))
+            except (TypeError, OverflowError):
+                raise MecatrailError(f"{where}: {expr} is not a real number") from None
+            if not math.isfinite(number):
+                raise MecatrailError(f"{where}: {expr} = {number} is not finite")
+            if kind == "length" and number <= 0:
+                raise MecatrailError(f"{where}: {expr} = {number:g} m must be positive")
+            if kind == "nonnegative" and number < 0:
+                raise MecatrailError(f"{where}: {expr} = {number:g} m must not be negative")
+            if kind == "roller" and not abs(number) < math.pi / 2:
+                raise MecatrailError(
+                    f"{where}: {expr} = {number:g} rad ({math.degrees(number):g} deg) must lie "
+                    "in the open interval (-90 deg, 90 deg)"
+                )
+        for body in self.bodies:
+            if not body.wheels:
+                raise MecatrailError(f"body {body.name}: wheels is empty; a body needs wheels")

@@ -1,0 +1,308 @@
+"""Batches of trajectories on the compiled fast path: :func:`simulate_batch`.
+
+Each trajectory has its own parameters, constant inputs and initial state, and its own
+adaptive DOP853 steps (:mod:`mecatrail.simulation.dop853`). Chunks of the batch run in
+threads, as many as numba's thread count (all cores by default), on a compiled function that
+releases the GIL; chunks are handed out as threads finish, so uneven trajectories balance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import sympy as sp
+from numpy.typing import ArrayLike
+
+from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.model.geometry import Train
+from mecatrail.model.presets import Scenario
+from mecatrail.simulation.kernel import FastKernel, load_kernel
+
+#: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
+DEFAULT_GUARD = 2.0
+
+_STATUS = {1: "too many steps", 2: "step size too small", 3: "state not finite"}
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """Trajectories of a batch, as arrays named like :class:`Train.coordinates`.
+
+    Attributes
+    ----------
+    coordinates
+        Names of the coordinates, in the order of the last axis.
+    t
+        Output times ``(k,)`` [s] (empty when none were asked for).
+    q
+        States at ``t``, ``(N, k, n)``.
+    q_end
+        States at the end time, ``(N, n)``.
+    q_abs_max
+        Largest ``|q_i|`` over the accepted steps, ``(N, n)``.
+    status
+        0 for success, else the integrator's failure code, ``(N,)``.
+    steps, rejected
+        Accepted and rejected steps per trajectory, ``(N,)``.
+    """
+
+    coordinates: tuple[str, ...]
+    t: np.ndarray
+    q: np.ndarray
+    q_end: np.ndarray
+    q_abs_max: np.ndarray
+    status: np.ndarray
+    steps: np.ndarray
+    rejected: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.q_end.shape[0])
+
+    def _index(self, name: str) -> int:
+        if name not in self.coordinates:
+            raise unknown_name("coordinate", name, self.coordinates)
+        return self.coordinates.index(name)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Values of coordinate ``name`` at ``t``, ``(N, k)``."""
+        return self.q[:, :, self._index(name)]
+
+    def end(self, name: str) -> np.ndarray:
+        """Values of coordinate ``name`` at the end time, ``(N,)``."""
+        return self.q_end[:, self._index(name)]
+
+    def abs_max(self, name: str) -> np.ndarray:
+        """Largest ``|name|`` along each trajectory, ``(N,)``."""
+        return self.q_abs_max[:, self._index(name)]
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Which trajectories reached the end time, ``(N,)`` bool."""
+        return np.asarray(self.status == 0)
+
+
+def _columns(
+    field: str,
+    names: Sequence[str],
+    given: Mapping[str, ArrayLike],
+    defaults: Mapping[str, float],
+    n: int,
+) -> np.ndarray:
+    out = np.empty((n, len(names)))
+    for name in given:
+        if name not in names:
+            raise unknown_name(field, name, names)
+    for j, name in enumerate(names):
+        if name in given:
+            out[:, j] = given[name]
+        elif name in defaults:
+            out[:, j] = defaults[name]
+        else:
+            raise MecatrailError(f"{field} {name}: no value given and no default")
+    bad = ~np.isfinite(out)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise MecatrailError(f"{field} {names[j]}: value {out[i, j]!r} (row {i}) is not finite")
+    return out
+
+
+def _size(n: int | None, *groups: Mapping[str, ArrayLike] | None) -> int:
+    sizes: dict[int, str] = {}
+    for group in groups:
+        for name, value in (group or {}).items():
+            shape = np.shape(value)
+            if len(shape) > 1:
+                raise MecatrailError(f"{name}: values must be a number or a 1-d array")
+            if shape:
+                sizes.setdefault(shape[0], name)
+    if len(sizes) > 1:
+        (a, name_a), (b, name_b) = list(sizes.items())[:2]
+        raise MecatrailError(f"{name_a} has {a} values but {name_b} has {b}; give equal lengths")
+    found = next(iter(sizes), None)
+    if n is not None and found is not None and n != found:
+        raise MecatrailError(f"n = {n} but the arrays have {found} values")
+    size = n if n is not None else (found if found is not None else 1)
+    if size < 1:
+        raise MecatrailError(f"n: {size} trajectories; need at least 1")
+    return size
+
+
+def _check_lengths(train: Train, names: Sequence[str], values: np.ndarray) -> None:
+    """Every row's lengths positive and roller angles in (-90 deg, 90 deg), as
+    :class:`~mecatrail.geometry.Train` checks one set of values."""
+    for j, name in enumerate(names):
+        if train.parameter(name).unit == "m" and not (values[:, j] > 0).all():
+            i = int(np.argmin(values[:, j] > 0))
+            raise MecatrailError(
+                f"parameter {name}: length {values[i, j]!r} m (row {i}) must be positive"
+            )
+    columns = {name: values[:, j] for j, name in enumerate(names)}
+    for wheel in train.wheels:
+        if wheel.roller_angle.is_number:
+            continue
+        symbols = sorted(wheel.roller_angle.free_symbols, key=str)
+        angle = sp.lambdify(symbols, wheel.roller_angle, modules="numpy")
+        row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
+        bad = ~(np.abs(row_values) < np.pi / 2)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise MecatrailError(
+                f"wheel {wheel.name}: roller_angle {wheel.roller_angle} = {row_values[i]:g} rad "
+                f"(row {i}) must lie in the open interval (-90 deg, 90 deg)"
+            )
+
+
+def run_rows(
+    kernel: FastKernel,
+    q0: np.ndarray,
+    p: np.ndarray,
+    u: np.ndarray,
+    t_end: float,
+    t_eval: np.ndarray,
+    *,
+    rtol: float,
+    atol: float,
+    guard: float,
+    max_steps: int,
+    threads: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate the rows of ``q0`` (overwritten by the final states) in chunks on threads.
+
+    Returns ``(q_end, q_out, q_abs_max, info)``; ``progress`` is called with the number of
+    rows each finished chunk held.
+    """
+    n_rows, n = q0.shape
+    q_out = np.empty((n_rows, t_eval.shape[0], n))
+    q_max = np.empty((n_rows, n))
+    info = np.zeros((n_rows, 3), dtype=np.int64)
+    workers = max(1, threads if threads is not None else numba.get_num_threads())
+    chunk = max(32, min(2048, math.ceil(n_rows / (8 * workers))))
+    bounds = [(a, min(a + chunk, n_rows)) for a in range(0, n_rows, chunk)]
+    run = kernel.module.simulate_rows
+    args = (kernel.layout, q0, p, u, float(t_end), t_eval, rtol, atol, guard, max_steps)
+
+    def work(a: int, b: int) -> int:
+        run(*args, q_out, q_max, info, a, b)
+        return b - a
+
+    if workers == 1 or len(bounds) == 1:
+        for a, b in bounds:
+            done = work(a, b)
+            if progress is not None:
+                progress(done)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(work, a, b) for a, b in bounds]
+            for future in as_completed(futures):
+                done = future.result()
+                if progress is not None:
+                    progress(done)
+    return q0, q_out, q_max, info
+
+
+def simulate_batch(
+    source: Scenario | Train,
+    n: int | None = None,
+    *,
+    parameters: Mapping[str, ArrayLike] | None = None,
+    inputs: Mapping[str, ArrayLike] | None = None,
+    initial: Mapping[str, ArrayLike] | None = None,
+    independent: Sequence[str] | None = None,
+    t_end: float | None = None,
+    t_eval: ArrayLike | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    guard: float = DEFAULT_GUARD,
+    max_steps: int = 100_000,
+    threads: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> BatchResult:
+    """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
+
+    Parameters
+    ----------
+    source
+        A scenario (its train, independent velocities, inputs, initial values and ``t_end``
+        are the defaults) or a train.
+    n
+        Number of trajectories; default: the length of the arrays given, else 1.
+    parameters, inputs, initial
+        Values by name, each a number (the same for all) or an array of ``N``. Parameters
+        default to the train's, inputs and initial values to the scenario's; other
+        coordinates start at 0 and trailer positions always follow from the hitch (eq. 23).
+    independent
+        Names of the independent velocities (default: the scenario's, else the train's
+        default choice).
+    t_end, t_eval
+        End time [s] (default: the scenario's) and output times in ``[0, t_end]``.
+    rtol, atol, guard, max_steps
+        Tolerances of DOP853, the step guard [rad] (0 for none) and the step limit.
+    threads
+        Threads to run on (default: numba's thread count, all cores).
+    progress
+        Called with the number of trajectories each finished chunk held.
+
+    Raises
+    ------
+    MecatrailError
+        For an unknown name, a value that is not finite, a length that is not positive,
+        arrays of unequal lengths, or a trailer position given as initial value.
+    """
+    scenario = source if isinstance(source, Scenario) else Scenario(source, t_end=math.nan)
+    train = scenario.train
+    if independent is None and scenario.independent:
+        independent = scenario.independent
+    end = scenario.t_end if t_end is None else float(t_end)
+    if not (math.isfinite(end) and end >= 0):
+        raise MecatrailError(f"t_end: {end!r} must be a finite time >= 0 s")
+    times = np.zeros(0) if t_eval is None else np.asarray(t_eval, dtype=float).ravel()
+    if times.size and (np.any(np.diff(times) < 0) or times[0] < 0 or times[-1] > end):
+        raise MecatrailError(f"t_eval: times must increase and lie in [0, {end:g}] s")
+    kernel = load_kernel(train, independent)
+    size = _size(n, parameters, inputs, initial)
+    for name in initial or {}:
+        if name in kernel.hitched:
+            raise MecatrailError(
+                f"initial value {name}: a trailer position follows from the hitch closure "
+                "(eq. 23); leave it out"
+            )
+    p = _columns("parameter", kernel.parameters, parameters or {}, train.parameter_values, size)
+    _check_lengths(train, kernel.parameters, p)
+    u = _columns("input", kernel.independent, inputs or {}, dict(scenario.inputs), size)
+    start = {name: 0.0 for name in kernel.coordinates} | dict(scenario.initial)
+    q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)
+    q_end, q_out, q_max, info = run_rows(
+        kernel,
+        q0,
+        p,
+        u,
+        end,
+        times,
+        rtol=rtol,
+        atol=atol,
+        guard=guard,
+        max_steps=max_steps,
+        threads=threads,
+        progress=progress,
+    )
+    return BatchResult(
+        coordinates=kernel.coordinates,
+        t=times,
+        q=q_out,
+        q_end=q_end,
+        q_abs_max=q_max,
+        status=info[:, 0].copy(),
+        steps=info[:, 1].copy(),
+        rejected=info[:, 2].copy(),
+    )
+
+
+def status_message(code: int) -> str:
+    """What a nonzero :attr:`BatchResult.status` means."""
+    return _STATUS.get(int(code), "success" if code == 0 else f"unknown status {code}")

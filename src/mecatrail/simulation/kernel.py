@@ -1,0 +1,172 @@
+"""Build, cache and load the compiled kernel module of a train.
+
+The first use of a train on a machine derives ``G(q)`` with SymPy, generates the kernel
+module (:mod:`mecatrail.numeric.kernel`: the integrator template with the train's kinematics
+inserted) and writes it to the cache directory; numba compiles it on first call and caches
+the machine code beside it (``cache=True``). Later processes find the module by a hash of
+the key of :mod:`mecatrail.numeric.cache` (the train's structure, the source of every
+module that produced the kernel, SymPy's, NumPy's and numba's versions) and skip both SymPy
+and compilation. Parameter values do not enter the key: the kernel takes them as an array.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from mecatrail.model.geometry import Train
+from mecatrail.numeric import cache
+from mecatrail.numeric.cache import DERIVATION
+from mecatrail.simulation.dop853 import layout as integrator_layout
+
+#: What a compiled kernel is produced by: the derivation, the generator, the integrator.
+_SOURCES = (*DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/kernel.py")
+_PREFIX = "# mecatrail kernel "
+
+
+def train_key(train: Train, independent: Sequence[str] | None) -> str:
+    """The cache key of the kernel of ``train`` (:func:`mecatrail.numeric.cache.key`)."""
+    return _train_key(train, None if independent is None else tuple(independent))
+
+
+@lru_cache(maxsize=256)
+def _train_key(train: Train, independent: tuple[str, ...] | None) -> str:
+    return cache.key(train, independent, _SOURCES, "kernel")
+
+
+@dataclass(frozen=True, eq=False)
+class FastKernel:
+    """The compiled kernel module of a train, with the names of its array slots.
+
+    Attributes
+    ----------
+    coordinates, independent, parameters
+        Names in the order of the arrays ``q``, ``u`` and ``p``.
+    hitched
+        Coordinates set by the hitch closure (trailer positions).
+    guarded
+        Coordinates ``G(q)`` depends on; the step guard watches their rates.
+    layout
+        The layout vector of :func:`mecatrail.simulation.dop853.layout`.
+    path
+        The generated module on disk.
+    origin
+        ``"generated"`` (SymPy ran in this process) or ``"cache"`` (read from disk).
+    module
+        The compiled module: ``simulate_rows`` and the rest of
+        :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
+    """
+
+    coordinates: tuple[str, ...]
+    independent: tuple[str, ...]
+    parameters: tuple[str, ...]
+    hitched: tuple[str, ...]
+    guarded: tuple[str, ...]
+    layout: np.ndarray
+    path: Path
+    origin: str
+    module: ModuleType
+
+
+def _generate(train: Train, independent: Sequence[str] | None, path: Path) -> None:
+    from mecatrail.analysis.kinematics import solve
+    from mecatrail.numeric.kernel import generate_kernel, module_source
+
+    kernel = generate_kernel(solve(train, independent))
+    meta = {
+        "coordinates": kernel.coordinates,
+        "independent": kernel.independent,
+        "parameters": kernel.parameters,
+        "hitched": kernel.hitched,
+        "guarded": kernel.guarded,
+        "n_const": kernel.n_const,
+        "active": kernel.active,
+        "linear": kernel.linear,
+        "linear_const": kernel.linear_const,
+    }
+    header = (
+        f"{_PREFIX}{json.dumps(meta)}\n"
+        f"# generated for train {train.name!r} by mecatrail.numeric.kernel; do not edit\n"
+    )
+    template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
+    cache.write_atomic(path, module_source(kernel, template, header).encode())
+
+
+def _read_meta(path: Path) -> dict[str, Any] | None:
+    try:
+        with path.open(encoding="utf-8") as handle:
+            first = handle.readline()
+    except OSError:
+        return None
+    if not first.startswith(_PREFIX):
+        return None
+    meta: dict[str, Any] = json.loads(first[len(_PREFIX) :])
+    return meta
+
+
+def _import(path: Path, name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:  # pragma: no cover - a .py path always has one
+        raise ImportError(f"cannot import the kernel {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def load_kernel(train: Train, independent: Sequence[str] | None = None) -> FastKernel:
+    """The compiled kernel of ``train`` for the independent velocities ``independent``.
+
+    Memoized in the process; across processes, the generated module and numba's machine
+    code come from the cache directory.
+    """
+    key = train_key(train, independent)
+    kernel = _LOADED.get(key)
+    if kernel is None:
+        kernel = _LOADED[key] = _load(train, independent, key)
+    return kernel
+
+
+_LOADED: dict[str, FastKernel] = {}
+
+
+def _load(train: Train, independent: Sequence[str] | None, key: str) -> FastKernel:
+    name = f"mecatrail_kernel_{key}"
+    path = cache.cache_dir() / "kernels" / f"{name}.py"
+    meta = _read_meta(path)
+    origin = "cache"
+    if meta is None:
+        _generate(train, independent, path)
+        meta = _read_meta(path)
+        origin = "generated"
+        if meta is None:  # pragma: no cover - we just wrote it
+            raise OSError(f"kernel cache: could not read back {path}")
+    module = _import(path, name)
+    guarded = [meta["coordinates"].index(g) for g in meta["guarded"]]
+    lay = integrator_layout(
+        meta["n_const"],
+        list(meta["active"]),
+        list(meta["linear"]),
+        list(meta["linear_const"]),
+        [meta["active"].index(g) for g in guarded],
+    )
+    return FastKernel(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["parameters"]),
+        hitched=tuple(meta["hitched"]),
+        guarded=tuple(meta["guarded"]),
+        layout=lay,
+        path=path,
+        origin=origin,
+        module=module,
+    )
