@@ -22,12 +22,10 @@ from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 
+from mecatrail.core import names
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train, WheelKind
 from mecatrail.simulation.trajectory import Trajectory
-
-_GREEK = {"psi", "alpha", "chi", "phi", "theta", "delta", "rho", "varphi", "omega"}
-_TEX = {"phi": "varphi"}
 
 #: Matplotlib settings of every figure mecatrail writes.
 STYLE: dict[str, Any] = {
@@ -62,20 +60,9 @@ def style() -> Iterator[None]:
 
 
 def label(name: str) -> str:
-    r"""The symbol of ``name`` in mathtext: ``"theta1_dot"`` -> ``$\dot{\theta}_{1}$``,
-    ``"x_S"`` -> ``$x_{S}$``, ``"psi"`` -> ``$\psi$``."""
-    dot = name.endswith(DOT)
-    base = name[: -len(DOT)] if dot else name
-    head, _, sub = base.partition("_")
-    if not sub:
-        stripped = head.rstrip("0123456789")
-        head, sub = stripped, head[len(stripped) :]
-    if head in _GREEK:
-        head = "\\" + _TEX.get(head, head)
-    text = f"\\dot{{{head}}}" if dot else head
-    if sub:
-        text += f"_{{{sub}}}"
-    return f"${text}$"
+    r"""The symbol of ``name`` in mathtext, from the name table: ``"theta1_dot"`` ->
+    ``$\dot{\theta}_{1}$``, ``"x_S"`` -> ``$x_{S}$``, ``"psi"`` -> ``$\psi$``."""
+    return names.label(name)
 
 
 def unit(trajectory: Trajectory, name: str) -> str:

@@ -6,69 +6,23 @@ symbols: ``phi1_dot`` -> ``\\dot{\\varphi}_{1}``, ``x_S`` -> ``x_{S}``, ``rho`` 
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 
 import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics
-from mecatrail.core.symbols import DOT
-
-_GREEK = {
-    "alpha",
-    "beta",
-    "gamma",
-    "delta",
-    "epsilon",
-    "zeta",
-    "eta",
-    "theta",
-    "iota",
-    "kappa",
-    "lambda",
-    "mu",
-    "nu",
-    "xi",
-    "pi",
-    "rho",
-    "sigma",
-    "tau",
-    "upsilon",
-    "phi",
-    "chi",
-    "psi",
-    "omega",
-}
-_VARIANTS = {"phi": r"\varphi"}
+from mecatrail.core import names
 
 
 def latex_name(name: str) -> str:
-    """LaTeX for a mecatrail name.
+    """LaTeX for a mecatrail name, from the name table (:func:`mecatrail.core.names.latex`).
 
     Examples
     --------
     >>> latex_name("phi1_dot"), latex_name("theta2_1"), latex_name("b_S"), latex_name("psi")
     ('\\\\dot{\\\\varphi}_{1}', '\\\\theta_{2,1}', 'b_{S}', '\\\\psi')
     """
-    if name.endswith(DOT):
-        inner = latex_name(name[: -len(DOT)])
-        base, sep, sub = inner.partition("_")
-        return rf"\dot{{{base}}}{sep}{sub}"
-    head, _, tail = name.partition("_")
-    match = re.fullmatch(r"([A-Za-z]+?)(\d*)", head)
-    letters, digits = (match.group(1), match.group(2)) if match else (head, "")
-    if letters in _GREEK:
-        base = _VARIANTS.get(letters, "\\" + letters)
-    elif len(letters) > 1 and letters.startswith("V"):
-        base = "V"
-        tail = letters[1:] + ("_" + tail if tail else "")
-    else:
-        base = letters
-    parts = [p for p in (digits, tail.replace("_", ",")) if p]
-    if tail.startswith(("xi", "eta")) and not digits:
-        word, _, rest = tail.partition("_")
-        parts = ["\\" + word + (" " + rest if rest else "")]
-    return base + ("_{" + ",".join(parts) + "}" if parts else "")
+    return names.latex(name)
 
 
 def _names(expr: sp.Expr) -> dict[sp.Symbol, str]:
