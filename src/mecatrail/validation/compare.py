@@ -16,7 +16,6 @@ percentage of the mean wheel-centre speed.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -188,10 +187,12 @@ def compare(
         Deviations per quantity, slip per wheel, the two runs.
     """
     options = options or PhysicsOptions()
-    chosen = motion if isinstance(motion, Plan) else plan(scenario, motion, speed=speed, t_end=t_end)
+    chosen = (
+        motion if isinstance(motion, Plan) else plan(scenario, motion, speed=speed, t_end=t_end)
+    )
     times = sample_times(chosen.t_end, dt)
     initial = _initial(scenario)
-    ideal = simulate(scenario, chosen.functions(), t_eval=times, rtol=1e-9, atol=1e-11)
+    ideal = simulate(scenario, chosen.functions(), t_eval=list(times), rtol=1e-9, atol=1e-11)
     train = scenario.train
     lead = train.bodies[0]
     heading_rate = lead.heading + DOT
@@ -200,7 +201,9 @@ def compare(
     rates = {f"{w}_dot": ideal[f"{w}_dot"] for w in pm.driven}
     if yaw_servo:
         rates[heading_rate] = ideal[heading_rate]
-    start = {n: ideal[n][0] for n in (*lead.position, lead.heading, *(h.angle for h in train.hitches))}
+    start = {
+        n: ideal[n][0] for n in (*lead.position, lead.heading, *(h.angle for h in train.hitches))
+    }
     start.update({k: v for k, v in initial.items() if k in start})
     contact = run(pm, times, rates, start)
     distance = _distance(ideal)
@@ -211,7 +214,9 @@ def compare(
     def add(quantity: str, unit: str, err: np.ndarray) -> None:
         k = int(np.argmax(err))
         pct = 100.0 * float(err[k]) / distance if unit == "m" and distance > 0 else None
-        deviations.append(Deviation(quantity, unit, float(err[k]), float(t[k]), float(err[-1]), pct))
+        deviations.append(
+            Deviation(quantity, unit, float(err[k]), float(t[k]), float(err[-1]), pct)
+        )
         errors[quantity] = err
 
     def delta(name: str, source: str = "contact") -> np.ndarray:

@@ -236,7 +236,7 @@ def run(
     rears = [float(h.b_rear.subs(values)) for h in train.hitches]
     _place(pm, data, initial)
     dt = model.opt.timestep
-    for _ in range(int(round(pm.options.settle / dt))):
+    for _ in range(round(pm.options.settle / dt)):
         data.ctrl[:] = 0.0
         mj.mj_step(model, data)
     start = data.time
@@ -250,7 +250,11 @@ def run(
 
     def record() -> None:
         pose = _pose(pm, data, rears)
-        for key in [train.bodies[0].heading, *train.derived_angles, *(h.angle for h in train.hitches)]:
+        for key in [
+            train.bodies[0].heading,
+            *train.derived_angles,
+            *(h.angle for h in train.hitches),
+        ]:
             if key in unwrap:
                 pose[key] += 2 * math.pi * round((unwrap[key] - pose[key]) / (2 * math.pi))
             unwrap[key] = pose[key]

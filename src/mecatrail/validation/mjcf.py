@@ -118,7 +118,9 @@ def _barrel(spec: WheelSpec, options: PhysicsOptions) -> np.ndarray:
 
 
 def _inertia_box(mass: float, a: float, b: float, c: float) -> str:
-    return _vec([mass * (b * b + c * c) / 12, mass * (a * a + c * c) / 12, mass * (a * a + b * b) / 12])
+    return _vec(
+        [mass * (b * b + c * c) / 12, mass * (a * a + c * c) / 12, mass * (a * a + b * b) / 12]
+    )
 
 
 def _wheel_xml(spec: WheelSpec, options: PhysicsOptions, height: float, indent: str) -> list[str]:
@@ -187,7 +189,9 @@ def _body_xml(
         centre = (0.0, 0.0)
         half_x = max(max(abs(v) for v in xs), 0.5 * max(abs(v) for v in ys), 0.05)
     else:
-        rear = float(train.hitches[k - 1].b_rear.subs({symbol(p.name): p.value for p in train.parameters}))
+        rear = float(
+            train.hitches[k - 1].b_rear.subs({symbol(p.name): p.value for p in train.parameters})
+        )
         centre = (-rear, 0.0)
         half_x = max(0.5 * rear, 0.05)
     half_y = max(max(abs(v) for v in ys) - 0.3 * max(s.radius for s in own), 0.05)

@@ -67,7 +67,11 @@ class Plan:
 
     def functions(self) -> dict[str, Callable[[float], float]]:
         """The ramped inputs as functions of time."""
-        return {name: (lambda t, v=value: v * ramp(t)) for name, value in self.inputs}
+
+        def scaled(value: float) -> Callable[[float], float]:
+            return lambda t: value * ramp(t)
+
+        return {name: scaled(value) for name, value in self.inputs}
 
 
 def wheel_speed(traj: Trajectory) -> np.ndarray:

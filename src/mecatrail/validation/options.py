@@ -115,7 +115,7 @@ class PhysicsOptions:
                 value=self.solref,
                 allowed=f"timeconst >= {2 * self.timestep:g} s",
             )
-        if len(self.solimp) != 3 or not all(0 < v for v in self.solimp):
+        if len(self.solimp) != 3 or not all(v > 0 for v in self.solimp):
             raise MecatrailError(
                 f"solimp: {self.solimp!r} is not (dmin, dmax, width)",
                 field="solimp",

@@ -79,7 +79,9 @@ def mesh_vertices(sigma: np.ndarray, r: np.ndarray, around: int) -> np.ndarray:
     :math:`(r_i\cos\omega_j, r_i\sin\omega_j, \sigma_i)`, shape ``(stations * around, 3)``."""
     omega = np.linspace(0.0, 2.0 * math.pi, around, endpoint=False)
     ring = np.stack([np.cos(omega), np.sin(omega)], axis=1)
-    rows = [np.column_stack([ri * ring, np.full(around, si)]) for si, ri in zip(sigma, r, strict=True)]
+    rows = [
+        np.column_stack([ri * ring, np.full(around, si)]) for si, ri in zip(sigma, r, strict=True)
+    ]
     return np.concatenate(rows)
 
 

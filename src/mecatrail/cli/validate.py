@@ -1,0 +1,113 @@
+"""``mecatrail validate``: the ideal model against contact physics (MuJoCo, rollers and all).
+
+::
+
+    mecatrail validate PRESET_OR_FILE [--motion NAME] [--rollers N] [--friction MU]
+        [--t-end T] [--speed V] [--timestep DT] [--output REPORT.json] [--plot DIR]
+    mecatrail validate PRESET_OR_FILE --export-mjcf FILE.xml
+
+Prints, per motion, a table (quantity, max deviation, at time, final) and writes the report
+as JSON. Without ``--motion`` it runs the standard set: the train's example and every stress
+motion its lead body can make. ``--export-mjcf`` only writes the generated model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from mecatrail.cli.common import add_source, load_source
+from mecatrail.core.errors import MecatrailError
+
+_MOTIONS = ("paper", "forward", "sideways", "diagonal", "rotation")
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``validate`` subcommand."""
+    parser = subparsers.add_parser(
+        "validate",
+        help="compare the ideal kinematics with a MuJoCo contact model (needs [physics])",
+        description=__doc__.split("\n\n")[0],
+    )
+    add_source(parser)
+    parser.add_argument(
+        "--motion",
+        choices=_MOTIONS,
+        help="one motion (default: the standard set, all of them the train can make)",
+    )
+    parser.add_argument("--rollers", type=int, metavar="N", help="rollers per wheel (12)")
+    parser.add_argument("--friction", type=float, metavar="MU", help="friction coefficient (1)")
+    parser.add_argument("--timestep", type=float, metavar="DT", help="MuJoCo step [s] (0.001)")
+    parser.add_argument(
+        "--speed", type=float, default=0.2, metavar="V",
+        help="largest wheel-centre speed of the lead body [m/s] (0.2)",
+    )  # fmt: skip
+    parser.add_argument("--t-end", type=float, metavar="T", help="duration of each motion [s]")
+    parser.add_argument("--output", metavar="REPORT.json", help="write the report (JSON)")
+    parser.add_argument("--plot", metavar="DIR", help="write overlay figures into DIR")
+    parser.add_argument(
+        "--export-mjcf", metavar="FILE.xml", help="write the generated MuJoCo model and stop"
+    )
+    parser.set_defaults(handler=handler)
+
+
+def _finite(value: float | None, option: str) -> None:
+    if value is not None and not math.isfinite(value):
+        raise MecatrailError(f"{option}: {value!r} is not finite", field=option, value=value)
+
+
+def handler(args: argparse.Namespace) -> int:
+    """Run ``validate``."""
+    from mecatrail.validation.compare import compare, standard, write_report
+    from mecatrail.validation.engine import compile_model
+    from mecatrail.validation.options import PhysicsOptions
+
+    for option in ("friction", "timestep", "speed", "t_end"):
+        _finite(getattr(args, option), f"--{option.replace('_', '-')}")
+    scenario = load_source(args.source)
+    changes = {
+        k: v
+        for k, v in (
+            ("rollers", args.rollers),
+            ("friction", args.friction),
+            ("timestep", args.timestep),
+        )
+        if v is not None
+    }
+    if "timestep" in changes:
+        changes["solref"] = (max(0.01, 2 * changes["timestep"]), 1.0)
+    options = PhysicsOptions(**changes)
+    if args.export_mjcf:
+        if args.output or args.plot or args.motion:
+            raise MecatrailError(
+                "--export-mjcf writes the model and does nothing else; leave out --motion, "
+                "--output and --plot", field="--export-mjcf", value=args.export_mjcf,
+            )  # fmt: skip
+        pm = compile_model(scenario.train, options)
+        Path(args.export_mjcf).write_text(pm.xml)
+        print(f"wrote {args.export_mjcf}")
+        return 0
+    if args.output and not args.output.endswith(".json"):
+        raise MecatrailError(
+            f"--output: {args.output!r} must end in .json", field="--output", value=args.output,
+            allowed="a .json file",
+        )  # fmt: skip
+    if args.motion:
+        results = [compare(scenario, args.motion, options, speed=args.speed, t_end=args.t_end)]
+    else:
+        results = standard(scenario, options, speed=args.speed, t_end=args.t_end)
+    for result in results:
+        print(result.table())
+        print()
+    if args.output:
+        write_report(results, args.output)
+        print(f"wrote {args.output}")
+    if args.plot:
+        from mecatrail.validation.figures import overlay
+
+        for result in results:
+            for path in overlay(result, args.plot):
+                print(f"wrote {path}")
+    return 0

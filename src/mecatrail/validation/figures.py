@@ -1,0 +1,105 @@
+"""Figures of a comparison (ideal against contact model) and a top view of the generated model.
+
+Drawn with Matplotlib from the runs and from the compiled model's geoms (no OpenGL needed).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mecatrail.validation.compare import Comparison
+from mecatrail.validation.engine import PhysicsModel, _mujoco
+from mecatrail.validation.inspect import geom_points
+
+
+def overlay(comparison: Comparison, directory: str | Path) -> list[Path]:
+    """Write ``<train>-<motion>-path.png`` (top view of both runs) and ``...-time.png`` (the
+    compared quantities and their deviations against time) into ``directory``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    train = comparison.ideal.train
+    stem = f"{train.name or 'train'}-{comparison.motion.name}"
+    ideal, contact = comparison.ideal, comparison.contact
+    fig, ax = plt.subplots(figsize=(5, 5))
+    for body in train.bodies:
+        x, y = body.position
+        ax.plot(ideal[x], ideal[y], "-", label=f"{body.name} ideal")
+        ax.plot(contact[x], contact[y], "--", label=f"{body.name} contact")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{stem}: paths", fontsize=9)
+    path_png = out / f"{stem}-path.png"
+    fig.savefig(path_png, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    angles = [train.bodies[0].heading, *(h.angle for h in train.hitches)]
+    fig, axes = plt.subplots(len(angles) + 1, 1, figsize=(6, 2.2 * (len(angles) + 1)), sharex=True)
+    axes = np.atleast_1d(axes)
+    for ax, name in zip(axes, angles, strict=False):
+        ax.plot(ideal.t, ideal[name], "-", label=f"{name} ideal")
+        ax.plot(contact.t, contact[name], "--", label=f"{name} contact")
+        ax.set_ylabel(f"{name} [rad]")
+        ax.legend(fontsize=8)
+    last = axes[-1]
+    for quantity, err in comparison.errors.items():
+        last.plot(contact.t, err, label=quantity)
+    last.set_ylabel("deviation [m, rad]")
+    last.set_xlabel("t [s]")
+    last.legend(fontsize=8)
+    time_png = out / f"{stem}-time.png"
+    fig.savefig(time_png, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return [path_png, time_png]
+
+
+def top_view(pm: PhysicsModel, path: str | Path) -> Path:
+    """Draw the generated model from above (rollers from their mesh vertices, other geoms as
+    their footprints) and write it to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from scipy.spatial import ConvexHull
+
+    mj = _mujoco()
+    model = pm.model
+    data = mj.MjData(model)
+    mj.mj_forward(model, data)
+    fig, ax = plt.subplots(figsize=(6, 6))
+    for pts in geom_points(pm, data).values():
+        hull = ConvexHull(pts[:, :2])
+        poly = pts[hull.vertices, :2]
+        ax.fill(poly[:, 0], poly[:, 1], color=(0.9, 0.5, 0.1), alpha=0.5, lw=0.5, ec="k")
+    for g in range(model.ngeom):
+        kind = int(model.geom_type[g])
+        if kind in (int(mj.mjtGeom.mjGEOM_BOX), int(mj.mjtGeom.mjGEOM_CYLINDER)):
+            size = model.geom_size[g]
+            rot = data.geom_xmat[g].reshape(3, 3)
+            if kind == int(mj.mjtGeom.mjGEOM_BOX):
+                corners = np.array([[sx, sy, 0] for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1))])
+                local = corners * size
+            else:  # a cylinder seen from above: its axial section
+                local = np.array([[size[0], 0, size[1]], [size[0], 0, -size[1]],
+                                  [-size[0], 0, -size[1]], [-size[0], 0, size[1]]])  # fmt: skip
+            pts = data.geom_xpos[g] + local @ rot.T
+            ax.fill(pts[:, 0], pts[:, 1], color=(0.5, 0.5, 0.6), alpha=0.35, lw=0.5, ec="k")
+        elif kind == int(mj.mjtGeom.mjGEOM_CAPSULE):
+            a = data.geom_xpos[g] + data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g][1]
+            b = 2 * data.geom_xpos[g] - a
+            ax.plot([a[0], b[0]], [a[1], b[1]], "k-", lw=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{pm.train.name or 'train'}: generated MuJoCo model, top view", fontsize=9)
+    out = Path(path)
+    fig.savefig(out, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return out
