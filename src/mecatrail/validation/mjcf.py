@@ -251,7 +251,7 @@ def mjcf(train: Train, options: PhysicsOptions | None = None, *, yaw_servo: bool
     --------
     >>> from mecatrail.model.presets import preset
     >>> text = mjcf(preset("four-mecanum").train, PhysicsOptions(rollers=8))
-    >>> text.count('class="roller"'), text.count("<velocity ")
+    >>> text.count('class="roller" type="mesh"'), text.count("<velocity ")
     (32, 4)
     """
     options = options or PhysicsOptions()
