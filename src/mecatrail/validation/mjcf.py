@@ -123,9 +123,14 @@ def _inertia_box(mass: float, a: float, b: float, c: float) -> str:
     )
 
 
-def _wheel_xml(spec: WheelSpec, options: PhysicsOptions, height: float, indent: str) -> list[str]:
-    """A hub or wheel body at ``spec.position``, ``height`` above or below its body's frame."""
+def _wheel_xml(
+    spec: WheelSpec, options: PhysicsOptions, height: float, shift: float, indent: str
+) -> list[str]:
+    """A hub or wheel body at ``spec.position`` (moved by ``shift`` along xi: a trailer's frame
+    is at its hitch joint, ``b_rear`` ahead of the axle centre the positions refer to),
+    ``height`` above or below its body's frame."""
     x, y = spec.position
+    x += shift
     r = spec.radius
     width = 0.5 * r
     m = options.mass_wheel
@@ -203,7 +208,7 @@ def _body_xml(
         f'pos="{_vec([*centre, 0])}" size="{_vec([half_x, half_y, plate / 2])}"/>',
     ]
     for spec in own:
-        lines += _wheel_xml(spec, options, spec.radius - height, indent)
+        lines += _wheel_xml(spec, options, spec.radius - height, centre[0], indent)
     if lead and len(own) < 3:
         lead_radius = max(s.radius for s in own)
         ball = 0.5 * lead_radius
