@@ -26,7 +26,9 @@ def main() -> None:
     ]
     cases += [(f"friction={mu:g}", PhysicsOptions(friction=mu)) for mu in (0.3, 0.1, 0.05, 0.02)]
     print(f"four-mecanum, motion {motion}, {t_end:g} s at 0.2 m/s\n")
-    print("| case | C max [% of distance] | C final [m] | psi max [rad] | slip rms [m/s] | wall [s] |")
+    print(
+        "| case | C max [% of distance] | C final [m] | psi max [rad] | slip rms [m/s] | wall [s] |"
+    )
     print("|---|---|---|---|---|---|")
     for label, options in cases:
         start = time.perf_counter()

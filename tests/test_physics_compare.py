@@ -110,3 +110,17 @@ def test_cli_bad_input_is_one_line(
     assert main(["validate", "four-mecanum", "--t-end", "0.5", *extra]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and word in err
+
+
+@pytest.mark.slow
+def test_paper_plan_keeps_the_path_and_runs_past_the_example_end() -> None:
+    """The example slowed to 0.2 m/s takes 1/scale as long: same path, longer time; a run
+    longer than the example's own 10 s works (differential-trailer: casters, cylinders)."""
+    from mecatrail.validation.motions import plan
+
+    slow = plan(preset("four-mecanum-trailer"), "paper")
+    assert slow.t_end == pytest.approx(10.0 / slow.scale)
+    c = compare(preset("differential-trailer"), "paper", t_end=11.0, speed=0.1, dt=0.05)
+    assert c.ideal.t[-1] == pytest.approx(11.0)
+    assert c.deviation("C").percent < 5.0  # type: ignore[operator]
+    assert c.deviation("alpha").max < 0.1

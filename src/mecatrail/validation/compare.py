@@ -192,7 +192,9 @@ def compare(
     )
     times = sample_times(chosen.t_end, dt)
     initial = _initial(scenario)
-    ideal = simulate(scenario, chosen.functions(), t_eval=list(times), rtol=1e-9, atol=1e-11)
+    ideal = simulate(
+        scenario, chosen.functions(), t_end=chosen.t_end, t_eval=list(times), rtol=1e-9, atol=1e-11
+    )
     train = scenario.train
     lead = train.bodies[0]
     heading_rate = lead.heading + DOT

@@ -1,8 +1,8 @@
 r"""The motions the ideal and the contact model are compared along.
 
 * ``paper`` -- the preset's (or train file's) own example, the paper's Figs. 4-7 or 8-10:
-  its constant independent velocities scaled down so no wheel centre of the lead body moves
-  faster than ``speed``; the same path therefore takes ``1 / scale`` times as long.
+  its constant independent velocities scaled so the fastest wheel centre of the lead body
+  moves at ``speed``; the same path therefore takes ``1 / scale`` times as long.
 * ``forward``, ``sideways``, ``diagonal`` -- the lead body translating at ``speed`` along its
   :math:`\xi` axis, its :math:`\eta` axis, and at 45 degrees between them;
 * ``rotation`` -- turning on the spot about C, its farthest wheel centre at ``speed``.
@@ -54,7 +54,7 @@ class Plan:
     t_end
         Duration [s].
     scale
-        Factor applied to the example's inputs (``paper``), else 1.
+        Factor applied to the example's inputs (``paper``; below 1 slows it down), else 1.
     description
         One line.
     """
@@ -138,7 +138,7 @@ def plan(
             )  # fmt: skip
         probe = simulate(scenario, t_end=1.0, dt=0.25)
         fastest = float(np.max(wheel_speed(probe)))
-        scale = min(1.0, speed / fastest) if fastest > 0 else 1.0
+        scale = speed / fastest if fastest > 0 else 1.0
         inputs = tuple((n, v * scale) for n, v in scenario.inputs)
         duration = t_end if t_end is not None else scenario.t_end / scale
         return Plan(motion, inputs, duration, scale, f"{scenario.description}, x{scale:.3g}")
