@@ -26,6 +26,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from mecatrail.analysis.body import twist, wheel_rates
     from mecatrail.analysis.kinematics import Kinematics, solve
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
@@ -75,6 +76,8 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "solve",
+    "twist",
+    "wheel_rates",
     "write",
 ]
 
@@ -94,6 +97,8 @@ _LAZY = {
          "mecanum", "omni"),
         "mecatrail.model.geometry",
     ),
+    "twist": "mecatrail.analysis.body",
+    "wheel_rates": "mecatrail.analysis.body",
     "Kinematics": "mecatrail.analysis.kinematics",
     "solve": "mecatrail.analysis.kinematics",
     "PRESETS": "mecatrail.model.presets",

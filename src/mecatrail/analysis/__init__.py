@@ -6,6 +6,9 @@ from mecatrail.core.lazy import exports
 __getattr__, __dir__ = exports(
     __name__,
     {
+        "body_map": "mecatrail.analysis.body",
+        "twist": "mecatrail.analysis.body",
+        "wheel_rates": "mecatrail.analysis.body",
         "Kinematics": "mecatrail.analysis.kinematics",
         "solve": "mecatrail.analysis.kinematics",
         "Analysis": "mecatrail.analysis.report",

@@ -18,6 +18,8 @@ from mecatrail.constraints.derive import Constraints, derive
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
+from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import as_scenario, as_train
 
 _RANK_TOL = 1e-9
 _TRIGSIMP_OPS = 24
@@ -155,18 +157,21 @@ def _numeric_system(
 
 
 def solve(
-    train_or_constraints: Train | Constraints,
+    source: Train | Constraints | Scenario | str,
     independent: Sequence[str] | None = None,
 ) -> Kinematics:
     """Solve the constraints for ``q_dot = G(q) u`` (memoized per train and choice).
 
-    See :func:`solve_uncached` for the parameters.
+    ``source`` is a train, its derived constraints, a scenario or a preset name; a scenario's
+    independent velocities are the default. See :func:`solve_uncached` for the rest.
     """
-    train = (
-        train_or_constraints.train
-        if isinstance(train_or_constraints, Constraints)
-        else train_or_constraints
-    )
+    if isinstance(source, Constraints):
+        train = source.train
+    else:
+        scenario = as_scenario(source) if not isinstance(source, Train) else None
+        train = as_train(source)
+        if independent is None and scenario is not None and scenario.independent:
+            independent = scenario.independent
     return _solve_cached(train, None if independent is None else tuple(independent))
 
 

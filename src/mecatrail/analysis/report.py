@@ -19,6 +19,7 @@ Everything is computed from the derived constraints by general methods:
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,7 @@ from mecatrail.analysis.singular import singularities
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
+from mecatrail.model.scenario import Scenario
 
 _MAX_CHOICES = 256
 
@@ -123,8 +125,11 @@ class Analysis:
         }
 
 
-def analyze(train: Train, independent: tuple[str, ...] | None = None) -> Analysis:
-    """Count, classify and test the constraints of ``train``.
+def analyze(source: Train | Scenario | str, independent: Sequence[str] | None = None) -> Analysis:
+    """Count, classify and test the constraints of a train, a scenario or a preset.
+
+    ``independent`` (default: the scenario's, else the train's default choice) names the
+    velocities ``G`` is solved for; the counts do not depend on it, the Chaplygin test does.
 
     Examples
     --------
@@ -133,7 +138,8 @@ def analyze(train: Train, independent: tuple[str, ...] | None = None) -> Analysi
     >>> a.equations, a.dof, a.holonomic, a.nonholonomic, a.chaplygin
     (4, 3, 2, 2, True)
     """
-    kin = solve(train, independent)
+    kin = solve(source, None if independent is None else tuple(independent))
+    train = kin.train
     constraints = kin.constraints
     n = len(constraints.coordinates)
     points = [generic_point(constraints, seed) for seed in (11, 12)]

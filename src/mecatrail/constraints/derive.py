@@ -36,12 +36,15 @@ class Row:
         Index of the body it belongs to (a hitch row belongs to the trailer behind it).
     kind
         ``"wheel"`` or ``"hitch"``.
+    part
+        The name of the wheel (its angle, ``"phi1"``) or hitch (its angle, ``"alpha"``).
     """
 
     label: str
     expr: sp.Expr
     body: int = 0
     kind: str = "wheel"
+    part: str = ""
 
 
 def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
@@ -176,7 +179,9 @@ def derive(train: Train) -> Constraints:
                 residual = laws.roller_constraint(
                     wheel_v, wheel.heading, angle_of_roller, wheel.radius, wheel_rate
                 )
-                rows.append(Row(f"wheel {wheel.name}: {label}", sp.expand(residual), k))
+                rows.append(
+                    Row(f"wheel {wheel.name}: {label}", sp.expand(residual), k, "wheel", wheel.name)
+                )
 
         if k > 0:
             hitch = train.hitches[k - 1]
@@ -234,6 +239,7 @@ def _hitch_rows(
             simplify_linear(in_trailer[i], variables),
             k,
             "hitch",
+            angle,
         )
         for i in range(2)
     ]

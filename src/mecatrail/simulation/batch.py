@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
+from mecatrail.model.source import as_scenario
 from mecatrail.simulation.kernel import FastKernel, load_kernel
 
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
@@ -207,7 +208,7 @@ def run_rows(
 
 
 def simulate_batch(
-    source: Scenario | Train,
+    source: Scenario | Train | str,
     n: int | None = None,
     *,
     parameters: Mapping[str, ArrayLike] | None = None,
@@ -229,7 +230,7 @@ def simulate_batch(
     ----------
     source
         A scenario (its train, independent velocities, inputs, initial values and ``t_end``
-        are the defaults) or a train.
+        are the defaults), a preset name, or a train (``t_end`` 10 s unless given).
     n
         Number of trajectories; default: the length of the arrays given, else 1.
     parameters, inputs, initial
@@ -254,7 +255,7 @@ def simulate_batch(
         For an unknown name, a value that is not finite, a length that is not positive,
         arrays of unequal lengths, or a trailer position given as initial value.
     """
-    scenario = source if isinstance(source, Scenario) else Scenario(source, t_end=math.nan)
+    scenario = as_scenario(source, "simulate_batch")
     train = scenario.train
     if independent is None and scenario.independent:
         independent = scenario.independent

@@ -30,7 +30,8 @@ from mecatrail.analysis.singular import check_parameters
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
-from mecatrail.model.presets import Scenario, preset
+from mecatrail.model.presets import Scenario
+from mecatrail.model.source import as_scenario
 from mecatrail.numeric.evaluate import NumericKinematics, compile_kinematics
 from mecatrail.simulation.initial import initial_state
 from mecatrail.simulation.inputs import Signal, TimeLike, signal
@@ -55,13 +56,7 @@ def numeric(kinematics: Kinematics) -> NumericKinematics:
 
 
 def _scenario(source: Train | Scenario | str) -> Scenario:
-    if isinstance(source, str):
-        return preset(source)
-    if isinstance(source, Train):
-        return Scenario(source)
-    if isinstance(source, Scenario):
-        return source
-    raise MecatrailError(f"simulate: {source!r} is not a Train, a Scenario or a preset name")
+    return as_scenario(source, "simulate")
 
 
 def sample_times(
