@@ -1,7 +1,8 @@
 """Numeric code generated once from ``G(q)``: no SymPy past this module.
 
-:func:`generate_source` writes plain Python source (``math`` functions, scalar statements,
-common subexpressions eliminated) for two functions::
+:func:`generate_source` writes plain Python source through the one printer of
+:mod:`mecatrail.numeric.printer` (``math`` functions, scalar statements, common
+subexpressions eliminated) for two functions::
 
     G(q, p, out)        # out[i, j] = G_ij(q; p)
     rhs(q, u, p, out)   # out[i] = sum_j G_ij(q; p) u_j
@@ -13,37 +14,13 @@ runs as plain Python (:func:`compile_kinematics`) and compiles under numba.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import sympy as sp
-from sympy.printing.pycode import PythonCodePrinter
 
 from mecatrail.analysis.kinematics import Kinematics
-
-
-class _Printer(PythonCodePrinter):
-    """Prints ``math.sin`` as ``sin`` so the source runs with a flat namespace."""
-
-    def _print_known_func(self, expr: sp.Expr) -> str:
-        name = self.known_functions[expr.__class__.__name__]
-        return "{}({})".format(name.split(".")[-1], ", ".join(map(self._print, expr.args)))
-
-    def _print_known_const(self, expr: sp.Expr) -> str:
-        return repr(float(expr))
-
-    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
-        base, exponent = expr.args
-        if exponent == -1:
-            return f"(1.0/{self.parenthesize(base, 100)})"
-        if exponent == 2:
-            b = self.parenthesize(base, 100)
-            return f"({b}*{b})"
-        if exponent == sp.Rational(1, 2):
-            return f"sqrt({self._print(base)})"
-        return str(super()._print_Pow(expr, rational=rational))
+from mecatrail.numeric.printer import cse_lines, run, unpack
 
 
 def generate_source(kinematics: Kinematics) -> str:
@@ -55,52 +32,25 @@ def generate_source(kinematics: Kinematics) -> str:
     entries = [(i, j, kinematics.G[i, j]) for i in range(n) for j in range(m)]
     nonzero = [(i, j, e) for i, j, e in entries if e != 0]
     used = set().union(*(e.free_symbols for _, _, e in nonzero)) if nonzero else set()
-    replacements, reduced = sp.cse([e for _, _, e in nonzero], optimizations="basic")
-    printer = _Printer({"fully_qualified_modules": False})
+    common, reduced = cse_lines([e for _, _, e in nonzero], "_g")
 
     def header(with_u: bool) -> list[str]:
-        lines = [f"    {s} = q[{k}]" for k, s in enumerate(q) if s in used]
-        lines += [f"    {s} = p[{k}]" for k, s in enumerate(p) if s in used]
+        lines = unpack(q, "q", used) + unpack(p, "p", used)
         if with_u:
-            lines += [f"    {s} = u[{k}]" for k, s in enumerate(u)]
-        lines += [f"    {name} = {printer.doprint(expr)}" for name, expr in replacements]
-        return lines
+            lines += unpack(u, "u", set(u))
+        return lines + common
 
     g_lines = ["def G(q, p, out):", *header(False)]
     g_lines += [f"    out[{i}, {j}] = 0.0" for i, j, e in entries if e == 0]
-    g_lines += [
-        f"    out[{i}, {j}] = {printer.doprint(e)}"
-        for (i, j, _), e in zip(nonzero, reduced, strict=True)
-    ]
+    g_lines += [f"    out[{i}, {j}] = {e}" for (i, j, _), e in zip(nonzero, reduced, strict=True)]
     rows: dict[int, list[str]] = {i: [] for i in range(n)}
     for (i, j, _), e in zip(nonzero, reduced, strict=True):
-        rows[i].append(f"({printer.doprint(e)})*{u[j]}")
+        rows[i].append(f"({e})*{u[j]}")
     r_lines = ["def rhs(q, u, p, out):", *header(True)]
     r_lines += [
         f"    out[{i}] = {' + '.join(terms) if terms else '0.0'}" for i, terms in rows.items()
     ]
     return "\n".join(g_lines) + "\n\n\n" + "\n".join(r_lines) + "\n"
-
-
-#: Names the generated source may use.
-NAMESPACE: dict[str, Any] = {
-    name: getattr(math, name)
-    for name in (
-        "sin",
-        "cos",
-        "tan",
-        "asin",
-        "acos",
-        "atan",
-        "atan2",
-        "sinh",
-        "cosh",
-        "tanh",
-        "exp",
-        "log",
-        "sqrt",
-    )
-} | {"Abs": abs, "abs": abs, "pi": math.pi, "E": math.e, "e": math.e}
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,8 +87,7 @@ class NumericKinematics:
 def compile_kinematics(kinematics: Kinematics) -> NumericKinematics:
     """Generate and compile the numeric form of ``kinematics`` once."""
     source = generate_source(kinematics)
-    namespace = dict(NAMESPACE)
-    exec(compile(source, f"<mecatrail G of {kinematics.train.name or 'train'}>", "exec"), namespace)
+    namespace = run(source, f"G of {kinematics.train.name or 'train'}")
     return NumericKinematics(
         coordinates=tuple(str(s) for s in kinematics.coordinates),
         independent=tuple(str(s) for s in kinematics.independent),

@@ -29,23 +29,19 @@ integrated state ``y``.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics
-from mecatrail.numeric.evaluate import _Printer
+from mecatrail.numeric.printer import MATH_NAMES, cse_lines, free, unpack
 
 #: Expanded components may grow by at most this factor in operation count (or 200 ops).
 _GROWTH = 8
 _OPTIONS = 'cache=True, error_model="numpy"'
 _BEGIN = "# >>> kernel"
 _END = "# <<< kernel"
-_MATH = (
-    "acos", "asin", "atan", "atan2", "cos", "cosh", "exp", "log", "sin", "sinh", "sqrt", "tan",
-    "tanh", "pi", "e",
-)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -107,30 +103,13 @@ def _component(
     return groups
 
 
-def _unpack(names: Iterable[sp.Symbol], array: str, used: set[sp.Symbol]) -> list[str]:
-    return [f"    {s} = {array}[{k}]" for k, s in enumerate(names) if s in used]
-
-
-def _cse_lines(exprs: list[sp.Expr], prefix: str) -> tuple[list[str], list[str]]:
-    printer = _Printer({"fully_qualified_modules": False})
-    replacements, reduced = sp.cse(
-        exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic"
-    )
-    lines = [f"    {name} = {printer.doprint(e)}" for name, e in replacements]
-    return lines, [printer.doprint(e) for e in reduced]
-
-
-def _free(exprs: Iterable[sp.Expr]) -> set[sp.Symbol]:
-    return set().union(*(e.free_symbols for e in exprs))
-
-
 def generate_kernel(kinematics: Kinematics) -> KernelSource:
     """Generate the kernel source of ``kinematics`` (see the module docstring)."""
     q = kinematics.coordinates
     u = kinematics.independent
     p = kinematics.constraints.parameter_symbols
     G = kinematics.G
-    state = _free(G) & set(q)
+    state = free(G) & set(q)
     guarded = [s for s in q if s in state]
     atoms: dict[sp.Expr, sp.Symbol] = {}
     for s in guarded:
@@ -161,17 +140,17 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
     active = [i for i in range(len(q)) if i not in linear]
     n_const = max(len(constants), 1)
     # prepare: constants from parameters and inputs
-    c_lines, c_exprs = _cse_lines(constants, "_x")
+    c_lines, c_exprs = cse_lines(constants, "_x")
     prepare = ["def prepare(p, u, c):"]
-    prepare += _unpack(p, "p", _free(constants))
-    prepare += _unpack(u, "u", _free(constants))
+    prepare += unpack(p, "p", free(constants))
+    prepare += unpack(u, "u", free(constants))
     prepare += c_lines + [f"    c[{k}] = {e}" for k, e in enumerate(c_exprs)]
 
     # rhs: sines and cosines, monomials, sums, over the active coordinates
     monomials = sorted(
         {m for i in active for _, m in components[i] if m != 1}, key=lambda m: str(m)
     )
-    m_lines, m_exprs = _cse_lines(monomials, "_m")
+    m_lines, m_exprs = cse_lines(monomials, "_m")
     names = dict(zip(monomials, m_exprs, strict=True))
     rhs = ["def rhs(y, c, out):"]
     rhs += [f"    {q[i]} = y[{a}]" for a, i in enumerate(active) if q[i] in state]
@@ -185,10 +164,10 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
     # close: trailer positions from the hitch closure
     hitched = kinematics.constraints.hitched_positions
     closure = list(hitched.values())
-    h_lines, h_exprs = _cse_lines(closure, "_h")
+    h_lines, h_exprs = cse_lines(closure, "_h")
     close = ["def close(q, p):"]
-    close += _unpack(q, "q", _free(closure) & set(q))
-    close += _unpack(p, "p", _free(closure))
+    close += unpack(q, "q", free(closure) & set(q))
+    close += unpack(p, "p", free(closure))
     close += h_lines
     close += [f"    q[{q.index(s)}] = {e}" for s, e in zip(hitched, h_exprs, strict=True)]
     if not closure:
@@ -214,5 +193,5 @@ def module_source(kernel: KernelSource, template: str, header: str = "") -> str:
     block between the kernel markers) with that block replaced by the kernel."""
     start = template.index(_BEGIN)
     stop = template.index(_END) + len(_END)
-    imports = "from math import " + ", ".join(_MATH) + "\n\nAbs = abs\n\n\n"
+    imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
     return header + template[:start] + imports + kernel.source + template[stop:]
