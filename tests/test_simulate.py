@@ -157,8 +157,9 @@ def test_sample_times() -> None:
     assert sample_times(2.0).size == 1001
     with pytest.raises(MecatrailError, match="dt"):
         sample_times(1.0, -0.1)
+    assert sample_times(0.0).tolist() == [0.0]  # the initial state alone
     with pytest.raises(MecatrailError, match="t_end"):
-        sample_times(0.0)
+        sample_times(-1.0)
     with pytest.raises(MecatrailError, match="t_eval"):
         sample_times(1.0, t_eval=[0.0, 2.0])
 

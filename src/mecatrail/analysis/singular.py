@@ -441,3 +441,9 @@ def closest(
         return None
     k = int(np.argmin(sizes))
     return str(_configuration(kinematics)[k]), float(sizes[k])
+
+
+def factor_scale(factor: sp.Expr) -> sp.Expr:
+    """The size a factor's value is compared with (see :func:`closest`): the sum of the
+    absolute values of its terms, every sine and cosine replaced by 1."""
+    return _scale(factor)

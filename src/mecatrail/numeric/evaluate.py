@@ -15,6 +15,7 @@ runs as plain Python (:func:`compile_kinematics`) and compiles under numba.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -95,3 +96,9 @@ def compile_kinematics(kinematics: Kinematics) -> NumericKinematics:
         source=source,
         _namespace=namespace,
     )
+
+
+@lru_cache(maxsize=64)
+def compiled(kinematics: Kinematics) -> NumericKinematics:
+    """:func:`compile_kinematics`, once per process for each ``kinematics``."""
+    return compile_kinematics(kinematics)

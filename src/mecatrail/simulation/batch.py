@@ -23,6 +23,7 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.times import check_end, check_eval
 
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
 DEFAULT_GUARD = 2.0
@@ -259,12 +260,8 @@ def simulate_batch(
     train = scenario.train
     if independent is None and scenario.independent:
         independent = scenario.independent
-    end = scenario.t_end if t_end is None else float(t_end)
-    if not (math.isfinite(end) and end >= 0):
-        raise MecatrailError(f"t_end: {end!r} must be a finite time >= 0 s")
-    times = np.zeros(0) if t_eval is None else np.asarray(t_eval, dtype=float).ravel()
-    if times.size and (np.any(np.diff(times) < 0) or times[0] < 0 or times[-1] > end):
-        raise MecatrailError(f"t_eval: times must increase and lie in [0, {end:g}] s")
+    end = check_end(scenario.t_end if t_end is None else t_end)
+    times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
     kernel = load_kernel(train, independent)
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:

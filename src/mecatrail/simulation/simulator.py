@@ -1,44 +1,45 @@
-r"""Integrate the kinematics :math:`\dot q = G(q)\,u(t)` of a train.
+r"""Integrate the kinematics :math:`\dot q = G(q)\,u(t)` of a train: :func:`simulate`.
 
 Two ways to drive it:
 
 * **inputs** -- the independent velocities :math:`u(t)` (wheel rates, and ``psi_dot`` for the
   two-wheel Mecanum robot), each a constant or a function of time;
 * **prescribed coordinates** -- DOF-many coordinates :math:`q_P(t)` as functions of time. Their
-  rates :math:`\dot q_P(t)` become the independent velocities, :func:`~mecatrail.kinematics.
-  solve` gives :math:`G` for that choice (or refuses a choice that does not determine the
-  motion, before anything is integrated), and the rest of :math:`q` -- wheel angles included
-  -- is integrated, with :math:`q_P` held at its prescribed values.
+  rates :math:`\dot q_P(t)` become the independent velocities, :func:`~mecatrail.analysis.
+  kinematics.solve` gives :math:`G` for that choice (or refuses a choice that does not
+  determine the motion, before anything is integrated), and the rest of :math:`q` -- wheel
+  angles included -- is integrated, with :math:`q_P` held at its prescribed values.
 
-:math:`G` comes from :func:`~mecatrail.kinematics.solve` and is compiled once per train and
-choice by :func:`~mecatrail.numeric.compile_kinematics`; the integrator is
-:func:`scipy.integrate.solve_ivp` with the method and tolerances given.
+The steps: :func:`~mecatrail.simulation.request.resolve` checks the request and compiles
+:math:`G`; a backend integrates (:func:`scipy.integrate.solve_ivp` with the singular factors
+of :math:`G` as terminal events, or the compiled DOP853 of the batch path); the samples
+become a :class:`~mecatrail.simulation.trajectory.Trajectory`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Mapping, Sequence
-from functools import lru_cache
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mecatrail.analysis.kinematics import Kinematics, solve
-from mecatrail.analysis.singular import check_parameters
-from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.symbols import DOT
-from mecatrail.model.geometry import Train
-from mecatrail.model.presets import Scenario
-from mecatrail.model.source import as_scenario
-from mecatrail.numeric.evaluate import NumericKinematics, compile_kinematics
-from mecatrail.simulation.initial import initial_state
-from mecatrail.simulation.inputs import Signal, TimeLike, signal
+from mecatrail.analysis.singular import closest, factor_scale, singularities
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model.source import Source
+from mecatrail.numeric.printer import compile_expressions
+from mecatrail.simulation.inputs import TimeLike
+from mecatrail.simulation.request import Request, resolve
+from mecatrail.simulation.times import sample_times
 from mecatrail.simulation.trajectory import Trajectory
 
-_INITIAL_TOL = 1e-9
-_DEFAULT_SAMPLES = 1000
+__all__ = ["BACKENDS", "sample_times", "simulate"]
+
+#: The integrators :func:`simulate` can use.
+BACKENDS = ("scipy", "compiled")
+
+#: A run stops where a singular factor's relative size falls below this.
+NEAR = 1e-4
 
 
 class _Singular(Exception):
@@ -49,78 +50,12 @@ class _Singular(Exception):
         self.t, self.q, self.reason = t, q, reason
 
 
-@lru_cache(maxsize=64)
-def numeric(kinematics: Kinematics) -> NumericKinematics:
-    """The compiled :math:`G` of ``kinematics``, generated once per process."""
-    return compile_kinematics(kinematics)
-
-
-def _scenario(source: Train | Scenario | str) -> Scenario:
-    return as_scenario(source, "simulate")
-
-
-def sample_times(
-    t_end: float, dt: float | None = None, t_eval: Sequence[float] | None = None
-) -> np.ndarray:
-    """Sample times: ``t_eval`` as given, else ``0, dt, 2 dt, ...`` up to ``t_end`` (and
-    ``t_end`` itself), default ``dt = t_end / 1000``."""
-    if not (math.isfinite(t_end) and t_end > 0):
-        raise MecatrailError(f"t_end: {t_end!r} s must be a positive number")
-    if t_eval is not None:
-        times = np.asarray(t_eval, dtype=float)
-        if times.ndim != 1 or times.size == 0 or np.any(np.diff(times) <= 0):
-            raise MecatrailError("t_eval: must be a non-empty increasing sequence of times")
-        if times[0] < 0 or times[-1] > t_end * (1 + 1e-12):
-            raise MecatrailError(f"t_eval: times must lie in [0, t_end = {t_end:g}] s")
-        return np.minimum(times, t_end)
-    if dt is None:
-        dt = t_end / _DEFAULT_SAMPLES
-    if not (math.isfinite(dt) and dt > 0):
-        raise MecatrailError(f"dt: {dt!r} s must be a positive number")
-    n = math.floor(t_end / dt + 1e-9)
-    if n > 10_000_000:
-        raise MecatrailError(f"dt: {dt:g} s gives {n} samples over {t_end:g} s; choose a larger dt")
-    times = dt * np.arange(n + 1)
-    if t_end - times[-1] > 1e-9 * dt:
-        times = np.append(times, t_end)
-    return np.minimum(times, t_end)
-
-
 def _describe(names: Sequence[str], q: np.ndarray) -> str:
     return ", ".join(f"{n}={v:.6g}" for n, v in zip(names, q, strict=True))
 
 
-def _resolve_independent(
-    scenario: Scenario,
-    user_inputs: Mapping[str, TimeLike],
-    prescribe: Mapping[str, TimeLike],
-    independent: Sequence[str] | None,
-) -> tuple[tuple[str, ...] | None, dict[str, TimeLike]]:
-    """The independent velocities and the inputs for them (prescribed rates excluded)."""
-    default = scenario.independent or None
-    chosen: tuple[str, ...] | None
-    if prescribe:
-        chosen = tuple(name + DOT for name in prescribe) + tuple(user_inputs)
-        if default is not None and set(chosen) == set(default):
-            chosen = default  # the same choice: reuse its derivation
-        return chosen, dict(user_inputs)
-    if independent is not None:
-        chosen = tuple(independent)
-    elif default is not None and set(user_inputs) <= set(default):
-        chosen = default
-    elif user_inputs:
-        chosen = tuple(user_inputs)
-    else:
-        chosen = default
-    values: dict[str, TimeLike] = {}
-    if chosen == default:
-        values.update(dict(scenario.inputs))
-    values.update(user_inputs)
-    return chosen, values
-
-
 def simulate(
-    source: Train | Scenario | str,
+    source: Source,
     inputs: Mapping[str, TimeLike] | None = None,
     *,
     initial: Mapping[str, float] | None = None,
@@ -130,6 +65,7 @@ def simulate(
     prescribe: Mapping[str, TimeLike] | None = None,
     parameters: Mapping[str, float] | None = None,
     independent: Sequence[str] | None = None,
+    backend: str = "scipy",
     method: str = "DOP853",
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -164,9 +100,15 @@ def simulate(
         Parameter values to change (``{"delta": 0.6}``).
     independent
         The independent velocities, when ``inputs`` alone do not say.
+    backend
+        ``"scipy"`` (default): :func:`scipy.integrate.solve_ivp`, any inputs, prescribed
+        coordinates, and the singular factors of :math:`G` as terminal events.
+        ``"compiled"``: the compiled DOP853 of :func:`~mecatrail.simulation.batch.
+        simulate_batch` for one trajectory (constant inputs, nothing prescribed), the same
+        numbers as a batch row.
     method, rtol, atol, max_step
-        Passed to :func:`scipy.integrate.solve_ivp` (adaptive; default DOP853, ``rtol
-        1e-10``, ``atol 1e-12``).
+        Method and tolerances (adaptive; default DOP853, ``rtol 1e-10``, ``atol 1e-12``);
+        ``method`` and ``max_step`` apply to the SciPy backend only.
 
     Returns
     -------
@@ -178,7 +120,8 @@ def simulate(
     MecatrailError
         For unknown names, a missing input, a choice of independent velocities or prescribed
         coordinates that does not determine the motion (before integrating), or, while
-        integrating, a right-hand side that stops being finite (a singular :math:`G`) or an
+        integrating, a crossing of a singular configuration (the factor of :math:`G` that
+        vanishes, the time and the state), a right-hand side that stops being finite or an
         integrator failure -- with the time and the state.
 
     Examples
@@ -187,144 +130,172 @@ def simulate(
     >>> round(float(traj["alpha"][0]), 6), float(traj["phi1_dot"][0])
     (1.570796, 10.0)
     """
-    scenario = _scenario(source)
-    train = scenario.train
-    if parameters:
-        train = train.with_parameters(dict(parameters))
-    user_inputs = dict(inputs or {})
-    prescribed = dict(prescribe or {})
-    for name in prescribed:
-        if name not in train.coordinates:
-            raise unknown_name("prescribed coordinate", name, train.coordinates)
-    chosen, input_values = _resolve_independent(scenario, user_inputs, prescribed, independent)
-    try:
-        # G is symbolic in the parameters: changed values need no new derivation
-        kinematics = solve(scenario.train, chosen)
-    except MecatrailError as exc:
-        if not prescribed:
-            raise
-        raise MecatrailError(f"prescribe {', '.join(prescribed)}: {exc}") from None
-    nk = numeric(kinematics)
-    names = nk.independent
-    for name in input_values:
-        if name not in names:
-            raise unknown_name(
-                f"input (independent velocities are {', '.join(names)})", name, names
-            )
+    if backend not in BACKENDS:
+        raise MecatrailError(
+            f"backend: {backend!r} is not one of {', '.join(BACKENDS)}",
+            field="backend",
+            value=backend,
+            allowed=", ".join(BACKENDS),
+        )
+    request = resolve(
+        source,
+        inputs,
+        initial=initial,
+        t_end=t_end,
+        dt=dt,
+        t_eval=t_eval,
+        prescribe=prescribe,
+        parameters=parameters,
+        independent=independent,
+    )
+    if backend == "compiled":
+        q, info = _compiled(request, rtol, atol)
+    else:
+        q, info = _scipy(request, method, rtol, atol, max_step)
+    qdot = np.array([_rhs(request, t, y) for t, y in zip(request.times, q, strict=True)])
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
+        raise MecatrailError("simulate: the trajectory is not finite")  # pragma: no cover
+    info |= {"backend": backend, "rtol": rtol, "atol": atol}
+    info["prescribed"] = ", ".join(request.prescribed)
+    return Trajectory(request.train, request.times, q, qdot, request.independent, info)
 
-    # time functions, in the order of the independent velocities
-    signals: list[Signal] = []
-    for name in names:
-        if name[: -len(DOT)] in prescribed:
-            base = name[: -len(DOT)]
-            signals.append(signal(prescribed[base], f"prescribed {base}"))
-        elif name in input_values:
-            signals.append(signal(input_values[name], f"input {name}"))
-        else:
-            missing = [
-                n for n in names if n not in input_values and n[: -len(DOT)] not in prescribed
-            ]
-            raise MecatrailError(
-                f"inputs: no value for {', '.join(missing)} (independent velocities: "
-                f"{', '.join(names)}); give each with inputs={{name: value}} or --input"
-            )
-    held = [
-        (nk.coordinates.index(name[: -len(DOT)]), sig)
-        for name, sig in zip(names, signals, strict=True)
-        if name[: -len(DOT)] in prescribed
-    ]
 
-    # initial state
-    values = {k: float(v) for k, v in scenario.initial if k not in prescribed}
-    given = {k: float(v) for k, v in (initial or {}).items()}
+def _state(request: Request, t: float, y: np.ndarray) -> np.ndarray:
+    """The full state at ``t``: ``y`` with the prescribed coordinates set."""
+    held = request.held
+    if not held:
+        return y
+    q = np.array(y, dtype=float)
     for index, sig in held:
-        name = nk.coordinates[index]
-        start = float(sig.value(0.0))
-        if name in given and abs(given[name] - start) > _INITIAL_TOL:
-            raise MecatrailError(
-                f"initial value {name}: {given[name]!r} disagrees with the prescribed "
-                f"{name}(0) = {start!r}; leave it out"
-            )
-        values[name] = start
-    values.update(given)
-    q0 = initial_state(dataclasses.replace(kinematics.constraints, train=train), values)
+        q[index] = sig.value(t)
+    return q
 
-    t_end = float(scenario.t_end if t_end is None else t_end)
-    times = sample_times(t_end, dt, t_eval)
-    p = np.array([train.parameter_values[n] for n in nk.parameters])
-    check_parameters(kinematics, train)
-    # u_j(t): an input's value, or a prescribed coordinate's rate (0 if it is constant)
-    u_funcs = [
-        s.rate if name[: -len(DOT)] in prescribed else s.value
-        for name, s in zip(names, signals, strict=True)
-    ]
-    u_fixed = [
-        (0.0 if name[: -len(DOT)] in prescribed else s.constant) if s.constant is not None else None
-        for name, s in zip(names, signals, strict=True)
-    ]
-    u_const = np.array([0.0 if v is None else v for v in u_fixed])
-    constant = all(v is not None for v in u_fixed)
 
-    def u_of(t: float) -> np.ndarray:
-        if constant:
-            return u_const
-        return np.array([f(t) for f in u_funcs], dtype=float)
+def _rhs(request: Request, t: float, y: np.ndarray) -> np.ndarray:
+    r""":math:`G(q)\,u(t)`, raising :class:`_Singular` where it is not defined."""
+    q = _state(request, t, y)
+    try:
+        u = request.u(t)
+        out = request.numeric.qdot(q, u, request.p)
+    except (ZeroDivisionError, ValueError, OverflowError) as exc:
+        raise _Singular(t, q, f"G(q) u is not defined ({exc})") from exc
+    if not (np.all(np.isfinite(out)) and np.all(np.isfinite(u))):
+        raise _Singular(t, q, "G(q) u is not finite")
+    return out
 
-    def state(t: float, y: np.ndarray) -> np.ndarray:
-        if not held:
-            return y
-        q = np.array(y, dtype=float)
-        for index, sig in held:
-            q[index] = sig.value(t)
-        return q
 
-    calls = [0]
+def _events(request: Request) -> tuple[list[str], list[Callable[[float, np.ndarray], float]]]:
+    r"""One terminal event per configuration factor :math:`f` of :math:`G`: its relative
+    size :math:`|f(q)| / s(q)` (:func:`~mecatrail.analysis.singular.factor_scale`) falling
+    through :data:`NEAR`. Where :math:`G` blows up (a rate like :math:`\tan\psi`) the
+    solution cannot be continued to the crossing itself, so the run stops this close to it.
+    """
+    kin = request.kinematics
+    factors = singularities(kin).configuration
+    if not factors:
+        return [], []
+    exprs = [f.expr for f in factors] + [factor_scale(f.expr) for f in factors]
+    values = compile_expressions(
+        exprs,
+        {"q": kin.coordinates, "p": kin.constraints.parameter_symbols},
+        f"singular factors of {request.train.name or 'train'}",
+    )
+    n = len(factors)
 
-    def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        calls[0] += 1
-        q = state(t, y)
-        try:
-            u = u_of(t)
-            out = nk.qdot(q, u, p)
-        except (ZeroDivisionError, ValueError, OverflowError) as exc:
-            raise _Singular(t, q, f"G(q) u is not defined ({exc})") from exc
-        if not (np.all(np.isfinite(out)) and np.all(np.isfinite(u))):
-            raise _Singular(t, q, "G(q) u is not finite")
-        return out
+    def event_of(k: int) -> Callable[[float, np.ndarray], float]:
+        def event(t: float, y: np.ndarray) -> float:
+            v = values(_state(request, t, y), request.p)
+            return float(abs(v[k]) / max(abs(v[n + k]), 1e-300) - NEAR)
 
+        event.terminal = True  # type: ignore[attr-defined]
+        event.direction = -1  # type: ignore[attr-defined]
+        return event
+
+    return [str(f) for f in factors], [event_of(k) for k in range(n)]
+
+
+def _where(request: Request, t: float, q: np.ndarray) -> str:
+    return f"t = {t:.9g} s; state: {_describe(request.numeric.coordinates, q)}"
+
+
+def _scipy(
+    request: Request, method: str, rtol: float, atol: float, max_step: float
+) -> tuple[np.ndarray, dict[str, object]]:
+    times = request.times
+    t_end = float(times[-1])
+    if t_end == 0:
+        return request.q0[None, :].copy(), {"method": method, "nfev": 0}
+    names, events = _events(request)
     try:
         result = solve_ivp(
-            rhs,
+            lambda t, y: _rhs(request, t, y),
             (0.0, t_end),
-            q0,
+            request.q0,
             method=method,
             t_eval=times,
             rtol=rtol,
             atol=atol,
             max_step=max_step,
+            events=events or None,
         )
     except _Singular as exc:
         raise MecatrailError(
-            f"simulate: stopped at t = {exc.t:.9g} s: {exc.reason}, the state has left the "
-            f"domain of G for the independent velocities {', '.join(names)}; state: "
-            f"{_describe(nk.coordinates, exc.q)}"
+            f"simulate: stopped at {_where(request, exc.t, exc.q)}: {exc.reason}, the state "
+            "has left the domain of G for the independent velocities "
+            f"{', '.join(request.independent)}"
         ) from None
+    if result.status == 1:
+        k = next(i for i, te in enumerate(result.t_events) if te.size)
+        t_hit = float(result.t_events[k][0])
+        q_hit = _state(request, t_hit, result.y_events[k][0])
+        raise MecatrailError(
+            f"simulate: stopped at {_where(request, t_hit, q_hit)}: the state reaches the "
+            f"singular configuration {names[k]} (relative size {NEAR:g}), where G is undefined "
+            f"for the independent velocities {', '.join(request.independent)}",
+            field="state",
+            value=t_hit,
+            allowed=f"states with {names[k].replace('= 0', '!= 0')}",
+        )
     if result.status != 0 or result.y.shape[1] != times.size:
         t_fail = float(result.t[-1]) if result.t.size else 0.0
-        q_fail = result.y[:, -1] if result.y.size else q0
-        raise MecatrailError(
-            f"simulate: the integrator ({method}) stopped at t = {t_fail:.9g} s: "
-            f"{result.message}; state: {_describe(nk.coordinates, q_fail)}"
+        q_fail = _state(request, t_fail, result.y[:, -1] if result.y.size else request.q0)
+        near = closest(request.kinematics, q_fail)
+        hint = (
+            f"; it is near the singular configuration {near[0]} (relative size {near[1]:.2g})"
+            if near is not None and near[1] < 10 * NEAR
+            else ""
         )
-    q = np.array([state(t, y) for t, y in zip(result.t, result.y.T, strict=True)])
-    qdot = np.array([rhs(t, y) for t, y in zip(result.t, q, strict=True)])
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
-        raise MecatrailError("simulate: the trajectory is not finite")  # pragma: no cover
-    info = {
-        "method": method,
-        "rtol": rtol,
-        "atol": atol,
-        "nfev": int(result.nfev),
-        "prescribed": ", ".join(prescribed),
-    }
-    return Trajectory(train, result.t, q, qdot, tuple(names), info)
+        raise MecatrailError(
+            f"simulate: the integrator ({method}) stopped at {_where(request, t_fail, q_fail)}: "
+            f"{result.message}{hint}"
+        )
+    q = np.array([_state(request, t, y) for t, y in zip(result.t, result.y.T, strict=True)])
+    return q, {"method": method, "nfev": int(result.nfev)}
+
+
+def _compiled(request: Request, rtol: float, atol: float) -> tuple[np.ndarray, dict[str, object]]:
+    from mecatrail.simulation.batch import DEFAULT_GUARD, run_rows, status_message
+    from mecatrail.simulation.kernel import load_kernel
+
+    u = request.constant_inputs
+    if u is None:
+        raise MecatrailError(
+            "backend 'compiled': takes constant inputs and no prescribed coordinates; "
+            "use backend 'scipy' for inputs that vary in time or prescribed coordinates",
+            field="backend",
+            value="compiled",
+            allowed="constant inputs",
+        )
+    kernel = load_kernel(request.train, request.independent)
+    order = [request.numeric.coordinates.index(n) for n in kernel.coordinates]
+    p = np.array([request.train.parameter_values[n] for n in kernel.parameters])
+    _, q_out, _, info = run_rows(
+        kernel, request.q0[order][None, :], p[None, :], u[None, :], float(request.times[-1]),
+        request.times, rtol=rtol, atol=atol, guard=DEFAULT_GUARD, max_steps=100_000,
+    )  # fmt: skip
+    if info[0, 0] != 0:
+        raise MecatrailError(
+            f"simulate: the compiled integrator stopped: {status_message(int(info[0, 0]))}"
+        )
+    back = [kernel.coordinates.index(n) for n in request.numeric.coordinates]
+    return q_out[0][:, back], {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}

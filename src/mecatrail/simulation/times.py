@@ -1,0 +1,79 @@
+"""Times of a simulation, checked by one set of functions for every path (single runs,
+batches, sweeps): the end time, output times, sample steps. No SymPy here, so the compiled
+path imports it without the derivation."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from mecatrail.core.errors import MecatrailError
+
+_DEFAULT_SAMPLES = 1000
+_MAX_SAMPLES = 10_000_000
+
+
+def check_end(t_end: object, field: str = "t_end") -> float:
+    """``t_end`` as a float, refused unless it is a finite number of seconds ``>= 0``
+    (``0`` gives the initial state alone)."""
+    if isinstance(t_end, bool) or not isinstance(t_end, int | float | np.floating):
+        raise MecatrailError(f"{field}: {t_end!r} is not a number", field=field, value=t_end)
+    end = float(t_end)
+    if not (math.isfinite(end) and end >= 0):
+        raise MecatrailError(
+            f"{field}: {t_end!r} s must be a finite time >= 0",
+            field=field,
+            value=t_end,
+            allowed="a finite time >= 0 s",
+        )
+    return end
+
+
+def check_eval(t_eval: object, t_end: float) -> np.ndarray:
+    """Output times: a non-empty, strictly increasing sequence in ``[0, t_end]``."""
+    times = np.asarray(t_eval, dtype=float)
+    if times.ndim != 1 or times.size == 0 or np.any(np.diff(times) <= 0):
+        raise MecatrailError(
+            "t_eval: must be a non-empty increasing sequence of times",
+            field="t_eval",
+            allowed="strictly increasing times",
+        )
+    if not np.all(np.isfinite(times)) or times[0] < 0 or times[-1] > t_end * (1 + 1e-12):
+        raise MecatrailError(
+            f"t_eval: times must lie in [0, t_end = {t_end:g}] s",
+            field="t_eval",
+            allowed=f"times in [0, {t_end:g}] s",
+        )
+    return np.minimum(times, t_end)
+
+
+def sample_times(
+    t_end: float, dt: float | None = None, t_eval: Sequence[float] | None = None
+) -> np.ndarray:
+    """Sample times: ``t_eval`` as given, else ``0, dt, 2 dt, ...`` up to ``t_end`` (and
+    ``t_end`` itself), default ``dt = t_end / 1000``."""
+    t_end = check_end(t_end)
+    if t_eval is not None:
+        return check_eval(t_eval, t_end)
+    if t_end == 0:
+        return np.zeros(1)
+    if dt is None:
+        dt = t_end / _DEFAULT_SAMPLES
+    if not (math.isfinite(dt) and dt > 0):
+        raise MecatrailError(
+            f"dt: {dt!r} s must be a positive number", field="dt", value=dt, allowed="dt > 0"
+        )
+    n = math.floor(t_end / dt + 1e-9)
+    if n > _MAX_SAMPLES:
+        raise MecatrailError(
+            f"dt: {dt:g} s gives {n} samples over {t_end:g} s; choose a larger dt",
+            field="dt",
+            value=dt,
+            allowed=f"at most {_MAX_SAMPLES:,} samples",
+        )
+    times = dt * np.arange(n + 1)
+    if t_end - times[-1] > 1e-9 * dt:
+        times = np.append(times, t_end)
+    return np.minimum(times, t_end)
