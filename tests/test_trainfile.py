@@ -8,14 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from mecatrail.cli import COMMANDS
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io import trainfile
 from mecatrail.model.presets import PRESETS, preset
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
-CLI_READY = all(importlib.util.find_spec(f"mecatrail.cli.{c}") for c in COMMANDS)
-needs_cli = pytest.mark.skipif(not CLI_READY, reason="a subcommand module is not there yet")
 
 
 def _builder():
@@ -201,7 +198,6 @@ def test_key_lines_follow_arrays_of_tables() -> None:
     assert ("motion", "inputs", "phi1_dot") in lines
 
 
-@needs_cli
 def test_cli_preset_writes_the_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from mecatrail.cli import main
 

@@ -199,12 +199,6 @@ def test_cli_preset_errors(run: Callable[..., tuple[int, str, str]], tmp_path: P
     _one_line_error(run("prset"), "invalid choice")
 
 
-needs_simulate = pytest.mark.skipif(
-    importlib.util.find_spec("mecatrail.cli.simulate") is None, reason="no simulate command yet"
-)
-
-
-@needs_simulate
 @pytest.mark.parametrize(
     ("argv", "fragments"),
     [
@@ -256,7 +250,6 @@ def test_cli_simulate_errors(
     _one_line_error(run("simulate", *argv), *fragments)
 
 
-@needs_simulate
 def test_cli_malformed_train_file(run: Callable[..., tuple[int, str, str]], tmp_path: Path) -> None:
     path = _bad_file(tmp_path)
     _one_line_error(run("simulate", str(path)), "bad.toml, line", "did you mean 'mecanum'")
@@ -265,7 +258,6 @@ def test_cli_malformed_train_file(run: Callable[..., tuple[int, str, str]], tmp_
     _one_line_error(run("simulate", str(broken)), "not valid TOML", "line 1")
 
 
-@needs_simulate
 def test_cli_simulation_through_a_singularity(run: Callable[..., tuple[int, str, str]]) -> None:
     _one_line_error(
         run(
@@ -288,7 +280,5 @@ def test_cli_simulation_through_a_singularity(run: Callable[..., tuple[int, str,
 def test_cli_analysis_commands_refuse_bad_sources(
     run: Callable[..., tuple[int, str, str]], tmp_path: Path, name: str
 ) -> None:
-    if importlib.util.find_spec(f"mecatrail.cli.{name}") is None:
-        pytest.skip(f"no {name} command yet")
     _one_line_error(run(name, "four-mecanm"), "did you mean 'four-mecanum'")
     _one_line_error(run(name, str(_bad_file(tmp_path))), "bad.toml, line")
