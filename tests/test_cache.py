@@ -1,0 +1,86 @@
+"""Cache keys that cannot go stale: a change to any source module that produced an artefact,
+or to SymPy's, NumPy's or numba's version, gives a new key and a rebuild; parameter values
+do not."""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from mecatrail.model.presets import preset
+from mecatrail.numeric import cache
+from mecatrail.simulation import kernel
+
+TRAIN = preset("four-mecanum").train
+
+
+@pytest.fixture
+def sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
+    """A copy of the package's source that the cache hashes instead of the real one, and
+    an empty cache directory."""
+    copy = tmp_path / "mecatrail"
+    shutil.copytree(cache._ROOT, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(cache, "_ROOT", copy)
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path / "cache"))
+    cache.source_digest.cache_clear()
+    kernel._train_key.cache_clear()
+    kernel._LOADED.clear()
+    yield copy
+    cache.source_digest.cache_clear()
+    kernel._train_key.cache_clear()
+    kernel._LOADED.clear()
+
+
+def _fresh_key() -> str:
+    cache.source_digest.cache_clear()
+    kernel._train_key.cache_clear()
+    return kernel.train_key(TRAIN, None)
+
+
+@pytest.mark.parametrize(
+    "module", ["constraints/laws.py", "analysis/kinematics.py", "numeric/kernel.py",
+               "simulation/dop853.py", "core/symbols.py"],
+)  # fmt: skip
+def test_a_source_change_changes_the_key(sources: Path, module: str) -> None:
+    before = _fresh_key()
+    path = sources / module
+    path.write_text(path.read_text() + "\n# changed\n")
+    assert _fresh_key() != before
+
+
+def test_a_module_outside_the_derivation_does_not(sources: Path) -> None:
+    before = _fresh_key()
+    path = sources / "present" / "plotting.py"
+    path.write_text(path.read_text() + "\n# changed\n")
+    assert _fresh_key() == before
+
+
+def test_a_new_library_version_changes_the_key(
+    sources: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    before = _fresh_key()
+    real = cache._version
+    monkeypatch.setattr(cache, "_version", lambda p: "99.0" if p == "sympy" else real(p))
+    assert _fresh_key() != before
+
+
+def test_parameter_values_do_not(sources: Path) -> None:
+    other = TRAIN.with_parameters({"R_C": 0.07})
+    assert kernel.train_key(other, None) == kernel.train_key(TRAIN, None)
+
+
+def test_a_stale_kernel_is_rebuilt(sources: Path) -> None:
+    first = kernel.load_kernel(TRAIN)
+    assert first.origin == "generated"
+    kernel._LOADED.clear()
+    assert kernel.load_kernel(TRAIN).origin == "cache"  # same source: loaded
+    path = sources / "constraints" / "laws.py"
+    path.write_text(path.read_text() + "\n# a changed law\n")
+    cache.source_digest.cache_clear()
+    kernel._train_key.cache_clear()
+    kernel._LOADED.clear()
+    rebuilt = kernel.load_kernel(TRAIN)
+    assert rebuilt.origin == "generated" and rebuilt.path != first.path
