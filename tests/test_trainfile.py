@@ -131,6 +131,10 @@ def test_syntax_error_reports_line_and_column() -> None:
         ("psi = 0.78", "psi = nan #", "psi = nan", 1, "not finite"),
         ('unit = "rad"', 'unit = "deg"', 'unit = "deg"', 1, "unit 'deg'"),
         ('name = "phi1"', "name = 1", "name = 1", 1, "expected a string"),
+        # names used twice and an empty wheel list are located too (not by their message)
+        ('name = "phi2"', 'name = "phi1"', 'name = "phi1"', 2, "'phi1' is used twice"),
+        ('name = "theta1"', 'name = "phi3"', 'name = "phi3"', 2, "'phi3' is used twice"),
+        ('angle = "alpha"', 'angle = "psi"', 'angle = "psi"', 1, "'psi' is used twice"),
     ],
 )
 def test_errors_name_line_and_field(
@@ -142,6 +146,20 @@ def test_errors_name_line_and_field(
     message = _error(bad)
     assert expected in message
     assert f"line {_line_of(bad, needle, occurrence)}:" in message
+
+
+def test_errors_carry_their_field_and_line() -> None:
+    text = _text().replace('name = "phi2"', 'name = "phi1"', 1)
+    with pytest.raises(MecatrailError) as info:
+        trainfile.loads(text, source="bad.toml")
+    assert info.value.field == "bodies[0].wheels[1].name" and info.value.value == "phi1"
+    # an empty wheel list of the trailer: the line of its wheels (here the [[bodies]] table
+    # that holds them, as the trailer's wheels are all removed)
+    document = trainfile.document(preset("four-mecanum-trailer"))
+    document["bodies"][1]["wheels"] = []
+    empty = trainfile.tomli_w.dumps(document)
+    message = _error(empty)
+    assert "wheels is empty" in message and "line " in message
 
 
 def test_unknown_top_level_key_and_missing_bodies() -> None:

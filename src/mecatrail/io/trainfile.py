@@ -127,24 +127,39 @@ class _Reader:
     lines: dict[Path_, int] = field(repr=False)
 
     # -- messages ----------------------------------------------------------------------
-    def error(self, path: Path_, message: str, at: Path_ | None = None) -> MecatrailError:
+    def error(
+        self,
+        path: Path_,
+        message: str,
+        at: Path_ | None = None,
+        cause: MecatrailError | None = None,
+    ) -> MecatrailError:
         """An error for the field at ``path``, with the line of ``at`` (default ``path``)
-        or of its nearest enclosing key."""
+        or of its nearest enclosing key; ``cause``'s value and allowed values carry over."""
         where = self.source
+        line = None
         line_path = path if at is None else at
         for cut in range(len(line_path), -1, -1):
             if line_path[:cut] in self.lines:
-                where += f", line {self.lines[line_path[:cut]]}"
+                line = self.lines[line_path[:cut]]
+                where += f", line {line}"
                 break
         label = _label(path)
-        return MecatrailError(f"{where}: {label}: {message}" if label else f"{where}: {message}")
+        return MecatrailError(
+            f"{where}: {label}: {message}" if label else f"{where}: {message}",
+            field=label or None,
+            value=None if cause is None else cause.value,
+            allowed=None if cause is None else cause.allowed,
+            source=self.source,
+            line=line,
+        )
 
     def build(self, path: Path_, make: Callable[[], T]) -> T:
         """Call ``make``, locating any :class:`MecatrailError` it raises at ``path``."""
         try:
             return make()
         except MecatrailError as exc:
-            raise self.error(path, str(exc)) from None
+            raise self.error(path, str(exc), cause=exc) from None
 
     # -- typed access ------------------------------------------------------------------
     def table(self, value: object, path: Path_, known: tuple[str, ...]) -> dict[str, Any]:
@@ -211,7 +226,7 @@ class _Reader:
         try:
             train = Train(tuple(bodies), tuple(hitches), tuple(parameters), name)
         except MecatrailError as exc:
-            raise self.error(_geometry_path(str(exc), raw_bodies), str(exc)) from None
+            raise self.error(_file_path(exc.field), str(exc), cause=exc) from None
         return self.motion(top.get("motion", {}), train, description)
 
     def parameters(self, raw: object) -> list[Parameter]:
@@ -292,7 +307,7 @@ class _Reader:
         try:
             return Scenario(train, independent, inputs, initial, t_end, description)
         except MecatrailError as exc:
-            raise self.error(_motion_path(str(exc)), str(exc)) from None
+            raise self.error(("motion", *_file_path(exc.field)), str(exc), cause=exc) from None
 
     def values(self, raw: object, path: Path_) -> tuple[tuple[str, float], ...]:
         if not isinstance(raw, dict):
@@ -300,48 +315,18 @@ class _Reader:
         return tuple((key, self.number(value, (*path, key))) for key, value in raw.items())
 
 
-_FIELD_KEYS = {
-    "position": "position",
-    "position xi": "position",
-    "position eta": "position",
-    "radius": "radius",
-    "roller_angle": "roller_angle",
-    "heading": "heading",
-    "b_front": "b_front",
-    "b_rear": "b_rear",
-}
-
-
-def _geometry_path(message: str, bodies: list[Any]) -> Path_:
-    """The path of the field a :class:`~mecatrail.geometry.Train` error names, if found."""
-    wheel = re.match(r"body (\S+): wheel (\S+): ([a-z_ ]+?)[ :(]", message)
-    hitch = re.match(r"hitch (\S+): (b_front|b_rear)", message)
-    for k, body in enumerate(bodies):
-        if not isinstance(body, dict):
-            continue
-        spec = body.get("hitch")
-        if hitch and isinstance(spec, dict) and spec.get("angle") == hitch.group(1):
-            return ("bodies", k, "hitch", hitch.group(2))
-        if wheel and body.get("name") == wheel.group(1):
-            for j, spec in enumerate(body.get("wheels", [])):
-                if isinstance(spec, dict) and spec.get("name") == wheel.group(2):
-                    key = _FIELD_KEYS.get(wheel.group(3))
-                    return ("bodies", k, "wheels", j, *((key,) if key else ()))
-    return ()
-
-
-def _motion_path(message: str) -> Path_:
-    """The path of the field a :class:`~mecatrail.presets.Scenario` error names."""
-    named = re.search(r"'([^']*)'", message)
-    for prefix, key in (("input", "inputs"), ("initial value", "initial")):
-        if message.startswith(prefix):
-            name = named.group(1) if named else message[len(prefix) :].split(":")[0].strip()
-            return ("motion", key, name)
-    if message.startswith("independent"):
-        return ("motion", "independent")
-    if message.startswith("t_end"):
-        return ("motion", "t_end")
-    return ("motion",)
+def _file_path(field: str | None) -> Path_:
+    """The file's path of the field an error names (:attr:`MecatrailError.field`, such as
+    ``bodies[1].wheels[0].radius``); a train's ``hitches[k]`` is the hitch table of body
+    ``k + 1`` in the file."""
+    if not field:
+        return ()
+    path: list[str | int] = []
+    for name, index in re.findall(r"([^.\[\]]+)|\[(\d+)\]", field):
+        path.append(int(index) if index else name)
+    if path[:1] == ["hitches"] and len(path) > 1 and isinstance(path[1], int):
+        path = ["bodies", path[1] + 1, "hitch", *path[2:]]
+    return tuple(path)
 
 
 def _label(path: Path_) -> str:

@@ -11,7 +11,7 @@ trailer's axle centre (eq. 23). SI units, angles in radians.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import TypeAlias
@@ -21,6 +21,7 @@ import sympy as sp
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.expressions import parse_expression
 from mecatrail.core.symbols import DOT, symbol
+from mecatrail.model.checks import check_train
 
 _ZERO = sp.Integer(0)
 ExprLike: TypeAlias = "sp.Expr | float | int | str"
@@ -279,26 +280,29 @@ class Train:
         object.__setattr__(self, "hitches", hitches)
         object.__setattr__(self, "parameters", parameters)
         if not bodies:
-            raise MecatrailError("train: bodies is empty; a train needs at least a lead body")
+            raise MecatrailError(
+                "train: bodies is empty; a train needs at least a lead body",
+                field="bodies",
+                allowed="at least one body",
+            )
         if len(hitches) != len(bodies) - 1:
             raise MecatrailError(
-                f"train: {len(bodies)} bodies need {len(bodies) - 1} hitches, got {len(hitches)}"
+                f"train: {len(bodies)} bodies need {len(bodies) - 1} hitches, got {len(hitches)}",
+                field="hitches",
+                value=len(hitches),
+                allowed=str(len(bodies) - 1),
             )
         index: dict[str, Parameter] = {}
         for parameter in parameters:
             if parameter.name in index:
-                raise MecatrailError(f"train: parameter {parameter.name!r} is given twice")
+                raise MecatrailError(
+                    f"train: parameter {parameter.name!r} is given twice",
+                    field=f"parameters.{parameter.name}",
+                    value=parameter.name,
+                )
             index[parameter.name] = parameter
         object.__setattr__(self, "_index", index)
-        names = self.coordinates + tuple(self.derived_angles.values())
-        seen: set[str] = set()
-        for name in names:
-            if name in seen:
-                raise MecatrailError(f"train: the name {name!r} is used twice")
-            if name in index:
-                raise MecatrailError(f"train: {name!r} is both a coordinate and a parameter")
-            seen.add(name)
-        self._check_geometry()
+        check_train(self)
 
     # -- names -------------------------------------------------------------------------
     @property
@@ -348,39 +352,3 @@ class Train:
     def wheels(self) -> tuple[Wheel, ...]:
         """All wheels of all bodies, in coordinate order."""
         return tuple(wheel for body in self.bodies for wheel in body.wheels)
-
-    # -- checks ------------------------------------------------------------------------
-    def _quantities(self) -> Iterable[tuple[str, sp.Expr, str]]:
-        for body in self.bodies:
-            for wheel in body.wheels:
-                for label, expr in wheel.expressions().items():
-                    kind = {"radius": "length", "roller_angle": "roller"}.get(label, "any")
-                    yield f"body {body.name}: wheel {wheel.name}: {label}", expr, kind
-        for hitch in self.hitches:
-            yield f"hitch {hitch.angle}: b_front", hitch.b_front, "nonnegative"
-            yield f"hitch {hitch.angle}: b_rear", hitch.b_rear, "length"
-
-    def _check_geometry(self) -> None:
-        values = {symbol(p.name): p.value for p in self.parameters}
-        for where, expr, kind in self._quantities():
-            unknown = sorted(str(s) for s in expr.free_symbols if s not in values)
-            if unknown:
-                raise unknown_name(f"{where} ({expr})", unknown[0], self._index)
-            try:
-                number = float(expr.subs(values))
-            except (TypeError, OverflowError):
-                raise MecatrailError(f"{where}: {expr} is not a real number") from None
-            if not math.isfinite(number):
-                raise MecatrailError(f"{where}: {expr} = {number} is not finite")
-            if kind == "length" and number <= 0:
-                raise MecatrailError(f"{where}: {expr} = {number:g} m must be positive")
-            if kind == "nonnegative" and number < 0:
-                raise MecatrailError(f"{where}: {expr} = {number:g} m must not be negative")
-            if kind == "roller" and not abs(number) < math.pi / 2:
-                raise MecatrailError(
-                    f"{where}: {expr} = {number:g} rad ({math.degrees(number):g} deg) must lie "
-                    "in the open interval (-90 deg, 90 deg)"
-                )
-        for body in self.bodies:
-            if not body.wheels:
-                raise MecatrailError(f"body {body.name}: wheels is empty; a body needs wheels")

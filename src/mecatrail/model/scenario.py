@@ -46,17 +46,28 @@ class Scenario:
         independent = tuple(self.independent)
         for name in independent:
             if name not in rates:
-                raise unknown_name("independent velocity", str(name), rates)
+                error = unknown_name("independent velocity", str(name), rates)
+                error.field = "independent"
+                raise error
         if len(set(independent)) != len(independent):
-            raise MecatrailError(f"independent velocities: {list(independent)} repeat a name")
+            raise MecatrailError(
+                f"independent velocities: {list(independent)} repeat a name",
+                field="independent",
+                value=list(independent),
+            )
         allowed = independent or rates
-        inputs = _values("input", self.inputs, allowed)
-        initial = _values("initial value", self.initial, train.coordinates, train)
+        inputs = _values("input", "inputs", self.inputs, allowed)
+        initial = _values("initial value", "initial", self.initial, train.coordinates, train)
         t_end = self.t_end
         if isinstance(t_end, bool) or not isinstance(t_end, int | float):
-            raise MecatrailError(f"t_end: {t_end!r} is not a number")
+            raise MecatrailError(f"t_end: {t_end!r} is not a number", field="t_end", value=t_end)
         if not (math.isfinite(t_end) and t_end > 0):
-            raise MecatrailError(f"t_end: {t_end!r} s must be positive and finite")
+            raise MecatrailError(
+                f"t_end: {t_end!r} s must be positive and finite",
+                field="t_end",
+                value=t_end,
+                allowed="a positive finite time [s]",
+            )
         object.__setattr__(self, "independent", independent)
         object.__setattr__(self, "inputs", inputs)
         object.__setattr__(self, "initial", initial)
@@ -64,28 +75,35 @@ class Scenario:
 
 
 def _values(
-    field: str, pairs: object, allowed: tuple[str, ...], train: Train | None = None
+    label: str, key: str, pairs: object, allowed: tuple[str, ...], train: Train | None = None
 ) -> tuple[tuple[str, float], ...]:
-    """``(name, value)`` pairs with known names and finite values, as a tuple."""
+    """``(name, value)`` pairs with known names and finite values, as a tuple; errors carry
+    the field ``key.name``."""
     items = pairs.items() if isinstance(pairs, dict) else pairs
     result: list[tuple[str, float]] = []
     for name, value in items:  # type: ignore[attr-defined]
+        where = f"{key}.{name}"
         if name not in allowed:
             if train is not None and name in train.derived_angles:
                 raise MecatrailError(
-                    f"{field}: {name!r} is a trailer heading, not a coordinate; give the hitch "
-                    f"angle instead ({', '.join(h.angle for h in train.hitches)})"
+                    f"{label}: {name!r} is a trailer heading, not a coordinate; give the hitch "
+                    f"angle instead ({', '.join(h.angle for h in train.hitches)})",
+                    field=where,
+                    value=name,
+                    allowed=", ".join(h.angle for h in train.hitches),
                 )
-            raise unknown_name(field, str(name), allowed)
+            error = unknown_name(label, str(name), allowed)
+            error.field = where
+            raise error
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise MecatrailError(f"{field} {name}: {value!r} is not a number")
+            raise MecatrailError(f"{label} {name}: {value!r} is not a number", field=where)
         try:
             number = float(value)
         except OverflowError:
             number = math.inf
         if not math.isfinite(number):
-            raise MecatrailError(f"{field} {name}: {value!r} is not finite")
+            raise MecatrailError(f"{label} {name}: {value!r} is not finite", field=where)
         if any(name == seen for seen, _ in result):
-            raise MecatrailError(f"{field} {name}: given twice")
+            raise MecatrailError(f"{label} {name}: given twice", field=where)
         result.append((name, number))
     return tuple(result)
