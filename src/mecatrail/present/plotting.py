@@ -1,62 +1,32 @@
-"""Plots of trajectories: quantities against time, and a top view of the train.
+"""Plots of quantities against time; labels and units from the name table.
 
-The top view draws each body as seen from above -- its outline, its wheels (a Mecanum
-wheel with a stripe along its roller axis) and the two rods of each hitch meeting at the
-joint Q (eq. 23: Q lies ``b_front`` behind the front body's reference point and ``b_rear``
-ahead of the trailer's). :class:`TrainDrawing` is shared with :mod:`mecatrail.present.animation`.
+The top view of a train lives in :mod:`mecatrail.present.topview` (re-exported here).
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
-from dataclasses import dataclass
-from typing import Any, cast
+from collections.abc import Sequence
 
-import matplotlib as mpl
-import numpy as np
-import sympy as sp
-from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.lines import Line2D
-from matplotlib.patches import Polygon
 
 from mecatrail.core import names
-from mecatrail.core.symbols import DOT, symbol
-from mecatrail.model.geometry import Train, WheelKind
+from mecatrail.core.symbols import DOT
+from mecatrail.present.style import COLORS, STYLE, body_color, owner, style
+from mecatrail.present.topview import (
+    TrainDrawing,
+    body_names,
+    extent,
+    plot_top_view,
+    reach,
+    set_limits,
+    shapes,
+)
 from mecatrail.simulation.trajectory import Trajectory
 
-#: Matplotlib settings of every figure mecatrail writes.
-STYLE: dict[str, Any] = {
-    "figure.figsize": (6.0, 3.6),
-    "figure.dpi": 100,
-    "font.size": 10,
-    "font.family": "serif",
-    "mathtext.fontset": "cm",
-    "axes.grid": True,
-    "grid.alpha": 0.3,
-    "grid.linestyle": "-",
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "axes.titlesize": 10,
-    "axes.labelsize": 10,
-    "legend.frameon": False,
-    "legend.fontsize": 9,
-    "lines.linewidth": 1.6,
-    "savefig.bbox": "tight",
-    "savefig.pad_inches": 0.05,
-}
-
-COLORS = ("#1f4e9c", "#d1495b", "#2a9d8f", "#e9a03b", "#6a4c93")
-"""Colours of the lead body, then each trailer."""
-
-
-@contextmanager
-def style() -> Iterator[None]:
-    """Apply :data:`STYLE` inside the ``with`` block."""
-    with mpl.rc_context(cast(Any, STYLE)):
-        yield
+__all__ = [
+    "COLORS", "STYLE", "TrainDrawing", "body_color", "body_names", "extent", "label", "owner",
+    "plot_top_view", "plot_trajectory", "reach", "set_limits", "shapes", "style", "unit",
+]  # fmt: skip
 
 
 def label(name: str) -> str:
@@ -88,7 +58,7 @@ def plot_trajectory(
     seen: dict[int, int] = {}
     for k, (name, body) in enumerate(zip(names, owners, strict=True)):
         n = seen[body] = seen.get(body, -1) + 1
-        color = _color(body) if several else _color(k)
+        color = body_color(body) if several else body_color(k)
         dashes = _LINESTYLES[n % len(_LINESTYLES)] if several else "-"
         ax.plot(trajectory.t, trajectory[name], label=label(name), color=color, ls=dashes)
     units = {unit(trajectory, n) if n in trajectory.columns else "rad" for n in names}
@@ -102,261 +72,3 @@ def plot_trajectory(
 
 
 _LINESTYLES = ("-", "--", ":", "-.")
-
-
-def owner(train: Train, name: str) -> int:
-    """Index of the body a coordinate or rate belongs to (a hitch angle: the trailer behind
-    it; ``t`` and unknown names: 0)."""
-    base = name[: -len(DOT)] if name.endswith(DOT) else name
-    for k, body in enumerate(train.bodies):
-        own = [*body.position, body.heading, *(w.name for w in body.wheels)]
-        if k > 0:
-            own.append(train.hitches[k - 1].angle)
-        if base in own:
-            return k
-    return 0
-
-
-def _color(k: int) -> str:
-    return COLORS[k % len(COLORS)]
-
-
-@dataclass(frozen=True)
-class _Shape:
-    """Outlines of one body in its own frame (xi forward, eta left) [m]."""
-
-    hull: np.ndarray
-    wheels: tuple[np.ndarray, ...]
-    stripes: tuple[np.ndarray, ...]
-
-
-def _rectangle(cx: float, cy: float, half_l: float, half_w: float, angle: float) -> np.ndarray:
-    corners = np.array([[half_l, half_w], [-half_l, half_w], [-half_l, -half_w], [half_l, -half_w]])
-    c, s = math.cos(angle), math.sin(angle)
-    return corners @ np.array([[c, s], [-s, c]]) + [cx, cy]
-
-
-def shapes(train: Train) -> tuple[_Shape, ...]:
-    """Each body's outline, wheels and roller stripes in its frame, from the geometry."""
-    values = {symbol(p.name): p.value for p in train.parameters}
-
-    def num(expr: sp.Expr) -> float:
-        return float(expr.subs(values))
-
-    result = []
-    for body in train.bodies:
-        wheels, stripes = [], []
-        xis, etas, radii = [], [], []
-        for wheel in body.wheels:
-            xi, eta = num(wheel.position[0]), num(wheel.position[1])
-            radius, heading = num(wheel.radius), num(wheel.heading)
-            xis.append(xi)
-            etas.append(eta)
-            radii.append(radius)
-            wheels.append(_rectangle(xi, eta, radius, 0.35 * radius, heading))
-            if wheel.kind is WheelKind.MECANUM:
-                angle = heading + num(wheel.roller_angle) + math.pi / 2
-                d = 0.3 * radius * np.array([math.cos(angle), math.sin(angle)])
-                along = np.array([math.cos(heading), math.sin(heading)])
-                centre = np.array([xi, eta])
-                stripes += [
-                    np.array([centre - d, centre + d]) + f * radius * along
-                    for f in (-0.55, 0.0, 0.55)
-                ]
-        radius = max(radii)
-        front, back = max(xis) + 1.3 * radius, min(xis) - 1.3 * radius
-        half_w = max(max(abs(e) for e in etas) - 0.55 * radius, 0.6 * radius)
-        hull = _rectangle((front + back) / 2, 0.0, (front - back) / 2, half_w, 0.0)
-        result.append(_Shape(hull, tuple(wheels), tuple(stripes)))
-    return tuple(result)
-
-
-def _world(points: np.ndarray, x: float, y: float, heading: float) -> np.ndarray:
-    c, s = math.cos(heading), math.sin(heading)
-    return points @ np.array([[c, s], [-s, c]]) + [x, y]
-
-
-class TrainDrawing:
-    """The artists of a train seen from above, moved by :meth:`update`.
-
-    Parameters
-    ----------
-    ax
-        The axes to draw on.
-    trajectory
-        The motion; :meth:`update` takes a sample index.
-    alpha
-        Opacity of the drawing.
-    """
-
-    def __init__(self, ax: Axes, trajectory: Trajectory, alpha: float = 1.0) -> None:
-        self.trajectory = trajectory
-        self.train = trajectory.train
-        self.shapes = shapes(self.train)
-        self.headings = trajectory.headings
-        hitch_values = {symbol(p.name): p.value for p in self.train.parameters}
-        self.hitch_lengths = [
-            (float(h.b_front.subs(hitch_values)), float(h.b_rear.subs(hitch_values)))
-            for h in self.train.hitches
-        ]
-        self.hulls: list[Polygon] = []
-        self.wheels: list[list[Polygon]] = []
-        self.stripes: list[list[Line2D]] = []
-        self.rods: list[Line2D] = []
-        self.centres: list[Line2D] = []
-        for k, shape in enumerate(self.shapes):
-            color = _color(k)
-            hull = Polygon(
-                shape.hull,
-                closed=True,
-                facecolor=color,
-                edgecolor=color,
-                alpha=0.25 * alpha,
-                lw=1.2,
-                zorder=3,
-            )
-            edge = Polygon(
-                shape.hull, closed=True, fill=False, edgecolor=color, alpha=alpha, lw=1.2, zorder=4
-            )
-            ax.add_patch(hull)
-            ax.add_patch(edge)
-            self.hulls += [hull, edge]
-            wheels = [
-                Polygon(
-                    w, closed=True, facecolor="0.2", edgecolor="0.1", alpha=alpha, lw=0.6, zorder=5
-                )
-                for w in shape.wheels
-            ]
-            for wheel in wheels:
-                ax.add_patch(wheel)
-            self.wheels.append(wheels)
-            self.stripes.append(
-                [
-                    ax.plot(*s.T, color="0.85", lw=0.8, alpha=alpha, zorder=6)[0]
-                    for s in shape.stripes
-                ]
-            )
-            self.centres.append(ax.plot([], [], "o", ms=3, color=color, alpha=alpha, zorder=7)[0])
-        for _ in self.train.hitches:
-            self.rods.append(
-                ax.plot(
-                    [], [], "-o", color="0.25", lw=1.4, ms=2.5, alpha=alpha, markevery=[1], zorder=6
-                )[0]
-            )
-
-    def pose(self, k: int, index: int) -> tuple[float, float, float]:
-        """Position and heading of body ``k`` at sample ``index``."""
-        body = self.train.bodies[k]
-        x, y = (float(self.trajectory[n][index]) for n in body.position)
-        return x, y, float(self.headings[body.heading][index])
-
-    def update(self, index: int) -> list[Artist]:
-        """Move every artist to sample ``index``; returns the artists."""
-        poses = [self.pose(k, index) for k in range(len(self.shapes))]
-        for k, (shape, (x, y, h)) in enumerate(zip(self.shapes, poses, strict=True)):
-            for patch in self.hulls[2 * k : 2 * k + 2]:
-                patch.set_xy(_world(shape.hull, x, y, h))
-            for patch, outline in zip(self.wheels[k], shape.wheels, strict=True):
-                patch.set_xy(_world(outline, x, y, h))
-            for line, segment in zip(self.stripes[k], shape.stripes, strict=True):
-                line.set_data(*_world(segment, x, y, h).T)
-            self.centres[k].set_data([x], [y])
-        for j, ((b_front, _), rod) in enumerate(zip(self.hitch_lengths, self.rods, strict=True)):
-            xf, yf, hf = poses[j]
-            xr, yr, _ = poses[j + 1]
-            qx, qy = xf - b_front * math.cos(hf), yf - b_front * math.sin(hf)
-            rod.set_data([xf, qx, xr], [yf, qy, yr])
-        return [
-            *self.hulls,
-            *(p for group in self.wheels for p in group),
-            *(line for group in self.stripes for line in group),
-            *self.rods,
-            *self.centres,
-        ]
-
-
-def body_names(train: Train) -> list[str]:
-    """Legend names: ``robot (C)`` for the lead body, ``trailer (S)`` for the others."""
-    return [
-        f"robot ({body.name})" if k == 0 else f"trailer ({body.name})"
-        for k, body in enumerate(train.bodies)
-    ]
-
-
-def reach(train: Train) -> float:
-    """How far any drawn part of a body reaches from its reference point [m]."""
-    return max(float(np.hypot(*shape.hull.T).max()) for shape in shapes(train))
-
-
-def _box(trajectory: Trajectory, min_ratio: float) -> tuple[float, float, float, float]:
-    margin = 1.7 * reach(trajectory.train) + 0.05
-    xs = np.concatenate([trajectory[b.position[0]] for b in trajectory.train.bodies])
-    ys = np.concatenate([trajectory[b.position[1]] for b in trajectory.train.bodies])
-    x0, x1 = xs.min() - margin, xs.max() + margin
-    y0, y1 = ys.min() - margin, ys.max() + margin
-    grow = max(min_ratio * (x1 - x0) - (y1 - y0), 0.0) / 2
-    return float(x0), float(x1), float(y0 - grow), float(y1 + grow)
-
-
-def set_limits(ax: Axes, trajectory: Trajectory, min_ratio: float = 0.4) -> None:
-    """Equal-aspect limits that hold every body's path, outline and time labels, at least
-    ``min_ratio`` as high as wide."""
-    x0, x1, y0, y1 = _box(trajectory, min_ratio)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
-
-
-def extent(trajectory: Trajectory, min_ratio: float = 0.4) -> tuple[float, float]:
-    """Width and height [m] of the region :func:`set_limits` shows."""
-    x0, x1, y0, y1 = _box(trajectory, min_ratio)
-    return x1 - x0, y1 - y0
-
-
-def _annotate_time(ax: Axes, trajectory: Trajectory, index: int, distance: float) -> None:
-    """Write the time beside the lead body, on the side of its path away from the centroid."""
-    body = trajectory.train.bodies[0]
-    x, y = (trajectory[n] for n in body.position)
-    vx, vy = (trajectory[n + DOT][index] for n in body.position)
-    speed = math.hypot(vx, vy)
-    if speed == 0:
-        nx, ny = 0.0, 1.0
-    else:
-        nx, ny = -vy / speed, vx / speed
-        if (x[index] - x.mean()) * nx + (y[index] - y.mean()) * ny < -1e-9:
-            nx, ny = -nx, -ny
-    ax.annotate(
-        f"$t$ = {trajectory.t[index]:g} s",
-        (x[index] + distance * nx, y[index] + distance * ny),
-        ha="center",
-        va="center",
-        fontsize=8,
-        color="0.3",
-        zorder=8,
-    )
-
-
-def plot_top_view(trajectory: Trajectory, ax: Axes | None = None, snapshots: int = 4) -> Axes:
-    """The paths of every body's reference point in the plane XOY, with the train drawn at
-    ``snapshots`` instants (faint to solid from start to end)."""
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots()
-    train = trajectory.train
-    for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
-        x, y = trajectory[body.position[0]], trajectory[body.position[1]]
-        ax.plot(x, y, color=_color(k), label=f"path of {name}", zorder=2)
-        ax.plot(x[0], y[0], "o", color=_color(k), ms=4, zorder=2)
-    distance = 1.25 * reach(train)
-    count = max(snapshots, 1)
-    indices = np.unique(np.linspace(0, trajectory.t.size - 1, count).round().astype(int))
-    for n, index in enumerate(indices):
-        drawing = TrainDrawing(ax, trajectory, alpha=0.35 + 0.65 * (n + 1) / len(indices))
-        drawing.update(int(index))
-        _annotate_time(ax, trajectory, int(index), distance)
-    set_limits(ax, trajectory)
-    ax.set_xlabel("$X$ [m]")
-    ax.set_ylabel("$Y$ [m]")
-    ax.legend(loc="best")
-    return ax
