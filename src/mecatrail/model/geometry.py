@@ -13,50 +13,19 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from enum import StrEnum
-from typing import TypeAlias
 
 import sympy as sp
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.expressions import parse_expression
-from mecatrail.core.symbols import DOT, symbol
+from mecatrail.core.symbols import DOT
 from mecatrail.model.checks import check_train
+from mecatrail.model.values import ExprLike, expr, identifier
+from mecatrail.model.wheel import Wheel, WheelKind, conventional, mecanum, omni
 
-_ZERO = sp.Integer(0)
-ExprLike: TypeAlias = "sp.Expr | float | int | str"
-
-
-class WheelKind(StrEnum):
-    """How a wheel touches the ground."""
-
-    MECANUM = "mecanum"
-    """Rollers at a signed angle to the wheel plane; rolls without slip along the roller axis."""
-    OMNI = "omni"
-    """Rollers at angle 0 (axis in the wheel plane): free sideways, rolls along its plane."""
-    CONVENTIONAL = "conventional"
-    """A fixed wheel: rolls without slip and does not slip sideways."""
-
-
-def _expr(value: ExprLike, where: str) -> sp.Expr:
-    if isinstance(value, sp.Basic):
-        if value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
-            raise MecatrailError(f"{where}: value {value} is not finite")
-        # the same name is the same (real) symbol everywhere, however the caller made it
-        renamed = {s: symbol(s.name) for s in value.free_symbols if isinstance(s, sp.Symbol)}
-        return sp.sympify(value).xreplace(renamed)
-    return parse_expression(value, None, where)
-
-
-def _identifier(name: object, where: str) -> str:
-    if not isinstance(name, str) or not name.isidentifier() or name.startswith("_"):
-        raise MecatrailError(
-            f"{where}: {name!r} is not a valid name (letters, digits and '_', "
-            "not starting with a digit or '_')"
-        )
-    if name.endswith(DOT):
-        raise MecatrailError(f"{where}: {name!r} may not end in {DOT!r} (reserved for rates)")
-    return name
+__all__ = [
+    "Body", "ExprLike", "Hitch", "Parameter", "Train", "Wheel", "WheelKind", "conventional",
+    "mecanum", "omni",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -81,7 +50,7 @@ class Parameter:
     description: str = ""
 
     def __post_init__(self) -> None:
-        _identifier(self.name, "parameter name")
+        identifier(self.name, "parameter name")
         value = self.value
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise MecatrailError(f"parameter {self.name}: value {value!r} is not a number")
@@ -94,102 +63,6 @@ class Parameter:
         if self.unit == "m" and value <= 0:
             raise MecatrailError(f"parameter {self.name}: length {value!r} m must be positive")
         object.__setattr__(self, "value", float(value))
-
-
-@dataclass(frozen=True)
-class Wheel:
-    """A wheel fixed to a body.
-
-    Attributes
-    ----------
-    name
-        Name of the wheel's rotation angle, a generalized coordinate (``"phi1"``).
-    kind
-        Mecanum, omni or conventional.
-    position
-        ``(xi, eta)`` of the wheel centre in the body frame [m].
-    radius
-        Wheel radius [m].
-    roller_angle
-        Signed angle ``delta`` between the roller axis and the wheel plane [rad], in
-        (-pi/2, pi/2). Mecanum wheels only; 0 for omni and conventional wheels.
-    heading
-        Angle of the wheel plane from the body's xi axis [rad]; 0 for a wheel rolling
-        forward.
-    """
-
-    name: str
-    kind: WheelKind
-    position: tuple[sp.Expr, sp.Expr]
-    radius: sp.Expr
-    roller_angle: sp.Expr = _ZERO
-    heading: sp.Expr = _ZERO
-
-    def __post_init__(self) -> None:
-        _identifier(self.name, "wheel name")
-        where = f"wheel {self.name}"
-        try:
-            kind = WheelKind(self.kind)
-        except ValueError:
-            raise unknown_name(
-                f"{where}: kind", str(self.kind), [k.value for k in WheelKind]
-            ) from None
-        position = tuple(self.position)
-        if len(position) != 2:
-            raise MecatrailError(f"{where}: position {self.position!r} must be (xi, eta)")
-        roller = _expr(self.roller_angle, f"{where}: roller_angle")
-        if kind is not WheelKind.MECANUM and not roller.is_zero:
-            raise MecatrailError(
-                f"{where}: roller_angle {roller} is only allowed for a mecanum wheel "
-                f"(a {kind.value} wheel has roller angle 0)"
-            )
-        object.__setattr__(self, "kind", kind)
-        object.__setattr__(
-            self,
-            "position",
-            (
-                _expr(position[0], f"{where}: position xi"),
-                _expr(position[1], f"{where}: position eta"),
-            ),
-        )
-        object.__setattr__(self, "radius", _expr(self.radius, f"{where}: radius"))
-        object.__setattr__(self, "roller_angle", roller)
-        object.__setattr__(self, "heading", _expr(self.heading, f"{where}: heading"))
-
-    def expressions(self) -> dict[str, sp.Expr]:
-        """The wheel's geometric quantities by field name."""
-        return {
-            "position xi": self.position[0],
-            "position eta": self.position[1],
-            "radius": self.radius,
-            "roller_angle": self.roller_angle,
-            "heading": self.heading,
-        }
-
-
-def mecanum(
-    name: str,
-    position: tuple[ExprLike, ExprLike],
-    radius: ExprLike,
-    roller_angle: ExprLike,
-    heading: ExprLike = 0,
-) -> Wheel:
-    """A Mecanum wheel with signed roller angle ``roller_angle``."""
-    return Wheel(name, WheelKind.MECANUM, position, radius, roller_angle, heading)
-
-
-def omni(
-    name: str, position: tuple[ExprLike, ExprLike], radius: ExprLike, heading: ExprLike = 0
-) -> Wheel:
-    """An omni wheel (rollers with axes in the wheel plane, roller angle 0)."""
-    return Wheel(name, WheelKind.OMNI, position, radius, 0, heading)
-
-
-def conventional(
-    name: str, position: tuple[ExprLike, ExprLike], radius: ExprLike, heading: ExprLike = 0
-) -> Wheel:
-    """A conventional fixed wheel."""
-    return Wheel(name, WheelKind.CONVENTIONAL, position, radius, 0, heading)
 
 
 @dataclass(frozen=True)
@@ -213,7 +86,7 @@ class Body:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not (("x_" + self.name).isidentifier()):
             raise MecatrailError(f"body name: {self.name!r} is not a valid name")
-        _identifier(self.heading, f"body {self.name}: heading")
+        identifier(self.heading, f"body {self.name}: heading")
         wheels = tuple(self.wheels)
         for wheel in wheels:
             if not isinstance(wheel, Wheel):
@@ -245,9 +118,9 @@ class Hitch:
     angle: str = "alpha"
 
     def __post_init__(self) -> None:
-        _identifier(self.angle, "hitch angle")
-        object.__setattr__(self, "b_front", _expr(self.b_front, f"hitch {self.angle}: b_front"))
-        object.__setattr__(self, "b_rear", _expr(self.b_rear, f"hitch {self.angle}: b_rear"))
+        identifier(self.angle, "hitch angle")
+        object.__setattr__(self, "b_front", expr(self.b_front, f"hitch {self.angle}: b_front"))
+        object.__setattr__(self, "b_rear", expr(self.b_rear, f"hitch {self.angle}: b_rear"))
 
 
 @dataclass(frozen=True)
