@@ -7,9 +7,11 @@ import tomllib
 from pathlib import Path
 
 import pytest
+import tomli_w
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io import trainfile
+from mecatrail.io.lines import key_lines
 from mecatrail.model.presets import PRESETS, preset
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
@@ -157,7 +159,7 @@ def test_errors_carry_their_field_and_line() -> None:
     # that holds them, as the trailer's wheels are all removed)
     document = trainfile.document(preset("four-mecanum-trailer"))
     document["bodies"][1]["wheels"] = []
-    empty = trainfile.tomli_w.dumps(document)
+    empty = tomli_w.dumps(document)
     message = _error(empty)
     assert "wheels is empty" in message and "line " in message
 
@@ -211,7 +213,7 @@ def test_writer_refuses_what_it_cannot_read_back() -> None:
 
 
 def test_key_lines_follow_arrays_of_tables() -> None:
-    lines = trainfile._key_lines(_text())
+    lines = key_lines(_text())
     assert ("bodies", 1, "wheels", 0, "radius") in lines
     assert ("motion", "inputs", "phi1_dot") in lines
 

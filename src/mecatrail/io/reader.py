@@ -1,0 +1,265 @@
+"""Reading train files: a parsed TOML document to a :class:`Scenario`, every problem a
+:class:`~mecatrail.core.errors.MecatrailError` located at its line.
+
+Lines come from :func:`key_lines`, a map from each key's path (array indices included) to its
+line; the place of an error the geometry or scenario checks raise comes from the error's
+``field`` (:func:`file_path`), never from its message.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import sympy as sp
+
+from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.expressions import parse_expression
+from mecatrail.io.lines import Path_
+from mecatrail.model.geometry import Body, Hitch, Parameter, Train, Wheel, WheelKind
+from mecatrail.model.scenario import Scenario
+
+FORMAT = 1
+"""The format version this package reads and writes."""
+
+_TOP = ("format", "name", "description", "parameters", "bodies", "motion")
+_PARAMETER = ("value", "unit", "description")
+_BODY = ("name", "heading", "hitch", "wheels")
+_HITCH = ("b_front", "b_rear", "angle")
+_WHEEL = ("name", "kind", "position", "radius", "roller_angle", "heading")
+_MOTION = ("independent", "inputs", "initial", "t_end")
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Reader:
+    """Turns a parsed TOML document into a scenario, with located error messages."""
+
+    source: str
+    lines: dict[Path_, int] = field(repr=False)
+
+    # -- messages ----------------------------------------------------------------------
+    def error(
+        self,
+        path: Path_,
+        message: str,
+        at: Path_ | None = None,
+        cause: MecatrailError | None = None,
+    ) -> MecatrailError:
+        """An error for the field at ``path``, with the line of ``at`` (default ``path``)
+        or of its nearest enclosing key; ``cause``'s value and allowed values carry over."""
+        where = self.source
+        line = None
+        line_path = path if at is None else at
+        for cut in range(len(line_path), -1, -1):
+            if line_path[:cut] in self.lines:
+                line = self.lines[line_path[:cut]]
+                where += f", line {line}"
+                break
+        label = _label(path)
+        return MecatrailError(
+            f"{where}: {label}: {message}" if label else f"{where}: {message}",
+            field=label or None,
+            value=None if cause is None else cause.value,
+            allowed=None if cause is None else cause.allowed,
+            source=self.source,
+            line=line,
+        )
+
+    def build(self, path: Path_, make: Callable[[], T]) -> T:
+        """Call ``make``, locating any :class:`MecatrailError` it raises at ``path``."""
+        try:
+            return make()
+        except MecatrailError as exc:
+            raise self.error(path, str(exc), cause=exc) from None
+
+    # -- typed access ------------------------------------------------------------------
+    def table(self, value: object, path: Path_, known: tuple[str, ...]) -> dict[str, Any]:
+        if not isinstance(value, dict):
+            raise self.error(path, f"expected a table, got {_show(value)}")
+        for key in value:
+            if key not in known:
+                raise self.error(path, str(unknown_name("key", key, known)), at=(*path, key))
+        return value
+
+    def required(self, table: Mapping[str, Any], key: str, path: Path_) -> Any:
+        if key not in table:
+            raise self.error(path, f"missing required key {key!r}")
+        return table[key]
+
+    def string(self, value: object, path: Path_) -> str:
+        if not isinstance(value, str):
+            raise self.error(path, f"expected a string, got {_show(value)}")
+        return value
+
+    def number(self, value: object, path: Path_) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.error(path, f"expected a number, got {_show(value)}")
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            raise self.error(path, f"value {value!r} is not finite")
+        return number
+
+    def expression(self, value: object, path: Path_) -> sp.Expr:
+        if isinstance(value, bool) or not isinstance(value, str | int | float):
+            raise self.error(path, f"expected a number or an expression string, got {_show(value)}")
+        if isinstance(value, int | float):
+            self.number(value, path)
+        return self.build(path, lambda: parse_expression(value, None, "expression"))
+
+    def array(self, value: object, path: Path_) -> list[Any]:
+        if not isinstance(value, list):
+            raise self.error(path, f"expected an array, got {_show(value)}")
+        return value
+
+    # -- the document ------------------------------------------------------------------
+    def scenario(self, document: dict[str, Any]) -> Scenario:
+        top = self.table(document, (), _TOP)
+        if "format" in top:
+            version = top["format"]
+            if isinstance(version, bool) or version != FORMAT:
+                raise self.error(("format",), f"unsupported format {_show(version)}; expected 1")
+        name = self.string(top.get("name", ""), ("name",))
+        description = self.string(top.get("description", ""), ("description",))
+        parameters = self.parameters(top.get("parameters", {}))
+        raw_bodies = self.array(self.required(top, "bodies", ()), ("bodies",))
+        if not raw_bodies:
+            raise self.error(("bodies",), "is empty; a train needs at least a lead body")
+        bodies: list[Body] = []
+        hitches: list[Hitch] = []
+        for k, raw in enumerate(raw_bodies):
+            body, hitch = self.body(raw, ("bodies", k), lead=k == 0)
+            bodies.append(body)
+            if hitch is not None:
+                hitches.append(hitch)
+        try:
+            train = Train(tuple(bodies), tuple(hitches), tuple(parameters), name)
+        except MecatrailError as exc:
+            raise self.error(file_path(exc.field), str(exc), cause=exc) from None
+        return self.motion(top.get("motion", {}), train, description)
+
+    def parameters(self, raw: object) -> list[Parameter]:
+        path: Path_ = ("parameters",)
+        if not isinstance(raw, dict):
+            raise self.error(path, f"expected a table of parameters, got {_show(raw)}")
+        result = []
+        for pname, spec in raw.items():
+            where = (*path, pname)
+            if not isinstance(spec, dict):
+                raise self.error(
+                    where,
+                    f"expected a table {{ value = ..., unit = ... }}, got {_show(spec)}",
+                )
+            spec = self.table(spec, where, _PARAMETER)
+            value = self.number(self.required(spec, "value", where), (*where, "value"))
+            unit = self.string(self.required(spec, "unit", where), (*where, "unit"))
+            text = self.string(spec.get("description", ""), (*where, "description"))
+            try:
+                result.append(Parameter(pname, value, unit, text))
+            except MecatrailError as exc:
+                key = "unit" if "unit" in str(exc) else "value"
+                raise self.error(where, str(exc), at=(*where, key)) from None
+        return result
+
+    def body(self, raw: object, path: Path_, lead: bool) -> tuple[Body, Hitch | None]:
+        spec = self.table(raw, path, _BODY)
+        name = self.string(self.required(spec, "name", path), (*path, "name"))
+        heading = self.string(self.required(spec, "heading", path), (*path, "heading"))
+        hitch: Hitch | None = None
+        if lead and "hitch" in spec:
+            raise self.error((*path, "hitch"), "the lead body (the first) has no hitch")
+        if not lead:
+            hpath = (*path, "hitch")
+            hspec = self.table(self.required(spec, "hitch", path), hpath, _HITCH)
+            b_front = self.expression(self.required(hspec, "b_front", hpath), (*hpath, "b_front"))
+            b_rear = self.expression(self.required(hspec, "b_rear", hpath), (*hpath, "b_rear"))
+            angle = self.string(self.required(hspec, "angle", hpath), (*hpath, "angle"))
+            hitch = self.build(hpath, lambda: Hitch(b_front, b_rear, angle))
+        raw_wheels = self.array(self.required(spec, "wheels", path), (*path, "wheels"))
+        wheels = tuple(self.wheel(w, (*path, "wheels", j)) for j, w in enumerate(raw_wheels))
+        return self.build(path, lambda: Body(name, heading, wheels)), hitch
+
+    def wheel(self, raw: object, path: Path_) -> Wheel:
+        spec = self.table(raw, path, _WHEEL)
+        name = self.string(self.required(spec, "name", path), (*path, "name"))
+        kind_text = self.string(self.required(spec, "kind", path), (*path, "kind"))
+        kinds = [k.value for k in WheelKind]
+        if kind_text not in kinds:
+            raise self.error((*path, "kind"), str(unknown_name("wheel kind", kind_text, kinds)))
+        kind = WheelKind(kind_text)
+        position = self.array(self.required(spec, "position", path), (*path, "position"))
+        if len(position) != 2:
+            raise self.error(
+                (*path, "position"), f"expected [xi, eta], got {len(position)} entries"
+            )
+        xi = self.expression(position[0], (*path, "position"))
+        eta = self.expression(position[1], (*path, "position"))
+        radius = self.expression(self.required(spec, "radius", path), (*path, "radius"))
+        if kind is WheelKind.MECANUM:
+            roller_raw = self.required(spec, "roller_angle", path)
+        else:
+            roller_raw = spec.get("roller_angle", 0)
+        roller = self.expression(roller_raw, (*path, "roller_angle"))
+        heading = self.expression(spec.get("heading", 0), (*path, "heading"))
+        return self.build(path, lambda: Wheel(name, kind, (xi, eta), radius, roller, heading))
+
+    def motion(self, raw: object, train: Train, description: str) -> Scenario:
+        path: Path_ = ("motion",)
+        spec = self.table(raw, path, _MOTION)
+        independent = tuple(
+            self.string(v, (*path, "independent"))
+            for v in self.array(spec.get("independent", []), (*path, "independent"))
+        )
+        inputs = self.values(spec.get("inputs", {}), (*path, "inputs"))
+        initial = self.values(spec.get("initial", {}), (*path, "initial"))
+        t_end = self.number(spec.get("t_end", 10.0), (*path, "t_end"))
+        try:
+            return Scenario(train, independent, inputs, initial, t_end, description)
+        except MecatrailError as exc:
+            raise self.error(("motion", *file_path(exc.field)), str(exc), cause=exc) from None
+
+    def values(self, raw: object, path: Path_) -> tuple[tuple[str, float], ...]:
+        if not isinstance(raw, dict):
+            raise self.error(path, f"expected a table of NAME = number, got {_show(raw)}")
+        return tuple((key, self.number(value, (*path, key))) for key, value in raw.items())
+
+
+def file_path(field: str | None) -> Path_:
+    """The file's path of the field an error names (:attr:`MecatrailError.field`, such as
+    ``bodies[1].wheels[0].radius``); a train's ``hitches[k]`` is the hitch table of body
+    ``k + 1`` in the file."""
+    if not field:
+        return ()
+    path: list[str | int] = []
+    for name, index in re.findall(r"([^.\[\]]+)|\[(\d+)\]", field):
+        path.append(int(index) if index else name)
+    if path[:1] == ["hitches"] and len(path) > 1 and isinstance(path[1], int):
+        path = ["bodies", path[1] + 1, "hitch", *path[2:]]
+    return tuple(path)
+
+
+def _label(path: Path_) -> str:
+    text = ""
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else part)
+    return text
+
+
+def _show(value: object) -> str:
+    kind = {
+        bool: "a boolean",
+        str: "a string",
+        int: "an integer",
+        float: "a number",
+        list: "an array",
+        dict: "a table",
+    }.get(type(value), type(value).__name__)
+    text = repr(value)
+    return f"{kind} {text[:40] + '...' if len(text) > 40 else text}"
