@@ -21,7 +21,9 @@ from numpy.typing import ArrayLike
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
+from mecatrail.model.source import as_scenario
 from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.times import check_end, check_eval
 
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
 DEFAULT_GUARD = 2.0
@@ -207,7 +209,7 @@ def run_rows(
 
 
 def simulate_batch(
-    source: Scenario | Train,
+    source: Scenario | Train | str,
     n: int | None = None,
     *,
     parameters: Mapping[str, ArrayLike] | None = None,
@@ -229,7 +231,7 @@ def simulate_batch(
     ----------
     source
         A scenario (its train, independent velocities, inputs, initial values and ``t_end``
-        are the defaults) or a train.
+        are the defaults), a preset name, or a train (``t_end`` 10 s unless given).
     n
         Number of trajectories; default: the length of the arrays given, else 1.
     parameters, inputs, initial
@@ -254,16 +256,12 @@ def simulate_batch(
         For an unknown name, a value that is not finite, a length that is not positive,
         arrays of unequal lengths, or a trailer position given as initial value.
     """
-    scenario = source if isinstance(source, Scenario) else Scenario(source, t_end=math.nan)
+    scenario = as_scenario(source, "simulate_batch")
     train = scenario.train
     if independent is None and scenario.independent:
         independent = scenario.independent
-    end = scenario.t_end if t_end is None else float(t_end)
-    if not (math.isfinite(end) and end >= 0):
-        raise MecatrailError(f"t_end: {end!r} must be a finite time >= 0 s")
-    times = np.zeros(0) if t_eval is None else np.asarray(t_eval, dtype=float).ravel()
-    if times.size and (np.any(np.diff(times) < 0) or times[0] < 0 or times[-1] > end):
-        raise MecatrailError(f"t_eval: times must increase and lie in [0, {end:g}] s")
+    end = check_end(scenario.t_end if t_end is None else t_end)
+    times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
     kernel = load_kernel(train, independent)
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
