@@ -22,8 +22,9 @@ def main() -> None:
     cases += [(f"rollers={n}", PhysicsOptions(rollers=n)) for n in (6, 8, 12, 16, 24)]
     cases += [
         (f"timestep={h:g}", PhysicsOptions(timestep=h, solref=(max(0.01, 2 * h), 1.0)))
-        for h in (0.002, 0.0005)
+        for h in (0.002, 0.0005, 0.00025)
     ]
+    cases += [(f"mass_roller={m:g}", PhysicsOptions(mass_roller=m)) for m in (0.002, 0.2)]
     cases += [(f"friction={mu:g}", PhysicsOptions(friction=mu)) for mu in (0.3, 0.1, 0.05, 0.02)]
     print(f"four-mecanum, motion {motion}, {t_end:g} s at 0.2 m/s\n")
     print(
