@@ -124,3 +124,16 @@ def test_paper_plan_keeps_the_path_and_runs_past_the_example_end() -> None:
     assert c.ideal.t[-1] == pytest.approx(11.0)
     assert c.deviation("C").percent < 5.0  # type: ignore[operator]
     assert c.deviation("alpha").max < 0.1
+
+
+def test_api_verb() -> None:
+    import mecatrail as mt
+    from mecatrail.core.errors import MecatrailError
+
+    (c,) = mt.validate("four-mecanum", "forward", mt.PhysicsOptions(rollers=4), t_end=0.5)
+    assert c.motion.name == "forward" and c.ideal.t[-1] == pytest.approx(0.5)
+    with pytest.raises(MecatrailError) as info:
+        mt.validate(42)  # type: ignore[arg-type]
+    assert info.value.field == "source"
+    with pytest.raises(MecatrailError, match="motion"):
+        mt.validate("four-mecanum", "backflip")

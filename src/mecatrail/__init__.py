@@ -48,6 +48,8 @@ if TYPE_CHECKING:
     from mecatrail.simulation.batch import BatchResult, simulate_batch
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
+    from mecatrail.validation.compare import validate
+    from mecatrail.validation.options import PhysicsOptions
 
 __all__ = [
     "PRESETS",
@@ -60,6 +62,7 @@ __all__ = [
     "Kinematics",
     "MecatrailError",
     "Parameter",
+    "PhysicsOptions",
     "Scenario",
     "Train",
     "Trajectory",
@@ -77,6 +80,7 @@ __all__ = [
     "simulate_batch",
     "solve",
     "twist",
+    "validate",
     "wheel_rates",
     "write",
 ]
@@ -108,6 +112,8 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
+    "PhysicsOptions": "mecatrail.validation.options",
+    "validate": "mecatrail.validation.compare",
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

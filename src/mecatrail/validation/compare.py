@@ -24,7 +24,8 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
-from mecatrail.model.presets import Scenario
+from mecatrail.model.geometry import Train
+from mecatrail.model.presets import Scenario, preset
 from mecatrail.simulation.simulator import sample_times, simulate
 from mecatrail.simulation.trajectory import Trajectory
 from mecatrail.validation.engine import ContactRun, compile_model, run
@@ -260,6 +261,34 @@ def standard(
             continue
         results.append(compare(scenario, chosen, options))
     return results
+
+
+def validate(
+    source: Scenario | Train | str,
+    motion: str | None = None,
+    options: PhysicsOptions | None = None,
+    *,
+    speed: float = 0.2,
+    t_end: float | None = None,
+) -> list[Comparison]:
+    """Compare the ideal and the contact model of ``source`` (a preset name, a scenario or a
+    train) along ``motion``, or along the standard set (:func:`standard`) without one."""
+    if isinstance(source, str):
+        scenario = preset(source)
+    elif isinstance(source, Train):
+        scenario = Scenario(source)
+    elif isinstance(source, Scenario):
+        scenario = source
+    else:
+        raise MecatrailError(
+            f"validate: {source!r} is not a preset name, a Scenario or a Train",
+            field="source",
+            value=source,
+            allowed="a preset name, a Scenario or a Train",
+        )
+    if motion is None:
+        return standard(scenario, options, speed=speed, t_end=t_end)
+    return [compare(scenario, motion, options, speed=speed, t_end=t_end)]
 
 
 def write_report(comparisons: list[Comparison], path: str | Path) -> None:

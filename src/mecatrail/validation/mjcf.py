@@ -32,12 +32,12 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
-from mecatrail.model.geometry import Body, Train, Wheel, WheelKind
+from mecatrail.model.geometry import Body, Train, WheelKind
 from mecatrail.validation import rollers as barrel
 from mecatrail.validation.options import PhysicsOptions
 from mecatrail.validation.specs import WheelSpec, wheel_specs
 
-__all__ = ["WheelSpec", "lead_wheels", "mjcf", "wheel_specs"]
+__all__ = ["WheelSpec", "mjcf", "wheel_specs"]
 
 _STATIONS = 33
 _AROUND = 40
@@ -275,8 +275,3 @@ def mjcf(train: Train, options: PhysicsOptions | None = None, *, yaw_servo: bool
         "</mujoco>",
     ]
     return "\n".join(lines) + "\n"
-
-
-def lead_wheels(train: Train) -> tuple[Wheel, ...]:
-    """The driven wheels: those of the lead body."""
-    return train.bodies[0].wheels
