@@ -55,8 +55,8 @@ def test_low_friction_slips_and_the_comparison_fails() -> None:
 def test_hitch_angle_follows_with_the_trailer() -> None:
     """The paper's Figs. 8-10 example at 0.37 of its speed (wheel centres at 0.2 m/s): the
     hitch angle stays within 0.06 rad of the kinematic one. The largest deviation is at the
-    end of the start ramp (the trailer's inertia against the ideal model's instant
-    response); docs/validation.md has the measured 0.042 rad and the figure."""
+    end of the start ramp (the robot's start-up offset, amplified while the trailer swings
+    round) and decays; docs/validation.md has the measured 0.042 rad and the figures."""
     c = compare(preset("four-mecanum-trailer"), "paper", PhysicsOptions(rollers=8), t_end=4.0)
     assert c.motion.scale == pytest.approx(0.372, abs=0.002)
     assert c.deviation("alpha").max < 0.06
