@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 
 from mecatrail.constraints.derive import derive
 from mecatrail.core.errors import MecatrailError
-from mecatrail.core.symbols import rate, symbol
+from mecatrail.core.symbols import rate
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_train
 
@@ -86,7 +86,7 @@ def body_rows(train: Train, body: int = 0) -> BodyRows:
         )
     constraints = derive(train)
     part = train.bodies[body]
-    angle = part.heading if body == 0 else train.hitches[body - 1].angle
+    angle = train.own_angle(body)
     twist = (*constraints.quasi[2 * body : 2 * body + 2], rate(angle))
     wheels = tuple(w.name for w in part.wheels)
     labels, rows_a, rows_c, owner = [], [], [], []
@@ -251,7 +251,7 @@ def body_map(source: Source, body: int = 0) -> BodyMap:
     (``source``: a train, a scenario or a preset name)."""
     train = as_train(source)
     rows = body_rows(train, body)
-    values = {symbol(p.name): p.value for p in train.parameters}
+    values = train.parameter_symbols
     a = np.array(rows.A.subs(values).evalf(), dtype=float).reshape(len(rows.labels), 3)
     c = np.array([float(sp.sympify(x).subs(values)) for x in rows.c])
     return BodyMap(rows, a, c, np.array(rows.wheel_of_row, dtype=int))

@@ -55,7 +55,7 @@ def handler(args: argparse.Namespace) -> int:
         values[name] = parse_expression(text, parameters, f"--subs {name}")
     # the substituted values must make a valid train (positive lengths, roller angles in
     # (-90, 90) degrees), checked at the train's values of the other parameters
-    numbers = {p.name: p.value for p in scenario.train.parameters}
+    numbers = scenario.train.parameter_values
     check = {}
     for name, expr in values.items():
         value = expr.subs({sp.Symbol(k, real=True): v for k, v in numbers.items()})

@@ -157,7 +157,7 @@ def derive(train: Train) -> Constraints:
             heading: sp.Expr = symbol(body.heading)
             omega: sp.Expr = rate(body.heading)
         else:
-            angle = train.hitches[k - 1].angle
+            angle = train.own_angle(k)
             heading = headings[k - 1] + symbol(angle)
             omega = omegas[k - 1] + rate(angle)
         headings.append(heading)

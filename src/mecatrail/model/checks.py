@@ -10,7 +10,6 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.symbols import symbol
 
 if TYPE_CHECKING:
     import sympy as sp
@@ -76,7 +75,7 @@ def check_train(train: Train) -> None:
                 f"train: {name!r} is both a coordinate and a parameter", field=where, value=name
             )
         seen.add(name)
-    values = {symbol(p.name): p.value for p in train.parameters}
+    values = train.parameter_symbols
     for label, where, expr, kind in _quantities(train):
         _check_quantity(label, where, expr, kind, values, index)
     for k, body in enumerate(train.bodies):

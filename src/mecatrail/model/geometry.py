@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.symbols import DOT
+from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.checks import check_train
 from mecatrail.model.values import ExprLike, expr, identifier
 from mecatrail.model.wheel import Wheel, WheelKind, conventional, mecanum, omni
@@ -185,7 +185,7 @@ class Train:
         names: list[str] = []
         for k, body in enumerate(self.bodies):
             names += body.position
-            names.append(body.heading if k == 0 else self.hitches[k - 1].angle)
+            names.append(self.own_angle(k))
             names += [wheel.name for wheel in body.wheels]
         return tuple(names)
 
@@ -203,6 +203,28 @@ class Train:
     def parameter_values(self) -> dict[str, float]:
         """Parameter values by name."""
         return {p.name: p.value for p in self.parameters}
+
+    @property
+    def parameter_symbols(self) -> dict[sp.Symbol, float]:
+        """Parameter values by symbol, for substitution into expressions."""
+        return {symbol(p.name): p.value for p in self.parameters}
+
+    def own_angle(self, k: int) -> str:
+        """The coordinate that is body ``k``'s own angle: the lead body's heading, else the
+        hitch angle in front of it (eq. 24: the body's heading is the sum of the lead
+        heading and the hitch angles up to its own)."""
+        return self.bodies[0].heading if k == 0 else self.hitches[k - 1].angle
+
+    def owner(self, name: str) -> int:
+        """Index of the body a coordinate or rate belongs to (a hitch angle: the trailer
+        behind it; a trailer heading: that trailer; ``t`` and unknown names: 0)."""
+        base = name[: -len(DOT)] if name.endswith(DOT) else name
+        for k, body in enumerate(self.bodies):
+            if base in (*body.position, body.heading, self.own_angle(k)) or base in (
+                w.name for w in body.wheels
+            ):
+                return k
+        return 0
 
     def parameter(self, name: str) -> Parameter:
         """The parameter called ``name``."""

@@ -9,7 +9,6 @@ from typing import Any, cast
 
 import matplotlib as mpl
 
-from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 
 #: Matplotlib settings of every figure mecatrail writes.
@@ -45,16 +44,8 @@ def style() -> Iterator[None]:
 
 
 def owner(train: Train, name: str) -> int:
-    """Index of the body a coordinate or rate belongs to (a hitch angle: the trailer behind
-    it; ``t`` and unknown names: 0)."""
-    base = name[: -len(DOT)] if name.endswith(DOT) else name
-    for k, body in enumerate(train.bodies):
-        own = [*body.position, body.heading, *(w.name for w in body.wheels)]
-        if k > 0:
-            own.append(train.hitches[k - 1].angle)
-        if base in own:
-            return k
-    return 0
+    """Index of the body a coordinate or rate belongs to (:meth:`Train.owner`)."""
+    return train.owner(name)
 
 
 def body_color(k: int) -> str:

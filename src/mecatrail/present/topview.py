@@ -17,7 +17,7 @@ from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 
-from mecatrail.core.symbols import DOT, symbol
+from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train, WheelKind
 from mecatrail.present.style import body_color
 from mecatrail.simulation.trajectory import Trajectory
@@ -40,7 +40,7 @@ def _rectangle(cx: float, cy: float, half_l: float, half_w: float, angle: float)
 
 def shapes(train: Train) -> tuple[_Shape, ...]:
     """Each body's outline, wheels and roller stripes in its frame, from the geometry."""
-    values = {symbol(p.name): p.value for p in train.parameters}
+    values = train.parameter_symbols
 
     def num(expr: sp.Expr) -> float:
         return float(expr.subs(values))
@@ -96,7 +96,7 @@ class TrainDrawing:
         self.train = trajectory.train
         self.shapes = shapes(self.train)
         self.headings = trajectory.headings
-        hitch_values = {symbol(p.name): p.value for p in self.train.parameters}
+        hitch_values = self.train.parameter_symbols
         self.hitch_lengths = [
             (float(h.b_front.subs(hitch_values)), float(h.b_rear.subs(hitch_values)))
             for h in self.train.hitches

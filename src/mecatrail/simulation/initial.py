@@ -10,7 +10,6 @@ import sympy as sp
 
 from mecatrail.constraints.derive import Constraints
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.symbols import symbol
 
 _HOLONOMIC_TOL = 1e-9
 
@@ -39,7 +38,7 @@ def initial_state(constraints: Constraints, values: Mapping[str, float]) -> np.n
             raise unknown_name("initial value", name, names)
         if not math.isfinite(float(value)):
             raise MecatrailError(f"initial value {name}: {value!r} is not finite")
-    point: dict[sp.Symbol, float] = {symbol(p.name): p.value for p in constraints.train.parameters}
+    point: dict[sp.Symbol, float] = dict(constraints.train.parameter_symbols)
     hitched = constraints.hitched_positions
     for q in constraints.coordinates:
         if q not in hitched:
