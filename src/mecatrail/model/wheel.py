@@ -76,7 +76,7 @@ class Wheel:
         if kind is not WheelKind.MECANUM and not roller.is_zero:
             raise MecatrailError(
                 f"{where}: roller_angle {roller} is only allowed for a mecanum wheel "
-                f"(a {kind.value} wheel has roller angle 0)"
+                f"({'an' if kind.value[0] in 'aeiou' else 'a'} {kind.value} wheel has roller angle 0)"
             )
         object.__setattr__(self, "kind", kind)
         object.__setattr__(

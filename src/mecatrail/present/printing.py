@@ -1,6 +1,6 @@
 """The kinematic equations as readable text and as LaTeX.
 
-Names follow DESIGN.md in text (``alpha_dot = ...``); in LaTeX they become the paper's
+Names follow docs/design.md in text (``alpha_dot = ...``); in LaTeX they become the paper's
 symbols: ``phi1_dot`` -> ``\\dot{\\varphi}_{1}``, ``x_S`` -> ``x_{S}``, ``rho`` -> ``\\rho``.
 """
 
