@@ -99,7 +99,7 @@ def test_chunked_run_writes_the_same_table(
     args = ("--samples", "7", "--vary", "b_S=0.1:0.2", "--vary", "alpha=1:2", "--t-end", "2")
     assert _sweep(*args) == 0
     whole = capsys.readouterr().out
-    monkeypatch.setattr(sweep, "_CHUNK", 3)
+    monkeypatch.setattr(sweep, "CHUNK", 3)
     assert _sweep(*args) == 0
     chunked = capsys.readouterr().out
     assert chunked == whole and len(whole.splitlines()) == 8

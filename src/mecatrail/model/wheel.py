@@ -20,6 +20,10 @@ from mecatrail.model.values import ExprLike, expr, identifier
 _ZERO = sp.Integer(0)
 
 
+def _article(word: str) -> str:
+    return "an" if word[:1] in "aeiou" else "a"
+
+
 class WheelKind(StrEnum):
     """How a wheel touches the ground."""
 
@@ -76,7 +80,7 @@ class Wheel:
         if kind is not WheelKind.MECANUM and not roller.is_zero:
             raise MecatrailError(
                 f"{where}: roller_angle {roller} is only allowed for a mecanum wheel "
-                f"({'an' if kind.value[0] in 'aeiou' else 'a'} {kind.value} wheel has roller angle 0)"
+                f"({_article(kind.value)} {kind.value} wheel has roller angle 0)"
             )
         object.__setattr__(self, "kind", kind)
         object.__setattr__(
