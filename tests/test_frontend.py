@@ -116,3 +116,26 @@ def test_old_import_paths() -> None:
     assert any("moved to mecatrail.model.geometry" in str(w.message) for w in caught)
     with pytest.raises(ModuleNotFoundError, match="from mecatrail import simulate"):
         import mecatrail.simulate  # type: ignore[import-not-found]  # noqa: F401
+
+
+def test_one_rule_for_the_inputs_of_a_file() -> None:
+    """A scenario whose inputs name phi1_dot, phi2_dot and phi4_dot (no `independent`) drives
+    those: analyze, simulate and the batch path all solve for that choice; a scenario whose
+    inputs are too few is refused by all three alike."""
+    base = mt.preset("four-mecanum")
+    drives = mt.Scenario(
+        base.train, inputs=(("phi1_dot", 1.0), ("phi2_dot", 2.0), ("phi4_dot", 0.5)), t_end=1.0
+    )
+    assert drives.drives == ("phi1_dot", "phi2_dot", "phi4_dot")
+    assert mt.analyze(drives).independent == drives.drives
+    traj = mt.simulate(drives, dt=0.5)
+    assert traj["phi4_dot"][0] == 0.5
+    batch = mt.simulate_batch(drives)
+    np.testing.assert_allclose(batch.q_end[0], traj.q[-1], atol=1e-8)
+    few = mt.Scenario(base.train, inputs=(("phi4_dot", 1.0),))
+    messages = set()
+    for verb in (mt.analyze, mt.simulate, mt.simulate_batch):
+        with pytest.raises(MecatrailError, match="degrees of freedom") as info:
+            verb(few)
+        messages.add(str(info.value))
+    assert len(messages) == 1

@@ -163,15 +163,16 @@ def solve(
     """Solve the constraints for ``q_dot = G(q) u`` (memoized per train and choice).
 
     ``source`` is a train, its derived constraints, a scenario or a preset name; a scenario's
-    independent velocities are the default. See :func:`solve_uncached` for the rest.
+    independent velocities (:attr:`Scenario.drives`) are the default. See
+    :func:`solve_uncached` for the rest.
     """
     if isinstance(source, Constraints):
         train = source.train
     else:
         scenario = as_scenario(source) if not isinstance(source, Train) else None
         train = as_train(source)
-        if independent is None and scenario is not None and scenario.independent:
-            independent = scenario.independent
+        if independent is None and scenario is not None and scenario.drives:
+            independent = scenario.drives
     return _solve_cached(train, None if independent is None else tuple(independent))
 
 

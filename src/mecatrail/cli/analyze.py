@@ -52,7 +52,7 @@ def handler(args: argparse.Namespace) -> int:
     from mecatrail.analysis.report import analyze  # lazy: keeps the CLI's start-up light
 
     scenario = load_source(args.source)
-    independent = scenario.independent or None
+    independent = scenario.drives or None
     analysis = analyze(scenario.train, independent)
     if args.json:
         print(json.dumps(analysis.to_dict(), indent=2))

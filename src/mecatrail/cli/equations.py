@@ -66,7 +66,7 @@ def handler(args: argparse.Namespace) -> int:
     independent = (
         tuple(s.strip() for s in args.independent.split(",") if s.strip())
         if args.independent
-        else scenario.independent or None
+        else scenario.drives or None
     )
     kin = solve(scenario.train, independent)
     print(equations_latex(kin, values) if args.latex else equations_text(kin, values))

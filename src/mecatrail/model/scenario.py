@@ -37,6 +37,13 @@ class Scenario:
     t_end: float = 10.0
     description: str = ""
 
+    @property
+    def drives(self) -> tuple[str, ...]:
+        """The independent velocities the scenario drives: ``independent`` if given, else
+        the names of its inputs (as ``--input`` names them on the command line), else
+        none (the train's default choice). Every verb uses this one rule."""
+        return self.independent or tuple(name for name, _ in self.inputs)
+
     def __post_init__(self) -> None:
         """Check every name against the train and every value for finiteness."""
         train = self.train

@@ -258,8 +258,8 @@ def simulate_batch(
     """
     scenario = as_scenario(source, "simulate_batch")
     train = scenario.train
-    if independent is None and scenario.independent:
-        independent = scenario.independent
+    if independent is None and scenario.drives:
+        independent = scenario.drives
     end = check_end(scenario.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
     kernel = load_kernel(train, independent)

@@ -48,7 +48,7 @@ def choose_independent(
     prescriptions, ``independent`` if given, else the scenario's when ``inputs`` are among
     them (its input values are the defaults), else the names of ``inputs``.
     """
-    default = scenario.independent or None
+    default = scenario.drives or None
     chosen: tuple[str, ...] | None
     if prescribe:
         chosen = tuple(name + DOT for name in prescribe) + tuple(inputs)

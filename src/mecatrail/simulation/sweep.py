@@ -56,7 +56,7 @@ class Chunk:
 def _roles(source: Source, names: list[str]) -> dict[str, str]:
     """``name -> "parameter" | "input" | "initial"`` for each varied name, checked."""
     scenario = as_scenario(source, "sweep")
-    kernel = load_kernel(scenario.train, scenario.independent or None)
+    kernel = load_kernel(scenario.train, scenario.drives or None)
     known = {name: "parameter" for name in kernel.parameters}
     known |= {name: "input" for name in kernel.independent}
     known |= {name: "initial" for name in kernel.coordinates if name not in kernel.hitched}
