@@ -164,7 +164,7 @@ def plan(
             f"motion {motion}: the lead body of {scenario.train.name or 'this train'} cannot "
             f"make it ({exc})", field="motion", value=motion, allowed="paper",
         ) from None  # fmt: skip
-    names = scenario.independent or probe.independent
+    names = scenario.drives or probe.independent
     inputs = tuple((n, float(probe[n][0])) for n in names)
     what = {"forward": "along xi", "sideways": "along eta", "diagonal": "at 45 deg",
             "rotation": "on the spot"}[motion]  # fmt: skip
