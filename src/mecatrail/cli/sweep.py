@@ -3,31 +3,30 @@
 ::
 
     mecatrail sweep PRESET_OR_FILE --samples N --vary NAME=LOW:HIGH [--vary ...]
-        [--seed S] [--t-end T] [--output FILE]
+        [--seed S] [--t-end T] [--output FILE] [--resume] [--dask local|tcp://HOST:PORT]
 
 Each ``NAME`` is a parameter (``b_S``), an independent velocity (``phi1_dot``) or a
 coordinate (its initial value, ``alpha``); values are drawn uniformly from ``[LOW, HIGH]``.
 Columns: ``sample``; the drawn values (parameters and inputs by name, initial values as
 ``<name>_0``); the final value of every coordinate; ``max_abs_<angle>``, the largest
 ``|angle|`` over the accepted steps, for each hitch angle. CSV to standard output, or to
-``FILE``; Parquet when ``FILE`` ends in ``.parquet`` (needs pyarrow). Runs on the compiled
-fast path (:func:`mecatrail.simulation.sweep.sweep`), at rtol 1e-10, atol 1e-12.
+``FILE``; a partitioned Parquet dataset when ``FILE`` ends in ``.parquet`` (needs pyarrow).
+Runs on the compiled fast path, at rtol 1e-10, atol 1e-12, in process or, with ``--dask``,
+on a Dask cluster. Finished chunks survive an interruption; ``--resume`` goes on from them.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
-from typing import IO
 
 from mecatrail.cli.common import add_source, load_source
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.table import is_parquet, parquet_writer, write_csv, write_parquet_rows
+from mecatrail.io.dataset import Interrupted, write_csv_sweep, write_sweep
 from mecatrail.simulation.batch import status_message
-from mecatrail.simulation.sweep import CHUNK, Chunk, sweep
+from mecatrail.simulation.sweep import CHUNK, plan
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -49,7 +48,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (0)")
     parser.add_argument("--t-end", type=float, metavar="T", help="end time [s] (the source's)")
     parser.add_argument(
-        "--output", metavar="FILE", help="CSV file, or .parquet (default: CSV to stdout)"
+        "--output",
+        metavar="FILE",
+        help="CSV file, or DIR.parquet (a partitioned dataset) (default: CSV to stdout)",
+    )
+    parser.add_argument(
+        "--chunk",
+        type=int,
+        default=CHUNK,
+        metavar="ROWS",
+        help=f"rows per chunk, the unit written to disk and run as one task ({CHUNK:,})",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="go on from the chunks an interrupted run of the same sweep left in --output",
+    )
+    parser.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run the chunks on Dask: 'local' (two worker processes on this machine) or "
+        "tcp://HOST:PORT of a scheduler; needs --output DIR.parquet",
     )
     parser.set_defaults(handler=handler)
 
@@ -70,22 +89,19 @@ def parse_vary(item: str) -> tuple[str, float, float]:
     return name, low, high
 
 
-@contextmanager
-def _open(output: str | None) -> Iterator[IO[str]]:
-    """The output file, or standard output when there is none."""
-    if output is None:
-        yield sys.stdout
-        return
-    with open(output, "w", encoding="utf-8", newline="") as handle:
-        yield handle
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def handler(args: argparse.Namespace) -> int:
-    """Run the sweep (:func:`mecatrail.simulation.sweep.sweep`) and write the table."""
+    """Run the sweep (:mod:`mecatrail.simulation.sweep`, :mod:`mecatrail.io.dataset`) and
+    write the table; exit status 130 when interrupted (the finished chunks are kept)."""
     from tqdm import tqdm
 
     if args.samples < 1:
         raise MecatrailError(f"--samples: {args.samples} must be at least 1")
+    if args.chunk < 1:
+        raise MecatrailError(f"--chunk: {args.chunk} must be at least 1")
     scenario = load_source(args.source)
     ranges: dict[str, tuple[float, float]] = {}
     for item in args.vary:
@@ -93,45 +109,39 @@ def handler(args: argparse.Namespace) -> int:
         if name in ranges:
             raise MecatrailError(f"--vary {name}: given twice")
         ranges[name] = (low, high)
-    parquet = is_parquet(args.output)
-    n = args.samples
+    if args.output is None and (args.resume or args.dask):
+        raise MecatrailError("--resume and --dask need --output (a .csv file or DIR.parquet)")
+    the_plan = plan(scenario, args.samples, ranges, seed=args.seed, t_end=args.t_end)
+    signal.signal(signal.SIGTERM, _terminate)
     with tqdm(
-        total=n, file=sys.stderr, unit="traj", delay=1.5, disable=not sys.stderr.isatty()
-    ) as bar:
-        # CSV: the next chunk integrates while this one is formatted; Parquet: row groups
-        chunks = sweep(
-            scenario, n, ranges, seed=args.seed, t_end=args.t_end,
-            chunk=n if parquet else CHUNK, progress=bar.update,
-        )  # fmt: skip
-        failed, first = 0, None
-        if parquet:
-            writer = None
-            try:
-                for part in chunks:
-                    writer = writer or parquet_writer(args.output, part.columns)
-                    write_parquet_rows(writer, part.columns)
-                    failed, first = _count(part, failed, first)
-            finally:
-                if writer is not None:
-                    writer.close()
-        else:
-            with _open(args.output) as handle:
-                for k, part in enumerate(chunks):
-                    write_csv(part.columns, handle, header=k == 0)
-                    failed, first = _count(part, failed, first)
-    if failed and first is not None:
+        total=args.samples, file=sys.stderr, unit="traj", delay=1.5,
+        disable=not sys.stderr.isatty(),
+    ) as bar:  # fmt: skip
+        try:
+            if args.output is None:
+                written = write_csv_sweep(
+                    the_plan, sys.stdout, chunk=args.chunk, progress=bar.update
+                )
+            else:
+                written = write_sweep(
+                    the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,
+                    progress=bar.update,
+                )  # fmt: skip
+        except Interrupted as stop:
+            print(f"mecatrail sweep: {stop}", file=sys.stderr)
+            return 130
+    if written.failed and written.first_failure is not None:
+        row, status = written.first_failure
         print(
-            f"mecatrail sweep: warning: {failed} of {n} trajectories did not reach the "
-            f"end time ({status_message(first[1])}, first: sample {first[0]}); their final "
-            "values are NaN",
+            f"mecatrail sweep: warning: {written.failed} of {args.samples} trajectories did "
+            f"not reach the end time ({status_message(status)}, first: sample {row}); their "
+            "final values are NaN",
+            file=sys.stderr,
+        )
+    if written.resumed:
+        print(
+            f"mecatrail sweep: resumed: {written.resumed:,} rows were done, "
+            f"{args.samples - written.resumed:,} added",
             file=sys.stderr,
         )
     return 0
-
-
-def _count(
-    part: Chunk, failed: int, first: tuple[int, int] | None
-) -> tuple[int, tuple[int, int] | None]:
-    if part.failed.size and first is None:
-        first = (int(part.failed[0]), int(part.status[0]))
-    return failed + int(part.failed.size), first

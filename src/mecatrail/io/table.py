@@ -36,8 +36,8 @@ def write_csv(columns: Mapping[str, np.ndarray], handle: IO[str], header: bool =
         handle.write("\n".join([row_format % tuple(row) for row in block]) + "\n")
 
 
-def parquet_writer(path: str | Path, columns: Mapping[str, np.ndarray]) -> Any:
-    """A pyarrow ``ParquetWriter`` for tables with ``columns``' names and types."""
+def require_pyarrow(path: str | Path) -> None:
+    """Refuse a Parquet output when pyarrow is not installed, saying how to get it."""
     if importlib.util.find_spec("pyarrow") is None:
         raise MecatrailError(
             f"output {path}: Parquet needs pyarrow, which is not installed "
@@ -46,6 +46,11 @@ def parquet_writer(path: str | Path, columns: Mapping[str, np.ndarray]) -> Any:
             value=str(path),
             allowed="a .csv file, or .parquet with pyarrow installed",
         )
+
+
+def parquet_writer(path: str | Path, columns: Mapping[str, np.ndarray]) -> Any:
+    """A pyarrow ``ParquetWriter`` for tables with ``columns``' names and types."""
+    require_pyarrow(path)
     import pyarrow as pa
     import pyarrow.parquet as pq
 

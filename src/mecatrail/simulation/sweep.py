@@ -1,11 +1,16 @@
 """Sweeps: many trajectories with values drawn at random, one row each (:func:`sweep`).
 
 Each varied name is a parameter (``b_S``), an independent velocity (``phi1_dot``) or a
-coordinate (its initial value, ``alpha``); values are drawn uniformly from ``[low, high]``
-with NumPy's default generator seeded by ``seed``, in the order the names are given. The
-rows come in chunks (:class:`Chunk`) integrated on the compiled fast path
-(:func:`~mecatrail.simulation.batch.simulate_batch`, rtol 1e-10, atol 1e-12); chunk ``k + 1``
-is integrated (numba threads, GIL released) while the caller writes chunk ``k``.
+coordinate (its initial value, ``alpha``); values are drawn uniformly from ``[low, high]``.
+The draws come in blocks of :data:`BLOCK` rows: block ``j`` is drawn by NumPy's default
+generator seeded with ``[seed, j]``, each name in the order given (:func:`draw`), so a row's
+values depend only on the seed and its index -- never on how the rows are split into chunks,
+processes or cluster workers, and no more than a chunk's values are ever in memory.
+
+The rows are integrated in chunks (:func:`run_chunk`, a :class:`Chunk` each) on the compiled
+fast path (:func:`~mecatrail.simulation.batch.simulate_batch`, rtol 1e-10, atol 1e-12);
+:func:`sweep` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
+writes chunk ``k``. :mod:`mecatrail.io.dataset` runs the same chunks on Dask workers.
 
 Columns: ``sample``; the drawn values (parameters and inputs by name, initial values as
 ``<name>_0``); the final value of every coordinate; ``max_abs_<angle>``, the largest
@@ -22,12 +27,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import Source, as_scenario
-from mecatrail.simulation.batch import BatchResult, simulate_batch
+from mecatrail.simulation.batch import simulate_batch
 from mecatrail.simulation.kernel import load_kernel
 
 #: Trajectories per chunk by default.
 CHUNK = 20_000
+
+#: Rows per draw block (see the module docstring); part of what a seed means.
+BLOCK = 20_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,18 +97,120 @@ def check_range(name: str, low: float, high: float) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def sweep(
+@dataclass(frozen=True)
+class Plan:
+    """A checked sweep: what to vary and how, ready to run chunk by chunk anywhere (it
+    pickles, so Dask workers get it whole).
+
+    Attributes
+    ----------
+    scenario
+        The train and its motion.
+    samples
+        Number of rows.
+    ranges
+        ``name -> (low, high)``, in the order values are drawn.
+    roles
+        ``name -> "parameter" | "input" | "initial"``.
+    seed, t_end
+        The seed of the draws; the end time (``None``: the scenario's).
+    """
+
+    scenario: Scenario
+    samples: int
+    ranges: tuple[tuple[str, tuple[float, float]], ...]
+    roles: tuple[tuple[str, str], ...]
+    seed: int
+    t_end: float | None
+
+    def bounds(self, chunk: int) -> list[tuple[int, int]]:
+        """Row ranges ``[a, b)`` of chunks of ``chunk`` rows."""
+        return [(a, min(a + chunk, self.samples)) for a in range(0, self.samples, chunk)]
+
+
+def plan(
     source: Source,
     samples: int,
     ranges: Mapping[str, tuple[float, float]],
     *,
     seed: int = 0,
     t_end: float | None = None,
+) -> Plan:
+    """Check a sweep before anything is integrated (see :func:`sweep`)."""
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise MecatrailError(
+            f"samples: {samples!r} must be at least 1", field="samples", value=samples,
+            allowed="an integer >= 1",
+        )  # fmt: skip
+    scenario = as_scenario(source, "sweep")
+    limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
+    roles = _roles(scenario, list(limits))
+    return Plan(scenario, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end)
+
+
+def draw(the_plan: Plan, a: int, b: int) -> dict[str, np.ndarray]:
+    """The drawn values of rows ``[a, b)``, by name (see the module docstring)."""
+    names = [name for name, _ in the_plan.ranges]
+    parts: dict[str, list[np.ndarray]] = {name: [] for name in names}
+    for j in range(a // BLOCK, (b - 1) // BLOCK + 1):
+        rng = np.random.default_rng([the_plan.seed, j])
+        lo, hi = max(a - j * BLOCK, 0), min(b - j * BLOCK, BLOCK)
+        for name, (low, high) in the_plan.ranges:  # always a whole block: rows do not
+            parts[name].append(rng.uniform(low, high, BLOCK)[lo:hi])  # depend on samples
+    return {name: np.concatenate(values) for name, values in parts.items()}
+
+
+def run_chunk(
+    the_plan: Plan,
+    a: int,
+    b: int,
+    progress: Callable[[int], None] | None = None,
+    threads: int | None = None,
+) -> Chunk:
+    """Integrate rows ``[a, b)`` of a sweep and make their table (on ``threads`` threads,
+    default all cores)."""
+    drawn = draw(the_plan, a, b)
+    roles = dict(the_plan.roles)
+    groups: dict[str, dict[str, np.ndarray]] = {"parameter": {}, "input": {}, "initial": {}}
+    for name, values in drawn.items():
+        groups[roles[name]][name] = values
+    result = simulate_batch(
+        the_plan.scenario,
+        b - a,
+        parameters=groups["parameter"],
+        inputs=groups["input"],
+        initial=groups["initial"],
+        t_end=the_plan.t_end,
+        progress=progress,
+        threads=threads,
+    )
+    failed = np.flatnonzero(~result.ok)
+    result.q_end[failed] = np.nan
+    columns: dict[str, np.ndarray] = {"sample": np.arange(a, b)}
+    for name, values in drawn.items():
+        columns[name + "_0" if roles[name] == "initial" else name] = values
+    for name in result.coordinates:
+        columns[name] = result.end(name)
+    for hitch in the_plan.scenario.train.hitches:
+        columns[f"max_abs_{hitch.angle}"] = result.abs_max(hitch.angle)
+    return Chunk(a, columns, a + failed, result.status[failed].copy())
+
+
+def sweep(
+    source: Source | Plan,
+    samples: int | None = None,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    *,
+    seed: int = 0,
+    t_end: float | None = None,
     chunk: int = CHUNK,
+    start: int = 0,
     progress: Callable[[int], None] | None = None,
 ) -> Iterator[Chunk]:
     """Integrate ``samples`` trajectories of ``source`` with the values of ``ranges`` drawn
-    uniformly, yielding the table in chunks of ``chunk`` rows (see the module docstring).
+    uniformly, yielding the table in chunks of ``chunk`` rows from row ``start`` on (see the
+    module docstring). ``source`` may be a :class:`Plan` instead (then ``samples``,
+    ``ranges``, ``seed`` and ``t_end`` are its own).
 
     Raises
     ------
@@ -113,51 +224,23 @@ def sweep(
     >>> rows[0].columns["b_S"].shape, "max_abs_alpha" in rows[0].columns
     ((4,), True)
     """
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise MecatrailError(
-            f"samples: {samples!r} must be at least 1", field="samples", value=samples,
-            allowed="an integer >= 1",
-        )  # fmt: skip
-    if chunk < 1:
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise MecatrailError(f"chunk: {chunk!r} must be at least 1", field="chunk", value=chunk)
-    scenario = as_scenario(source, "sweep")
-    limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
-    roles = _roles(scenario, list(limits))
-    rng = np.random.default_rng(seed)
-    drawn = {name: rng.uniform(low, high, samples) for name, (low, high) in limits.items()}
-    groups: dict[str, dict[str, np.ndarray]] = {"parameter": {}, "input": {}, "initial": {}}
-    for name, values in drawn.items():
-        groups[roles[name]][name] = values
-
-    def run(a: int, b: int) -> BatchResult:
-        return simulate_batch(
-            scenario,
-            b - a,
-            parameters={k: v[a:b] for k, v in groups["parameter"].items()},
-            inputs={k: v[a:b] for k, v in groups["input"].items()},
-            initial={k: v[a:b] for k, v in groups["initial"].items()},
-            t_end=t_end,
-            progress=progress,
-        )
-
-    def rows(a: int, result: BatchResult) -> Chunk:
-        failed = np.flatnonzero(~result.ok)
-        result.q_end[failed] = np.nan
-        b = a + len(result.ok)
-        columns: dict[str, np.ndarray] = {"sample": np.arange(a, b)}
-        for name, values in drawn.items():
-            columns[name + "_0" if roles[name] == "initial" else name] = values[a:b]
-        for name in result.coordinates:
-            columns[name] = result.end(name)
-        for hitch in scenario.train.hitches:
-            columns[f"max_abs_{hitch.angle}"] = result.abs_max(hitch.angle)
-        return Chunk(a, columns, a + failed, result.status[failed].copy())
-
-    bounds = [(a, min(a + chunk, samples)) for a in range(0, samples, chunk)]
+    if isinstance(source, Plan):
+        the_plan = source
+    else:
+        if samples is None or ranges is None:
+            raise MecatrailError("sweep: give samples and ranges, or a Plan", field="samples")
+        the_plan = plan(source, samples, ranges, seed=seed, t_end=t_end)
+    bounds = [(a, b) for a, b in the_plan.bounds(chunk) if b > start]
+    if bounds and bounds[0][0] < start:
+        bounds[0] = (start, bounds[0][1])
+    if not bounds:
+        return
     with ThreadPoolExecutor(max_workers=1) as pool:
-        pending = pool.submit(run, *bounds[0])
-        for k, (a, _) in enumerate(bounds):
+        pending = pool.submit(run_chunk, the_plan, *bounds[0], progress)
+        for k in range(len(bounds)):
             result = pending.result()
             if k + 1 < len(bounds):
-                pending = pool.submit(run, *bounds[k + 1])
-            yield rows(a, result)
+                pending = pool.submit(run_chunk, the_plan, *bounds[k + 1], progress)
+            yield result

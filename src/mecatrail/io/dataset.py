@@ -1,0 +1,335 @@
+"""Sweep results on disk, written chunk by chunk so that an interrupted sweep loses nothing:
+a CSV file, or a partitioned Parquet dataset filled in-process or by Dask workers.
+
+* **CSV** (``FILE.csv``): the rows go to ``FILE.csv.partial``; after each chunk the byte
+  offset and row count are recorded in ``FILE.csv.partial.json`` (written atomically). A
+  finished sweep renames the partial file to ``FILE.csv``. ``resume=True`` truncates the
+  partial file to the last recorded chunk and goes on from there.
+* **Parquet** (a directory ``DIR.parquet``): one file ``part-<first row>.parquet`` per
+  chunk, each written to a temporary name and renamed, and ``_sweep.json`` with the sweep's
+  description. ``resume=True`` runs only the chunks whose part is missing. ``dask`` (an
+  address ``tcp://HOST:PORT`` of a running scheduler, or ``"local"`` for a
+  :class:`distributed.LocalCluster` of two worker processes on 127.0.0.1) runs the chunks as
+  Dask tasks; each worker loads the train's compiled kernel from its cache and writes its
+  parts itself. The table is the same, row for row, however it was run
+  (:mod:`mecatrail.simulation.sweep` draws each row's values from the seed and its index).
+
+Resuming checks that the sweep is the same one (samples, ranges, seed, end time, chunk size,
+the train's structure and parameters); a different one is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.io.table import is_parquet, require_pyarrow, write_csv
+from mecatrail.numeric.cache import write_atomic
+from mecatrail.simulation.sweep import Chunk, Plan, run_chunk, sweep
+
+_MANIFEST = "_sweep.json"
+
+
+@dataclass(frozen=True)
+class Written:
+    """What a sweep wrote: rows done (this run and before), failures, where."""
+
+    rows: int
+    resumed: int
+    failed: int
+    first_failure: tuple[int, int] | None
+    output: str
+
+
+class Interrupted(Exception):
+    """A sweep stopped before its end (Ctrl-C, SIGTERM, a failed task); ``done`` rows are
+    on disk and ``resume=True`` goes on from them."""
+
+    def __init__(self, done: int, total: int, output: str) -> None:
+        super().__init__(
+            f"interrupted after {done:,} of {total:,} rows; the finished chunks are in "
+            f"{output}; run it again with --resume to go on"
+        )
+        self.done, self.total, self.output = done, total, output
+
+
+def describe(the_plan: Plan, chunk: int) -> dict[str, Any]:
+    """What identifies a sweep, for resuming: everything that decides its rows."""
+    train = the_plan.scenario.train
+    return {
+        "samples": the_plan.samples,
+        "ranges": [[name, list(bounds)] for name, bounds in the_plan.ranges],
+        "seed": the_plan.seed,
+        "t_end": the_plan.t_end,
+        "chunk": chunk,
+        "train": repr((train.bodies, train.hitches, train.parameters)),
+        "scenario": repr(the_plan.scenario),
+    }
+
+
+def _check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> None:
+    if found != expected:
+        keys = [k for k in expected if found.get(k) != expected[k]]
+        raise MecatrailError(
+            f"resume: {where} holds another sweep (it differs in {', '.join(keys)}); "
+            "remove it or run the same sweep",
+            field="resume",
+            value=str(where),
+            allowed="the same sweep",
+        )
+
+
+def _count(chunk: Chunk, failed: int, first: tuple[int, int] | None) -> tuple[int, Any]:
+    if chunk.failed.size and first is None:
+        first = (int(chunk.failed[0]), int(chunk.status[0]))
+    return failed + int(chunk.failed.size), first
+
+
+def write_csv_sweep(
+    the_plan: Plan,
+    handle: IO[str],
+    *,
+    chunk: int,
+    progress: Callable[[int], None] | None = None,
+) -> Written:
+    """Write the sweep as CSV to an open ``handle`` (standard output): not resumable."""
+    failed, first = 0, None
+    for k, part in enumerate(sweep(the_plan, chunk=chunk, progress=progress)):
+        write_csv(part.columns, handle, header=k == 0)
+        failed, first = _count(part, failed, first)
+    return Written(the_plan.samples, 0, failed, first, "<stdout>")
+
+
+def _csv_file(
+    the_plan: Plan,
+    path: Path,
+    chunk: int,
+    resume: bool,
+    progress: Callable[[int], None] | None,
+) -> Written:
+    partial = path.with_name(path.name + ".partial")
+    state_path = path.with_name(path.name + ".partial.json")
+    spec = describe(the_plan, chunk)
+    done, offset = 0, 0
+    if resume and state_path.exists():
+        state = json.loads(state_path.read_text(encoding="utf-8"))
+        _check_same(state["sweep"], spec, partial)
+        done, offset = int(state["rows"]), int(state["bytes"])
+    elif resume and path.exists():
+        raise MecatrailError(f"resume: {path} is already complete", field="resume", value=str(path))
+    failed, first = 0, None
+    resumed = done
+    mode = "r+" if done else "w"
+    with open(partial, mode, encoding="utf-8", newline="") as handle:
+        if done:
+            handle.seek(offset)
+            handle.truncate()
+        try:
+            for part in sweep(the_plan, chunk=chunk, start=done, progress=progress):
+                write_csv(part.columns, handle, header=part.start == 0)
+                handle.flush()
+                os.fsync(handle.fileno())
+                done = part.start + len(part.columns["sample"])
+                state = {"sweep": spec, "rows": done, "bytes": handle.tell()}
+                write_atomic(state_path, json.dumps(state).encode())
+                failed, first = _count(part, failed, first)
+        except MecatrailError:
+            raise
+        except BaseException:
+            raise Interrupted(done, the_plan.samples, str(partial)) from None
+    os.replace(partial, path)
+    state_path.unlink(missing_ok=True)
+    return Written(the_plan.samples, resumed, failed, first, str(path))
+
+
+def _part_name(a: int) -> str:
+    return f"part-{a:012d}.parquet"
+
+
+def write_part(directory: Path, chunk: Chunk) -> None:
+    """Write one chunk as a Parquet file of the dataset, atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    final = directory / _part_name(chunk.start)
+    tmp = directory / f".tmp-{os.getpid()}-{final.name}"
+    try:
+        pq.write_table(pa.table(chunk.columns), tmp)
+        os.replace(tmp, final)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _task(the_plan: Plan, a: int, b: int, directory: str) -> tuple[int, int, int, int]:
+    """One Dask task: integrate rows ``[a, b)`` on one thread, write their part."""
+    part = run_chunk(the_plan, a, b, threads=1)
+    write_part(Path(directory), part)
+    status = int(part.status[0]) if part.status.size else 0
+    first = int(part.failed[0]) if part.failed.size else -1
+    return b - a, int(part.failed.size), first, status
+
+
+def _prepare_directory(directory: Path, spec: dict[str, Any], resume: bool) -> set[int]:
+    """Create or check the dataset directory; the first rows of the parts already there."""
+    manifest = directory / _MANIFEST
+    if directory.exists() and not directory.is_dir():
+        raise MecatrailError(
+            f"output {directory}: exists and is not a directory (a .parquet output is a "
+            "dataset directory)",
+            field="output",
+            value=str(directory),
+        )
+    if directory.exists():
+        others = [p.name for p in directory.iterdir()
+                  if p.name != _MANIFEST and not p.name.startswith(("part-", ".tmp-"))]  # fmt: skip
+        if others:
+            raise MecatrailError(
+                f"output {directory}: holds files that are not a sweep's ({others[0]}); "
+                "choose another directory",
+                field="output",
+                value=str(directory),
+            )
+        if resume and manifest.exists():
+            _check_same(json.loads(manifest.read_text(encoding="utf-8")), spec, directory)
+        else:
+            for old in directory.glob("part-*.parquet"):
+                old.unlink()
+    directory.mkdir(parents=True, exist_ok=True)
+    for tmp in directory.glob(".tmp-*"):
+        tmp.unlink()
+    write_atomic(manifest, json.dumps(spec, indent=1).encode())
+    return {int(p.stem.split("-")[1]) for p in directory.glob("part-*.parquet")}
+
+
+def _parquet_dataset(
+    the_plan: Plan,
+    directory: Path,
+    chunk: int,
+    resume: bool,
+    dask: str | None,
+    progress: Callable[[int], None] | None,
+) -> Written:
+    require_pyarrow(directory)
+    spec = describe(the_plan, chunk)
+    present = _prepare_directory(directory, spec, resume)
+    todo = [(a, b) for a, b in the_plan.bounds(chunk) if a not in present]
+    resumed = the_plan.samples - sum(b - a for a, b in todo)
+    done, failed, first = resumed, 0, None
+    try:
+        if dask is None:
+            for a, b in todo:
+                part = run_chunk(the_plan, a, b, progress)
+                write_part(directory, part)
+                done += b - a
+                failed, first = _count(part, failed, first)
+        else:
+            for rows, n_failed, row, status in _run_on_dask(the_plan, todo, directory, dask):
+                done += rows
+                failed += n_failed
+                if n_failed and first is None:
+                    first = (row, status)
+                if progress is not None:
+                    progress(rows)
+    except MecatrailError:
+        raise
+    except BaseException:
+        raise Interrupted(done, the_plan.samples, str(directory)) from None
+    return Written(the_plan.samples, resumed, failed, first, str(directory))
+
+
+def _run_on_dask(
+    the_plan: Plan,
+    todo: list[tuple[int, int]],
+    directory: Path,
+    address: str,
+    timeout: float = 10.0,
+) -> Any:
+    """Yield each task's ``(rows, failed, first failed row, status)`` as it finishes."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise MecatrailError(
+            "dask: needs dask[distributed] (pip install 'mecatrail[cluster]')",
+            field="dask",
+            value=address,
+            allowed="dask[distributed] installed",
+        ) from None
+    cluster = None
+    if address == "local":
+        cluster = LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None, silence_logs=logging.ERROR,
+        )  # fmt: skip
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(address, timeout=timeout)
+        except (OSError, TimeoutError) as exc:
+            raise MecatrailError(
+                f"dask: cannot reach the scheduler at {address} ({exc})",
+                field="dask",
+                value=address,
+                allowed="'local' or tcp://HOST:PORT of a running scheduler",
+            ) from None
+    try:
+        futures = [client.submit(_task, the_plan, a, b, str(directory), pure=False)
+                   for a, b in todo]  # fmt: skip
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def write_sweep(
+    the_plan: Plan,
+    output: str | Path,
+    *,
+    chunk: int,
+    resume: bool = False,
+    dask: str | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> Written:
+    """Run ``the_plan`` and write it to ``output`` (see the module docstring).
+
+    Raises
+    ------
+    MecatrailError
+        For ``dask`` with a CSV output, a resume of another sweep, or a directory that
+        holds other files -- before anything is integrated.
+    Interrupted
+        When stopped before the end, with the rows done.
+    """
+    path = Path(output)
+    if is_parquet(path):
+        return _parquet_dataset(the_plan, path, chunk, resume, dask, progress)
+    if dask is not None:
+        raise MecatrailError(
+            f"dask: writes a partitioned Parquet dataset; give --output DIR.parquet, not {path}",
+            field="dask",
+            value=dask,
+            allowed="an output ending in .parquet",
+        )
+    return _csv_file(the_plan, path, chunk, resume, progress)
+
+
+def read_table(output: str | Path) -> dict[str, np.ndarray]:
+    """A sweep's table read back (CSV file or Parquet dataset), rows in order."""
+    path = Path(output)
+    if is_parquet(path):
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(path).sort_by("sample")
+        return {name: table.column(name).to_numpy() for name in table.column_names}
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {name: np.asarray(data[name]) for name in data.dtype.names or ()}
