@@ -24,130 +24,21 @@ import json
 import logging
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.table import is_parquet, require_pyarrow, write_csv
+from mecatrail.io.csvsweep import csv_file, write_csv_sweep
+from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
+from mecatrail.io.table import is_parquet, require_pyarrow
 from mecatrail.numeric.cache import write_atomic
-from mecatrail.simulation.sweep import Chunk, Plan, run_chunk, sweep
+from mecatrail.simulation.sweep import Chunk, Plan, run_chunk
+
+__all__ = ["Interrupted", "Written", "read_table", "write_csv_sweep", "write_part", "write_sweep"]
 
 _MANIFEST = "_sweep.json"
-
-
-@dataclass(frozen=True)
-class Written:
-    """What a sweep wrote: rows done (this run and before), failures, where."""
-
-    rows: int
-    resumed: int
-    failed: int
-    first_failure: tuple[int, int] | None
-    output: str
-
-
-class Interrupted(Exception):
-    """A sweep stopped before its end (Ctrl-C, SIGTERM, a failed task); ``done`` rows are
-    on disk and ``resume=True`` goes on from them."""
-
-    def __init__(self, done: int, total: int, output: str) -> None:
-        super().__init__(
-            f"interrupted after {done:,} of {total:,} rows; the finished chunks are in "
-            f"{output}; run it again with --resume to go on"
-        )
-        self.done, self.total, self.output = done, total, output
-
-
-def describe(the_plan: Plan, chunk: int) -> dict[str, Any]:
-    """What identifies a sweep, for resuming: everything that decides its rows."""
-    train = the_plan.scenario.train
-    return {
-        "samples": the_plan.samples,
-        "ranges": [[name, list(bounds)] for name, bounds in the_plan.ranges],
-        "seed": the_plan.seed,
-        "t_end": the_plan.t_end,
-        "chunk": chunk,
-        "train": repr((train.bodies, train.hitches, train.parameters)),
-        "scenario": repr(the_plan.scenario),
-    }
-
-
-def _check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> None:
-    if found != expected:
-        keys = [k for k in expected if found.get(k) != expected[k]]
-        raise MecatrailError(
-            f"resume: {where} holds another sweep (it differs in {', '.join(keys)}); "
-            "remove it or run the same sweep",
-            field="resume",
-            value=str(where),
-            allowed="the same sweep",
-        )
-
-
-def _count(chunk: Chunk, failed: int, first: tuple[int, int] | None) -> tuple[int, Any]:
-    if chunk.failed.size and first is None:
-        first = (int(chunk.failed[0]), int(chunk.status[0]))
-    return failed + int(chunk.failed.size), first
-
-
-def write_csv_sweep(
-    the_plan: Plan,
-    handle: IO[str],
-    *,
-    chunk: int,
-    progress: Callable[[int], None] | None = None,
-) -> Written:
-    """Write the sweep as CSV to an open ``handle`` (standard output): not resumable."""
-    failed, first = 0, None
-    for k, part in enumerate(sweep(the_plan, chunk=chunk, progress=progress)):
-        write_csv(part.columns, handle, header=k == 0)
-        failed, first = _count(part, failed, first)
-    return Written(the_plan.samples, 0, failed, first, "<stdout>")
-
-
-def _csv_file(
-    the_plan: Plan,
-    path: Path,
-    chunk: int,
-    resume: bool,
-    progress: Callable[[int], None] | None,
-) -> Written:
-    partial = path.with_name(path.name + ".partial")
-    state_path = path.with_name(path.name + ".partial.json")
-    spec = describe(the_plan, chunk)
-    done, offset = 0, 0
-    if resume and state_path.exists():
-        state = json.loads(state_path.read_text(encoding="utf-8"))
-        _check_same(state["sweep"], spec, partial)
-        done, offset = int(state["rows"]), int(state["bytes"])
-    elif resume and path.exists():
-        raise MecatrailError(f"resume: {path} is already complete", field="resume", value=str(path))
-    failed, first = 0, None
-    resumed = done
-    mode = "r+" if done else "w"
-    with open(partial, mode, encoding="utf-8", newline="") as handle:
-        if done:
-            handle.seek(offset)
-            handle.truncate()
-        try:
-            for part in sweep(the_plan, chunk=chunk, start=done, progress=progress):
-                write_csv(part.columns, handle, header=part.start == 0)
-                handle.flush()
-                os.fsync(handle.fileno())
-                done = part.start + len(part.columns["sample"])
-                state = {"sweep": spec, "rows": done, "bytes": handle.tell()}
-                write_atomic(state_path, json.dumps(state).encode())
-                failed, first = _count(part, failed, first)
-        except MecatrailError:
-            raise
-        except BaseException:
-            raise Interrupted(done, the_plan.samples, str(partial)) from None
-    os.replace(partial, path)
-    state_path.unlink(missing_ok=True)
-    return Written(the_plan.samples, resumed, failed, first, str(path))
 
 
 def _part_name(a: int) -> str:
@@ -199,7 +90,7 @@ def _prepare_directory(directory: Path, spec: dict[str, Any], resume: bool) -> s
                 value=str(directory),
             )
         if resume and manifest.exists():
-            _check_same(json.loads(manifest.read_text(encoding="utf-8")), spec, directory)
+            check_same(json.loads(manifest.read_text(encoding="utf-8")), spec, directory)
         else:
             for old in directory.glob("part-*.parquet"):
                 old.unlink()
@@ -230,7 +121,7 @@ def _parquet_dataset(
                 part = run_chunk(the_plan, a, b, progress)
                 write_part(directory, part)
                 done += b - a
-                failed, first = _count(part, failed, first)
+                failed, first = count(part, failed, first)
         else:
             for rows, n_failed, row, status in _run_on_dask(the_plan, todo, directory, dask):
                 done += rows
@@ -320,7 +211,7 @@ def write_sweep(
             value=dask,
             allowed="an output ending in .parquet",
         )
-    return _csv_file(the_plan, path, chunk, resume, progress)
+    return csv_file(the_plan, path, chunk, resume, progress)
 
 
 def read_table(output: str | Path) -> dict[str, np.ndarray]:

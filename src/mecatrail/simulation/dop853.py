@@ -40,6 +40,10 @@ so that no such angle turns by more than ``guard`` radians per step and ``h L`` 
 equilibrium (taken where the change exceeds rounding). With ``guard = 2`` the worst error
 over a random batch drops from 5e-8 to 1e-10 for 16 % more steps.
 
+This module is longer than 300 lines on purpose: it is the template a train's kernel is
+inserted into, and numba inlines the kernel into the stages only when the stages, the step
+control and the batch loop are compiled in one module.
+
 Every trajectory keeps its own adaptive steps. :func:`simulate_rows` releases the GIL, so
 threads run chunks of a batch on all cores at once.
 """
