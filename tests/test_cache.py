@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from mecatrail.core import cache
 from mecatrail.model.presets import preset
-from mecatrail.numeric import cache
 from mecatrail.simulation import kernel
 
 TRAIN = preset("four-mecanum").train

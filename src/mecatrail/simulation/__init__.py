@@ -15,6 +15,6 @@ __getattr__, __dir__ = exports(
         "status_message": "mecatrail.simulation.batch",
         "FastKernel": "mecatrail.simulation.kernel",
         "load_kernel": "mecatrail.simulation.kernel",
-        "cache_dir": "mecatrail.numeric.cache",
+        "cache_dir": "mecatrail.core.cache",
     },
 )
