@@ -1,0 +1,339 @@
+r"""Logs of wheel angles, hitch angles and heading: read, converted to radians, checked.
+
+A log is a table with a column ``t`` [s] and one column per logged coordinate, named as the
+train names them: the lead body's wheel angles (``phi1`` ... , all required), optionally its
+heading from a gyro (``psi``), hitch angles (``alpha``, ``alpha2`` ...) and trailer wheel
+angles (``theta1`` ...). Other columns are ignored. Options adapt a log to these names and
+units (:class:`LogOptions`): a map from the log's own column names, encoder ticks per
+revolution (:math:`\varphi = 2\pi\,n / N`), counters of ``wrap`` bits that overflow
+(each difference taken modulo :math:`2^{\mathrm{bits}}`), encoders that count backwards.
+Headings are unwrapped (a step larger than :math:`\pi` is a turn through :math:`\pm\pi`).
+
+The checks refuse what cannot be replayed honestly and name the row and column: bad cells,
+times that do not increase, a gap longer than ``max_gap``, a wheel angle that jumps further
+than ``max_wheel_rate`` allows in one sample. With ``skip_bad_rows`` the rows with a bad
+cell, a time that does not increase or a jump are dropped instead, and counted; a gap is
+never bridged. Nothing is interpolated.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.estimation.table import RawTable, read_csv, read_parquet
+from mecatrail.model.geometry import Train
+
+
+@dataclass(frozen=True)
+class LogOptions:
+    """How to read a log.
+
+    Attributes
+    ----------
+    columns
+        Coordinate name -> the log's column name (``{"phi1": "fl_enc"}``).
+    ticks_per_rev
+        Wheel angle columns count encoder ticks, this many per revolution.
+    wrap
+        Tick counters overflow after this many bits (needs ``ticks_per_rev``).
+    flip
+        Coordinates whose sign is reversed (an encoder counting backwards).
+    max_gap
+        Longest allowed interval between samples [s].
+    max_wheel_rate
+        Fastest a wheel can turn [rad/s]; a larger jump in one sample is an error.
+    skip_bad_rows
+        Drop bad rows (counted in :attr:`Log.skipped`) instead of refusing the log.
+    topic, imu_topic, joints
+        For ROS bags: the ``sensor_msgs/JointState`` topic, the ``sensor_msgs/Imu`` topic
+        (heading), and coordinate name -> joint name.
+    """
+
+    columns: Mapping[str, str] = field(default_factory=dict)
+    ticks_per_rev: float | None = None
+    wrap: int | None = None
+    flip: tuple[str, ...] = ()
+    max_gap: float = 0.5
+    max_wheel_rate: float = 200.0
+    skip_bad_rows: bool = False
+    topic: str = "/joint_states"
+    imu_topic: str | None = None
+    joints: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name, value, low in (
+            ("ticks_per_rev", self.ticks_per_rev, 0.0),
+            ("max_gap", self.max_gap, 0.0),
+            ("max_wheel_rate", self.max_wheel_rate, 0.0),
+        ):
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise MecatrailError(f"{name}: {value!r} is not a number", field=name, value=value)
+            if not (math.isfinite(value) and value > low):
+                raise MecatrailError(
+                    f"{name}: {value!r} must be a positive number",
+                    field=name,
+                    value=value,
+                    allowed="a positive number",
+                )
+        if self.wrap is not None:
+            if isinstance(self.wrap, bool) or not isinstance(self.wrap, int):
+                raise MecatrailError(f"wrap: {self.wrap!r} is not a whole number of bits")
+            if not 2 <= self.wrap <= 64:
+                raise MecatrailError(
+                    f"wrap: {self.wrap} bits is not in 2 to 64", field="wrap", value=self.wrap
+                )
+            if self.ticks_per_rev is None:
+                raise MecatrailError(
+                    "wrap: counters that overflow count ticks; give ticks_per_rev too",
+                    field="wrap",
+                    value=self.wrap,
+                    allowed="with ticks_per_rev",
+                )
+        object.__setattr__(self, "flip", tuple(self.flip))
+
+
+@dataclass(frozen=True, eq=False)
+class Log:
+    """A checked log in the train's names and SI units.
+
+    Attributes
+    ----------
+    t
+        Sample times [s], increasing.
+    values
+        Coordinate name -> samples [rad]: the lead wheels always; ``psi``, hitch angles and
+        trailer wheels where logged.
+    source
+        Where it came from.
+    skipped
+        Rows dropped by ``skip_bad_rows``.
+    """
+
+    t: np.ndarray
+    values: dict[str, np.ndarray]
+    source: str = ""
+    skipped: int = 0
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.values
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.values[name]
+
+
+def log_columns(train: Train) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The coordinates a log must hold (lead wheels) and those it may hold."""
+    lead = train.bodies[0]
+    required = tuple(w.name for w in lead.wheels)
+    optional = (lead.heading, *(h.angle for h in train.hitches))
+    optional += tuple(w.name for body in train.bodies[1:] for w in body.wheels)
+    return required, optional
+
+
+def read_log(path: str | Path, train: Train, options: LogOptions | None = None) -> Log:
+    """Read and check the log at ``path`` for ``train``: CSV (``.csv``, or any text file),
+    Parquet (``.parquet``), or a ROS 1 / ROS 2 bag (``.bag``, ``.mcap``, a bag directory)."""
+    options = options or LogOptions()
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix in (".bag", ".mcap", ".db3") or p.is_dir():
+        from mecatrail.estimation.bag import read_bag
+
+        raw = read_bag(p, train, options)
+    elif suffix in (".parquet", ".pq"):
+        raw = read_parquet(p)
+    else:
+        raw = read_csv(p)
+    return check_log(raw, train, options)
+
+
+def from_table(
+    columns: Mapping[str, object], train: Train, options: LogOptions | None = None
+) -> Log:
+    """A checked log from arrays by column name (``{"t": ..., "phi1": ...}``)."""
+    arrays: dict[str, np.ndarray] = {}
+    for name, values in columns.items():
+        try:
+            arrays[str(name)] = np.asarray(values, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise MecatrailError(
+                f"log column {name!r}: not an array of numbers", field=str(name)
+            ) from None
+    lengths = {len(v) for v in arrays.values()}
+    if len(lengths) > 1:
+        raise MecatrailError(f"log: columns have different lengths {sorted(lengths)}")
+    problems = []
+    from mecatrail.estimation.table import Problem
+
+    for name, v in arrays.items():
+        for i in np.flatnonzero(~np.isfinite(v))[:100]:
+            problems.append(Problem(int(i) + 1, name, "is not finite"))
+    problems.sort(key=lambda p: p.row)
+    return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
+
+
+def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
+    """Map, convert and check a raw table (see the module's description)."""
+    source = raw.source
+    required, optional = log_columns(train)
+    known = set(required) | set(optional)
+    for name in options.columns:
+        if name not in known and name != "t":
+            raise MecatrailError(
+                f"column map: {name!r} is not a coordinate a log can hold "
+                f"({', '.join(['t', *required, *optional])})",
+                field="columns",
+                value=name,
+                allowed=", ".join(["t", *required, *optional]),
+            )
+    for name in options.flip:
+        if name not in known:
+            raise MecatrailError(
+                f"flip: {name!r} is not a logged coordinate ({', '.join([*required, *optional])})",
+                field="flip",
+                value=name,
+            )
+    column_of = {n: options.columns.get(n, n) for n in ("t", *required, *optional)}
+    available = ", ".join(raw.columns) or "none"
+    for name in ("t", *required):
+        if column_of[name] not in raw.columns:
+            what = "times" if name == "t" else "a wheel angle of the lead body"
+            mapped = f" (mapped to {column_of[name]!r})" if column_of[name] != name else ""
+            raise MecatrailError(
+                f"{source}: no column {name!r}{mapped}, {what}; the log has: {available}",
+                field=name,
+                allowed="a column for t and for every wheel of the lead body",
+                source=source,
+            )
+    names = ["t", *required, *(n for n in optional if column_of[n] in raw.columns)]
+    wheels = {w.name for w in train.wheels}
+    data = {n: np.array(raw.columns[column_of[n]], dtype=float) for n in names}
+    bad = np.zeros(raw.rows, dtype=bool)
+    for problem in raw.problems:
+        reads = any(column_of[n] == problem.column for n in names)
+        if not reads:
+            continue  # a column the replay does not read
+        if not options.skip_bad_rows:
+            raise MecatrailError(
+                f"{source}: {raw.where(problem.row)}, column {problem.column!r} {problem.what}",
+                field=problem.column,
+                source=source,
+                line=problem.row + raw.line_offset - 1 if raw.line_offset else None,
+            )
+        bad[problem.row - 1] = True
+    keep = np.flatnonzero(~bad)
+    rows = keep + 1  # 1-based data rows, for messages
+    data = {n: v[keep] for n, v in data.items()}
+    for name in names[1:]:
+        v = data[name]
+        if name in wheels and options.ticks_per_rev is not None:
+            if options.wrap is not None:
+                modulus = 2.0**options.wrap
+                steps = np.diff(v)
+                steps = (steps + modulus / 2) % modulus - modulus / 2
+                v = np.concatenate([v[:1], v[0] + np.cumsum(steps)])
+            v = v * (2 * math.pi / options.ticks_per_rev)
+        if name not in wheels:
+            v = np.unwrap(v) if v.size else v
+        if name in options.flip:
+            v = -v
+        data[name] = v
+    keep_rows = _check_steps(data, rows, raw, options, [n for n in names if n in wheels])
+    skipped = int(bad.sum()) + (len(rows) - len(keep_rows))
+    if len(keep_rows) != len(rows):
+        index = np.searchsorted(rows, keep_rows)
+        data = {n: v[index] for n, v in data.items()}
+        rows = keep_rows
+    if data["t"].size < 2:
+        raise MecatrailError(
+            f"{source}: has {data['t'].size} usable rows; odometry needs at least 2",
+            field="t",
+            source=source,
+        )
+    _check_gaps(data["t"], rows, raw, options)
+    t = data.pop("t")
+    return Log(t, data, source, skipped)
+
+
+def _check_steps(
+    data: dict[str, np.ndarray],
+    rows: np.ndarray,
+    raw: RawTable,
+    options: LogOptions,
+    wheels: list[str],
+) -> np.ndarray:
+    """Rows (1-based) kept: each time after the last kept one, each wheel step possible."""
+    kept = np.arange(len(rows))
+    for _ in range(64):
+        t = data["t"][kept]
+        dt = np.diff(t)
+        bad_t = ~(dt > 0)
+        limit = options.max_wheel_rate * np.where(bad_t, 0.0, dt)
+        jump = np.zeros(dt.size, dtype=bool)
+        first_jump: dict[int, str] = {}
+        for name in wheels:
+            step = np.abs(np.diff(data[name][kept]))
+            over = (step > limit) & ~bad_t
+            if over.any():
+                k = int(np.argmax(over))
+                first_jump.setdefault(k, name)
+                jump |= over
+        bad = bad_t | jump
+        if not bad.any():
+            return rows[kept]
+        k = int(np.argmax(bad))
+        if not options.skip_bad_rows:
+            where = raw.where(int(rows[kept[k + 1]]))
+            if bad_t[k]:
+                what = "repeats the time before it" if dt[k] == 0 else "goes back in time"
+                raise MecatrailError(
+                    f"{raw.source}: {where}, column 't' {what} ({t[k + 1]!r} s after "
+                    f"{t[k]!r} s); times must increase",
+                    field="t",
+                    value=float(t[k + 1]),
+                    allowed="increasing times",
+                    source=raw.source,
+                )
+            name = first_jump.get(k) or next(
+                n for n in wheels if abs(data[n][kept[k + 1]] - data[n][kept[k]]) > limit[k]
+            )
+            size = float(data[name][kept[k + 1]] - data[name][kept[k]])
+            raise MecatrailError(
+                f"{raw.source}: {where}, column {name!r} jumps by {size:.6g} rad in "
+                f"{dt[k]:.6g} s, faster than max_wheel_rate = {options.max_wheel_rate:g} rad/s "
+                "(check --ticks-per-rev, --wrap and --max-wheel-rate)",
+                field=name,
+                value=size,
+                allowed=f"at most {options.max_wheel_rate:g} rad/s",
+                source=raw.source,
+            )
+        kept = np.delete(kept, np.flatnonzero(bad) + 1)
+    raise MecatrailError(
+        f"{raw.source}: too many bad rows in a row to skip (a wheel angle or the time stays "
+        "off); check the log",
+        source=raw.source,
+    )
+
+
+def _check_gaps(t: np.ndarray, rows: np.ndarray, raw: RawTable, options: LogOptions) -> None:
+    dt = np.diff(t)
+    over = np.flatnonzero(dt > options.max_gap)
+    if over.size:
+        k = int(over[0])
+        raise MecatrailError(
+            f"{raw.source}: {raw.where(int(rows[k + 1]))}, column 't': a gap of {dt[k]:.6g} s "
+            f"after t = {t[k]!r} s, longer than max_gap = {options.max_gap:g} s; "
+            "nothing is interpolated (split the log or raise --max-gap)",
+            field="t",
+            value=float(dt[k]),
+            allowed=f"intervals up to {options.max_gap:g} s",
+            source=raw.source,
+        )

@@ -1,0 +1,282 @@
+r"""Odometry of a whole train from a log of wheel angles (and hitch angles, a gyro).
+
+Per sample interval :math:`[t_k, t_{k+1}]` the lead body's twist follows from the wheel
+angle deltas through its derived wheel rows, in least squares where the body is
+over-actuated (:meth:`~mecatrail.analysis.body.BodyMap.twist`; the map is linear, so the
+increment is the twist of :math:`\Delta\varphi/\Delta t` times :math:`\Delta t`):
+
+.. math:: A\,d_k = -c\odot\Delta\varphi_k, \qquad d_k = (d_\xi, d_\eta, d_\psi)
+
+with :math:`d_\psi = \Delta\psi_{\mathrm{gyro}}` where the log has ``psi``. The pose then
+follows by the SE(2) exponential (``exact``, no error for a constant twist) or by
+semi-implicit Euler (``euler``, as ros2_controllers integrates) -- :mod:`~mecatrail.
+estimation.se2`. Trailers follow from the logged hitch angles or from integrating the
+train's kinematics (:mod:`~mecatrail.estimation.trailers`); the residuals of what the log
+over-determines form the :class:`~mecatrail.estimation.slip.SlipReport`. Rates are central
+finite differences of the poses (``numpy.gradient``, second order).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mecatrail.analysis.body import BodyMap, TwistFit, body_map
+from mecatrail.constraints.derive import derive
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.symbols import DOT
+from mecatrail.estimation import se2
+from mecatrail.estimation.log import Log, LogOptions, from_table, read_log
+from mecatrail.estimation.slip import Residual, SlipReport
+from mecatrail.estimation.trailers import (
+    closure_function,
+    integrate_train,
+    lead_inputs,
+    rolling_rates,
+)
+from mecatrail.model.source import Source, as_scenario
+from mecatrail.simulation.initial import initial_state
+from mecatrail.simulation.trajectory import Trajectory
+
+#: Default thresholds of the slip report: wheel rows [m/s] and gyro [rad/s].
+SLIP_THRESHOLD = 0.005
+GYRO_THRESHOLD = 0.05
+_AGREE = 1e-9
+
+LogLike = Log | str | Path | Mapping[str, object]
+
+
+@dataclass(frozen=True, eq=False)
+class Odometry(Trajectory):
+    """A :class:`~mecatrail.simulation.trajectory.Trajectory` estimated from a log, with its
+    slip and consistency :attr:`report`."""
+
+    report: SlipReport | None = None
+
+
+def odometry(
+    source: Source,
+    log: LogLike,
+    *,
+    initial: Mapping[str, float] | None = None,
+    method: str = "exact",
+    options: LogOptions | None = None,
+    slip_threshold: float = SLIP_THRESHOLD,
+    gyro_threshold: float = GYRO_THRESHOLD,
+    substeps: int = 1,
+) -> Odometry:
+    r"""Poses of every body of the train from a log.
+
+    Parameters
+    ----------
+    source
+        A train, a scenario or a preset name; a scenario supplies the initial pose.
+    log
+        A :class:`~mecatrail.estimation.log.Log`, a file (CSV, Parquet, ROS bag) or arrays
+        by column name (``t``, ``phi1`` ..., optionally ``psi``, ``alpha`` ..., ``theta1``
+        ...).
+    initial
+        Initial coordinates [m, rad]; default the scenario's, else 0. Trailer positions
+        follow from the hitch (eq. 23). With a gyro, ``psi`` is the heading at the first
+        sample and the gyro gives its change. A logged coordinate given here must agree.
+    method
+        ``exact`` (SE(2) exponential) or ``euler`` (semi-implicit Euler).
+    options
+        How to read a file or check arrays (:class:`~mecatrail.estimation.log.LogOptions`).
+    slip_threshold, gyro_threshold
+        Residual magnitudes that flag an interval [m/s], [rad/s].
+    substeps
+        Runge-Kutta steps per interval for trailers without logged hitch angles.
+
+    Returns
+    -------
+    Odometry
+        A trajectory (every coordinate, every rate) with the slip report.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> log = {"t": t, **{f"phi{i}": 2.0 * t for i in range(1, 5)}}   # 0.1 m/s ahead
+    >>> est = odometry("four-mecanum", log, initial={"psi": 0.0})
+    >>> round(float(est["x_C"][-1]), 12), float(est.report.flags.sum())
+    (0.1, 0.0)
+    """
+    scenario = as_scenario(source, "odometry")
+    train = scenario.train
+    if method not in se2.METHODS:
+        raise MecatrailError(
+            f"method: {method!r} is not one of {', '.join(se2.METHODS)}",
+            field="method",
+            value=method,
+            allowed=", ".join(se2.METHODS),
+        )
+    for name, value in (("slip_threshold", slip_threshold), ("gyro_threshold", gyro_threshold)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise MecatrailError(f"{name}: {value!r} must be a positive number", field=name)
+    data = _as_log(log, train, options)
+    t, dt = data.t, np.diff(data.t)
+    lead = train.bodies[0]
+    given = dict(initial or {})
+    values = {k: v for k, v in scenario.initial}
+    values.update(given)
+    for name in data.values:
+        if name in given and name != lead.heading and abs(given[name] - data[name][0]) > _AGREE:
+            raise MecatrailError(
+                f"initial value {name}: {given[name]!r} disagrees with the log's first value "
+                f"{float(data[name][0])!r}; leave it out",
+                field=name,
+                value=given[name],
+            )
+        if name != lead.heading:
+            values[name] = float(data[name][0])
+    constraints = derive(train)
+    q0 = initial_state(constraints, values)
+    start = dict(zip(train.coordinates, q0.tolist(), strict=True))
+
+    # the lead body: twist increments from the wheel deltas (and the gyro)
+    lead_map = body_map(train, 0)
+    wheels = np.column_stack([data[w] for w in lead_map.wheels])
+    rates = np.diff(wheels, axis=0) / dt[:, None]
+    residuals: list[Residual] = []
+    gyro = lead.heading in data
+    omega = np.diff(data[lead.heading]) / dt if gyro else None
+    fit = _wheel_fit(lead_map, rates)
+    if omega is not None:
+        chosen = lead_map.twist(rates, omega)
+        if fit is not None:
+            residuals.append(
+                Residual(
+                    f"gyro {lead.heading}{DOT}", fit.twist[:, 2] - omega, "rad/s", gyro_threshold
+                )
+            )
+    else:
+        # without a gyro the wheels must determine the twist (twist() raises, naming why)
+        chosen = fit if fit is not None else lead_map.twist(rates)
+    shown, unknowns = (fit, 3) if fit is not None else (chosen, 2)
+    if len(shown.labels) > unknowns:  # more rows than the fit's unknowns: over-determined
+        for j, label in enumerate(shown.labels):
+            residuals.append(Residual(label, shown.residual[:, j], "m/s", slip_threshold))
+    increments = chosen.twist * dt[:, None]
+    psi0 = start[lead.heading]
+    headings = psi0 + (data[lead.heading] - data[lead.heading][0]) if gyro else None
+    poses = se2.integrate(
+        (start[lead.position[0]], start[lead.position[1]], psi0), increments, method, headings
+    )
+    q = {lead.position[0]: poses[:, 0], lead.position[1]: poses[:, 1], lead.heading: poses[:, 2]}
+    q.update({w: data[w] for w in lead_map.wheels})
+    info: dict[str, object] = {"method": method, "log": data.source}
+
+    # trailers: from the logged hitch angles, or integrated
+    hitches = [h.angle for h in train.hitches]
+    logged = [a for a in hitches if a in data]
+    if logged and len(logged) != len(hitches):
+        missing = [a for a in hitches if a not in data]
+        raise MecatrailError(
+            f"log: has {', '.join(logged)} but not {', '.join(missing)}; log every hitch angle "
+            "or none",
+            field=missing[0],
+        )
+    if hitches and logged:
+        q.update({a: data[a] for a in hitches})
+        info["trailers"] = "hitch angles logged (eq. 23)"
+    elif hitches:
+        kinematics = lead_inputs(train, scenario.independent)
+        u = _lead_velocities(kinematics.independent, lead_map, chosen.twist, poses, dt, train)
+        integrated = integrate_train(kinematics, q0, u, dt, substeps)
+        for a in hitches:
+            q[a] = integrated[:, train.coordinates.index(a)]
+        info["trailers"] = f"integrated (RK4, {substeps} substeps per interval)"
+    if hitches:
+        positions = closure_function(train)(**q)
+        names = [n for body in train.bodies[1:] for n in body.position]
+        q.update(dict(zip(names, positions, strict=True)))
+    heading = q[lead.heading]
+    for k, (body, hitch) in enumerate(zip(train.bodies[1:], train.hitches, strict=True), 1):
+        heading = heading + q[hitch.angle]
+        trailer_pose = np.column_stack([q[body.position[0]], q[body.position[1]], heading])
+        d = se2.relative(trailer_pose)
+        bmap = body_map(train, k)
+        steps = rolling_rates(bmap, d)
+        for j, w in enumerate(bmap.wheels):
+            q[w] = start[w] + np.concatenate([[0.0], np.cumsum(steps[:, j])])
+        residuals += _trailer_residuals(bmap, d, data, dt, bool(logged), slip_threshold)
+
+    qs = np.column_stack([np.asarray(q[n], dtype=float) for n in train.coordinates])
+    qdot = np.gradient(qs, t, axis=0, edge_order=2 if t.size > 2 else 1)
+    report = SlipReport(t[:-1], t[1:], tuple(residuals), data.skipped, method, {})
+    info["skipped_rows"] = data.skipped
+    return Odometry(train, t, qs, qdot, (), info, report)
+
+
+def _as_log(log: LogLike, train: object, options: LogOptions | None) -> Log:
+    if isinstance(log, Log):
+        return log
+    if isinstance(log, str | Path):
+        return read_log(log, train, options)  # type: ignore[arg-type]
+    if isinstance(log, Mapping):
+        return from_table(log, train, options)  # type: ignore[arg-type]
+    raise MecatrailError(
+        f"log: {type(log).__name__} is not a Log, a file name or a mapping of columns",
+        field="log",
+        allowed="a Log, a path, or {name: array}",
+    )
+
+
+def _wheel_fit(bmap: BodyMap, rates: np.ndarray) -> TwistFit | None:
+    """The wheels-only fit, or None if the wheels do not determine the twist."""
+    try:
+        return bmap.twist(rates)
+    except MecatrailError:
+        return None
+
+
+def _lead_velocities(
+    independent: tuple[object, ...],
+    bmap: BodyMap,
+    twist: np.ndarray,
+    poses: np.ndarray,
+    dt: np.ndarray,
+    train: object,
+) -> np.ndarray:
+    """The independent velocities of the lead body per interval: wheel rates of the fitted
+    twist, its heading rate, or its world velocity at the interval's middle heading."""
+    wheel_rates = rolling_rates(bmap, twist)
+    lead = bmap.rows.train.bodies[0]
+    mid = poses[:-1, 2] + 0.5 * twist[:, 2] * dt
+    c, s = np.cos(mid), np.sin(mid)
+    columns = []
+    for item in independent:
+        name = str(item)[: -len(DOT)]
+        if name in bmap.wheels:
+            columns.append(wheel_rates[:, bmap.wheels.index(name)])
+        elif name == lead.heading:
+            columns.append(twist[:, 2])
+        elif name == lead.position[0]:
+            columns.append(c * twist[:, 0] - s * twist[:, 1])
+        else:
+            columns.append(s * twist[:, 0] + c * twist[:, 1])
+    return np.column_stack(columns)
+
+
+def _trailer_residuals(
+    bmap: BodyMap, d: np.ndarray, data: Log, dt: np.ndarray, hitch_logged: bool, threshold: float
+) -> list[Residual]:
+    """A trailer's wheel rows for its increments: no lateral slip (hitch logged), rolling
+    against logged wheel angles."""
+    out = []
+    nu = d / dt[:, None]
+    along = nu @ bmap.A.T
+    for j, label in enumerate(bmap.rows.labels):
+        wheel = bmap.wheels[bmap.wheel_of_row[j]]
+        if bmap.c[j] == 0:
+            if hitch_logged:
+                out.append(Residual(label, along[:, j], "m/s", threshold))
+        elif wheel in data:
+            logged = np.diff(data[wheel]) / dt
+            out.append(Residual(label, along[:, j] + bmap.c[j] * logged, "m/s", threshold))
+    return out
