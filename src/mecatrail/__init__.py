@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
+    from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -58,9 +59,12 @@ __all__ = [
     "Hitch",
     "Integral",
     "Kinematics",
+    "LogOptions",
     "MecatrailError",
+    "Odometry",
     "Parameter",
     "Scenario",
+    "SlipReport",
     "Train",
     "Trajectory",
     "Wheel",
@@ -69,6 +73,7 @@ __all__ = [
     "conventional",
     "derive",
     "mecanum",
+    "odometry",
     "omni",
     "parts",
     "preset",
@@ -108,6 +113,7 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
+    **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

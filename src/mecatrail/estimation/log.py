@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -145,9 +145,13 @@ def read_log(path: str | Path, train: Train, options: LogOptions | None = None) 
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix in (".bag", ".mcap", ".db3") or p.is_dir():
-        from mecatrail.estimation.bag import read_bag
+        from mecatrail.estimation.bag import imu_column, read_bag
 
         raw = read_bag(p, train, options)
+        mapped = {**options.joints, **options.columns}
+        if options.imu_topic is not None:
+            mapped.setdefault(train.bodies[0].heading, imu_column(options.imu_topic))
+        options = replace(options, columns=mapped)
     elif suffix in (".parquet", ".pq"):
         raw = read_parquet(p)
     else:
