@@ -73,7 +73,7 @@ def read_bag(path: Path, train: Train, options: LogOptions) -> RawTable:
                 c for c in reader.connections if c.topic in (options.topic, options.imu_topic)
             ]
             for connection, timestamp, raw in reader.messages(connections=wanted):
-                msg = reader.deserialize(raw, connection.msgtype)
+                msg: Any = reader.deserialize(raw, connection.msgtype)
                 if connection.topic == options.topic:
                     names = list(msg.name)
                     positions = list(np.asarray(msg.position, dtype=float))

@@ -33,7 +33,7 @@ from mecatrail.constraints.derive import derive
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
-from mecatrail.numeric.evaluate import NAMESPACE
+from mecatrail.numeric.printer import run
 from mecatrail.simulation.simulator import numeric
 
 
@@ -88,9 +88,7 @@ def lead_inputs(train: Train, scenario_independent: tuple[str, ...]) -> Kinemati
 @lru_cache(maxsize=32)
 def _compiled_rhs(kinematics: Kinematics) -> Any:
     nk = numeric(kinematics)
-    namespace = dict(NAMESPACE)
-    exec(compile(nk.source, f"<odometry G of {kinematics.train.name}>", "exec"), namespace)
-    return numba.njit(namespace["rhs"])
+    return numba.njit(run(nk.source, f"odometry G of {kinematics.train.name}")["rhs"])
 
 
 @numba.njit(cache=True)
