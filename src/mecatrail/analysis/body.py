@@ -31,7 +31,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import ArrayLike
 
-from mecatrail.constraints.derive import derive
+from mecatrail.constraints.derive import Constraints, derive
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import rate, symbol
 from mecatrail.model.geometry import Train
@@ -74,6 +74,13 @@ class BodyRows:
 
 
 @lru_cache(maxsize=64)
+def derived(train: Train) -> Constraints:
+    """The derived constraints of ``train`` (:func:`~mecatrail.constraints.derive.derive`),
+    memoized: body maps and odometry ask for them often."""
+    return derive(train)
+
+
+@lru_cache(maxsize=64)
 def body_rows(train: Train, body: int = 0) -> BodyRows:
     """The wheel rows of body ``body`` of ``train`` (memoized)."""
     if not 0 <= body < len(train.bodies):
@@ -84,7 +91,7 @@ def body_rows(train: Train, body: int = 0) -> BodyRows:
             value=body,
             allowed=f"0 to {len(train.bodies) - 1}",
         )
-    constraints = derive(train)
+    constraints = derived(train)
     part = train.bodies[body]
     angle = part.heading if body == 0 else train.hitches[body - 1].angle
     twist = (*constraints.quasi[2 * body : 2 * body + 2], rate(angle))

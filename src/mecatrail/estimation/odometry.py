@@ -21,12 +21,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from mecatrail.analysis.body import BodyMap, TwistFit, body_map
-from mecatrail.constraints.derive import derive
+from mecatrail.analysis.body import BodyMap, TwistFit, body_map, derived
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.estimation import se2
@@ -38,6 +38,7 @@ from mecatrail.estimation.trailers import (
     lead_inputs,
     rolling_rates,
 )
+from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.initial import initial_state
 from mecatrail.simulation.trajectory import Trajectory
@@ -134,12 +135,12 @@ def odometry(
             )
         if name != lead.heading:
             values[name] = float(data[name][0])
-    constraints = derive(train)
+    constraints = derived(train)
     q0 = initial_state(constraints, values)
     start = dict(zip(train.coordinates, q0.tolist(), strict=True))
 
     # the lead body: twist increments from the wheel deltas (and the gyro)
-    lead_map = body_map(train, 0)
+    lead_map = _body_map(train, 0)
     wheels = np.column_stack([data[w] for w in lead_map.wheels])
     rates = np.diff(wheels, axis=0) / dt[:, None]
     residuals: list[Residual] = []
@@ -200,7 +201,7 @@ def odometry(
         heading = heading + q[hitch.angle]
         trailer_pose = np.column_stack([q[body.position[0]], q[body.position[1]], heading])
         d = se2.relative(trailer_pose)
-        bmap = body_map(train, k)
+        bmap = _body_map(train, k)
         steps = rolling_rates(bmap, d)
         for j, w in enumerate(bmap.wheels):
             q[w] = start[w] + np.concatenate([[0.0], np.cumsum(steps[:, j])])
@@ -211,6 +212,11 @@ def odometry(
     report = SlipReport(t[:-1], t[1:], tuple(residuals), data.skipped, method, {})
     info["skipped_rows"] = data.skipped
     return Odometry(train, t, qs, qdot, (), info, report)
+
+
+@lru_cache(maxsize=64)
+def _body_map(train: Train, body: int) -> BodyMap:
+    return body_map(train, body)
 
 
 def _as_log(log: LogLike, train: object, options: LogOptions | None) -> Log:

@@ -27,9 +27,8 @@ import numba
 import numpy as np
 import sympy as sp
 
-from mecatrail.analysis.body import BodyMap
+from mecatrail.analysis.body import BodyMap, derived
 from mecatrail.analysis.kinematics import Kinematics, solve
-from mecatrail.constraints.derive import derive
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
@@ -41,7 +40,7 @@ from mecatrail.simulation.simulator import numeric
 def closure_function(train: Train) -> Callable[..., list[np.ndarray]]:
     """Vectorised trailer positions ``[x_S, y_S, x_S2, ...]`` from the other coordinates
     (passed by keyword), at the train's parameter values."""
-    constraints = derive(train)
+    constraints = derived(train)
     values = {symbol(p.name): p.value for p in train.parameters}
     exprs = [sp.sympify(e).subs(values) for e in constraints.hitched_positions.values()]
     names = sorted({str(s) for e in exprs for s in e.free_symbols})
