@@ -29,9 +29,14 @@ from mecatrail.simulation.trajectory import Trajectory
 
 POSE = ("x_C", "y_C", "psi")
 _TWO_TRAILERS = {
-    "R_C": 0.05, "rho": 0.15, "l_C": 0.15, "delta": math.pi / 4, "b_C": 0.25, "b_T2": 0.1,
+    "R_C": 0.05,
+    "rho": 0.15,
+    "l_C": 0.15,
+    "delta": math.pi / 4,
+    "b_C": 0.25,
+    "b_T2": 0.1,
     **{f"{n}{k}": v for k in (1, 2) for n, v in (("l_S", 0.1), ("R_S", 0.03), ("b_S", 0.12))},
-}  # fmt: skip
+}
 TRAILER = ("x_S", "y_S", "alpha")
 
 
@@ -134,8 +139,9 @@ def test_exact_equals_wpilib_in_a_closed_form_case() -> None:
     end = [float(est[n][-1]) for n in POSE]
     np.testing.assert_allclose(end, [2 / math.pi, 2 / math.pi, math.pi / 2], atol=1e-12)
     k = train.parameter_values["rho"] + train.parameter_values["l_C"]
-    np.testing.assert_allclose(end, _wpilib(np.full((1, 4), 1 / r), np.array([0, math.pi / 2]),
-                                            r, k), atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        end, _wpilib(np.full((1, 4), 1 / r), np.array([0, math.pi / 2]), r, k), atol=1e-12
+    )
     euler = odometry(train, log, method="euler")  # ros2_controllers: heading first
     np.testing.assert_allclose([float(euler[n][-1]) for n in POSE[:2]], [0.0, 1.0], atol=1e-12)
 

@@ -276,7 +276,7 @@ def _check_steps(
 ) -> np.ndarray:
     """Rows (1-based) kept: each time after the last kept one, each wheel step possible."""
     kept = np.arange(len(rows))
-    for _ in range(64):
+    for _ in range(1000):
         t = data["t"][kept]
         dt = np.diff(t)
         bad_t = ~(dt > 0)
@@ -319,7 +319,9 @@ def _check_steps(
                 allowed=f"at most {options.max_wheel_rate:g} rad/s",
                 source=raw.source,
             )
-        kept = np.delete(kept, np.flatnonzero(bad) + 1)
+        # the first row after each run of bad intervals: a spike is one row, not two
+        starts = bad & ~np.concatenate([[False], bad[:-1]])
+        kept = np.delete(kept, np.flatnonzero(starts) + 1)
     raise MecatrailError(
         f"{raw.source}: too many bad rows in a row to skip (a wheel angle or the time stays "
         "off); check the log",
