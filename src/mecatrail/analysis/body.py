@@ -171,7 +171,7 @@ class BodyMap:
                 value=nu.shape,
                 allowed="(..., 3)",
             )
-        along = nu @ self.A.T
+        along = _rows(nu, self.A)
         free = self.c == 0
         if free.any():
             size = np.maximum(1.0, np.abs(nu).max(axis=-1, keepdims=True))
@@ -216,14 +216,14 @@ class BodyMap:
         b = -phi[..., self.wheel_of_row] * self.c
         if omega is None:
             self._require_rank(self.A, "the twist", "give the heading rate (a gyro)")
-            nu = b @ np.linalg.pinv(self.A).T
+            nu = _rows(b, np.linalg.pinv(self.A))
         else:
             w = _finite(np.asarray(omega, dtype=float), "omega")
             planar = self.A[:, :2]
             self._require_rank(planar, "the body's velocity", "")
-            v = (b - w[..., None] * self.A[:, 2]) @ np.linalg.pinv(planar).T
+            v = _rows(b - w[..., None] * self.A[:, 2], np.linalg.pinv(planar))
             nu = np.concatenate([v, np.broadcast_to(w, v.shape[:-1])[..., None]], axis=-1)
-        return TwistFit(nu, nu @ self.A.T - b, self.rows.labels)
+        return TwistFit(nu, _rows(nu, self.A) - b, self.rows.labels)
 
     def _require_rank(self, a: np.ndarray, what: str, hint: str) -> None:
         scale = max(1.0, float(np.abs(a).max(initial=0.0)))
@@ -243,6 +243,12 @@ class BodyMap:
             value=rank,
             allowed=f"wheel rows of rank {a.shape[1]}",
         )
+
+
+def _rows(x: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """``x @ matrix.T`` over the last axis; einsum, not BLAS, which is slow for the tall,
+    thin arrays of a long log (hundreds of thousands of 3-vectors)."""
+    return np.einsum("...j,ij->...i", x, matrix)
 
 
 def _finite(values: np.ndarray, field: str) -> np.ndarray:

@@ -34,6 +34,7 @@ from mecatrail.estimation.log import Log, LogOptions, from_table, read_log
 from mecatrail.estimation.slip import Residual, SlipReport
 from mecatrail.estimation.trailers import (
     closure_function,
+    gradient,
     integrate_train,
     lead_inputs,
     rolling_rates,
@@ -207,8 +208,10 @@ def odometry(
             q[w] = start[w] + np.concatenate([[0.0], np.cumsum(steps[:, j])])
         residuals += _trailer_residuals(bmap, d, data, dt, bool(logged), slip_threshold)
 
-    qs = np.column_stack([np.asarray(q[n], dtype=float) for n in train.coordinates])
-    qdot = np.gradient(qs, t, axis=0, edge_order=2 if t.size > 2 else 1)
+    qs = np.empty((t.size, len(train.coordinates)))
+    for j, n in enumerate(train.coordinates):
+        qs[:, j] = q[n]
+    qdot = gradient(qs, t)
     report = SlipReport(t[:-1], t[1:], tuple(residuals), data.skipped, method, {})
     info["skipped_rows"] = data.skipped
     return Odometry(train, t, qs, qdot, (), info, report)
@@ -276,7 +279,7 @@ def _trailer_residuals(
     against logged wheel angles."""
     out = []
     nu = d / dt[:, None]
-    along = nu @ bmap.A.T
+    along = np.einsum("nj,ij->ni", nu, bmap.A)
     for j, label in enumerate(bmap.rows.labels):
         wheel = bmap.wheels[bmap.wheel_of_row[j]]
         if bmap.c[j] == 0:

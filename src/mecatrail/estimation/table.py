@@ -89,16 +89,16 @@ def read_csv(path: str | Path) -> RawTable:
         size = Path(path).stat().st_size
         if size > MAX_BYTES:
             raise _error(source, f"is {size} bytes, more than the {MAX_BYTES} a log may have")
-        data = Path(path).read_bytes()
+        with open(path, "rb") as f:
+            first = f.readline(1 << 16)
+        fast = _fast_csv(Path(path), first, source)
+        return fast if fast is not None else _careful_csv(Path(path).read_bytes(), source)
     except OSError as exc:
         raise _error(source, f"cannot be read ({exc.strerror or exc})", field="log") from None
-    fast = _fast_csv(data, source)
-    return fast if fast is not None else _careful_csv(data, source)
 
 
-def _fast_csv(data: bytes, source: str) -> RawTable | None:
+def _fast_csv(path: Path, first: bytes, source: str) -> RawTable | None:
     """The whole file as floats in one vectorised pass, or None if any cell is not plain."""
-    first, _, _ = data.partition(b"\n")
     try:
         names = _header(next(csv.reader([first.decode("utf-8")])), source)
     except (UnicodeDecodeError, csv.Error, StopIteration, MecatrailError):
@@ -107,10 +107,10 @@ def _fast_csv(data: bytes, source: str) -> RawTable | None:
         import pyarrow as pa
         import pyarrow.csv as pacsv
     except ImportError:  # pragma: no cover - pyarrow is installed with the test extra
-        return _numpy_csv(data, names, source)
+        return _numpy_csv(path.read_bytes(), names, source)
     try:
         table = pacsv.read_csv(
-            io.BytesIO(data),
+            path,
             convert_options=pacsv.ConvertOptions(
                 column_types={n: pa.float64() for n in names}, strings_can_be_null=False
             ),
