@@ -325,3 +325,25 @@ def test_garbage_csv_raises_only_the_package_error(data: bytes | str, tmp_path: 
     except MecatrailError:
         return
     assert np.all(np.isfinite(est.q)) and np.all(np.isfinite(est.qdot))
+
+
+def test_the_example_log_replays_and_its_poses_read_back(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from mecatrail.io.trajectory import read_trajectory
+
+    example = Path(__file__).parent.parent / "examples" / "odometry-log.csv"
+    out = tmp_path / "poses.csv"
+    argv = ["odometry", "four-mecanum-trailer", "--log", str(example), "-o", str(out)]
+    assert main(argv) == 0
+    assert "0 intervals flagged" in capsys.readouterr().out
+    est = odometry("four-mecanum-trailer", example)
+    back = read_trajectory(out, "four-mecanum-trailer")
+    assert np.array_equal(back.q, est.q) and np.array_equal(back.qdot, est.qdot)
+    assert main(["figures", "--trajectory", str(out), "--train", "four-mecanum-trailer",
+                 "--out", str(tmp_path / "figs"), "--dpi", "40"]) == 0  # fmt: skip
+    assert {p.name for p in (tmp_path / "figs").iterdir()} == {
+        "top-poses.png",
+        "coordinates-poses.png",
+    }
+    (tmp_path / "short.csv").write_text("t,x_C\n0,0\n1,1\n")
+    with pytest.raises(MecatrailError, match="no column 'y_C'"):
+        read_trajectory(tmp_path / "short.csv", "four-mecanum-trailer")

@@ -1,6 +1,7 @@
 """``mecatrail animate``: a top-view animation (GIF, or MP4 where ffmpeg exists).
 
-Takes the options of ``mecatrail simulate`` and ``--output FILE.gif``.
+Takes the options of ``mecatrail simulate`` and ``--output FILE.gif``; with
+``--trajectory FILE`` it animates a table written by ``simulate`` or ``odometry`` instead.
 """
 
 from __future__ import annotations
@@ -28,6 +29,11 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument("--max-frames", type=int, default=400, help="at most this many frames")
     parser.add_argument("--dpi", type=int, default=100, help="resolution (default 100)")
+    parser.add_argument(
+        "--trajectory",
+        metavar="FILE",
+        help="animate this table (from simulate or odometry) instead of simulating",
+    )
     parser.set_defaults(handler=handler)
 
 
@@ -35,7 +41,13 @@ def handler(args: argparse.Namespace) -> int:
     """Run ``animate``; prints the file written."""
     from mecatrail.present.animation import animate  # lazy: matplotlib only when drawing
 
-    trajectory = run_simulation(args)
+    if args.trajectory:
+        from mecatrail.cli.common import load_source
+        from mecatrail.io.trajectory import read_trajectory
+
+        trajectory = read_trajectory(args.trajectory, load_source(args.source))
+    else:
+        trajectory = run_simulation(args)
     path = animate(
         trajectory,
         args.output,

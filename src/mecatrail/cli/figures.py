@@ -35,6 +35,16 @@ def register(subparsers: Any) -> None:
         metavar="NAME",
         help="only this figure, e.g. fig04-alpha or top-four-mecanum-trailer (repeatable)",
     )
+    parser.add_argument(
+        "--trajectory",
+        metavar="FILE",
+        help="instead: a top view and the coordinates of this table (simulate or odometry)",
+    )
+    parser.add_argument(
+        "--train",
+        metavar="PRESET_OR_FILE",
+        help="the train of --trajectory (a preset or a train file)",
+    )
     parser.set_defaults(handler=handler)
 
 
@@ -42,6 +52,8 @@ def handler(args: argparse.Namespace) -> int:
     """Run ``figures``; prints each file written."""
     from mecatrail.present.figures import write_figures  # lazy: matplotlib only when drawing
 
+    if args.trajectory:
+        return _from_file(args)
     for path in write_figures(
         args.out,
         formats=args.formats or ("png", "pdf"),
@@ -50,4 +62,37 @@ def handler(args: argparse.Namespace) -> int:
         names=args.only,
     ):
         print(path)
+    return 0
+
+
+def _from_file(args: argparse.Namespace) -> int:
+    """``figures --trajectory FILE --train TRAIN``: top view and coordinates of a table."""
+    from pathlib import Path
+
+    import matplotlib.pyplot as plt
+
+    from mecatrail.cli.common import load_source
+    from mecatrail.core.errors import MecatrailError
+    from mecatrail.io.trajectory import read_trajectory
+    from mecatrail.present.figures import Figure, draw
+
+    if not args.train:
+        raise MecatrailError("--trajectory: give the train too (--train PRESET_OR_FILE)")
+    trajectory = read_trajectory(args.trajectory, load_source(args.train))
+    stem = Path(args.trajectory).stem
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    name = trajectory.train.name
+    train = trajectory.train
+    for figure in (
+        Figure(f"top-{stem}", name, (), f"Top view: {stem}"),
+        Figure(f"coordinates-{stem}", name, (*train.bodies[0].position, train.bodies[0].heading,
+               *(h.angle for h in train.hitches)), f"Coordinates: {stem}"),
+    ):  # fmt: skip
+        fig = draw(figure, trajectory)
+        for fmt in args.formats or ("png",):
+            path = out / f"{figure.name}.{fmt}"
+            fig.savefig(path, dpi=args.dpi)  # type: ignore[attr-defined]
+            print(path)
+        plt.close(fig)  # type: ignore[arg-type]
     return 0
