@@ -32,8 +32,8 @@ from mecatrail.analysis.kinematics import Kinematics, solve
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
+from mecatrail.numeric.evaluate import compiled
 from mecatrail.numeric.printer import run
-from mecatrail.simulation.simulator import numeric
 
 
 @lru_cache(maxsize=32)
@@ -86,7 +86,7 @@ def lead_inputs(train: Train, scenario_independent: tuple[str, ...]) -> Kinemati
 
 @lru_cache(maxsize=32)
 def _compiled_rhs(kinematics: Kinematics) -> Any:
-    nk = numeric(kinematics)
+    nk = compiled(kinematics)
     return numba.njit(run(nk.source, f"odometry G of {kinematics.train.name}")["rhs"])
 
 
