@@ -94,7 +94,7 @@ def _compiled_rhs(kinematics: Kinematics) -> Any:
 def _rk4(rhs: Any, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, p: np.ndarray, sub: int) -> Any:
     n = q0.size
     out = np.empty((u.shape[0] + 1, n))
-    q = q0.copy()
+    q, y = q0.copy(), np.empty(n)
     out[0] = q
     k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     for i in range(u.shape[0]):
@@ -102,10 +102,17 @@ def _rk4(rhs: Any, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, p: np.ndarray,
         ui = u[i]
         for _ in range(sub):
             rhs(q, ui, p, k1)
-            rhs(q + 0.5 * h * k1, ui, p, k2)
-            rhs(q + 0.5 * h * k2, ui, p, k3)
-            rhs(q + h * k3, ui, p, k4)
-            q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            for j in range(n):
+                y[j] = q[j] + 0.5 * h * k1[j]
+            rhs(y, ui, p, k2)
+            for j in range(n):
+                y[j] = q[j] + 0.5 * h * k2[j]
+            rhs(y, ui, p, k3)
+            for j in range(n):
+                y[j] = q[j] + h * k3[j]
+            rhs(y, ui, p, k4)
+            for j in range(n):
+                q[j] += (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         out[i + 1] = q
     return out
 
