@@ -246,11 +246,11 @@ def _bag(traj, path: Path, version: int, joints: dict[str, str], storage: str = 
                 if ros1
                 else header_t(stamp=time_t(sec=sec, nanosec=ns), frame_id="base")
             )
-            names = [joints[w] for w in WHEELS]
+            names = list(joints.values())
             msg = joint_state(
                 header=head,
                 name=names,
-                position=np.array([float(traj[w][k]) for w in WHEELS]),
+                position=np.array([float(traj[w][k]) for w in joints]),
                 velocity=np.array([], dtype=float),
                 effort=np.array([], dtype=float),
             )
@@ -347,3 +347,12 @@ def test_the_example_log_replays_and_its_poses_read_back(tmp_path: Path, capsys)
     (tmp_path / "short.csv").write_text("t,x_C\n0,0\n1,1\n")
     with pytest.raises(MecatrailError, match="no column 'y_C'"):
         read_trajectory(tmp_path / "short.csv", "four-mecanum-trailer")
+
+
+def test_a_hitch_joint_from_the_same_joint_state(tmp_path: Path) -> None:
+    traj = simulate("four-mecanum-trailer", t_end=1.0, dt=0.01)
+    joints = {**{w: f"{w}_wheel_joint" for w in WHEELS}, "alpha": "hitch_joint"}
+    path = _bag(traj, tmp_path / "log", 2, joints)
+    est = odometry("four-mecanum-trailer", path, options=LogOptions(joints=joints))
+    for name in ("x_C", "y_C", "psi", "x_S", "y_S", "alpha"):
+        assert np.abs(est[name] - traj[name]).max() < 1e-8, name
