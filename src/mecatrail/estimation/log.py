@@ -167,7 +167,7 @@ def from_table(
     arrays: dict[str, np.ndarray] = {}
     for name, values in columns.items():
         try:
-            arrays[str(name)] = np.asarray(values, dtype=float).reshape(-1)
+            arrays[str(name)] = np.array(values, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise MecatrailError(
                 f"log column {name!r}: not an array of numbers", field=str(name)
@@ -218,7 +218,8 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
             )
     names = ["t", *required, *(n for n in optional if column_of[n] in raw.columns)]
     wheels = {w.name for w in train.wheels}
-    data = {n: np.array(raw.columns[column_of[n]], dtype=float) for n in names}
+    # read-only views: every step below makes new arrays
+    data = {n: np.asarray(raw.columns[column_of[n]], dtype=float) for n in names}
     bad = np.zeros(raw.rows, dtype=bool)
     for problem in raw.problems:
         reads = any(column_of[n] == problem.column for n in names)
@@ -234,7 +235,8 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
         bad[problem.row - 1] = True
     keep = np.flatnonzero(~bad)
     rows = keep + 1  # 1-based data rows, for messages
-    data = {n: v[keep] for n, v in data.items()}
+    if bad.any():
+        data = {n: v[keep] for n, v in data.items()}
     for name in names[1:]:
         v = data[name]
         if name in wheels and options.ticks_per_rev is not None:
