@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
+    from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -60,10 +61,13 @@ __all__ = [
     "Hitch",
     "Integral",
     "Kinematics",
+    "LogOptions",
     "MecatrailError",
+    "Odometry",
     "Parameter",
     "PhysicsOptions",
     "Scenario",
+    "SlipReport",
     "Train",
     "Trajectory",
     "Wheel",
@@ -72,6 +76,7 @@ __all__ = [
     "conventional",
     "derive",
     "mecanum",
+    "odometry",
     "omni",
     "parts",
     "preset",
@@ -114,6 +119,7 @@ _LAZY = {
     "Trajectory": "mecatrail.simulation.trajectory",
     "PhysicsOptions": "mecatrail.validation.options",
     "validate": "mecatrail.validation.compare",
+    **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

@@ -19,6 +19,7 @@ from mecatrail.core.errors import MecatrailError
 COMMANDS: tuple[str, ...] = (
     "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench",
     "validate",
+    "odometry",
 )  # fmt: skip
 
 
