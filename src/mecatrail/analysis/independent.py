@@ -1,0 +1,220 @@
+r"""The choice of independent velocities: the default, its check, and why a choice fails.
+
+All rows of the velocity system (frame relations, eq. 2, then the wheel and hitch rows) are
+linear in the unknowns :math:`w = (V, \dot q)`, quasi-velocities and rates: :math:`M(q)\,w =
+0`. With :math:`r = \operatorname{rank} M` (generic, :mod:`.rank`) the train has
+:math:`m = n - (r - n_V)` degrees of freedom, and a set ``u`` of ``m`` rates is a valid
+choice exactly when the columns of the other unknowns keep the rank:
+
+.. math:: \operatorname{rank} M_{[:, w \setminus u]} = r.
+
+If they do not, a nonzero :math:`w` with :math:`u = 0` solves the system: a motion the
+chosen rates do not fix. :func:`check_independent` names that motion, the rank of the wheel
+rows behind it and a set that works.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from mecatrail.analysis.rank import evaluate_at, generic_points, max_rank
+from mecatrail.constraints.derive import Constraints
+from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.symbols import DOT, symbol
+
+
+def velocity_system(
+    constraints: Constraints,
+) -> tuple[sp.Matrix, tuple[sp.Symbol, ...], list[str]]:
+    """All rows (frame relations first) as a matrix over ``quasi + rates``, with labels."""
+    variables = constraints.quasi + constraints.rates
+    exprs = list(constraints.frame) + [row.expr for row in constraints.rows]
+    labels = ["frame relation (eq. 2)"] * len(constraints.frame) + [
+        row.label for row in constraints.rows
+    ]
+    matrix = sp.Matrix([[sp.expand(e).coeff(v) for v in variables] for e in exprs])
+    return matrix, variables, labels
+
+
+@dataclass(frozen=True, eq=False)
+class Sampled:
+    """The velocity system at the generic points of :mod:`.rank`.
+
+    Attributes
+    ----------
+    samples
+        One float matrix per configuration.
+    names
+        The unknowns' names, ``quasi + rates``, in column order.
+    rank
+        The generic rank of the system.
+    """
+
+    samples: tuple[np.ndarray, ...]
+    names: tuple[str, ...]
+    rank: int
+
+    def rank_of(self, rows: Sequence[int] | None = None, columns: Sequence[int] | None = None):
+        """Generic rank of some rows and columns."""
+        return max_rank(self.samples, rows, columns)
+
+
+def sample(constraints: Constraints) -> Sampled:
+    """:func:`velocity_system` evaluated at the generic points."""
+    matrix, variables, _ = velocity_system(constraints)
+    samples = tuple(evaluate_at(matrix, generic_points(constraints)))
+    return Sampled(samples, tuple(str(v) for v in variables), max_rank(samples))
+
+
+def _order(constraints: Constraints) -> list[str]:
+    train = constraints.train
+    order: list[str] = []
+    for k, body in enumerate(train.bodies):
+        order += [w.name + DOT for w in body.wheels]
+        order.append((body.heading if k == 0 else train.hitches[k - 1].angle) + DOT)
+        order += [p + DOT for p in body.position]
+    return order
+
+
+def default_independent(
+    constraints: Constraints, prefer: Sequence[str] = (), sampled: Sampled | None = None
+) -> tuple[str, ...]:
+    """The paper's choice of independent velocities, generalized.
+
+    Greedily, in this order, each rate is taken if the others can still be solved for:
+    the names in ``prefer``, then the lead body's wheel rates, its heading rate, its
+    position rates, then each trailer's wheel rates, hitch angle rate and position rates.
+    For the paper's systems this gives ``phi1_dot, phi2_dot, phi3_dot`` (four wheels),
+    ``phi1_dot, phi2_dot, psi_dot`` (two Mecanum wheels) and ``phi1_dot, phi2_dot``
+    (differential drive).
+    """
+    sampled = sampled or sample(constraints)
+    names = list(sampled.names)
+    base = _order(constraints)
+    order = list(dict.fromkeys([*(p for p in prefer if p in names), *base]))
+    dof = len(names) - sampled.rank
+    chosen: list[int] = []
+    for name in order:
+        if len(chosen) == dof:
+            break
+        j = names.index(name)
+        rest = [i for i in range(len(names)) if i not in chosen and i != j]
+        if sampled.rank_of(columns=rest) == sampled.rank:
+            chosen.append(j)
+    return tuple(names[j] for j in sorted(chosen, key=lambda j: order.index(names[j])))
+
+
+def check_independent(
+    constraints: Constraints, independent: Sequence[str], sampled: Sampled
+) -> list[int]:
+    """Check a choice of independent velocities; return a full-rank subset of the rows.
+
+    Raises
+    ------
+    MecatrailError
+        If a name is unknown or repeated, the count differs from the degrees of freedom, or
+        the chosen velocities do not determine the others (the message names the motion they
+        leave free, the rank of the wheel rows behind it and a set that works).
+    """
+    rate_names = [str(r) for r in constraints.rates]
+    for name in independent:
+        if name not in rate_names:
+            raise unknown_name("independent velocity", name, rate_names)
+    if len(set(independent)) != len(independent):
+        raise MecatrailError(
+            f"independent velocities: {list(independent)} has a repeated name",
+            field="independent",
+            value=list(independent),
+            allowed="distinct names",
+        )
+    dof = len(constraints.rates) - (sampled.rank - len(constraints.quasi))
+    if len(independent) != dof:
+        raise MecatrailError(
+            f"independent velocities: {list(independent)} has {len(independent)} names, but "
+            f"the train has {dof} degrees of freedom; choose {dof} of {rate_names}",
+            field="independent",
+            value=list(independent),
+            allowed=f"{dof} of {', '.join(rate_names)}",
+        )
+    unknown_idx = [i for i, n in enumerate(sampled.names) if n not in independent]
+    if sampled.rank_of(columns=unknown_idx) < sampled.rank:
+        raise _undetermined(constraints, tuple(independent), sampled, unknown_idx)
+    # an independent subset of rows (duplicates such as two coaxial wheels' lateral
+    # conditions are dropped), greedily in order
+    keep: list[int] = []
+    for i in range(sampled.samples[0].shape[0]):
+        if sampled.rank_of(rows=[*keep, i]) == len(keep) + 1:
+            keep.append(i)
+    return keep
+
+
+def _undetermined(
+    constraints: Constraints,
+    independent: tuple[str, ...],
+    sampled: Sampled,
+    unknown_idx: list[int],
+) -> MecatrailError:
+    """The error for a choice that leaves a motion free, with what and why."""
+    matrix = sampled.samples[0][:, unknown_idx]
+    norms = np.linalg.norm(matrix, axis=0).clip(1e-300)
+    vt = np.linalg.svd(matrix / norms)[2]
+    free = vt[-1] / norms  # the right singular vector of the smallest singular value
+    free /= np.abs(free).max()
+    motion = {sampled.names[j]: float(v) for j, v in zip(unknown_idx, free, strict=True)}
+    parts = [_body_motion(constraints, k, motion) for k in range(len(constraints.train.bodies))]
+    described = "; ".join(p for p in parts if p) or ", ".join(
+        f"{n} = {v:.3g}" for n, v in motion.items() if abs(v) > 1e-9
+    )
+    suggestion = default_independent(constraints, independent, sampled)
+    return MecatrailError(
+        f"independent velocities: {list(independent)} do not determine the motion: with "
+        f"them zero, {described}; choose another set, e.g. {','.join(suggestion)}",
+        field="independent",
+        value=list(independent),
+        allowed=f"a set that determines the motion, e.g. {', '.join(suggestion)}",
+    )
+
+
+def _body_motion(constraints: Constraints, k: int, motion: dict[str, float]) -> str:
+    """Body ``k``'s part of a free motion in words, with the rank of its wheel rows."""
+    train = constraints.train
+    body = train.bodies[k]
+    v_xi, v_eta = (motion.get(str(v), 0.0) for v in constraints.quasi[2 * k : 2 * k + 2])
+    heading = constraints.headings[k]
+    omega = sum(
+        float(sp.diff(heading, q)) * motion.get(str(q) + DOT, 0.0) for q in constraints.coordinates
+    )
+    if max(abs(v_xi), abs(v_eta), abs(omega)) < 1e-9:
+        return ""
+    if abs(omega) < 1e-9:
+        what = f"body {body.name} can still slide along (xi, eta) = ({v_xi:.3g}, {v_eta:.3g})"
+    else:
+        what = (
+            f"body {body.name} can still turn about its point (xi, eta) = "
+            f"({-v_eta / omega:.3g}, {v_xi / omega:.3g})"
+        )
+    rank, rows = wheel_rank(constraints, k)
+    expected = min(3, rows)
+    if rank < expected:
+        what += (
+            f" (its {len(body.wheels)} wheels' rows have rank {rank}, not {expected}, in "
+            "(V_xi, V_eta, Omega): their rates do not fix this motion)"
+        )
+    return what
+
+
+def wheel_rank(constraints: Constraints, k: int) -> tuple[int, int]:
+    """Generic rank of body ``k``'s wheel rows in its velocity :math:`(V_\\xi, V_\\eta,
+    \\Omega)`, and how many rows there are (used by the layout check)."""
+    train = constraints.train
+    angle = train.bodies[0].heading if k == 0 else train.hitches[k - 1].angle
+    columns = [constraints.quasi[2 * k], constraints.quasi[2 * k + 1], symbol(angle + DOT)]
+    rows = [r for r in constraints.rows if r.kind == "wheel" and r.body == k]
+    if not rows:
+        return 0, 0
+    matrix = sp.Matrix([[sp.expand(r.expr).coeff(c) for c in columns] for r in rows])
+    return max_rank(evaluate_at(matrix, generic_points(constraints))), len(rows)
