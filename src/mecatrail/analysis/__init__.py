@@ -12,7 +12,12 @@ __getattr__, __dir__ = exports(
         "Kinematics": "mecatrail.analysis.kinematics",
         "solve": "mecatrail.analysis.kinematics",
         "Analysis": "mecatrail.analysis.report",
-        "Integral": "mecatrail.analysis.report",
+        "Integral": "mecatrail.analysis.integrals",
         "analyze": "mecatrail.analysis.report",
+        "Verdict": "mecatrail.analysis.chaplygin",
+        "chaplygin_test": "mecatrail.analysis.chaplygin",
+        "find_integrals": "mecatrail.analysis.integrals",
+        "RankUncertainWarning": "mecatrail.analysis.liealgebra",
+        "generic_rank": "mecatrail.analysis.rank",
     },
 )

@@ -12,13 +12,44 @@ iterated brackets
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
 
 from mecatrail.analysis.jets import JetAlgebra, evaluate
-from mecatrail.analysis.kinematics import numeric_rank
+from mecatrail.analysis.rank import max_rank
+from mecatrail.core.errors import MecatrailWarning
+
+MAX_ORDER = 24
+"""The highest jet order :func:`closure` raises the order to before it gives up."""
+
+
+class RankUncertainWarning(MecatrailWarning):
+    """The closure's rank is a lower bound only: the jets ran out of order before the
+    bracket search ended, so deeper brackets might still raise it."""
+
+
+@dataclass(frozen=True)
+class Closure:
+    """The rank of the involutive closure and whether it is certain.
+
+    Attributes
+    ----------
+    rank
+        The generic rank found.
+    certain
+        False if the search stopped because the jet order ran out (at ``order``), so the
+        rank is only a lower bound.
+    order
+        The jet order of the last search.
+    """
+
+    rank: int
+    certain: bool
+    order: int
 
 
 def bracket(f: sp.Matrix, g: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
@@ -52,8 +83,35 @@ def closure_rank(
     points: Sequence[Mapping[sp.Symbol, float]],
     max_depth: int | None = None,
     order: int = 6,
+    max_order: int = MAX_ORDER,
 ) -> int:
-    """Generic rank of the involutive closure of ``fields``.
+    """Generic rank of the involutive closure of ``fields`` (see :func:`closure`), with a
+    :class:`RankUncertainWarning` if it is only a lower bound."""
+    found = closure(fields, q, points, max_depth, order, max_order)
+    if not found.certain:
+        warn_uncertain(found)
+    return found.rank
+
+
+def warn_uncertain(found: Closure) -> None:
+    """Issue the :class:`RankUncertainWarning` for an uncertain closure rank."""
+    warnings.warn(
+        f"closure rank {found.rank} is a lower bound: the jets ran out of order at "
+        f"{found.order} before the bracket search ended (raise max_order)",
+        RankUncertainWarning,
+        stacklevel=3,
+    )
+
+
+def closure(
+    fields: list[sp.Matrix],
+    q: sp.Matrix,
+    points: Sequence[Mapping[sp.Symbol, float]],
+    max_depth: int | None = None,
+    order: int = 6,
+    max_order: int = MAX_ORDER,
+) -> Closure:
+    """Generic rank of the involutive closure of ``fields``, and whether it is certain.
 
     Brackets are formed breadth first, ``[g_i, v]`` for each field ``g_i`` and each vector
     ``v`` added at the previous depth; a new vector is kept only if it raises the rank at the
@@ -63,16 +121,21 @@ def closure_rank(
     The brackets are computed on jets (:mod:`.jets`): truncated Taylor series of the
     fields at each point, so the iterated derivatives cost no symbolic expression swell. A
     bracket of depth ``d`` needs order ``d - 1``; if the search runs out of order before it
-    ends, it starts again with a higher one.
+    ends, it starts again with twice the order, up to ``max_order``; if it runs out there,
+    the rank is a lower bound and ``certain`` is false. The ranks are those of
+    :mod:`.rank` (columns scaled, the largest over the points).
     """
     n = len(q)
     coordinates = list(q)
     used = sorted(set().union(*(f.free_symbols for f in fields)) & set(coordinates), key=str)
+    order = min(order, max_order)
     while True:
         rank, exhausted = _closure_rank_jets(fields, coordinates, used, points, max_depth, order)
-        if not exhausted or rank == n or order >= 24:
-            return rank
-        order *= 2
+        if not exhausted or rank == n:
+            return Closure(rank, True, order)
+        if order >= max_order:
+            return Closure(rank, False, order)
+        order = min(2 * order, max_order)
 
 
 def _closure_rank_jets(
@@ -99,9 +162,7 @@ def _closure_rank_jets(
         vectors = [*samples, candidate] if candidate is not None else samples
         if not vectors:
             return 0
-        return max(
-            numeric_rank(np.array([v[k][:, 0] for v in vectors])) for k in range(len(points))
-        )
+        return max_rank([np.array([v[k][:, 0] for v in vectors]) for k in range(len(points))])
 
     frontier: list[tuple[list[np.ndarray], int]] = []
     for jets_ in base:

@@ -5,7 +5,8 @@ undefined, and wheel layouts whose constraints lose rank.
 entries of :math:`G` it returns are rational in the coordinates' sines and cosines and in the
 parameters. Where a factor of a denominator vanishes, :math:`G` is undefined (the chosen
 independent velocities stop determining the motion there, or some velocity grows without
-bound). This module finds those factors:
+bound). The factors are found by :mod:`.factors` and the layouts checked by :mod:`.layout`;
+this module brings them together and answers questions about them:
 
 * :func:`singular_factors` -- every factor of a denominator of :math:`G` that can vanish, as
   text (``"cos(psi)"``, ``"b_C + b_S*cos(alpha)"``, ``"sin(delta)"``);
@@ -36,70 +37,26 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from mecatrail.analysis.kinematics import Kinematics, generic_point, numeric_rank
+from mecatrail.analysis.factors import Factor, denominator_factors, factors, parameter_value, scale
+from mecatrail.analysis.kinematics import Kinematics
+from mecatrail.analysis.layout import LayoutIssue, layout_issues
+
+__all__ = [
+    "Factor",
+    "LayoutIssue",
+    "Singularities",
+    "check",
+    "check_parameters",
+    "closest",
+    "denominator_factors",
+    "distance",
+    "layout_issues",
+    "singular_at",
+    "singular_factors",
+    "singularities",
+]
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
-
-_VANISH_TOL = 1e-9
-
-
-@dataclass(frozen=True)
-class Factor:
-    """A factor of a denominator of :math:`G`; :math:`G` is undefined where it is zero.
-
-    Attributes
-    ----------
-    expr
-        The factor, in coordinates and parameters.
-    coordinates
-        The coordinates it depends on; empty if it depends on parameters only.
-    rates
-        The generalized velocities whose row of :math:`G` has it in a denominator.
-    value
-        For a parameter factor, its value at the train's parameter values; else ``None``.
-    """
-
-    expr: sp.Expr
-    coordinates: tuple[str, ...]
-    rates: tuple[str, ...]
-    value: float | None
-
-    @property
-    def text(self) -> str:
-        """The factor as text."""
-        return str(self.expr)
-
-    @property
-    def vanishes(self) -> bool:
-        """True for a parameter factor that is zero at the train's parameter values."""
-        return self.value is not None and self.value == 0.0
-
-    def __str__(self) -> str:
-        return f"{self.expr} = 0"
-
-
-@dataclass(frozen=True)
-class LayoutIssue:
-    """A body whose wheel constraints lose rank at every configuration.
-
-    Attributes
-    ----------
-    body
-        The body's name.
-    rank
-        Rank of its wheels' rows with respect to its planar velocity
-        :math:`(V_\\xi, V_\\eta, \\Omega)`.
-    expected
-        The rank a generic layout with as many rows has, ``min(3, rows)``.
-    message
-        What it means, in words.
-    """
-
-    body: str
-    rank: int
-    expected: int
-    message: str
 
 
 @dataclass(frozen=True)
@@ -146,102 +103,6 @@ class Singularities:
         return lines
 
 
-def _as_sin_cos(expr: sp.Expr) -> sp.Expr:
-    return (
-        expr.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
-        .replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
-        .replace(sp.sec, lambda a: 1 / sp.cos(a))
-        .replace(sp.csc, lambda a: 1 / sp.sin(a))
-    )
-
-
-def _normalized(factor: sp.Expr) -> sp.Expr:
-    return -factor if factor.could_extract_minus_sign() else factor
-
-
-def denominator_factors(entry: sp.Expr) -> list[sp.Expr]:
-    """The irreducible factors of the denominator of one entry of :math:`G` that are not
-    numbers, sign-normalized (tangents are written as sines over cosines first)."""
-    if entry.is_number:
-        return []
-    _, denominator = sp.fraction(sp.cancel(sp.together(_as_sin_cos(entry))))
-    if denominator.is_number:
-        return []
-    result: list[sp.Expr] = []
-    for factor in _irreducible(denominator):
-        for part in _split_trig(factor):
-            tidy = _irreducible(sp.trigsimp(part)) or [part]
-            for piece in tidy:
-                if _normalized(piece) not in result:
-                    result.append(_normalized(piece))
-    return result
-
-
-def _scale(factor: sp.Expr) -> sp.Expr:
-    """A size of ``factor`` to compare its value with: the sum of the absolute values of its
-    terms with every sine and cosine replaced by 1."""
-    terms = sp.Add.make_args(sp.expand(factor))
-    bounded = [
-        sp.Abs(t.replace(sp.sin, lambda a: sp.Integer(1)).replace(sp.cos, lambda a: sp.Integer(1)))
-        for t in terms
-    ]
-    return sum(bounded, sp.Integer(0))
-
-
-def _irreducible(expr: sp.Expr) -> list[sp.Expr]:
-    return [f for f, _ in sp.factor_list(expr)[1] if not f.is_number]
-
-
-def _split_trig(factor: sp.Expr) -> list[sp.Expr]:
-    """``factor`` split further where trigonometric identities allow: multiple angles
-    expanded and even powers of cosines written in sines, so that ``-l sin(2d) + r cos(2d)
-    - r`` gives ``sin(d)`` and ``l cos(d) + r sin(d)``. Unsplit if that gives one factor."""
-    if not factor.has(sp.sin, sp.cos):
-        return [factor]
-    expanded = sp.expand(sp.expand_trig(factor)).replace(
-        lambda x: x.is_Pow and isinstance(x.base, sp.cos) and x.exp.is_even and x.exp > 0,
-        lambda x: (1 - sp.sin(x.base.args[0]) ** 2) ** (x.exp // 2),
-    )
-    parts = _irreducible(sp.expand(expanded))
-    return parts if len(parts) > 1 else [factor]
-
-
-def _parameter_value(factor: sp.Expr, train: Train) -> float:
-    """The factor at the train's parameter values, 0.0 if it vanishes to rounding."""
-    values = {symbol(p.name): p.value for p in train.parameters}
-    value = float(factor.subs(values))
-    scale = float(_scale(factor).subs(values))
-    return 0.0 if abs(value) <= _VANISH_TOL * max(scale, 1e-300) else value
-
-
-@lru_cache(maxsize=64)
-def _factors(kinematics: Kinematics) -> tuple[Factor, ...]:
-    coordinates = {str(q) for q in kinematics.coordinates}
-    found: dict[sp.Expr, list[str]] = {}
-    for i, rate in enumerate(kinematics.rates):
-        for j in range(kinematics.G.shape[1]):
-            for factor in denominator_factors(kinematics.G[i, j]):
-                rows = found.setdefault(factor, [])
-                if str(rate) not in rows:
-                    rows.append(str(rate))
-    # a length parameter is positive by validation (geometry.Parameter), so it cannot vanish
-    positive = {symbol(p.name) for p in kinematics.train.parameters if p.unit == "m"}
-    result = []
-    for factor, rows in found.items():
-        if factor in positive:
-            continue
-        depends = tuple(str(q) for q in kinematics.coordinates if q in factor.free_symbols)
-        unknown = {str(s) for s in factor.free_symbols} - coordinates
-        unknown -= {p.name for p in kinematics.train.parameters}
-        if unknown:  # pragma: no cover - G holds only coordinates and parameters
-            raise MecatrailError(f"singular: factor {factor} has unknown names {unknown}")
-        value = None if depends else _parameter_value(factor, kinematics.train)
-        result.append(Factor(factor, depends, tuple(rows), value))
-    return tuple(
-        sorted(result, key=lambda f: (len(f.coordinates) == 0, sp.default_sort_key(f.expr)))
-    )
-
-
 def singular_factors(kinematics: Kinematics) -> list[str]:
     """Every factor of a denominator of :math:`G` that can vanish, as text.
 
@@ -249,59 +110,15 @@ def singular_factors(kinematics: Kinematics) -> list[str]:
     train's analysis can report ``f = 0`` for each; see :func:`singularities` for which
     rows each affects and whether a parameter factor vanishes at the train's values.
     """
-    return [f.text for f in _factors(kinematics)]
-
-
-def layout_issues(train: Train) -> tuple[LayoutIssue, ...]:
-    """Bodies whose wheels' constraint rows lose rank at every configuration.
-
-    For each body the rows of its wheels (paper eqs. 9 and 15) are linear in its planar
-    velocity :math:`(V_\\xi, V_\\eta, \\Omega)` and its wheel rates. If their rank in the
-    planar velocity is below ``min(3, rows)`` -- all Mecanum rollers parallel, omni wheels all
-    facing one way, roller angle 0 in a pattern that needs it -- the wheel rates no longer
-    determine the body's motion, whatever the configuration. Evaluated at the train's
-    parameter values.
-    """
-    from mecatrail.constraints.derive import derive
-
-    constraints = derive(train)
-    point = generic_point(constraints)
-    issues = []
-    for k, body in enumerate(train.bodies):
-        angle = body.heading if k == 0 else train.hitches[k - 1].angle
-        columns = [
-            constraints.quasi[2 * k],
-            constraints.quasi[2 * k + 1],
-            symbol(angle + "_dot"),
-        ]
-        rows = [r for r in constraints.rows if r.kind == "wheel" and r.body == k]
-        matrix = np.array(
-            [[float(sp.expand(r.expr).coeff(c).subs(point)) for c in columns] for r in rows],
-            dtype=float,
-        ).reshape(len(rows), 3)
-        rank = numeric_rank(matrix)
-        expected = min(3, len(rows))
-        if rank < expected:
-            issues.append(
-                LayoutIssue(
-                    body.name,
-                    rank,
-                    expected,
-                    f"body {body.name}: the constraints of its {len(body.wheels)} wheels have "
-                    f"rank {rank} in its velocity (V_xi, V_eta, Omega), not {expected}, at "
-                    "every configuration: the wheel rates do not determine its motion "
-                    "(rollers parallel, or omni wheels all facing one way?)",
-                )
-            )
-    return tuple(issues)
+    return [f.text for f in factors(kinematics)]
 
 
 def singularities(kinematics: Kinematics) -> Singularities:
     """The singular factors of :math:`G` and the layout issues of the train."""
-    factors = _factors(kinematics)
+    found = factors(kinematics)
     return Singularities(
-        configuration=tuple(f for f in factors if f.coordinates),
-        parameter=tuple(f for f in factors if not f.coordinates),
+        configuration=tuple(f for f in found if f.coordinates),
+        parameter=tuple(f for f in found if not f.coordinates),
         layout=layout_issues(kinematics.train),
     )
 
@@ -354,7 +171,7 @@ def check_parameters(kinematics: Kinematics, train: Train) -> None:
         Naming the factor and the rows of ``G`` it makes undefined.
     """
     for factor in singularities(kinematics).parameter:
-        if _parameter_value(factor.expr, train) == 0.0:
+        if parameter_value(factor.expr, train) == 0.0:
             raise MecatrailError(
                 f"parameters: {factor.expr} = 0 at these values, so G is undefined everywhere "
                 f"(rows {', '.join(factor.rates)}); change the parameters"
@@ -402,21 +219,22 @@ def distance(kinematics: Kinematics) -> Callable[[np.ndarray, np.ndarray], float
 
 
 def _configuration(kinematics: Kinematics) -> tuple[Factor, ...]:
-    return tuple(f for f in _factors(kinematics) if f.coordinates)
+    return tuple(f for f in factors(kinematics) if f.coordinates)
 
 
 @lru_cache(maxsize=64)
 def _evaluators(
     kinematics: Kinematics,
 ) -> Callable[[np.ndarray, np.ndarray], list[tuple[float, float]]]:
-    """Compiled ``(value, scale)`` of each configuration factor (see :func:`_scale`)."""
+    """Compiled ``(value, scale)`` of each configuration factor (see
+    :func:`~mecatrail.analysis.factors.scale`)."""
     q = list(kinematics.coordinates)
     p = list(kinematics.constraints.parameter_symbols)
     compiled = []
     for factor in _configuration(kinematics):
         value = sp.lambdify([q, p], factor.expr, modules="math")
-        scale = sp.lambdify([q, p], _scale(factor.expr), modules="math")
-        compiled.append((value, scale))
+        size = sp.lambdify([q, p], scale(factor.expr), modules="math")
+        compiled.append((value, size))
 
     def evaluate(qv: np.ndarray, pv: np.ndarray) -> list[tuple[float, float]]:
         ql, pl = list(map(float, qv)), list(map(float, pv))

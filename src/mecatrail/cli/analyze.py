@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import warnings
 from typing import TYPE_CHECKING
 
 from mecatrail.cli.common import add_source, load_source
+from mecatrail.core.errors import MecatrailWarning
 
 if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis
@@ -26,6 +28,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_source(parser)
     parser.add_argument("--json", action="store_true", help="print a JSON object instead")
+    parser.add_argument(
+        "--independent",
+        metavar="NAMES",
+        help="comma-separated independent velocities, e.g. x_C_dot,y_C_dot,psi_dot (the "
+        "counts do not depend on the choice, the Chaplygin test does)",
+    )
     parser.set_defaults(handler=handler)
 
 
@@ -36,10 +44,11 @@ def report(analysis: Analysis) -> str:
         f"coordinates:     {len(analysis.coordinates)} ({' '.join(analysis.coordinates)})",
         f"equations:       {analysis.equations}",
         f"dof:             {analysis.dof} (independent: {' '.join(analysis.independent)})",
-        f"closure rank:    {analysis.closure_rank}",
+        f"closure rank:    {analysis.closure_rank}"
+        + ("" if analysis.rank_certain else " (a lower bound: the jets ran out of order)"),
         f"holonomic:       {analysis.holonomic}",
         f"non-holonomic:   {analysis.nonholonomic}",
-        f"chaplygin:       {'yes' if analysis.chaplygin else 'no'} ({analysis.chaplygin_reason})",
+        f"chaplygin:       {analysis.chaplygin_text} ({_reason(analysis)})",
         f"integrals ({len(analysis.integrals)} of {analysis.holonomic} in closed form):",
     ]
     lines += [f"  {integral}" for integral in analysis.integrals]
@@ -48,12 +57,24 @@ def report(analysis: Analysis) -> str:
     return "\n".join(lines)
 
 
+def _reason(analysis: Analysis) -> str:
+    prefix = "undetermined: "
+    reason = analysis.chaplygin_reason
+    return reason[len(prefix) :] if reason.startswith(prefix) else reason
+
+
 def handler(args: argparse.Namespace) -> int:
     from mecatrail.analysis.report import analyze  # lazy: keeps the CLI's start-up light
 
     scenario = load_source(args.source)
-    independent = scenario.independent or None
-    analysis = analyze(scenario.train, independent)
+    independent = (
+        tuple(s.strip() for s in args.independent.split(",") if s.strip())
+        if args.independent
+        else scenario.independent or None
+    )
+    with warnings.catch_warnings():  # the text and JSON say it: rank_certain, "a lower bound"
+        warnings.simplefilter("ignore", MecatrailWarning)
+        analysis = analyze(scenario.train, independent)
     if args.json:
         print(json.dumps(analysis.to_dict(), indent=2))
     else:

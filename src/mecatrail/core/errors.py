@@ -65,3 +65,8 @@ def unknown_name(field: str, value: str, known: Iterable[str]) -> MecatrailError
         value=value,
         allowed=allowed,
     )
+
+
+class MecatrailWarning(UserWarning):
+    """A result mecatrail returns but cannot vouch for in full (the message says why);
+    filter with ``warnings.simplefilter("error", MecatrailWarning)`` to make it an error."""

@@ -1,0 +1,224 @@
+r"""The Chaplygin test (paper, Sec. 3, after Neimark and Fufaev), with a three-valued verdict.
+
+Independent coordinates are those whose rates are the inputs ``u``. The integrals
+(:mod:`.integrals`) may each eliminate one dependent coordinate in which they are linear
+with a constant coefficient. The system is a Chaplygin system in the paper's sense if, for
+some such choice of eliminations, every remaining dependent velocity
+
+.. math:: \dot q_i = \sum_j G_{ij}(q)\,u_j
+
+has coefficients :math:`G_{ij}` that depend on independent coordinates only.
+
+The verdict is **yes** (a choice that works, named in the reason), **no** (every choice
+tried, with all the holonomic integrals at hand, leaves a coefficient that depends on a
+dependent coordinate, named in the reason) or **undetermined** (``None``): the search
+stopped at its limit before trying every choice, or fewer integrals were found in closed
+form than the holonomic count, so a coordinate the test would eliminate is not available.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from mecatrail.analysis.integrals import Integral
+from mecatrail.analysis.kinematics import Kinematics
+from mecatrail.core.symbols import symbol
+
+MAX_CHOICES = 256
+"""How many elimination choices the test tries before it answers "undetermined"."""
+
+CRITERION = (
+    "Neimark-Fufaev (paper Sec. 3): after eliminating coordinates by the holonomic integrals, "
+    "the coefficients of the dependent velocities contain only independent coordinates"
+)
+"""The criterion, in words, as the analysis reports it."""
+
+_DEPENDENCE_POINTS = 8
+_DEPENDENCE_DIGITS = 40
+_DEPENDENCE_TOL = 1e-20
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The outcome of the Chaplygin test.
+
+    Attributes
+    ----------
+    value
+        ``True`` (Chaplygin), ``False`` (not) or ``None`` (undetermined).
+    reason
+        Why, in words: the eliminations that work, the coefficient that fails, or what
+        stopped the test.
+    criterion
+        The criterion applied (:data:`CRITERION`).
+    """
+
+    value: bool | None
+    reason: str
+    criterion: str = CRITERION
+
+    @property
+    def text(self) -> str:
+        """``yes``, ``no`` or ``undetermined``."""
+        return {True: "yes", False: "no", None: "undetermined"}[self.value]
+
+
+def chaplygin_test(
+    kin: Kinematics,
+    integrals: list[Integral],
+    holonomic: int | None = None,
+    max_choices: int | None = None,
+) -> Verdict:
+    """Whether the system is a Chaplygin system in the paper's sense, and why.
+
+    Parameters
+    ----------
+    kin
+        The admissible velocities; their independent velocities define the independent
+        coordinates.
+    integrals
+        The holonomic integrals found in closed form.
+    holonomic
+        The number of holonomic constraints (from the Lie closure); if more than
+        ``len(integrals)``, a negative answer is undetermined.
+    max_choices
+        The most elimination choices tried (default :data:`MAX_CHOICES`); if there are
+        more and none works, the answer is undetermined.
+    """
+    limit = MAX_CHOICES if max_choices is None else max_choices
+    q = kin.coordinates
+    independent_q = {q[kin.rates.index(u)] for u in kin.independent}
+    options: list[list[tuple[sp.Symbol, sp.Expr]]] = []
+    parameters = set(kin.constraints.parameter_symbols)
+    for integral in integrals:
+        choices = []
+        for c in _ordered_candidates(kin, integral):
+            coefficient = sp.diff(integral.expr, c)
+            if c in independent_q or coefficient == 0 or coefficient.free_symbols & set(q):
+                continue
+            constant = next(iter(integral.solution.free_symbols - set(q) - parameters), 0)
+            # the integral is linear in c with a constant coefficient: solve directly
+            rest = sp.expand(integral.expr - coefficient * c)
+            choices.append((c, sp.expand((constant - rest) / coefficient)))
+        options.append(choices or [(sp.Integer(0), sp.Integer(0))])
+    total = math.prod(len(o) for o in options)
+    first_reason = ""
+    seen: set[frozenset[sp.Symbol]] = set()
+    for n_tried, choice in enumerate(itertools.product(*options)):
+        if n_tried >= limit:
+            return Verdict(
+                None,
+                f"undetermined: the search stopped after {limit} of {total} elimination "
+                f"choices without finding one that works (first failure: {first_reason})",
+            )
+        eliminated = {c: e for c, e in choice if c != 0}
+        if len(eliminated) < len([c for c, _ in choice if c != 0]):
+            continue  # two integrals eliminating the same coordinate
+        if frozenset(eliminated) in seen:
+            continue
+        seen.add(frozenset(eliminated))
+        substitution = _resolve(eliminated)
+        failure = _chaplygin_failure(kin, independent_q, substitution)
+        if failure is None:
+            names = ", ".join(str(c) for c in substitution) or "nothing"
+            return Verdict(
+                True,
+                f"with {names} eliminated by the integrals, the coefficients of the dependent "
+                "velocities contain only independent coordinates",
+            )
+        if not first_reason:
+            first_reason = failure
+    if holonomic is not None and len(integrals) < holonomic:
+        return Verdict(
+            None,
+            f"undetermined: only {len(integrals)} of the {holonomic} holonomic constraints "
+            f"were found in closed form, and without the others {first_reason}",
+        )
+    return Verdict(False, first_reason)
+
+
+def _preference(kin: Kinematics) -> list[sp.Symbol]:
+    """Coordinates in the order the Chaplygin test eliminates them: wheels last to first,
+    then the heading and hitch angles, then positions; dependent ones before independent."""
+    train = kin.train
+    independent = {kin.coordinates[kin.rates.index(u)] for u in kin.independent}
+    angles = [symbol(train.bodies[0].heading)] + [symbol(h.angle) for h in train.hitches]
+    wheels = [symbol(w.name) for w in reversed(train.wheels)]
+    others = [c for c in kin.coordinates if c not in angles and c not in wheels]
+    ordered = wheels + angles + others
+    return [c for c in ordered if c not in independent] + [c for c in ordered if c in independent]
+
+
+def _ordered_candidates(kin: Kinematics, integral: Integral) -> list[sp.Symbol]:
+    preference = _preference(kin)
+    present = [c for c in kin.coordinates if integral.expr.has(c)]
+    first = [integral.solved_for] if integral.solved_for in present else []
+    return first + sorted((c for c in present if c not in first), key=preference.index)
+
+
+@lru_cache(maxsize=4096)
+def depends_on(expr: sp.Expr, variable: sp.Symbol) -> bool:
+    r"""Whether ``expr`` changes with ``variable``.
+
+    Decided in two steps. Symbolically: if ``variable`` is not among the free symbols of
+    ``expr``, or :math:`\partial expr / \partial variable` is identically zero as SymPy
+    writes it, the answer is no. Otherwise numerically, at 8 random points (every symbol
+    uniform in (0.2, 1.3)) with 40-digit arithmetic: the answer is yes if the derivative
+    exceeds :math:`10^{-20}` of ``max(1, |expr|)`` at any of them. An analytic derivative
+    that is not identically zero vanishes only on a set of measure zero, so a false
+    "independent" needs all 8 independent random points to land on it (probability zero),
+    and terms that cancel leave residues near :math:`10^{-38}`, far below the threshold,
+    so a false "depends" is implausible too.
+    """
+    if variable not in expr.free_symbols:
+        return False
+    derivative = sp.diff(expr, variable)
+    if derivative == 0:
+        return False
+    rng = np.random.default_rng(7)
+    symbols = sorted(expr.free_symbols | derivative.free_symbols, key=str)
+    for _ in range(_DEPENDENCE_POINTS):
+        point = {s: sp.Float(rng.uniform(0.2, 1.3), _DEPENDENCE_DIGITS) for s in symbols}
+        slope = complex(derivative.evalf(_DEPENDENCE_DIGITS, subs=point))
+        size = complex(expr.evalf(_DEPENDENCE_DIGITS, subs=point))
+        if abs(slope) > _DEPENDENCE_TOL * max(1.0, abs(size)):
+            return True
+    return False
+
+
+def _resolve(eliminated: dict[sp.Symbol, sp.Expr]) -> dict[sp.Symbol, sp.Expr]:
+    """Substitute eliminated coordinates into each other until none is left on the right."""
+    result = dict(eliminated)
+    for _ in range(len(result) + 1):
+        if not any(e.has(*result) for e in result.values()):
+            break
+        result = {c: e.xreplace(result) for c, e in result.items()}
+    return {c: sp.expand(e) for c, e in result.items()}
+
+
+def _chaplygin_failure(
+    kin: Kinematics, independent_q: set[sp.Symbol], substitution: dict[sp.Symbol, sp.Expr]
+) -> str | None:
+    q = set(kin.coordinates)
+    for i, rate in enumerate(kin.rates):
+        coordinate = kin.coordinates[i]
+        if rate in kin.independent or coordinate in substitution:
+            continue
+        for j, u in enumerate(kin.independent):
+            coefficient = kin.G[i, j].xreplace(substitution)
+            suspects = sorted(
+                (s for s in coefficient.free_symbols & q if s not in independent_q), key=str
+            )
+            bad = [str(s) for s in suspects if depends_on(coefficient, s)]
+            if bad:
+                return (
+                    f"{rate}: the coefficient of {u} depends on the dependent coordinate"
+                    f"{'s' if len(bad) > 1 else ''} {', '.join(bad)}"
+                )
+    return None

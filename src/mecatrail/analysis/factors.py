@@ -1,0 +1,153 @@
+r"""The factors of the denominators of :math:`G`: where the admissible velocities are
+undefined.
+
+Each entry of :math:`G` is rational in the coordinates' sines and cosines and in the
+parameters; its denominator is factored (tangents written as sines over cosines, multiple
+angles expanded) into irreducible factors. A factor in the coordinates vanishes on singular
+*configurations*; a factor in the parameters only vanishes for singular *geometries*.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from mecatrail.analysis.kinematics import Kinematics
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.symbols import symbol
+from mecatrail.model.geometry import Train
+
+_VANISH_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Factor:
+    """A factor of a denominator of :math:`G`; :math:`G` is undefined where it is zero.
+
+    Attributes
+    ----------
+    expr
+        The factor, in coordinates and parameters.
+    coordinates
+        The coordinates it depends on; empty if it depends on parameters only.
+    rates
+        The generalized velocities whose row of :math:`G` has it in a denominator.
+    value
+        For a parameter factor, its value at the train's parameter values; else ``None``.
+    """
+
+    expr: sp.Expr
+    coordinates: tuple[str, ...]
+    rates: tuple[str, ...]
+    value: float | None
+
+    @property
+    def text(self) -> str:
+        """The factor as text."""
+        return str(self.expr)
+
+    @property
+    def vanishes(self) -> bool:
+        """True for a parameter factor that is zero at the train's parameter values."""
+        return self.value is not None and self.value == 0.0
+
+    def __str__(self) -> str:
+        return f"{self.expr} = 0"
+
+
+def _as_sin_cos(expr: sp.Expr) -> sp.Expr:
+    return (
+        expr.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
+        .replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
+        .replace(sp.sec, lambda a: 1 / sp.cos(a))
+        .replace(sp.csc, lambda a: 1 / sp.sin(a))
+    )
+
+
+def _normalized(factor: sp.Expr) -> sp.Expr:
+    return -factor if factor.could_extract_minus_sign() else factor
+
+
+def denominator_factors(entry: sp.Expr) -> list[sp.Expr]:
+    """The irreducible factors of the denominator of one entry of :math:`G` that are not
+    numbers, sign-normalized (tangents are written as sines over cosines first)."""
+    if entry.is_number:
+        return []
+    _, denominator = sp.fraction(sp.cancel(sp.together(_as_sin_cos(entry))))
+    if denominator.is_number:
+        return []
+    result: list[sp.Expr] = []
+    for factor in _irreducible(denominator):
+        for part in _split_trig(factor):
+            tidy = _irreducible(sp.trigsimp(part)) or [part]
+            for piece in tidy:
+                if _normalized(piece) not in result:
+                    result.append(_normalized(piece))
+    return result
+
+
+def scale(factor: sp.Expr) -> sp.Expr:
+    """A size of ``factor`` to compare its value with: the sum of the absolute values of its
+    terms with every sine and cosine replaced by 1."""
+    terms = sp.Add.make_args(sp.expand(factor))
+    bounded = [
+        sp.Abs(t.replace(sp.sin, lambda a: sp.Integer(1)).replace(sp.cos, lambda a: sp.Integer(1)))
+        for t in terms
+    ]
+    return sum(bounded, sp.Integer(0))
+
+
+def _irreducible(expr: sp.Expr) -> list[sp.Expr]:
+    return [f for f, _ in sp.factor_list(expr)[1] if not f.is_number]
+
+
+def _split_trig(factor: sp.Expr) -> list[sp.Expr]:
+    """``factor`` split further where trigonometric identities allow: multiple angles
+    expanded and even powers of cosines written in sines, so that ``-l sin(2d) + r cos(2d)
+    - r`` gives ``sin(d)`` and ``l cos(d) + r sin(d)``. Unsplit if that gives one factor."""
+    if not factor.has(sp.sin, sp.cos):
+        return [factor]
+    expanded = sp.expand(sp.expand_trig(factor)).replace(
+        lambda x: x.is_Pow and isinstance(x.base, sp.cos) and x.exp.is_even and x.exp > 0,
+        lambda x: (1 - sp.sin(x.base.args[0]) ** 2) ** (x.exp // 2),
+    )
+    parts = _irreducible(sp.expand(expanded))
+    return parts if len(parts) > 1 else [factor]
+
+
+def parameter_value(factor: sp.Expr, train: Train) -> float:
+    """The factor at the train's parameter values, 0.0 if it vanishes to rounding."""
+    values = {symbol(p.name): p.value for p in train.parameters}
+    value = float(factor.subs(values))
+    size = float(scale(factor).subs(values))
+    return 0.0 if abs(value) <= _VANISH_TOL * max(size, 1e-300) else value
+
+
+@lru_cache(maxsize=64)
+def factors(kinematics: Kinematics) -> tuple[Factor, ...]:
+    coordinates = {str(q) for q in kinematics.coordinates}
+    found: dict[sp.Expr, list[str]] = {}
+    for i, rate in enumerate(kinematics.rates):
+        for j in range(kinematics.G.shape[1]):
+            for factor in denominator_factors(kinematics.G[i, j]):
+                rows = found.setdefault(factor, [])
+                if str(rate) not in rows:
+                    rows.append(str(rate))
+    # a length parameter is positive by validation (geometry.Parameter), so it cannot vanish
+    positive = {symbol(p.name) for p in kinematics.train.parameters if p.unit == "m"}
+    result = []
+    for factor, rows in found.items():
+        if factor in positive:
+            continue
+        depends = tuple(str(q) for q in kinematics.coordinates if q in factor.free_symbols)
+        unknown = {str(s) for s in factor.free_symbols} - coordinates
+        unknown -= {p.name for p in kinematics.train.parameters}
+        if unknown:  # pragma: no cover - G holds only coordinates and parameters
+            raise MecatrailError(f"singular: factor {factor} has unknown names {unknown}")
+        value = None if depends else parameter_value(factor, kinematics.train)
+        result.append(Factor(factor, depends, tuple(rows), value))
+    return tuple(
+        sorted(result, key=lambda f: (len(f.coordinates) == 0, sp.default_sort_key(f.expr)))
+    )
