@@ -15,6 +15,7 @@ rows behind it and a set that works.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -191,12 +192,13 @@ def _body_motion(constraints: Constraints, k: int, motion: dict[str, float]) -> 
     if max(abs(v_xi), abs(v_eta), abs(omega)) < 1e-9:
         return ""
     if abs(omega) < 1e-9:
-        what = f"body {body.name} can still slide along (xi, eta) = ({v_xi:.3g}, {v_eta:.3g})"
+        norm = math.hypot(v_xi, v_eta)
+        sign = 1.0 if (v_xi if abs(v_xi) > 1e-9 * norm else v_eta) > 0 else -1.0
+        direction = f"({_number(sign * v_xi / norm)}, {_number(sign * v_eta / norm)})"
+        what = f"body {body.name} can still slide along (xi, eta) = {direction}"
     else:
-        what = (
-            f"body {body.name} can still turn about its point (xi, eta) = "
-            f"({-v_eta / omega:.3g}, {v_xi / omega:.3g})"
-        )
+        point = f"({_number(-v_eta / omega)}, {_number(v_xi / omega)})"
+        what = f"body {body.name} can still turn about its point (xi, eta) = {point}"
     rank, rows = wheel_rank(constraints, k)
     expected = min(3, rows)
     if rank < expected:
@@ -205,6 +207,11 @@ def _body_motion(constraints: Constraints, k: int, motion: dict[str, float]) -> 
             "(V_xi, V_eta, Omega): their rates do not fix this motion)"
         )
     return what
+
+
+def _number(value: float) -> str:
+    """A number for a message: three digits, no ``-0``."""
+    return f"{(value if abs(value) > 1e-9 else 0.0):.3g}"
 
 
 def wheel_rank(constraints: Constraints, k: int) -> tuple[int, int]:

@@ -184,7 +184,9 @@ def check_solution(kinematics: Kinematics, seed: int | None = None) -> None:
 
     at a random configuration ``q`` (a new one on every call unless ``seed`` is given), with
     :math:`A` the Pfaffian matrix of the constraints: each entry of :math:`A G` relative to
-    the size of its terms (entries whose terms are all zero are zero).
+    the size of its terms (entries whose terms are all zero are zero). The parameters take
+    the train's values; where :math:`G` is undefined for those (a vanishing parameter
+    factor, see :mod:`mecatrail.analysis.singular`), nearby random values instead.
 
     Raises
     ------
@@ -192,11 +194,16 @@ def check_solution(kinematics: Kinematics, seed: int | None = None) -> None:
         If the residual is larger, or ``A G`` is not finite there.
     """
     constraints = kinematics.constraints
-    point = generic_point(constraints, seed)
-    a, g = evaluate_at(constraints.pfaffian, [point])[0], evaluate_at(kinematics.G, [point])[0]
-    product, size = np.abs(a @ g), np.abs(a) @ np.abs(g)
-    relative = np.divide(product, size, out=np.zeros_like(product), where=size > 0)
-    worst = float(relative.max(initial=0.0)) if np.all(np.isfinite(product)) else np.inf
+    rng = np.random.default_rng(seed)
+    point = generic_point(constraints, int(rng.integers(2**32)))
+    worst = _relative_residual(constraints.pfaffian, kinematics.G, point)
+    if not np.isfinite(worst):
+        # G undefined at the train's parameter values (a vanishing parameter factor, which
+        # mecatrail.analysis.singular reports): the identity holds for all values, so check
+        # it at nearby random ones instead
+        for s in constraints.parameter_symbols:
+            point[s] = point[s] * float(rng.uniform(0.8, 1.2)) + float(rng.uniform(0.05, 0.2))
+        worst = _relative_residual(constraints.pfaffian, kinematics.G, point)
     if not worst <= _CHECK_TOL:
         at = ", ".join(f"{q}={point[q]:.17g}" for q in constraints.coordinates)
         raise MecatrailError(
@@ -206,6 +213,21 @@ def check_solution(kinematics: Kinematics, seed: int | None = None) -> None:
             value=worst,
             allowed="A(q) G(q) = 0 to 1e-9 relative",
         )
+
+
+def _relative_residual(a: sp.Matrix, g: sp.Matrix, point: dict[sp.Symbol, float]) -> float:
+    """The largest entry of ``|A G|`` relative to the size of its terms (``inf`` if not
+    finite)."""
+    with np.errstate(all="ignore"):
+        try:
+            a_value, g_value = evaluate_at(a, [point])[0], evaluate_at(g, [point])[0]
+        except ZeroDivisionError:
+            return float("inf")
+        product, size = np.abs(a_value @ g_value), np.abs(a_value) @ np.abs(g_value)
+    if not (np.all(np.isfinite(product)) and np.all(np.isfinite(size))):
+        return float("inf")
+    relative = np.divide(product, size, out=np.zeros_like(product), where=size > 0)
+    return float(relative.max(initial=0.0))
 
 
 def _tidy(coefficient: sp.Expr) -> sp.Expr:
