@@ -63,10 +63,10 @@ def test_trains_holonomic_split(analyses: dict) -> None:
 
 
 def test_chaplygin_statements(analyses: dict) -> None:
-    assert analyses["four-mecanum"].chaplygin
+    assert analyses["four-mecanum"].chaplygin is True
     for name in ("four-mecanum-trailer", "two-mecanum-trailer", "differential-trailer"):
         a = analyses[name]
-        assert not a.chaplygin
+        assert a.chaplygin is False
         # the paper's reason: alpha_dot depends on alpha
         assert a.chaplygin_reason.startswith("alpha_dot") and a.chaplygin_reason.endswith("alpha")
 
@@ -115,7 +115,7 @@ def test_a_train_that_is_no_preset() -> None:
     # hitches 2 each, psi and phi4, and each trailer's heading from its wheels
     assert a.holonomic == len(a.integrals) == 2 * 3 + 2 + 3
     assert a.nonholonomic == 19 - 11
-    assert not a.chaplygin
+    assert a.chaplygin is False
 
 
 def test_cli_analyze_json(capsys: pytest.CaptureFixture[str]) -> None:
