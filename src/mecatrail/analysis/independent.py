@@ -76,7 +76,7 @@ def _order(constraints: Constraints) -> list[str]:
     order: list[str] = []
     for k, body in enumerate(train.bodies):
         order += [w.name + DOT for w in body.wheels]
-        order.append((body.heading if k == 0 else train.hitches[k - 1].angle) + DOT)
+        order.append(train.own_angle(k) + DOT)
         order += [p + DOT for p in body.position]
     return order
 
@@ -218,7 +218,7 @@ def wheel_rank(constraints: Constraints, k: int) -> tuple[int, int]:
     """Generic rank of body ``k``'s wheel rows in its velocity :math:`(V_\\xi, V_\\eta,
     \\Omega)`, and how many rows there are (used by the layout check)."""
     train = constraints.train
-    angle = train.bodies[0].heading if k == 0 else train.hitches[k - 1].angle
+    angle = train.own_angle(k)
     columns = [constraints.quasi[2 * k], constraints.quasi[2 * k + 1], symbol(angle + DOT)]
     rows = [r for r in constraints.rows if r.kind == "wheel" and r.body == k]
     if not rows:

@@ -76,7 +76,7 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
         # write the rows in the body's own heading rate omega (eq. 24 solved for the rate
         # of the last angle that enters the heading)
         heading_rate = _heading_rate(kin, k)
-        own = symbol((train.bodies[0].heading if k == 0 else train.hitches[k - 1].angle) + DOT)
+        own = symbol(train.own_angle(k) + DOT)
         omega = symbol(f"{body.heading}{DOT}")
         exprs = [sp.expand(row.expr.subs(own, omega - (heading_rate - own))) for row in rows]
         wheel_rates = [symbol(w.name + DOT) for w in body.wheels]

@@ -50,6 +50,7 @@ __all__ = [
     "closest",
     "denominator_factors",
     "distance",
+    "factor_scale",
     "layout_issues",
     "singular_at",
     "singular_factors",
@@ -247,7 +248,7 @@ def closest(
     kinematics: Kinematics, state: Mapping[str, float] | Sequence[float] | np.ndarray
 ) -> tuple[str, float] | None:
     """The configuration factor nearest to vanishing at ``state`` and its relative size
-    (value over :func:`_scale`), or ``None`` without configuration factors.
+    (value over :func:`factor_scale`), or ``None`` without configuration factors.
 
     For a message when a simulation stops: ``closest(kin, q)`` gives e.g.
     ``("cos(psi) = 0", 8e-4)``.
@@ -259,3 +260,9 @@ def closest(
         return None
     k = int(np.argmin(sizes))
     return str(_configuration(kinematics)[k]), float(sizes[k])
+
+
+def factor_scale(factor: sp.Expr) -> sp.Expr:
+    """The size a factor's value is compared with (see :func:`closest`): the sum of the
+    absolute values of its terms, every sine and cosine replaced by 1."""
+    return scale(factor)

@@ -33,7 +33,7 @@ def _solve_by_body(
     solution: dict[sp.Symbol, sp.Expr] = {}
     owner = [-1] * n_frame + [row.body for row in constraints.rows]
     for k, body in enumerate(train.bodies):
-        angle = train.hitches[k - 1].angle if k else body.heading
+        angle = train.own_angle(k)
         block = [i for i in rows if owner[i] == k]
         names = [*constraints.quasi[2 * k : 2 * k + 2]] + [
             symbol(n + DOT) for n in (angle, *(w.name for w in body.wheels))

@@ -70,7 +70,7 @@ def handler(args: argparse.Namespace) -> int:
     independent = (
         tuple(s.strip() for s in args.independent.split(",") if s.strip())
         if args.independent
-        else scenario.independent or None
+        else scenario.drives or None
     )
     with warnings.catch_warnings():  # the text and JSON say it: rank_certain, "a lower bound"
         warnings.simplefilter("ignore", MecatrailWarning)
