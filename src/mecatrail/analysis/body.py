@@ -31,6 +31,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import ArrayLike
 
+from mecatrail.analysis.rank import numeric_rank
 from mecatrail.constraints.derive import derive
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import rate
@@ -219,11 +220,10 @@ class BodyMap:
         return TwistFit(nu, nu @ self.A.T - b, self.rows.labels)
 
     def _require_rank(self, a: np.ndarray, what: str, hint: str) -> None:
-        scale = max(1.0, float(np.abs(a).max(initial=0.0)))
-        _, s, vh = np.linalg.svd(a)
-        rank = int(np.sum(s > 1e-9 * scale))
+        rank = numeric_rank(a)  # the one rank helper: columns scaled, relative 1e-9
         if rank == a.shape[1]:
             return
+        vh = np.linalg.svd(a)[2]
         free = vh[-1] / np.abs(vh[-1]).max()
         motion = ", ".join(
             f"{n}={v:+.3g}" for n, v in zip(("V_xi", "V_eta", "Omega"), free, strict=False)
