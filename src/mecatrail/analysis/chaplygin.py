@@ -31,7 +31,9 @@ from mecatrail.analysis.kinematics import Kinematics
 from mecatrail.core.symbols import symbol
 
 MAX_CHOICES = 256
-"""How many elimination choices the test tries before it answers "undetermined"."""
+"""How many distinct elimination choices the test checks before it answers "undetermined"
+(choices that repeat an earlier set of eliminations, or eliminate one coordinate twice, are
+skipped without counting)."""
 
 CRITERION = (
     "Neimark-Fufaev (paper Sec. 3): after eliminating coordinates by the holonomic integrals, "
@@ -39,6 +41,7 @@ CRITERION = (
 )
 """The criterion, in words, as the analysis reports it."""
 
+_MAX_LISTED = 1 << 16  # choices listed (most are repeats or clashes, skipped at no cost)
 _DEPENDENCE_POINTS = 8
 _DEPENDENCE_DIGITS = 40
 _DEPENDENCE_TOL = 1e-20
@@ -88,8 +91,8 @@ def chaplygin_test(
         The number of holonomic constraints (from the Lie closure); if more than
         ``len(integrals)``, a negative answer is undetermined.
     max_choices
-        The most elimination choices tried (default :data:`MAX_CHOICES`); if there are
-        more and none works, the answer is undetermined.
+        The most distinct elimination choices checked (default :data:`MAX_CHOICES`); if
+        there are more and none works, the answer is undetermined.
     """
     limit = MAX_CHOICES if max_choices is None else max_choices
     q = kin.coordinates
@@ -110,18 +113,18 @@ def chaplygin_test(
     total = math.prod(len(o) for o in options)
     first_reason = ""
     seen: set[frozenset[sp.Symbol]] = set()
-    for n_tried, choice in enumerate(itertools.product(*options)):
-        if n_tried >= limit:
-            return Verdict(
-                None,
-                f"undetermined: the search stopped after {limit} of {total} elimination "
-                f"choices without finding one that works (first failure: {first_reason})",
-            )
+    complete = True
+    for n_listed, choice in enumerate(itertools.product(*options)):
+        if n_listed >= _MAX_LISTED:
+            complete = False
+            break
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
         if frozenset(eliminated) in seen:
             continue
+        if len(seen) >= limit:
+            return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
         substitution = _resolve(eliminated)
         failure = _chaplygin_failure(kin, independent_q, substitution)
@@ -134,6 +137,8 @@ def chaplygin_test(
             )
         if not first_reason:
             first_reason = failure
+    if not complete:
+        return _stopped(len(seen), total, first_reason)
     if holonomic is not None and len(integrals) < holonomic:
         return Verdict(
             None,
@@ -141,6 +146,15 @@ def chaplygin_test(
             f"were found in closed form, and without the others {first_reason}",
         )
     return Verdict(False, first_reason)
+
+
+def _stopped(checked: int, total: int, first_reason: str) -> Verdict:
+    failure = f" (first failure: {first_reason})" if first_reason else ""
+    return Verdict(
+        None,
+        f"undetermined: the search stopped after {checked} of {total} elimination choices "
+        f"without finding one that works{failure}",
+    )
 
 
 def _preference(kin: Kinematics) -> list[sp.Symbol]:
