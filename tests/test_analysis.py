@@ -115,7 +115,10 @@ def test_a_train_that_is_no_preset() -> None:
     # hitches 2 each, psi and phi4, and each trailer's heading from its wheels
     assert a.holonomic == len(a.integrals) == 2 * 3 + 2 + 3
     assert a.nonholonomic == 19 - 11
-    assert a.chaplygin is False
+    # the elimination choices outnumber the search limit and none checked works: the old
+    # code answered "no" here, which it had not shown (issue 8)
+    assert a.chaplygin is None
+    assert a.chaplygin_reason.startswith("undetermined: the search stopped after 256 of")
 
 
 def test_cli_analyze_json(capsys: pytest.CaptureFixture[str]) -> None:
