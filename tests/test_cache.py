@@ -84,3 +84,37 @@ def test_a_stale_kernel_is_rebuilt(sources: Path) -> None:
     kernel._LOADED.clear()
     rebuilt = kernel.load_kernel(TRAIN)
     assert rebuilt.origin == "generated" and rebuilt.path != first.path
+
+
+def test_the_derivation_and_analysis_come_from_disk(
+    sources: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A second solve/analyze of the same train (a new process: the in-process memo
+    cleared) reads the stored result; a changed law's source makes it derive again."""
+    from mecatrail.analysis import kinematics, report
+
+    kinematics._solve_cached.cache_clear()
+    first = kinematics.solve(TRAIN)
+    analysis = report.analyze(TRAIN)
+    calls: list[str] = []
+    real = kinematics.solve_uncached
+
+    def counting(*args: object, **kwargs: object) -> kinematics.Kinematics:
+        calls.append("solve")
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(kinematics, "solve_uncached", counting)
+    kinematics._solve_cached.cache_clear()
+    again = kinematics.solve(TRAIN)
+    assert calls == [] and again.G == first.G and again is not first
+    assert report.analyze(TRAIN).to_dict() == analysis.to_dict()
+    # other parameter values are another artefact (decisions are taken at those values)
+    kinematics.solve(TRAIN.with_parameters({"R_C": 0.07}))
+    assert calls == ["solve"]
+    path = sources / "constraints" / "laws.py"
+    path.write_text(path.read_text() + "\n# a changed law\n")
+    cache.source_digest.cache_clear()
+    kinematics._solve_cached.cache_clear()
+    kinematics.solve(TRAIN)
+    assert calls == ["solve", "solve"]
+    kinematics._solve_cached.cache_clear()

@@ -23,6 +23,7 @@ from mecatrail.analysis.independent import (
 from mecatrail.analysis.rank import evaluate_at, generic_point, numeric_rank
 from mecatrail.analysis.staged import solve_staged
 from mecatrail.constraints.derive import Constraints, derive
+from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
@@ -127,7 +128,17 @@ def solve(
 
 @lru_cache(maxsize=64)
 def _solve_cached(train: Train, independent: tuple[str, ...] | None) -> Kinematics:
-    return solve_uncached(derive(train), independent)
+    """Memoized in the process and on disk (:mod:`mecatrail.core.cache`: the key covers the
+    train's structure and parameter values, the choice, every source module of the
+    derivation and SymPy's, NumPy's and numba's versions), so a second command skips the
+    derivation."""
+    key = digest_key(train.fingerprint(independent), DERIVATION, "kinematics")
+    stored = load_pickle("kinematics", key)
+    if isinstance(stored, Kinematics) and stored.train == train:
+        return stored
+    kinematics = solve_uncached(derive(train), independent)
+    store_pickle("kinematics", key, kinematics)
+    return kinematics
 
 
 def solve_uncached(

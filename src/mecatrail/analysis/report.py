@@ -26,10 +26,11 @@ import sympy as sp
 
 from mecatrail.analysis.chaplygin import CRITERION, chaplygin_test
 from mecatrail.analysis.integrals import Integral, find_integrals
-from mecatrail.analysis.kinematics import solve
-from mecatrail.analysis.liealgebra import MAX_ORDER, closure, warn_uncertain
+from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.analysis.liealgebra import MAX_ORDER, Closure, closure, warn_uncertain
 from mecatrail.analysis.rank import generic_points, generic_rank
 from mecatrail.analysis.singular import singularities
+from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
@@ -140,8 +141,28 @@ def analyze(
     >>> a = analyze(preset("four-mecanum").train)
     >>> a.equations, a.dof, a.holonomic, a.nonholonomic, a.chaplygin, a.rank_certain
     (4, 3, 2, 2, True, True)
+
+    The result is cached on disk like the kinematics (:func:`~mecatrail.analysis.
+    kinematics.solve`), so a second ``analyze`` of the same train skips the work.
     """
     kin = solve(source, None if independent is None else tuple(independent))
+    cap = MAX_ORDER if max_order is None else max_order
+    content = kin.train.fingerprint([str(u) for u in kin.independent]) | {"max_order": cap}
+    key = digest_key(content, DERIVATION, "analysis")
+    stored = load_pickle("analysis", key)
+    if isinstance(stored, tuple) and len(stored) == 2 and isinstance(stored[0], Analysis):
+        result, found = stored
+        if result.train == kin.train:
+            if not found.certain:
+                warn_uncertain(found)
+            return result
+    result, found = _analyze(kin, cap)
+    store_pickle("analysis", key, (result, found))
+    return result
+
+
+def _analyze(kin: Kinematics, cap: int) -> tuple[Analysis, Closure]:
+    """The analysis of ``kin`` and its closure (see :func:`analyze`)."""
     train = kin.train
     constraints = kin.constraints
     n = len(constraints.coordinates)
@@ -150,14 +171,13 @@ def analyze(
     values = {symbol(p.name): p.value for p in train.parameters}
     g_numeric = kin.G.subs(values)
     fields = [g_numeric[:, j] for j in range(g_numeric.cols)]
-    cap = MAX_ORDER if max_order is None else max_order
     found = closure(fields, sp.Matrix(constraints.coordinates), points, max_order=cap)
     if not found.certain:
         warn_uncertain(found)
     holonomic = n - found.rank
     integrals = find_integrals(kin)
     verdict = chaplygin_test(kin, integrals, holonomic)
-    return Analysis(
+    result = Analysis(
         train=train,
         coordinates=tuple(str(q) for q in constraints.coordinates),
         independent=tuple(str(u) for u in kin.independent),
@@ -173,3 +193,4 @@ def analyze(
         rank_certain=found.certain,
         chaplygin_criterion=verdict.criterion,
     )
+    return result, found

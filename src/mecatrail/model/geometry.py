@@ -11,7 +11,7 @@ trailer's axle centre (eq. 23). SI units, angles in radians.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -208,6 +208,17 @@ class Train:
     def parameter_symbols(self) -> dict[sp.Symbol, float]:
         """Parameter values by symbol, for substitution into expressions."""
         return {symbol(p.name): p.value for p in self.parameters}
+
+    def fingerprint(self, independent: Sequence[str] | None = None) -> dict[str, object]:
+        """Everything a derived artefact of the train can depend on, as plain data for a
+        cache key: the structure, the parameters with their values, and a choice of
+        independent velocities."""
+        return {
+            "bodies": repr(self.bodies),
+            "hitches": repr(self.hitches),
+            "parameters": [(p.name, p.unit, p.value) for p in self.parameters],
+            "independent": None if independent is None else list(independent),
+        }
 
     def own_angle(self, k: int) -> str:
         """The coordinate that is body ``k``'s own angle: the lead body's heading, else the
