@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-import sympy as sp
 from numpy.typing import ArrayLike
 
 from mecatrail.core.errors import MecatrailError, unknown_name
@@ -23,6 +22,7 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.rows import check_rows
 from mecatrail.simulation.times import check_end, check_eval
 
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
@@ -132,31 +132,6 @@ def _size(n: int | None, *groups: Mapping[str, ArrayLike] | None) -> int:
     if size < 1:
         raise MecatrailError(f"n: {size} trajectories; need at least 1")
     return size
-
-
-def _check_lengths(train: Train, names: Sequence[str], values: np.ndarray) -> None:
-    """Every row's lengths positive and roller angles in (-90 deg, 90 deg), as
-    :class:`~mecatrail.geometry.Train` checks one set of values."""
-    for j, name in enumerate(names):
-        if train.parameter(name).unit == "m" and not (values[:, j] > 0).all():
-            i = int(np.argmin(values[:, j] > 0))
-            raise MecatrailError(
-                f"parameter {name}: length {values[i, j]!r} m (row {i}) must be positive"
-            )
-    columns = {name: values[:, j] for j, name in enumerate(names)}
-    for wheel in train.wheels:
-        if wheel.roller_angle.is_number:
-            continue
-        symbols = sorted(wheel.roller_angle.free_symbols, key=str)
-        angle = sp.lambdify(symbols, wheel.roller_angle, modules="numpy")
-        row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
-        bad = ~(np.abs(row_values) < np.pi / 2)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise MecatrailError(
-                f"wheel {wheel.name}: roller_angle {wheel.roller_angle} = {row_values[i]:g} rad "
-                f"(row {i}) must lie in the open interval (-90 deg, 90 deg)"
-            )
 
 
 def run_rows(
@@ -271,7 +246,7 @@ def simulate_batch(
                 "(eq. 23); leave it out"
             )
     p = _columns("parameter", kernel.parameters, parameters or {}, train.parameter_values, size)
-    _check_lengths(train, kernel.parameters, p)
+    check_rows(train, kernel.parameters, p)
     u = _columns("input", kernel.independent, inputs or {}, dict(scenario.inputs), size)
     start = {name: 0.0 for name in kernel.coordinates} | dict(scenario.initial)
     q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)

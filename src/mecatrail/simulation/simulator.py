@@ -19,15 +19,15 @@ become a :class:`~mecatrail.simulation.trajectory.Trajectory`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mecatrail.analysis.singular import closest, factor_scale, singularities
+from mecatrail.analysis.singular import closest
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.source import Source
-from mecatrail.numeric.printer import compile_expressions
+from mecatrail.simulation.events import NEAR, singular_events
 from mecatrail.simulation.inputs import TimeLike
 from mecatrail.simulation.request import Request, resolve
 from mecatrail.simulation.times import sample_times
@@ -37,9 +37,6 @@ __all__ = ["BACKENDS", "sample_times", "simulate"]
 
 #: The integrators :func:`simulate` can use.
 BACKENDS = ("scipy", "compiled")
-
-#: A run stops where a singular factor's relative size falls below this.
-NEAR = 1e-4
 
 
 class _Singular(Exception):
@@ -184,36 +181,6 @@ def _rhs(request: Request, t: float, y: np.ndarray) -> np.ndarray:
     return out
 
 
-def _events(request: Request) -> tuple[list[str], list[Callable[[float, np.ndarray], float]]]:
-    r"""One terminal event per configuration factor :math:`f` of :math:`G`: its relative
-    size :math:`|f(q)| / s(q)` (:func:`~mecatrail.analysis.singular.factor_scale`) falling
-    through :data:`NEAR`. Where :math:`G` blows up (a rate like :math:`\tan\psi`) the
-    solution cannot be continued to the crossing itself, so the run stops this close to it.
-    """
-    kin = request.kinematics
-    factors = singularities(kin).configuration
-    if not factors:
-        return [], []
-    exprs = [f.expr for f in factors] + [factor_scale(f.expr) for f in factors]
-    values = compile_expressions(
-        exprs,
-        {"q": kin.coordinates, "p": kin.constraints.parameter_symbols},
-        f"singular factors of {request.train.name or 'train'}",
-    )
-    n = len(factors)
-
-    def event_of(k: int) -> Callable[[float, np.ndarray], float]:
-        def event(t: float, y: np.ndarray) -> float:
-            v = values(_state(request, t, y), request.p)
-            return float(abs(v[k]) / max(abs(v[n + k]), 1e-300) - NEAR)
-
-        event.terminal = True  # type: ignore[attr-defined]
-        event.direction = -1  # type: ignore[attr-defined]
-        return event
-
-    return [str(f) for f in factors], [event_of(k) for k in range(n)]
-
-
 def _where(request: Request, t: float, q: np.ndarray) -> str:
     return f"t = {t:.9g} s; state: {_describe(request.numeric.coordinates, q)}"
 
@@ -225,7 +192,7 @@ def _scipy(
     t_end = float(times[-1])
     if t_end == 0:
         return request.q0[None, :].copy(), {"method": method, "nfev": 0}
-    names, events = _events(request)
+    names, events = singular_events(request, _state)
     try:
         result = solve_ivp(
             lambda t, y: _rhs(request, t, y),

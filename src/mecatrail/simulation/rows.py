@@ -1,0 +1,37 @@
+"""Checks of a batch's parameter rows: what :class:`~mecatrail.model.geometry.Train` checks
+of one set of values, for every row at once."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import sympy as sp
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.model.geometry import Train
+
+
+def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
+    """Every row's lengths positive and roller angles in (-90 deg, 90 deg), as
+    :class:`~mecatrail.geometry.Train` checks one set of values."""
+    for j, name in enumerate(names):
+        if train.parameter(name).unit == "m" and not (values[:, j] > 0).all():
+            i = int(np.argmin(values[:, j] > 0))
+            raise MecatrailError(
+                f"parameter {name}: length {values[i, j]!r} m (row {i}) must be positive"
+            )
+    columns = {name: values[:, j] for j, name in enumerate(names)}
+    for wheel in train.wheels:
+        if wheel.roller_angle.is_number:
+            continue
+        symbols = sorted(wheel.roller_angle.free_symbols, key=str)
+        angle = sp.lambdify(symbols, wheel.roller_angle, modules="numpy")
+        row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
+        bad = ~(np.abs(row_values) < np.pi / 2)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise MecatrailError(
+                f"wheel {wheel.name}: roller_angle {wheel.roller_angle} = {row_values[i]:g} rad "
+                f"(row {i}) must lie in the open interval (-90 deg, 90 deg)"
+            )
