@@ -2,6 +2,10 @@
 
 Values are from Section 4 of Zeidis et al., *Appl. Sci.* 2023, 13, 7449. The paper gives no
 example for the differential-drive train; it gets the two-wheel example's values.
+
+The paper gives no masses. The mass parameters (:mod:`mecatrail.model.inertia`) are
+estimates for a robot of the paper's size, stated in :data:`MASSES` with how they were
+estimated; train files and ``--param`` replace them.
 """
 
 from __future__ import annotations
@@ -10,7 +14,7 @@ import math
 from dataclasses import dataclass
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.model import parts
+from mecatrail.model import inertia, parts
 from mecatrail.model.geometry import Train
 
 
@@ -33,6 +37,9 @@ class Scenario:
         Duration of the example [s].
     description
         One line on what it is.
+    masses
+        Mass parameters (:mod:`mecatrail.model.inertia`) by name [kg, kg m^2, m, N m s];
+        empty when the scenario has none (the dynamics then need them given).
     """
 
     train: Train
@@ -41,6 +48,7 @@ class Scenario:
     initial: tuple[tuple[str, float], ...] = ()
     t_end: float = 10.0
     description: str = ""
+    masses: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         """Check every name against the train and every value for finiteness."""
@@ -66,6 +74,12 @@ class Scenario:
         object.__setattr__(self, "inputs", inputs)
         object.__setattr__(self, "initial", initial)
         object.__setattr__(self, "t_end", float(t_end))
+        masses = _values(
+            "mass parameter", self.masses, inertia.required(train) + inertia.optional(train)
+        )
+        if masses:
+            inertia.check_masses(train, dict(masses))
+        object.__setattr__(self, "masses", masses)
 
 
 def _values(
@@ -108,6 +122,21 @@ _FOUR_WHEEL = {
 }
 _DELTA = {"delta": math.pi / 4}
 
+#: Default mass parameters. The paper gives none; these are estimates for its small robot:
+#: the robot (wheel radius 5 cm, wheel base 0.3 m x 0.3 m) as a uniform 0.4 m x 0.4 m plate of
+#: 8 kg, J = m (a^2 + b^2) / 12; the trailer as a 0.25 m x 0.25 m plate of 2 kg centred on
+#: its axle; each wheel a disc, J_w = m_w R^2 / 2, of 0.3 kg (robot, R = 0.05 m) and 0.05 kg
+#: (trailer, R = 0.03 m). Centres of mass at the reference points, no friction.
+MASSES: dict[str, float] = {
+    "m_C": 8.0,
+    "J_C": 8.0 * (0.4**2 + 0.4**2) / 12,
+    "J_wC": 0.3 * 0.05**2 / 2,
+    "m_S": 2.0,
+    "J_S": 2.0 * (0.25**2 + 0.25**2) / 12,
+    "J_wS": 0.05 * 0.03**2 / 2,
+}
+_LEAD_MASSES = {k: MASSES[k] for k in ("m_C", "J_C", "J_wC")}
+
 
 def _only(values: dict[str, float], *names: str) -> dict[str, float]:
     return {name: values[name] for name in names}
@@ -128,6 +157,7 @@ def _build() -> dict[str, Scenario]:
             four_initial,
             10.0,
             "four-wheel Mecanum robot and a two-wheel trailer (paper Sec. 3.1, Figs. 8-10)",
+            tuple(MASSES.items()),
         ),
         "two-mecanum-trailer": Scenario(
             parts.train(two, trailer, _TWO_WHEEL | _DELTA, "two-mecanum-trailer"),
@@ -136,6 +166,7 @@ def _build() -> dict[str, Scenario]:
             two_initial,
             10.0,
             "two-wheel Mecanum robot and a two-wheel trailer (paper Sec. 3.2, Figs. 4-7)",
+            tuple(MASSES.items()),
         ),
         "differential-trailer": Scenario(
             parts.train(diff, trailer, _TWO_WHEEL, "differential-trailer"),
@@ -144,6 +175,7 @@ def _build() -> dict[str, Scenario]:
             two_initial,
             10.0,
             "differential-drive robot and a two-wheel trailer (paper Sec. 3.3)",
+            tuple(MASSES.items()),
         ),
         "four-mecanum": Scenario(
             parts.train(four, [], _only(_FOUR_WHEEL, "R_C", "rho", "l_C") | _DELTA, "four-mecanum"),
@@ -152,6 +184,7 @@ def _build() -> dict[str, Scenario]:
             four_initial[:3],
             10.0,
             "four-wheel Mecanum robot (paper Sec. 2.2)",
+            tuple(_LEAD_MASSES.items()),
         ),
         "two-mecanum": Scenario(
             parts.train(two, [], _only(_TWO_WHEEL, "R_C", "l_C") | _DELTA, "two-mecanum"),
@@ -160,6 +193,7 @@ def _build() -> dict[str, Scenario]:
             two_initial[:3],
             10.0,
             "two-wheel Mecanum robot (paper Sec. 2.4)",
+            tuple(_LEAD_MASSES.items()),
         ),
         "differential": Scenario(
             parts.train(diff, [], _only(_TWO_WHEEL, "R_C", "l_C"), "differential"),
@@ -168,6 +202,7 @@ def _build() -> dict[str, Scenario]:
             two_initial[:3],
             10.0,
             "differential-drive robot with conventional wheels (paper Sec. 2.3, eq. 18)",
+            tuple(_LEAD_MASSES.items()),
         ),
     }
 

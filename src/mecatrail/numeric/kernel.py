@@ -212,7 +212,13 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
 def module_source(kernel: KernelSource, template: str, header: str = "") -> str:
     """The module for ``kernel``: ``template`` (the source of an integrator module with a
     block between the kernel markers) with that block replaced by the kernel."""
+    return insert_block(kernel.source, template, header)
+
+
+def insert_block(block: str, template: str, header: str = "") -> str:
+    """``template`` with the block between the kernel markers replaced by ``block`` (the
+    source of ``prepare``, ``rhs`` and ``close``), after the imports the block may use."""
     start = template.index(_BEGIN)
     stop = template.index(_END) + len(_END)
     imports = "from math import " + ", ".join(_MATH) + "\n\nAbs = abs\n\n\n"
-    return header + template[:start] + imports + kernel.source + template[stop:]
+    return header + template[:start] + imports + block + template[stop:]

@@ -1,0 +1,193 @@
+r"""Numeric code generated once from the equations of motion: no SymPy past this module.
+
+From :class:`~mecatrail.dynamics.equations.Dynamics` the printer of
+:mod:`mecatrail.numeric.evaluate` writes, with common subexpressions eliminated,
+
+* plain Python ``terms(q, u, p, tau, M, f, qdot)``: ``M(q)``, the right-hand side
+  :math:`f = B(q)\,\tau - h(q, u)` and :math:`\dot q = G(q) u`; ``B(q, p, out)``;
+* the kernel block (``prepare``, ``rhs``, ``close``) that :mod:`mecatrail.numeric.kernel`
+  inserts into the compiled DOP853 template, for the state :math:`y = (q, u)` and
+
+  .. math:: \dot y = \bigl(G(q)\,u,\; M(q)^{-1}(B(q)\,\tau - h(q, u))\bigr),
+
+  with :math:`M^{-1}` applied by Gaussian elimination with partial pivoting (``M`` is
+  symmetric positive definite, ``m x m`` with ``m`` the degrees of freedom).
+
+``p`` holds the train's parameters in :attr:`Train.parameters` order, then the mass
+parameters in :attr:`Dynamics.masses` order; ``tau`` the torques in
+:attr:`Dynamics.torques` order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from mecatrail.dynamics.equations import Dynamics
+from mecatrail.numeric.evaluate import NAMESPACE, _Printer
+
+
+def _arguments(dyn: Dynamics) -> tuple[tuple[sp.Symbol, ...], ...]:
+    kin = dyn.kinematics
+    p = (*kin.constraints.parameter_symbols, *dyn.masses)
+    return kin.coordinates, kin.independent, p, dyn.torques
+
+
+def _body(
+    outputs: list[tuple[str, sp.Expr]], arrays: dict[str, tuple[sp.Symbol, ...]], prefix: str
+) -> list[str]:
+    """Statements computing ``target = expr`` for each output, after unpacking the arrays."""
+    printer = _Printer({"fully_qualified_modules": False})
+    exprs = [sp.sympify(e) for _, e in outputs]
+    used = set().union(*(e.free_symbols for e in exprs)) if exprs else set()
+    lines = []
+    for array, names in arrays.items():
+        lines += [f"    {s} = {array}[{k}]" for k, s in enumerate(names) if s in used]
+    replacements, reduced = sp.cse(
+        exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic"
+    )
+    lines += [f"    {name} = {printer.doprint(e)}" for name, e in replacements]
+    lines += [
+        f"    {target} = {printer.doprint(e)}"
+        for (target, _), e in zip(outputs, reduced, strict=True)
+    ]
+    return lines
+
+
+def _outputs(dyn: Dynamics, force: str, mass: str, velocity: str) -> list[tuple[str, sp.Expr]]:
+    m = dyn.M.rows
+    G, u = dyn.kinematics.G, sp.Matrix(dyn.kinematics.independent)
+    f = dyn.B * sp.Matrix(dyn.torques) - dyn.h
+    outputs = [(f"{mass}[{i}, {j}]", dyn.M[i, j]) for i in range(m) for j in range(m)]
+    outputs += [(f"{force}[{i}]", f[i]) for i in range(m)]
+    outputs += [(velocity.format(i), (G[i, :] * u)[0]) for i in range(G.rows)]
+    return outputs
+
+
+def generate_source(dyn: Dynamics) -> str:
+    """Python source of ``terms(q, u, p, tau, M, f, qdot)`` and ``B(q, p, out)``."""
+    q, u, p, tau = _arguments(dyn)
+    arrays = {"q": q, "u": u, "p": p, "tau": tau}
+    terms = ["def terms(q, u, p, tau, M, f, qdot):"]
+    terms += _body(_outputs(dyn, "f", "M", "qdot[{}]"), arrays, "_x")
+    k = dyn.B.cols
+    b_out = [(f"out[{i}, {j}]", dyn.B[i, j]) for i in range(dyn.B.rows) for j in range(k)]
+    b_lines = ["def B(q, p, out):", *_body(b_out, {"q": q, "p": p}, "_b")]
+    return "\n".join(terms) + "\n\n\n" + "\n".join(b_lines) + "\n"
+
+
+def generate_kernel_block(dyn: Dynamics) -> str:
+    """The kernel block (``prepare``, ``rhs``, ``close``) for the compiled template."""
+    q, u, p, tau = _arguments(dyn)
+    n, m = len(q), len(u)
+    options = '@njit(cache=True, error_model="numpy")'
+    prepare = [
+        options,
+        "def prepare(p, u, c):",
+        f"    for i in range({len(p)}):",
+        "        c[i] = p[i]",
+        f"    for i in range({len(tau)}):",
+        f"        c[{len(p)} + i] = u[i]",
+    ]
+    # in rhs, parameters and torques come from c, the state from y
+    state = (*q, *u)
+    consts = (*p, *tau)
+    body = _body(_outputs(dyn, "_f", "_M", "out[{}]"), {"y": state, "c": consts}, "_x")
+    rhs = [
+        options,
+        "def rhs(y, c, out):",
+        f"    _M = np.empty(({m}, {m}))",
+        f"    _f = np.empty({m})",
+        *body,
+        # Gaussian elimination with partial pivoting: M u_dot = f
+        f"    for _k in range({m}):",
+        "        _p = _k",
+        f"        for _i in range(_k + 1, {m}):",
+        "            if abs(_M[_i, _k]) > abs(_M[_p, _k]):",
+        "                _p = _i",
+        "        if _p != _k:",
+        f"            for _j in range({m}):",
+        "                _M[_k, _j], _M[_p, _j] = _M[_p, _j], _M[_k, _j]",
+        "            _f[_k], _f[_p] = _f[_p], _f[_k]",
+        f"        for _i in range(_k + 1, {m}):",
+        "            _r = _M[_i, _k] / _M[_k, _k]",
+        f"            for _j in range(_k, {m}):",
+        "                _M[_i, _j] -= _r * _M[_k, _j]",
+        "            _f[_i] -= _r * _f[_k]",
+        f"    for _k in range({m - 1}, -1, -1):",
+        "        _s = _f[_k]",
+        f"        for _j in range(_k + 1, {m}):",
+        f"            _s -= _M[_k, _j] * out[{n} + _j]",
+        f"        out[{n} + _k] = _s / _M[_k, _k]",
+    ]
+    hitched = dyn.kinematics.constraints.hitched_positions
+    closure = [(f"q[{q.index(s)}]", e) for s, e in hitched.items()]
+    close = [options, "def close(q, p):"]
+    close += _body(closure, {"q": q, "p": p}, "_h") if closure else ["    return"]
+    return "\n\n\n".join("\n".join(block) for block in (prepare, rhs, close)) + "\n"
+
+
+@dataclass(frozen=True, eq=False)
+class NumericDynamics:
+    """The equations of motion as plain Python functions of float arrays.
+
+    Attributes
+    ----------
+    coordinates, independent, parameters, torques
+        Names, in the order the arrays ``q``, ``u``, ``p``, ``tau`` use (``parameters``: the
+        train's, then the mass parameters).
+    source
+        The generated source (see :func:`generate_source`).
+    """
+
+    coordinates: tuple[str, ...]
+    independent: tuple[str, ...]
+    parameters: tuple[str, ...]
+    torques: tuple[str, ...]
+    source: str
+    _namespace: dict[str, Any] = field(repr=False)
+
+    def terms(
+        self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M(q), B(q) tau - h(q, u), G(q) u)``."""
+        m = len(self.independent)
+        M, f, qdot = np.empty((m, m)), np.empty(m), np.empty(len(self.coordinates))
+        self._namespace["terms"](q, u, p, tau, M, f, qdot)
+        return M, f, qdot
+
+    def B(self, q: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """``B(q)``, shape ``(m, k)``."""
+        out = np.empty((len(self.independent), len(self.torques)))
+        self._namespace["B"](q, p, out)
+        return out
+
+    def accelerations(
+        self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        r"""``(q_dot, u_dot)`` with :math:`\dot u = M^{-1}(B\tau - h)`."""
+        M, f, qdot = self.terms(q, u, p, tau)
+        return qdot, np.linalg.solve(M, f)
+
+
+def load_source(dyn: Dynamics, source: str) -> NumericDynamics:
+    """Compile ``source`` (from :func:`generate_source` of ``dyn``, maybe read from a cache)."""
+    namespace = dict(NAMESPACE)
+    exec(compile(source, f"<mecatrail dynamics of {dyn.train.name or 'train'}>", "exec"), namespace)
+    _, _, p, _ = _arguments(dyn)
+    return NumericDynamics(
+        coordinates=tuple(str(s) for s in dyn.kinematics.coordinates),
+        independent=tuple(str(s) for s in dyn.independent),
+        parameters=tuple(str(s) for s in p),
+        torques=tuple(str(s) for s in dyn.torques),
+        source=source,
+        _namespace=namespace,
+    )
+
+
+def compile_dynamics(dyn: Dynamics) -> NumericDynamics:
+    """Generate and compile the numeric form of ``dyn`` once."""
+    return load_source(dyn, generate_source(dyn))

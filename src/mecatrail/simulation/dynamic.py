@@ -1,0 +1,368 @@
+r"""Forward dynamics: integrate :math:`\dot q = G(q)\,u`, :math:`M(q)\,\dot u = B(q)\,\tau(t) -
+h(q, u)` from :math:`q(0)`, :math:`u(0)` under wheel torques.
+
+The state is :math:`y = (q, u)`. Torques are numbers, expressions in ``t`` or callables (the
+input machinery of :func:`~mecatrail.simulation.simulator.simulate`). Two paths, the same
+equations (:mod:`mecatrail.numeric.dynamics`):
+
+* **compiled** (constant torques, ``method="DOP853"``): the equations inserted into the
+  compiled DOP853 template (:mod:`mecatrail.simulation.dop853`), cached on disk like the
+  kinematic kernels (:mod:`mecatrail.simulation.dynamic_cache`);
+* **SciPy**: :func:`scipy.integrate.solve_ivp` on the generated Python functions, for
+  torques that vary in time or another method.
+
+The result is a :class:`DynamicTrajectory`: the usual columns, then the kinetic energy
+``T`` :math:`= \tfrac12 u^T M u`, the power of the torques ``P`` :math:`= \sum_i \tau_i
+\dot\varphi_i`, the torques and the accelerations :math:`\dot u` (``phi1_ddot`` ...).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.symbols import DOT
+from mecatrail.model.geometry import Train
+from mecatrail.model.presets import Scenario
+from mecatrail.simulation.dynamic_cache import DynamicModel, load_model
+from mecatrail.simulation.inputs import Signal, TimeLike, signal
+from mecatrail.simulation.simulator import _scenario, sample_times
+from mecatrail.simulation.trajectory import Trajectory
+
+_VELOCITY_TOL = 1e-9
+_GUARD = 2.0
+_MAX_STEPS = 10_000_000
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicTrajectory(Trajectory):
+    """A :class:`Trajectory` with extra columns after the rates (``T``, ``P``, ``tau1`` ...,
+    ``phi1_ddot`` ...), by name."""
+
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        frozen = {}
+        for name, values in self.extras.items():
+            array = np.array(values, dtype=float)
+            if array.shape != self.t.shape:
+                raise MecatrailError(f"trajectory: column {name} has shape {array.shape}")
+            array.setflags(write=False)
+            frozen[name] = array
+        object.__setattr__(self, "extras", frozen)
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """``t``, every coordinate, every rate, then the extras."""
+        return (*super().columns, *self.extras)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in self.extras:
+            return self.extras[name]
+        return super().__getitem__(name)
+
+    def table(self) -> np.ndarray:
+        """All columns side by side, in :attr:`columns` order."""
+        return np.column_stack([super().table(), *self.extras.values()])
+
+
+def split_parameters(
+    scenario: Scenario, parameters: Mapping[str, float] | None
+) -> tuple[Train, dict[str, float]]:
+    """The train with changed geometry parameters and the mass parameters (the scenario's,
+    changed by ``parameters``), checked."""
+    from mecatrail.model import inertia
+
+    train = scenario.train
+    geometric = {}
+    masses = dict(scenario.masses)
+    names = set(inertia.required(train)) | set(inertia.optional(train))
+    for name, value in (parameters or {}).items():
+        if name in names:
+            masses[name] = value
+        elif name in train.parameter_values:
+            geometric[name] = value
+        else:
+            from mecatrail.core.errors import unknown_name
+
+            raise unknown_name("parameter", name, [*train.parameter_values, *sorted(names)])
+    if geometric:
+        train = train.with_parameters(geometric)
+    return train, inertia.check_masses(train, masses)
+
+
+def torque_signals(model: DynamicModel, torques: Mapping[str, TimeLike]) -> list[Signal]:
+    """One signal per torque of ``model`` (0 where not given).
+
+    Raises
+    ------
+    MecatrailError
+        For a torque on a wheel that does not exist or on a trailer wheel.
+    """
+    for name in torques:
+        if name not in model.torques:
+            free = model.free_wheels
+            wheel = name[4:] if name.startswith("tau_") else name
+            if wheel in free or name in {model.torque_name(w) for w in free}:
+                raise MecatrailError(
+                    f"torque {name}: {wheel if wheel in free else name} is a trailer wheel, "
+                    f"which is free; torques drive the lead body's wheels "
+                    f"({', '.join(model.torques)})",
+                    field=name,
+                    allowed=", ".join(model.torques),
+                )
+            from mecatrail.core.errors import unknown_name
+
+            raise unknown_name("torque", name, model.torques)
+    return [signal(torques.get(name, 0.0), f"torque {name}") for name in model.torques]
+
+
+def initial_velocities(
+    model: DynamicModel, q0: np.ndarray, p: np.ndarray, given: Mapping[str, float]
+) -> np.ndarray:
+    """The independent velocities ``u(0)`` from the rates given (the rest 0 where they do not
+    follow), checked against the constraints at ``q0``.
+
+    Raises
+    ------
+    MecatrailError
+        If the rates given violate the velocity constraints (no ``u`` reproduces them to
+        1e-9).
+    """
+    rates = model.rates
+    G = model.kinematics.G(q0, p)
+    rows = [rates.index(name) for name in given]
+    values = [float(v) for v in given.values()]
+    index = {name: j for j, name in enumerate(model.independent)}
+    for name in model.independent:
+        if name in given:
+            continue
+        candidate = np.array(G[rows + [rates.index(name)], :])
+        if np.linalg.matrix_rank(candidate) > np.linalg.matrix_rank(G[rows, :]) or not rows:
+            rows.append(rates.index(name))
+            values.append(0.0)
+    a, b = G[rows, :], np.array(values)
+    if not rows:
+        return np.zeros(len(index))
+    u, *_ = np.linalg.lstsq(a, b, rcond=None)
+    residual = np.abs(a @ u - b)
+    scale = max(1.0, float(np.max(np.abs(b))))
+    if np.max(residual) > _VELOCITY_TOL * scale:
+        worst = rates[rows[int(np.argmax(residual))]]
+        implied = float((G @ u)[rates.index(worst)])
+        raise MecatrailError(
+            f"initial velocity {worst}: the rates given ({', '.join(given)}) violate the "
+            f"velocity constraints (rolling, hitch); they imply {worst} = {implied:.9g}; give "
+            f"only independent velocities ({', '.join(model.independent)}) or consistent rates",
+            field=worst,
+            value=float(given.get(worst, 0.0)),
+            allowed=f"{implied:.9g}",
+        )
+    return np.asarray(u, dtype=float)
+
+
+def simulate_dynamics(
+    source: Train | Scenario | str,
+    torques: Mapping[str, TimeLike] | None = None,
+    *,
+    initial: Mapping[str, float] | None = None,
+    t_end: float | None = None,
+    dt: float | None = None,
+    t_eval: Sequence[float] | None = None,
+    parameters: Mapping[str, float] | None = None,
+    independent: Sequence[str] | None = None,
+    method: str = "DOP853",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_step: float = math.inf,
+    compiled: bool | None = None,
+) -> DynamicTrajectory:
+    r"""Integrate the equations of motion from :math:`q(0)`, :math:`u(0)` under torques.
+
+    Parameters
+    ----------
+    source
+        A train, a scenario or a preset name; a scenario supplies the initial pose, the
+        mass parameters and ``t_end``.
+    torques
+        Wheel torques by name [N m] (``{"tau1": 0.1, "tau2": "0.1*sin(t)"}``), each a number,
+        an expression in ``t`` or a callable; those not given are 0.
+    initial
+        Initial coordinates [m, rad] and rates [m/s, rad/s] by name (``{"psi": 0.3,
+        "phi1_dot": 2.0}``). Rates not given are 0 unless the constraints fix them from
+        those given; rates that violate the constraints are refused.
+    t_end, dt, t_eval
+        End time [s] (default the scenario's) and sample times (see
+        :func:`~mecatrail.simulation.simulator.sample_times`).
+    parameters
+        Geometry or mass parameters to change (``{"m_C": 12.0, "c_w": 0.01}``).
+    independent
+        The independent velocities ``u`` (default: the scenario's).
+    method, rtol, atol, max_step
+        The integrator and its tolerances.
+    compiled
+        Use the compiled path (``None``: whenever the torques are constant and the method is
+        DOP853).
+
+    Returns
+    -------
+    DynamicTrajectory
+        The usual columns, then ``T``, ``P``, the torques and the accelerations.
+
+    Raises
+    ------
+    MecatrailError
+        For bad names or values (masses that are not positive, a torque on a missing or
+        trailer wheel, inconsistent initial rates) and integrator failures.
+
+    Examples
+    --------
+    >>> traj = simulate_dynamics("four-mecanum", {"tau1": 0.01}, t_end=1.0, dt=0.5)
+    >>> traj.columns[-3:], bool(traj["T"][-1] > 0)
+    (('phi1_ddot', 'phi2_ddot', 'phi3_ddot'), True)
+    """
+    scenario = _scenario(source)
+    train, masses = split_parameters(scenario, parameters)
+    chosen = tuple(independent) if independent is not None else (scenario.independent or None)
+    model = load_model(scenario.train, chosen)
+    p = model.parameter_vector(train, masses)
+    signals = torque_signals(model, dict(torques or {}))
+
+    from mecatrail.constraints.derive import derive
+    from mecatrail.simulation.initial import initial_state
+
+    given = dict(initial or {})
+    rate_values = {k: float(v) for k, v in given.items() if k.endswith(DOT)}
+    for name in rate_values:
+        if name not in model.rates:
+            from mecatrail.core.errors import unknown_name
+
+            raise unknown_name("initial velocity", name, model.rates)
+    values = {k: float(v) for k, v in scenario.initial}
+    values.update({k: float(v) for k, v in given.items() if not k.endswith(DOT)})
+    q0 = initial_state(derive(train), values)
+    u0 = initial_velocities(model, q0, p, rate_values)
+    t_end = float(scenario.t_end if t_end is None else t_end)
+    times = sample_times(t_end, dt, t_eval)
+    constant = all(s.constant is not None for s in signals)
+    if compiled is None:
+        compiled = constant and method == "DOP853" and max_step == math.inf
+    if compiled and not (constant and method == "DOP853"):
+        raise MecatrailError(
+            "compiled: the compiled path needs constant torques and method DOP853",
+            field="compiled",
+            allowed="False, or constant torques with DOP853",
+        )
+    y0 = np.concatenate([q0, u0])
+    if compiled:
+        tau = np.array([s.constant for s in signals], dtype=float)
+        y, info = _integrate_compiled(model, y0, p, tau, t_end, times, rtol, atol)
+    else:
+        y, info = _integrate_scipy(model, y0, p, signals, t_end, times, method, rtol, atol, max_step)
+    info |= {"rtol": rtol, "atol": atol}
+    return _trajectory(model, train, times, y, p, signals, info)
+
+
+def _integrate_compiled(
+    model: DynamicModel,
+    y0: np.ndarray,
+    p: np.ndarray,
+    tau: np.ndarray,
+    t_end: float,
+    times: np.ndarray,
+    rtol: float,
+    atol: float,
+) -> tuple[np.ndarray, dict[str, object]]:
+    kernel = model.kernel()
+    n = y0.size
+    q0 = np.ascontiguousarray(y0[None, :])
+    out = np.empty((1, times.size, n))
+    q_max = np.empty((1, n))
+    info = np.zeros((1, 3), dtype=np.int64)
+    kernel.module.simulate_rows(
+        kernel.layout, q0, p[None, :], tau[None, :], t_end, times, rtol, atol, _GUARD,
+        _MAX_STEPS, out, q_max, info, 0, 1,
+    )  # fmt: skip
+    status = int(info[0, 0])
+    if status != 0 or not np.all(np.isfinite(out)):
+        reasons = {1: "too many steps", 2: "step size too small", 3: "state not finite"}
+        raise MecatrailError(
+            f"simulate_dynamics: the compiled integrator failed ({reasons.get(status, status)}); "
+            "the mass matrix may have become singular or the state left the domain of G"
+        )
+    return out[0], {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
+
+
+def _integrate_scipy(
+    model: DynamicModel,
+    y0: np.ndarray,
+    p: np.ndarray,
+    signals: list[Signal],
+    t_end: float,
+    times: np.ndarray,
+    method: str,
+    rtol: float,
+    atol: float,
+    max_step: float,
+) -> tuple[np.ndarray, dict[str, object]]:
+    n = len(model.coordinates)
+    numeric = model.numeric
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        tau = np.array([s.value(t) for s in signals], dtype=float)
+        qdot, udot = numeric.accelerations(y[:n], y[n:], p, tau)
+        return np.concatenate([qdot, udot])
+
+    try:
+        result = solve_ivp(
+            rhs, (0.0, t_end), y0, method=method, t_eval=times, rtol=rtol, atol=atol,
+            max_step=max_step,
+        )  # fmt: skip
+    except (ZeroDivisionError, ValueError, OverflowError, np.linalg.LinAlgError) as exc:
+        raise MecatrailError(f"simulate_dynamics: the right-hand side failed ({exc})") from None
+    if result.status != 0 or result.y.shape[1] != times.size:
+        raise MecatrailError(
+            f"simulate_dynamics: the integrator ({method}) stopped: {result.message}"
+        )
+    return result.y.T, {"method": method, "nfev": int(result.nfev)}
+
+
+def _trajectory(
+    model: DynamicModel,
+    train: Train,
+    times: np.ndarray,
+    y: np.ndarray,
+    p: np.ndarray,
+    signals: list[Signal],
+    info: dict[str, object],
+) -> DynamicTrajectory:
+    n = len(model.coordinates)
+    numeric = model.numeric
+    qdots, energy, power, taus, udots = [], [], [], [], []
+    for t, row in zip(times, y, strict=True):
+        q, u = row[:n], row[n:]
+        tau = np.array([s.value(float(t)) for s in signals], dtype=float)
+        M, f, qdot = numeric.terms(q, u, p, tau)
+        qdots.append(qdot)
+        energy.append(0.5 * u @ M @ u)
+        power.append(tau @ (numeric.B(q, p).T @ u))
+        taus.append(tau)
+        udots.append(np.linalg.solve(M, f))
+    extras: dict[str, np.ndarray] = {"T": np.array(energy), "P": np.array(power)}
+    extras.update({name: np.array(taus)[:, j] for j, name in enumerate(model.torques)})
+    accel = np.array(udots)
+    extras.update(
+        {name[: -len(DOT)] + "_ddot": accel[:, j] for j, name in enumerate(model.independent)}
+    )
+    if not all(np.all(np.isfinite(v)) for v in extras.values()):
+        raise MecatrailError("simulate_dynamics: the trajectory is not finite")
+    info = dict(info) | {"torques": ", ".join(s.text for s in signals)}
+    return DynamicTrajectory(
+        train, times, y[:, :n], np.array(qdots), model.independent, info, extras
+    )

@@ -1,0 +1,217 @@
+"""Generate, cache and load the numeric equations of motion of a train.
+
+The first use of a train derives the equations with SymPy
+(:func:`~mecatrail.dynamics.equations.derive_dynamics`), generates Python source
+(:mod:`mecatrail.numeric.dynamics`, with ``G(q)`` from :mod:`mecatrail.numeric.evaluate`)
+and writes it to the cache directory; the compiled kernel (the equations inserted into
+:mod:`mecatrail.simulation.dop853`) is generated beside it on first use and compiled by
+numba, which caches the machine code. The key is that of :mod:`mecatrail.numeric.cache`
+(train structure, the source of every module that produced the file, library versions);
+later processes skip SymPy and compilation.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mecatrail.model.geometry import Train
+from mecatrail.numeric import cache
+from mecatrail.numeric.cache import DERIVATION
+from mecatrail.numeric.dynamics import NumericDynamics
+from mecatrail.numeric.evaluate import NAMESPACE, NumericKinematics
+from mecatrail.simulation.dop853 import layout as integrator_layout
+from mecatrail.simulation.kernel import FastKernel, _import
+
+_SOURCES = (
+    *DERIVATION, "dynamics", "simulation/dop853.py", "simulation/tableau.py",
+    "simulation/dynamic_cache.py",
+)  # fmt: skip
+_PREFIX = "# mecatrail dynamics "
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicModel:
+    """The numeric equations of motion of one train and choice of independent velocities.
+
+    Attributes
+    ----------
+    coordinates, independent, parameters, torques
+        Names in the order of the arrays ``q``, ``u``, ``p`` (train parameters, then mass
+        parameters) and ``tau``.
+    free_wheels
+        The trailers' wheels (not driven).
+    guarded
+        Coordinates ``G(q)`` depends on (watched by the compiled integrator's step guard).
+    numeric, kinematics
+        The equations and ``G(q)`` as Python functions.
+    path
+        The generated Python source on disk.
+    """
+
+    coordinates: tuple[str, ...]
+    independent: tuple[str, ...]
+    parameters: tuple[str, ...]
+    torques: tuple[str, ...]
+    free_wheels: tuple[str, ...]
+    guarded: tuple[str, ...]
+    numeric: NumericDynamics
+    kinematics: NumericKinematics
+    path: Path
+    key: str
+    _train: Train = field(repr=False)
+    _independent: tuple[str, ...] | None = field(repr=False)
+
+    @property
+    def rates(self) -> tuple[str, ...]:
+        """Names of the generalized velocities."""
+        return tuple(name + "_dot" for name in self.coordinates)
+
+    @staticmethod
+    def torque_name(wheel: str) -> str:
+        """The torque name of ``wheel`` (see :func:`mecatrail.dynamics.torque_name`)."""
+        from mecatrail.dynamics.equations import torque_name
+
+        return torque_name(wheel)
+
+    def parameter_vector(self, train: Train, masses: Mapping[str, float]) -> np.ndarray:
+        """``p``: the train's parameter values, then the mass parameters."""
+        values = dict(train.parameter_values) | dict(masses)
+        return np.array([values[name] for name in self.parameters], dtype=float)
+
+    def kernel(self) -> FastKernel:
+        """The compiled kernel (generated and compiled on first use, then cached)."""
+        return self._kernel
+
+    @cached_property
+    def _kernel(self) -> FastKernel:
+        name = f"mecatrail_dynkernel_{self.key}"
+        path = cache.cache_dir() / "kernels" / f"{name}.py"
+        if not path.exists():
+            from mecatrail.dynamics.equations import derive_dynamics
+            from mecatrail.numeric.dynamics import generate_kernel_block
+            from mecatrail.numeric.kernel import insert_block
+
+            dyn = derive_dynamics(self._train, self._independent)
+            template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
+            header = f"# generated for train {self._train.name!r}; do not edit\n"
+            text = insert_block(generate_kernel_block(dyn), template, header)
+            cache.write_atomic(path, text.encode())
+        module = _import(path, name)
+        n, m = len(self.coordinates), len(self.independent)
+        guarded = [self.coordinates.index(g) for g in self.guarded]
+        lay = integrator_layout(
+            len(self.parameters) + len(self.torques), list(range(n + m)), [], [], guarded
+        )
+        return FastKernel(
+            coordinates=self.coordinates + self.independent,
+            independent=self.torques,
+            parameters=self.parameters,
+            hitched=(),
+            guarded=self.guarded,
+            layout=lay,
+            path=path,
+            origin="cache",
+            module=module,
+        )
+
+
+_LOADED: dict[str, DynamicModel] = {}
+
+
+def load_model(train: Train, independent: Sequence[str] | None = None) -> DynamicModel:
+    """The numeric equations of motion of ``train`` (memoized; cached on disk)."""
+    chosen = None if independent is None else tuple(independent)
+    key = cache.key(train, chosen, _SOURCES, "dynamics")
+    model = _LOADED.get(key)
+    if model is None:
+        model = _LOADED[key] = _load(train, chosen, key)
+    return model
+
+
+def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> None:
+    from mecatrail.dynamics.equations import derive_dynamics, wheel_coordinates
+    from mecatrail.numeric.dynamics import generate_source
+    from mecatrail.numeric.evaluate import generate_source as kinematics_source
+
+    dyn = derive_dynamics(train, independent)
+    kin = dyn.kinematics
+    names = dyn.kinematics.constraints.parameter_symbols + dyn.masses
+    meta = {
+        "coordinates": [str(s) for s in kin.coordinates],
+        "independent": [str(s) for s in kin.independent],
+        "parameters": [str(s) for s in names],
+        "torques": [str(s) for s in dyn.torques],
+        "free_wheels": list(wheel_coordinates(train)[1]),
+        "guarded": [str(s) for s in kin.coordinates if kin.G.has(s)],
+        "kinematics_parameters": [str(s) for s in kin.constraints.parameter_symbols],
+    }
+    text = (
+        f"{_PREFIX}{json.dumps(meta)}\n# generated by mecatrail.numeric.dynamics; do not edit\n"
+        + generate_source(dyn).replace("def B(", "def B_matrix(")
+        + "\n\n"
+        + kinematics_source(kin)
+    )
+    cache.write_atomic(path, text.encode())
+
+
+def _read(path: Path) -> tuple[dict[str, Any], str] | None:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError:
+        return None
+    first, _, rest = text.partition("\n")
+    if not first.startswith(_PREFIX):
+        return None
+    meta: dict[str, Any] = json.loads(first[len(_PREFIX) :])
+    return meta, text
+
+
+def _load(train: Train, independent: tuple[str, ...] | None, key: str) -> DynamicModel:
+    path = cache.cache_dir() / "dynamics" / f"mecatrail_dynamics_{key}.py"
+    found = _read(path)
+    if found is None:
+        _generate(train, independent, path)
+        found = _read(path)
+        if found is None:  # pragma: no cover - we just wrote it
+            raise OSError(f"dynamics cache: could not read back {path}")
+    meta, text = found
+    namespace = dict(NAMESPACE)
+    exec(compile(text, str(path), "exec"), namespace)
+    namespace["B"] = namespace["B_matrix"]
+    kin_namespace = dict(namespace)
+    kinematics = NumericKinematics(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["kinematics_parameters"]),
+        source=text,
+        _namespace=kin_namespace,
+    )
+    numeric = NumericDynamics(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["parameters"]),
+        torques=tuple(meta["torques"]),
+        source=text,
+        _namespace=namespace,
+    )
+    return DynamicModel(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["parameters"]),
+        torques=tuple(meta["torques"]),
+        free_wheels=tuple(meta["free_wheels"]),
+        guarded=tuple(meta["guarded"]),
+        numeric=numeric,
+        kinematics=kinematics,
+        path=path,
+        key=key,
+        _train=train,
+        _independent=independent,
+    )
