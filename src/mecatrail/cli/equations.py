@@ -23,6 +23,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_source(parser)
     parser.add_argument("--latex", action="store_true", help="print a LaTeX align environment")
     parser.add_argument(
+        "--dynamics",
+        action="store_true",
+        help="print the equations of motion M(q) u_dot + h(q, u) = B(q) tau instead",
+    )
+    parser.add_argument(
         "--subs",
         action="append",
         default=[],
@@ -69,5 +74,12 @@ def handler(args: argparse.Namespace) -> int:
         else scenario.independent or None
     )
     kin = solve(scenario.train, independent)
+    if args.dynamics:
+        from mecatrail.dynamics.equations import derive_dynamics
+        from mecatrail.present.dynamics import dynamics_latex, dynamics_text
+
+        dyn = derive_dynamics(kin)
+        print(dynamics_latex(dyn, values) if args.latex else dynamics_text(dyn, values))
+        return 0
     print(equations_latex(kin, values) if args.latex else equations_text(kin, values))
     return 0

@@ -80,8 +80,8 @@ def kane_model(
     t = me.dynamicsymbols._t
 
     N = me.ReferenceFrame("N")
-    O = me.Point("O")
-    O.set_vel(N, 0)
+    origin = me.Point("O")
+    origin.set_vel(N, 0)
     bodies: list[me.RigidBody] = []
     loads: list[tuple[me.ReferenceFrame, me.Vector]] = []
     driven, _ = wheel_coordinates(train)
@@ -93,7 +93,7 @@ def kane_model(
         heading = con.headings[k].xreplace(to_q)
         F = N.orientnew(f"F{k}", "Axis", (heading, N.z))
         x, y = (to_q[symbol(n)] for n in body.position)
-        P = O.locatenew(f"P{k}", x * N.x + y * N.y)
+        P = origin.locatenew(f"P{k}", x * N.x + y * N.y)
         P.set_vel(N, sp.diff(x, t) * N.x + sp.diff(y, t) * N.y)
         if offsets:
             xi, eta = (symbol(n) for n in inertia.offset_names(train, k))
@@ -102,7 +102,9 @@ def kane_model(
             xi, eta, d2 = sp.Integer(0), sp.Integer(0), sp.Integer(0)
         centre = P.locatenew(f"G{k}", xi * F.x + eta * F.y)
         centre.v2pt_theory(P, N, F)
-        bodies.append(me.RigidBody(f"B{k}", centre, F, m, (me.inertia(F, 0, 0, J - m * d2), centre)))
+        bodies.append(
+            me.RigidBody(f"B{k}", centre, F, m, (me.inertia(F, 0, 0, J - m * d2), centre))
+        )
         for wheel in body.wheels:
             phi = to_q[symbol(wheel.name)]
             W = F.orientnew(f"W_{wheel.name}", "Axis", (wheel.heading.xreplace(values), F.z))
@@ -120,7 +122,9 @@ def kane_model(
             loads += [(spin, -c_w * rate * W.y), (F, c_w * rate * W.y)]
     mass_names.append(str(c_w))
     if offsets:
-        mass_names[-1:-1] = [n for k in range(len(train.bodies)) for n in inertia.offset_names(train, k)]
+        mass_names[-1:-1] = [
+            n for k in range(len(train.bodies)) for n in inertia.offset_names(train, k)
+        ]
 
     # an independent subset of the velocity constraints, chosen at a generic configuration
     pfaffian = con.pfaffian.xreplace(values)

@@ -127,9 +127,7 @@ def voronets(kin: Kinematics, *, chaplygin: bool = False, offsets: bool = False)
         dL = sp.diff(L, u[i])
         term = sum((sp.diff(dL, c) * velocity[c] for c in coords), sp.Integer(0)) - X(i, L)
         for k, c in enumerate(r):
-            bracket = sum(
-                ((X(j, a[c][i]) - X(i, a[c][j])) * u[j] for j in range(m)), sp.Integer(0)
-            )
+            bracket = sum(((X(j, a[c][i]) - X(i, a[c][j])) * u[j] for j in range(m)), sp.Integer(0))
             term -= p[k] * bracket
         h.append(term)
     # generalized forces: torques on the lead body's wheels, friction on every wheel

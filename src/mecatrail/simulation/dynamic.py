@@ -143,7 +143,7 @@ def initial_velocities(
     for name in model.independent:
         if name in given:
             continue
-        candidate = np.array(G[rows + [rates.index(name)], :])
+        candidate = np.array(G[[*rows, rates.index(name)], :])
         if np.linalg.matrix_rank(candidate) > np.linalg.matrix_rank(G[rows, :]) or not rows:
             rows.append(rates.index(name))
             values.append(0.0)
@@ -264,7 +264,9 @@ def simulate_dynamics(
         tau = np.array([s.constant for s in signals], dtype=float)
         y, info = _integrate_compiled(model, y0, p, tau, t_end, times, rtol, atol)
     else:
-        y, info = _integrate_scipy(model, y0, p, signals, t_end, times, method, rtol, atol, max_step)
+        y, info = _integrate_scipy(
+            model, y0, p, signals, t_end, times, method, rtol, atol, max_step
+        )
     info |= {"rtol": rtol, "atol": atol}
     return _trajectory(model, train, times, y, p, signals, info)
 

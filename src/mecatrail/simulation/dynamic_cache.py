@@ -166,7 +166,7 @@ def _read(path: Path) -> tuple[dict[str, Any], str] | None:
         text = path.read_text(encoding="utf-8")
     except OSError:
         return None
-    first, _, rest = text.partition("\n")
+    first = text.partition("\n")[0]
     if not first.startswith(_PREFIX):
         return None
     meta: dict[str, Any] = json.loads(first[len(_PREFIX) :])

@@ -1,0 +1,144 @@
+r"""Inverse dynamics: the wheel torques a kinematic trajectory takes.
+
+At each sample the independent velocities :math:`u` are read from the trajectory's rates,
+their derivatives :math:`\dot u` from its ``<name>_ddot`` columns when it has them (a
+forward-dynamics trajectory), else from a cubic spline through :math:`u(t)` (scipy's
+:class:`~scipy.interpolate.CubicSpline`, not-a-knot). The torques solve
+
+.. math::
+
+    B(q)\,\tau = M(q)\,\dot u + h(q, u)
+
+in the least-squares sense with least norm, :math:`\tau = B^+ (M\dot u + h)`: for the
+four-wheel robot (four torques, three degrees of freedom) the null space of :math:`B`, the
+torque pattern that only strains the rollers, is left out. The residual
+:math:`r = \|M\dot u + h - B\tau\|_\infty` [N m] is the part of the generalized force the
+torques cannot supply and the constraints would have to (0 for a fully actuated train; for
+an under-actuated one, such as the two-wheel Mecanum robot with ``psi_dot`` independent, the
+motion is feasible only where it vanishes). The trajectory's rates must be admissible:
+:math:`\|\dot q - G(q)\,u\|_\infty` (reported as ``velocity_residual``) above 1e-6 of the
+rates' scale is refused.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.symbols import DOT
+from mecatrail.model.geometry import Train
+from mecatrail.model.presets import Scenario
+from mecatrail.simulation.dynamic import DynamicTrajectory, split_parameters
+from mecatrail.simulation.dynamic_cache import load_model
+from mecatrail.simulation.simulator import _scenario
+from mecatrail.simulation.trajectory import Trajectory
+
+_ADMISSIBLE_TOL = 1e-6
+
+
+def _accelerations(trajectory: Trajectory, names: Sequence[str]) -> np.ndarray:
+    columns = set(trajectory.columns)
+    ddot = [name[: -len(DOT)] + "_ddot" for name in names]
+    if all(name in columns for name in ddot):
+        return np.column_stack([trajectory[name] for name in ddot])
+    if trajectory.t.size < 4:
+        raise MecatrailError(
+            f"trajectory: {trajectory.t.size} samples are too few to differentiate the rates "
+            "(at least 4, or give the accelerations as <name>_ddot columns)",
+            field="trajectory",
+            allowed="at least 4 samples",
+        )
+    rates = np.column_stack([trajectory[name] for name in names])
+    return np.asarray(CubicSpline(trajectory.t, rates, axis=0)(trajectory.t, 1))
+
+
+def inverse_dynamics(
+    source: Train | Scenario | str,
+    trajectory: Trajectory,
+    *,
+    parameters: Mapping[str, float] | None = None,
+    independent: Sequence[str] | None = None,
+) -> DynamicTrajectory:
+    r"""The torques that ``trajectory`` takes (see the module docstring).
+
+    Parameters
+    ----------
+    source
+        The train with its mass parameters (a scenario or preset name); its geometry must be
+        the trajectory's.
+    trajectory
+        Samples of every coordinate and rate (from ``simulate``, ``follow`` or
+        ``simulate_dynamics``).
+    parameters
+        Mass or geometry parameters to change.
+    independent
+        The independent velocities (default: the scenario's).
+
+    Returns
+    -------
+    DynamicTrajectory
+        The trajectory's columns, then ``T``, ``P``, ``tau1`` ..., the accelerations,
+        ``residual`` and ``velocity_residual``.
+
+    Examples
+    --------
+    >>> from mecatrail.simulation.simulator import simulate
+    >>> kinematic = simulate("four-mecanum", t_end=1.0, dt=0.1)
+    >>> result = inverse_dynamics("four-mecanum", kinematic)
+    >>> bool(abs(result["tau1"]).max() < 1e-6)  # constant wheel rates: no torque
+    True
+    """
+    scenario = _scenario(source)
+    train, masses = split_parameters(scenario, parameters)
+    if trajectory.train.coordinates != train.coordinates:
+        raise MecatrailError(
+            f"trajectory: its coordinates ({', '.join(trajectory.train.coordinates)}) are not "
+            f"those of {train.name or 'the train'} ({', '.join(train.coordinates)})",
+            field="trajectory",
+        )
+    chosen = tuple(independent) if independent is not None else (scenario.independent or None)
+    model = load_model(scenario.train, chosen)
+    p = model.parameter_vector(train, masses)
+    names = model.independent
+    u_all = np.column_stack([trajectory[name] for name in names])
+    udot_all = _accelerations(trajectory, names)
+    numeric = model.numeric
+    zero = np.zeros(len(model.torques))
+    rows: dict[str, list[float]] = {"T": [], "P": [], "residual": [], "velocity_residual": []}
+    taus = []
+    for q, qdot, u, udot in zip(trajectory.q, trajectory.qdot, u_all, udot_all, strict=True):
+        M, minus_h, qdot_model = numeric.terms(q, u, p, zero)
+        B = numeric.B(q, p)
+        demand = M @ udot - minus_h
+        tau, *_ = np.linalg.lstsq(B, demand, rcond=None)
+        taus.append(tau)
+        rows["T"].append(0.5 * u @ M @ u)
+        rows["P"].append(tau @ (B.T @ u))
+        rows["residual"].append(float(np.max(np.abs(demand - B @ tau))))
+        rows["velocity_residual"].append(float(np.max(np.abs(qdot - qdot_model))))
+    scale = max(1.0, float(np.max(np.abs(trajectory.qdot))))
+    worst = int(np.argmax(rows["velocity_residual"]))
+    if rows["velocity_residual"][worst] > _ADMISSIBLE_TOL * scale:
+        raise MecatrailError(
+            f"trajectory: at t = {trajectory.t[worst]:.9g} s its rates violate the velocity "
+            f"constraints (|q_dot - G(q) u| = {rows['velocity_residual'][worst]:.3g}); inverse "
+            "dynamics needs an admissible motion (from simulate, follow or dynamics)",
+            field="trajectory",
+            value=rows["velocity_residual"][worst],
+            allowed=f"<= {_ADMISSIBLE_TOL * scale:g}",
+        )
+    tau_array = np.array(taus)
+    extras: dict[str, np.ndarray] = {"T": np.array(rows["T"]), "P": np.array(rows["P"])}
+    extras.update({name: tau_array[:, j] for j, name in enumerate(model.torques)})
+    extras.update({name[: -len(DOT)] + "_ddot": udot_all[:, j] for j, name in enumerate(names)})
+    extras["residual"] = np.array(rows["residual"])
+    extras["velocity_residual"] = np.array(rows["velocity_residual"])
+    if not all(np.all(np.isfinite(v)) for v in extras.values()):
+        raise MecatrailError("inverse dynamics: the torques are not finite", field="trajectory")
+    info = dict(trajectory.info) | {"inverse": "least-norm torques"}
+    return DynamicTrajectory(
+        train, trajectory.t, trajectory.q, trajectory.qdot, names, info, extras
+    )
