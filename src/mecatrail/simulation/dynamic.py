@@ -181,7 +181,7 @@ def simulate_dynamics(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     max_step: float = math.inf,
-    compiled: bool | None = None,
+    compiled: bool = False,
 ) -> DynamicTrajectory:
     r"""Integrate the equations of motion from :math:`q(0)`, :math:`u(0)` under torques.
 
@@ -207,8 +207,9 @@ def simulate_dynamics(
     method, rtol, atol, max_step
         The integrator and its tolerances.
     compiled
-        Use the compiled path (``None``: whenever the torques are constant and the method is
-        DOP853).
+        Use the compiled path (constant torques and DOP853 only). Its first use for a train
+        generates and compiles a kernel (tens of seconds, then cached on disk); each run is
+        then about a thousand times faster than the SciPy path.
 
     Returns
     -------
@@ -251,8 +252,6 @@ def simulate_dynamics(
     t_end = float(scenario.t_end if t_end is None else t_end)
     times = sample_times(t_end, dt, t_eval)
     constant = all(s.constant is not None for s in signals)
-    if compiled is None:
-        compiled = constant and method == "DOP853" and max_step == math.inf
     if compiled and not (constant and method == "DOP853"):
         raise MecatrailError(
             "compiled: the compiled path needs constant torques and method DOP853",
