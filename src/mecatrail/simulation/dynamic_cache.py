@@ -81,8 +81,11 @@ class DynamicModel:
         return torque_name(wheel)
 
     def parameter_vector(self, train: Train, masses: Mapping[str, float]) -> np.ndarray:
-        """``p``: the train's parameter values, then the mass parameters."""
-        values = dict(train.parameter_values) | dict(masses)
+        """``p``: the train's parameter values, then the mass parameters (checked; offsets
+        and friction default to 0)."""
+        from mecatrail.model.inertia import check_masses
+
+        values = dict(train.parameter_values) | check_masses(train, masses)
         return np.array([values[name] for name in self.parameters], dtype=float)
 
     def kernel(self) -> FastKernel:
