@@ -56,7 +56,9 @@ def test_every_example_file_is_valid_toml_with_the_documented_top_level() -> Non
     for path in files:
         document = tomllib.loads(path.read_text())
         assert document["format"] == 1
-        assert set(document) <= {"format", "name", "description", "parameters", "bodies", "motion"}
+        assert set(document) <= {
+            "format", "name", "description", "parameters", "bodies", "motion", "masses",
+        }  # fmt: skip
 
 
 def test_write_and_read(tmp_path: Path) -> None:

@@ -7,6 +7,8 @@ The main jobs, as lowercase verbs::
     kin = mt.solve(scenario)                          # q_dot = G(q) u, derived
     result = mt.analyze(scenario)                     # counts, integrals, Chaplygin test
     traj = mt.simulate(scenario)                      # a Trajectory: to_csv(), plot(), ...
+    dyn = mt.simulate_dynamics(scenario, {"tau1": 0.05})  # forward dynamics, T and P columns
+    torques = mt.inverse_dynamics(scenario, traj)     # the torques a motion takes
     batch = mt.simulate_batch(scenario, 1000, parameters={"b_S": ...})
 
 Trains are composed from :mod:`mecatrail.parts` (:mod:`mecatrail.model.parts`) or from
@@ -30,6 +32,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
+    from mecatrail.dynamics.equations import Dynamics, derive_dynamics
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -45,6 +48,8 @@ if TYPE_CHECKING:
     )
     from mecatrail.model.presets import PRESETS, Scenario, preset
     from mecatrail.simulation.batch import BatchResult, simulate_batch
+    from mecatrail.simulation.dynamic import DynamicTrajectory, simulate_dynamics
+    from mecatrail.simulation.inverse import inverse_dynamics
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
 
@@ -54,6 +59,8 @@ __all__ = [
     "BatchResult",
     "Body",
     "Constraints",
+    "DynamicTrajectory",
+    "Dynamics",
     "Hitch",
     "Integral",
     "Kinematics",
@@ -67,6 +74,8 @@ __all__ = [
     "analyze",
     "conventional",
     "derive",
+    "derive_dynamics",
+    "inverse_dynamics",
     "mecanum",
     "omni",
     "parts",
@@ -74,6 +83,7 @@ __all__ = [
     "read",
     "simulate",
     "simulate_batch",
+    "simulate_dynamics",
     "solve",
     "write",
 ]
@@ -103,6 +113,11 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
+    "Dynamics": "mecatrail.dynamics.equations",
+    "derive_dynamics": "mecatrail.dynamics.equations",
+    "DynamicTrajectory": "mecatrail.simulation.dynamic",
+    "simulate_dynamics": "mecatrail.simulation.dynamic",
+    "inverse_dynamics": "mecatrail.simulation.inverse",
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

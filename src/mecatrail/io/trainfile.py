@@ -34,6 +34,11 @@ The format (documented in ``docs/trainfile.md``)::
     initial = { x_C = 0.0, y_C = 0.0, psi = 0.7853981633974483, alpha = 1.5707963267948966 }
     t_end = 10.0
 
+    [masses]                               # optional; for the dynamics (kg, kg m^2, N m s)
+    m_C = 8.0
+    J_C = 0.2133
+    J_wC = 0.000375
+
 :func:`read` and :func:`loads` give a :class:`~mecatrail.presets.Scenario`; :func:`write`
 and :func:`dumps` write one, and reading it back gives an equal scenario. Every problem is
 a :class:`~mecatrail.errors.MecatrailError` naming the file, the line, the field, the value
@@ -42,6 +47,7 @@ and what is allowed; unknown keys get a "did you mean".
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import tomllib
@@ -62,7 +68,7 @@ from mecatrail.model.presets import Scenario
 FORMAT = 1
 """The format version this module reads and writes."""
 
-_TOP = ("format", "name", "description", "parameters", "bodies", "motion")
+_TOP = ("format", "name", "description", "parameters", "bodies", "motion", "masses")
 _PARAMETER = ("value", "unit", "description")
 _BODY = ("name", "heading", "hitch", "wheels")
 _HITCH = ("b_front", "b_rear", "angle")
@@ -212,7 +218,15 @@ class _Reader:
             train = Train(tuple(bodies), tuple(hitches), tuple(parameters), name)
         except MecatrailError as exc:
             raise self.error(_geometry_path(str(exc), raw_bodies), str(exc)) from None
-        return self.motion(top.get("motion", {}), train, description)
+        scenario = self.motion(top.get("motion", {}), train, description)
+        masses = self.values(top.get("masses", {}), ("masses",))
+        if not masses:
+            return scenario
+        try:
+            return dataclasses.replace(scenario, masses=masses)
+        except MecatrailError as exc:
+            name = getattr(exc, "field", None) or ""
+            raise self.error(("masses", name) if name else ("masses",), str(exc)) from None
 
     def parameters(self, raw: object) -> list[Parameter]:
         path: Path_ = ("parameters",)
@@ -482,6 +496,8 @@ def document(scenario: Scenario) -> dict[str, Any]:
         motion["initial"] = dict(scenario.initial)
     motion["t_end"] = scenario.t_end
     result["motion"] = motion
+    if scenario.masses:
+        result["masses"] = dict(scenario.masses)
     return result
 
 
