@@ -44,6 +44,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             action.nargs = "?"
     parser.add_argument("--quick", action="store_true", help="skip the batch of 100,000")
     parser.add_argument("--seed", type=int, default=1, metavar="S", help="random seed (1)")
+    parser.add_argument(
+        "--dynamics",
+        action="store_true",
+        help="bench the forward dynamics instead (see mecatrail.cli.bench_dynamics)",
+    )
     parser.set_defaults(handler=handler)
 
 
@@ -92,6 +97,10 @@ def _error(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
 
 def handler(args: argparse.Namespace) -> int:
     """Run the benchmark and print the table."""
+    if getattr(args, "dynamics", False):
+        from mecatrail.cli.bench_dynamics import run
+
+        return run(args)
     from scipy.integrate import solve_ivp
 
     from mecatrail.simulation.batch import simulate_batch

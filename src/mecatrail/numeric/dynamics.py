@@ -5,6 +5,7 @@ From :class:`~mecatrail.dynamics.equations.Dynamics` the printer of
 
 * plain Python ``terms(q, u, p, tau, M, f, qdot)``: ``M(q)``, the right-hand side
   :math:`f = B(q)\,\tau - h(q, u)` and :math:`\dot q = G(q) u`; ``B(q, p, out)``;
+  ``close(q, p)``, the trailer positions from the hitch closure (eq. 23);
 * the kernel block (``prepare``, ``rhs``, ``close``) that :mod:`mecatrail.numeric.kernel`
   inserts into the compiled DOP853 template, for the state :math:`y = (q, u)` and
 
@@ -76,7 +77,18 @@ def generate_source(dyn: Dynamics) -> str:
     k = dyn.B.cols
     b_out = [(f"out[{i}, {j}]", dyn.B[i, j]) for i in range(dyn.B.rows) for j in range(k)]
     b_lines = ["def B(q, p, out):", *_body(b_out, {"q": q, "p": p}, "_b")]
-    return "\n".join(terms) + "\n\n\n" + "\n".join(b_lines) + "\n"
+    return "\n\n\n".join("\n".join(x) for x in (terms, b_lines, _close(dyn))) + "\n"
+
+
+def _close(dyn: Dynamics, decorator: str = "") -> list[str]:
+    """``close(q, p)``: the trailer positions in ``q`` from the hitch closure (eq. 23)."""
+    q, _, p, _ = _arguments(dyn)
+    hitched = dyn.kinematics.constraints.hitched_positions
+    closure = [(f"q[{q.index(s)}]", e) for s, e in hitched.items()]
+    lines = [decorator] if decorator else []
+    lines.append("def close(q, p):")
+    lines += _body(closure, {"q": q, "p": p}, "_h") if closure else ["    return"]
+    return lines
 
 
 def generate_kernel_block(dyn: Dynamics) -> str:
@@ -123,10 +135,7 @@ def generate_kernel_block(dyn: Dynamics) -> str:
         f"            _s -= _M[_k, _j] * out[{n} + _j]",
         f"        out[{n} + _k] = _s / _M[_k, _k]",
     ]
-    hitched = dyn.kinematics.constraints.hitched_positions
-    closure = [(f"q[{q.index(s)}]", e) for s, e in hitched.items()]
-    close = [options, "def close(q, p):"]
-    close += _body(closure, {"q": q, "p": p}, "_h") if closure else ["    return"]
+    close = _close(dyn, options)
     return "\n\n\n".join("\n".join(block) for block in (prepare, rhs, close)) + "\n"
 
 
@@ -164,6 +173,10 @@ class NumericDynamics:
         out = np.empty((len(self.independent), len(self.torques)))
         self._namespace["B"](q, p, out)
         return out
+
+    def close(self, q: np.ndarray, p: np.ndarray) -> None:
+        """Set the trailer positions in ``q`` from the hitch closure (in place)."""
+        self._namespace["close"](q, p)
 
     def accelerations(
         self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mecatrail.core.errors import MecatrailError
+from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
@@ -89,8 +89,6 @@ def split_parameters(
         elif name in train.parameter_values:
             geometric[name] = value
         else:
-            from mecatrail.core.errors import unknown_name
-
             raise unknown_name("parameter", name, [*train.parameter_values, *sorted(names)])
     if geometric:
         train = train.with_parameters(geometric)
@@ -117,10 +115,16 @@ def torque_signals(model: DynamicModel, torques: Mapping[str, TimeLike]) -> list
                     field=name,
                     allowed=", ".join(model.torques),
                 )
-            from mecatrail.core.errors import unknown_name
-
             raise unknown_name("torque", name, model.torques)
-    return [signal(torques.get(name, 0.0), f"torque {name}") for name in model.torques]
+    return [_signal(torques.get(name, 0.0), f"torque {name}") for name in model.torques]
+
+
+def _signal(value: TimeLike, field: str) -> Signal:
+    """A signal; plain finite numbers take a short path (no parsing)."""
+    if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value):
+        number = float(value)
+        return Signal(lambda t: number, lambda t: 0.0, number, repr(number))
+    return signal(value, field)
 
 
 def initial_velocities(
@@ -165,6 +169,37 @@ def initial_velocities(
             allowed=f"{implied:.9g}",
         )
     return np.asarray(u, dtype=float)
+
+
+def initial_coordinates(
+    model: DynamicModel, train: Train, values: Mapping[str, float], p: np.ndarray
+) -> np.ndarray:
+    """``q(0)`` from the values given: others 0, trailer positions from the hitch closure
+    (eq. 23; a trailer position given must agree with it to 1e-9 m)."""
+    for name, value in values.items():
+        if name not in model.coordinates:
+            if name in train.derived_angles:
+                raise MecatrailError(
+                    f"initial value: {name!r} is a trailer heading, not a coordinate; give the "
+                    f"hitch angle instead ({', '.join(h.angle for h in train.hitches)})",
+                    field=name,
+                )
+            raise unknown_name("initial value", name, model.coordinates)
+        if not math.isfinite(value):
+            raise MecatrailError(f"initial value {name}: {value!r} is not finite", field=name)
+    q0 = np.array([values.get(name, 0.0) for name in model.coordinates], dtype=float)
+    model.numeric.close(q0, p)
+    for name in model.hitched:
+        closed = q0[model.coordinates.index(name)]
+        if name in values and abs(values[name] - closed) > _VELOCITY_TOL:
+            raise MecatrailError(
+                f"initial value {name}: {values[name]!r} breaks the hitch closure (eq. 23), "
+                f"which gives {name} = {closed!r}; leave it out or give that value",
+                field=name,
+                value=values[name],
+                allowed=repr(closed),
+            )
+    return q0
 
 
 def simulate_dynamics(
@@ -235,19 +270,14 @@ def simulate_dynamics(
     p = model.parameter_vector(train, masses)
     signals = torque_signals(model, dict(torques or {}))
 
-    from mecatrail.constraints.derive import derive
-    from mecatrail.simulation.initial import initial_state
-
     given = dict(initial or {})
     rate_values = {k: float(v) for k, v in given.items() if k.endswith(DOT)}
     for name in rate_values:
         if name not in model.rates:
-            from mecatrail.core.errors import unknown_name
-
             raise unknown_name("initial velocity", name, model.rates)
     values = {k: float(v) for k, v in scenario.initial}
     values.update({k: float(v) for k, v in given.items() if not k.endswith(DOT)})
-    q0 = initial_state(derive(train), values)
+    q0 = initial_coordinates(model, train, values, p)
     u0 = initial_velocities(model, q0, p, rate_values)
     t_end = float(scenario.t_end if t_end is None else t_end)
     times = sample_times(t_end, dt, t_eval)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +47,8 @@ class DynamicModel:
         parameters) and ``tau``.
     free_wheels
         The trailers' wheels (not driven).
+    hitched
+        The trailer positions, which the hitch closure sets.
     guarded
         Coordinates ``G(q)`` depends on (watched by the compiled integrator's step guard).
     numeric, kinematics
@@ -60,6 +62,7 @@ class DynamicModel:
     parameters: tuple[str, ...]
     torques: tuple[str, ...]
     free_wheels: tuple[str, ...]
+    hitched: tuple[str, ...]
     guarded: tuple[str, ...]
     numeric: NumericDynamics
     kinematics: NumericKinematics
@@ -131,11 +134,16 @@ _LOADED: dict[str, DynamicModel] = {}
 def load_model(train: Train, independent: Sequence[str] | None = None) -> DynamicModel:
     """The numeric equations of motion of ``train`` (memoized; cached on disk)."""
     chosen = None if independent is None else tuple(independent)
-    key = cache.key(train, chosen, _SOURCES, "dynamics")
+    key = _key(train, chosen)
     model = _LOADED.get(key)
     if model is None:
         model = _LOADED[key] = _load(train, chosen, key)
     return model
+
+
+@lru_cache(maxsize=256)
+def _key(train: Train, independent: tuple[str, ...] | None) -> str:
+    return cache.key(train, independent, _SOURCES, "dynamics")
 
 
 def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> None:
@@ -152,6 +160,7 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
         "parameters": [str(s) for s in names],
         "torques": [str(s) for s in dyn.torques],
         "free_wheels": list(wheel_coordinates(train)[1]),
+        "hitched": [str(s) for s in kin.constraints.hitched_positions],
         "guarded": [str(s) for s in kin.coordinates if kin.G.has(s)],
         "kinematics_parameters": [str(s) for s in kin.constraints.parameter_symbols],
     }
@@ -210,6 +219,7 @@ def _load(train: Train, independent: tuple[str, ...] | None, key: str) -> Dynami
         parameters=tuple(meta["parameters"]),
         torques=tuple(meta["torques"]),
         free_wheels=tuple(meta["free_wheels"]),
+        hitched=tuple(meta["hitched"]),
         guarded=tuple(meta["guarded"]),
         numeric=numeric,
         kinematics=kinematics,

@@ -1,0 +1,117 @@
+"""``mecatrail bench --dynamics``: forward dynamics, compiled, against the usual workflow.
+
+Problem: one second of the forward dynamics of the source (default
+``four-mecanum-trailer``) from its pose, the wheel rates of its example as initial
+velocities, constant torques ``tau1..`` = 0.05, 0.02, -0.03, 0.01, ... N m, at rtol 1e-10,
+atol 1e-12. Baseline: ``sympy.physics.mechanics.KanesMethod`` built from the same geometry
+(:mod:`mecatrail.dynamics.kane`), its mass matrix and forcing and mecatrail's symbolic
+``G(q)`` by ``sympy.lambdify``, integrated by ``scipy.integrate.solve_ivp(method="DOP853")``.
+mecatrail: the compiled kernel (one call) and ``simulate_dynamics(..., compiled=True)``.
+Error: ``max_i |y_i - y_ref_i| / max(1, |y_ref_i|)`` at 1 s against mecatrail's SciPy path
+at rtol 1e-13, atol 1e-15. Prints a table and, last, ``speedup compiled=<x> api=<y>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+
+def _best(run: Callable[[], object], repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the dynamics benchmark and print the table."""
+    import sympy as sp
+    from scipy.integrate import solve_ivp
+
+    from mecatrail.analysis.kinematics import solve
+    from mecatrail.cli.common import load_source
+    from mecatrail.dynamics.kane import kane_model
+    from mecatrail.simulation.dynamic import simulate_dynamics
+    from mecatrail.simulation.dynamic_cache import load_model
+
+    scenario = load_source(args.source)
+    train = scenario.train
+    model = load_model(train, scenario.independent or None)
+    masses = dict(scenario.masses)
+    p = model.parameter_vector(train, masses)
+    tau = np.array([0.05, 0.02, -0.03, 0.01, 0.0, 0.0][: len(model.torques)])
+    torques = dict(zip(model.torques, tau.tolist(), strict=True))
+    initial = dict(scenario.inputs)
+    t_end = 1.0
+
+    start = time.perf_counter()
+    kane = kane_model(train, scenario.independent or None)
+    kin = solve(train, scenario.independent or None)
+    values = {sp.Symbol(k, real=True): v for k, v in train.parameter_values.items()}
+    g = sp.lambdify([list(kin.coordinates)], kin.G.xreplace(values), modules="numpy", cse=True)
+    t_setup = time.perf_counter() - start
+    mv = np.array([(masses | {"c_w": 0.0}).get(k, 0.0) for k in kane.masses])
+    n = len(model.coordinates)
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        q, u = y[:n], y[n:]
+        qdot = np.asarray(g(q), dtype=float) @ u
+        return np.concatenate([qdot, kane.accelerations(q, qdot, mv, tau)])
+
+    reference = simulate_dynamics(
+        scenario, torques, initial=initial, t_end=t_end, t_eval=[0.0, t_end], rtol=1e-13,
+        atol=1e-15,
+    )  # fmt: skip
+    y0 = np.concatenate([reference.q[0], [initial.get(u, 0.0) for u in model.independent]])
+    y_ref = np.concatenate([reference.q[-1], [reference[u][-1] for u in model.independent]])
+
+    def baseline() -> np.ndarray:
+        sol = solve_ivp(rhs, (0, t_end), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+        return np.asarray(sol.y[:, -1])
+
+    def error(y: np.ndarray) -> float:
+        return float(np.max(np.abs(y - y_ref) / np.maximum(1.0, np.abs(y_ref))))
+
+    err_base = error(baseline())
+    t_base = _best(baseline, 3)
+    kernel = model.kernel()  # generated and compiled on a cold cache
+    times = np.array([0.0, t_end])
+    out = np.empty((1, 2, y0.size))
+    q_max = np.empty((1, y0.size))
+    info = np.zeros((1, 3), dtype=np.int64)
+
+    def compiled() -> np.ndarray:
+        state = y0[None, :].copy()
+        kernel.module.simulate_rows(
+            kernel.layout, state, p[None, :], tau[None, :], t_end, times, 1e-10, 1e-12, 2.0,
+            10_000_000, out, q_max, info, 0, 1,
+        )  # fmt: skip
+        return out[0, -1].copy()
+
+    err_fast = error(compiled())
+    t_fast = _best(compiled, 200)
+
+    def api() -> object:
+        return simulate_dynamics(
+            scenario, torques, initial=initial, t_end=t_end, t_eval=[0.0, t_end], compiled=True
+        )
+
+    api()
+    t_api = _best(api, 20)
+    print(f"problem: {train.name}, 1 s of forward dynamics, rtol 1e-10, atol 1e-12")
+    print(f"baseline setup (KanesMethod + lambdify): {t_setup:.1f} s (not in the timings)")
+    print(f"{'run':<46} {'time':>12} {'speedup':>9} {'error':>10}")
+    for name, seconds, err in (
+        ("baseline (KanesMethod + lambdify + solve_ivp)", t_base, err_base),
+        ("mecatrail compiled kernel, one call", t_fast, err_fast),
+        ("mecatrail simulate_dynamics(compiled=True)", t_api, err_fast),
+    ):
+        print(f"{name:<46} {seconds * 1e3:>9.3f} ms {t_base / seconds:>8.0f}x {err:>10.1e}")
+    print(f"speedup compiled={t_base / t_fast:.0f} api={t_base / t_api:.0f}")
+    return 0
