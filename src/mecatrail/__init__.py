@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from mecatrail.analysis.body import twist, wheel_rates
     from mecatrail.analysis.kinematics import Kinematics, solve
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
@@ -85,6 +86,8 @@ __all__ = [
     "simulate_batch",
     "simulate_dynamics",
     "solve",
+    "twist",
+    "wheel_rates",
     "write",
 ]
 
@@ -104,6 +107,8 @@ _LAZY = {
          "mecanum", "omni"),
         "mecatrail.model.geometry",
     ),
+    "twist": "mecatrail.analysis.body",
+    "wheel_rates": "mecatrail.analysis.body",
     "Kinematics": "mecatrail.analysis.kinematics",
     "solve": "mecatrail.analysis.kinematics",
     "PRESETS": "mecatrail.model.presets",

@@ -1,7 +1,7 @@
 r"""Numeric code generated once from the equations of motion: no SymPy past this module.
 
 From :class:`~mecatrail.dynamics.equations.Dynamics` the printer of
-:mod:`mecatrail.numeric.evaluate` writes, with common subexpressions eliminated,
+:mod:`mecatrail.numeric.printer` writes, with common subexpressions eliminated,
 
 * plain Python ``terms(q, u, p, tau, M, f, qdot)``: ``M(q)``, the right-hand side
   :math:`f = B(q)\,\tau - h(q, u)` and :math:`\dot q = G(q) u`; ``B(q, p, out)``;
@@ -28,7 +28,7 @@ import numpy as np
 import sympy as sp
 
 from mecatrail.dynamics.equations import Dynamics
-from mecatrail.numeric.evaluate import NAMESPACE, _Printer
+from mecatrail.numeric.printer import NAMESPACE, Printer
 
 
 def _arguments(dyn: Dynamics) -> tuple[tuple[sp.Symbol, ...], ...]:
@@ -41,7 +41,7 @@ def _body(
     outputs: list[tuple[str, sp.Expr]], arrays: dict[str, tuple[sp.Symbol, ...]], prefix: str
 ) -> list[str]:
     """Statements computing ``target = expr`` for each output, after unpacking the arrays."""
-    printer = _Printer({"fully_qualified_modules": False})
+    printer = Printer()
     exprs = [sp.sympify(e) for _, e in outputs]
     used = set().union(*(e.free_symbols for e in exprs)) if exprs else set()
     lines = []

@@ -28,10 +28,11 @@ from scipy.integrate import solve_ivp
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
-from mecatrail.model.presets import Scenario
+from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import as_scenario
 from mecatrail.simulation.dynamic_cache import DynamicModel, load_model
 from mecatrail.simulation.inputs import Signal, TimeLike, signal
-from mecatrail.simulation.simulator import _scenario, sample_times
+from mecatrail.simulation.times import sample_times
 from mecatrail.simulation.trajectory import Trajectory
 
 _VELOCITY_TOL = 1e-9
@@ -263,7 +264,7 @@ def simulate_dynamics(
     >>> traj.columns[-3:], bool(traj["T"][-1] > 0)
     (('phi1_ddot', 'phi2_ddot', 'phi3_ddot'), True)
     """
-    scenario = _scenario(source)
+    scenario = as_scenario(source)
     train, masses = split_parameters(scenario, parameters)
     chosen = tuple(independent) if independent is not None else (scenario.independent or None)
     model = load_model(scenario.train, chosen)

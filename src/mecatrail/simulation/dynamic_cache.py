@@ -25,7 +25,8 @@ from mecatrail.model.geometry import Train
 from mecatrail.numeric import cache
 from mecatrail.numeric.cache import DERIVATION
 from mecatrail.numeric.dynamics import NumericDynamics
-from mecatrail.numeric.evaluate import NAMESPACE, NumericKinematics
+from mecatrail.numeric.evaluate import NumericKinematics
+from mecatrail.numeric.printer import NAMESPACE
 from mecatrail.simulation.dop853 import layout as integrator_layout
 from mecatrail.simulation.kernel import FastKernel, _import
 

@@ -30,10 +30,10 @@ from scipy.interpolate import CubicSpline
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
-from mecatrail.model.presets import Scenario
+from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import as_scenario
 from mecatrail.simulation.dynamic import DynamicTrajectory, split_parameters
 from mecatrail.simulation.dynamic_cache import load_model
-from mecatrail.simulation.simulator import _scenario
 from mecatrail.simulation.trajectory import Trajectory
 
 _ADMISSIBLE_TOL = 1e-6
@@ -91,7 +91,7 @@ def inverse_dynamics(
     >>> bool(abs(result["tau1"]).max() < 1e-6)  # constant wheel rates: no torque
     True
     """
-    scenario = _scenario(source)
+    scenario = as_scenario(source)
     train, masses = split_parameters(scenario, parameters)
     if trajectory.train.coordinates != train.coordinates:
         raise MecatrailError(
