@@ -250,6 +250,7 @@ def test_holonomic_integrals_stay_constant() -> None:
     assert closure < 1e-9
 
 
+@pytest.mark.slow
 def test_compiled_and_scipy_paths_agree() -> None:
     scenario = preset("four-mecanum-trailer")
     kwargs = {"initial": {"phi2_dot": 3.0}, "t_end": 3.0, "dt": 0.5}
