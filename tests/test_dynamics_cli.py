@@ -177,3 +177,29 @@ def test_hostile_trajectory_files(
     assert _run(["torques", "four-mecanum", "--trajectory", path]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0]
+
+
+def test_constraint_forces_of_a_circle() -> None:
+    """A differential-drive robot on a circle at constant wheel rates needs no torque; its
+    wheels' lateral forces together are the centripetal force m v Omega (closed form), split
+    equally between the two coaxial wheels (least norm)."""
+    traj = simulate("differential", {"phi1_dot": 10.0, "phi2_dot": 5.0}, t_end=2.0, dt=0.05)
+    result = inverse_dynamics("differential", traj)
+    m = dict(preset("differential").masses)["m_C"]
+    speed = np.hypot(traj["x_C_dot"], traj["y_C_dot"])
+    centripetal = m * speed * traj["psi_dot"]
+    lateral = result["lambda_phi1_lat"] + result["lambda_phi2_lat"]
+    assert np.max(np.abs(np.abs(lateral) - np.abs(centripetal))) < 1e-12
+    assert np.allclose(result["lambda_phi1_lat"], result["lambda_phi2_lat"], atol=1e-12)
+    assert np.max(np.abs(result["tau1"])) < 1e-12
+    assert np.max(result["constraint_residual"]) < 1e-12
+
+
+def test_constraint_residual_flags_an_infeasible_motion() -> None:
+    traj = simulate(
+        "two-mecanum", {"phi1_dot": 0.0, "phi2_dot": 0.0, "psi_dot": "0.5*t"}, t_end=1.0, dt=0.01
+    )
+    result = inverse_dynamics("two-mecanum", traj)
+    assert np.max(result["constraint_residual"]) > 1e-4
+    feasible = inverse_dynamics("two-mecanum", simulate("two-mecanum", t_end=1.0, dt=0.01))
+    assert np.max(feasible["constraint_residual"]) < 1e-10

@@ -7,8 +7,8 @@
 
 ``IN.csv`` is a table of ``mecatrail simulate``, ``follow`` or ``dynamics``. The output has
 its ``t``, coordinates and rates, then ``T``, ``P``, the least-norm torques ``tau1`` ...,
-the accelerations used, ``residual`` (generalized force the torques cannot supply) and
-``velocity_residual``.
+the accelerations used, the constraint forces ``lambda_...``, ``residual`` (generalized
+force the torques cannot supply), ``constraint_residual`` and ``velocity_residual``.
 """
 
 from __future__ import annotations

@@ -75,6 +75,12 @@ class Dynamics:
         :math:`\partial^2 T / \partial\dot q^2`, ``n x n``.
     M, h, B
         ``m x m``, ``m x 1`` and ``m x k``.
+    bias
+        :math:`c(q, \dot q) + c_w W \dot q`, ``n x 1``, in ``q`` and ``q_dot``.
+    G_dot_u
+        :math:`\dot G u`, ``n x 1``, in ``q`` and ``u``.
+    S
+        The torques' columns, ``n x k``: :math:`Q = S\tau - c_w W \dot q`.
     offsets
         Whether centre-of-mass offsets are symbols (else 0).
     """
@@ -88,6 +94,9 @@ class Dynamics:
     M: sp.Matrix
     h: sp.Matrix
     B: sp.Matrix
+    bias: sp.Matrix
+    G_dot_u: sp.Matrix
+    S: sp.Matrix
     offsets: bool = False
 
     @property
@@ -208,6 +217,9 @@ def _derive(kin: Kinematics, offsets: bool) -> Dynamics:
         M=M,
         h=h,
         B=B,
+        bias=c + friction,
+        G_dot_u=G_dot_u,
+        S=S,
         offsets=offsets,
     )
 

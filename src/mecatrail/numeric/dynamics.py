@@ -77,7 +77,44 @@ def generate_source(dyn: Dynamics) -> str:
     k = dyn.B.cols
     b_out = [(f"out[{i}, {j}]", dyn.B[i, j]) for i in range(dyn.B.rows) for j in range(k)]
     b_lines = ["def B(q, p, out):", *_body(b_out, {"q": q, "p": p}, "_b")]
-    return "\n\n\n".join("\n".join(x) for x in (terms, b_lines, _close(dyn))) + "\n"
+    blocks = (terms, b_lines, _close(dyn), _constraint_terms(dyn))
+    return "\n\n\n".join("\n".join(x) for x in blocks) + "\n"
+
+
+def constraint_names(dyn: Dynamics) -> tuple[str, ...]:
+    """Names of the constraint forces, one per derived row: ``lambda_phi1`` (a Mecanum or
+    omni wheel), ``lambda_theta1_roll`` and ``lambda_theta1_lat`` (a conventional wheel),
+    ``lambda_alpha_xi`` and ``lambda_alpha_eta`` (a hitch, in the trailer's frame)."""
+    rows = dyn.kinematics.constraints.rows
+    names = []
+    for row in rows:
+        head, _, law = row.label.partition(": ")
+        owner = head.split()[1]
+        if row.kind == "hitch":
+            names.append(f"lambda_{owner}_{'xi' if 'along xi' in law else 'eta'}")
+        elif sum(r.label.startswith(head + ":") for r in rows) > 1:
+            names.append(f"lambda_{owner}_{'lat' if 'lateral' in law else 'roll'}")
+        else:
+            names.append(f"lambda_{owner}")
+    return tuple(names)
+
+
+def _constraint_terms(dyn: Dynamics) -> list[str]:
+    r"""``constraint_terms(q, qdot, u, p, Mq, bias, Gdu, A)``: :math:`M_q`, the bias
+    :math:`c + c_w W\dot q`, :math:`\dot G u` and the Pfaffian :math:`A(q)`."""
+    q, u, p, _ = _arguments(dyn)
+    qdot = dyn.kinematics.rates
+    A = dyn.kinematics.constraints.pfaffian
+    n = len(q)
+    outputs = [(f"Mq[{i}, {j}]", dyn.M_q[i, j]) for i in range(n) for j in range(n)]
+    outputs += [(f"bias[{i}]", dyn.bias[i]) for i in range(n)]
+    outputs += [(f"Gdu[{i}]", dyn.G_dot_u[i]) for i in range(n)]
+    outputs += [(f"A[{i}, {j}]", A[i, j]) for i in range(A.rows) for j in range(n)]
+    arrays = {"q": q, "qdot": qdot, "u": u, "p": p}
+    return [
+        "def constraint_terms(q, qdot, u, p, Mq, bias, Gdu, A):",
+        *_body(outputs, arrays, "_c"),
+    ]
 
 
 def _close(dyn: Dynamics, decorator: str = "") -> list[str]:
@@ -173,6 +210,15 @@ class NumericDynamics:
         out = np.empty((len(self.independent), len(self.torques)))
         self._namespace["B"](q, p, out)
         return out
+
+    def constraint_terms(
+        self, q: np.ndarray, qdot: np.ndarray, u: np.ndarray, p: np.ndarray, rows: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(M_q, c + c_w W q_dot, G_dot u, A(q))`` with ``rows`` constraint rows."""
+        n = len(self.coordinates)
+        Mq, bias, Gdu, A = np.empty((n, n)), np.empty(n), np.empty(n), np.empty((rows, n))
+        self._namespace["constraint_terms"](q, qdot, u, p, Mq, bias, Gdu, A)
+        return Mq, bias, Gdu, A
 
     def close(self, q: np.ndarray, p: np.ndarray) -> None:
         """Set the trailer positions in ``q`` from the hitch closure (in place)."""

@@ -50,6 +50,10 @@ class DynamicModel:
         The trailers' wheels (not driven).
     hitched
         The trailer positions, which the hitch closure sets.
+    constraint_forces
+        Names of the multipliers of the derived constraint rows (``lambda_phi1`` ...).
+    driven
+        The wheel angles the torques drive.
     guarded
         Coordinates ``G(q)`` depends on (watched by the compiled integrator's step guard).
     numeric, kinematics
@@ -64,6 +68,8 @@ class DynamicModel:
     torques: tuple[str, ...]
     free_wheels: tuple[str, ...]
     hitched: tuple[str, ...]
+    constraint_forces: tuple[str, ...]
+    driven: tuple[str, ...]
     guarded: tuple[str, ...]
     numeric: NumericDynamics
     kinematics: NumericKinematics
@@ -149,7 +155,7 @@ def _key(train: Train, independent: tuple[str, ...] | None) -> str:
 
 def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> None:
     from mecatrail.dynamics.equations import derive_dynamics, wheel_coordinates
-    from mecatrail.numeric.dynamics import generate_source
+    from mecatrail.numeric.dynamics import constraint_names, generate_source
     from mecatrail.numeric.evaluate import generate_source as kinematics_source
 
     dyn = derive_dynamics(train, independent)
@@ -162,6 +168,8 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
         "torques": [str(s) for s in dyn.torques],
         "free_wheels": list(wheel_coordinates(train)[1]),
         "hitched": [str(s) for s in kin.constraints.hitched_positions],
+        "constraint_forces": list(constraint_names(dyn)),
+        "driven": list(dyn.driven),
         "guarded": [str(s) for s in kin.coordinates if kin.G.has(s)],
         "kinematics_parameters": [str(s) for s in kin.constraints.parameter_symbols],
     }
@@ -221,6 +229,8 @@ def _load(train: Train, independent: tuple[str, ...] | None, key: str) -> Dynami
         torques=tuple(meta["torques"]),
         free_wheels=tuple(meta["free_wheels"]),
         hitched=tuple(meta["hitched"]),
+        constraint_forces=tuple(meta["constraint_forces"]),
+        driven=tuple(meta["driven"]),
         guarded=tuple(meta["guarded"]),
         numeric=numeric,
         kinematics=kinematics,

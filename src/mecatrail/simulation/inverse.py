@@ -15,7 +15,22 @@ torque pattern that only strains the rollers, is left out. The residual
 :math:`r = \|M\dot u + h - B\tau\|_\infty` [N m] is the part of the generalized force the
 torques cannot supply and the constraints would have to (0 for a fully actuated train; for
 an under-actuated one, such as the two-wheel Mecanum robot with ``psi_dot`` independent, the
-motion is feasible only where it vanishes). The trajectory's rates must be admissible:
+motion is feasible only where it vanishes). The constraint forces follow from the full
+equations in the coordinates,
+
+.. math::
+
+    A^T(q)\,\lambda = M_q\ddot q + c(q, \dot q) + c_w W\dot q - S\tau, \qquad
+    \ddot q = G\dot u + \dot G u,
+
+solved in the least-squares sense with least norm (two coaxial wheels share a lateral
+row): ``lambda_<row>`` is the multiplier of each derived constraint row
+(:attr:`~mecatrail.constraints.derive.Constraints.rows`; a Mecanum wheel's row is the
+contact force along its roller axis [N], a conventional wheel's ``_lat`` row its lateral
+force [N], a hitch's ``_xi``, ``_eta`` rows the joint force in the trailer's frame [N]), and
+``constraint_residual`` :math:`= \|A^T\lambda - (M_q\ddot q + \dots)\|_\infty` the
+generalized force that neither the torques nor the constraint forces supply -- zero exactly
+when the torques explain the motion. The trajectory's rates must be admissible:
 :math:`\|\dot q - G(q)\,u\|_\infty` (reported as ``velocity_residual``) above 1e-6 of the
 rates' scale is refused.
 """
@@ -81,7 +96,8 @@ def inverse_dynamics(
     -------
     DynamicTrajectory
         The trajectory's columns, then ``T``, ``P``, ``tau1`` ..., the accelerations,
-        ``residual`` and ``velocity_residual``.
+        the constraint forces ``lambda_...``, ``residual``, ``constraint_residual`` and
+        ``velocity_residual``.
 
     Examples
     --------
@@ -107,8 +123,12 @@ def inverse_dynamics(
     udot_all = _accelerations(trajectory, names)
     numeric = model.numeric
     zero = np.zeros(len(model.torques))
-    rows: dict[str, list[float]] = {"T": [], "P": [], "residual": [], "velocity_residual": []}
-    taus = []
+    rows: dict[str, list[float]] = {
+        "T": [], "P": [], "residual": [], "constraint_residual": [], "velocity_residual": []
+    }  # fmt: skip
+    taus, lambdas = [], []
+    n_rows = len(model.constraint_forces)
+    driven = [model.coordinates.index(w) for w in model.driven]
     for q, qdot, u, udot in zip(trajectory.q, trajectory.qdot, u_all, udot_all, strict=True):
         M, minus_h, qdot_model = numeric.terms(q, u, p, zero)
         B = numeric.B(q, p)
@@ -119,6 +139,13 @@ def inverse_dynamics(
         rows["P"].append(tau @ (B.T @ u))
         rows["residual"].append(float(np.max(np.abs(demand - B @ tau))))
         rows["velocity_residual"].append(float(np.max(np.abs(qdot - qdot_model))))
+        Mq, bias, Gdu, A = numeric.constraint_terms(q, qdot, u, p, n_rows)
+        qddot = model.kinematics.G(q, p) @ udot + Gdu
+        generalized = Mq @ qddot + bias
+        generalized[driven] -= tau
+        lam, *_ = np.linalg.lstsq(A.T, generalized, rcond=None)
+        lambdas.append(lam)
+        rows["constraint_residual"].append(float(np.max(np.abs(A.T @ lam - generalized))))
     scale = max(1.0, float(np.max(np.abs(trajectory.qdot))))
     worst = int(np.argmax(rows["velocity_residual"]))
     if rows["velocity_residual"][worst] > _ADMISSIBLE_TOL * scale:
@@ -134,7 +161,10 @@ def inverse_dynamics(
     extras: dict[str, np.ndarray] = {"T": np.array(rows["T"]), "P": np.array(rows["P"])}
     extras.update({name: tau_array[:, j] for j, name in enumerate(model.torques)})
     extras.update({name[: -len(DOT)] + "_ddot": udot_all[:, j] for j, name in enumerate(names)})
+    lambda_array = np.array(lambdas).reshape(len(lambdas), n_rows)
+    extras.update({name: lambda_array[:, j] for j, name in enumerate(model.constraint_forces)})
     extras["residual"] = np.array(rows["residual"])
+    extras["constraint_residual"] = np.array(rows["constraint_residual"])
     extras["velocity_residual"] = np.array(rows["velocity_residual"])
     if not all(np.all(np.isfinite(v)) for v in extras.values()):
         raise MecatrailError("inverse dynamics: the torques are not finite", field="trajectory")
