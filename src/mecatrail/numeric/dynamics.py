@@ -28,7 +28,7 @@ import numpy as np
 import sympy as sp
 
 from mecatrail.dynamics.equations import Dynamics
-from mecatrail.numeric.printer import NAMESPACE, Printer
+from mecatrail.numeric.printer import NAMESPACE, cse_lines, free, unpack
 
 
 def _arguments(dyn: Dynamics) -> tuple[tuple[sp.Symbol, ...], ...]:
@@ -40,22 +40,13 @@ def _arguments(dyn: Dynamics) -> tuple[tuple[sp.Symbol, ...], ...]:
 def _body(
     outputs: list[tuple[str, sp.Expr]], arrays: dict[str, tuple[sp.Symbol, ...]], prefix: str
 ) -> list[str]:
-    """Statements computing ``target = expr`` for each output, after unpacking the arrays."""
-    printer = Printer()
+    """Statements computing ``target = expr`` for each output, after unpacking the arrays
+    (the printer and CSE of :mod:`mecatrail.numeric.printer`)."""
     exprs = [sp.sympify(e) for _, e in outputs]
-    used = set().union(*(e.free_symbols for e in exprs)) if exprs else set()
-    lines = []
-    for array, names in arrays.items():
-        lines += [f"    {s} = {array}[{k}]" for k, s in enumerate(names) if s in used]
-    replacements, reduced = sp.cse(
-        exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic"
-    )
-    lines += [f"    {name} = {printer.doprint(e)}" for name, e in replacements]
-    lines += [
-        f"    {target} = {printer.doprint(e)}"
-        for (target, _), e in zip(outputs, reduced, strict=True)
-    ]
-    return lines
+    used = free(exprs)
+    lines = [line for array, names in arrays.items() for line in unpack(names, array, used)]
+    common, printed = cse_lines(exprs, prefix)
+    return lines + common + [f"    {t} = {e}" for (t, _), e in zip(outputs, printed, strict=True)]
 
 
 def _outputs(dyn: Dynamics, force: str, mass: str, velocity: str) -> list[tuple[str, sp.Expr]]:
