@@ -35,6 +35,10 @@ _SOURCES = (
     "simulation/dynamic_cache.py",
 )  # fmt: skip
 _PREFIX = "# mecatrail dynamics "
+_META = {
+    "coordinates", "independent", "parameters", "torques", "free_wheels", "hitched",
+    "constraint_forces", "driven", "guarded", "kinematics_parameters",
+}  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,7 +194,12 @@ def _read(path: Path) -> tuple[dict[str, Any], str] | None:
     first = text.partition("\n")[0]
     if not first.startswith(_PREFIX):
         return None
-    meta: dict[str, Any] = json.loads(first[len(_PREFIX) :])
+    try:
+        meta: dict[str, Any] = json.loads(first[len(_PREFIX) :])
+    except json.JSONDecodeError:
+        return None
+    if not isinstance(meta, dict) or not set(meta) >= _META:
+        return None  # written by another version of the generator: regenerate
     return meta, text
 
 

@@ -104,8 +104,9 @@ def inverse_dynamics(
     >>> from mecatrail.simulation.simulator import simulate
     >>> kinematic = simulate("four-mecanum", t_end=1.0, dt=0.1)
     >>> result = inverse_dynamics("four-mecanum", kinematic)
-    >>> bool(abs(result["tau1"]).max() < 1e-6)  # constant wheel rates: no torque
-    True
+    >>> # constant wheel rates: no work, but torques, for the robot turns as it translates
+    >>> bool(abs(result["P"]).max() < 1e-12), bool(abs(result["tau1"]).min() > 1e-3)
+    (True, True)
     """
     scenario = as_scenario(source)
     train, masses = split_parameters(scenario, parameters)
