@@ -45,7 +45,7 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``torques``."""
-    from mecatrail.io.table import read_trajectory
+    from mecatrail.io.trajectory_file import read_trajectory
     from mecatrail.simulation.inverse import inverse_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
