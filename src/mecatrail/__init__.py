@@ -34,6 +34,7 @@ if TYPE_CHECKING:
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
     from mecatrail.dynamics.equations import Dynamics, derive_dynamics
+    from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -53,6 +54,8 @@ if TYPE_CHECKING:
     from mecatrail.simulation.inverse import inverse_dynamics
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
+    from mecatrail.validation.compare import validate
+    from mecatrail.validation.options import PhysicsOptions
 
 __all__ = [
     "PRESETS",
@@ -65,9 +68,13 @@ __all__ = [
     "Hitch",
     "Integral",
     "Kinematics",
+    "LogOptions",
     "MecatrailError",
+    "Odometry",
     "Parameter",
+    "PhysicsOptions",
     "Scenario",
+    "SlipReport",
     "Train",
     "Trajectory",
     "Wheel",
@@ -78,6 +85,7 @@ __all__ = [
     "derive_dynamics",
     "inverse_dynamics",
     "mecanum",
+    "odometry",
     "omni",
     "parts",
     "preset",
@@ -87,6 +95,7 @@ __all__ = [
     "simulate_dynamics",
     "solve",
     "twist",
+    "validate",
     "wheel_rates",
     "write",
 ]
@@ -123,6 +132,9 @@ _LAZY = {
     "DynamicTrajectory": "mecatrail.simulation.dynamic",
     "simulate_dynamics": "mecatrail.simulation.dynamic",
     "inverse_dynamics": "mecatrail.simulation.inverse",
+    "PhysicsOptions": "mecatrail.validation.options",
+    "validate": "mecatrail.validation.compare",
+    **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

@@ -19,6 +19,8 @@ from mecatrail.core.errors import MecatrailError
 COMMANDS: tuple[str, ...] = (
     "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench",
     "dynamics", "torques",
+    "validate",
+    "odometry",
 )  # fmt: skip
 
 
