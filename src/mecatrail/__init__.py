@@ -7,6 +7,8 @@ The main jobs, as lowercase verbs::
     kin = mt.solve(scenario)                          # q_dot = G(q) u, derived
     result = mt.analyze(scenario)                     # counts, integrals, Chaplygin test
     traj = mt.simulate(scenario)                      # a Trajectory: to_csv(), plot(), ...
+    dyn = mt.simulate_dynamics(scenario, {"tau1": 0.05})  # forward dynamics, T and P columns
+    torques = mt.inverse_dynamics(scenario, traj)     # the torques a motion takes
     batch = mt.simulate_batch(scenario, 1000, parameters={"b_S": ...})
 
 Trains are composed from :mod:`mecatrail.parts` (:mod:`mecatrail.model.parts`) or from
@@ -31,6 +33,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
+    from mecatrail.dynamics.equations import Dynamics, derive_dynamics
     from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
@@ -47,6 +50,8 @@ if TYPE_CHECKING:
     )
     from mecatrail.model.presets import PRESETS, Scenario, preset
     from mecatrail.simulation.batch import BatchResult, simulate_batch
+    from mecatrail.simulation.dynamic import DynamicTrajectory, simulate_dynamics
+    from mecatrail.simulation.inverse import inverse_dynamics
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
     from mecatrail.validation.compare import validate
@@ -58,6 +63,8 @@ __all__ = [
     "BatchResult",
     "Body",
     "Constraints",
+    "DynamicTrajectory",
+    "Dynamics",
     "Hitch",
     "Integral",
     "Kinematics",
@@ -75,6 +82,8 @@ __all__ = [
     "analyze",
     "conventional",
     "derive",
+    "derive_dynamics",
+    "inverse_dynamics",
     "mecanum",
     "odometry",
     "omni",
@@ -83,6 +92,7 @@ __all__ = [
     "read",
     "simulate",
     "simulate_batch",
+    "simulate_dynamics",
     "solve",
     "twist",
     "validate",
@@ -117,6 +127,11 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
+    "Dynamics": "mecatrail.dynamics.equations",
+    "derive_dynamics": "mecatrail.dynamics.equations",
+    "DynamicTrajectory": "mecatrail.simulation.dynamic",
+    "simulate_dynamics": "mecatrail.simulation.dynamic",
+    "inverse_dynamics": "mecatrail.simulation.inverse",
     "PhysicsOptions": "mecatrail.validation.options",
     "validate": "mecatrail.validation.compare",
     **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),

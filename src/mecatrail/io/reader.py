@@ -25,7 +25,7 @@ from mecatrail.model.scenario import Scenario
 FORMAT = 1
 """The format version this package reads and writes."""
 
-_TOP = ("format", "name", "description", "parameters", "bodies", "motion")
+_TOP = ("format", "name", "description", "parameters", "bodies", "motion", "masses")
 _PARAMETER = ("value", "unit", "description")
 _BODY = ("name", "heading", "hitch", "wheels")
 _HITCH = ("b_front", "b_rear", "angle")
@@ -143,7 +143,8 @@ class Reader:
             train = Train(tuple(bodies), tuple(hitches), tuple(parameters), name)
         except MecatrailError as exc:
             raise self.error(file_path(exc.field), str(exc), cause=exc) from None
-        return self.motion(top.get("motion", {}), train, description)
+        masses = self.values(top.get("masses", {}), ("masses",))
+        return self.motion(top.get("motion", {}), train, description, masses)
 
     def parameters(self, raw: object) -> list[Parameter]:
         path: Path_ = ("parameters",)
@@ -210,7 +211,13 @@ class Reader:
         heading = self.expression(spec.get("heading", 0), (*path, "heading"))
         return self.build(path, lambda: Wheel(name, kind, (xi, eta), radius, roller, heading))
 
-    def motion(self, raw: object, train: Train, description: str) -> Scenario:
+    def motion(
+        self,
+        raw: object,
+        train: Train,
+        description: str,
+        masses: tuple[tuple[str, float], ...] = (),
+    ) -> Scenario:
         path: Path_ = ("motion",)
         spec = self.table(raw, path, _MOTION)
         independent = tuple(
@@ -221,9 +228,10 @@ class Reader:
         initial = self.values(spec.get("initial", {}), (*path, "initial"))
         t_end = self.number(spec.get("t_end", 10.0), (*path, "t_end"))
         try:
-            return Scenario(train, independent, inputs, initial, t_end, description)
+            return Scenario(train, independent, inputs, initial, t_end, description, masses)
         except MecatrailError as exc:
-            raise self.error(("motion", *file_path(exc.field)), str(exc), cause=exc) from None
+            top = () if (exc.field or "").startswith("masses") else ("motion",)
+            raise self.error((*top, *file_path(exc.field)), str(exc), cause=exc) from None
 
     def values(self, raw: object, path: Path_) -> tuple[tuple[str, float], ...]:
         if not isinstance(raw, dict):

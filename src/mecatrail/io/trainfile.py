@@ -34,6 +34,11 @@ The format (documented in ``docs/trainfile.md``)::
     initial = { x_C = 0.0, y_C = 0.0, psi = 0.7853981633974483, alpha = 1.5707963267948966 }
     t_end = 10.0
 
+    [masses]                               # optional; for the dynamics (kg, kg m^2, N m s)
+    m_C = 8.0
+    J_C = 0.2133
+    J_wC = 0.000375
+
 :func:`read` and :func:`loads` give a :class:`~mecatrail.presets.Scenario`; :func:`write`
 and :func:`dumps` write one, and reading it back gives an equal scenario. Every problem is
 a :class:`~mecatrail.errors.MecatrailError` naming the file, the line, the field, the value

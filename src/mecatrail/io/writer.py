@@ -86,6 +86,8 @@ def document(scenario: Scenario) -> dict[str, Any]:
         motion["initial"] = dict(scenario.initial)
     motion["t_end"] = scenario.t_end
     result["motion"] = motion
+    if scenario.masses:
+        result["masses"] = dict(scenario.masses)
     return result
 
 

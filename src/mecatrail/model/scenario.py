@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.model import inertia
 from mecatrail.model.geometry import Train
 
 
@@ -28,6 +29,9 @@ class Scenario:
         Duration of the example [s].
     description
         One line on what it is.
+    masses
+        Mass parameters (:mod:`mecatrail.model.inertia`) by name [kg, kg m^2, m, N m s];
+        empty when the scenario has none (the dynamics then need them given).
     """
 
     train: Train
@@ -36,6 +40,7 @@ class Scenario:
     initial: tuple[tuple[str, float], ...] = ()
     t_end: float = 10.0
     description: str = ""
+    masses: tuple[tuple[str, float], ...] = ()
 
     @property
     def drives(self) -> tuple[str, ...]:
@@ -79,6 +84,15 @@ class Scenario:
         object.__setattr__(self, "inputs", inputs)
         object.__setattr__(self, "initial", initial)
         object.__setattr__(self, "t_end", float(t_end))
+        names = inertia.required(train) + inertia.optional(train)
+        masses = _values("mass parameter", "masses", self.masses, names)
+        if masses:
+            try:
+                inertia.check_masses(train, dict(masses))
+            except MecatrailError as exc:
+                exc.field = f"masses.{exc.field}" if exc.field else "masses"
+                raise
+        object.__setattr__(self, "masses", masses)
 
 
 def _values(
