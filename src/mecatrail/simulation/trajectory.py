@@ -175,3 +175,17 @@ class Trajectory:
         from mecatrail.present.plotting import plot_trajectory
 
         return plot_trajectory(self, names, ax)
+
+    def view(self, **options: Any) -> Any:
+        """The interactive viewer of this trajectory (a
+        :class:`mecatrail.present.viewer.Page`: shown inline in Jupyter, ``.save(path)``
+        writes it); ``options`` are those of :func:`mecatrail.present.viewer.render`."""
+        from mecatrail.present.viewer import view
+
+        return view(self, **options)
+
+    def _repr_html_(self) -> str:
+        """Jupyter shows a trajectory as the viewer, in an ``<iframe srcdoc>``."""
+        from mecatrail.present.viewer import embed
+
+        return embed(self)
