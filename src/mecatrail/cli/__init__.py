@@ -17,7 +17,7 @@ from mecatrail.core.errors import MecatrailError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
-    "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench",
+    "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench", "view",
 )  # fmt: skip
 
 
