@@ -485,7 +485,7 @@
   slider.addEventListener("input", function () { pause(); seek(Number(slider.value)); });
   function sampleStep(dir) {
     var i = current.i;
-    if (dir > 0) return T[Math.min(current.s > 0 ? i + 1 : i + 1, N - 1)];
+    if (dir > 0) return T[Math.min(i + 1, N - 1)];
     return T[current.s > 0 ? i : Math.max(i - 1, 0)];
   }
   function speedStep(dir) {
@@ -523,6 +523,8 @@
     play: play,
     pause: pause,
     playing: function () { return playing; },
+    project: function (x, y) { return [sx(x), sy(y)]; },   // world [m] -> canvas [CSS px]
+    scale: function () { return cam.s; },
     columns: names.slice(),
     range: [t0, t1],
     sampleInterval: dtMedian,
