@@ -145,7 +145,7 @@ def _region(page: Page, trajectory, t: float) -> tuple[slice, slice]:
         page.evaluate(
             "p => window.mecatrail.project(p[0], p[1])",
             [state[b.position[0]], state[b.position[1]]],
-        )  # fmt: skip
+        )
         for b in trajectory.train.bodies
     ]
     pad = 0.3 * page.evaluate("window.mecatrail.scale()")  # 0.3 m around each body
