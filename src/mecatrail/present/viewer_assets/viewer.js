@@ -528,7 +528,8 @@
     columns: names.slice(),
     range: [t0, t1],
     sampleInterval: dtMedian,
-    ready: true
+    ready: true,
+    readyAt: performance.now()   // ms after navigation start: when the page is interactive
   };
   root.setAttribute("data-ready", "true");
 })();
