@@ -97,6 +97,7 @@ def expected(trajectory, t: float) -> dict[str, float]:
 
 
 TIMES = [0.0, 0.05, 1.234567, 2.5, 2.525, 3.14159, 5.999, 6.0, -1.0, 99.0]
+TIMES += np.random.default_rng(13).uniform(0.0, 6.0, 20).tolist()
 
 
 def test_state_is_the_interpolated_row(opened, trajectory):
