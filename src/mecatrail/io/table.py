@@ -28,7 +28,8 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.geometry import Train
-from mecatrail.model.presets import PRESETS, Scenario, preset
+from mecatrail.model.presets import PRESETS, preset
+from mecatrail.model.scenario import Scenario
 from mecatrail.simulation.trajectory import Trajectory
 
 #: File types this module reads, by suffix.
