@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
@@ -145,6 +147,30 @@ def test_reference_columns(trajectory, tmp_path):
     assert table.reference is not None and table.reference[0][3] == 3.0
 
 
+_CELLS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.text(alphabet="0123456789.-+eEnaNix, \t\"'", max_size=6),
+)
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(rows=st.lists(st.lists(_CELLS, min_size=0, max_size=27), max_size=4), cut=st.integers(0, 30))
+def test_hostile_tables_raise_only_the_package_error(trajectory, tmp_path_factory, rows, cut):
+    """Whatever a CSV holds, reading it succeeds or raises MecatrailError, never another
+    exception, and never yields a value that is not finite."""
+    header = ",".join(trajectory.columns[: len(trajectory.columns) - cut])
+    path = tmp_path_factory.mktemp("hostile") / "run.csv"
+    path.write_text("\n".join([header, *(",".join(r) for r in rows)]))
+    try:
+        table = read_table(path, "four-mecanum-trailer")
+    except MecatrailError as exc:
+        assert "\n" not in str(exc)
+    else:
+        assert np.isfinite(table.trajectory.table()).all()
+
+
 def _cli(capsys, *argv: str) -> tuple[int, str, str]:
     status = main(list(argv))
     out, err = capsys.readouterr()
@@ -230,6 +256,19 @@ def test_cli_mistakes(tmp_path, capsys, trajectory, argv, message):
     argv = [str(tmp_path / a) if a.endswith(".csv") else a for a in argv]
     status, _, err = _cli(capsys, "view", *argv, "-o", str(tmp_path / "x.html"))
     assert status == 2 and err.count("\n") == 1 and message in err, err
+
+
+def test_cli_every_keeps_every_nth_sample_and_the_last(tmp_path, capsys, trajectory):
+    trajectory.to_csv(tmp_path / "run.csv")
+    options = ["--train", "four-mecanum-trailer", "--every", "3", "-o", str(tmp_path / "a.html")]
+    status, _, _ = _cli(capsys, "view", str(tmp_path / "run.csv"), *options)
+    data = _data((tmp_path / "a.html").read_text())
+    flat = np.frombuffer(base64.b64decode(data["data"]), dtype="<f8")
+    table = flat.reshape(len(data["columns"]), data["samples"]).T
+    np.testing.assert_array_equal(table, trajectory.table()[[0, 3, 6, 9, 12, 15, 18, 20]])
+    status, _, err = _cli(capsys, "view", "four-mecanum", "--every", "0", "-o",
+                          str(tmp_path / "b.html"))  # fmt: skip
+    assert status == 2 and "--every: 0 must be" in err
 
 
 def test_cli_output_must_be_html(tmp_path, capsys):

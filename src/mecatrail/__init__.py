@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
+    from mecatrail.io.table import read_table
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -45,6 +46,7 @@ if TYPE_CHECKING:
         omni,
     )
     from mecatrail.model.presets import PRESETS, Scenario, preset
+    from mecatrail.present.viewer import view
     from mecatrail.simulation.batch import BatchResult, simulate_batch
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
@@ -73,10 +75,12 @@ __all__ = [
     "parts",
     "preset",
     "read",
+    "read_table",
     "simulate",
     "simulate_batch",
     "solve",
     "twist",
+    "view",
     "wheel_rates",
     "write",
 ]
@@ -108,6 +112,8 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
+    "read_table": "mecatrail.io.table",
+    "view": "mecatrail.present.viewer",
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

@@ -3,7 +3,7 @@
 ::
 
     mecatrail view SOURCE [--train PRESET_OR_FILE] [--columns NAME,...]
-        [--reference FILE.csv] [--hitch-limit RAD] --output FILE.html
+        [--reference FILE.csv] [--hitch-limit RAD] [--every N] --output FILE.html
 
 SOURCE is a preset or a train file (its scenario is simulated, with the options of
 ``mecatrail simulate``) or a table written by any mecatrail command (``.csv``, ``.json``,
@@ -63,6 +63,13 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--hitch-limit", type=float, metavar="RAD", help="hitch-angle limit to show [rad]"
     )
+    parser.add_argument(
+        "--every",
+        type=int,
+        default=1,
+        metavar="N",
+        help="keep every N-th sample (and the last) to make a long run's page smaller",
+    )
     parser.add_argument("--title", help="the page's title (default: the train's name)")
     parser.add_argument("--output", "-o", required=True, metavar="FILE.html", help="the page")
     parser.set_defaults(handler=handler)
@@ -74,6 +81,19 @@ def _reference(text: str | None) -> tuple[Any, Any] | None:
     from mecatrail.io.table import read_reference
 
     return read_reference(text)
+
+
+def _thin(trajectory: Any, extras: dict[str, Any], every: int) -> tuple[Any, dict[str, Any]]:
+    """Every ``every``-th sample, the last one always kept."""
+    import dataclasses
+
+    import numpy as np
+
+    rows = np.unique(np.r_[np.arange(0, trajectory.t.size, every), trajectory.t.size - 1])
+    thin = dataclasses.replace(
+        trajectory, t=trajectory.t[rows], q=trajectory.q[rows], qdot=trajectory.qdot[rows]
+    )
+    return thin, {name: np.asarray(v)[rows] for name, v in extras.items()}
 
 
 def handler(args: argparse.Namespace) -> int:
@@ -114,6 +134,15 @@ def handler(args: argparse.Namespace) -> int:
                 field="--train",
             )
         trajectory = run_simulation(args)
+    if args.every < 1:
+        raise MecatrailError(
+            f"--every: {args.every} must be a whole number >= 1",
+            field="--every",
+            value=args.every,
+            allowed="1, 2, 3, ...",
+        )
+    if args.every > 1:
+        trajectory, extras = _thin(trajectory, extras, args.every)
     path = write_page(
         trajectory,
         args.output,
