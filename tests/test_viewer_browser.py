@@ -133,6 +133,33 @@ def test_at_samples_state_is_the_row_exactly(opened, trajectory):
         assert [state[n] for n in trajectory.columns] == trajectory.table()[k].tolist()
 
 
+def test_one_sample_and_extra_columns(browser, trajectory, tmp_path):
+    """A single state shows without error; extra columns (a dynamics run's T, tau1, or
+    hostile names) are interpolated linearly, shown and plottable."""
+    from mecatrail.simulation.trajectory import Trajectory
+
+    one = Trajectory(trajectory.train, trajectory.t[:1], trajectory.q[:1], trajectory.qdot[:1])
+    extras = {"T": np.linspace(0, 1, trajectory.t.size) ** 2, "__proto__": trajectory.t * 2,
+              "<b>x</b>": -trajectory.t}  # fmt: skip
+    for traj, more in ((one, {}), (trajectory, extras)):
+        path = write_page(traj, tmp_path / "page.html", extras=more)
+        opened = Opened(browser, path.as_uri())
+        state = opened.page.evaluate("window.mecatrail.seek(1.03), window.mecatrail.state()")
+        if traj is one:
+            assert [state[n] for n in traj.columns] == traj.table()[0].tolist()
+        else:
+            for name, values in extras.items():
+                want = float(np.interp(1.03, traj.t, values))
+                # one by one: Playwright's serialiser drops a key "__proto__"
+                got = opened.page.evaluate("n => window.mecatrail.state()[n]", name)
+                assert abs(got - want) <= 1e-12, name
+            opened.page.locator('.mt-readout tr[data-name="T"] input').check()
+            assert opened.page.locator('canvas.mt-plot[data-unit="J"]').count() == 1
+            assert opened.page.locator("b").count() == 0  # a name is text, never markup
+        assert opened.errors == []
+        opened.close()
+
+
 def _shot(page: Page) -> np.ndarray:
     png = page.locator(".mt-view canvas").screenshot()
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)

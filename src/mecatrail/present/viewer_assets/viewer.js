@@ -23,11 +23,11 @@
   var names = spec.columns;              // t, coordinates, rates, extras
   var N = spec.samples, ncol = names.length;
   var flat = decode(spec.data);          // column-major, ncol x N
-  var col = {};
+  var col = Object.create(null);
   for (var c = 0; c < ncol; c++) col[names[c]] = flat.subarray(c * N, (c + 1) * N);
   var T = col.t, t0 = T[0], t1 = T[N - 1];
   var coords = spec.coordinates, rates = spec.rates, extras = spec.extras;
-  var rateOf = {};
+  var rateOf = Object.create(null);
   coords.forEach(function (q, k) { rateOf[q] = rates[k]; });
   var dtMedian = (function () {
     if (N < 2) return 0;
@@ -73,7 +73,8 @@
     return (1 - s) * a[i] + s * a[i + 1];
   }
   function state() {
-    var out = { t: current.t };
+    var out = Object.create(null);     // column names are data: "__proto__" is a name too
+    out.t = current.t;
     for (var c = 1; c < ncol; c++) out[names[c]] = value(names[c]);
     return out;
   }
@@ -108,10 +109,10 @@
   var readout = root.querySelector(".mt-readout tbody");
   var plotsBox = root.querySelector(".mt-plots");
 
-  var cells = {};
+  var cells = Object.create(null);
   var derived = spec.bodies.slice(1).map(function (b) { return b.heading; });
   var rowNames = coords.concat(derived, rates, extras);
-  var chosen = {};
+  var chosen = Object.create(null);
   spec.plots.forEach(function (n) { chosen[n] = true; });
   rowNames.forEach(function (n) {
     var tr = el("tr", { "data-name": n }, readout);
@@ -316,7 +317,7 @@
   // ---- time plots -----------------------------------------------------------------------------
   var plots = [];
   function groupsOf() {
-    var order = [], groups = {};
+    var order = [], groups = Object.create(null);
     rowNames.forEach(function (n) {
       if (!chosen[n] || col[n] === undefined) return;
       var u = spec.units[n] || "";
