@@ -6,6 +6,7 @@ The page in a real browser is tested in ``test_viewer_browser.py``.
 from __future__ import annotations
 
 import base64
+import html
 import json
 import re
 from pathlib import Path
@@ -18,7 +19,7 @@ from hypothesis import strategies as st
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.table import read_table
-from mecatrail.present.viewer import Page, render, spec, view
+from mecatrail.present.viewer import Page, embed, render, spec, view
 from mecatrail.simulation.simulator import simulate
 
 
@@ -60,6 +61,20 @@ def test_geometry_comes_from_the_train(trajectory):
     # the roller stripes turn with the roller angle: another delta, other stripes
     other = simulate("four-mecanum-trailer", t_end=0.2, dt=0.1, parameters={"delta": 0.3})
     assert _data(render(other))["bodies"][0]["stripes"] != lead["stripes"]
+
+
+def test_wheels_sit_where_the_geometry_puts_them(trajectory):
+    """Each drawn wheel is centred on its wheel's position: (+-rho, +-l_C) for the robot,
+    (0, +-l_S) for the trailer; a swapped layout would fail."""
+    values = trajectory.train.parameter_values
+    rho, l_c, l_s = values["rho"], values["l_C"], values["l_S"]
+    want = [
+        [(rho, l_c), (rho, -l_c), (-rho, l_c), (-rho, -l_c)],  # wheels 1 FL, 2 FR, 3 RL, 4 RR
+        [(0.0, l_s), (0.0, -l_s)],
+    ]
+    for body, centres in zip(_data(render(trajectory))["bodies"], want, strict=True):
+        drawn = [tuple(np.mean(w, axis=0)) for w in body["wheels"]]
+        np.testing.assert_allclose(drawn, centres, atol=1e-12)
 
 
 def test_omni_wheels_show_their_rollers():
@@ -106,6 +121,8 @@ def test_notebook_frame(trajectory):
     assert isinstance(page, Page) and page._repr_html_().startswith("<iframe")
     assert _data(page.html)["plots"] == ["x_C"]
     assert isinstance(view(trajectory), Page)
+    few = html.unescape(embed(trajectory, max_samples=8).split('srcdoc="', 1)[1].split('" ')[0])
+    assert _data(few)["samples"] == 8  # samples 0, 3, ..., 18 and the last, 20
 
 
 def test_write_and_read_back(trajectory, tmp_path):

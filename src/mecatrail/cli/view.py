@@ -83,22 +83,9 @@ def _reference(text: str | None) -> tuple[Any, Any] | None:
     return read_reference(text)
 
 
-def _thin(trajectory: Any, extras: dict[str, Any], every: int) -> tuple[Any, dict[str, Any]]:
-    """Every ``every``-th sample, the last one always kept."""
-    import dataclasses
-
-    import numpy as np
-
-    rows = np.unique(np.r_[np.arange(0, trajectory.t.size, every), trajectory.t.size - 1])
-    thin = dataclasses.replace(
-        trajectory, t=trajectory.t[rows], q=trajectory.q[rows], qdot=trajectory.qdot[rows]
-    )
-    return thin, {name: np.asarray(v)[rows] for name, v in extras.items()}
-
-
 def handler(args: argparse.Namespace) -> int:
     """Run ``view``; prints the file written."""
-    from mecatrail.present.viewer import write_page  # lazy: matplotlib only when drawing
+    from mecatrail.present.viewer import thin, write_page  # lazy: matplotlib when drawing
 
     if Path(args.output).suffix.lower() not in (".html", ".htm"):
         raise MecatrailError(f"--output: {args.output!r} must end in .html", field="--output")
@@ -142,7 +129,7 @@ def handler(args: argparse.Namespace) -> int:
             allowed="1, 2, 3, ...",
         )
     if args.every > 1:
-        trajectory, extras = _thin(trajectory, extras, args.every)
+        trajectory, extras = thin(trajectory, extras, args.every)
     path = write_page(
         trajectory,
         args.output,

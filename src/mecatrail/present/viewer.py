@@ -26,6 +26,7 @@ page exposes ``window.mecatrail.seek(t)``, ``window.mecatrail.state()`` and the 
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import json
 import math
@@ -112,6 +113,21 @@ def _finite(name: str, t: np.ndarray, values: np.ndarray) -> None:
             value=float(values[k]),
             allowed="finite numbers",
         )
+
+
+def thin(
+    trajectory: Trajectory,
+    extras: Mapping[str, Sequence[float] | np.ndarray] | None,
+    every: int,
+) -> tuple[Trajectory, dict[str, np.ndarray]]:
+    """Every ``every``-th sample of ``trajectory`` and of ``extras``, the last one always
+    kept (a smaller page for a long run)."""
+    n = trajectory.t.size
+    rows = np.unique(np.r_[np.arange(0, n, max(int(every), 1)), n - 1]) if n else np.arange(0)
+    thinned = dataclasses.replace(
+        trajectory, t=trajectory.t[rows], q=trajectory.q[rows], qdot=trajectory.qdot[rows]
+    )
+    return thinned, {name: np.asarray(v)[rows] for name, v in (extras or {}).items()}
 
 
 def _default_plots(trajectory: Trajectory) -> list[str]:
@@ -386,9 +402,20 @@ def iframe(page: str, height: int = 900) -> str:
     )
 
 
-def embed(trajectory: Trajectory, *, height: int = 900, **options: object) -> str:
-    """The viewer of ``trajectory`` in an ``<iframe srcdoc>`` (:func:`iframe`); ``options``
-    are those of :func:`render`."""
+#: At most this many samples go into a notebook's viewer (about 0.5 MB per 1,000 samples
+#: of a three-trailer train); a longer run is thinned evenly (:func:`thin`).
+NOTEBOOK_SAMPLES = 20_000
+
+
+def embed(
+    trajectory: Trajectory, *, height: int = 900, max_samples: int | None = None, **options: object
+) -> str:
+    """The viewer of ``trajectory`` in an ``<iframe srcdoc>`` (:func:`iframe`), with at
+    most ``max_samples`` samples (default: all); ``options`` are those of :func:`render`."""
+    if max_samples is not None and trajectory.t.size > max_samples:
+        every = -(-trajectory.t.size // max(max_samples - 1, 1))
+        extras = options.pop("extras", None)
+        trajectory, options["extras"] = thin(trajectory, extras, every)  # type: ignore[arg-type]
     return iframe(render(trajectory, **options), height)  # type: ignore[arg-type]
 
 

@@ -185,7 +185,8 @@ class Trajectory:
         return view(self, **options)
 
     def _repr_html_(self) -> str:
-        """Jupyter shows a trajectory as the viewer, in an ``<iframe srcdoc>``."""
-        from mecatrail.present.viewer import embed
+        """Jupyter shows a trajectory as the viewer, in an ``<iframe srcdoc>`` (a run longer
+        than :data:`mecatrail.present.viewer.NOTEBOOK_SAMPLES` samples is thinned evenly)."""
+        from mecatrail.present.viewer import NOTEBOOK_SAMPLES, embed
 
-        return embed(self)
+        return embed(self, max_samples=NOTEBOOK_SAMPLES)
