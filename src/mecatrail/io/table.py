@@ -17,7 +17,6 @@ read as the reference path too. The file is hostile until checked: every mistake
 
 from __future__ import annotations
 
-import io
 import json
 import math
 from dataclasses import dataclass, field
@@ -27,6 +26,14 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.io.columns import (
+    checked_columns,
+    csv_columns,
+    json_columns,
+    parquet_columns,
+    read_reference,
+    table_error,
+)
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import PRESETS, preset
 from mecatrail.model.scenario import Scenario
@@ -64,110 +71,6 @@ class Table:
     path: Path | None = None
 
 
-def _error(path: Path, message: str, **fields: Any) -> MecatrailError:
-    return MecatrailError(f"table {str(path)!r}: {message}", source=str(path), **fields)
-
-
-def _csv(path: Path, text: str) -> dict[str, np.ndarray]:
-    lines = text.splitlines()
-    if not lines or not lines[0].strip():
-        raise _error(path, "is empty (no header, no rows)", field="header", allowed="t,...")
-    header = [name.strip() for name in lines[0].split(",")]
-    body = [(n, line) for n, line in enumerate(lines[1:], start=2) if line.strip()]
-    if not body:
-        raise _error(path, "is empty (a header and no rows)", field="rows", value=0)
-    try:
-        values = np.loadtxt(io.StringIO("\n".join(line for _, line in body)), delimiter=",")
-        values = values.reshape(len(body), -1)
-    except ValueError:
-        values = None
-    if values is None or values.shape[1] != len(header):
-        for n, line in body:
-            cells = line.split(",")
-            if len(cells) != len(header):
-                raise _error(
-                    path,
-                    f"line {n} has {len(cells)} cells for {len(header)} columns",
-                    field="row",
-                    line=n,
-                    value=len(cells),
-                )
-            for k, cell in enumerate(cells):
-                try:
-                    float(cell)
-                except ValueError:
-                    raise _error(
-                        path,
-                        f"line {n}, column {header[k]!r}: {cell.strip()!r} is not a number",
-                        field=header[k],
-                        value=cell.strip(),
-                        line=n,
-                        column=k + 1,
-                        allowed="a number",
-                    ) from None
-        raise _error(path, "could not be read as numbers")  # pragma: no cover
-    return _columns(path, header, list(values.T))
-
-
-def _columns(path: Path, names: list[str], arrays: list[Any]) -> dict[str, np.ndarray]:
-    result: dict[str, np.ndarray] = {}
-    for name, array in zip(names, arrays, strict=True):
-        if not isinstance(name, str) or not name:
-            raise _error(path, f"column name {name!r} is not a name", field="header")
-        if name in result:
-            raise _error(path, f"column {name!r} appears twice", field=name)
-        try:
-            result[name] = np.asarray(array, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise _error(
-                path, f"column {name!r} holds values that are not numbers", field=name
-            ) from None
-    sizes = {a.size for a in result.values()}
-    if len(sizes) > 1:
-        raise _error(path, f"columns have different lengths {sorted(sizes)}", field="columns")
-    if not result or sizes == {0}:
-        raise _error(path, "is empty (no rows)", field="rows", value=0)
-    return result
-
-
-def _json(path: Path, text: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    if not text.strip():
-        raise _error(path, "is empty", field="rows", value=0)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise MecatrailError(
-            f"table {str(path)!r}: line {exc.lineno}, column {exc.colno}: {exc.msg}",
-            source=str(path),
-            line=exc.lineno,
-            column=exc.colno,
-        ) from None
-    if not isinstance(data, dict) or not isinstance(data.get("columns"), dict):
-        raise _error(
-            path,
-            'must be an object with "columns": {name: [values]} (as simulate writes it)',
-            field="columns",
-        )
-    columns = data["columns"]
-    return _columns(path, list(columns), list(columns.values())), data
-
-
-def _parquet(path: Path) -> dict[str, np.ndarray]:
-    try:
-        import pyarrow.parquet as pq
-    except ImportError:  # pragma: no cover - pyarrow is in the view extra
-        raise _error(
-            path, "reading Parquet needs pyarrow (pip install 'mecatrail[view]')"
-        ) from None
-    try:
-        table = pq.read_table(path)
-    except Exception as exc:  # pyarrow raises its own types for broken files
-        raise _error(path, f"is not a readable Parquet file ({exc})") from None
-    return _columns(
-        path, list(table.column_names), [c.to_numpy(zero_copy_only=False) for c in table.columns]
-    )
-
-
 def _sidecar(path: Path) -> tuple[dict[str, Any], Path | None]:
     meta = path.with_name(path.name.rsplit(".", 1)[0] + ".meta.json")
     if not meta.is_file():
@@ -195,7 +98,7 @@ def _train(
         return given
     name = given if given is not None else meta.get("train")
     if name is None or name == "":
-        raise _error(
+        raise table_error(
             path,
             "does not name its train (missing geometry); give the train "
             f"(--train PRESET_OR_FILE: {', '.join(PRESETS)} or a .toml file)",
@@ -203,7 +106,7 @@ def _train(
             allowed="a preset or a train file",
         )
     if not isinstance(name, str):
-        raise _error(path, f"train {name!r} is not a preset name or a file", field="train")
+        raise table_error(path, f"train {name!r} is not a preset name or a file", field="train")
     if name in PRESETS:
         train = preset(name).train
     elif name.endswith(".toml") or "/" in name:
@@ -211,10 +114,10 @@ def _train(
 
         file = Path(name) if given is not None or Path(name).is_absolute() else base / name
         if not file.is_file():
-            raise _error(path, f"train file {str(file)!r} does not exist", field="train")
+            raise table_error(path, f"train file {str(file)!r} does not exist", field="train")
         train = read(file).train
     elif given is None:
-        raise _error(
+        raise table_error(
             path,
             f"names the train {name!r}, which is not a preset; give its train file "
             "(--train FILE.toml)",
@@ -227,7 +130,9 @@ def _train(
     parameters = meta.get("parameters") if given is None else None
     if parameters:
         if not isinstance(parameters, dict):
-            raise _error(path, "parameters must be an object {name: value}", field="parameters")
+            raise table_error(
+                path, "parameters must be an object {name: value}", field="parameters"
+            )
         train = train.with_parameters(parameters)
     return train
 
@@ -236,7 +141,7 @@ def _limit(path: Path, value: Any) -> float | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-        raise _error(
+        raise table_error(
             path,
             f"hitch_limit {value!r} must be a positive angle [rad]",
             field="hitch_limit",
@@ -244,7 +149,7 @@ def _limit(path: Path, value: Any) -> float | None:
             allowed="a positive number [rad]",
         )
     if not math.isfinite(value):
-        raise _error(path, f"hitch_limit {value!r} is not finite", field="hitch_limit")
+        raise table_error(path, f"hitch_limit {value!r} is not finite", field="hitch_limit")
     return float(value)
 
 
@@ -273,27 +178,27 @@ def read_table(path: str | Path, train: Train | Scenario | str | None = None) ->
     """
     file = Path(path)
     if not file.exists():
-        raise _error(file, "does not exist", field="path", value=str(file))
+        raise table_error(file, "does not exist", field="path", value=str(file))
     if not file.is_file():
-        raise _error(file, "is not a file", field="path", value=str(file))
+        raise table_error(file, "is not a file", field="path", value=str(file))
     suffix = file.suffix.lower()
     if suffix not in SUFFIXES:
-        raise _error(
+        raise table_error(
             file, f"has suffix {suffix or 'none'!r}", field="path", allowed=", ".join(SUFFIXES)
         )
     meta, meta_path = _sidecar(file)
     base = (meta_path or file).parent
     if suffix == ".parquet":
-        columns = _parquet(file)
+        columns = parquet_columns(file)
     else:
         try:
             text = file.read_text(encoding="utf-8")
         except UnicodeDecodeError:
-            raise _error(file, "is not UTF-8 text", field="path") from None
+            raise table_error(file, "is not UTF-8 text", field="path") from None
         if suffix == ".csv":
-            columns = _csv(file, text)
+            columns = csv_columns(file, text)
         else:
-            columns, top = _json(file, text)
+            columns, top = json_columns(file, text)
             meta = {k: top[k] for k in ("train", "parameters", "reference", "hitch_limit")
                     if k in top} | meta  # fmt: skip
     geometry = _train(file, train, meta, base)
@@ -304,13 +209,13 @@ def _assemble(
     file: Path, train: Train, columns: dict[str, np.ndarray], meta: dict[str, Any]
 ) -> Table:
     if "t" not in columns:
-        raise _error(file, "has no column 't'", field="t", allowed="t, then the coordinates")
+        raise table_error(file, "has no column 't'", field="t", allowed="t, then the coordinates")
     wanted = [*train.coordinates, *train.rates]
     missing = [n for n in wanted if n not in columns]
     if missing:
         found = [n for n in wanted if n in columns]
         what = "are not a train's" if not found else f"are not those of {train.name or 'the train'}"
-        raise _error(
+        raise table_error(
             file,
             f"columns {what}: missing {', '.join(missing[:8])}"
             + (f" and {len(missing) - 8} more" if len(missing) > 8 else ""),
@@ -320,7 +225,7 @@ def _assemble(
         )
     foreign = [n for n in columns if n + "_dot" in columns and n not in train.coordinates]
     if foreign:
-        raise _error(
+        raise table_error(
             file,
             f"columns {', '.join(foreign)} (with their rates) are coordinates, but not of "
             f"{train.name or 'the train'}; is it the right train?",
@@ -333,7 +238,7 @@ def _assemble(
         bad = ~np.isfinite(values)
         if bad.any():
             k = int(np.argmax(bad))
-            raise _error(
+            raise table_error(
                 file,
                 f"row {k + 1}, column {name!r}: {values[k]} is not a finite number",
                 field=name,
@@ -343,7 +248,7 @@ def _assemble(
     steps = np.diff(t)
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0)) + 1
-        raise _error(
+        raise table_error(
             file,
             f"row {k + 1}: t = {t[k]:g} s does not increase (after {t[k - 1]:g} s)",
             field="t",
@@ -359,31 +264,12 @@ def _assemble(
     ref = meta.get("reference")
     if ref is not None:
         if not (isinstance(ref, dict) and "x" in ref and "y" in ref):
-            raise _error(file, 'reference must be {"x": [...], "y": [...]}', field="reference")
-        arrays = _columns(file, ["x", "y"], [ref["x"], ref["y"]])
+            raise table_error(file, 'reference must be {"x": [...], "y": [...]}', field="reference")
+        arrays = checked_columns(file, ["x", "y"], [ref["x"], ref["y"]])
         reference = (arrays["x"], arrays["y"])
     limit = _limit(file, meta.get("hitch_limit"))
     trajectory = Trajectory(train, t, q, qdot, info={"source": str(file)})
     return Table(trajectory, extras, reference, limit, file)
 
 
-def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """A reference path from a CSV file with columns ``x`` and ``y`` [m] (the waypoint
-    format of ``mecatrail follow``), checked like any table."""
-    file = Path(path)
-    if not file.is_file():
-        raise _error(file, "is not a file", field="reference", value=str(file))
-    columns = _csv(file, file.read_text(encoding="utf-8"))
-    if "x" not in columns or "y" not in columns:
-        raise _error(
-            file,
-            f"needs columns x and y (has {', '.join(columns)})",
-            field="reference",
-            allowed="x, y",
-        )
-    for name in ("x", "y"):
-        bad = ~np.isfinite(columns[name])
-        if bad.any():
-            k = int(np.argmax(bad))
-            raise _error(file, f"row {k + 1}, column {name!r} is not finite", field=name)
-    return columns["x"], columns["y"]
+__all__ = ["REFERENCE_COLUMNS", "SUFFIXES", "Table", "read_reference", "read_table"]
