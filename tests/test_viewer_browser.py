@@ -220,6 +220,9 @@ def test_play_pause_keyboard_and_slider(opened, trajectory):
     assert 0.05 < t < 3.0  # about 0.4 s of motion at 1x
     page.wait_for_timeout(200)
     assert float(page.get_attribute("#mecatrail", "data-t")) == t  # paused
+    page.locator(".mt-play").click()  # the button, then space: pause (not a second click)
+    page.keyboard.press("Space")
+    assert not page.evaluate("window.mecatrail.playing()")
     page.evaluate("window.mecatrail.seek(1.0)")
     page.keyboard.press("ArrowRight")
     assert float(page.get_attribute("#mecatrail", "data-t")) == trajectory.t[21]

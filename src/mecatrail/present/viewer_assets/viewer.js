@@ -127,7 +127,7 @@
   });
 
   // ---- top view: camera ----------------------------------------------------------------------
-  var cam = { x: 0, y: 0, s: 100, follow: false };
+  var cam = { x: 0, y: 0, s: 100, follow: false, moved: false };
   var size = { w: 10, h: 10, dpr: 1 };
   function bounds() {
     var x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
@@ -150,6 +150,7 @@
     cam.y = (box0[2] + box0[3]) / 2;
     cam.s = Math.min(size.w / (box0[1] - box0[0]), size.h / (box0[3] - box0[2]));
     cam.follow = false;
+    cam.moved = false;
   }
   function sx(x) { return size.w / 2 + (x - cam.x) * cam.s; }
   function sy(y) { return size.h / 2 - (y - cam.y) * cam.s; }
@@ -157,6 +158,7 @@
     if (px === undefined) { px = size.w / 2; py = size.h / 2; }
     var wx = cam.x + (px - size.w / 2) / cam.s, wy = cam.y - (py - size.h / 2) / cam.s;
     cam.s = Math.max(1e-3, Math.min(1e6, cam.s * factor));
+    cam.moved = true;
     cam.x = wx - (px - size.w / 2) / cam.s;
     cam.y = wy + (py - size.h / 2) / cam.s;
   }
@@ -164,6 +166,7 @@
   top.addEventListener("pointerdown", function (e) {
     drag = { x: e.clientX, y: e.clientY };
     cam.follow = false;
+    cam.moved = true;
     top.setPointerCapture(e.pointerId);
   });
   top.addEventListener("pointermove", function (e) {
@@ -442,7 +445,7 @@
     size.w = Math.max(50, r.width); size.h = Math.max(50, r.height);
     top.width = Math.round(size.w * size.dpr); top.height = Math.round(size.h * size.dpr);
     top.style.width = size.w + "px"; top.style.height = size.h + "px";
-    if (first) fit();
+    if (first || !cam.moved) fit();
     plots.forEach(function (p) {
       p.w = Math.max(100, plotsBox.clientWidth - 2); p.h = 150;
       p.canvas.width = Math.round(p.w * size.dpr); p.canvas.height = Math.round(p.h * size.dpr);
@@ -514,6 +517,13 @@
     if (handled) e.preventDefault();
   });
 
+  // after a click, buttons and boxes give the focus back, so that space means play/pause
+  root.addEventListener("click", function (e) {
+    var target = e.target;
+    if (target.tagName === "BUTTON" || (target.tagName === "INPUT" && target.type === "checkbox")) {
+      target.blur();
+    }
+  });
   window.addEventListener("resize", function () { resize(); render(); });
   buildPlots();
   setTime(t0);
