@@ -2,7 +2,7 @@ r"""What the viewer draws, as data: the train's outlines from its geometry, the 
 the names, units and plot choices, checked.
 
 Each body's outline, wheels and roller stripes come from
-:func:`mecatrail.present.plotting.shapes` in the body's frame (xi forward, eta left); the
+:func:`mecatrail.present.topview.shapes` in the body's frame (xi forward, eta left); the
 page places them at :math:`(x, y)` turned by the body's heading, a trailer's heading being
 :math:`\chi = \psi + \sum_k \alpha_k` (eq. 24). The hitch joint Q lies ``b_front`` behind
 the front body's reference point (eq. 23). The samples go into the page as float64, so
@@ -21,7 +21,9 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import WheelKind
-from mecatrail.present.plotting import COLORS, body_names, shapes, unit
+from mecatrail.present.plotting import unit
+from mecatrail.present.style import COLORS
+from mecatrail.present.topview import body_names, shapes
 from mecatrail.simulation.trajectory import Trajectory
 
 #: Colours of the time plots' curves, in order.
