@@ -238,6 +238,48 @@ def test_play_pause_keyboard_and_slider(opened, trajectory):
     assert opened.errors == []
 
 
+def test_pan_and_zoom(opened):
+    page = opened.page
+    canvas = page.locator(".mt-view canvas")
+    box = canvas.bounding_box()
+    assert box is not None
+    scale = page.evaluate("window.mecatrail.scale()")
+    origin = page.evaluate("window.mecatrail.project(0, 0)")
+    page.mouse.move(box["x"] + 200, box["y"] + 150)
+    page.mouse.wheel(0, -300)  # zoom in about the pointer
+    page.wait_for_timeout(100)
+    assert page.evaluate("window.mecatrail.scale()") > 1.3 * scale
+    zoomed = page.evaluate("window.mecatrail.scale()")
+    before = page.evaluate("window.mecatrail.project(0, 0)")
+    page.mouse.move(box["x"] + 300, box["y"] + 300)
+    page.mouse.down()
+    page.mouse.move(box["x"] + 340, box["y"] + 270, steps=4)
+    page.mouse.up()
+    after = page.evaluate("window.mecatrail.project(0, 0)")
+    assert abs(after[0] - before[0] - 40) < 1e-6 and abs(after[1] - before[1] + 30) < 1e-6
+    assert page.evaluate("window.mecatrail.scale()") == zoomed  # a pan does not zoom
+    page.locator(".mt-fit").click()
+    assert page.evaluate("window.mecatrail.scale()") == scale
+    assert page.evaluate("window.mecatrail.project(0, 0)") == origin
+    assert opened.errors == []
+
+
+def test_plot_cursor_follows_the_slider(opened, trajectory):
+    """The dark cursor line of a plot sits at the current time (margins 56 px left, 12 px
+    right) and moves with it."""
+    page = opened.page
+    plot = page.locator("canvas.mt-plot").first
+    width = plot.bounding_box()["width"]
+    for t in (1.0, 4.5):
+        page.evaluate("t => window.mecatrail.seek(t)", t)
+        image = np.asarray(Image.open(io.BytesIO(plot.screenshot())).convert("L"), dtype=int)
+        scale = image.shape[1] / width
+        x = 56 + t / 6.0 * (width - 68)
+        rows = slice(int(30 * scale), int(120 * scale))
+        darkest = int(np.argmin(image[rows].mean(axis=0)))
+        assert abs(darkest / scale - x) < 2.5, (t, darkest / scale, x)
+
+
 def test_speed_changes_playback(opened):
     page = opened.page
     page.select_option(".mt-speed", "10")
