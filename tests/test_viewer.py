@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.table import read_table
+from mecatrail.io.readback import read_table
 from mecatrail.present.viewer import Page, embed, render, spec, view
 from mecatrail.simulation.simulator import simulate
 

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
-    from mecatrail.io.table import read_table
+    from mecatrail.io.readback import read_table
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -112,7 +112,7 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
-    "read_table": "mecatrail.io.table",
+    "read_table": "mecatrail.io.readback",
     "view": "mecatrail.present.viewer",
 }  # fmt: skip
 

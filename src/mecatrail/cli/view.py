@@ -78,7 +78,7 @@ def register(subparsers: Any) -> None:
 def _reference(text: str | None) -> tuple[Any, Any] | None:
     if text is None:
         return None
-    from mecatrail.io.table import read_reference
+    from mecatrail.io.readback import read_reference
 
     return read_reference(text)
 
@@ -105,7 +105,7 @@ def handler(args: argparse.Namespace) -> int:
                 field=given[0],
             )
         from mecatrail.cli.common import load_source
-        from mecatrail.io.table import read_table
+        from mecatrail.io.readback import read_table
 
         train = load_source(args.train) if args.train is not None else None
         table = read_table(args.source, train)
