@@ -45,6 +45,13 @@ def register(subparsers: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_motion_options(parser)
+    for action in parser._actions:  # the shared positional takes tables here too
+        if action.dest == "source":
+            action.metavar = "SOURCE"
+            action.help = (
+                "a preset or train file (.toml), simulated; or a table (.csv, .json, .parquet) "
+                "written by a mecatrail command"
+            )
     parser.add_argument(
         "--train",
         metavar="PRESET_OR_FILE",
