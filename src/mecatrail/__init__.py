@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from mecatrail.analysis.report import Analysis, Integral, analyze
     from mecatrail.constraints.derive import Constraints, derive
     from mecatrail.core.errors import MecatrailError
+    from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
     from mecatrail.io.readback import read_table
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
@@ -50,6 +51,8 @@ if TYPE_CHECKING:
     from mecatrail.simulation.batch import BatchResult, simulate_batch
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
+    from mecatrail.validation.compare import validate
+    from mecatrail.validation.options import PhysicsOptions
 
 __all__ = [
     "PRESETS",
@@ -60,9 +63,13 @@ __all__ = [
     "Hitch",
     "Integral",
     "Kinematics",
+    "LogOptions",
     "MecatrailError",
+    "Odometry",
     "Parameter",
+    "PhysicsOptions",
     "Scenario",
+    "SlipReport",
     "Train",
     "Trajectory",
     "Wheel",
@@ -71,6 +78,7 @@ __all__ = [
     "conventional",
     "derive",
     "mecanum",
+    "odometry",
     "omni",
     "parts",
     "preset",
@@ -80,6 +88,7 @@ __all__ = [
     "simulate_batch",
     "solve",
     "twist",
+    "validate",
     "view",
     "wheel_rates",
     "write",
@@ -112,6 +121,9 @@ _LAZY = {
     "read": "mecatrail.io.trainfile",
     "write": "mecatrail.io.trainfile",
     "Trajectory": "mecatrail.simulation.trajectory",
+    "PhysicsOptions": "mecatrail.validation.options",
+    "validate": "mecatrail.validation.compare",
+    **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
     "read_table": "mecatrail.io.readback",
     "view": "mecatrail.present.viewer",
 }  # fmt: skip

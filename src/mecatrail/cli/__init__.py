@@ -17,7 +17,10 @@ from mecatrail.core.errors import MecatrailError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
-    "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench", "view",
+    "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench",
+    "validate",
+    "odometry",
+    "view",
 )  # fmt: skip
 
 
