@@ -21,6 +21,7 @@ COMMANDS: tuple[str, ...] = (
     "dynamics", "torques",
     "validate",
     "odometry",
+    "view",
 )  # fmt: skip
 
 
