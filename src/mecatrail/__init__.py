@@ -45,6 +45,8 @@ if TYPE_CHECKING:
         omni,
     )
     from mecatrail.model.presets import PRESETS, Scenario, preset
+    from mecatrail.motion.follow import follow
+    from mecatrail.motion.tracking import Tracker
     from mecatrail.simulation.batch import BatchResult, simulate_batch
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
@@ -61,6 +63,7 @@ __all__ = [
     "MecatrailError",
     "Parameter",
     "Scenario",
+    "Tracker",
     "Train",
     "Trajectory",
     "Wheel",
@@ -68,6 +71,7 @@ __all__ = [
     "analyze",
     "conventional",
     "derive",
+    "follow",
     "mecanum",
     "omni",
     "parts",
@@ -98,6 +102,8 @@ _LAZY = {
         "mecatrail.model.geometry",
     ),
     "twist": "mecatrail.analysis.body",
+    "follow": "mecatrail.motion.follow",
+    "Tracker": "mecatrail.motion.tracking",
     "wheel_rates": "mecatrail.analysis.body",
     "Kinematics": "mecatrail.analysis.kinematics",
     "solve": "mecatrail.analysis.kinematics",

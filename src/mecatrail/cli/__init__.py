@@ -18,6 +18,7 @@ from mecatrail.core.errors import MecatrailError
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
     "analyze", "equations", "preset", "simulate", "figures", "animate", "sweep", "bench",
+    "follow",
 )  # fmt: skip
 
 

@@ -133,7 +133,8 @@ def atan2(y: Jet, x: Jet, value: np.ndarray | None = None) -> Jet:
     order = min(x.order, y.order)
     x, y = x.truncate(order), y.truncate(order)
     rate = (x.truncate(order - 1) * y.d() - y.truncate(order - 1) * x.d()) / (
-        x.truncate(order - 1) * x.truncate(order - 1) + y.truncate(order - 1) * y.truncate(order - 1)
+        x.truncate(order - 1) * x.truncate(order - 1)
+        + y.truncate(order - 1) * y.truncate(order - 1)
     )
     theta0 = np.arctan2(y.c[0], x.c[0]) if value is None else value
     return rate.integral(theta0)

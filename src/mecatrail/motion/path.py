@@ -61,7 +61,7 @@ class Path:
 
     def jets(self, t: np.ndarray, order: int) -> dict[str, Jet]:
         """Jets of every coordinate at the times ``t``."""
-        return {n: f(np.asarray(t, dtype=float), order) for n, f in zip(self.names, self.functions)}
+        return {n: f(np.asarray(t, dtype=float), order) for n, f in zip(self.names, self.functions, strict=True)}
 
 
 def _expression(text: object, field: str) -> Derivatives:
@@ -183,9 +183,7 @@ def waypoint_path(points: np.ndarray, speed: float, names: tuple[str, str]) -> P
     fine = np.linspace(0.0, u[-1], max(2001, 200 * len(pts)))
     velocity = first.derivative()(fine)
     speed_u = np.hypot(*velocity.T)
-    length = np.concatenate(
-        [[0.0], np.cumsum(0.5 * (speed_u[1:] + speed_u[:-1]) * np.diff(fine))]
-    )
+    length = np.concatenate([[0.0], np.cumsum(0.5 * (speed_u[1:] + speed_u[:-1]) * np.diff(fine))])
     spline = make_interp_spline(length, first(fine), k=degree)
     total = float(length[-1])
     derivatives = [spline.derivative(k) if k else spline for k in range(degree + 1)]

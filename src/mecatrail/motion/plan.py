@@ -130,9 +130,7 @@ class Timing:
     rate: np.ndarray
 
 
-def retime(
-    reference: Reference, train: Train, limit: float, dt: float, t_end: float
-) -> Timing:
+def retime(reference: Reference, train: Train, limit: float, dt: float, t_end: float) -> Timing:
     """The slowest-needed retiming of ``reference`` over ``[0, t_end]`` (see module doc)."""
     if not (math.isfinite(limit) and limit > 0):
         raise MecatrailError(

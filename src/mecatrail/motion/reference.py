@@ -212,7 +212,7 @@ class Reference:
         V = np.zeros_like(P)
         theta = np.zeros((nb, t.size))
         omega = np.zeros_like(theta)
-        bodies, stop = self._tail(t)
+        bodies, _ = self._tail(t)
         for k, (px, py, th) in bodies.items():
             P[k] = np.stack([px.c[0], py.c[0]], axis=-1)
             V[k] = np.stack([px.derivative(1), py.derivative(1)], axis=-1)

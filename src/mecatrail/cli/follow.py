@@ -1,0 +1,106 @@
+"""``mecatrail follow``: drive the wheels so that the last trailer follows a path.
+
+::
+
+    mecatrail follow PRESET_OR_FILE (--path NAME=EXPR ... | --waypoints FILE.csv --speed V)
+        [--path alpha=EXPR | --path psi=EXPR] [--reverse] [--initial NAME=VALUE ...]
+        [--feedback] [--hitch-limit RAD] [--wheel-limit RAD_PER_S] [--slow-down]
+        [--t-end T] [--dt DT] --output FILE.csv
+
+The table has the columns of ``mecatrail simulate`` (``t``, every coordinate, every rate),
+then ``x_ref``, ``y_ref``: the reference of the followed point (the last trailer's axle
+centre) at that time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from mecatrail.cli.common import add_source, load_source
+from mecatrail.cli.simulate import number, pairs
+from mecatrail.core.errors import MecatrailError
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``follow`` subcommand."""
+    parser = subparsers.add_parser(
+        "follow",
+        help="wheel rates that make the trailer follow a path (exact plan or closed loop)",
+        description=__doc__.split("\n\n")[0] if __doc__ else None,
+    )
+    add_source(parser)
+    parser.add_argument(
+        "--path",
+        action="append",
+        metavar="NAME=EXPR",
+        help="the last trailer's axle centre as functions of t (x_S=0.3*t, y_S=0.5*sin(t)); "
+        "also psi=EXPR or alpha=EXPR for an omnidirectional lead",
+    )
+    parser.add_argument("--waypoints", metavar="FILE.csv", help="CSV with columns x, y [m]")
+    parser.add_argument("--speed", type=float, metavar="V", help="speed along waypoints [m/s]")
+    parser.add_argument("--reverse", action="store_true", help="the trailer leads (backing up)")
+    parser.add_argument(
+        "--initial",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a start coordinate off the reference, e.g. y_C=0.2 (then simulated)",
+    )
+    parser.add_argument("--feedback", action="store_true", help="closed-loop LQR tracking")
+    parser.add_argument("--hitch-limit", metavar="RAD", help="|alpha| limit [rad], e.g. pi/3")
+    parser.add_argument("--wheel-limit", metavar="RAD_PER_S", help="|phi_dot| limit [rad/s]")
+    parser.add_argument(
+        "--slow-down", action="store_true", help="retime the path to keep the wheel limit"
+    )
+    parser.add_argument("--t-end", metavar="T", help="duration [s]")
+    parser.add_argument("--dt", default="0.01", metavar="DT", help="sampling interval [s]")
+    parser.add_argument(
+        "--output", "-o", required=True, metavar="FILE", help="table to write (.csv or .json)"
+    )
+    parser.set_defaults(handler=handler)
+
+
+def _optional(text: str | None, field: str) -> float | None:
+    return None if text is None else number(text, field)
+
+
+def handler(args: argparse.Namespace) -> int:
+    """Run ``follow``."""
+    from mecatrail.motion.follow import follow, table  # lazy: keeps the CLI's start-up light
+
+    suffix = Path(args.output).suffix.lower()
+    if suffix not in (".csv", ".json"):
+        raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
+    if args.waypoints is None and not args.path:
+        raise MecatrailError("follow: give --path NAME=EXPR (x and y) or --waypoints FILE.csv")
+    if args.speed is not None and args.waypoints is None:
+        raise MecatrailError("--speed: only with --waypoints (a --path sets its own speed)")
+    initial = {k: number(v, f"--initial {k}") for k, v in pairs(args.initial, "--initial").items()}
+    traj = follow(
+        load_source(args.source),
+        pairs(args.path, "--path"),
+        waypoints=args.waypoints,
+        speed=args.speed,
+        reverse=args.reverse,
+        initial=initial,
+        feedback=args.feedback,
+        hitch_limit=_optional(args.hitch_limit, "--hitch-limit"),
+        wheel_limit=_optional(args.wheel_limit, "--wheel-limit"),
+        slow_down=args.slow_down,
+        t_end=_optional(args.t_end, "--t-end"),
+        dt=float(number(args.dt, "--dt")),
+    )
+    columns, values = table(traj)
+    if suffix == ".json":
+        data = {
+            "train": traj.train.name,
+            "independent": list(traj.independent),
+            "columns": {name: values[:, j].tolist() for j, name in enumerate(columns)},
+        }
+        Path(args.output).write_text(json.dumps(data, indent=1))
+    else:
+        lines = [",".join(columns)] + [",".join(map(repr, row)) for row in values.tolist()]
+        Path(args.output).write_text("\n".join(lines) + "\n")
+    return 0

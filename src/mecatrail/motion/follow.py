@@ -1,0 +1,219 @@
+r"""``follow``: drive a train so that its last trailer's axle centre follows a path.
+
+Without feedback and from the reference's own start, the result is the exact plan
+(:mod:`mecatrail.motion.plan`): flat trains get it algebraically from the path's
+derivatives, others from the hitch ODEs integrated in their stable direction. With
+``feedback`` (or from an ``initial`` offset) the train is simulated in closed loop
+(:mod:`mecatrail.motion.tracking`) or, with ``feedback=False``, open loop on the plan's
+inputs -- which, in reverse, shows the instability the tracker removes.
+
+The reference of the followed point is kept in ``trajectory.info["reference"]`` (``(N, 2)``
+array, the columns ``x_ref``, ``y_ref`` of ``mecatrail follow``'s table).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path as FilePath
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.model.source import Source, as_scenario
+from mecatrail.motion.flatness import Structure, structure
+from mecatrail.motion.path import Path, expression_path, read_waypoints, waypoint_path
+from mecatrail.motion.plan import (
+    check_hitch,
+    check_wheels,
+    independent_of,
+    retime,
+    trajectory,
+)
+from mecatrail.motion.reference import Reference
+from mecatrail.motion.tracking import Tracker, track
+from mecatrail.simulation.simulator import sample_times
+from mecatrail.simulation.trajectory import Trajectory
+
+#: Extra columns of a follow table, after the rates.
+REFERENCE_COLUMNS = ("x_ref", "y_ref")
+
+
+def _path(
+    st: Structure,
+    path: Mapping[str, object] | None,
+    waypoints: ArrayLike | str | FilePath | None,
+    speed: float | None,
+) -> Path:
+    train = st.train
+    items = dict(path or {})
+    followed = st.followed
+    extras = (train.bodies[0].heading, train.hitches[0].angle)
+    allowed = (*followed, *extras)
+    for name in items:
+        if name not in allowed:
+            raise unknown_name("path coordinate", name, allowed)
+    given_extra = [n for n in items if n in extras]
+    if given_extra and not st.omnidirectional:
+        raise MecatrailError(
+            f"path {given_extra[0]}: only an omnidirectional lead has its heading free (a flat "
+            f"output); {train.bodies[0].name} of {train.name or 'this train'} cannot be "
+            f"given {given_extra[0]}",
+            field="path",
+            value=given_extra[0],
+            allowed=", ".join(followed),
+        )
+    if len(given_extra) > 1:
+        raise MecatrailError(
+            f"path: give {extras[0]} or {extras[1]}, not both",
+            field="path",
+            value=given_extra,
+            allowed=f"one of {', '.join(extras)}",
+        )
+    if waypoints is not None:
+        if any(n in items for n in followed):
+            raise MecatrailError(
+                f"path: {', '.join(followed)} come from the waypoints; do not give them too",
+                field="path",
+            )
+        if speed is None:
+            raise MecatrailError("waypoints: need a speed [m/s]", field="speed")
+        points = (
+            read_waypoints(waypoints)
+            if isinstance(waypoints, str | FilePath)
+            else np.asarray(waypoints, dtype=float)
+        )
+        base = waypoint_path(points, float(speed), followed)
+        if not given_extra:
+            return base
+        extra = expression_path({given_extra[0]: items[given_extra[0]]})
+        names = (*base.names, *extra.names)
+        return Path(names, base.functions + extra.functions, base.t_end, base.text)
+    missing = [n for n in followed if n not in items]
+    if missing:
+        raise MecatrailError(
+            f"path: too few coordinates: {', '.join(missing)} missing (the path is the last "
+            f"trailer's axle centre {', '.join(followed)}; or give waypoints)",
+            field="path",
+            value=sorted(items),
+            allowed=f"{', '.join(followed)} (and optionally {' or '.join(extras)})",
+        )
+    return expression_path({n: items[n] for n in (*followed, *given_extra)})
+
+
+def follow(
+    source: Source,
+    path: Mapping[str, object] | None = None,
+    *,
+    waypoints: ArrayLike | str | FilePath | None = None,
+    speed: float | None = None,
+    reverse: bool = False,
+    initial: Mapping[str, float] | None = None,
+    feedback: bool | Tracker = False,
+    hitch_limit: float | None = None,
+    wheel_limit: float | None = None,
+    slow_down: bool = False,
+    t_end: float | None = None,
+    dt: float = 0.01,
+    parameters: Mapping[str, float] | None = None,
+) -> Trajectory:
+    r"""Drive ``source`` so that its last trailer's axle centre follows a path.
+
+    Parameters
+    ----------
+    source
+        A preset name, a scenario or a train with at least one trailer.
+    path
+        ``{"x_S": "0.3*t", "y_S": "0.5*sin(0.4*t)"}``: the followed point (the last
+        trailer's ``x_S<k>``, ``y_S<k>``) as expressions in ``t``; optionally ``psi`` or the
+        first hitch angle as well (omnidirectional leads only; default hitch angle 0).
+    waypoints, speed
+        Instead of ``x``, ``y`` expressions: points ``(n, 2)`` or a CSV file with columns
+        ``x, y`` [m], followed at ``speed`` [m/s] along a quintic spline.
+    reverse
+        The trailer leads: its heading points against its travel (backing into a bay).
+    initial
+        Start coordinates that differ from the reference's (``{"y_C": 0.2}``); then the
+        train is simulated from there, with or without feedback.
+    feedback
+        ``True`` (default weights) or a :class:`Tracker`: closed loop; ``False``: the plan,
+        or open loop on its inputs from ``initial``.
+    hitch_limit, wheel_limit
+        :math:`\alpha_{max}` [rad] for every hitch and :math:`\dot\varphi_{max}` [rad/s] for
+        the lead body's wheels; a reference beyond them is refused with the first time.
+    slow_down
+        Retime the reference (same path, slower) so that ``wheel_limit`` holds.
+    t_end, dt
+        Duration (default: the waypoints' length over the speed, else the scenario's) and
+        sampling interval [s].
+    parameters
+        Parameter values to change.
+
+    Returns
+    -------
+    Trajectory
+        ``t``, every coordinate, every rate; ``info["reference"]`` the followed point's
+        reference at the sample times.
+
+    Examples
+    --------
+    >>> traj = follow("four-mecanum-trailer", {"x_S": "0.2*t", "y_S": "0"}, t_end=1.0)
+    >>> round(float(traj["x_S"][-1]), 9), round(float(traj["alpha"][-1]), 9)
+    (0.2, 0.0)
+    """
+    scenario = as_scenario(source, "follow")
+    train = scenario.train
+    if parameters:
+        train = train.with_parameters(dict(parameters))
+    st = structure(train)
+    reference_path = _path(st, path, waypoints, speed)
+    horizon = t_end if t_end is not None else reference_path.t_end or scenario.t_end
+    horizon = float(horizon)
+    times = sample_times(horizon, dt)
+    if slow_down and wheel_limit is None:
+        raise MecatrailError("slow_down: needs a wheel limit", field="slow_down")
+    for name, limit in (("hitch_limit", hitch_limit), ("wheel_limit", wheel_limit)):
+        if limit is not None and not (math.isfinite(limit) and limit > 0):
+            raise MecatrailError(
+                f"{name}: {limit!r} must be positive", field=name, value=limit, allowed="> 0"
+            )
+    reference = Reference(st, reference_path, horizon, reverse)
+    independent = independent_of(train, scenario.independent)
+    info: dict[str, Any] = {"path": reference_path.text, "reverse": reverse, "flatness": st.why}
+    if slow_down and wheel_limit is not None:
+        timing = retime(reference, train, wheel_limit, dt, horizon)
+        states = reference.at(timing.tau)
+        plan = trajectory(train, states, independent, info, timing.rate, timing.t)
+        info["retimed"] = f"{horizon:g} s -> {timing.t[-1]:g} s"
+    else:
+        plan = trajectory(train, reference.at(times), independent, info)
+    check_hitch(plan, hitch_limit)
+    check_wheels(plan, wheel_limit)
+    followed = np.column_stack([plan[n] for n in st.followed])
+    if feedback is False and not initial:
+        result = plan
+    else:
+        tracker = (
+            None
+            if feedback is False
+            else (feedback if isinstance(feedback, Tracker) else Tracker())
+        )
+        result = track(plan, dict(initial or {}), tracker, wheel_limit=wheel_limit)
+        result.info.update(info)
+        if tracker is not None:
+            check_hitch(result, hitch_limit)
+    if not (np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.qdot))):
+        raise MecatrailError("follow: the motion is not finite")  # pragma: no cover
+    result.info["reference"] = followed
+    return result
+
+
+def table(traj: Trajectory) -> tuple[tuple[str, ...], np.ndarray]:
+    """Columns and values of a follow table: :attr:`Trajectory.columns`, then ``x_ref``,
+    ``y_ref`` (the followed point's reference) when the trajectory has one."""
+    reference = traj.info.get("reference")
+    if reference is None:
+        return traj.columns, traj.table()
+    return (*traj.columns, *REFERENCE_COLUMNS), np.column_stack([traj.table(), reference])

@@ -1,0 +1,243 @@
+r"""Closed-loop tracking of a reference by any train: a gain-scheduled LQR on the kinematics.
+
+The method is the linear-quadratic tracker about a feasible reference of Ljungqvist, Evestedt,
+Axehill, Cirillo and Pettersson, *A path planning and path-following control framework for a
+general 2-trailer with a car-like tractor*, J. Field Robotics 36 (2019), arXiv:1904.01651,
+Sec. 6, applied to the time-parametrized reference and to any train mecatrail derives. With
+the reduced state :math:`z` (lead body ``x, y``, heading, every hitch angle; trailer positions
+follow from the hitch closures, wheel angles do not enter :math:`G`) and the independent
+velocities :math:`u`:
+
+.. math::
+    \dot z = G_z(z)\,u,\qquad
+    \delta\dot z \approx A(t)\,\delta z + B(t)\,\delta u,\quad
+    A = \frac{\partial (G_z u_{ref})}{\partial z}\Big|_{ref},\ B = G_z(z_{ref}),
+
+    u = u_{ref}(t) - K(t)\,(z - z_{ref}(t)),\qquad
+    K = R^{-1}B^TP,\quad A^TP + PA - PBR^{-1}B^TP + W = 0,
+
+:math:`W = w_S\,J^TJ + w_z I`, :math:`J = \partial S/\partial z` (the followed point),
+:math:`R = w_u I`, all in the reference's frame (:func:`_schedule`). :math:`K` is found every
+``update`` seconds along the reference (frozen-time Riccati,
+:func:`scipy.linalg.solve_continuous_are`) and interpolated linearly.
+
+Guarantee: along a reference of constant curvature and speed (a line, a circle) the error
+dynamics in the reference's frame are time-invariant, so the LQR makes the reference locally
+exponentially stable, forwards and in reverse, whenever :math:`(A, B)` is stabilizable (it is
+for every train here while the reference moves). For slowly varying references the same
+holds by the frozen-time argument; far from the reference, or where the reference stops
+(:math:`(A, B)` loses stabilizability; the last gain is held), nothing is guaranteed: the
+test runs say how far it reaches.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import sympy as sp
+from scipy.integrate import solve_ivp
+from scipy.interpolate import make_interp_spline
+
+from mecatrail.analysis.kinematics import solve
+from mecatrail.constraints.derive import Constraints
+from mecatrail.core.errors import MecatrailError
+from mecatrail.core.symbols import symbol
+from mecatrail.model.geometry import Train
+from mecatrail.simulation.initial import initial_state
+from mecatrail.simulation.simulator import numeric
+from mecatrail.simulation.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class Tracker:
+    """The tracker's weights (its gains follow from them by the Riccati equation).
+
+    Attributes
+    ----------
+    followed
+        :math:`w_S`, weight of the followed point's position error [1/m^2].
+    state
+        :math:`w_z`, weight of each reduced coordinate's error [1/m^2, 1/rad^2].
+    effort
+        :math:`w_u`, weight of the inputs' deviation [s^2/rad^2 or s^2/m^2].
+    update
+        Spacing of the gain schedule along the reference [s].
+    """
+
+    followed: float = 100.0
+    state: float = 1.0
+    effort: float = 1e-3
+    update: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name in ("followed", "state", "effort", "update"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise MecatrailError(
+                    f"tracker {name}: {value!r} must be a positive number",
+                    field=name,
+                    value=value,
+                    allowed="> 0",
+                )
+
+
+def _reduced(train: Train) -> list[str]:
+    return [*train.bodies[0].position, train.bodies[0].heading, *(h.angle for h in train.hitches)]
+
+
+def _wrap(x: np.ndarray) -> np.ndarray:
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+def track(
+    reference: Trajectory,
+    initial: dict[str, float],
+    tracker: Tracker | None,
+    *,
+    wheel_limit: float | None = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> Trajectory:
+    """Drive ``reference.train`` from ``initial`` along ``reference`` (a feasible plan).
+
+    ``tracker=None`` drives open loop (the reference's inputs only). ``initial``: coordinates
+    that differ from the reference's start (trailer positions follow from the hitches).
+    ``wheel_limit`` saturates independent wheel rates at that value [rad/s].
+    """
+    train = reference.train
+    names = reference.independent
+    kinematics = solve(train, names)
+    nk = numeric(kinematics)
+    p = np.array([train.parameter_values[n] for n in nk.parameters])
+    coords = list(train.coordinates)
+    zi = [coords.index(n) for n in _reduced(train)]
+    angles = np.array([n not in train.bodies[0].position for n in _reduced(train)])
+    ui = [coords.index(n[: -len("_dot")]) for n in names]
+    clip = np.array([wheel_limit is not None and n[:-4] in _wheels(train) for n in names])
+
+    t_ref = reference.t
+    z_ref = make_interp_spline(t_ref, reference.q[:, zi], k=3)
+    u_ref = make_interp_spline(t_ref, reference.qdot[:, ui], k=3)
+    start = reference.at(0)
+    start.update(initial)
+    trailers = {n for body in train.bodies[1:] for n in body.position}
+    for name in list(start):
+        if name in trailers and name not in initial:
+            del start[name]
+    q0 = initial_state(kinematics.constraints, start)
+    position = _position_function(kinematics.constraints)
+    gains = _schedule(reference, tracker, nk, p, zi, ui, position) if tracker else None
+    nz = len(zi)
+
+    def control(t: float, q: np.ndarray) -> np.ndarray:
+        u = u_ref(t)
+        if gains is not None:
+            times, table = gains
+            zr = z_ref(t)
+            e = q[zi] - zr
+            e[angles] = _wrap(e[angles])
+            u = u - _interp(times, table, t) @ (_frame(float(zr[2]), nz) @ e)
+        if wheel_limit is not None:
+            u = np.where(clip, np.clip(u, -wheel_limit, wheel_limit), u)
+        return np.asarray(u, dtype=float)
+
+    def rhs(t: float, q: np.ndarray) -> np.ndarray:
+        return nk.qdot(q, control(t, q), p)
+
+    result = solve_ivp(
+        rhs, (0.0, float(t_ref[-1])), q0, method="DOP853", t_eval=t_ref, rtol=rtol, atol=atol
+    )
+    if result.status != 0 or result.y.shape[1] != t_ref.size:
+        raise MecatrailError(f"tracking: the integrator stopped: {result.message}")
+    q = result.y.T
+    qdot = np.array([rhs(t, x) for t, x in zip(result.t, q, strict=True)])
+    info: dict[str, Any] = {"method": "DOP853", "rtol": rtol, "atol": atol}
+    info["feedback"] = "LQR" if tracker else "none"
+    return Trajectory(train, result.t, q, qdot, names, info)
+
+
+def _wheels(train: Train) -> set[str]:
+    return {w.name for w in train.wheels}
+
+
+def _interp(times: np.ndarray, table: np.ndarray, t: float) -> np.ndarray:
+    k = int(np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2))
+    w = min(max((t - times[k]) / (times[k + 1] - times[k]), 0.0), 1.0)
+    return np.asarray((1 - w) * table[k] + w * table[k + 1])
+
+
+def _position_function(constraints: Constraints) -> Any:
+    """The followed point's position as a function of the full coordinates (eq. 23)."""
+    train = constraints.train
+    hitched = constraints.hitched_positions
+    values = {symbol(p.name): p.value for p in train.parameters}
+    target = [hitched[symbol(n)].subs(values) for n in train.bodies[-1].position]
+    return sp.lambdify([list(constraints.coordinates)], target, modules="numpy")
+
+
+def _frame(psi: float, nz: int) -> np.ndarray:
+    r""":math:`T = \operatorname{diag}(R(\psi)^T, I)`: lead position errors in the
+    reference's frame, angle errors as they are."""
+    c, s = math.cos(psi), math.sin(psi)
+    t = np.eye(nz)
+    t[:2, :2] = [[c, s], [-s, c]]
+    return t
+
+
+def _schedule(
+    reference: Trajectory,
+    tracker: Tracker,
+    nk: Any,
+    p: np.ndarray,
+    zi: list[int],
+    ui: list[int],
+    position: Any,
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""Gains :math:`K_b` on the errors in the reference's frame, :math:`e_b = T e`, whose
+    linearization :math:`A_b = TAT^T + \operatorname{diag}(-\omega J, 0)`, :math:`B_b = TB`
+    is constant along lines and circles; a gain is reused while :math:`(A_b, B_b)` changes by
+    less than 1e-3 (relative), so those cost one Riccati solve."""
+    t_end = float(reference.t[-1])
+    times = np.linspace(0.0, t_end, max(2, math.ceil(t_end / tracker.update) + 1))
+    q_of = make_interp_spline(reference.t, reference.q, k=3)
+    qdot_of = make_interp_spline(reference.t, reference.qdot, k=3)
+    nz, m = len(zi), len(ui)
+    table = np.zeros((times.size, m, nz))
+    last = np.zeros((m, nz))
+    solved: tuple[np.ndarray, np.ndarray] | None = None
+    h = 1e-6
+    spin = np.zeros((nz, nz))
+    for k, t in enumerate(times):
+        q, qdot = q_of(t), qdot_of(t)
+        u = qdot[ui]
+        a = np.zeros((nz, nz))
+        jac = np.zeros((2, nz))
+        for j, index in enumerate(zi):
+            plus, minus = q.copy(), q.copy()
+            plus[index] += h
+            minus[index] -= h
+            a[:, j] = (nk.qdot(plus, u, p)[zi] - nk.qdot(minus, u, p)[zi]) / (2 * h)
+            jac[:, j] = (np.array(position(plus)) - np.array(position(minus))) / (2 * h)
+        frame = _frame(float(q[zi[2]]), nz)
+        spin[:2, :2] = [[0.0, qdot[zi[2]]], [-qdot[zi[2]], 0.0]]
+        a_b = frame @ a @ frame.T + spin
+        b_b = frame @ nk.G(q, p)[zi]
+        scale = 1.0 + np.abs(a_b).max() + np.abs(b_b).max()
+        if solved is None or (
+            np.abs(a_b - solved[0]).max() + np.abs(b_b - solved[1]).max() > 1e-3 * scale
+        ):
+            jac_b = jac @ frame.T
+            w = tracker.followed * jac_b.T @ jac_b + tracker.state * np.eye(nz)
+            r = tracker.effort * np.eye(m)
+            try:
+                x = scipy.linalg.solve_continuous_are(a_b, b_b, w, r)
+                last = np.linalg.solve(r, b_b.T @ x)
+                solved = (a_b, b_b)
+            except (np.linalg.LinAlgError, ValueError):
+                pass  # not stabilizable here (the reference stops): hold the last gain
+        table[k] = last
+    return times, table
