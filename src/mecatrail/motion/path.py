@@ -61,7 +61,8 @@ class Path:
 
     def jets(self, t: np.ndarray, order: int) -> dict[str, Jet]:
         """Jets of every coordinate at the times ``t``."""
-        return {n: f(np.asarray(t, dtype=float), order) for n, f in zip(self.names, self.functions, strict=True)}
+        times = np.asarray(t, dtype=float)
+        return {n: f(times, order) for n, f in zip(self.names, self.functions, strict=True)}
 
 
 def _expression(text: object, field: str) -> Derivatives:
