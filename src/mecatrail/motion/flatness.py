@@ -32,6 +32,7 @@ from mecatrail.analysis.body import body_map
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
+from mecatrail.model.source import Source, as_train
 
 _ZERO = 1e-12
 
@@ -101,8 +102,8 @@ def _value(expr: object, values: dict[object, float]) -> float:
     return float(np.float64(expr.subs(values)))  # type: ignore[attr-defined]
 
 
-def structure(train: Train) -> Structure:
-    """The :class:`Structure` of ``train``.
+def structure(source: Source) -> Structure:
+    """The :class:`Structure` of ``source`` (a train, a scenario or a preset name).
 
     Raises
     ------
@@ -110,6 +111,7 @@ def structure(train: Train) -> Structure:
         If the train has no trailer, or a trailer's reference point is not on an axle that
         forbids sideways motion (then its heading does not follow from its path).
     """
+    train = as_train(source)
     if not train.hitches:
         raise MecatrailError(
             f"train {train.name!r}: has no trailer; follow needs a trailer to follow with",

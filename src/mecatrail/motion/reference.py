@@ -13,7 +13,10 @@ against its travel). On-axle hitches repeat the first step with :math:`Q` for :m
 the omnidirectional lead takes :math:`\psi(t)` (or :math:`\psi = \chi - \alpha(t)`, default
 :math:`\alpha = 0`). All of this is evaluated on jets (exact derivatives). Where the followed
 point stops (:math:`|\dot S| \le 10^{-9}` of its top speed) its heading is held at its last
-value and its rates are zero, never a division by zero.
+value and its rates are zero, never a division by zero; the heading is continued modulo
+:math:`\pi` (the axle's line, not the direction of travel), so a path that stops and comes
+back (``x_S = sin(t)``) keeps the trailer's heading and switches between forwards and reverse
+there.
 
 An off-axle hitch behind a body that cannot move sideways makes its heading obey
 :math:`\dot\theta = -e^\perp(\theta)\cdot\dot Q/b`, with :math:`e^\perp = (-\sin, \cos)`.
@@ -71,7 +74,7 @@ def _heading(px: Jet, py: Jet, sign: float, where: str) -> Jet:
     c = theta.c.copy()
     last = np.maximum.accumulate(np.where(moving, np.arange(moving.size), -1))
     last = np.where(last < 0, int(np.argmax(moving)), last)
-    c[0] = np.unwrap(c[0][last])
+    c[0] = np.unwrap(c[0][last], period=np.pi)  # the axle's line is continuous through a stop
     c[1:, ~moving] = 0.0
     return Jet(c)
 
