@@ -24,6 +24,7 @@ angle rate.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -246,12 +247,16 @@ def _finite(values: np.ndarray, field: str) -> np.ndarray:
     return values
 
 
-def body_map(source: Source, body: int = 0) -> BodyMap:
+def body_map(
+    source: Source, body: int = 0, parameters: Mapping[str, float] | None = None
+) -> BodyMap:
     """The numeric twist-rates map of body ``body`` at the train's parameter values
-    (``source``: a train, a scenario or a preset name)."""
+    (``source``: a train, a scenario or a preset name), or at ``parameters`` where given:
+    the rows are derived once per geometry, whatever the values."""
     train = as_train(source)
     rows = body_rows(train, body)
-    values = {symbol(p.name): p.value for p in train.parameters}
+    given = dict(parameters or {})
+    values = {symbol(p.name): given.get(p.name, p.value) for p in train.parameters}
     a = np.array(rows.A.subs(values).evalf(), dtype=float).reshape(len(rows.labels), 3)
     c = np.array([float(sp.sympify(x).subs(values)) for x in rows.c])
     return BodyMap(rows, a, c, np.array(rows.wheel_of_row, dtype=int))

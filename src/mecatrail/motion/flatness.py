@@ -102,8 +102,9 @@ def _value(expr: object, values: dict[object, float]) -> float:
     return float(np.float64(expr.subs(values)))  # type: ignore[attr-defined]
 
 
-def structure(source: Source) -> Structure:
-    """The :class:`Structure` of ``source`` (a train, a scenario or a preset name).
+def structure(source: Source, base: Train | None = None) -> Structure:
+    """The :class:`Structure` of ``source`` (a train, a scenario or a preset name);
+    ``base``: the same geometry with other parameter values, whose derivation to reuse.
 
     Raises
     ------
@@ -119,7 +120,8 @@ def structure(source: Source) -> Structure:
             value=train.name,
             allowed="a train with at least one trailer",
         )
-    maps = [body_map(train, k) for k in range(len(train.bodies))]
+    given = train.parameter_values
+    maps = [body_map(base or train, k, given) for k in range(len(train.bodies))]
     for k, m in enumerate(maps[1:], start=1):
         fixed = m.A[m.c == 0]
         ok = len(fixed) > 0 and np.allclose(fixed[:, [0, 2]], 0.0) and np.all(fixed[:, 1] != 0)

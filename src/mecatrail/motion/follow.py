@@ -164,10 +164,9 @@ def follow(
     (0.2, 0.0)
     """
     scenario = as_scenario(source, "follow")
-    train = scenario.train
-    if parameters:
-        train = train.with_parameters(dict(parameters))
-    st = structure(train)
+    base = scenario.train
+    train = base.with_parameters(dict(parameters)) if parameters else base
+    st = structure(train, base)
     reference_path = _path(st, path, waypoints, speed)
     horizon = t_end if t_end is not None else reference_path.t_end or scenario.t_end
     horizon = float(horizon)
@@ -180,15 +179,15 @@ def follow(
                 f"{name}: {limit!r} must be positive", field=name, value=limit, allowed="> 0"
             )
     reference = Reference(st, reference_path, horizon, reverse)
-    independent = independent_of(train, scenario.independent)
+    independent = independent_of(base, scenario.independent)
     info: dict[str, Any] = {"path": reference_path.text, "reverse": reverse, "flatness": st.why}
     if slow_down and wheel_limit is not None:
-        timing = retime(reference, train, wheel_limit, dt, horizon)
+        timing = retime(reference, train, wheel_limit, dt, horizon, base)
         states = reference.at(timing.tau)
-        plan = trajectory(train, states, independent, info, timing.rate, timing.t)
+        plan = trajectory(train, states, independent, info, timing.rate, timing.t, base)
         info["retimed"] = f"{horizon:g} s -> {timing.t[-1]:g} s"
     else:
-        plan = trajectory(train, reference.at(times), independent, info)
+        plan = trajectory(train, reference.at(times), independent, info, base=base)
     check_hitch(plan, hitch_limit)
     check_wheels(plan, wheel_limit)
     followed = np.column_stack([plan[n] for n in st.followed])
@@ -200,7 +199,7 @@ def follow(
             if feedback is False
             else (feedback if isinstance(feedback, Tracker) else Tracker())
         )
-        result = track(plan, dict(initial or {}), tracker, wheel_limit=wheel_limit)
+        result = track(plan, dict(initial or {}), tracker, wheel_limit=wheel_limit, base=base)
         result.info.update(info)
         if tracker is not None:
             check_hitch(result, hitch_limit)

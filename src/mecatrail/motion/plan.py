@@ -47,11 +47,14 @@ def trajectory(
     info: dict[str, Any] | None = None,
     rate_scale: np.ndarray | None = None,
     times: np.ndarray | None = None,
+    base: Train | None = None,
 ) -> Trajectory:
     """The :class:`Trajectory` of ``states``; for a retimed reference ``times`` are the new
-    sample times and ``rate_scale`` (per sample) multiplies every rate."""
+    sample times and ``rate_scale`` (per sample) multiplies every rate; ``base``: the geometry
+    whose derivation to reuse (``train`` with other parameter values)."""
     t = states.t if times is None else times
     scale = np.ones(t.size) if rate_scale is None else rate_scale
+    values_of = train.parameter_values
     values: dict[str, np.ndarray] = {}
     rates: dict[str, np.ndarray] = {}
     for k, body in enumerate(train.bodies):
@@ -59,7 +62,7 @@ def trajectory(
         c, s = np.cos(th), np.sin(th)
         vx, vy = states.V[k, :, 0], states.V[k, :, 1]
         twist = np.stack([c * vx + s * vy, -s * vx + c * vy, states.omega[k]], axis=-1)
-        wheels = body_map(train, k).wheel_rates(twist * scale[:, None])
+        wheels = body_map(base or train, k, values_of).wheel_rates(twist * scale[:, None])
         for (x, y), p, v in [(body.position, states.P[k], states.V[k])]:
             values[x], values[y] = p[:, 0], p[:, 1]
             rates[x], rates[y] = v[:, 0] * scale, v[:, 1] * scale
@@ -130,14 +133,21 @@ class Timing:
     rate: np.ndarray
 
 
-def retime(reference: Reference, train: Train, limit: float, dt: float, t_end: float) -> Timing:
+def retime(
+    reference: Reference,
+    train: Train,
+    limit: float,
+    dt: float,
+    t_end: float,
+    base: Train | None = None,
+) -> Timing:
     """The slowest-needed retiming of ``reference`` over ``[0, t_end]`` (see module doc)."""
     if not (math.isfinite(limit) and limit > 0):
         raise MecatrailError(
             f"wheel limit: {limit!r} rad/s must be positive", field="wheel_limit", value=limit
         )
     grid = np.linspace(0.0, t_end, max(4001, int(t_end / min(dt, 0.005)) + 1))
-    probe = trajectory(train, reference.at(grid), ())
+    probe = trajectory(train, reference.at(grid), (), base=base)
     lead = np.column_stack([probe[w.name + "_dot"] for w in train.bodies[0].wheels])
     slow = np.maximum(1.0, np.abs(lead).max(axis=1) / (limit * _MARGIN))
     spline = make_interp_spline(grid, slow, k=1)

@@ -32,6 +32,7 @@ test runs say how far it reaches.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -99,6 +100,7 @@ def track(
     tracker: Tracker | None,
     *,
     wheel_limit: float | None = None,
+    base: Train | None = None,
     rtol: float = 1e-9,
     atol: float = 1e-11,
 ) -> Trajectory:
@@ -106,11 +108,12 @@ def track(
 
     ``tracker=None`` drives open loop (the reference's inputs only). ``initial``: coordinates
     that differ from the reference's start (trailer positions follow from the hitches).
-    ``wheel_limit`` saturates independent wheel rates at that value [rad/s].
+    ``wheel_limit`` saturates independent wheel rates at that value [rad/s]. ``base``: the
+    geometry whose derivation to reuse (the train with other parameter values).
     """
     train = reference.train
     names = reference.independent
-    kinematics = solve(train, names)
+    kinematics = solve(base or train, names)
     nk = numeric(kinematics)
     p = np.array([train.parameter_values[n] for n in nk.parameters])
     coords = list(train.coordinates)
@@ -128,8 +131,9 @@ def track(
     for name in list(start):
         if name in trailers and name not in initial:
             del start[name]
-    q0 = initial_state(kinematics.constraints, start)
-    position = _position_function(kinematics.constraints)
+    constraints = dataclasses.replace(kinematics.constraints, train=train)
+    q0 = initial_state(constraints, start)
+    position = _position_function(kinematics.constraints, train)
     gains = _schedule(reference, tracker, nk, p, zi, ui, position) if tracker else None
     nz = len(zi)
 
@@ -170,9 +174,9 @@ def _interp(times: np.ndarray, table: np.ndarray, t: float) -> np.ndarray:
     return np.asarray((1 - w) * table[k] + w * table[k + 1])
 
 
-def _position_function(constraints: Constraints) -> Any:
-    """The followed point's position as a function of the full coordinates (eq. 23)."""
-    train = constraints.train
+def _position_function(constraints: Constraints, train: Train) -> Any:
+    """The followed point's position as a function of the full coordinates (eq. 23), at
+    ``train``'s parameter values."""
     hitched = constraints.hitched_positions
     values = {symbol(p.name): p.value for p in train.parameters}
     target = [hitched[symbol(n)].subs(values) for n in train.bodies[-1].position]
