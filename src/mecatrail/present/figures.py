@@ -6,7 +6,10 @@
 * Figs. 8-10: the four-wheel Mecanum robot and trailer (preset ``four-mecanum-trailer``,
   wheel rates 5, 10, 15 rad/s, :math:`\\psi(0) = \\pi/4`, :math:`\\alpha(0) = \\pi/2`).
 
-Each example also gets a top view of the robot's and the trailer's paths.
+Each example also gets a top view of the robot's and the trailer's paths. Beyond the paper,
+``top-reverse-parking`` shows the differential-drive robot backing its trailer into a bay
+under closed-loop tracking (:func:`mecatrail.motion.follow.follow`, from a 0.1 m offset):
+the reference path, the train at several times, and the hitch angle against its limit.
 """
 
 from __future__ import annotations
@@ -15,7 +18,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.motion.follow import follow
 from mecatrail.present.plotting import extent, plot_top_view, plot_trajectory, style
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
@@ -97,8 +103,61 @@ FIGURES: tuple[Figure, ...] = (
         (),
         "Top view: four-wheel Mecanum robot and trailer (Figs. 8-10)",
     ),
+    Figure(
+        "top-reverse-parking",
+        "differential-trailer",
+        ("alpha",),
+        "Reverse parking: the trailer backed into a bay (closed loop)",
+    ),
 )
 """Every figure :func:`write_figures` writes, in order."""
+
+
+#: The parking manoeuvre: a line, a quarter circle of radius 1.5 m, into the bay [m].
+_ARC = np.radians(np.arange(90.0, 181.0, 15.0))
+PARKING_WAYPOINTS = np.vstack(
+    [
+        [[4.0, 0.0], [3.0, 0.0], [2.25, 0.0]],
+        np.column_stack([1.5 + 1.5 * np.cos(_ARC), -1.5 + 1.5 * np.sin(_ARC)]),
+        [[0.0, -2.25], [0.0, -3.0], [0.0, -3.5]],
+    ]
+)
+PARKING_HITCH_LIMIT = 1.0
+"""Hitch-angle limit of the parking figure [rad]."""
+
+
+def parking(dt: float = 0.01) -> Trajectory:
+    """The reverse parking run of ``top-reverse-parking``: waypoints at 0.2 m/s, the robot
+    starting 0.1 m to the side, LQR tracking."""
+    start = follow("differential-trailer", waypoints=PARKING_WAYPOINTS, speed=0.2, reverse=True,
+                   t_end=0.1, dt=0.05).at(0)  # fmt: skip
+    return follow(
+        "differential-trailer",
+        waypoints=PARKING_WAYPOINTS,
+        speed=0.2,
+        reverse=True,
+        initial={"y_C": start["y_C"] + 0.1},
+        feedback=True,
+        hitch_limit=PARKING_HITCH_LIMIT,
+        dt=dt,
+    )
+
+
+def _draw_parking(trajectory: Trajectory) -> tuple[object, object]:
+    import matplotlib.pyplot as plt
+
+    fig, (top, hitch) = plt.subplots(
+        2, 1, figsize=(6.0, 8.0), gridspec_kw={"height_ratios": [2.2, 1.0]}
+    )
+    plot_top_view(trajectory, top, snapshots=5)
+    reference = trajectory.info["reference"]
+    top.plot(reference[:, 0], reference[:, 1], "k--", lw=1.0, label="reference", zorder=1)
+    top.legend(loc="best")
+    plot_trajectory(trajectory, ["alpha"], hitch)
+    for sign in (1, -1):
+        hitch.axhline(sign * PARKING_HITCH_LIMIT, color="0.4", ls=":", lw=1.0)
+    hitch.text(0.01, 0.9, f"limit $\\pm${PARKING_HITCH_LIMIT:g} rad", transform=hitch.transAxes)
+    return fig, top
 
 
 def draw(figure: Figure, trajectory: Trajectory) -> object:
@@ -106,7 +165,9 @@ def draw(figure: Figure, trajectory: Trajectory) -> object:
     import matplotlib.pyplot as plt
 
     with style():
-        if figure.quantities:
+        if figure.name == "top-reverse-parking":
+            fig, ax = _draw_parking(trajectory)
+        elif figure.quantities:
             fig, ax = plt.subplots()
             plot_trajectory(trajectory, list(figure.quantities), ax)
         else:
@@ -114,8 +175,8 @@ def draw(figure: Figure, trajectory: Trajectory) -> object:
             ratio = min(height / width, 1.1)
             fig, ax = plt.subplots(figsize=(6.0, 6.0 * ratio + 0.9))
             plot_top_view(trajectory, ax)
-        ax.set_title(figure.caption, loc="left")
-        fig.tight_layout()
+        ax.set_title(figure.caption, loc="left")  # type: ignore[attr-defined]
+        fig.tight_layout()  # type: ignore[attr-defined]
     return fig
 
 
@@ -162,9 +223,10 @@ def write_figures(
     trajectories: dict[str, Trajectory] = {}
     written: list[Path] = []
     for figure in chosen:
-        if figure.preset not in trajectories:
-            trajectories[figure.preset] = simulate(figure.preset, dt=dt)
-        fig = draw(figure, trajectories[figure.preset])
+        key = figure.name if figure.name == "top-reverse-parking" else figure.preset
+        if key not in trajectories:
+            trajectories[key] = parking(dt) if key == figure.name else simulate(key, dt=dt)
+        fig = draw(figure, trajectories[key])
         for fmt in formats:
             path = directory / f"{figure.name}.{fmt}"
             fig.savefig(path, dpi=dpi)  # type: ignore[attr-defined]
