@@ -64,7 +64,7 @@ def test_forwards_and_omnidirectional_tracking() -> None:
         start = follow("four-mecanum-trailer", path, reverse=reverse, t_end=1.0).at(0)
         offset = {"y_C": start["y_C"] + 0.2, "psi": start["psi"] + 0.2}
         run = follow("four-mecanum-trailer", path, reverse=reverse, t_end=20.0, dt=0.05,
-                     initial=offset, feedback=Tracker(followed=200.0))  # fmt: skip
+                     initial=offset, feedback=True)  # fmt: skip
         error, travel = _errors(run, ("x_S", "y_S"))
         assert error[travel >= 3.0].max() <= 0.01
         assert max(residuals(run)) <= 1e-8

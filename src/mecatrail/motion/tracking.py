@@ -71,7 +71,7 @@ class Tracker:
 
     followed: float = 100.0
     state: float = 1.0
-    effort: float = 1e-3
+    effort: float = 1.0
     update: float = 0.05
 
     def __post_init__(self) -> None:
@@ -84,6 +84,10 @@ class Tracker:
                     value=value,
                     allowed="> 0",
                 )
+
+
+#: Right-hand-side evaluations after which a closed-loop run is refused as too stiff.
+_MAX_CALLS = 400_000
 
 
 def _reduced(train: Train) -> list[str]:
@@ -149,7 +153,18 @@ def track(
             u = np.where(clip, np.clip(u, -wheel_limit, wheel_limit), u)
         return np.asarray(u, dtype=float)
 
+    calls = [0]
+
     def rhs(t: float, q: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > _MAX_CALLS:
+            raise MecatrailError(
+                f"tracking: the closed loop needs ever smaller steps at t = {t:.6g} s (gains "
+                "too high for this offset?); raise the tracker's effort weight",
+                field="feedback",
+                value=t,
+                allowed="a tracker whose closed loop is not stiff",
+            )
         return nk.qdot(q, control(t, q), p)
 
     result = solve_ivp(
