@@ -254,11 +254,19 @@ def body_map(
     (``source``: a train, a scenario or a preset name), or at ``parameters`` where given:
     the rows are derived once per geometry, whatever the values."""
     train = as_train(source)
-    rows = body_rows(train, body)
     given = dict(parameters or {})
-    values = {symbol(p.name): given.get(p.name, p.value) for p in train.parameters}
+    values = tuple((p.name, given.get(p.name, p.value)) for p in train.parameters)
+    return _body_map(train, body, values)
+
+
+@lru_cache(maxsize=256)
+def _body_map(train: Train, body: int, parameters: tuple[tuple[str, float], ...]) -> BodyMap:
+    rows = body_rows(train, body)
+    values = {symbol(name): value for name, value in parameters}
     a = np.array(rows.A.subs(values).evalf(), dtype=float).reshape(len(rows.labels), 3)
     c = np.array([float(sp.sympify(x).subs(values)) for x in rows.c])
+    a.setflags(write=False)
+    c.setflags(write=False)
     return BodyMap(rows, a, c, np.array(rows.wheel_of_row, dtype=int))
 
 

@@ -20,6 +20,7 @@ import csv
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -65,6 +66,12 @@ class Path:
         return {n: f(times, order) for n, f in zip(self.names, self.functions, strict=True)}
 
 
+@lru_cache(maxsize=512)
+def _derivative(expr: sp.Expr, k: int) -> Callable[[np.ndarray], np.ndarray]:
+    """The ``k``-th time derivative of ``expr``, compiled to NumPy once per process."""
+    return sp.lambdify(_T, sp.diff(expr, _T, k) if k else expr, modules="numpy")
+
+
 def _expression(text: object, field: str) -> Derivatives:
     expr = parse_expression(text, ["t"], field) if not isinstance(text, sp.Basic) else text
     unknown = sorted(str(s) for s in sp.sympify(expr).free_symbols if s != _T)
@@ -75,12 +82,9 @@ def _expression(text: object, field: str) -> Derivatives:
             value=str(expr),
             allowed="an expression in t",
         )
-    cache: list[Callable[[np.ndarray], np.ndarray]] = []
 
     def jets(t: np.ndarray, order: int) -> Jet:
-        while len(cache) <= order:
-            derivative = sp.diff(expr, _T, len(cache)) if cache else sp.sympify(expr)
-            cache.append(sp.lambdify(_T, derivative, modules="numpy"))
+        cache = [_derivative(sp.sympify(expr), k) for k in range(order + 1)]
         with np.errstate(all="ignore"):
             values = [np.broadcast_to(np.asarray(f(t), dtype=float), t.shape) for f in cache]
         for k, v in enumerate(values[: order + 1]):

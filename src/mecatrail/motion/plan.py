@@ -73,17 +73,20 @@ def trajectory(
             alpha = np.unwrap((th - states.theta[k - 1] + np.pi) % (2 * np.pi) - np.pi)
             values[angle] = alpha
             rates[angle] = (states.omega[k] - states.omega[k - 1]) * scale
+        angles = _integral(t, wheels)
         for j, wheel in enumerate(body.wheels):
             rates[wheel.name] = wheels[:, j]
-            values[wheel.name] = _integral(t, wheels[:, j])
+            values[wheel.name] = angles[:, j]
     q = np.column_stack([values[n] for n in train.coordinates])
     qdot = np.column_stack([rates[n] for n in train.coordinates])
     return Trajectory(train, t, q, qdot, independent, dict(info or {}))
 
 
 def _integral(t: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """Integrals from 0 of the columns of ``rate`` ``(N, m)`` at the times ``t``."""
     if t.size < 6:
-        return np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))])
+        steps = 0.5 * (rate[1:] + rate[:-1]) * np.diff(t)[:, None]
+        return np.vstack([np.zeros((1, rate.shape[1])), np.cumsum(steps, axis=0)])
     return np.asarray(make_interp_spline(t, rate, k=5).antiderivative()(t))
 
 
