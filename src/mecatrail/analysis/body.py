@@ -87,7 +87,7 @@ def body_rows(train: Train, body: int = 0) -> BodyRows:
         )
     constraints = derive(train)
     part = train.bodies[body]
-    angle = part.heading if body == 0 else train.hitches[body - 1].angle
+    angle = train.own_angle(body)
     twist = (*constraints.quasi[2 * body : 2 * body + 2], rate(angle))
     wheels = tuple(w.name for w in part.wheels)
     labels, rows_a, rows_c, owner = [], [], [], []

@@ -34,7 +34,7 @@ from mecatrail.motion.plan import (
 )
 from mecatrail.motion.reference import Reference
 from mecatrail.motion.tracking import Tracker, track
-from mecatrail.simulation.simulator import sample_times
+from mecatrail.simulation.times import sample_times
 from mecatrail.simulation.trajectory import Trajectory
 
 #: Extra columns of a follow table, after the rates.
@@ -179,7 +179,7 @@ def follow(
                 f"{name}: {limit!r} must be positive", field=name, value=limit, allowed="> 0"
             )
     reference = Reference(st, reference_path, horizon, reverse)
-    independent = independent_of(base, scenario.independent)
+    independent = independent_of(base, scenario.drives)
     info: dict[str, Any] = {"path": reference_path.text, "reverse": reverse, "flatness": st.why}
     if slow_down and wheel_limit is not None:
         timing = retime(reference, train, wheel_limit, dt, horizon, base)

@@ -48,8 +48,8 @@ from mecatrail.constraints.derive import Constraints
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
+from mecatrail.numeric.evaluate import compiled as numeric
 from mecatrail.simulation.initial import initial_state
-from mecatrail.simulation.simulator import numeric
 from mecatrail.simulation.trajectory import Trajectory
 
 
