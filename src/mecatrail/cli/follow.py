@@ -94,9 +94,12 @@ def handler(args: argparse.Namespace) -> int:
     )
     columns, values = table(traj)
     if suffix == ".json":
+        info = {k: v for k, v in traj.info.items() if isinstance(v, str | int | float)}
         data = {
             "train": traj.train.name,
+            "parameters": traj.train.parameter_values,
             "independent": list(traj.independent),
+            "info": info,
             "columns": {name: values[:, j].tolist() for j, name in enumerate(columns)},
         }
         Path(args.output).write_text(json.dumps(data, indent=1))
