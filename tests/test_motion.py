@@ -12,6 +12,8 @@ from scipy.interpolate import make_interp_spline
 
 from constraint_check import residuals
 from mecatrail.core.errors import MecatrailError
+from mecatrail.model import parts
+from mecatrail.model.geometry import Hitch, Train
 from mecatrail.model.source import as_train
 from mecatrail.motion.flatness import structure
 from mecatrail.motion.follow import follow
@@ -181,3 +183,34 @@ def test_a_corner_in_the_waypoints_is_refused_with_where() -> None:
         follow(FOUR, waypoints=corner, speed=0.3)
     with pytest.raises(MecatrailError, match="trailer"):
         follow("four-mecanum", {"x_S": "t", "y_S": "0"})
+
+
+def _on_axle_chain(lead: str) -> Train:
+    """A lead body and two trailers, the second hitched on the first one's axle."""
+    body = (
+        parts.four_mecanum()
+        if lead == "mecanum"
+        else parts.axle("C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C")
+    )
+    first, second = parts.trailers(2)
+    front = first[0] if lead == "mecanum" else Hitch(0, "b_S1", "alpha1")
+    values = {"R_C": 0.05, "rho": 0.15, "l_C": 0.15, "delta": math.pi / 4, "b_C": 0.25}
+    values |= {"l_S1": 0.1, "R_S1": 0.03, "b_S1": 0.3, "l_S2": 0.1, "R_S2": 0.03, "b_S2": 0.3}
+    if lead != "mecanum":
+        values = {k: v for k, v in values.items() if k not in ("rho", "delta", "b_C")}
+    hitched = [(front, first[1]), (Hitch(0, "b_S2", "alpha2"), second[1])]
+    return parts.train(body, hitched, values, f"{lead}-on-axle-chain")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("lead", ["mecanum", "differential"])
+def test_on_axle_chains_are_flat_and_planned_exactly(lead: str) -> None:
+    train = _on_axle_chain(lead)
+    st = structure(train)
+    assert st.flat and [k.kind for k in st.links][1] == "on-axle"
+    path = {"x_S2": "0.3*t", "y_S2": "0.4*sin(0.3*t)"}
+    plan = follow(train, path, t_end=10.0, dt=0.01)
+    assert max(residuals(plan)) <= 1e-8
+    np.testing.assert_allclose(plan["y_S2"], 0.4 * np.sin(0.3 * plan.t), atol=1e-12)
+    run = simulate(train, _inputs(plan), initial=plan.at(0), t_end=10.0, dt=0.01)
+    assert np.hypot(run["x_S2"] - plan["x_S2"], run["y_S2"] - plan["y_S2"]).max() <= 1e-6
