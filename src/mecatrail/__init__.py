@@ -50,6 +50,8 @@ if TYPE_CHECKING:
         omni,
     )
     from mecatrail.model.presets import PRESETS, Scenario, preset
+    from mecatrail.motion.follow import follow
+    from mecatrail.motion.tracking import Tracker
     from mecatrail.present.viewer import view
     from mecatrail.simulation.batch import BatchResult, simulate_batch
     from mecatrail.simulation.dynamic import DynamicTrajectory, simulate_dynamics
@@ -77,6 +79,7 @@ __all__ = [
     "PhysicsOptions",
     "Scenario",
     "SlipReport",
+    "Tracker",
     "Train",
     "Trajectory",
     "Wheel",
@@ -85,6 +88,7 @@ __all__ = [
     "conventional",
     "derive",
     "derive_dynamics",
+    "follow",
     "inverse_dynamics",
     "mecanum",
     "odometry",
@@ -121,6 +125,8 @@ _LAZY = {
         "mecatrail.model.geometry",
     ),
     "twist": "mecatrail.analysis.body",
+    "follow": "mecatrail.motion.follow",
+    "Tracker": "mecatrail.motion.tracking",
     "wheel_rates": "mecatrail.analysis.body",
     "Kinematics": "mecatrail.analysis.kinematics",
     "solve": "mecatrail.analysis.kinematics",

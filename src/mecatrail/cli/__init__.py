@@ -22,6 +22,7 @@ COMMANDS: tuple[str, ...] = (
     "validate",
     "odometry",
     "view",
+    "follow",
 )  # fmt: skip
 
 
