@@ -33,7 +33,7 @@ import sympy as sp
 from numpy.typing import ArrayLike
 
 from mecatrail.analysis.rank import numeric_rank
-from mecatrail.constraints.derive import Constraints, derive
+from mecatrail.constraints.derive import derived
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import rate, symbol
 from mecatrail.model.geometry import Train
@@ -73,13 +73,6 @@ class BodyRows:
     A: sp.Matrix
     c: tuple[sp.Expr, ...]
     wheel_of_row: tuple[int, ...]
-
-
-@lru_cache(maxsize=64)
-def derived(train: Train) -> Constraints:
-    """The derived constraints of ``train`` (:func:`~mecatrail.constraints.derive.derive`),
-    memoized: body maps and odometry ask for them often."""
-    return derive(train)
 
 
 @lru_cache(maxsize=64)

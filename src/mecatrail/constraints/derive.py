@@ -13,7 +13,7 @@ of the hitch angles in front of it, eq. 24). Then
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import sympy as sp
 
@@ -207,6 +207,12 @@ def derive(train: Train) -> Constraints:
         rows=tuple(rows),
         closures=tuple(closures),
     )
+
+
+@lru_cache(maxsize=64)
+def derived(train: Train) -> Constraints:
+    """:func:`derive`, memoized per train: body maps and odometry ask for it often."""
+    return derive(train)
 
 
 def _hitch_rows(

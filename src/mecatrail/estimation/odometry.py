@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mecatrail.analysis.body import BodyMap, TwistFit, body_map, derived
+from mecatrail.analysis.body import BodyMap, TwistFit, body_map
+from mecatrail.constraints.derive import derived
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.estimation import se2

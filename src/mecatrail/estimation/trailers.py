@@ -27,8 +27,9 @@ import numba
 import numpy as np
 import sympy as sp
 
-from mecatrail.analysis.body import BodyMap, derived
+from mecatrail.analysis.body import BodyMap
 from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.constraints.derive import derived
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
