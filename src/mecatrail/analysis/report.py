@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from mecatrail.analysis import chaplygin
 from mecatrail.analysis.chaplygin import CRITERION, chaplygin_test
 from mecatrail.analysis.integrals import Integral, find_integrals
 from mecatrail.analysis.kinematics import Kinematics, solve
@@ -147,7 +148,9 @@ def analyze(
     """
     kin = solve(source, None if independent is None else tuple(independent))
     cap = MAX_ORDER if max_order is None else max_order
-    content = kin.train.fingerprint([str(u) for u in kin.independent]) | {"max_order": cap}
+    # the search limits are part of what the answer means
+    limits = {"max_order": cap, "max_choices": chaplygin.MAX_CHOICES}
+    content = kin.train.fingerprint([str(u) for u in kin.independent]) | limits
     key = digest_key(content, DERIVATION, "analysis")
     stored = load_pickle("analysis", key)
     if isinstance(stored, tuple) and len(stored) == 2 and isinstance(stored[0], Analysis):
