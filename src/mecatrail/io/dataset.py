@@ -133,6 +133,9 @@ def _parquet_dataset(
     except MecatrailError:
         raise
     except BaseException:
+        # count what is on disk: a part may be complete before its count was added
+        finished = {int(p.stem.split("-")[1]) for p in directory.glob("part-*.parquet")}
+        done = sum(b - a for a, b in the_plan.bounds(chunk) if a in finished)
         raise Interrupted(done, the_plan.samples, str(directory)) from None
     return Written(the_plan.samples, resumed, failed, first, str(directory))
 
