@@ -23,6 +23,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
+from mecatrail.validation.inertial import ModelMasses
 from mecatrail.validation.mjcf import mjcf, wheel_specs
 from mecatrail.validation.options import PhysicsOptions
 
@@ -59,6 +60,9 @@ class PhysicsModel:
         The compiled ``mujoco.MjModel``.
     yaw_servo
         Whether the lead body's yaw has a velocity actuator.
+    masses
+        The ideal model's masses on the bodies, with torque actuators (``None``: the
+        options' masses and velocity servos).
     """
 
     train: Train
@@ -66,6 +70,7 @@ class PhysicsModel:
     xml: str
     model: Any
     yaw_servo: bool = False
+    masses: ModelMasses | None = None
     _wheel_of_geom: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -105,17 +110,21 @@ class PhysicsModel:
 
 
 def compile_model(
-    train: Train, options: PhysicsOptions | None = None, *, yaw_servo: bool = False
+    train: Train,
+    options: PhysicsOptions | None = None,
+    *,
+    yaw_servo: bool = False,
+    masses: ModelMasses | None = None,
 ) -> PhysicsModel:
     """Generate the MJCF of ``train`` (:func:`~mecatrail.validation.mjcf.mjcf`) and compile it."""
     mj = _mujoco()
     options = options or PhysicsOptions()
-    xml = mjcf(train, options, yaw_servo=yaw_servo)
+    xml = mjcf(train, options, yaw_servo=yaw_servo, masses=masses)
     try:
         model = mj.MjModel.from_xml_string(xml)
     except ValueError as exc:  # pragma: no cover - a generator bug, not user input
         raise MecatrailError(f"MuJoCo refused the generated model: {exc}") from None
-    return PhysicsModel(train, options, xml, model, yaw_servo)
+    return PhysicsModel(train, options, xml, model, yaw_servo, masses)
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,8 +137,9 @@ class ContactRun:
         Sample times [s] from the start of the motion (after settling).
     series
         By name: ``x_C y_C psi``, every hitch angle, every trailer's heading and
-        ``x_<S> y_<S>``, every wheel angle [m, rad]; ``slip_<wheel>``: the largest slip speed
-        at the wheel's contacts [m/s].
+        ``x_<S> y_<S>``, every wheel angle [m, rad]; the lead body's ``x_C_dot y_C_dot
+        psi_dot`` and every wheel's rate [m/s, rad/s]; ``slip_<wheel>``: the largest slip
+        speed at the wheel's contacts [m/s].
     """
 
     t: np.ndarray
@@ -203,6 +213,8 @@ def run(
     times: np.ndarray,
     rates: dict[str, np.ndarray],
     initial: dict[str, float],
+    *,
+    controls: list[str] | None = None,
 ) -> ContactRun:
     r"""Drive the lead body's wheels at ``rates`` (linear between ``times``) and record.
 
@@ -217,14 +229,18 @@ def run(
         servo also the heading rate (``"psi_dot"``).
     initial
         Initial ``x_C, y_C, psi`` and hitch angles [m, rad]; the model settles there for
-        ``options.settle`` seconds with the wheels held before the motion starts.
+        ``options.settle`` seconds with the wheels held (with torque actuators: free) before
+        the motion starts.
+    controls
+        The keys of ``rates`` in actuator order, if not the wheel rates: with torque
+        actuators the torques (``"tau1"`` ...) [N m].
     """
     mj = _mujoco()
     model = pm.model
     data = mj.MjData(model)
     train = pm.train
-    names = [f"{w}_dot" for w in pm.driven]
-    if pm.yaw_servo:
+    names = controls if controls is not None else [f"{w}_dot" for w in pm.driven]
+    if pm.yaw_servo and controls is None:
         names.append(f"{train.bodies[0].heading}_dot")
     for name in names:
         if name not in rates:
@@ -244,6 +260,11 @@ def run(
         model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, w)] for w in pm.wheels
     ]
     wheel_zero = np.array([data.qpos[a] for a in wheel_adr])
+    wheel_dof = [
+        model.jnt_dofadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, w)] for w in pm.wheels
+    ]
+    lead = train.bodies[0]
+    free = model.jnt_dofadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, f"free_{lead.name}")]
     records: list[dict[str, float]] = []
     slips: list[np.ndarray] = []
     unwrap: dict[str, float] = {}
@@ -260,6 +281,11 @@ def run(
             unwrap[key] = pose[key]
         for name, adr, zero in zip(pm.wheels, wheel_adr, wheel_zero, strict=True):
             pose[name] = float(data.qpos[adr] - zero)
+        for name, dof in zip(pm.wheels, wheel_dof, strict=True):
+            pose[f"{name}_dot"] = float(data.qvel[dof])
+        pose[f"{lead.position[0]}_dot"], pose[f"{lead.position[1]}_dot"] = data.qvel[free : free + 2]
+        omega = data.xmat[pm.body_id(lead.name)].reshape(3, 3) @ data.qvel[free + 3 : free + 6]
+        pose[f"{lead.heading}_dot"] = float(omega[2])
         records.append(pose)
         slips.append(_slips(pm, data))
 

@@ -8,6 +8,8 @@ constraints use.
   hitch joint Q, ``b_front`` behind the front body's reference point; the trailer's axle
   centre S lies ``b_rear`` behind Q (eq. 23). A ball joint leaves the trailer free to yaw
   (the rod angle :math:`\alpha`) and to settle on its two wheels.
+* Masses are the options' plausible defaults, or, for the dynamics comparison, the ideal
+  model's mass parameters split onto the bodies (:mod:`mecatrail.validation.inertial`).
 * A wheel is a hub on a hinge about the wheel's axis (body frame :math:`e(\beta + \pi/2)`,
   :math:`\beta` the wheel's heading); positive rotation rolls it forwards. Driven wheels (the
   lead body's) have a velocity actuator, trailer wheels turn freely.
@@ -34,6 +36,7 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Body, Train, WheelKind
 from mecatrail.validation import rollers as barrel
+from mecatrail.validation.inertial import ModelMasses
 from mecatrail.validation.options import PhysicsOptions
 from mecatrail.validation.specs import WheelSpec, wheel_specs
 
@@ -70,7 +73,12 @@ def _inertia_box(mass: float, a: float, b: float, c: float) -> str:
 
 
 def _wheel_xml(
-    spec: WheelSpec, options: PhysicsOptions, height: float, shift: float, indent: str
+    spec: WheelSpec,
+    options: PhysicsOptions,
+    height: float,
+    shift: float,
+    indent: str,
+    masses: ModelMasses | None,
 ) -> list[str]:
     """A hub or wheel body at ``spec.position`` (moved by ``shift`` along xi: a trailer's frame
     is at its hitch joint, ``b_rear`` ahead of the axle centre the positions refer to),
@@ -80,12 +88,16 @@ def _wheel_xml(
     r = spec.radius
     width = 0.5 * r
     m = options.mass_wheel
+    hub, damping = (m, (m * r * r / 4, m * r * r / 2, m * r * r / 4)), 0.001
+    if masses is not None:
+        hub = (masses.hubs[spec.name].mass, masses.hubs[spec.name].inertia)
+        damping = masses.hub_damping
     lines = [
         f'{indent}<body name="hub_{spec.name}" pos="{_vec([x, y, height])}" '
         f'euler="0 0 {spec.heading:.10g}">',
-        f'{indent}  <inertial pos="0 0 0" mass="{m:g}" '
-        f'diaginertia="{_vec([m * r * r / 4, m * r * r / 2, m * r * r / 4])}"/>',
-        f'{indent}  <joint name="{spec.name}" type="hinge" axis="0 1 0" damping="0.001"/>',
+        f'{indent}  <inertial pos="0 0 0" mass="{hub[0]:.10g}" diaginertia="{_vec(hub[1])}"/>',
+        f'{indent}  <joint name="{spec.name}" type="hinge" axis="0 1 0" '
+        f'damping="{damping:.10g}"/>',
     ]
     if spec.kind is WheelKind.CONVENTIONAL:
         lines.append(
@@ -128,6 +140,7 @@ def _body_xml(
     options: PhysicsOptions,
     height: float,
     indent: str,
+    masses: ModelMasses | None = None,
 ) -> list[str]:
     """Body ``k`` (frame at ``height`` above the floor) with its wheels and the trailer behind."""
     body: Body = train.bodies[k]
@@ -147,14 +160,19 @@ def _body_xml(
         half_x = max(0.5 * rear, 0.05)
     half_y = max(max(abs(v) for v in ys) - 0.3 * max(s.radius for s in own), 0.05)
     plate = 0.02
+    box = _inertia_box(mass, 2 * half_x, 2 * half_y, plate)
+    if masses is not None:  # the plate's shape, the ideal model's mass and yaw inertia
+        mass, yaw = masses.chassis[k]
+        box = _inertia_box(mass, 2 * half_x, 2 * half_y, plate)
+        scale = yaw / float(box.split()[2])
+        box = _vec([float(v) * scale for v in box.split()])
     lines = [
-        f'{indent}<inertial pos="{_vec([*centre, 0])}" mass="{mass:g}" '
-        f'diaginertia="{_inertia_box(mass, 2 * half_x, 2 * half_y, plate)}"/>',
+        f'{indent}<inertial pos="{_vec([*centre, 0])}" mass="{mass:.10g}" diaginertia="{box}"/>',
         f'{indent}<geom name="chassis_{body.name}" class="visual" type="box" '
         f'pos="{_vec([*centre, 0])}" size="{_vec([half_x, half_y, plate / 2])}"/>',
     ]
     for spec in own:
-        lines += _wheel_xml(spec, options, spec.radius - height, centre[0], indent)
+        lines += _wheel_xml(spec, options, spec.radius - height, centre[0], indent, masses)
     if lead and len(own) < 3:
         lead_radius = max(s.radius for s in own)
         ball = 0.5 * lead_radius
@@ -178,13 +196,19 @@ def _body_xml(
             f'{indent}  <joint name="{hitch.angle}" type="ball" damping="0.0001"/>',
             f'{indent}  <geom class="visual" type="capsule" size="0.005" '
             f'fromto="{_vec([0, 0, 0, -rear, 0, 0])}"/>',
-            *_body_xml(train, k + 1, specs, options, height, indent + "  "),
+            *_body_xml(train, k + 1, specs, options, height, indent + "  ", masses),
             f"{indent}</body>",
         ]
     return lines
 
 
-def mjcf(train: Train, options: PhysicsOptions | None = None, *, yaw_servo: bool = False) -> str:
+def mjcf(
+    train: Train,
+    options: PhysicsOptions | None = None,
+    *,
+    yaw_servo: bool = False,
+    masses: ModelMasses | None = None,
+) -> str:
     """The MJCF text of ``train``'s contact model (see the module docstring).
 
     Parameters
@@ -197,6 +221,10 @@ def mjcf(train: Train, options: PhysicsOptions | None = None, *, yaw_servo: bool
         Add a velocity actuator ``drive_yaw`` on the lead body's yaw, for trains whose ideal
         model takes the heading rate as an input (the two-wheel Mecanum robot, which its two
         wheels alone cannot steer).
+    masses
+        The ideal model's masses split onto the bodies
+        (:func:`~mecatrail.validation.inertial.split_masses`); then the driven hubs get torque
+        (``motor``) actuators, ``ctrl`` in N m, instead of velocity servos.
 
     Examples
     --------
@@ -253,13 +281,16 @@ def mjcf(train: Train, options: PhysicsOptions | None = None, *, yaw_servo: bool
         f'condim="3" friction="{mu:g} 0.005 0.0001" rgba="0.85 0.85 0.8 1"/>',
         f'    <body name="body_{lead.name}" pos="0 0 {height:.10g}">',
         f'      <freejoint name="free_{lead.name}"/>',
-        *_body_xml(train, 0, specs, options, height, "      "),
+        *_body_xml(train, 0, specs, options, height, "      ", masses),
         "    </body>",
         "  </worldbody>",
         "  <actuator>",
         *(
             f'    <velocity name="drive_{s.name}" joint="{s.name}" kv="{options.servo_gain:g}" '
             f'forcerange="{-options.torque_limit:g} {options.torque_limit:g}"/>'
+            if masses is None
+            else f'    <motor name="drive_{s.name}" joint="{s.name}" '
+            f'ctrlrange="{-options.torque_limit:g} {options.torque_limit:g}"/>'
             for s in specs
             if s.driven
         ),

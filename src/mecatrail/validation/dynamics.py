@@ -1,0 +1,173 @@
+r"""The ideal dynamics and the contact model under the same wheel torques, side by side.
+
+Both models have the same masses and inertias (the scenario's mass parameters, split onto
+the contact model's bodies by :mod:`mecatrail.validation.inertial`), start from rest at the
+same pose and get the same torques on the lead body's wheels: the ideal model through
+:func:`~mecatrail.simulation.dynamic.simulate_dynamics`, the contact model through ``motor``
+actuators on its hubs. Deviations are, as in :mod:`mecatrail.validation.compare`, of
+displacements from the start for the pose, and of the values for the rates: every wheel
+rate :math:`\dot\varphi_i` and the lead body's twist in its own frame,
+
+.. math:: v_\xi = \cos\psi\,\dot x_C + \sin\psi\,\dot y_C,\qquad
+          v_\eta = -\sin\psi\,\dot x_C + \cos\psi\,\dot y_C,\qquad \omega = \dot\psi .
+
+Rates are reported in their units and in percent of the largest value the ideal model
+reaches (of any wheel rate, of :math:`|(v_\xi, v_\eta)|`, of :math:`|\omega|`).
+
+Torque plans (``n`` driven wheels, ``k = 0 .. n-1``, level :math:`\tau_0`):
+
+* ``constant``: :math:`\tau_k = \tau_0 (k + 1) / n`, which both drives and turns;
+* ``varying``: :math:`\tau_k(t) = \tau_0 \cos(2\pi t / t_{end} + 2\pi k / n)`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.dynamics.equations import torque_name
+from mecatrail.model.presets import Scenario
+from mecatrail.simulation.dynamic import simulate_dynamics, split_parameters
+from mecatrail.simulation.times import sample_times
+from mecatrail.validation.compare import Comparison, Deviation, _distance
+from mecatrail.validation.engine import compile_model, run
+from mecatrail.validation.inertial import split_masses
+from mecatrail.validation.motions import Plan
+from mecatrail.validation.options import PhysicsOptions
+
+PLANS = ("constant", "varying")
+
+
+def torque_plan(
+    torques: tuple[str, ...], name: str, level: float, t_end: float
+) -> dict[str, float | Callable[[float], float]]:
+    """The torques of plan ``name`` (module docstring), numbers or functions of time [N m]."""
+    n = len(torques)
+    if name == "constant":
+        return {tau: level * (k + 1) / n for k, tau in enumerate(torques)}
+    if name == "varying":
+        w = 2.0 * math.pi / t_end
+        return {
+            tau: (lambda t, p=2.0 * math.pi * k / n: level * math.cos(w * t + p))
+            for k, tau in enumerate(torques)
+        }
+    raise MecatrailError(
+        f"torque plan {name!r} is not one of {', '.join(PLANS)}",
+        field="plan",
+        value=name,
+        allowed=", ".join(PLANS),
+    )
+
+
+def compare_dynamics(
+    scenario: Scenario,
+    plan: str = "constant",
+    options: PhysicsOptions | None = None,
+    *,
+    level: float = 0.02,
+    t_end: float = 3.0,
+    dt: float = 0.01,
+    ideal_parameters: Mapping[str, float] | None = None,
+) -> Comparison:
+    """Drive both models with the torques of ``plan`` from rest and compare them.
+
+    Parameters
+    ----------
+    scenario
+        The train with its initial pose and mass parameters.
+    plan
+        ``"constant"`` or ``"varying"`` (module docstring).
+    options
+        Physics options; ``mass_roller`` is the rollers' mass (light by default).
+    level
+        Torque level :math:`\\tau_0` [N m] (default 0.02).
+    t_end, dt
+        Duration and sample interval [s].
+    ideal_parameters
+        Mass parameters changed in the ideal model only (to show that the comparison fails
+        for a wrong model); the contact model keeps the scenario's.
+
+    Returns
+    -------
+    Comparison
+        Deviations of pose, wheel rates and twist, with the plan as its ``motion``.
+    """
+    options = options or PhysicsOptions(mass_roller=0.002)
+    if not (isinstance(level, int | float) and math.isfinite(level) and level > 0):
+        raise MecatrailError(
+            f"level: {level!r} is not a positive torque", field="level", value=level,
+            allowed="a positive number [N m]",
+        )  # fmt: skip
+    times = sample_times(t_end, dt)
+    train, masses = split_parameters(scenario, None)
+    pm = compile_model(train, options, masses=split_masses(train, masses, options))
+    torque_names = tuple(torque_name(w) for w in pm.driven)
+    torques = torque_plan(torque_names, plan, float(level), t_end)
+    ideal = simulate_dynamics(
+        scenario, torques=torques, t_end=t_end, dt=dt, parameters=dict(ideal_parameters or {})
+    )
+    schedule = {
+        n: np.array([f(float(t)) if callable(f) else f for t in times]) for n, f in torques.items()
+    }
+    lead = train.bodies[0]
+    start = {n: float(ideal[n][0]) for n in (*lead.position, lead.heading)}
+    start.update({h.angle: float(ideal[h.angle][0]) for h in train.hitches})
+    contact = run(pm, times, schedule, start, controls=list(torque_names))
+    deviations: list[Deviation] = []
+    errors: dict[str, np.ndarray] = {}
+    t = contact.t
+    distance = _distance(ideal)
+
+    def add(quantity: str, unit: str, err: np.ndarray, scale: float | None) -> None:
+        k = int(np.argmax(err))
+        pct = 100.0 * float(err[k]) / scale if scale else None
+        deviations.append(Deviation(quantity, unit, float(err[k]), float(t[k]), float(err[-1]), pct))
+        errors[quantity] = err
+
+    def delta(name: str, series: Mapping[str, np.ndarray] | object) -> np.ndarray:
+        values = np.asarray(series[name])  # type: ignore[index]
+        return values - values[0]
+
+    for body in train.bodies:
+        ex = delta(body.position[0], contact) - delta(body.position[0], ideal)
+        ey = delta(body.position[1], contact) - delta(body.position[1], ideal)
+        add(body.name, "m", np.hypot(ex, ey), distance)
+    for name in (lead.heading, *(h.angle for h in train.hitches)):
+        add(name, "rad", np.abs(delta(name, contact) - delta(name, ideal)), None)
+    wheel_peak = max(float(np.max(np.abs(ideal[f"{w}_dot"]))) for w in pm.driven)
+    for wheel in pm.wheels:
+        rate = f"{wheel}_dot"
+        add(rate, "rad/s", np.abs(contact[rate] - ideal[rate]), wheel_peak)
+    twist = {k: _twist(s, lead) for k, s in (("contact", contact), ("ideal", ideal))}
+    speed_peak = float(np.max(np.hypot(*twist["ideal"][:2])))
+    v_err = np.hypot(*(twist["contact"][i] - twist["ideal"][i] for i in range(2)))
+    add("v", "m/s", v_err, speed_peak)
+    omega_peak = float(np.max(np.abs(twist["ideal"][2])))
+    add("omega", "rad/s", np.abs(twist["contact"][2] - twist["ideal"][2]), omega_peak)
+    slip: dict[str, dict[str, float]] = {}
+    mean_speed = distance / t_end
+    for wheel in pm.wheels:
+        s = contact[f"slip_{wheel}"]
+        rms = float(np.sqrt(np.mean(s**2)))
+        slip[wheel] = {
+            "max": float(np.max(s)),
+            "rms": rms,
+            "percent": 100.0 * rms / mean_speed if mean_speed > 0 else 0.0,
+        }
+    inputs = tuple((n, float(schedule[n][0])) for n in torque_names)
+    what = "tau_k = tau0 (k+1)/n" if plan == "constant" else "tau_k = tau0 cos(2 pi t/T + 2 pi k/n)"
+    description = f"torques {what}, tau0 = {level:g} N m, from rest"
+    motion = Plan(f"dynamics-{plan}", inputs, t_end, 1.0, description)
+    return Comparison(motion, ideal, contact, tuple(deviations), distance, slip, options, errors)
+
+
+def _twist(series: object, lead: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    x, y = lead.position  # type: ignore[attr-defined]
+    psi = lead.heading  # type: ignore[attr-defined]
+    get = series.__getitem__  # type: ignore[attr-defined]
+    c, s = np.cos(get(psi)), np.sin(get(psi))
+    xd, yd = get(f"{x}_dot"), get(f"{y}_dot")
+    return c * xd + s * yd, -s * xd + c * yd, np.asarray(get(f"{psi}_dot"))
