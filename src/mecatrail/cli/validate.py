@@ -5,10 +5,14 @@
     mecatrail validate PRESET_OR_FILE [--motion NAME] [--rollers N] [--friction MU]
         [--t-end T] [--speed V] [--timestep DT] [--output REPORT.json] [--plot DIR]
     mecatrail validate PRESET_OR_FILE --export-mjcf FILE.xml
+    mecatrail validate PRESET_OR_FILE --dynamics PLAN [--torque TAU0] [--t-end T] [--output ...]
 
 Prints, per motion, a table (quantity, max deviation, at time, final) and writes the report
 as JSON. Without ``--motion`` it runs the standard set: the train's example and every stress
 motion its lead body can make. ``--export-mjcf`` only writes the generated model.
+``--dynamics`` instead drives both the ideal dynamics and the contact model (with the
+scenario's masses) by the wheel torques of a plan (``equal``, ``constant``, ``varying``;
+:mod:`mecatrail.validation.dynamics`) from rest and compares pose, wheel rates and twist.
 """
 
 from __future__ import annotations
@@ -48,6 +52,14 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--output", metavar="REPORT.json", help="write the report (JSON)")
     parser.add_argument("--plot", metavar="DIR", help="write overlay figures into DIR")
     parser.add_argument(
+        "--dynamics", choices=("equal", "constant", "varying"), metavar="PLAN",
+        help="compare the dynamics under the torques of PLAN (equal, constant, varying)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--torque", type=float, default=0.1, metavar="TAU0",
+        help="torque level of --dynamics [N m] (0.1)",
+    )  # fmt: skip
+    parser.add_argument(
         "--export-mjcf", metavar="FILE.xml", help="write the generated MuJoCo model and stop"
     )
     parser.set_defaults(handler=handler)
@@ -64,7 +76,7 @@ def handler(args: argparse.Namespace) -> int:
     from mecatrail.validation.engine import compile_model
     from mecatrail.validation.options import PhysicsOptions
 
-    for option in ("friction", "timestep", "speed", "t_end"):
+    for option in ("friction", "timestep", "speed", "t_end", "torque"):
         _finite(getattr(args, option), f"--{option.replace('_', '-')}")
     scenario = load_source(args.source)
     changes = {
@@ -94,7 +106,23 @@ def handler(args: argparse.Namespace) -> int:
             f"--output: {args.output!r} must end in .json", field="--output", value=args.output,
             allowed="a .json file",
         )  # fmt: skip
-    if args.motion:
+    if args.dynamics:
+        from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics
+
+        if args.motion or args.plot:
+            raise MecatrailError(
+                "--dynamics runs its own torque plan; leave out --motion and --plot",
+                field="--dynamics", value=args.dynamics,
+            )  # fmt: skip
+        changes.setdefault("solref", DYNAMIC_OPTIONS.solref)
+        changes.setdefault("mass_roller", DYNAMIC_OPTIONS.mass_roller)
+        results = [
+            compare_dynamics(
+                scenario, args.dynamics, PhysicsOptions(**changes), level=args.torque,
+                t_end=args.t_end if args.t_end is not None else 1.0,
+            )
+        ]  # fmt: skip
+    elif args.motion:
         results = [compare(scenario, args.motion, options, speed=args.speed, t_end=args.t_end)]
     else:
         results = standard(scenario, options, speed=args.speed, t_end=args.t_end)

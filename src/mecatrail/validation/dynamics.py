@@ -16,6 +16,7 @@ reaches (of any wheel rate, of :math:`|(v_\xi, v_\eta)|`, of :math:`|\omega|`).
 
 Torque plans (``n`` driven wheels, ``k = 0 .. n-1``, level :math:`\tau_0`):
 
+* ``equal``: :math:`\tau_k = \tau_0`, straight ahead (no roller turns);
 * ``constant``: :math:`\tau_k = \tau_0 (k + 1) / n`, which both drives and turns;
 * ``varying``: :math:`\tau_k(t) = \tau_0 \cos(2\pi t / t_{end} + 2\pi k / n)`.
 """
@@ -38,7 +39,13 @@ from mecatrail.validation.inertial import split_masses
 from mecatrail.validation.motions import Plan
 from mecatrail.validation.options import PhysicsOptions
 
-PLANS = ("constant", "varying")
+PLANS = ("equal", "constant", "varying")
+
+#: The contact model for the dynamics comparison: light rollers (0.002 kg; the ideal model's
+#: are massless) and contacts five times stiffer than the kinematic comparison's
+#: (``solref`` timeconst 0.002 s, two timesteps), so the contact patch, which resists the
+#: rollers' spin, is small (``docs/validation.md`` measures both).
+DYNAMIC_OPTIONS = PhysicsOptions(mass_roller=0.002, solref=(0.002, 1.0))
 
 
 def torque_plan(
@@ -46,6 +53,8 @@ def torque_plan(
 ) -> dict[str, float | Callable[[float], float]]:
     """The torques of plan ``name`` (module docstring), numbers or functions of time [N m]."""
     n = len(torques)
+    if name == "equal":
+        return {tau: level for tau in torques}
     if name == "constant":
         return {tau: level * (k + 1) / n for k, tau in enumerate(torques)}
     if name == "varying":
@@ -64,11 +73,11 @@ def torque_plan(
 
 def compare_dynamics(
     scenario: Scenario,
-    plan: str = "constant",
+    plan: str = "equal",
     options: PhysicsOptions | None = None,
     *,
-    level: float = 0.02,
-    t_end: float = 3.0,
+    level: float = 0.1,
+    t_end: float = 1.0,
     dt: float = 0.01,
     ideal_parameters: Mapping[str, float] | None = None,
 ) -> Comparison:
@@ -79,11 +88,11 @@ def compare_dynamics(
     scenario
         The train with its initial pose and mass parameters.
     plan
-        ``"constant"`` or ``"varying"`` (module docstring).
+        ``"equal"``, ``"constant"`` or ``"varying"`` (module docstring).
     options
-        Physics options; ``mass_roller`` is the rollers' mass (light by default).
+        Physics options (default :data:`DYNAMIC_OPTIONS`).
     level
-        Torque level :math:`\\tau_0` [N m] (default 0.02).
+        Torque level :math:`\\tau_0` [N m] (default 0.1).
     t_end, dt
         Duration and sample interval [s].
     ideal_parameters
@@ -95,7 +104,7 @@ def compare_dynamics(
     Comparison
         Deviations of pose, wheel rates and twist, with the plan as its ``motion``.
     """
-    options = options or PhysicsOptions(mass_roller=0.002)
+    options = options or DYNAMIC_OPTIONS
     if not (isinstance(level, int | float) and math.isfinite(level) and level > 0):
         raise MecatrailError(
             f"level: {level!r} is not a positive torque", field="level", value=level,
@@ -123,7 +132,7 @@ def compare_dynamics(
 
     def add(quantity: str, unit: str, err: np.ndarray, scale: float | None) -> None:
         k = int(np.argmax(err))
-        pct = 100.0 * float(err[k]) / scale if scale else None
+        pct = 100.0 * float(err[k]) / scale if scale and scale > 1e-6 else None
         deviations.append(Deviation(quantity, unit, float(err[k]), float(t[k]), float(err[-1]), pct))
         errors[quantity] = err
 
@@ -158,7 +167,11 @@ def compare_dynamics(
             "percent": 100.0 * rms / mean_speed if mean_speed > 0 else 0.0,
         }
     inputs = tuple((n, float(schedule[n][0])) for n in torque_names)
-    what = "tau_k = tau0 (k+1)/n" if plan == "constant" else "tau_k = tau0 cos(2 pi t/T + 2 pi k/n)"
+    what = {
+        "equal": "tau_k = tau0",
+        "constant": "tau_k = tau0 (k+1)/n",
+        "varying": "tau_k = tau0 cos(2 pi t/T + 2 pi k/n)",
+    }[plan]
     description = f"torques {what}, tau0 = {level:g} N m, from rest"
     motion = Plan(f"dynamics-{plan}", inputs, t_end, 1.0, description)
     return Comparison(motion, ideal, contact, tuple(deviations), distance, slip, options, errors)
