@@ -43,7 +43,9 @@ def test_compiled_model_has_the_ideal_models_masses(split: tuple[object, dict[st
     yaw = 0.0
     centre = data.xpos[lead]
     for b in range(model.nbody):
-        if b == lead or (b != trailer and _descends(model, b, lead) and not _descends(model, b, trailer)):
+        if b == lead or (
+            b != trailer and _descends(model, b, lead) and not _descends(model, b, trailer)
+        ):
             rot = data.ximat[b].reshape(3, 3)
             inertia = rot @ np.diag(model.body_inertia[b]) @ rot.T
             arm = data.xipos[b] - centre

@@ -25,11 +25,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.dynamics.equations import torque_name
+from mecatrail.model.geometry import Body
 from mecatrail.model.presets import Scenario
 from mecatrail.simulation.dynamic import simulate_dynamics, split_parameters
 from mecatrail.simulation.times import sample_times
@@ -59,10 +61,11 @@ def torque_plan(
         return {tau: level * (k + 1) / n for k, tau in enumerate(torques)}
     if name == "varying":
         w = 2.0 * math.pi / t_end
-        return {
-            tau: (lambda t, p=2.0 * math.pi * k / n: level * math.cos(w * t + p))
-            for k, tau in enumerate(torques)
-        }
+
+        def wave(phase: float) -> Callable[[float], float]:
+            return lambda t: level * math.cos(w * t + phase)
+
+        return {tau: wave(2.0 * math.pi * k / n) for k, tau in enumerate(torques)}
     raise MecatrailError(
         f"torque plan {name!r} is not one of {', '.join(PLANS)}",
         field="plan",
@@ -133,11 +136,13 @@ def compare_dynamics(
     def add(quantity: str, unit: str, err: np.ndarray, scale: float | None) -> None:
         k = int(np.argmax(err))
         pct = 100.0 * float(err[k]) / scale if scale and scale > 1e-6 else None
-        deviations.append(Deviation(quantity, unit, float(err[k]), float(t[k]), float(err[-1]), pct))
+        deviations.append(
+            Deviation(quantity, unit, float(err[k]), float(t[k]), float(err[-1]), pct)
+        )
         errors[quantity] = err
 
-    def delta(name: str, series: Mapping[str, np.ndarray] | object) -> np.ndarray:
-        values = np.asarray(series[name])  # type: ignore[index]
+    def delta(name: str, series: Any) -> np.ndarray:
+        values = np.asarray(series[name])
         return values - values[0]
 
     for body in train.bodies:
@@ -177,10 +182,11 @@ def compare_dynamics(
     return Comparison(motion, ideal, contact, tuple(deviations), distance, slip, options, errors)
 
 
-def _twist(series: object, lead: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    x, y = lead.position  # type: ignore[attr-defined]
-    psi = lead.heading  # type: ignore[attr-defined]
-    get = series.__getitem__  # type: ignore[attr-defined]
+def _twist(series: Any, lead: Body) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:math:`(v_\\xi, v_\\eta, \\omega)` of the lead body (module docstring)."""
+    x, y = lead.position
+    psi = lead.heading
+    get = series.__getitem__
     c, s = np.cos(get(psi)), np.sin(get(psi))
     xd, yd = get(f"{x}_dot"), get(f"{y}_dot")
     return c * xd + s * yd, -s * xd + c * yd, np.asarray(get(f"{psi}_dot"))

@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 from mecatrail.validation.inertial import ModelMasses
 from mecatrail.validation.mjcf import mjcf, wheel_specs
@@ -232,8 +231,7 @@ def run(
         ``options.settle`` seconds with the wheels held (with torque actuators: free) before
         the motion starts.
     controls
-        The keys of ``rates`` in actuator order, if not the wheel rates: with torque
-        actuators the torques (``"tau1"`` ...) [N m].
+        The keys of ``rates`` in actuator order, for torque actuators (``"tau1"`` ... [N m]).
     """
     mj = _mujoco()
     model = pm.model
@@ -248,21 +246,16 @@ def run(
     schedule = np.array([np.asarray(rates[n], dtype=float) for n in names])
     if not np.all(np.isfinite(schedule)):
         raise MecatrailError("run: wheel rates are not finite", field="rates")
-    values = {symbol(p.name): p.value for p in train.parameters}
-    rears = [float(h.b_rear.subs(values)) for h in train.hitches]
+    rears = [float(h.b_rear.subs(train.parameter_symbols)) for h in train.hitches]
     _place(pm, data, initial)
     dt = model.opt.timestep
     for _ in range(round(pm.options.settle / dt)):
         data.ctrl[:] = 0.0
         mj.mj_step(model, data)
     start = data.time
-    wheel_adr = [
-        model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, w)] for w in pm.wheels
-    ]
+    joints = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, w) for w in pm.wheels]
+    wheel_adr, wheel_dof = model.jnt_qposadr[joints], model.jnt_dofadr[joints]
     wheel_zero = np.array([data.qpos[a] for a in wheel_adr])
-    wheel_dof = [
-        model.jnt_dofadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, w)] for w in pm.wheels
-    ]
     lead = train.bodies[0]
     free = model.jnt_dofadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, f"free_{lead.name}")]
     records: list[dict[str, float]] = []
@@ -283,7 +276,9 @@ def run(
             pose[name] = float(data.qpos[adr] - zero)
         for name, dof in zip(pm.wheels, wheel_dof, strict=True):
             pose[f"{name}_dot"] = float(data.qvel[dof])
-        pose[f"{lead.position[0]}_dot"], pose[f"{lead.position[1]}_dot"] = data.qvel[free : free + 2]
+        pose[f"{lead.position[0]}_dot"], pose[f"{lead.position[1]}_dot"] = data.qvel[
+            free : free + 2
+        ]
         omega = data.xmat[pm.body_id(lead.name)].reshape(3, 3) @ data.qvel[free + 3 : free + 6]
         pose[f"{lead.heading}_dot"] = float(omega[2])
         records.append(pose)

@@ -105,9 +105,7 @@ def _refuse(name: str, value: float, text: str) -> MecatrailError:
     )
 
 
-def split_masses(
-    train: Train, masses: Mapping[str, float], options: PhysicsOptions
-) -> ModelMasses:
+def split_masses(train: Train, masses: Mapping[str, float], options: PhysicsOptions) -> ModelMasses:
     """Split ``masses`` (checked by :func:`mecatrail.model.inertia.check_masses`) onto the
     contact model's bodies (module docstring)."""
     values = inertia.check_masses(train, masses)
@@ -148,6 +146,4 @@ def split_masses(
         if yaw <= 0:
             raise _refuse(j_name, values[j_name], "kg m^2 does not exceed the wheels' share")
         chassis.append((mass, yaw))
-    return ModelMasses(
-        tuple(chassis), hubs, options.mass_roller, values.get(inertia.FRICTION, 0.0)
-    )
+    return ModelMasses(tuple(chassis), hubs, options.mass_roller, values.get(inertia.FRICTION, 0.0))

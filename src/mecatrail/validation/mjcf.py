@@ -8,8 +8,7 @@ constraints use.
   hitch joint Q, ``b_front`` behind the front body's reference point; the trailer's axle
   centre S lies ``b_rear`` behind Q (eq. 23). A ball joint leaves the trailer free to yaw
   (the rod angle :math:`\alpha`) and to settle on its two wheels.
-* Masses are the options' plausible defaults, or, for the dynamics comparison, the ideal
-  model's mass parameters split onto the bodies (:mod:`mecatrail.validation.inertial`).
+* Masses: the options' defaults, or the ideal model's (:mod:`mecatrail.validation.inertial`).
 * A wheel is a hub on a hinge about the wheel's axis (body frame :math:`e(\beta + \pi/2)`,
   :math:`\beta` the wheel's heading); positive rotation rolls it forwards. Driven wheels (the
   lead body's) have a velocity actuator, trailer wheels turn freely.
@@ -33,7 +32,6 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Body, Train, WheelKind
 from mecatrail.validation import rollers as barrel
 from mecatrail.validation.inertial import ModelMasses
@@ -96,8 +94,7 @@ def _wheel_xml(
         f'{indent}<body name="hub_{spec.name}" pos="{_vec([x, y, height])}" '
         f'euler="0 0 {spec.heading:.10g}">',
         f'{indent}  <inertial pos="0 0 0" mass="{hub[0]:.10g}" diaginertia="{_vec(hub[1])}"/>',
-        f'{indent}  <joint name="{spec.name}" type="hinge" axis="0 1 0" '
-        f'damping="{damping:.10g}"/>',
+        f'{indent}  <joint name="{spec.name}" type="hinge" axis="0 1 0" damping="{damping:.10g}"/>',
     ]
     if spec.kind is WheelKind.CONVENTIONAL:
         lines.append(
@@ -153,19 +150,15 @@ def _body_xml(
         centre = (0.0, 0.0)
         half_x = max(max(abs(v) for v in xs), 0.5 * max(abs(v) for v in ys), 0.05)
     else:
-        rear = float(
-            train.hitches[k - 1].b_rear.subs({symbol(p.name): p.value for p in train.parameters})
-        )
+        rear = float(train.hitches[k - 1].b_rear.subs(train.parameter_symbols))
         centre = (-rear, 0.0)
         half_x = max(0.5 * rear, 0.05)
     half_y = max(max(abs(v) for v in ys) - 0.3 * max(s.radius for s in own), 0.05)
     plate = 0.02
+    mass, yaw = (mass, None) if masses is None else masses.chassis[k]
     box = _inertia_box(mass, 2 * half_x, 2 * half_y, plate)
-    if masses is not None:  # the plate's shape, the ideal model's mass and yaw inertia
-        mass, yaw = masses.chassis[k]
-        box = _inertia_box(mass, 2 * half_x, 2 * half_y, plate)
-        scale = yaw / float(box.split()[2])
-        box = _vec([float(v) * scale for v in box.split()])
+    if yaw is not None:  # the plate's shape, the ideal model's mass and yaw inertia
+        box = _vec([float(v) * yaw / float(box.split()[2]) for v in box.split()])
     lines = [
         f'{indent}<inertial pos="{_vec([*centre, 0])}" mass="{mass:.10g}" diaginertia="{box}"/>',
         f'{indent}<geom name="chassis_{body.name}" class="visual" type="box" '
@@ -183,7 +176,7 @@ def _body_xml(
                 f'size="{ball:.10g}" pos="{_vec([sign * reach, 0, ball - height])}"/>'
             )
     if k + 1 < len(train.bodies):
-        values = {symbol(p.name): p.value for p in train.parameters}
+        values = train.parameter_symbols
         hitch = train.hitches[k]
         front = float(hitch.b_front.subs(values))
         base = 0.0 if lead else -float(train.hitches[k - 1].b_rear.subs(values))
@@ -222,9 +215,8 @@ def mjcf(
         model takes the heading rate as an input (the two-wheel Mecanum robot, which its two
         wheels alone cannot steer).
     masses
-        The ideal model's masses split onto the bodies
-        (:func:`~mecatrail.validation.inertial.split_masses`); then the driven hubs get torque
-        (``motor``) actuators, ``ctrl`` in N m, instead of velocity servos.
+        The ideal model's masses on the bodies (:func:`~.inertial.split_masses`); then the
+        driven hubs get torque (``motor``) actuators, ``ctrl`` in N m, not velocity servos.
 
     Examples
     --------
