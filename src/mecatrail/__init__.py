@@ -35,6 +35,7 @@ if TYPE_CHECKING:
     from mecatrail.core.errors import MecatrailError
     from mecatrail.dynamics.equations import Dynamics, derive_dynamics
     from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
+    from mecatrail.io.readback import read_table
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -49,6 +50,9 @@ if TYPE_CHECKING:
         omni,
     )
     from mecatrail.model.presets import PRESETS, Scenario, preset
+    from mecatrail.motion.follow import follow
+    from mecatrail.motion.tracking import Tracker
+    from mecatrail.present.viewer import view
     from mecatrail.simulation.batch import BatchResult, simulate_batch
     from mecatrail.simulation.dynamic import DynamicTrajectory, simulate_dynamics
     from mecatrail.simulation.inverse import inverse_dynamics
@@ -75,6 +79,7 @@ __all__ = [
     "PhysicsOptions",
     "Scenario",
     "SlipReport",
+    "Tracker",
     "Train",
     "Trajectory",
     "Wheel",
@@ -83,6 +88,7 @@ __all__ = [
     "conventional",
     "derive",
     "derive_dynamics",
+    "follow",
     "inverse_dynamics",
     "mecanum",
     "odometry",
@@ -90,12 +96,14 @@ __all__ = [
     "parts",
     "preset",
     "read",
+    "read_table",
     "simulate",
     "simulate_batch",
     "simulate_dynamics",
     "solve",
     "twist",
     "validate",
+    "view",
     "wheel_rates",
     "write",
 ]
@@ -117,6 +125,8 @@ _LAZY = {
         "mecatrail.model.geometry",
     ),
     "twist": "mecatrail.analysis.body",
+    "follow": "mecatrail.motion.follow",
+    "Tracker": "mecatrail.motion.tracking",
     "wheel_rates": "mecatrail.analysis.body",
     "Kinematics": "mecatrail.analysis.kinematics",
     "solve": "mecatrail.analysis.kinematics",
@@ -135,6 +145,8 @@ _LAZY = {
     "PhysicsOptions": "mecatrail.validation.options",
     "validate": "mecatrail.validation.compare",
     **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
+    "read_table": "mecatrail.io.readback",
+    "view": "mecatrail.present.viewer",
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package.

@@ -24,6 +24,7 @@ angle rate.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -32,9 +33,9 @@ import sympy as sp
 from numpy.typing import ArrayLike
 
 from mecatrail.analysis.rank import numeric_rank
-from mecatrail.constraints.derive import Constraints, derive
+from mecatrail.constraints.derive import derived
 from mecatrail.core.errors import MecatrailError
-from mecatrail.core.symbols import rate
+from mecatrail.core.symbols import rate, symbol
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_train
 
@@ -72,13 +73,6 @@ class BodyRows:
     A: sp.Matrix
     c: tuple[sp.Expr, ...]
     wheel_of_row: tuple[int, ...]
-
-
-@lru_cache(maxsize=64)
-def derived(train: Train) -> Constraints:
-    """The derived constraints of ``train`` (:func:`~mecatrail.constraints.derive.derive`),
-    memoized: body maps and odometry ask for them often."""
-    return derive(train)
 
 
 @lru_cache(maxsize=64)
@@ -259,14 +253,26 @@ def _finite(values: np.ndarray, field: str) -> np.ndarray:
     return values
 
 
-def body_map(source: Source, body: int = 0) -> BodyMap:
+def body_map(
+    source: Source, body: int = 0, parameters: Mapping[str, float] | None = None
+) -> BodyMap:
     """The numeric twist-rates map of body ``body`` at the train's parameter values
-    (``source``: a train, a scenario or a preset name)."""
+    (``source``: a train, a scenario or a preset name), or at ``parameters`` where given:
+    the rows are derived once per geometry, whatever the values."""
     train = as_train(source)
+    given = dict(parameters or {})
+    values = tuple((p.name, given.get(p.name, p.value)) for p in train.parameters)
+    return _body_map(train, body, values)
+
+
+@lru_cache(maxsize=256)
+def _body_map(train: Train, body: int, parameters: tuple[tuple[str, float], ...]) -> BodyMap:
     rows = body_rows(train, body)
-    values = train.parameter_symbols
+    values = {symbol(name): value for name, value in parameters}
     a = np.array(rows.A.subs(values).evalf(), dtype=float).reshape(len(rows.labels), 3)
     c = np.array([float(sp.sympify(x).subs(values)) for x in rows.c])
+    a.setflags(write=False)
+    c.setflags(write=False)
     return BodyMap(rows, a, c, np.array(rows.wheel_of_row, dtype=int))
 
 

@@ -21,6 +21,8 @@ COMMANDS: tuple[str, ...] = (
     "dynamics", "torques",
     "validate",
     "odometry",
+    "view",
+    "follow",
 )  # fmt: skip
 
 
