@@ -33,7 +33,8 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.dynamics.equations import torque_name
 from mecatrail.model.geometry import Body
 from mecatrail.model.presets import Scenario
-from mecatrail.simulation.dynamic import simulate_dynamics, split_parameters
+from mecatrail.simulation.dynamic import simulate_dynamics
+from mecatrail.simulation.dynamic_start import split_parameters
 from mecatrail.simulation.times import sample_times
 from mecatrail.validation.compare import Comparison, Deviation, _distance
 from mecatrail.validation.engine import compile_model, run
