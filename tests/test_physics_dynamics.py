@@ -15,12 +15,14 @@ from mecatrail.simulation.dynamic_start import split_parameters
 from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics
 from mecatrail.validation.engine import compile_model
 from mecatrail.validation.inertial import split_masses
+from mecatrail.validation.options import PhysicsOptions
 
 # Measured (docs/validation.md): plan "equal", tau0 = 0.1 N m, 1 s, four-mecanum: the contact
-# model's wheel rates and speed lag the ideal model's by 12.0-12.4 % of their peak (rolling
-# resistance of the soft contacts); with doubled masses in the ideal model by 75-78 %. The
-# tolerance sits at 1.5 times the measured deviation, far below the wrong model's.
-_TOLERANCE_PERCENT = 18.0
+# model's wheel rates and speed lag the ideal model's by 7.2-8.1 % of their peak (6.7 % of
+# the distance for C; rolling resistance of the soft contacts and the meshed rollers); with
+# doubled masses in the ideal model by 84-87 %. The tolerance sits at 1.5 times the measured
+# deviation, and the wrong model must exceed three times the tolerance.
+_TOLERANCE_PERCENT = 12.0
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +77,7 @@ def _descends(model: object, body: int, ancestor: int) -> bool:
 
 def test_too_heavy_rollers_are_refused(split: tuple[object, dict[str, float]]) -> None:
     train, masses = split
-    heavy = DYNAMIC_OPTIONS.__class__(mass_roller=0.1)
+    heavy = PhysicsOptions(mass_roller=0.1)
     with pytest.raises(MecatrailError, match="J_wC"):
         split_masses(train, masses, heavy)  # type: ignore[arg-type]
 
@@ -101,3 +103,9 @@ def test_cli_dynamics_prints_the_table(capsys: pytest.CaptureFixture[str]) -> No
 def test_cli_dynamics_refuses_a_motion(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", "four-mecanum", "--dynamics", "equal", "--motion", "forward"]) == 2
     assert "--dynamics" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", [4, 1000, 16.5, True])
+def test_mesh_resolution_is_checked(value: object) -> None:
+    with pytest.raises(MecatrailError, match="mesh_around"):
+        PhysicsOptions(mesh_around=value)  # type: ignore[arg-type]

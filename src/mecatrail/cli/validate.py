@@ -116,6 +116,8 @@ def handler(args: argparse.Namespace) -> int:
             )  # fmt: skip
         changes.setdefault("solref", DYNAMIC_OPTIONS.solref)
         changes.setdefault("mass_roller", DYNAMIC_OPTIONS.mass_roller)
+        changes.setdefault("mesh_around", DYNAMIC_OPTIONS.mesh_around)
+        changes.setdefault("mesh_stations", DYNAMIC_OPTIONS.mesh_stations)
         results = [
             compare_dynamics(
                 scenario, args.dynamics, PhysicsOptions(**changes), level=args.torque,

@@ -45,10 +45,13 @@ from mecatrail.validation.options import PhysicsOptions
 PLANS = ("equal", "constant", "varying")
 
 #: The contact model for the dynamics comparison: light rollers (0.002 kg; the ideal model's
-#: are massless) and contacts five times stiffer than the kinematic comparison's
-#: (``solref`` timeconst 0.002 s, two timesteps), so the contact patch, which resists the
-#: rollers' spin, is small (``docs/validation.md`` measures both).
-DYNAMIC_OPTIONS = PhysicsOptions(mass_roller=0.002, solref=(0.002, 1.0))
+#: are massless), contacts five times stiffer than the kinematic comparison's (``solref``
+#: timeconst 0.002 s, two timesteps) and barrels meshed four times finer around and twice
+#: along (160 x 65), whose facet edges otherwise resist the rollers' spin
+#: (``docs/validation.md`` measures each).
+DYNAMIC_OPTIONS = PhysicsOptions(
+    mass_roller=0.002, solref=(0.002, 1.0), mesh_around=160, mesh_stations=65
+)
 
 
 def torque_plan(

@@ -40,9 +40,6 @@ from mecatrail.validation.specs import WheelSpec, wheel_specs
 
 __all__ = ["WheelSpec", "mjcf", "wheel_specs"]
 
-_STATIONS = 33
-_AROUND = 40
-
 
 def _vec(values: object) -> str:
     return " ".join(f"{float(v):.10g}" for v in values)  # type: ignore[attr-defined]
@@ -60,8 +57,8 @@ def _mesh_name(spec: WheelSpec) -> str:
 def _barrel(spec: WheelSpec, options: PhysicsOptions) -> np.ndarray:
     r0 = (1.0 - options.roller_depth) * spec.radius
     s_max = barrel.half_span(r0, spec.roller_angle, options.rollers, options.overlap)
-    sigma, r = barrel.profile(spec.radius, r0, spec.roller_angle, s_max, _STATIONS)
-    return barrel.mesh_vertices(sigma, r, _AROUND)
+    sigma, r = barrel.profile(spec.radius, r0, spec.roller_angle, s_max, options.mesh_stations)
+    return barrel.mesh_vertices(sigma, r, options.mesh_around)
 
 
 def _inertia_box(mass: float, a: float, b: float, c: float) -> str:

@@ -58,6 +58,10 @@ class PhysicsOptions:
     mass_wheel
         Mass of each hub or conventional wheel [kg] (default 0.3); each roller weighs
         ``mass_roller`` [kg] (default 0.02).
+    mesh_around, mesh_stations
+        Vertices around and stations along each roller's barrel mesh (defaults 40 and 33).
+        The mesh is a polygon: a roller turning about its own axis rolls over facet edges,
+        which resists small forces (``docs/validation.md``, part 3).
     settle
         Time [s] the model rests on the floor with the wheels held before the motion starts
         (default 0.3), so the contacts reach equilibrium first.
@@ -80,6 +84,8 @@ class PhysicsOptions:
     mass_wheel: float = 0.3
     mass_roller: float = 0.02
     settle: float = 0.3
+    mesh_around: int = 40
+    mesh_stations: int = 33
 
     def __post_init__(self) -> None:
         rollers = self.rollers
@@ -90,6 +96,13 @@ class PhysicsOptions:
                 value=rollers,
                 allowed="an integer from 3 to 64",
             )
+        for name in ("mesh_around", "mesh_stations"):
+            count = getattr(self, name)
+            if isinstance(count, bool) or not isinstance(count, int) or not 8 <= count <= 512:
+                raise MecatrailError(
+                    f"{name}: {count!r} is not a whole number from 8 to 512",
+                    field=name, value=count, allowed="an integer from 8 to 512",
+                )  # fmt: skip
         _positive("roller_depth", self.roller_depth, upper=0.9)
         _positive("overlap", self.overlap, upper=0.5, zero=True)
         _positive("friction", self.friction, zero=True)
