@@ -22,7 +22,7 @@ from mecatrail.analysis.independent import (
 )
 from mecatrail.analysis.rank import evaluate_at, generic_point, numeric_rank
 from mecatrail.analysis.staged import solve_staged
-from mecatrail.constraints.derive import Constraints, derive
+from mecatrail.constraints.derive import Constraints, derive, derived
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import symbol
@@ -136,7 +136,7 @@ def _solve_cached(train: Train, independent: tuple[str, ...] | None) -> Kinemati
     stored = load_pickle("kinematics", key)
     if isinstance(stored, Kinematics) and stored.train == train:
         return stored
-    kinematics = solve_uncached(derive(train), independent)
+    kinematics = solve_uncached(derived(train), independent)
     store_pickle("kinematics", key, kinematics)
     return kinematics
 

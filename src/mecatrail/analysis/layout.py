@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mecatrail.analysis.independent import wheel_rank
-from mecatrail.constraints.derive import derive
+from mecatrail.constraints.derive import derived
 from mecatrail.model.geometry import Train
 
 
@@ -48,7 +48,7 @@ def layout_issues(train: Train) -> tuple[LayoutIssue, ...]:
     determine the body's motion, whatever the configuration. Evaluated at the train's
     parameter values; the rank is the generic one of :mod:`.rank`.
     """
-    constraints = derive(train)
+    constraints = derived(train)
     issues = []
     for k, body in enumerate(train.bodies):
         rank, rows = wheel_rank(constraints, k)

@@ -52,7 +52,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=handler)
 
 
-def _best(run: Callable[[], object], repeat: int) -> float:
+def best(run: Callable[[], object], repeat: int) -> float:
+    """The shortest of ``repeat`` timed calls of ``run`` [s]."""
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
@@ -119,7 +120,7 @@ def handler(args: argparse.Namespace) -> int:
         return np.asarray(sol.y[:, -1])
 
     baseline()
-    t_base = _best(baseline, 5)
+    t_base = best(baseline, 5)
 
     simulate_batch(scenario)  # load and, on a cold cache, compile
     rows = (kernel.layout, q0[None, :].copy(), pv[None, :], uv[None, :], t_end, np.zeros(0))
@@ -134,8 +135,8 @@ def handler(args: argparse.Namespace) -> int:
         )
 
     single()
-    t_single = _best(single, 200)
-    t_api = _best(lambda: simulate_batch(scenario), 50)
+    t_single = best(single, 200)
+    t_api = best(lambda: simulate_batch(scenario), 50)
     single_end = simulate_batch(scenario).q_end[0]
     ref_single = baseline(1e-13, 1e-15)
     table = [

@@ -15,18 +15,10 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable
 
 import numpy as np
 
-
-def _best(run: Callable[[], object], repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
+from mecatrail.cli.bench import best
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
         return float(np.max(np.abs(y - y_ref) / np.maximum(1.0, np.abs(y_ref))))
 
     err_base = error(baseline())
-    t_base = _best(baseline, 3)
+    t_base = best(baseline, 3)
     kernel = model.kernel()  # generated and compiled on a cold cache
     times = np.array([0.0, t_end])
     out = np.empty((1, 2, y0.size))
@@ -95,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         return out[0, -1].copy()
 
     err_fast = error(compiled())
-    t_fast = _best(compiled, 200)
+    t_fast = best(compiled, 200)
 
     def api() -> object:
         return simulate_dynamics(
@@ -103,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         )
 
     api()
-    t_api = _best(api, 20)
+    t_api = best(api, 20)
     print(f"problem: {train.name}, 1 s of forward dynamics, rtol 1e-10, atol 1e-12")
     print(f"baseline setup (KanesMethod + lambdify): {t_setup:.1f} s (not in the timings)")
     print(f"{'run':<46} {'time':>12} {'speedup':>9} {'error':>10}")
