@@ -21,10 +21,15 @@ The generated functions, all numba ``@njit(cache=True)``, are inserted into a co
     prepare(p, u, c)    # c: the per-trajectory constants
     rhs(y, c, out)      # out = f restricted to the active coordinates y
     close(q, p)         # trailer positions in q from the hitch closure (eq. 23)
+    anchor(q, p, c)     # the integral constants k_r = r(0) - rho_r(q(0)), into c
+    complete(q, q0, p, c, t)  # closed-form poses, then r = rho_r(q) + k_r
 
-A coordinate whose rate is a single constant and which ``G`` does not depend on (a wheel
-angle at a constant rate) is *linear*, ``q_i(t) = q_i(0) + c_k t``, and is left out of the
-integrated state ``y``.
+Only the coordinates :func:`~mecatrail.analysis.reduction.reduce_kinematics` leaves free
+are integrated (``y``); a coordinate with a constant rate is *linear*,
+``q_i(t) = q_i(0) + c_k t``; a body with a constant twist has its SE(2) pose in closed form
+(:mod:`mecatrail.simulation.twist`); the others are recovered from the integrals. With
+``reduce=False`` every coordinate but the constant-rate ones ``G`` does not depend on is
+integrated (the full integration, kept to check the reduced one).
 """
 
 from __future__ import annotations
@@ -35,12 +40,15 @@ from dataclasses import dataclass
 import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics
+from mecatrail.analysis.reduction import Reduction, reduce_kinematics
 from mecatrail.numeric.printer import MATH_NAMES, cse_lines, free, unpack
 
 #: Expanded components may grow by at most this factor in operation count (or 200 ops).
 _GROWTH = 8
 _OPTIONS = 'cache=True, error_model="numpy"'
 _BEGIN = "# >>> kernel"
+#: Kernel functions a block may leave out (no recovered coordinates, no closed-form pose).
+_STUBS = {"anchor": "def anchor(q, p, c):\n", "complete": "def complete(q, q0, p, c, t):\n"}
 _END = "# <<< kernel"
 
 
@@ -103,14 +111,31 @@ def _component(
     return groups
 
 
-def generate_kernel(kinematics: Kinematics) -> KernelSource:
-    """Generate the kernel source of ``kinematics`` (see the module docstring)."""
+def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSource:
+    """Generate the kernel source of ``kinematics`` (see the module docstring).
+
+    ``reduce``: integrate only what the integrals leave free
+    (:func:`~mecatrail.analysis.reduction.reduce_kinematics`); ``False``: every coordinate
+    but the constant-rate wheel angles (the full integration, for comparison).
+    """
     q = kinematics.coordinates
     u = kinematics.independent
     p = kinematics.constraints.parameter_symbols
     G = kinematics.G
     state = free(G) & set(q)
-    guarded = [s for s in q if s in state]
+    rows = [list(G[i, :]) for i in range(G.rows)]
+    if reduce:
+        plan = reduce_kinematics(kinematics)
+    else:
+        plan = Reduction(
+            integrated=tuple(s for s in q if s in state or free(rows[q.index(s)]) & set(q)),
+            linear=tuple(s for s in q if s not in state and not free(rows[q.index(s)]) & set(q)),
+            poses=(),
+            recovered=(),
+        )
+    active = [q.index(s) for s in plan.integrated]
+    linear = [q.index(s) for s in plan.linear]
+    guarded = [s for s in plan.integrated if s in state]
     atoms: dict[sp.Expr, sp.Symbol] = {}
     for s in guarded:
         atoms[sp.sin(s)] = sp.Symbol(f"_s_{s}")
@@ -118,9 +143,9 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
     monomial_state = state | set(atoms.values())
 
     constants: list[sp.Expr] = []
-    components: list[list[tuple[int, sp.Expr]]] = []
-    for i in range(G.rows):
-        groups = _component(list(G[i, :]), u, state)
+    components: dict[int, list[tuple[int, sp.Expr]]] = {}
+    for i in active:
+        groups = _component(rows[i], u, state)
         terms = []
         for m, coefficient in _split(
             sp.Add(*(c * sp.sympify(mo).xreplace(atoms) for mo, c in groups.items())),
@@ -131,20 +156,25 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
         if not terms:
             terms.append((len(constants), sp.Integer(1)))
             constants.append(sp.Integer(0))
-        components.append(terms)
-    linear = [
-        i
-        for i, terms in enumerate(components)
-        if q[i] not in state and len(terms) == 1 and terms[0][1] == 1
-    ]
-    active = [i for i in range(len(q)) if i not in linear]
-    n_const = max(len(constants), 1)
+        components[i] = terms
+    linear_const = []
+    for i in linear:
+        linear_const.append(len(constants))
+        constants.append(sp.expand(sp.Add(*(g * w for g, w in zip(rows[i], u, strict=True)))))
+    twist_const = []
+    for pose in plan.poses:
+        twist_const.append(len(constants))
+        constants += [pose.v_xi, pose.v_eta, pose.omega]
+    anchor_const = len(constants)
+    n_const = max(anchor_const + len(plan.recovered), 1)
     # prepare: constants from parameters and inputs
     c_lines, c_exprs = cse_lines(constants, "_x")
     prepare = ["def prepare(p, u, c):"]
     prepare += unpack(p, "p", free(constants))
     prepare += unpack(u, "u", free(constants))
     prepare += c_lines + [f"    c[{k}] = {e}" for k, e in enumerate(c_exprs)]
+    if not constants:
+        prepare.append("    c[0] = 0.0")
 
     # rhs: sines and cosines, monomials, sums, over the active coordinates
     monomials = sorted(
@@ -160,6 +190,8 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
     for a, i in enumerate(active):
         parts = [f"c[{k}]" if m == 1 else f"c[{k}]*({names[m]})" for k, m in components[i]]
         rhs.append(f"    out[{a}] = {' + '.join(parts)}")
+    if not active:
+        rhs.append("    return")
 
     # close: trailer positions from the hitch closure
     hitched = kinematics.constraints.hitched_positions
@@ -173,7 +205,11 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
     if not closure:
         close.append("    return")
 
-    blocks = [f"@njit({_OPTIONS})\n" + "\n".join(lines) for lines in (prepare, rhs, close)]
+    anchor, complete = _recovery(plan, q, p, twist_const, anchor_const)
+    blocks = [
+        f"@njit({_OPTIONS})\n" + "\n".join(lines)
+        for lines in (prepare, rhs, close, anchor, complete)
+    ]
     return KernelSource(
         source="\n\n\n".join(blocks) + "\n",
         coordinates=tuple(str(s) for s in q),
@@ -184,8 +220,42 @@ def generate_kernel(kinematics: Kinematics) -> KernelSource:
         n_const=n_const,
         active=tuple(active),
         linear=tuple(linear),
-        linear_const=tuple(components[i][0][0] for i in linear),
+        linear_const=tuple(linear_const),
     )
+
+
+def _recovery(
+    plan: Reduction,
+    q: Sequence[sp.Symbol],
+    p: Sequence[sp.Symbol],
+    twist_const: Sequence[int],
+    anchor_const: int,
+) -> tuple[list[str], list[str]]:
+    """Source of ``anchor(q, p, c)`` (the integral constants from the initial state) and of
+    ``complete(q, q0, p, c, t)`` (closed-form poses, then the recovered coordinates)."""
+    used_p = free([r.expr for r in plan.recovered] + [pose.heading for pose in plan.poses])
+    anchor = ["def anchor(q, p, c):", *unpack(p, "p", used_p)]
+    complete = ["def complete(q, q0, p, c, t):", *unpack(p, "p", used_p)]
+    for k, pose in zip(twist_const, plan.poses, strict=True):
+        h_lines, (h_expr,) = cse_lines([pose.heading], f"_p{k}_")
+        ix, iy = q.index(pose.x), q.index(pose.y)
+        complete += [
+            f"    {s} = q0[{q.index(s)}]" for s in sorted(free([pose.heading]) & set(q), key=str)
+        ]
+        complete += h_lines
+        complete.append(
+            f"    q[{ix}], q[{iy}] = se2_position(q0[{ix}], q0[{iy}], {h_expr}, "
+            f"c[{k}], c[{k + 1}], c[{k + 2}], t)"
+        )
+    for n, rec in enumerate(plan.recovered):
+        lines, (expr,) = cse_lines([rec.expr], f"_r{n}_")
+        reads = [f"    {s} = q[{q.index(s)}]" for s in sorted(free([rec.expr]) & set(q), key=str)]
+        i = q.index(rec.coordinate)
+        anchor += reads + lines + [f"    c[{anchor_const + n}] = q[{i}] - ({expr})"]
+        complete += reads + lines + [f"    q[{i}] = {expr} + c[{anchor_const + n}]"]
+    for lines in (anchor, complete):
+        lines.append("    return")
+    return anchor, complete
 
 
 def module_source(kernel: KernelSource, template: str, header: str = "") -> str:
@@ -199,5 +269,8 @@ def insert_block(block: str, template: str, header: str = "") -> str:
     source of ``prepare``, ``rhs`` and ``close``), after the imports the block may use."""
     start = template.index(_BEGIN)
     stop = template.index(_END) + len(_END)
+    for name, stub in _STUBS.items():  # a kernel that recovers nothing may leave them out
+        if f"def {name}(" not in block:
+            block += f"\n\n@njit({_OPTIONS})\n{stub}    return\n"
     imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
     return header + template[:start] + imports + block + template[stop:]

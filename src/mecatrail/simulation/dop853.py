@@ -56,6 +56,7 @@ import numpy as np
 from numba import njit
 
 from mecatrail.simulation.tableau import E3, E5, N_STAGES, A, B
+from mecatrail.simulation.twist import se2_position  # noqa: F401 - used by generated kernels
 
 
 # >>> kernel
@@ -74,6 +75,16 @@ def rhs(y, c, out):
 @njit(cache=True)
 def close(q, p):
     """Set the trailer positions in ``q`` from the hitch closure."""
+
+
+@njit(cache=True)
+def anchor(q, p, c):
+    """Store the integral constants of the recovered coordinates in ``c`` (from ``q(0)``)."""
+
+
+@njit(cache=True)
+def complete(q, q0, p, c, t):
+    """Set the closed-form poses and the recovered coordinates of ``q`` at time ``t``."""
 
 
 # <<< kernel
@@ -159,8 +170,9 @@ def _initial_step(y, f0, c, span, rtol, atol, work):
 
 
 @njit(cache=True, error_model="numpy")
-def _record(q_out, y, q0, c, t, lay):
-    """Full state at time ``t`` from the active part ``y`` and the exact linear part."""
+def _record(q_out, y, q0, p, c, t, lay, q_max):
+    """Full state at time ``t`` from the active part ``y``, the exact linear part and the
+    kernel's ``complete`` (closed-form poses, recovered coordinates); ``q_max`` updated."""
     n_a = lay[1]
     n_l = lay[2]
     for i in range(n_a):
@@ -168,18 +180,22 @@ def _record(q_out, y, q0, c, t, lay):
     for i in range(n_l):
         j = lay[4 + n_a + i]
         q_out[j] = q0[j] + c[lay[4 + n_a + n_l + i]] * t
+    complete(q_out, q0, p, c, t)
+    for i in range(q_out.shape[0]):
+        q_max[i] = max(q_max[i], abs(q_out[i]))
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(lay, q, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_max):
+def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_max):
     """Integrate from ``t = 0`` to ``t_end``; ``q`` is overwritten by the final state.
 
     Parameters
     ----------
     lay
         The kernel's layout (:func:`layout`).
-    q, c
-        Initial full state and the trajectory's constants (from ``prepare``).
+    q, p, c
+        Initial full state, parameters and the trajectory's constants (from ``prepare`` and
+        ``anchor``).
     t_eval
         Increasing output times in ``[0, t_end]``; the steps land on each exactly.
     guard
@@ -187,7 +203,9 @@ def integrate(lay, q, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_m
     q_out
         ``(len(t_eval), n)``, filled with the states at ``t_eval``.
     q_max
-        ``(n,)``, filled with the largest ``|q_i|`` over the accepted steps.
+        ``(n,)``, filled with the largest ``|q_i|``: over the accepted steps for the
+        integrated coordinates, over ``t = 0``, the output times and ``t_end`` for the rest
+        (advanced exactly or recovered).
 
     Returns
     -------
@@ -216,6 +234,12 @@ def integrate(lay, q, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_m
         q_out[j_out, :] = q
         j_out += 1
     if t_end <= 0.0:
+        return SUCCESS, 0, 0
+    if n_a == 0:  # nothing to integrate: every coordinate in closed form
+        while j_out < n_out:
+            _record(q_out[j_out], y, q0, p, c, t_eval[j_out], lay, q_max)
+            j_out += 1
+        _record(q, y, q0, p, c, t_end, lay, q_max)
         return SUCCESS, 0, 0
     rhs(y, c, k[0])
     h = _initial_step(y, k[0], c, t_end, rtol, atol, work)
@@ -282,17 +306,14 @@ def integrate(lay, q, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_m
                 q_max[j] = max(q_max[j], abs(y[i]))
             if landing and j_out < n_out:
                 while j_out < n_out and t_eval[j_out] <= t:
-                    _record(q_out[j_out], y, q0, c, t, lay)
+                    _record(q_out[j_out], y, q0, p, c, t, lay, q_max)
                     j_out += 1
             h = max(h, step * factor) if (landing and step < h) else step * factor
         else:
             h = step * max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
             rejected_now = True
             rejected += 1
-    _record(q, y, q0, c, t, lay)
-    for i in range(n_l):
-        j = lay[4 + n_a + i]
-        q_max[j] = max(q_max[j], abs(q[j]))
+    _record(q, y, q0, p, c, t, lay, q_max)
     return status, accepted, rejected
 
 
@@ -311,8 +332,9 @@ def simulate_rows(
     for i in range(start, stop):
         prepare(p[i], u[i], c)
         close(q0[i], p[i])
+        anchor(q0[i], p[i], c)
         status, accepted, rejected = integrate(
-            lay, q0[i], c, t_end, t_eval, rtol, atol, guard, max_steps, q_out[i], q_max[i]
+            lay, q0[i], p[i], c, t_end, t_eval, rtol, atol, guard, max_steps, q_out[i], q_max[i]
         )
         info[i, 0] = status
         info[i, 1] = accepted

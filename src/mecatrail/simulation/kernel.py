@@ -29,18 +29,21 @@ from mecatrail.numeric.cache import DERIVATION
 from mecatrail.simulation.dop853 import layout as integrator_layout
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
-_SOURCES = (*DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/kernel.py")
+_SOURCES = (
+    *DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/twist.py",
+    "simulation/kernel.py",
+)  # fmt: skip
 _PREFIX = "# mecatrail kernel "
 
 
-def train_key(train: Train, independent: Sequence[str] | None) -> str:
+def train_key(train: Train, independent: Sequence[str] | None, reduce: bool = True) -> str:
     """The cache key of the kernel of ``train`` (:func:`mecatrail.numeric.cache.key`)."""
-    return _train_key(train, None if independent is None else tuple(independent))
+    return _train_key(train, None if independent is None else tuple(independent), reduce)
 
 
 @lru_cache(maxsize=256)
-def _train_key(train: Train, independent: tuple[str, ...] | None) -> str:
-    return cache.key(train, independent, _SOURCES, "kernel")
+def _train_key(train: Train, independent: tuple[str, ...] | None, reduce: bool) -> str:
+    return cache.key(train, independent, _SOURCES, "kernel" if reduce else "kernel-full")
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,11 +80,11 @@ class FastKernel:
     module: ModuleType
 
 
-def _generate(train: Train, independent: Sequence[str] | None, path: Path) -> None:
+def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, path: Path) -> None:
     from mecatrail.analysis.kinematics import solve
     from mecatrail.numeric.kernel import generate_kernel, module_source
 
-    kernel = generate_kernel(solve(train, independent))
+    kernel = generate_kernel(solve(train, independent), reduce=reduce)
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
@@ -123,29 +126,33 @@ def _import(path: Path, name: str) -> ModuleType:
     return module
 
 
-def load_kernel(train: Train, independent: Sequence[str] | None = None) -> FastKernel:
+def load_kernel(
+    train: Train, independent: Sequence[str] | None = None, *, reduce: bool = True
+) -> FastKernel:
     """The compiled kernel of ``train`` for the independent velocities ``independent``.
 
-    Memoized in the process; across processes, the generated module and numba's machine
-    code come from the cache directory.
+    ``reduce``: integrate only the coordinates the integrals leave free (default); ``False``:
+    the full integration (see :mod:`mecatrail.numeric.kernel`). Memoized in the process;
+    across processes, the generated module and numba's machine code come from the cache
+    directory.
     """
-    key = train_key(train, independent)
+    key = train_key(train, independent, reduce)
     kernel = _LOADED.get(key)
     if kernel is None:
-        kernel = _LOADED[key] = _load(train, independent, key)
+        kernel = _LOADED[key] = _load(train, independent, reduce, key)
     return kernel
 
 
 _LOADED: dict[str, FastKernel] = {}
 
 
-def _load(train: Train, independent: Sequence[str] | None, key: str) -> FastKernel:
+def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: str) -> FastKernel:
     name = f"mecatrail_kernel_{key}"
     path = cache.cache_dir() / "kernels" / f"{name}.py"
     meta = _read_meta(path)
     origin = "cache"
     if meta is None:
-        _generate(train, independent, path)
+        _generate(train, independent, reduce, path)
         meta = _read_meta(path)
         origin = "generated"
         if meta is None:  # pragma: no cover - we just wrote it
