@@ -199,6 +199,7 @@ def simulate_batch(
     max_steps: int = 100_000,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
+    reduce: bool = True,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -224,6 +225,9 @@ def simulate_batch(
         Threads to run on (default: numba's thread count, all cores).
     progress
         Called with the number of trajectories each finished chunk held.
+    reduce
+        Integrate only the coordinates the holonomic integrals leave free and recover the
+        rest (:mod:`mecatrail.analysis.reduction`; default); ``False``: the full integration.
 
     Raises
     ------
@@ -237,7 +241,7 @@ def simulate_batch(
         independent = scenario.drives
     end = check_end(scenario.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
-    kernel = load_kernel(train, independent)
+    kernel = load_kernel(train, independent, reduce=reduce)
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
         if name in kernel.hitched:

@@ -67,6 +67,7 @@ def simulate(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     max_step: float = math.inf,
+    reduce: bool = True,
 ) -> Trajectory:
     r"""Integrate :math:`\dot q = G(q)\,u(t)` from :math:`q(0)` to ``t_end``.
 
@@ -106,6 +107,10 @@ def simulate(
     method, rtol, atol, max_step
         Method and tolerances (adaptive; default DOP853, ``rtol 1e-10``, ``atol 1e-12``);
         ``method`` and ``max_step`` apply to the SciPy backend only.
+    reduce
+        Backend ``"compiled"``: integrate only the coordinates the holonomic integrals leave
+        free and recover the rest (:mod:`mecatrail.analysis.reduction`; default), or, with
+        ``False``, the full integration.
 
     Returns
     -------
@@ -146,7 +151,7 @@ def simulate(
         independent=independent,
     )
     if backend == "compiled":
-        q, info = _compiled(request, rtol, atol)
+        q, info = _compiled(request, rtol, atol, reduce)
     else:
         q, info = _scipy(request, method, rtol, atol, max_step)
     qdot = np.array([_rhs(request, t, y) for t, y in zip(request.times, q, strict=True)])
@@ -240,7 +245,9 @@ def _scipy(
     return q, {"method": method, "nfev": int(result.nfev)}
 
 
-def _compiled(request: Request, rtol: float, atol: float) -> tuple[np.ndarray, dict[str, object]]:
+def _compiled(
+    request: Request, rtol: float, atol: float, reduce: bool
+) -> tuple[np.ndarray, dict[str, object]]:
     from mecatrail.simulation.batch import DEFAULT_GUARD, run_rows, status_message
     from mecatrail.simulation.kernel import load_kernel
 
@@ -253,7 +260,7 @@ def _compiled(request: Request, rtol: float, atol: float) -> tuple[np.ndarray, d
             value="compiled",
             allowed="constant inputs",
         )
-    kernel = load_kernel(request.train, request.independent)
+    kernel = load_kernel(request.train, request.independent, reduce=reduce)
     order = [request.numeric.coordinates.index(n) for n in kernel.coordinates]
     p = np.array([request.train.parameter_values[n] for n in kernel.parameters])
     _, q_out, _, info = run_rows(
@@ -265,4 +272,5 @@ def _compiled(request: Request, rtol: float, atol: float) -> tuple[np.ndarray, d
             f"simulate: the compiled integrator stopped: {status_message(int(info[0, 0]))}"
         )
     back = [kernel.coordinates.index(n) for n in request.numeric.coordinates]
-    return q_out[0][:, back], {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
+    steps = {"method": "DOP853 (compiled)", "steps": int(info[0, 1]), "reduce": reduce}
+    return q_out[0][:, back], steps

@@ -114,6 +114,9 @@ class Plan:
         ``name -> "parameter" | "input" | "initial"``.
     seed, t_end
         The seed of the draws; the end time (``None``: the scenario's).
+    reduce
+        Reduced integration (default) or the full one (see
+        :func:`~mecatrail.simulation.batch.simulate_batch`).
     """
 
     scenario: Scenario
@@ -122,6 +125,7 @@ class Plan:
     roles: tuple[tuple[str, str], ...]
     seed: int
     t_end: float | None
+    reduce: bool = True
 
     def bounds(self, chunk: int) -> list[tuple[int, int]]:
         """Row ranges ``[a, b)`` of chunks of ``chunk`` rows."""
@@ -135,6 +139,7 @@ def plan(
     *,
     seed: int = 0,
     t_end: float | None = None,
+    reduce: bool = True,
 ) -> Plan:
     """Check a sweep before anything is integrated (see :func:`sweep`)."""
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
@@ -145,7 +150,10 @@ def plan(
     scenario = as_scenario(source, "sweep")
     limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
     roles = _roles(scenario, list(limits))
-    return Plan(scenario, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end)
+    return Plan(
+        scenario, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end,
+        bool(reduce),
+    )  # fmt: skip
 
 
 def draw(the_plan: Plan, a: int, b: int) -> dict[str, np.ndarray]:
@@ -183,6 +191,7 @@ def run_chunk(
         t_end=the_plan.t_end,
         progress=progress,
         threads=threads,
+        reduce=the_plan.reduce,
     )
     failed = np.flatnonzero(~result.ok)
     result.q_end[failed] = np.nan
@@ -206,11 +215,13 @@ def sweep(
     chunk: int = CHUNK,
     start: int = 0,
     progress: Callable[[int], None] | None = None,
+    reduce: bool = True,
 ) -> Iterator[Chunk]:
     """Integrate ``samples`` trajectories of ``source`` with the values of ``ranges`` drawn
     uniformly, yielding the table in chunks of ``chunk`` rows from row ``start`` on (see the
     module docstring). ``source`` may be a :class:`Plan` instead (then ``samples``,
-    ``ranges``, ``seed`` and ``t_end`` are its own).
+    ``ranges``, ``seed``, ``t_end`` and ``reduce`` are its own). ``reduce=False``: the full
+    integration instead of the reduced one.
 
     Raises
     ------
@@ -231,7 +242,7 @@ def sweep(
     else:
         if samples is None or ranges is None:
             raise MecatrailError("sweep: give samples and ranges, or a Plan", field="samples")
-        the_plan = plan(source, samples, ranges, seed=seed, t_end=t_end)
+        the_plan = plan(source, samples, ranges, seed=seed, t_end=t_end, reduce=reduce)
     bounds = [(a, b) for a, b in the_plan.bounds(chunk) if b > start]
     if bounds and bounds[0][0] < start:
         bounds[0] = (start, bounds[0][1])
