@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from mecatrail.cli.bench import best
+from mecatrail.simulation.benchmark import best
 
 
 def run(args: argparse.Namespace) -> int:
