@@ -199,3 +199,16 @@ def test_a_wrong_integral_constant_breaks_the_agreement() -> None:
         errors.append(_error(q, full.q_end[0]))
     assert errors[0] <= TOL
     assert errors[1] > 100 * TOL
+
+
+@pytest.mark.parametrize("name", ["four-mecanum-trailer", "two-mecanum-trailer", "differential"])
+def test_reduced_scipy_integration_with_inputs_that_vary_in_time(name: str) -> None:
+    """backend scipy, u(t): the integrals still recover what they fix; same trajectory."""
+    scenario = preset(name)
+    inputs = {k: f"{v} + 3*sin(2*t) - 0.5*t" for k, v in scenario.inputs}
+    options = {"dt": 0.1, "rtol": 1e-12, "atol": 1e-14}
+    reduced = simulate(scenario, inputs, **options)  # type: ignore[arg-type]
+    full = simulate(scenario, inputs, reduce=False, **options)  # type: ignore[arg-type]
+    assert reduced.info["integrated"] < len(reduced.train.coordinates)
+    for coordinate in reduced.train.coordinates:
+        assert _error(reduced[coordinate], full[coordinate]) <= TOL, coordinate

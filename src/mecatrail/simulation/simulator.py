@@ -19,7 +19,7 @@ become a :class:`~mecatrail.simulation.trajectory.Trajectory`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -108,9 +108,12 @@ def simulate(
         Method and tolerances (adaptive; default DOP853, ``rtol 1e-10``, ``atol 1e-12``);
         ``method`` and ``max_step`` apply to the SciPy backend only.
     reduce
-        Backend ``"compiled"``: integrate only the coordinates the holonomic integrals leave
-        free and recover the rest (:mod:`mecatrail.analysis.reduction`; default), or, with
-        ``False``, the full integration.
+        Integrate only the coordinates the holonomic integrals leave free and recover the
+        rest (:mod:`mecatrail.analysis.reduction`; default), or, with ``False``, every
+        coordinate. Backend ``"compiled"`` (constant inputs) also advances constant rates
+        exactly and a constant twist's pose in closed form; backend ``"scipy"`` recovers by
+        the integrals with any inputs (not with prescribed coordinates: those integrate
+        the full state).
 
     Returns
     -------
@@ -152,12 +155,19 @@ def simulate(
     )
     if backend == "compiled":
         q, info = _compiled(request, rtol, atol, reduce)
+    elif reduce and not request.held:  # y = q_I, the state recovered by the integrals
+        from mecatrail.numeric.recovery import compile_recovery
+
+        recovery = compile_recovery(request.kinematics)
+        full, rows = recovery.state(request.q0, request.p), list(recovery.integrated)
+        q, info = _scipy(request, method, rtol, atol, max_step, lambda _, t, y: full(y), rows)
+        info["integrated"] = len(rows)
     else:
         q, info = _scipy(request, method, rtol, atol, max_step)
     qdot = np.array([_rhs(request, t, y) for t, y in zip(request.times, q, strict=True)])
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
         raise MecatrailError("simulate: the trajectory is not finite")  # pragma: no cover
-    info |= {"backend": backend, "rtol": rtol, "atol": atol}
+    info |= {"backend": backend, "rtol": rtol, "atol": atol, "reduce": reduce}
     info["prescribed"] = ", ".join(request.prescribed)
     return Trajectory(request.train, request.times, q, qdot, request.independent, info)
 
@@ -173,12 +183,19 @@ def _state(request: Request, t: float, y: np.ndarray) -> np.ndarray:
     return q
 
 
-def _rhs(request: Request, t: float, y: np.ndarray) -> np.ndarray:
-    r""":math:`G(q)\,u(t)`, raising :class:`_Singular` where it is not defined."""
-    q = _state(request, t, y)
+State = Callable[[Request, float, np.ndarray], np.ndarray]
+
+
+def _rhs(
+    request: Request, t: float, y: np.ndarray, state: State = _state, rows: list[int] | None = None
+) -> np.ndarray:
+    r""":math:`G(q)\,u(t)` (``rows``) at ``q = state(request, t, y)``, or :class:`_Singular`."""
+    q = state(request, t, y)
     try:
         u = request.u(t)
         out = request.numeric.qdot(q, u, request.p)
+        if rows is not None:
+            out = out[rows]
     except (ZeroDivisionError, ValueError, OverflowError) as exc:
         raise _Singular(t, q, f"G(q) u is not defined ({exc})") from exc
     if not (np.all(np.isfinite(out)) and np.all(np.isfinite(u))):
@@ -191,18 +208,25 @@ def _where(request: Request, t: float, q: np.ndarray) -> str:
 
 
 def _scipy(
-    request: Request, method: str, rtol: float, atol: float, max_step: float
+    request: Request,
+    method: str,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    state: State = _state,
+    rows: list[int] | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
-    times = request.times
-    t_end = float(times[-1])
+    """``solve_ivp`` on the full state, or on its ``rows`` (``state``: the full state)."""
+    times, t_end = request.times, float(request.times[-1])
     if t_end == 0:
         return request.q0[None, :].copy(), {"method": method, "nfev": 0}
-    names, events = singular_events(request, _state)
+    names, events = singular_events(request, state)
+    y0 = request.q0 if rows is None else request.q0[rows]
     try:
         result = solve_ivp(
-            lambda t, y: _rhs(request, t, y),
+            lambda t, y: _rhs(request, t, y, state, rows),
             (0.0, t_end),
-            request.q0,
+            y0,
             method=method,
             t_eval=times,
             rtol=rtol,
@@ -219,7 +243,7 @@ def _scipy(
     if result.status == 1:
         k = next(i for i, te in enumerate(result.t_events) if te.size)
         t_hit = float(result.t_events[k][0])
-        q_hit = _state(request, t_hit, result.y_events[k][0])
+        q_hit = state(request, t_hit, result.y_events[k][0])
         raise MecatrailError(
             f"simulate: stopped at {_where(request, t_hit, q_hit)}: the state reaches the "
             f"singular configuration {names[k]} (relative size {NEAR:g}), where G is undefined "
@@ -230,7 +254,7 @@ def _scipy(
         )
     if result.status != 0 or result.y.shape[1] != times.size:
         t_fail = float(result.t[-1]) if result.t.size else 0.0
-        q_fail = _state(request, t_fail, result.y[:, -1] if result.y.size else request.q0)
+        q_fail = state(request, t_fail, result.y[:, -1]) if result.y.size else request.q0
         near = closest(request.kinematics, q_fail)
         hint = (
             f"; it is near the singular configuration {near[0]} (relative size {near[1]:.2g})"
@@ -241,7 +265,7 @@ def _scipy(
             f"simulate: the integrator ({method}) stopped at {_where(request, t_fail, q_fail)}: "
             f"{result.message}{hint}"
         )
-    q = np.array([_state(request, t, y) for t, y in zip(result.t, result.y.T, strict=True)])
+    q = np.array([state(request, t, y) for t, y in zip(result.t, result.y.T, strict=True)])
     return q, {"method": method, "nfev": int(result.nfev)}
 
 
@@ -272,5 +296,5 @@ def _compiled(
             f"simulate: the compiled integrator stopped: {status_message(int(info[0, 0]))}"
         )
     back = [kernel.coordinates.index(n) for n in request.numeric.coordinates]
-    steps = {"method": "DOP853 (compiled)", "steps": int(info[0, 1]), "reduce": reduce}
+    steps = {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
     return q_out[0][:, back], steps
