@@ -224,6 +224,7 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
     e5 = work[6]
     e3 = work[7]
     zero = work[8]
+    f = np.empty(n_a)
     for i in range(n_a):
         y[i] = q[lay[4 + i]]
     for i in range(q.shape[0]):
@@ -265,11 +266,19 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
         target = t_eval[j_out] if j_out < n_out else t_end
         landing = t + h >= target
         step = target - t if landing else h
-        for s in range(1, N_STAGES):
-            _combine(stage, y, step, A[s], k, s)
-            rhs(stage, c, k[s])
+        for s in range(1, N_STAGES):  # no row views of k or A: each costs a refcount
+            for i in range(n_a):
+                acc = 0.0
+                for j in range(s):
+                    acc += A[s, j] * k[j, i]
+                stage[i] = y[i] + step * acc
+            rhs(stage, c, f)
+            for i in range(n_a):
+                k[s, i] = f[i]
         _combine(y_new, y, step, B, k, N_STAGES)
-        rhs(y_new, c, k[N_STAGES])
+        rhs(y_new, c, f)
+        for i in range(n_a):
+            k[N_STAGES, i] = f[i]
         _combine(e5, zero, 1.0, E5, k, N_STAGES + 1)
         _combine(e3, zero, 1.0, E3, k, N_STAGES + 1)
         err5 = 0.0
