@@ -149,11 +149,14 @@ def test_random_batch_accuracy_against_tight_reference() -> None:
 
 
 def test_guard_is_needed_once_the_hitch_settles() -> None:
-    """Without the guard the embedded estimate under-reads the error after settling."""
+    """Without the guard the embedded estimate under-reads the error after settling (in the
+    full integration: the reduced one leaves the coordinates that suffered, the lead's pose,
+    to the closed form, see tests/test_reduce.py)."""
     draws = _draws(400, 2)
-    ref = simulate_batch(FOUR, **draws, rtol=1e-13, atol=1e-15, guard=0.05)  # type: ignore[arg-type]
-    loose = simulate_batch(FOUR, **draws, guard=0.0)  # type: ignore[arg-type]
-    guarded = simulate_batch(FOUR, **draws)  # type: ignore[arg-type]
+    tight = {"rtol": 1e-13, "atol": 1e-15, "guard": 0.05}
+    ref = simulate_batch(FOUR, **draws, **tight, reduce=False)  # type: ignore[arg-type]
+    loose = simulate_batch(FOUR, **draws, guard=0.0, reduce=False)  # type: ignore[arg-type]
+    guarded = simulate_batch(FOUR, **draws, reduce=False)  # type: ignore[arg-type]
 
     def worst(r):  # type: ignore[no-untyped-def]
         return np.max(np.abs(r.q_end - ref.q_end) / np.maximum(1, np.abs(ref.q_end)))
