@@ -207,7 +207,7 @@ def test_reduced_scipy_integration_with_inputs_that_vary_in_time(name: str) -> N
     scenario = preset(name)
     inputs = {k: f"{v} + 3*sin(2*t) - 0.5*t" for k, v in scenario.inputs}
     options = {"dt": 0.1, "rtol": 1e-12, "atol": 1e-14}
-    reduced = simulate(scenario, inputs, **options)  # type: ignore[arg-type]
+    reduced = simulate(scenario, inputs, reduce=True, **options)  # type: ignore[arg-type]
     full = simulate(scenario, inputs, reduce=False, **options)  # type: ignore[arg-type]
     assert reduced.info["integrated"] < len(reduced.train.coordinates)
     for coordinate in reduced.train.coordinates:

@@ -67,7 +67,7 @@ def simulate(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     max_step: float = math.inf,
-    reduce: bool = True,
+    reduce: bool | None = None,
 ) -> Trajectory:
     r"""Integrate :math:`\dot q = G(q)\,u(t)` from :math:`q(0)` to ``t_end``.
 
@@ -109,11 +109,11 @@ def simulate(
         ``method`` and ``max_step`` apply to the SciPy backend only.
     reduce
         Integrate only the coordinates the holonomic integrals leave free and recover the
-        rest (:mod:`mecatrail.analysis.reduction`; default), or, with ``False``, every
-        coordinate. Backend ``"compiled"`` (constant inputs) also advances constant rates
-        exactly and a constant twist's pose in closed form; backend ``"scipy"`` recovers by
-        the integrals with any inputs (not with prescribed coordinates: those integrate
-        the full state).
+        rest (:mod:`mecatrail.analysis.reduction`), or every coordinate (``False``).
+        Default: reduced on ``"compiled"`` (constant inputs: constant rates advanced exactly,
+        a constant twist's pose in closed form), full on ``"scipy"``, where ``True``
+        recovers by the integrals with any inputs (not with prescribed coordinates) but
+        costs Python calls per step.
 
     Returns
     -------
@@ -154,6 +154,7 @@ def simulate(
         independent=independent,
     )
     if backend == "compiled":
+        reduce = reduce is not False
         q, info = _compiled(request, rtol, atol, reduce)
     elif reduce and not request.held:  # y = q_I, the state recovered by the integrals
         from mecatrail.numeric.recovery import compile_recovery
@@ -167,7 +168,7 @@ def simulate(
     qdot = np.array([_rhs(request, t, y) for t, y in zip(request.times, q, strict=True)])
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
         raise MecatrailError("simulate: the trajectory is not finite")  # pragma: no cover
-    info |= {"backend": backend, "rtol": rtol, "atol": atol, "reduce": reduce}
+    info |= {"backend": backend, "rtol": rtol, "atol": atol, "reduce": bool(reduce)}
     info["prescribed"] = ", ".join(request.prescribed)
     return Trajectory(request.train, request.times, q, qdot, request.independent, info)
 
@@ -221,12 +222,11 @@ def _scipy(
     if t_end == 0:
         return request.q0[None, :].copy(), {"method": method, "nfev": 0}
     names, events = singular_events(request, state)
-    y0 = request.q0 if rows is None else request.q0[rows]
     try:
         result = solve_ivp(
             lambda t, y: _rhs(request, t, y, state, rows),
             (0.0, t_end),
-            y0,
+            request.q0 if rows is None else request.q0[rows],
             method=method,
             t_eval=times,
             rtol=rtol,
