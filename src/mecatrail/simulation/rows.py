@@ -3,7 +3,8 @@ of one set of values, for every row at once."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import lru_cache
 
 import numpy as np
 import sympy as sp
@@ -25,8 +26,7 @@ def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
     for wheel in train.wheels:
         if wheel.roller_angle.is_number:
             continue
-        symbols = sorted(wheel.roller_angle.free_symbols, key=str)
-        angle = sp.lambdify(symbols, wheel.roller_angle, modules="numpy")
+        symbols, angle = _angle(wheel.roller_angle)
         row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
         bad = ~(np.abs(row_values) < np.pi / 2)
         if bad.any():
@@ -35,3 +35,11 @@ def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
                 f"wheel {wheel.name}: roller_angle {wheel.roller_angle} = {row_values[i]:g} rad "
                 f"(row {i}) must lie in the open interval (-90 deg, 90 deg)"
             )
+
+
+@lru_cache(maxsize=256)
+def _angle(expr: sp.Expr) -> tuple[list[sp.Symbol], Callable[..., np.ndarray]]:
+    """The symbols of a roller angle and the angle as a NumPy function of them (memoized:
+    ``lambdify`` costs about a millisecond, more than a small batch)."""
+    symbols = sorted(expr.free_symbols, key=str)
+    return symbols, sp.lambdify(symbols, expr, modules="numpy")
