@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mecatrail.cli import main
-from mecatrail.io.trajectory_file import read_trajectory
+from mecatrail.io.readback import read_trajectory
 from mecatrail.model.presets import preset
 from mecatrail.simulation.dynamic_cache import load_model
 from mecatrail.simulation.inverse import inverse_dynamics

@@ -328,7 +328,7 @@ def test_garbage_csv_raises_only_the_package_error(data: bytes | str, tmp_path: 
 
 
 def test_the_example_log_replays_and_its_poses_read_back(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    from mecatrail.io.trajectory import read_trajectory
+    from mecatrail.io.readback import read_trajectory
 
     example = Path(__file__).parent.parent / "examples" / "odometry-log.csv"
     out = tmp_path / "poses.csv"

@@ -7,9 +7,12 @@ Takes the options of ``mecatrail simulate`` and ``--output FILE.gif``; with
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mecatrail.cli.simulate import add_motion_options, run_simulation
+
+if TYPE_CHECKING:
+    from mecatrail.simulation.trajectory import Trajectory
 
 
 def register(subparsers: Any) -> None:
@@ -41,11 +44,13 @@ def handler(args: argparse.Namespace) -> int:
     """Run ``animate``; prints the file written."""
     from mecatrail.present.animation import animate  # lazy: matplotlib only when drawing
 
+    trajectory: Trajectory
     if args.trajectory:
         from mecatrail.cli.common import load_source
-        from mecatrail.io.trajectory import read_trajectory
+        from mecatrail.io.readback import read_trajectory
 
-        trajectory = read_trajectory(args.trajectory, load_source(args.source))
+        source = load_source(args.source)
+        trajectory = read_trajectory(args.trajectory, source, estimate_rates=True)
     else:
         trajectory = run_simulation(args)
     path = animate(

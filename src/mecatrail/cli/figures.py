@@ -73,12 +73,12 @@ def _from_file(args: argparse.Namespace) -> int:
 
     from mecatrail.cli.common import load_source
     from mecatrail.core.errors import MecatrailError
-    from mecatrail.io.trajectory import read_trajectory
+    from mecatrail.io.readback import read_trajectory
     from mecatrail.present.figures import Figure, draw
 
     if not args.train:
         raise MecatrailError("--trajectory: give the train too (--train PRESET_OR_FILE)")
-    trajectory = read_trajectory(args.trajectory, load_source(args.train))
+    trajectory = read_trajectory(args.trajectory, load_source(args.train), estimate_rates=True)
     stem = Path(args.trajectory).stem
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

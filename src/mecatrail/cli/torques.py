@@ -32,7 +32,10 @@ def register(subparsers: Any) -> None:
     )
     add_source(parser)
     parser.add_argument(
-        "--trajectory", required=True, metavar="FILE", help="a trajectory table (CSV)"
+        "--trajectory",
+        required=True,
+        metavar="FILE",
+        help="a trajectory table (CSV, JSON or Parquet)",
     )
     parser.add_argument(
         "--param", action="append", metavar="NAME=VALUE", help="change a mass parameter"
@@ -45,7 +48,7 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``torques``."""
-    from mecatrail.io.trajectory_file import read_trajectory
+    from mecatrail.io.readback import read_trajectory
     from mecatrail.simulation.inverse import inverse_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):

@@ -1,14 +1,18 @@
 """Named float columns from a table file (CSV, JSON, Parquet), every cell checked.
 
-A file is hostile until checked: a mistake raises
+:func:`read_columns` opens a file by its suffix and returns :class:`Columns`: one float
+array per name, the file line of each row (CSV) and the other top-level keys of a JSON
+table. A file is hostile until checked: a mistake raises
 :class:`~mecatrail.core.errors.MecatrailError` with the file, the line (CSV) and the column
-named, on one line.
+named, on one line. What the columns mean (a trajectory of a train) is
+:mod:`mecatrail.io.readback`'s business.
 """
 
 from __future__ import annotations
 
 import io
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -16,21 +20,92 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 
+#: File types :func:`read_columns` reads, by suffix.
+SUFFIXES = (".csv", ".json", ".parquet")
+
+#: Files larger than this are refused [bytes].
+MAX_BYTES = 512 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class Columns:
+    """The columns of a table file, as read and checked cell by cell.
+
+    Attributes
+    ----------
+    values
+        Name -> float values, one per row, all of one length (at least one row).
+    lines
+        The file line of each row (CSV; blank lines are skipped), or ``None`` (JSON,
+        Parquet).
+    top
+        The JSON object's other keys (``train``, ``parameters``...); empty for CSV, Parquet.
+    """
+
+    values: dict[str, np.ndarray]
+    lines: tuple[int, ...] | None = None
+    top: dict[str, Any] = field(default_factory=dict)
+
+    def where(self, row: int) -> str:
+        """``line 8, row 7`` (CSV) or ``row 7``, for messages; ``row`` counts from 0."""
+        line = f"line {self.lines[row]}, " if self.lines is not None else ""
+        return f"{line}row {row + 1}"
+
+    def line(self, row: int) -> int | None:
+        """The file line of ``row`` (from 0), or ``None``."""
+        return None if self.lines is None else self.lines[row]
+
 
 def table_error(path: Path, message: str, **fields: Any) -> MecatrailError:
     """An error about the table at ``path``, with the file as its source."""
     return MecatrailError(f"table {str(path)!r}: {message}", source=str(path), **fields)
 
 
-def csv_columns(path: Path, text: str) -> dict[str, np.ndarray]:
+def read_columns(path: str | Path) -> Columns:
+    """The checked columns of the table file at ``path`` (``.csv``, ``.json``, ``.parquet``).
+
+    Raises
+    ------
+    MecatrailError
+        For a missing file, another suffix, a file over :data:`MAX_BYTES`, text that is not
+        UTF-8, an empty file or header, a name given twice, a cell that is not a number, rows
+        of different lengths.
+    """
+    file = Path(path)
+    if not file.exists():
+        raise table_error(file, "does not exist", field="path", value=str(file))
+    if not file.is_file():
+        raise table_error(file, "is not a file", field="path", value=str(file))
+    suffix = file.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise table_error(
+            file, f"has suffix {suffix or 'none'!r}", field="path", allowed=", ".join(SUFFIXES)
+        )
+    size = file.stat().st_size
+    if size > MAX_BYTES:
+        raise table_error(
+            file, f"is {size} bytes, more than {MAX_BYTES >> 20} MiB", field="path", value=size
+        )
+    if suffix == ".parquet":
+        return parquet_columns(file)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise table_error(file, "is not UTF-8 text", field="path") from None
+    return csv_columns(file, text) if suffix == ".csv" else json_columns(file, text)
+
+
+def csv_columns(path: Path, text: str) -> Columns:
     """The columns of CSV ``text`` (a header of names, then rows of numbers) by name."""
     lines = text.splitlines()
     if not lines or not lines[0].strip():
-        raise table_error(path, "is empty (no header, no rows)", field="header", allowed="t,...")
+        raise table_error(
+            path, "is empty (no header, no rows)", field="header", line=1, allowed="t,..."
+        )
     header = [name.strip() for name in lines[0].split(",")]
     body = [(n, line) for n, line in enumerate(lines[1:], start=2) if line.strip()]
     if not body:
-        raise table_error(path, "is empty (a header and no rows)", field="rows", value=0)
+        raise table_error(path, "is empty (a header and no rows)", field="rows", value=0, line=2)
     try:
         values = np.loadtxt(io.StringIO("\n".join(line for _, line in body)), delimiter=",")
         values = values.reshape(len(body), -1)
@@ -46,6 +121,7 @@ def csv_columns(path: Path, text: str) -> dict[str, np.ndarray]:
                     field="row",
                     line=n,
                     value=len(cells),
+                    allowed=f"{len(header)} cells, as the header has",
                 )
             for k, cell in enumerate(cells):
                 try:
@@ -61,17 +137,37 @@ def csv_columns(path: Path, text: str) -> dict[str, np.ndarray]:
                         allowed="a number",
                     ) from None
         raise table_error(path, "could not be read as numbers")  # pragma: no cover
-    return checked_columns(path, header, list(values.T))
+    checked = checked_columns(path, header, list(values.T), header_line=1)
+    return Columns(checked, tuple(n for n, _ in body))
 
 
-def checked_columns(path: Path, names: list[str], arrays: list[Any]) -> dict[str, np.ndarray]:
+def checked_columns(
+    path: Path, names: list[Any], arrays: list[Any], header_line: int | None = None
+) -> dict[str, np.ndarray]:
     """Columns by name as float arrays: names unique, values numbers, lengths equal, rows."""
     result: dict[str, np.ndarray] = {}
-    for name, array in zip(names, arrays, strict=True):
+    at = f"line {header_line}: " if header_line is not None else ""
+    for k, (name, array) in enumerate(zip(names, arrays, strict=True)):
         if not isinstance(name, str) or not name:
-            raise table_error(path, f"column name {name!r} is not a name", field="header")
+            raise table_error(
+                path,
+                f"{at}header: column {k + 1} name {name!r} is not a name",
+                field="header",
+                value=name,
+                line=header_line,
+                column=k + 1,
+                allowed="a non-empty name such as t, x_C, phi1_dot",
+            )
         if name in result:
-            raise table_error(path, f"column {name!r} appears twice", field=name)
+            raise table_error(
+                path,
+                f"{at}header: column {name!r} appears twice",
+                field=name,
+                value=name,
+                line=header_line,
+                column=k + 1,
+                allowed="each name once",
+            )
         try:
             result[name] = np.asarray(array, dtype=float).reshape(-1)
         except (TypeError, ValueError):
@@ -86,19 +182,24 @@ def checked_columns(path: Path, names: list[str], arrays: list[Any]) -> dict[str
     return result
 
 
-def json_columns(path: Path, text: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """The columns of a JSON table ``{"columns": {name: [...]}, ...}`` and the whole object."""
-    if not text.strip():
-        raise table_error(path, "is empty", field="rows", value=0)
+def parse_json(path: Path, text: str, what: str = "table") -> Any:
+    """The JSON value of ``text``; a syntax error names the line and column."""
     try:
-        data = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise MecatrailError(
-            f"table {str(path)!r}: line {exc.lineno}, column {exc.colno}: {exc.msg}",
+            f"{what} {str(path)!r}: line {exc.lineno}, column {exc.colno}: {exc.msg}",
             source=str(path),
             line=exc.lineno,
             column=exc.colno,
         ) from None
+
+
+def json_columns(path: Path, text: str) -> Columns:
+    """The columns of a JSON table ``{"columns": {name: [...]}, ...}`` and its other keys."""
+    if not text.strip():
+        raise table_error(path, "is empty", field="rows", value=0)
+    data = parse_json(path, text)
     if not isinstance(data, dict) or not isinstance(data.get("columns"), dict):
         raise table_error(
             path,
@@ -106,10 +207,11 @@ def json_columns(path: Path, text: str) -> tuple[dict[str, np.ndarray], dict[str
             field="columns",
         )
     columns = data["columns"]
-    return checked_columns(path, list(columns), list(columns.values())), data
+    top = {k: v for k, v in data.items() if k != "columns"}
+    return Columns(checked_columns(path, list(columns), list(columns.values())), None, top)
 
 
-def parquet_columns(path: Path) -> dict[str, np.ndarray]:
+def parquet_columns(path: Path) -> Columns:
     """The columns of a Parquet file (needs pyarrow, in the ``view`` extra)."""
     try:
         import pyarrow.parquet as pq
@@ -121,9 +223,8 @@ def parquet_columns(path: Path) -> dict[str, np.ndarray]:
         table = pq.read_table(path)
     except Exception as exc:  # pyarrow raises its own types for broken files
         raise table_error(path, f"is not a readable Parquet file ({exc})") from None
-    return checked_columns(
-        path, list(table.column_names), [c.to_numpy(zero_copy_only=False) for c in table.columns]
-    )
+    arrays = [c.to_numpy(zero_copy_only=False) for c in table.columns]
+    return Columns(checked_columns(path, list(table.column_names), arrays))
 
 
 def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -132,17 +233,29 @@ def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     file = Path(path)
     if not file.is_file():
         raise table_error(file, "is not a file", field="reference", value=str(file))
-    columns = csv_columns(file, file.read_text(encoding="utf-8"))
+    try:
+        table = csv_columns(file, file.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise table_error(file, "is not UTF-8 text", field="reference") from None
+    columns = table.values
     if "x" not in columns or "y" not in columns:
         raise table_error(
             file,
             f"needs columns x and y (has {', '.join(columns)})",
             field="reference",
             allowed="x, y",
+            line=1,
         )
     for name in ("x", "y"):
         bad = ~np.isfinite(columns[name])
         if bad.any():
             k = int(np.argmax(bad))
-            raise table_error(file, f"row {k + 1}, column {name!r} is not finite", field=name)
+            raise table_error(
+                file,
+                f"{table.where(k)}, column {name!r} is not finite",
+                field=name,
+                value=float(columns[name][k]),
+                line=table.line(k),
+                allowed="a finite number [m]",
+            )
     return columns["x"], columns["y"]

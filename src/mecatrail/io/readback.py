@@ -1,48 +1,48 @@
-"""Read back a table that a mecatrail command wrote (CSV, JSON or Parquet) as a trajectory.
+"""The one reader of trajectory tables: a table that a mecatrail command wrote (CSV, JSON or
+Parquet) read back, checked, as a trajectory of a train.
 
 Every table has the columns ``t``, every coordinate, every rate (``_dot``), then extras
-(``T``, ``P``, ``tau1``, ``x_ref``...). The geometry comes from the caller (a train, a
-scenario, a preset name or a train file), or else from the table itself: a JSON table
-written by :meth:`~mecatrail.simulation.trajectory.Trajectory.to_json` names its train and
-parameter values. A sidecar ``<stem>.meta.json`` beside any table may add, as JSON keys,
+(``T``, ``P``, ``tau1``, ``phi1_ddot``, ``x_ref``...). :func:`read_table` returns a
+:class:`Table`: the trajectory, the extras, a reference path and a hitch limit;
+:func:`read_trajectory` is the same read as one
+:class:`~mecatrail.simulation.dynamic.DynamicTrajectory` (extras as its columns), for the
+commands that take a trajectory (``animate``, ``figures``, ``torques``).
 
-* ``train``: a preset name or a train file (relative to the sidecar), and ``parameters``;
-* ``reference``: ``{"x": [...], "y": [...]}``, the reference path of a ``follow`` run [m];
-* ``hitch_limit``: the hitch-angle limit [rad].
+The geometry comes from the caller (a train, a scenario, a preset name or a train file), or
+else from the table itself (:mod:`mecatrail.io.tablemeta`: a JSON table's keys or a sidecar
+``<stem>.meta.json``). A table without every rate can still be read with
+``estimate_rates=True``: the rates are then second-order finite differences of the
+coordinates,
 
-A JSON table may carry the same keys at its top level; columns ``x_ref`` and ``y_ref`` are
-read as the reference path too. The file is hostile until checked: every mistake raises
-:class:`~mecatrail.core.errors.MecatrailError` naming the file, the row and the column.
+.. math:: \\dot q(t_k) \\approx \\frac{h_{k-1}}{h_k (h_{k-1} + h_k)} q_{k+1}
+          + \\frac{h_k - h_{k-1}}{h_{k-1} h_k} q_k
+          - \\frac{h_k}{h_{k-1} (h_{k-1} + h_k)} q_{k-1},
+          \\quad h_k = t_{k+1} - t_k
+
+(:func:`mecatrail.estimation.trailers.gradient`). The file is hostile until checked (cells by
+:mod:`mecatrail.io.columns`, meaning here): a missing ``t``, a coordinate or rate missing, a
+column that is a coordinate or rate of another train, a cell that is not a finite number,
+times that do not increase, each raises :class:`~mecatrail.core.errors.MecatrailError`
+naming the file, the column, the value, what is allowed and, in a CSV file, the line.
 """
 
 from __future__ import annotations
 
-import json
-import math
+import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from mecatrail.core.errors import MecatrailError
-from mecatrail.io.columns import (
-    checked_columns,
-    csv_columns,
-    json_columns,
-    parquet_columns,
-    read_reference,
-    table_error,
-)
+from mecatrail.core.symbols import DOT
+from mecatrail.io.columns import SUFFIXES, Columns, read_columns, read_reference, table_error
+from mecatrail.io.tablemeta import Meta, read_meta
 from mecatrail.model.geometry import Train
-from mecatrail.model.presets import PRESETS, preset
-from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import Source
+from mecatrail.simulation.dynamic import DynamicTrajectory
 from mecatrail.simulation.trajectory import Trajectory
 
-#: File types this module reads, by suffix.
-SUFFIXES = (".csv", ".json", ".parquet")
-
-#: Extra columns read as the reference path.
+#: Extra columns read as the reference path (those ``mecatrail follow`` writes).
 REFERENCE_COLUMNS = ("x_ref", "y_ref")
 
 
@@ -55,7 +55,7 @@ class Table:
     trajectory
         ``t``, the coordinates and the rates, on the train's geometry.
     extras
-        Every other column, by name, one value per row.
+        Every other column, by name, one value per row, in the file's order.
     reference
         ``(x, y)`` of the reference path [m], or ``None``.
     hitch_limit
@@ -70,90 +70,17 @@ class Table:
     hitch_limit: float | None = None
     path: Path | None = None
 
-
-def _sidecar(path: Path) -> tuple[dict[str, Any], Path | None]:
-    meta = path.with_name(path.name.rsplit(".", 1)[0] + ".meta.json")
-    if not meta.is_file():
-        return {}, None
-    try:
-        data = json.loads(meta.read_text())
-    except json.JSONDecodeError as exc:
-        raise MecatrailError(
-            f"sidecar {str(meta)!r}: line {exc.lineno}, column {exc.colno}: {exc.msg}",
-            source=str(meta),
-            line=exc.lineno,
-            column=exc.colno,
-        ) from None
-    if not isinstance(data, dict):
-        raise MecatrailError(f"sidecar {str(meta)!r}: must be a JSON object", source=str(meta))
-    return data, meta
-
-
-def _train(
-    path: Path, given: Train | Scenario | str | None, meta: dict[str, Any], base: Path
-) -> Train:
-    if isinstance(given, Scenario):
-        return given.train
-    if isinstance(given, Train):
-        return given
-    name = given if given is not None else meta.get("train")
-    if name is None or name == "":
-        raise table_error(
-            path,
-            "does not name its train (missing geometry); give the train "
-            f"(--train PRESET_OR_FILE: {', '.join(PRESETS)} or a .toml file)",
-            field="train",
-            allowed="a preset or a train file",
+    def with_extras(self) -> DynamicTrajectory:
+        """The trajectory with the extras as its columns after the rates."""
+        traj = self.trajectory
+        return DynamicTrajectory(
+            traj.train, traj.t, traj.q, traj.qdot, traj.independent, traj.info, self.extras
         )
-    if not isinstance(name, str):
-        raise table_error(path, f"train {name!r} is not a preset name or a file", field="train")
-    if name in PRESETS:
-        train = preset(name).train
-    elif name.endswith(".toml") or "/" in name:
-        from mecatrail.io.trainfile import read
-
-        file = Path(name) if given is not None or Path(name).is_absolute() else base / name
-        if not file.is_file():
-            raise table_error(path, f"train file {str(file)!r} does not exist", field="train")
-        train = read(file).train
-    elif given is None:
-        raise table_error(
-            path,
-            f"names the train {name!r}, which is not a preset; give its train file "
-            "(--train FILE.toml)",
-            field="train",
-            value=name,
-            allowed=", ".join(PRESETS),
-        )
-    else:
-        train = preset(name).train  # raises with "did you mean"
-    parameters = meta.get("parameters") if given is None else None
-    if parameters:
-        if not isinstance(parameters, dict):
-            raise table_error(
-                path, "parameters must be an object {name: value}", field="parameters"
-            )
-        train = train.with_parameters(parameters)
-    return train
 
 
-def _limit(path: Path, value: Any) -> float | None:
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-        raise table_error(
-            path,
-            f"hitch_limit {value!r} must be a positive angle [rad]",
-            field="hitch_limit",
-            value=value,
-            allowed="a positive number [rad]",
-        )
-    if not math.isfinite(value):
-        raise table_error(path, f"hitch_limit {value!r} is not finite", field="hitch_limit")
-    return float(value)
-
-
-def read_table(path: str | Path, train: Train | Scenario | str | None = None) -> Table:
+def read_table(
+    path: str | Path, train: Source | None = None, *, estimate_rates: bool = False
+) -> Table:
     """Read the table at ``path`` (``.csv``, ``.json``, ``.parquet``) on ``train``'s geometry.
 
     Parameters
@@ -163,6 +90,9 @@ def read_table(path: str | Path, train: Train | Scenario | str | None = None) ->
     train
         The geometry: a train, a scenario, a preset name or a train file; default: the
         one the table or its sidecar names.
+    estimate_rates
+        Where the table lacks some rate: estimate every rate from the coordinates by finite
+        differences (see the module docstring) instead of refusing it.
 
     Returns
     -------
@@ -173,57 +103,58 @@ def read_table(path: str | Path, train: Train | Scenario | str | None = None) ->
     Raises
     ------
     MecatrailError
-        For a missing or empty file, a cell that is not a finite number, times that do
-        not increase, a table whose columns are not the train's, no geometry.
+        For a missing or empty file, a bad header, a cell that is not a finite number, times
+        that do not increase, a table whose columns are not the train's, no geometry.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from mecatrail.simulation.simulator import simulate
+    >>> traj = simulate("four-mecanum", t_end=1.0, dt=0.5)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "run.csv"
+    >>> _ = traj.to_csv(path)
+    >>> back = read_table(path, "four-mecanum").trajectory
+    >>> bool((back.table() == traj.table()).all())
+    True
     """
     file = Path(path)
-    if not file.exists():
-        raise table_error(file, "does not exist", field="path", value=str(file))
-    if not file.is_file():
-        raise table_error(file, "is not a file", field="path", value=str(file))
-    suffix = file.suffix.lower()
-    if suffix not in SUFFIXES:
+    columns = read_columns(file)
+    meta = read_meta(file, train, columns.top)
+    return _assemble(file, meta, columns, estimate_rates)
+
+
+def read_trajectory(
+    path: str | Path, train: Source | None = None, *, estimate_rates: bool = False
+) -> DynamicTrajectory:
+    """The trajectory in the table at ``path``, its extras as columns (:func:`read_table`)."""
+    return read_table(path, train, estimate_rates=estimate_rates).with_extras()
+
+
+def _check_names(file: Path, train: Train, names: list[str], estimate_rates: bool) -> None:
+    if "t" not in names:
         raise table_error(
-            file, f"has suffix {suffix or 'none'!r}", field="path", allowed=", ".join(SUFFIXES)
+            file,
+            "has no column 't'",
+            field="t",
+            line=1 if file.suffix.lower() == ".csv" else None,
+            allowed="t, then the coordinates",
         )
-    meta, meta_path = _sidecar(file)
-    base = (meta_path or file).parent
-    if suffix == ".parquet":
-        columns = parquet_columns(file)
-    else:
-        try:
-            text = file.read_text(encoding="utf-8")
-        except UnicodeDecodeError:
-            raise table_error(file, "is not UTF-8 text", field="path") from None
-        if suffix == ".csv":
-            columns = csv_columns(file, text)
-        else:
-            columns, top = json_columns(file, text)
-            meta = {k: top[k] for k in ("train", "parameters", "reference", "hitch_limit")
-                    if k in top} | meta  # fmt: skip
-    geometry = _train(file, train, meta, base)
-    return _assemble(file, geometry, columns, meta)
-
-
-def _assemble(
-    file: Path, train: Train, columns: dict[str, np.ndarray], meta: dict[str, Any]
-) -> Table:
-    if "t" not in columns:
-        raise table_error(file, "has no column 't'", field="t", allowed="t, then the coordinates")
+    present = set(names)
     wanted = [*train.coordinates, *train.rates]
-    missing = [n for n in wanted if n not in columns]
+    needed = train.coordinates if estimate_rates else wanted
+    missing = [n for n in needed if n not in present]
     if missing:
-        found = [n for n in wanted if n in columns]
+        found = [n for n in wanted if n in present]
         what = "are not a train's" if not found else f"are not those of {train.name or 'the train'}"
         raise table_error(
             file,
-            f"columns {what}: missing {', '.join(missing[:8])}"
+            f"has no column {missing[0]!r}; its columns {what}: missing {', '.join(missing[:8])}"
             + (f" and {len(missing) - 8} more" if len(missing) > 8 else ""),
-            field="columns",
+            field=missing[0],
             value=missing,
             allowed=", ".join(["t", *wanted]),
         )
-    foreign = [n for n in columns if n + "_dot" in columns and n not in train.coordinates]
+    foreign = [n for n in names if n + DOT in present and n not in train.coordinates]
     if foreign:
         raise table_error(
             file,
@@ -233,43 +164,82 @@ def _assemble(
             value=foreign,
             allowed=", ".join(["t", *wanted]),
         )
-    t = columns["t"]
-    for name, values in columns.items():
-        bad = ~np.isfinite(values)
+    rates = [n for n in names if n.endswith(DOT) and n not in train.rates]
+    if rates:
+        close = difflib.get_close_matches(rates[0], train.rates, n=1, cutoff=0.6)
+        raise table_error(
+            file,
+            f"column {rates[0]!r} is a rate, but not of {train.name or 'the train'}"
+            + (f"; did you mean {close[0]!r}?" if close else "; is it the right train?"),
+            field=rates[0],
+            value=rates[0],
+            allowed=", ".join(train.rates),
+        )
+
+
+def _assemble(file: Path, meta: Meta, columns: Columns, estimate_rates: bool) -> Table:
+    train = meta.train
+    values = columns.values
+    names = list(values)
+    _check_names(file, train, names, estimate_rates)
+    for name, array in values.items():
+        bad = ~np.isfinite(array)
         if bad.any():
             k = int(np.argmax(bad))
             raise table_error(
                 file,
-                f"row {k + 1}, column {name!r}: {values[k]} is not a finite number",
+                f"{columns.where(k)}, column {name!r}: {array[k]} is not a finite number",
                 field=name,
-                value=float(values[k]),
+                value=float(array[k]),
+                line=columns.line(k),
+                column=names.index(name) + 1,
                 allowed="a finite number",
             )
+    t = values["t"]
     steps = np.diff(t)
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0)) + 1
         raise table_error(
             file,
-            f"row {k + 1}: t = {t[k]:g} s does not increase (after {t[k - 1]:g} s)",
+            f"{columns.where(k)}: t = {t[k]:g} s does not increase (after {t[k - 1]:g} s)",
             field="t",
             value=float(t[k]),
+            line=columns.line(k),
             allowed="strictly increasing times",
         )
-    q = np.column_stack([columns[n] for n in train.coordinates])
-    qdot = np.column_stack([columns[n] for n in train.rates])
-    extras = {n: v for n, v in columns.items() if n != "t" and n not in wanted}
-    reference = None
-    if all(n in extras for n in REFERENCE_COLUMNS):
+    q = np.column_stack([values[n] for n in train.coordinates])
+    read_rates = all(n in values for n in train.rates)
+    if read_rates:
+        qdot = np.column_stack([values[n] for n in train.rates])
+    elif t.size < 2:
+        raise table_error(
+            file,
+            f"has {t.size} row and not every rate; estimating the rates needs 2 rows or more",
+            field="rows",
+            value=int(t.size),
+            allowed="at least 2 rows, or every rate",
+        )
+    else:
+        from mecatrail.estimation.trailers import gradient  # lazy: compiles on first use
+
+        qdot = gradient(q, t)
+    own = {"t", *train.coordinates, *train.rates}
+    extras = {n: v for n, v in values.items() if n not in own}
+    reference = meta.reference
+    if reference is None and all(n in extras for n in REFERENCE_COLUMNS):
         reference = (extras["x_ref"], extras["y_ref"])
-    ref = meta.get("reference")
-    if ref is not None:
-        if not (isinstance(ref, dict) and "x" in ref and "y" in ref):
-            raise table_error(file, 'reference must be {"x": [...], "y": [...]}', field="reference")
-        arrays = checked_columns(file, ["x", "y"], [ref["x"], ref["y"]])
-        reference = (arrays["x"], arrays["y"])
-    limit = _limit(file, meta.get("hitch_limit"))
-    trajectory = Trajectory(train, t, q, qdot, info={"source": str(file)})
-    return Table(trajectory, extras, reference, limit, file)
+    info: dict[str, object] = {"source": str(file)}
+    if not read_rates:
+        info["rates"] = "estimated by finite differences"
+    trajectory = Trajectory(train, t, q, qdot, info=info)
+    return Table(trajectory, extras, reference, meta.hitch_limit, file)
 
 
-__all__ = ["REFERENCE_COLUMNS", "SUFFIXES", "Table", "read_reference", "read_table"]
+__all__ = [
+    "REFERENCE_COLUMNS",
+    "SUFFIXES",
+    "Table",
+    "read_reference",
+    "read_table",
+    "read_trajectory",
+]

@@ -1,0 +1,146 @@
+"""What a trajectory table says about itself: its train, a reference path, a hitch limit.
+
+The geometry comes from the caller (a train, a scenario, a preset name or a train file), or
+else from the table: a JSON table written by
+:meth:`~mecatrail.simulation.trajectory.Trajectory.to_json` names its train and parameter
+values at its top level. A sidecar ``<stem>.meta.json`` beside any table may add, as JSON
+keys (they win over the JSON table's own),
+
+* ``train``: a preset name or a train file (relative to the sidecar), and ``parameters``;
+* ``reference``: ``{"x": [...], "y": [...]}``, the reference path of a ``follow`` run [m];
+* ``hitch_limit``: the hitch-angle limit [rad].
+
+Both are hostile until checked, like the table (:mod:`mecatrail.io.columns`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.io.columns import checked_columns, parse_json, table_error
+from mecatrail.model.geometry import Train
+from mecatrail.model.presets import PRESETS, preset
+from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import Source
+
+#: The keys a JSON table or a sidecar may carry besides its columns.
+KEYS = ("train", "parameters", "reference", "hitch_limit")
+
+
+@dataclass(frozen=True)
+class Meta:
+    """The train of a table, and the reference path [m] and hitch limit [rad] it names."""
+
+    train: Train
+    reference: tuple[np.ndarray, np.ndarray] | None = None
+    hitch_limit: float | None = None
+
+
+def read_meta(file: Path, given: Source | None, top: dict[str, Any]) -> Meta:
+    """The train (``given``, else named by ``top`` or the sidecar), reference and limit of
+    the table at ``file``; ``top`` holds a JSON table's keys besides its columns."""
+    sidecar, sidecar_path = _sidecar(file)
+    meta = {k: top[k] for k in KEYS if k in top} | sidecar
+    train = _train(file, given, meta, (sidecar_path or file).parent)
+    reference = None
+    ref = meta.get("reference")
+    if ref is not None:
+        if not (isinstance(ref, dict) and "x" in ref and "y" in ref):
+            raise table_error(
+                file,
+                'reference must be {"x": [...], "y": [...]}',
+                field="reference",
+                allowed='{"x": [...], "y": [...]} [m]',
+            )
+        arrays = checked_columns(file, ["x", "y"], [ref["x"], ref["y"]])
+        for name, values in arrays.items():
+            if not np.isfinite(values).all():
+                raise table_error(
+                    file, f"reference {name!r} is not finite", field="reference", value=name
+                )
+        reference = (arrays["x"], arrays["y"])
+    return Meta(train, reference, _limit(file, meta.get("hitch_limit")))
+
+
+def _sidecar(path: Path) -> tuple[dict[str, Any], Path | None]:
+    meta = path.with_name(path.name.rsplit(".", 1)[0] + ".meta.json")
+    if not meta.is_file():
+        return {}, None
+    try:
+        text = meta.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise MecatrailError(
+            f"sidecar {str(meta)!r}: is not UTF-8 text", source=str(meta)
+        ) from None
+    data = parse_json(meta, text, "sidecar")
+    if not isinstance(data, dict):
+        raise MecatrailError(f"sidecar {str(meta)!r}: must be a JSON object", source=str(meta))
+    return data, meta
+
+
+def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -> Train:
+    if isinstance(given, Scenario):
+        return given.train
+    if isinstance(given, Train):
+        return given
+    name = given if given is not None else meta.get("train")
+    if name is None or name == "":
+        raise table_error(
+            path,
+            "does not name its train (missing geometry); give the train "
+            f"(--train PRESET_OR_FILE: {', '.join(PRESETS)} or a .toml file)",
+            field="train",
+            allowed="a preset or a train file",
+        )
+    if not isinstance(name, str):
+        raise table_error(path, f"train {name!r} is not a preset name or a file", field="train")
+    if name in PRESETS:
+        train = preset(name).train
+    elif name.endswith(".toml") or "/" in name:
+        from mecatrail.io.trainfile import read
+
+        file = Path(name) if given is not None or Path(name).is_absolute() else base / name
+        if not file.is_file():
+            raise table_error(path, f"train file {str(file)!r} does not exist", field="train")
+        train = read(file).train
+    elif given is None:
+        raise table_error(
+            path,
+            f"names the train {name!r}, which is not a preset; give its train file "
+            "(--train FILE.toml)",
+            field="train",
+            value=name,
+            allowed=", ".join(PRESETS),
+        )
+    else:
+        train = preset(name).train  # raises with "did you mean"
+    parameters = meta.get("parameters") if given is None else None
+    if parameters:
+        if not isinstance(parameters, dict):
+            raise table_error(
+                path, "parameters must be an object {name: value}", field="parameters"
+            )
+        train = train.with_parameters(parameters)
+    return train
+
+
+def _limit(path: Path, value: Any) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise table_error(
+            path,
+            f"hitch_limit {value!r} must be a positive angle [rad]",
+            field="hitch_limit",
+            value=value,
+            allowed="a positive number [rad]",
+        )
+    if not math.isfinite(value):
+        raise table_error(path, f"hitch_limit {value!r} is not finite", field="hitch_limit")
+    return float(value)
