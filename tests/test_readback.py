@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.readback import read_table, read_trajectory
+from mecatrail.io.readback import read_reference, read_table, read_trajectory
 from mecatrail.model import parts
 from mecatrail.model.presets import preset
 from mecatrail.simulation.simulator import simulate
@@ -252,3 +252,14 @@ def test_cli_commands_refuse_a_bad_table_in_one_line(
     assert "line 4, row 3, column 'y_C': inf is not a finite number" in captured.err
     assert captured.out == "" and "Traceback" not in captured.err
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_reference_path_is_checked_like_a_table(tmp_path: Path) -> None:
+    path = tmp_path / "ref.csv"
+    path.write_text("x,y\n0,0\n\n1,nan\n")
+    with pytest.raises(MecatrailError, match="line 4, row 2, column 'y': nan is not") as info:
+        read_reference(path)
+    assert info.value.line == 4 and info.value.field == "y"
+    path.write_text("x,y\n0,0\n1,2\n")
+    x, y = read_reference(path)
+    assert x.tolist() == [0.0, 1.0] and y.tolist() == [0.0, 2.0]

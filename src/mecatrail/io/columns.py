@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -182,6 +183,26 @@ def checked_columns(
     return result
 
 
+def check_finite(path: Path, table: Columns, names: Sequence[str] | None = None) -> None:
+    """Refuse the first cell of ``names`` (default: every column) that is NaN or infinite,
+    naming its row, line (CSV), column and value."""
+    order = list(table.values)
+    for name in order if names is None else names:
+        values = table.values[name]
+        bad = ~np.isfinite(values)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise table_error(
+                path,
+                f"{table.where(k)}, column {name!r}: {values[k]} is not a finite number",
+                field=name,
+                value=float(values[k]),
+                line=table.line(k),
+                column=order.index(name) + 1,
+                allowed="a finite number",
+            )
+
+
 def parse_json(path: Path, text: str, what: str = "table") -> Any:
     """The JSON value of ``text``; a syntax error names the line and column."""
     try:
@@ -246,16 +267,5 @@ def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             allowed="x, y",
             line=1,
         )
-    for name in ("x", "y"):
-        bad = ~np.isfinite(columns[name])
-        if bad.any():
-            k = int(np.argmax(bad))
-            raise table_error(
-                file,
-                f"{table.where(k)}, column {name!r} is not finite",
-                field=name,
-                value=float(columns[name][k]),
-                line=table.line(k),
-                allowed="a finite number [m]",
-            )
+    check_finite(file, table, ("x", "y"))
     return columns["x"], columns["y"]

@@ -35,7 +35,14 @@ from pathlib import Path
 import numpy as np
 
 from mecatrail.core.symbols import DOT
-from mecatrail.io.columns import SUFFIXES, Columns, read_columns, read_reference, table_error
+from mecatrail.io.columns import (
+    SUFFIXES,
+    Columns,
+    check_finite,
+    read_columns,
+    read_reference,
+    table_error,
+)
 from mecatrail.io.tablemeta import Meta, read_meta
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source
@@ -182,19 +189,7 @@ def _assemble(file: Path, meta: Meta, columns: Columns, estimate_rates: bool) ->
     values = columns.values
     names = list(values)
     _check_names(file, train, names, estimate_rates)
-    for name, array in values.items():
-        bad = ~np.isfinite(array)
-        if bad.any():
-            k = int(np.argmax(bad))
-            raise table_error(
-                file,
-                f"{columns.where(k)}, column {name!r}: {array[k]} is not a finite number",
-                field=name,
-                value=float(array[k]),
-                line=columns.line(k),
-                column=names.index(name) + 1,
-                allowed="a finite number",
-            )
+    check_finite(file, columns)
     t = values["t"]
     steps = np.diff(t)
     if (steps <= 0).any():
