@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
+from mecatrail.io.columns import read_columns
 from mecatrail.io.readback import read_reference, read_table, read_trajectory
 from mecatrail.model import parts
 from mecatrail.model.presets import preset
@@ -263,3 +264,24 @@ def test_a_reference_path_is_checked_like_a_table(tmp_path: Path) -> None:
     path.write_text("x,y\n0,0\n1,2\n")
     x, y = read_reference(path)
     assert x.tolist() == [0.0, 1.0] and y.tolist() == [0.0, 2.0]
+
+
+def test_the_fast_and_the_careful_csv_paths_agree(traj: Trajectory, tmp_path: Path) -> None:
+    """A plain CSV file is read in one pass of pyarrow; one with a blank line among its rows
+    cell by cell with NumPy. Both give the same doubles, and the lines of the file."""
+    text = traj.to_csv().splitlines()
+    plain = tmp_path / "plain.csv"
+    plain.write_text("\n".join(text) + "\n")
+    gappy = tmp_path / "gappy.csv"
+    gappy.write_text("\n".join([*text[:3], "", *text[3:]]) + "\n")
+    fast, careful = read_columns(plain), read_columns(gappy)
+    assert isinstance(fast.lines, range) and not isinstance(careful.lines, range)
+    assert fast.values.keys() == careful.values.keys()
+    for name in fast.values:
+        np.testing.assert_array_equal(fast.values[name], careful.values[name])
+    assert fast.where(4) == "line 6, row 5" and careful.where(4) == "line 7, row 5"
+    cells = text[5].split(",")
+    cells[1] = "inf"
+    gappy.write_text("\n".join([*text[:3], "", *text[3:5], ",".join(cells), *text[6:]]))
+    with pytest.raises(MecatrailError, match="line 7, row 5, column 'x_C': inf is not"):
+        read_table(gappy, TRAIN)

@@ -44,7 +44,7 @@ class Columns:
     """
 
     values: dict[str, np.ndarray]
-    lines: tuple[int, ...] | None = None
+    lines: Sequence[int] | None = None
     top: dict[str, Any] = field(default_factory=dict)
 
     def where(self, row: int) -> str:
@@ -89,6 +89,9 @@ def read_columns(path: str | Path) -> Columns:
         )
     if suffix == ".parquet":
         return parquet_columns(file)
+    fast = _fast_csv(file) if suffix == ".csv" else None
+    if fast is not None:
+        return fast
     try:
         text = file.read_text(encoding="utf-8")
     except UnicodeDecodeError:
@@ -107,6 +110,7 @@ def csv_columns(path: Path, text: str) -> Columns:
     body = [(n, line) for n, line in enumerate(lines[1:], start=2) if line.strip()]
     if not body:
         raise table_error(path, "is empty (a header and no rows)", field="rows", value=0, line=2)
+    values: np.ndarray | None
     try:
         values = np.loadtxt(io.StringIO("\n".join(line for _, line in body)), delimiter=",")
         values = values.reshape(len(body), -1)
@@ -140,6 +144,37 @@ def csv_columns(path: Path, text: str) -> Columns:
         raise table_error(path, "could not be read as numbers")  # pragma: no cover
     checked = checked_columns(path, header, list(values.T), header_line=1)
     return Columns(checked, tuple(n for n, _ in body))
+
+
+def _fast_csv(path: Path) -> Columns | None:
+    """The columns of a plain CSV file (a header, then rows of numbers on lines 2, 3, ...:
+    no blank line among them) in one vectorised pass of pyarrow's reader, or ``None`` where
+    pyarrow is not installed or does not read the file in full; :func:`csv_columns` then
+    reads it cell by cell (and names what is wrong)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.csv as pacsv
+    except ImportError:  # pragma: no cover - pyarrow is in the view and cluster extras
+        return None
+    try:
+        with path.open("rb") as handle:
+            header = [n.strip() for n in handle.readline(1 << 16).decode("utf-8").split(",")]
+        table = pacsv.read_csv(
+            path,
+            read_options=pacsv.ReadOptions(column_names=header, skip_rows=1),
+            parse_options=pacsv.ParseOptions(ignore_empty_lines=False),  # a blank line: nulls
+            convert_options=pacsv.ConvertOptions(
+                column_types=dict.fromkeys(header, pa.float64()), strings_can_be_null=False
+            ),
+        )
+    except (pa.ArrowException, ValueError, OSError):  # UnicodeDecodeError is a ValueError
+        return None
+    if len(set(header)) != len(header) or not all(header) or table.num_rows == 0:
+        return None
+    if any(c.null_count for c in table.columns):
+        return None
+    arrays = [c.to_numpy() for c in table.columns]
+    return Columns(checked_columns(path, header, arrays, 1), range(2, table.num_rows + 2))
 
 
 def checked_columns(
