@@ -31,6 +31,7 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -124,17 +125,21 @@ def read_table(
     >>> bool((back.table() == traj.table()).all())
     True
     """
-    file = Path(path)
-    columns = read_columns(file)
-    meta = read_meta(file, train, columns.top)
-    return _assemble(file, meta, columns, estimate_rates)
+    return _read(Path(path), train, estimate_rates, with_extras=False)
 
 
 def read_trajectory(
     path: str | Path, train: Source | None = None, *, estimate_rates: bool = False
 ) -> DynamicTrajectory:
     """The trajectory in the table at ``path``, its extras as columns (:func:`read_table`)."""
-    return read_table(path, train, estimate_rates=estimate_rates).with_extras()
+    table = _read(Path(path), train, estimate_rates, with_extras=True)
+    return cast(DynamicTrajectory, table.trajectory)
+
+
+def _read(file: Path, train: Source | None, estimate_rates: bool, with_extras: bool) -> Table:
+    columns = read_columns(file)
+    meta = read_meta(file, train, columns.top)
+    return _assemble(file, meta, columns, estimate_rates, with_extras)
 
 
 def _check_names(file: Path, train: Train, names: list[str], estimate_rates: bool) -> None:
@@ -184,7 +189,9 @@ def _check_names(file: Path, train: Train, names: list[str], estimate_rates: boo
         )
 
 
-def _assemble(file: Path, meta: Meta, columns: Columns, estimate_rates: bool) -> Table:
+def _assemble(
+    file: Path, meta: Meta, columns: Columns, estimate_rates: bool, with_extras: bool
+) -> Table:
     train = meta.train
     values = columns.values
     names = list(values)
@@ -226,7 +233,11 @@ def _assemble(file: Path, meta: Meta, columns: Columns, estimate_rates: bool) ->
     info: dict[str, object] = {"source": str(file)}
     if not read_rates:
         info["rates"] = "estimated by finite differences"
-    trajectory = Trajectory(train, t, q, qdot, info=info)
+    trajectory = (
+        DynamicTrajectory(train, t, q, qdot, (), info, extras)  # built once, not twice
+        if with_extras
+        else Trajectory(train, t, q, qdot, info=info)
+    )
     return Table(trajectory, extras, reference, meta.hitch_limit, file)
 
 
