@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import json
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -30,19 +28,11 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
+from mecatrail.cli.bench import best
 from mecatrail.io.readback import read_table
 from mecatrail.simulation.simulator import simulate
 
 TRAIN = "four-mecanum-trailer"
-
-
-def best(function: Callable[[], object], repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:
@@ -75,8 +65,8 @@ def main() -> None:
     for fmt, path, label, baseline in cases:
         table = read_table(path, TRAIN)
         assert np.array_equal(table.trajectory.table(), traj.table())
-        ours = best(lambda path=path: read_table(path, TRAIN))
-        theirs = best(baseline)
+        ours = best(lambda path=path: read_table(path, TRAIN), 3)
+        theirs = best(baseline, 3)
         print(f"{fmt:8} {ours:10.3f}s {theirs:9.3f}s {ours / theirs:6.2f}  {label}")
 
 
