@@ -60,6 +60,7 @@ def test_round_trip_gives_the_same_doubles(traj: Trajectory, tmp_path: Path, suf
     assert whole.columns == (*traj.columns, "tau1", "x_ref")
     np.testing.assert_array_equal(whole.table()[:, : len(traj.columns)], traj.table())
     assert table.path == path and whole.info["source"] == str(path)
+    np.testing.assert_array_equal(table.with_extras().table(), whole.table())
 
 
 def test_json_names_its_train_and_parameters(tmp_path: Path) -> None:
@@ -285,3 +286,24 @@ def test_the_fast_and_the_careful_csv_paths_agree(traj: Trajectory, tmp_path: Pa
     gappy.write_text("\n".join([*text[:3], "", *text[3:5], ",".join(cells), *text[6:]]))
     with pytest.raises(MecatrailError, match="line 7, row 5, column 'x_C': inf is not"):
         read_table(gappy, TRAIN)
+
+
+def test_commands_that_draw_estimate_missing_rates_the_others_refuse(
+    traj: Trajectory, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``figures`` (like ``animate``) draws a table of poses alone; ``torques`` needs the
+    rates a motion had and says which is missing."""
+    names = ["t", *traj.coordinates]
+    rows = np.column_stack([traj[n] for n in names]).tolist()
+    path = tmp_path / "poses.csv"
+    path.write_text("\n".join([",".join(names), *(",".join(map(repr, r)) for r in rows)]))
+    argv = ["figures", "--trajectory", str(path), "--train", TRAIN, "--out", str(tmp_path / "f")]
+    assert main([*argv, "--dpi", "20"]) == 0
+    assert {p.name for p in (tmp_path / "f").iterdir()} == {
+        "top-poses.png",
+        "coordinates-poses.png",
+    }
+    capsys.readouterr()
+    assert main(["torques", TRAIN, "--trajectory", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "has no column 'x_C_dot'" in err
