@@ -281,26 +281,3 @@ def parquet_columns(path: Path) -> Columns:
         raise table_error(path, f"is not a readable Parquet file ({exc})") from None
     arrays = [c.to_numpy(zero_copy_only=False) for c in table.columns]
     return Columns(checked_columns(path, list(table.column_names), arrays))
-
-
-def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """A reference path from a CSV file with columns ``x`` and ``y`` [m] (the waypoint
-    format of ``mecatrail follow``), checked like any table."""
-    file = Path(path)
-    if not file.is_file():
-        raise table_error(file, "is not a file", field="reference", value=str(file))
-    try:
-        table = csv_columns(file, file.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise table_error(file, "is not UTF-8 text", field="reference") from None
-    columns = table.values
-    if "x" not in columns or "y" not in columns:
-        raise table_error(
-            file,
-            f"needs columns x and y (has {', '.join(columns)})",
-            field="reference",
-            allowed="x, y",
-            line=1,
-        )
-    check_finite(file, table, ("x", "y"))
-    return columns["x"], columns["y"]

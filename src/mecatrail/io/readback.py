@@ -41,10 +41,9 @@ from mecatrail.io.columns import (
     Columns,
     check_finite,
     read_columns,
-    read_reference,
     table_error,
 )
-from mecatrail.io.tablemeta import Meta, read_meta
+from mecatrail.io.tablemeta import Meta, read_meta, read_reference
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source
 from mecatrail.simulation.dynamic import DynamicTrajectory

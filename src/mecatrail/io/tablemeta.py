@@ -10,7 +10,8 @@ keys (they win over the JSON table's own),
 * ``reference``: ``{"x": [...], "y": [...]}``, the reference path of a ``follow`` run [m];
 * ``hitch_limit``: the hitch-angle limit [rad].
 
-Both are hostile until checked, like the table (:mod:`mecatrail.io.columns`).
+Both are hostile until checked, like the table (:mod:`mecatrail.io.columns`), and so is a
+reference path given as its own file (:func:`read_reference`, ``view --reference``).
 """
 
 from __future__ import annotations
@@ -23,7 +24,13 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.columns import checked_columns, parse_json, table_error
+from mecatrail.io.columns import (
+    check_finite,
+    checked_columns,
+    csv_columns,
+    parse_json,
+    table_error,
+)
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import PRESETS, preset
 from mecatrail.model.scenario import Scenario
@@ -144,3 +151,26 @@ def _limit(path: Path, value: Any) -> float | None:
     if not math.isfinite(value):
         raise table_error(path, f"hitch_limit {value!r} is not finite", field="hitch_limit")
     return float(value)
+
+
+def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """A reference path from a CSV file with columns ``x`` and ``y`` [m] (the waypoint
+    format of ``mecatrail follow``), checked like any table."""
+    file = Path(path)
+    if not file.is_file():
+        raise table_error(file, "is not a file", field="reference", value=str(file))
+    try:
+        table = csv_columns(file, file.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise table_error(file, "is not UTF-8 text", field="reference") from None
+    columns = table.values
+    if "x" not in columns or "y" not in columns:
+        raise table_error(
+            file,
+            f"needs columns x and y (has {', '.join(columns)})",
+            field="reference",
+            allowed="x, y",
+            line=1,
+        )
+    check_finite(file, table, ("x", "y"))
+    return columns["x"], columns["y"]
