@@ -212,3 +212,19 @@ def test_reduced_scipy_integration_with_inputs_that_vary_in_time(name: str) -> N
     assert reduced.info["integrated"] < len(reduced.train.coordinates)
     for coordinate in reduced.train.coordinates:
         assert _error(reduced[coordinate], full[coordinate]) <= TOL, coordinate
+
+
+def test_the_kernel_key_covers_the_reduction_sources() -> None:
+    """A change to the reduction, its generator, the SE(2) exponential or the template
+    gives a new kernel key (the key hashes these files), and reduce=False has its own."""
+    from mecatrail.core.cache import source_files
+    from mecatrail.simulation import kernel as kernel_module
+
+    names = {p.as_posix().split("mecatrail/")[-1] for p in source_files(kernel_module._SOURCES)}
+    for module in (
+        "analysis/reduction.py", "analysis/integrals.py", "numeric/kernel.py",
+        "simulation/twist.py", "simulation/dop853.py",
+    ):  # fmt: skip
+        assert module in names, module
+    train = preset("four-mecanum-trailer").train
+    assert kernel_module.train_key(train, None) != kernel_module.train_key(train, None, False)
