@@ -46,7 +46,9 @@ class BatchResult:
     q_end
         States at the end time, ``(N, n)``.
     q_abs_max
-        Largest ``|q_i|`` over the accepted steps, ``(N, n)``.
+        Largest ``|q_i|``, ``(N, n)``: over the accepted steps for the integrated
+        coordinates (the hitch angles), over ``t = 0``, the output times and the end for
+        those in closed form or recovered.
     status
         0 for success, else the integrator's failure code, ``(N,)``.
     steps, rejected
