@@ -112,6 +112,7 @@ class _Problem:
         train = scenario.train
         self.rhs: Rhs
         self.rhs, names, p_names, u_names = lambdified(train, scenario.drives or None)
+        self.names = (names, p_names, u_names)
         self.kernel: FastKernel = load_kernel(train, scenario.drives or None)
         start = simulate_batch(scenario, t_end=0.0)  # also loads (and compiles) the kernel
         q0 = dict(zip(start.coordinates, start.q_end[0], strict=True))
@@ -217,18 +218,13 @@ def _check_reference(
         q0 = dict(zip(one.coordinates, one.q_end[0], strict=True))
         p = scenario.train.parameter_values | {k: v[i] for k, v in draws["parameters"].items()}
         u = dict(scenario.inputs) | {k: v[i] for k, v in draws["inputs"].items()}
-        names, p_names, u_names = _names(problem)
+        names, p_names, u_names = problem.names
         sol = solve_ivp(
             problem.rhs, (0, scenario.t_end), values(names, q0), method="DOP853", rtol=1e-13,
             atol=1e-15, args=(values(p_names, p), values(u_names, u)),
         )  # fmt: skip
         worst = max(worst, float(error(ref[i], np.asarray(sol.y[:, -1])[problem.order])))
     return worst
-
-
-def _names(problem: _Problem) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
-    _, names, p_names, u_names = lambdified(problem.scenario.train, problem.scenario.drives or None)
-    return names, p_names, u_names
 
 
 def three_trailers() -> Scenario:
