@@ -34,6 +34,7 @@ integrated (the full integration, kept to check the reduced one).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -273,4 +274,18 @@ def insert_block(block: str, template: str, header: str = "") -> str:
         if f"def {name}(" not in block:
             block += f"\n\n@njit({_OPTIONS})\n{stub}    return\n"
     imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
-    return header + template[:start] + imports + block + template[stop:]
+    return header + inline_calls(template[:start]) + imports + block + inline_calls(template[stop:])
+
+
+def inline_calls(template: str) -> str:
+    """The integrator text with its kernel functions called directly, as module globals.
+
+    The template's generic form takes the kernel functions as its first argument ``kern``
+    and calls ``kern.rhs(...)``; dropping ``kern, `` and ``kern.`` leaves ``rhs(...)``, a
+    global numba inlines. Nothing else changes, so both forms do the same arithmetic.
+    """
+    return _KERN_CALL.sub("", _KERN_ARG.sub("", template))
+
+
+_KERN_ARG = re.compile(r"\bkern,\s*")
+_KERN_CALL = re.compile(r"\bkern\.")

@@ -21,7 +21,13 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
-from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.kernel import (
+    FastKernel,
+    choose_inline,
+    load_kernel,
+    mark_inlined,
+    rows_function,
+)
 from mecatrail.simulation.rows import check_rows
 from mecatrail.simulation.times import check_end, check_eval
 
@@ -150,11 +156,13 @@ def run_rows(
     max_steps: int,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
+    inline: bool | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Integrate the rows of ``q0`` (overwritten by the final states) in chunks on threads.
 
     Returns ``(q_end, q_out, q_abs_max, info)``; ``progress`` is called with the number of
-    rows each finished chunk held.
+    rows each finished chunk held. ``inline``: the path
+    (:func:`~mecatrail.simulation.kernel.choose_inline`; the results do not depend on it).
     """
     n_rows, n = q0.shape
     q_out = np.empty((n_rows, t_eval.shape[0], n))
@@ -163,7 +171,9 @@ def run_rows(
     workers = max(1, threads if threads is not None else numba.get_num_threads())
     chunk = max(32, min(2048, math.ceil(n_rows / (8 * workers))))
     bounds = [(a, min(a + chunk, n_rows)) for a in range(0, n_rows, chunk)]
-    run = kernel.module.simulate_rows
+    inlined = choose_inline(kernel, n_rows, inline)
+    run = rows_function(kernel, inlined)
+    t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
     args = (kernel.layout, q0, p, u, float(t_end), t_eval, rtol, atol, guard, max_steps)
 
     def work(a: int, b: int) -> int:
@@ -182,6 +192,8 @@ def run_rows(
                 done = future.result()
                 if progress is not None:
                     progress(done)
+    if inlined:
+        mark_inlined(kernel)
     return q0, q_out, q_max, info
 
 
@@ -202,6 +214,7 @@ def simulate_batch(
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
     reduce: bool = True,
+    inline: bool | None = None,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -230,6 +243,11 @@ def simulate_batch(
     reduce
         Integrate only the coordinates the holonomic integrals leave free and recover the
         rest (:mod:`mecatrail.analysis.reduction`; default); ``False``: the full integration.
+    inline
+        ``True``: the train's inlined integrator (compiled per train, fastest per step);
+        ``False``: the generic one (compiled once per installation; a new train starts in
+        about a second); ``None`` (default): inlined when already compiled or for large
+        batches (:func:`~mecatrail.simulation.kernel.choose_inline`). Same numbers either way.
 
     Raises
     ------
@@ -269,6 +287,7 @@ def simulate_batch(
         max_steps=max_steps,
         threads=threads,
         progress=progress,
+        inline=inline,
     )
     return BatchResult(
         coordinates=kernel.coordinates,

@@ -1,12 +1,24 @@
 """Compiled DOP853 for ``y_dot = f(y)`` with a step-size guard, one trajectory or a batch.
 
-This module is a *template*: :mod:`mecatrail.numeric.kernel` copies its text into the module it
-generates for a train, with the block between the ``kernel`` markers replaced by the train's
-kernel (``prepare``, ``rhs``, ``close``), so that numba inlines the kinematics into the
-stages. Here those names are stand-ins (a body at rest) so that the template imports, lints
-and type-checks as ordinary code. The state integrated is the *active* part ``y`` of ``q``
-(see :func:`layout`): coordinates whose rate is a per-trajectory constant and on which ``G``
-does not depend (wheel angles driven at constant rates) are advanced exactly,
+This module is a *template* rendered two ways from the same text, so that both run the
+same arithmetic in the same order (no ``fastmath``) and agree bit for bit:
+
+- **generic** (this module as it is): the integrator takes the train's kernel functions
+  as its first argument ``kern``, a :class:`~mecatrail.simulation.pointers.KernelFunctions`
+  of numba first-class function pointers (``kern.rhs(y, c, out)``). Its types do not depend
+  on the train, so numba compiles it once per installation and caches it like any package
+  function; a new train compiles only its five small functions. Each call through a
+  pointer costs some 40 ns.
+- **inlined**: :func:`mecatrail.numeric.kernel.insert_block` copies this text into the
+  module it generates for a train, with the block between the ``kernel`` markers replaced
+  by the train's kernel (``prepare``, ``rhs``, ``close``, ``anchor``, ``complete``) and the
+  ``kern`` argument removed (``kern.rhs(`` becomes ``rhs(``), so that numba inlines the
+  kinematics into the stages: faster per step, but compiled per train (seconds).
+
+Here the block's functions are stand-ins (a body at rest) so that the template imports,
+lints and type-checks as ordinary code. The state integrated is the *active* part ``y`` of
+``q`` (see :func:`layout`): coordinates whose rate is a per-trajectory constant and on which
+``G`` does not depend (wheel angles driven at constant rates) are advanced exactly,
 ``q_i(t) = q_i(0) + c_k t``.
 
 Method
@@ -42,7 +54,9 @@ over a random batch drops from 5e-8 to 1e-10 for 16 % more steps.
 
 This module is longer than 300 lines on purpose: it is the template a train's kernel is
 inserted into, and numba inlines the kernel into the stages only when the stages, the step
-control and the batch loop are compiled in one module.
+control and the batch loop are compiled in one module. Every function that calls the
+kernel takes ``kern`` first and calls ``kern.<name>(``: the inlined rendering relies on
+exactly these two spellings.
 
 Every trajectory keeps its own adaptive steps. :func:`simulate_rows` releases the GIL, so
 threads run chunks of a batch on all cores at once.
@@ -144,7 +158,7 @@ def _combine(out, base, step, weights, k, stages):
 
 
 @njit(cache=True, error_model="numpy")
-def _initial_step(y, f0, c, span, rtol, atol, work):
+def _initial_step(kern, y, f0, c, span, rtol, atol, work):
     """Hairer's initial step (as SciPy's ``select_initial_step``, error order 7)."""
     n = y.shape[0]
     scale = work[0]
@@ -158,7 +172,7 @@ def _initial_step(y, f0, c, span, rtol, atol, work):
     h0 = min(h0, span)
     for i in range(n):
         y1[i] = y[i] + h0 * f0[i]
-    rhs(y1, c, f1)
+    kern.rhs(y1, c, f1)
     for i in range(n):
         f1[i] -= f0[i]
     d2 = _rms_scaled(f1, scale) / h0
@@ -170,7 +184,7 @@ def _initial_step(y, f0, c, span, rtol, atol, work):
 
 
 @njit(cache=True, error_model="numpy")
-def _record(q_out, y, q0, p, c, t, lay, q_max):
+def _record(kern, q_out, y, q0, p, c, t, lay, q_max):
     """Full state at time ``t`` from the active part ``y``, the exact linear part and the
     kernel's ``complete`` (closed-form poses, recovered coordinates); ``q_max`` updated."""
     n_a = lay[1]
@@ -180,13 +194,13 @@ def _record(q_out, y, q0, p, c, t, lay, q_max):
     for i in range(n_l):
         j = lay[4 + n_a + i]
         q_out[j] = q0[j] + c[lay[4 + n_a + n_l + i]] * t
-    complete(q_out, q0, p, c, t)
+    kern.complete(q_out, q0, p, c, t)
     for i in range(q_out.shape[0]):
         q_max[i] = max(q_max[i], abs(q_out[i]))
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_max):
+def integrate(kern, lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_max):
     """Integrate from ``t = 0`` to ``t_end``; ``q`` is overwritten by the final state.
 
     Parameters
@@ -238,12 +252,12 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
         return SUCCESS, 0, 0
     if n_a == 0:  # nothing to integrate: every coordinate in closed form
         while j_out < n_out:
-            _record(q_out[j_out], y, q0, p, c, t_eval[j_out], lay, q_max)
+            _record(kern, q_out[j_out], y, q0, p, c, t_eval[j_out], lay, q_max)
             j_out += 1
-        _record(q, y, q0, p, c, t_end, lay, q_max)
+        _record(kern, q, y, q0, p, c, t_end, lay, q_max)
         return SUCCESS, 0, 0
-    rhs(y, c, k[0])
-    h = _initial_step(y, k[0], c, t_end, rtol, atol, work)
+    kern.rhs(y, c, k[0])
+    h = _initial_step(kern, y, k[0], c, t_end, rtol, atol, work)
     t = 0.0
     accepted = 0
     rejected = 0
@@ -272,11 +286,11 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
                 for j in range(s):
                     acc += A[s, j] * k[j, i]
                 stage[i] = y[i] + step * acc
-            rhs(stage, c, f)
+            kern.rhs(stage, c, f)
             for i in range(n_a):
                 k[s, i] = f[i]
         _combine(y_new, y, step, B, k, N_STAGES)
-        rhs(y_new, c, f)
+        kern.rhs(y_new, c, f)
         for i in range(n_a):
             k[N_STAGES, i] = f[i]
         _combine(e5, zero, 1.0, E5, k, N_STAGES + 1)
@@ -315,20 +329,35 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
                 q_max[j] = max(q_max[j], abs(y[i]))
             if landing and j_out < n_out:
                 while j_out < n_out and t_eval[j_out] <= t:
-                    _record(q_out[j_out], y, q0, p, c, t, lay, q_max)
+                    _record(kern, q_out[j_out], y, q0, p, c, t, lay, q_max)
                     j_out += 1
             h = max(h, step * factor) if (landing and step < h) else step * factor
         else:
             h = step * max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
             rejected_now = True
             rejected += 1
-    _record(q, y, q0, p, c, t, lay, q_max)
+    _record(kern, q, y, q0, p, c, t, lay, q_max)
     return status, accepted, rejected
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def simulate_rows(
-    lay, q0, p, u, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_max, info, start, stop
+    kern,
+    lay,
+    q0,
+    p,
+    u,
+    t_end,
+    t_eval,
+    rtol,
+    atol,
+    guard,
+    max_steps,
+    q_out,
+    q_max,
+    info,
+    start,
+    stop,
 ):
     """Rows ``start:stop`` of a batch: per row, constants from ``p[i]`` and ``u[i]``, the hitch
     closure on ``q0[i]``, then :func:`integrate`. Releases the GIL.
@@ -339,11 +368,23 @@ def simulate_rows(
     """
     c = np.empty(lay[0])
     for i in range(start, stop):
-        prepare(p[i], u[i], c)
-        close(q0[i], p[i])
-        anchor(q0[i], p[i], c)
+        kern.prepare(p[i], u[i], c)
+        kern.close(q0[i], p[i])
+        kern.anchor(q0[i], p[i], c)
         status, accepted, rejected = integrate(
-            lay, q0[i], p[i], c, t_end, t_eval, rtol, atol, guard, max_steps, q_out[i], q_max[i]
+            kern,
+            lay,
+            q0[i],
+            p[i],
+            c,
+            t_end,
+            t_eval,
+            rtol,
+            atol,
+            guard,
+            max_steps,
+            q_out[i],
+            q_max[i],
         )
         info[i, 0] = status
         info[i, 1] = accepted

@@ -7,14 +7,24 @@ the machine code beside it (``cache=True``). Later processes find the module by 
 the key of :mod:`mecatrail.numeric.cache` (the train's structure, the source of every
 module that produced the kernel, SymPy's, NumPy's and numba's versions) and skip both SymPy
 and compilation. Parameter values do not enter the key: the kernel takes them as an array.
+
+Two paths run a batch (:func:`rows_function`), from the one template of
+:mod:`mecatrail.simulation.dop853`: the *generic* integrator, compiled once per
+installation, calling the train's five small functions through pointers (a new train
+compiles in about a second), and the *inlined* per-train module (several seconds of
+compilation per train, some 40 ns less per kernel call). A run takes the inlined module
+when it is already compiled on this machine (a marker beside the generated module says
+so), when it has at least :data:`INLINE_ROWS` rows, or when asked; the two give the same
+numbers bit for bit.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -23,16 +33,25 @@ from typing import Any
 
 import numpy as np
 
+from mecatrail.core.errors import MecatrailError
 from mecatrail.model.geometry import Train
 from mecatrail.numeric import cache
 from mecatrail.numeric.cache import DERIVATION
+from mecatrail.simulation import dop853
 from mecatrail.simulation.dop853 import layout as integrator_layout
+from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
     *DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/twist.py",
     "simulation/kernel.py",
 )  # fmt: skip
+#: From this many rows a run compiles the inlined module of a train (once per train and
+#: machine): about 8 s of compilation against some 18 us more per trajectory on the
+#: generic path (Figs. 8-10 problem), repaid within a few such runs.
+INLINE_ROWS = 50_000
+#: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
+INLINE_ENV = "MECATRAIL_INLINE"
 _PREFIX = "# mecatrail kernel "
 
 
@@ -177,3 +196,61 @@ def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: st
         origin=origin,
         module=module,
     )
+
+
+def _marker(kernel: FastKernel) -> Path:
+    return kernel.path.with_suffix(".inlined")
+
+
+def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
+    """The kernel functions of ``kernel`` as first-class function pointers (compiled or
+    loaded from numba's cache once per process)."""
+    found = _POINTERS.get(kernel.path)
+    if found is None:
+        found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
+    return found
+
+
+_POINTERS: dict[Path, KernelFunctions] = {}
+
+
+def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> bool:
+    """Whether a run of ``rows`` rows takes the inlined module (see the module docstring).
+
+    ``inline`` ``True``/``False`` decides; ``None``: the environment variable
+    :data:`INLINE_ENV` if set, else inlined when compiled already or ``rows >= INLINE_ROWS``.
+    """
+    if inline is not None:
+        return inline
+    forced = os.environ.get(INLINE_ENV, "").strip()
+    if forced:
+        if forced not in ("0", "1"):
+            raise MecatrailError(
+                f"{INLINE_ENV}={forced!r}: not a choice of path",
+                field=INLINE_ENV,
+                value=forced,
+                allowed="1 (inlined), 0 (generic) or unset (by size)",
+            )
+        return forced == "1"
+    return rows >= INLINE_ROWS or _marker(kernel).exists()
+
+
+def rows_function(kernel: FastKernel, inline: bool) -> Callable[..., None]:
+    """``simulate_rows(lay, q0, p, u, ...)`` of the chosen path (the generic one with the
+    train's function pointers bound)."""
+    if inline:
+        run: Callable[..., None] = kernel.module.simulate_rows
+        return run
+    functions = kernel_pointers(kernel)
+
+    def generic(*args: object) -> None:
+        dop853.simulate_rows(functions, *args)
+
+    return generic
+
+
+def mark_inlined(kernel: FastKernel) -> None:
+    """Record that the inlined module of ``kernel`` is compiled (numba cached it)."""
+    marker = _marker(kernel)
+    if not marker.exists():
+        cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
