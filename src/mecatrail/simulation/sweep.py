@@ -30,7 +30,7 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.kernel import load_kernel
+from mecatrail.simulation.kernel import INLINE_ROWS, load_kernel
 
 #: Trajectories per chunk by default.
 CHUNK = 20_000
@@ -192,6 +192,7 @@ def run_chunk(
         progress=progress,
         threads=threads,
         reduce=the_plan.reduce,
+        inline=True if the_plan.samples >= INLINE_ROWS else None,  # chunks are smaller
     )
     failed = np.flatnonzero(~result.ok)
     result.q_end[failed] = np.nan
