@@ -5,15 +5,16 @@ same arithmetic in the same order (no ``fastmath``) and agree bit for bit:
 
 - **generic** (this module as it is): the integrator takes the train's kernel functions
   as its first argument ``kern``, a :class:`~mecatrail.simulation.pointers.KernelFunctions`
-  of numba first-class function pointers (``kern.rhs(y, c, out)``). Its types do not depend
-  on the train, so numba compiles it once per installation and caches it like any package
+  of numba first-class function pointers, and calls them as its attributes. Its types do
+  not depend on the train, so numba compiles it once per installation and caches it like any package
   function; a new train compiles only its five small functions. Each call through a
   pointer costs some 40 ns.
 - **inlined**: :func:`mecatrail.numeric.kernel.insert_block` copies this text into the
   module it generates for a train, with the block between the ``kernel`` markers replaced
   by the train's kernel (``prepare``, ``rhs``, ``close``, ``anchor``, ``complete``) and the
-  ``kern`` argument removed (``kern.rhs(`` becomes ``rhs(``), so that numba inlines the
-  kinematics into the stages: faster per step, but compiled per train (seconds).
+  ``kern`` argument and prefix removed, so that the calls name the block's functions and
+  numba inlines the kinematics into the stages: faster per step, but compiled per train
+  (seconds).
 
 Here the block's functions are stand-ins (a body at rest) so that the template imports,
 lints and type-checks as ordinary code. The state integrated is the *active* part ``y`` of
@@ -55,8 +56,9 @@ over a random batch drops from 5e-8 to 1e-10 for 16 % more steps.
 This module is longer than 300 lines on purpose: it is the template a train's kernel is
 inserted into, and numba inlines the kernel into the stages only when the stages, the step
 control and the batch loop are compiled in one module. Every function that calls the
-kernel takes ``kern`` first and calls ``kern.<name>(``: the inlined rendering relies on
-exactly these two spellings.
+kernel takes ``kern`` as its first argument and calls the kernel's functions as attributes
+of it: the inlined rendering removes exactly ``kern`` followed by a comma and ``kern``
+followed by a dot (:func:`mecatrail.numeric.kernel.inline_calls`).
 
 Every trajectory keeps its own adaptive steps. :func:`simulate_rows` releases the GIL, so
 threads run chunks of a batch on all cores at once.
