@@ -28,6 +28,7 @@ from mecatrail.simulation.kernel import (
     FastKernel,
     choose_inline,
     load_kernel,
+    precompile,
 )
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -88,6 +89,15 @@ def test_one_generic_integrator_serves_every_train(fresh: Path) -> None:
     assert paper.ok.all()
     # two trains, different state sizes: one compiled integrator (at most the first call)
     assert len(dop853.simulate_rows.signatures) == max(before, 1)
+
+
+def test_precompile_uses_the_types_of_every_run() -> None:
+    precompile()
+    count = len(dop853.simulate_rows.signatures)
+    assert count == 1
+    precompile()  # nothing new
+    _batch("four-mecanum-trailer", 2, inline=False, rtol=1e-9)
+    assert len(dop853.simulate_rows.signatures) == count
 
 
 def test_inlined_rendering_has_no_kernel_argument() -> None:

@@ -254,3 +254,22 @@ def mark_inlined(kernel: FastKernel) -> None:
     marker = _marker(kernel)
     if not marker.exists():
         cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
+
+
+def precompile() -> None:
+    """Compile the generic integrator now (or load it from numba's cache), e.g. once after
+    installing, so that even the first train on a machine starts in seconds.
+
+    Runs the template's stand-in kernel (a body at rest) through
+    :func:`mecatrail.simulation.dop853.simulate_rows` with the argument types of every run.
+    """
+    functions = kernel_functions(dop853)
+    lay = integrator_layout(1, [0], [], [], [])
+    rows = np.zeros((1, 1))
+    info = np.zeros((1, 3), dtype=np.int64)
+    dop853.simulate_rows(
+        functions, lay, rows.copy(), rows.copy(), rows.copy(), 1.0, np.zeros(0), 1e-10, 1e-12,
+        2.0, 100, np.empty((1, 0, 1)), np.empty((1, 1)), info, 0, 1,
+    )  # fmt: skip
+    if info[0, 0] != 0:  # pragma: no cover - a body at rest cannot fail
+        raise RuntimeError(f"precompile: the generic integrator returned status {info[0, 0]}")
