@@ -23,6 +23,7 @@ from typing import NamedTuple
 from numba import types
 from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.core.types.function_type import CompileResultWAP
+from numba.extending import typeof_impl
 
 _VEC = types.float64[::1]
 
@@ -49,6 +50,15 @@ class KernelFunctions(NamedTuple):
     close: CompileResultWAP
     anchor: CompileResultWAP
     complete: CompileResultWAP
+
+
+_TYPE = types.NamedTuple([types.FunctionType(s) for s in SIGNATURES.values()], KernelFunctions)
+
+
+@typeof_impl.register(KernelFunctions)
+def _typeof_kernel_functions(value: KernelFunctions, context: object) -> types.Type:
+    """The one numba type of every train's functions, without inspecting them per call."""
+    return _TYPE
 
 
 def kernel_functions(module: ModuleType) -> KernelFunctions:
