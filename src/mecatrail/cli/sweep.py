@@ -119,9 +119,11 @@ def handler(args: argparse.Namespace) -> int:
     ) as bar:  # fmt: skip
         try:
             if args.output is None:
+                sys.stdout.flush()
                 written = write_csv_sweep(
-                    the_plan, sys.stdout, chunk=args.chunk, progress=bar.update
+                    the_plan, sys.stdout.buffer, chunk=args.chunk, progress=bar.update
                 )
+                sys.stdout.buffer.flush()
             else:
                 written = write_sweep(
                     the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,

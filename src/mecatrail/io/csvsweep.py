@@ -1,5 +1,9 @@
 """A sweep written as CSV: to standard output, or to a file chunk by chunk with a progress
-record, so that an interrupted sweep can be resumed (see :mod:`mecatrail.io.dataset`)."""
+record, so that an interrupted sweep can be resumed (see :mod:`mecatrail.io.dataset`).
+
+Each chunk is formatted by :func:`mecatrail.io.csvformat.csv_bytes` (pyarrow's C++ writer
+when installed, exact ``%.17g`` otherwise; both read back to the same doubles) while the next
+chunk integrates, and written as bytes: the progress record holds exact byte offsets."""
 
 from __future__ import annotations
 
@@ -7,26 +11,28 @@ import json
 import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO
+from typing import BinaryIO
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.io.csvformat import Engine, csv_bytes
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.io.table import write_csv
 from mecatrail.numeric.cache import write_atomic
 from mecatrail.simulation.sweep import Plan, sweep
 
 
 def write_csv_sweep(
     the_plan: Plan,
-    handle: IO[str],
+    handle: BinaryIO,
     *,
     chunk: int,
     progress: Callable[[int], None] | None = None,
+    engine: Engine | None = None,
 ) -> Written:
-    """Write the sweep as CSV to an open ``handle`` (standard output): not resumable."""
+    """Write the sweep as CSV to an open binary ``handle`` (standard output's buffer): not
+    resumable. ``engine``: see :func:`~mecatrail.io.csvformat.csv_bytes`."""
     failed, first = 0, None
     for k, part in enumerate(sweep(the_plan, chunk=chunk, progress=progress)):
-        write_csv(part.columns, handle, header=k == 0)
+        handle.write(csv_bytes(part.columns, with_header=k == 0, engine=engine))
         failed, first = count(part, failed, first)
     return Written(the_plan.samples, 0, failed, first, "<stdout>")
 
@@ -37,6 +43,7 @@ def csv_file(
     chunk: int,
     resume: bool,
     progress: Callable[[int], None] | None,
+    engine: Engine | None = None,
 ) -> Written:
     partial = path.with_name(path.name + ".partial")
     state_path = path.with_name(path.name + ".partial.json")
@@ -50,14 +57,14 @@ def csv_file(
         raise MecatrailError(f"resume: {path} is already complete", field="resume", value=str(path))
     failed, first = 0, None
     resumed = done
-    mode = "r+" if done else "w"
-    with open(partial, mode, encoding="utf-8", newline="") as handle:
+    mode = "r+b" if done else "wb"
+    with open(partial, mode) as handle:
         if done:
             handle.seek(offset)
             handle.truncate()
         try:
             for part in sweep(the_plan, chunk=chunk, start=done, progress=progress):
-                write_csv(part.columns, handle, header=part.start == 0)
+                handle.write(csv_bytes(part.columns, with_header=part.start == 0, engine=engine))
                 handle.flush()
                 os.fsync(handle.fileno())
                 done = part.start + len(part.columns["sample"])

@@ -30,11 +30,12 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.io.csvformat import Engine
 from mecatrail.io.csvsweep import csv_file, write_csv_sweep
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
 from mecatrail.io.table import is_parquet, require_pyarrow
 from mecatrail.numeric.cache import write_atomic
-from mecatrail.simulation.sweep import Chunk, Plan, run_chunk
+from mecatrail.simulation.sweep import Chunk, Plan, overlapped, run_chunk
 
 __all__ = ["Interrupted", "Written", "read_table", "write_csv_sweep", "write_part", "write_sweep"]
 
@@ -117,10 +118,9 @@ def _parquet_dataset(
     done, failed, first = resumed, 0, None
     try:
         if dask is None:
-            for a, b in todo:
-                part = run_chunk(the_plan, a, b, progress)
+            for part in overlapped(the_plan, todo, progress):
                 write_part(directory, part)
-                done += b - a
+                done += len(part.columns["sample"])
                 failed, first = count(part, failed, first)
         else:
             for rows, n_failed, row, status in _run_on_dask(the_plan, todo, directory, dask):
@@ -193,8 +193,10 @@ def write_sweep(
     resume: bool = False,
     dask: str | None = None,
     progress: Callable[[int], None] | None = None,
+    engine: Engine | None = None,
 ) -> Written:
-    """Run ``the_plan`` and write it to ``output`` (see the module docstring).
+    """Run ``the_plan`` and write it to ``output`` (see the module docstring); ``engine``
+    formats a CSV output (:func:`~mecatrail.io.csvformat.csv_bytes`).
 
     Raises
     ------
@@ -214,7 +216,7 @@ def write_sweep(
             value=dask,
             allowed="an output ending in .parquet",
         )
-    return csv_file(the_plan, path, chunk, resume, progress)
+    return csv_file(the_plan, path, chunk, resume, progress, engine)
 
 
 def read_table(output: str | Path) -> dict[str, np.ndarray]:

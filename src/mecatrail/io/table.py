@@ -15,8 +15,7 @@ from typing import IO, Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-
-_BLOCK = 8192
+from mecatrail.io.csvformat import csv_bytes
 
 
 def is_parquet(path: str | Path | None) -> bool:
@@ -25,15 +24,9 @@ def is_parquet(path: str | Path | None) -> bool:
 
 
 def write_csv(columns: Mapping[str, np.ndarray], handle: IO[str], header: bool = True) -> None:
-    """Write ``columns`` as CSV rows to ``handle``, with a header line if ``header``."""
-    if header:
-        handle.write(",".join(columns) + "\n")
-    values = list(columns.values())
-    row_format = ",".join("%d" if np.asarray(v).dtype.kind == "i" else "%.17g" for v in values)
-    rows = np.column_stack([np.asarray(v, dtype=float) for v in values]).tolist()
-    for a in range(0, len(rows), _BLOCK):
-        block = rows[a : a + _BLOCK]
-        handle.write("\n".join([row_format % tuple(row) for row in block]) + "\n")
+    """Write ``columns`` as CSV rows to ``handle``, with a header line if ``header``
+    (``%.17g`` floats: :func:`mecatrail.io.csvformat.csv_bytes`, engine ``"python"``)."""
+    handle.write(csv_bytes(columns, with_header=header, engine="python").decode())
 
 
 def require_pyarrow(path: str | Path) -> None:

@@ -235,6 +235,17 @@ def sweep(
     bounds = [(a, b) for a, b in the_plan.bounds(chunk) if b > start]
     if bounds and bounds[0][0] < start:
         bounds[0] = (start, bounds[0][1])
+    yield from overlapped(the_plan, bounds, progress)
+
+
+def overlapped(
+    the_plan: Plan,
+    bounds: list[tuple[int, int]],
+    progress: Callable[[int], None] | None = None,
+) -> Iterator[Chunk]:
+    """Integrate the rows ``[a, b)`` of each of ``bounds`` in turn, yielding each chunk while
+    the next one integrates (numba's threads release the GIL, so the caller's writing of
+    chunk ``k`` overlaps the integration of chunk ``k + 1``). At most two chunks are alive."""
     if not bounds:
         return
     with ThreadPoolExecutor(max_workers=1) as pool:
@@ -244,3 +255,4 @@ def sweep(
             if k + 1 < len(bounds):
                 pending = pool.submit(run_chunk, the_plan, *bounds[k + 1], progress)
             yield result
+            del result
