@@ -3,13 +3,23 @@ of one set of values, for every row at once."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import lru_cache
 
 import numpy as np
 import sympy as sp
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.geometry import Train
+
+
+@lru_cache(maxsize=256)
+def _function(expression: sp.Expr) -> tuple[tuple[str, ...], Callable[..., np.ndarray]]:
+    """``expression`` as a NumPy function of its symbols (sorted by name), made once per
+    process: a sweep checks every chunk's rows. ``modules=[np]`` takes NumPy's namespace as
+    it is instead of SymPy's ``"numpy"`` import of all of NumPy (0.1 s; issue 14)."""
+    symbols = sorted(expression.free_symbols, key=str)
+    return tuple(map(str, symbols)), sp.lambdify(symbols, expression, modules=[np])
 
 
 def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
@@ -25,9 +35,8 @@ def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
     for wheel in train.wheels:
         if wheel.roller_angle.is_number:
             continue
-        symbols = sorted(wheel.roller_angle.free_symbols, key=str)
-        angle = sp.lambdify(symbols, wheel.roller_angle, modules="numpy")
-        row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
+        symbols, angle = _function(wheel.roller_angle)
+        row_values = np.broadcast_to(angle(*(columns[s] for s in symbols)), (values.shape[0],))
         bad = ~(np.abs(row_values) < np.pi / 2)
         if bad.any():
             i = int(np.argmax(bad))
