@@ -65,7 +65,10 @@ def main() -> None:
     if "stdout" in kinds:
         commands["stdout"] = ([*here, *base], env)
     if "dask" in kinds:
-        commands["dask"] = ([*here, *base, "--output", str(out / "d.parquet"), "--dask", "local"], env)
+        commands["dask"] = (
+            [*here, *base, "--output", str(out / "d.parquet"), "--dask", "local"],
+            env,
+        )
     if args.v01 is not None:
         old_env = {**env, "MECATRAIL_CACHE_DIR": env.get("MECATRAIL_CACHE_DIR", "") + "-v01"}
         old = [str(args.v01 / ".venv/bin/mecatrail"), "sweep", "four-mecanum-trailer"]
