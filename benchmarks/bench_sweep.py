@@ -87,8 +87,9 @@ def main() -> None:
     print(f"{'command':<10} {'best wall':>10} {'median':>8} {'cpu':>7} {'max rss':>9}")
     for name, runs in results.items():
         walls = [r[0] for r in runs]
+        cpu, rss = min(r[1] for r in runs), max(r[2] for r in runs) / 1024
         print(f"{name:<10} {min(walls):>9.2f}s {statistics.median(walls):>7.2f}s "
-              f"{min(r[1] for r in runs):>6.2f}s {max(r[2] for r in runs) / 1024:>6.0f} MiB")  # fmt: skip
+              f"{cpu:>6.2f}s {rss:>6.0f} MiB")  # fmt: skip
     if "0.1 csv" in results and "csv" in results:
         for name in ("csv", "parquet"):
             if name in results:

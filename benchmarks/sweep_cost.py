@@ -64,7 +64,8 @@ def main() -> None:
     print(f"per_core_us={one / n * 1e6:.1f} all_cores_us={every / n * 1e6:.1f} "
           f"chunk_ms={per_chunk * 1e3:.2f}")  # fmt: skip
     print(f"csv_arrow_us={arrow / n * 1e6:.2f} csv_python_us={python / n * 1e6:.2f} "
-          f"parquet_us={parquet / n * 1e6:.2f} csv_bytes_per_row={len(csv_bytes(part.columns)) / n:.0f}")  # fmt: skip
+          f"parquet_us={parquet / n * 1e6:.2f} "
+          f"csv_bytes_per_row={len(csv_bytes(part.columns)) / n:.0f}")  # fmt: skip
     if args.dask:
         from distributed import Client, LocalCluster
 
