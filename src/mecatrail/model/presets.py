@@ -11,9 +11,11 @@ estimated; train files and ``--param`` replace them.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator, Mapping
 
 from mecatrail.core.errors import unknown_name
 from mecatrail.model import parts
+from mecatrail.model.geometry import Body
 from mecatrail.model.scenario import Scenario
 
 __all__ = ["MASSES", "PRESETS", "Scenario", "preset"]
@@ -51,73 +53,117 @@ def _only(values: dict[str, float], *names: str) -> dict[str, float]:
     return {name: values[name] for name in names}
 
 
-def _build() -> dict[str, Scenario]:
-    four = parts.four_mecanum()
-    two = parts.two_mecanum()
-    diff = parts.axle("C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C")
+def _lead(kind: str) -> Body:
+    if kind == "four":
+        return parts.four_mecanum()
+    if kind == "two":
+        return parts.two_mecanum()
+    return parts.axle("C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C")
+
+
+_FOUR_INITIAL = (("x_C", 0.0), ("y_C", 0.0), ("psi", math.pi / 4), ("alpha", math.pi / 2))
+_TWO_INITIAL = _FOUR_INITIAL
+
+
+def _scenario(name: str) -> Scenario:
+    """Build the preset ``name`` (each on first use: a command needs one, and building all
+    six runs the geometry checks of all six, issue 14)."""
     trailer = parts.trailers(1)
-    four_initial = (("x_C", 0.0), ("y_C", 0.0), ("psi", math.pi / 4), ("alpha", math.pi / 2))
-    two_initial = four_initial
-    return {
-        "four-mecanum-trailer": Scenario(
-            parts.train(four, trailer, _FOUR_WHEEL | _DELTA, "four-mecanum-trailer"),
+    if name == "four-mecanum-trailer":
+        return Scenario(
+            parts.train(_lead("four"), trailer, _FOUR_WHEEL | _DELTA, "four-mecanum-trailer"),
             ("phi1_dot", "phi2_dot", "phi3_dot"),
             (("phi1_dot", 5.0), ("phi2_dot", 10.0), ("phi3_dot", 15.0)),
-            four_initial,
+            _FOUR_INITIAL,
             10.0,
             "four-wheel Mecanum robot and a two-wheel trailer (paper Sec. 3.1, Figs. 8-10)",
             tuple(MASSES.items()),
-        ),
-        "two-mecanum-trailer": Scenario(
-            parts.train(two, trailer, _TWO_WHEEL | _DELTA, "two-mecanum-trailer"),
+        )
+    if name == "two-mecanum-trailer":
+        return Scenario(
+            parts.train(_lead("two"), trailer, _TWO_WHEEL | _DELTA, "two-mecanum-trailer"),
             ("phi1_dot", "phi2_dot", "psi_dot"),
             (("phi1_dot", 10.0), ("phi2_dot", 0.0), ("psi_dot", 0.0)),
-            two_initial,
+            _TWO_INITIAL,
             10.0,
             "two-wheel Mecanum robot and a two-wheel trailer (paper Sec. 3.2, Figs. 4-7)",
             tuple(MASSES.items()),
-        ),
-        "differential-trailer": Scenario(
-            parts.train(diff, trailer, _TWO_WHEEL, "differential-trailer"),
+        )
+    if name == "differential-trailer":
+        return Scenario(
+            parts.train(_lead("diff"), trailer, _TWO_WHEEL, "differential-trailer"),
             ("phi1_dot", "phi2_dot"),
             (("phi1_dot", 10.0), ("phi2_dot", 0.0)),
-            two_initial,
+            _TWO_INITIAL,
             10.0,
             "differential-drive robot and a two-wheel trailer (paper Sec. 3.3)",
             tuple(MASSES.items()),
-        ),
-        "four-mecanum": Scenario(
-            parts.train(four, [], _only(_FOUR_WHEEL, "R_C", "rho", "l_C") | _DELTA, "four-mecanum"),
+        )
+    if name == "four-mecanum":
+        four_values = _only(_FOUR_WHEEL, "R_C", "rho", "l_C") | _DELTA
+        return Scenario(
+            parts.train(_lead("four"), [], four_values, "four-mecanum"),
             ("phi1_dot", "phi2_dot", "phi3_dot"),
             (("phi1_dot", 5.0), ("phi2_dot", 10.0), ("phi3_dot", 15.0)),
-            four_initial[:3],
+            _FOUR_INITIAL[:3],
             10.0,
             "four-wheel Mecanum robot (paper Sec. 2.2)",
             tuple(_LEAD_MASSES.items()),
-        ),
-        "two-mecanum": Scenario(
-            parts.train(two, [], _only(_TWO_WHEEL, "R_C", "l_C") | _DELTA, "two-mecanum"),
+        )
+    if name == "two-mecanum":
+        return Scenario(
+            parts.train(_lead("two"), [], _only(_TWO_WHEEL, "R_C", "l_C") | _DELTA, "two-mecanum"),
             ("phi1_dot", "phi2_dot", "psi_dot"),
             (("phi1_dot", 10.0), ("phi2_dot", 0.0), ("psi_dot", 0.0)),
-            two_initial[:3],
+            _TWO_INITIAL[:3],
             10.0,
             "two-wheel Mecanum robot (paper Sec. 2.4)",
             tuple(_LEAD_MASSES.items()),
-        ),
-        "differential": Scenario(
-            parts.train(diff, [], _only(_TWO_WHEEL, "R_C", "l_C"), "differential"),
-            ("phi1_dot", "phi2_dot"),
-            (("phi1_dot", 10.0), ("phi2_dot", 0.0)),
-            two_initial[:3],
-            10.0,
-            "differential-drive robot with conventional wheels (paper Sec. 2.3, eq. 18)",
-            tuple(_LEAD_MASSES.items()),
-        ),
-    }
+        )
+    return Scenario(
+        parts.train(_lead("diff"), [], _only(_TWO_WHEEL, "R_C", "l_C"), "differential"),
+        ("phi1_dot", "phi2_dot"),
+        (("phi1_dot", 10.0), ("phi2_dot", 0.0)),
+        _TWO_INITIAL[:3],
+        10.0,
+        "differential-drive robot with conventional wheels (paper Sec. 2.3, eq. 18)",
+        tuple(_LEAD_MASSES.items()),
+    )
 
 
-PRESETS: dict[str, Scenario] = _build()
-"""Every preset by name."""
+_NAMES = (
+    "four-mecanum-trailer", "two-mecanum-trailer", "differential-trailer", "four-mecanum",
+    "two-mecanum", "differential",
+)  # fmt: skip
+
+
+class _Presets(Mapping[str, Scenario]):
+    """A read-only mapping name -> :class:`Scenario` that builds each preset on first use."""
+
+    def __init__(self, names: tuple[str, ...], build: Callable[[str], Scenario]) -> None:
+        self._names = names
+        self._build = build
+        self._built: dict[str, Scenario] = {}
+
+    def __getitem__(self, name: str) -> Scenario:
+        if name not in self._names:
+            raise KeyError(name)
+        if name not in self._built:
+            self._built[name] = self._build(name)
+        return self._built[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def __repr__(self) -> str:
+        return f"PRESETS({', '.join(self._names)})"
+
+
+PRESETS: Mapping[str, Scenario] = _Presets(_NAMES, _scenario)
+"""Every preset by name (each built on first use)."""
 
 
 def preset(name: str) -> Scenario:
