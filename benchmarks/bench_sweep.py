@@ -8,8 +8,11 @@ system, summed over threads) and the peak resident memory (``ru_maxrss`` from ``
 ::
 
     python benchmarks/bench_sweep.py --v01 /tmp/v01 --repeat 5
+    python benchmarks/bench_sweep.py --before /tmp/before/src --repeat 5
     python benchmarks/bench_sweep.py --samples 10000000 --repeat 1 --no-warm --only csv,parquet
 
+``--before SRC``: the ``src`` directory of another commit (``git archive``), run by this
+interpreter through ``PYTHONPATH``: the same kernel, to measure one change alone.
 ``--v01 DIR``: a checkout of commit d6fa3e3 with its own ``DIR/.venv`` (see
 ``docs/performance.md``); it runs the same command with its own cache directory.
 """
@@ -46,6 +49,7 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--v01", type=Path, help="checkout of the 0.1 code with its .venv")
+    parser.add_argument("--before", type=Path, help="src/ of another commit, run alike")
     parser.add_argument("--only", default="csv,parquet", help="of csv, parquet, dask, stdout")
     parser.add_argument("--no-warm", action="store_true", help="skip the uncounted first runs")
     parser.add_argument("--chunk", type=int, help="--chunk ROWS of the current code")
@@ -69,6 +73,12 @@ def main() -> None:
             [*here, *base, "--output", str(out / "d.parquet"), "--dask", "local"],
             env,
         )
+    if args.before is not None:
+        before_env = {**env, "PYTHONPATH": str(args.before)}
+        for name in [k for k in commands if k in ("csv", "parquet")]:
+            command = [a.replace(str(out), str(out / "before")) for a in commands[name][0]]
+            commands[f"before {name}"] = (command, before_env)
+        (out / "before").mkdir()
     if args.v01 is not None:
         old_env = {**env, "MECATRAIL_CACHE_DIR": env.get("MECATRAIL_CACHE_DIR", "") + "-v01"}
         old = [str(args.v01 / ".venv/bin/mecatrail"), "sweep", "four-mecanum-trailer"]
@@ -84,11 +94,11 @@ def main() -> None:
     load = os.getloadavg()
     print(f"samples={args.samples:,} repeat={args.repeat} cores={os.cpu_count()} "
           f"load average after={load[0]:.1f} {load[1]:.1f}")  # fmt: skip
-    print(f"{'command':<10} {'best wall':>10} {'median':>8} {'cpu':>7} {'max rss':>9}")
+    print(f"{'command':<16} {'best wall':>10} {'median':>8} {'cpu':>7} {'max rss':>9}")
     for name, runs in results.items():
         walls = [r[0] for r in runs]
         cpu, rss = min(r[1] for r in runs), max(r[2] for r in runs) / 1024
-        print(f"{name:<10} {min(walls):>9.2f}s {statistics.median(walls):>7.2f}s "
+        print(f"{name:<16} {min(walls):>9.2f}s {statistics.median(walls):>7.2f}s "
               f"{cpu:>6.2f}s {rss:>6.0f} MiB")  # fmt: skip
     if "0.1 csv" in results and "csv" in results:
         for name in ("csv", "parquet"):
