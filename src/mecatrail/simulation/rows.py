@@ -13,15 +13,6 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.model.geometry import Train
 
 
-@lru_cache(maxsize=256)
-def _function(expression: sp.Expr) -> tuple[tuple[str, ...], Callable[..., np.ndarray]]:
-    """``expression`` as a NumPy function of its symbols (sorted by name), made once per
-    process: a sweep checks every chunk's rows. ``modules=[np]`` takes NumPy's namespace as
-    it is instead of SymPy's ``"numpy"`` import of all of NumPy (0.1 s; issue 14)."""
-    symbols = sorted(expression.free_symbols, key=str)
-    return tuple(map(str, symbols)), sp.lambdify(symbols, expression, modules=[np])
-
-
 def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
     """Every row's lengths positive and roller angles in (-90 deg, 90 deg), as
     :class:`~mecatrail.geometry.Train` checks one set of values."""
@@ -35,8 +26,8 @@ def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
     for wheel in train.wheels:
         if wheel.roller_angle.is_number:
             continue
-        symbols, angle = _function(wheel.roller_angle)
-        row_values = np.broadcast_to(angle(*(columns[s] for s in symbols)), (values.shape[0],))
+        symbols, angle = _angle(wheel.roller_angle)
+        row_values = np.broadcast_to(angle(*(columns[str(s)] for s in symbols)), (values.shape[0],))
         bad = ~(np.abs(row_values) < np.pi / 2)
         if bad.any():
             i = int(np.argmax(bad))
@@ -44,3 +35,13 @@ def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
                 f"wheel {wheel.name}: roller_angle {wheel.roller_angle} = {row_values[i]:g} rad "
                 f"(row {i}) must lie in the open interval (-90 deg, 90 deg)"
             )
+
+
+@lru_cache(maxsize=256)
+def _angle(expr: sp.Expr) -> tuple[list[sp.Symbol], Callable[..., np.ndarray]]:
+    """The symbols of a roller angle and the angle as a NumPy function of them (memoized:
+    ``lambdify`` costs about a millisecond, more than a small batch). ``modules=[np]`` takes
+    NumPy's namespace as it is; SymPy's ``"numpy"`` imports all of it, ``numpy.f2py``
+    included, 0.1 s at a sweep's first chunk (issue 14)."""
+    symbols = sorted(expr.free_symbols, key=str)
+    return symbols, sp.lambdify(symbols, expr, modules=[np])
