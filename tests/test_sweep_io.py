@@ -81,6 +81,9 @@ def test_csv_file_reads_back_to_the_same_doubles(
     stream = io.BytesIO()
     write_csv_sweep(_plan(), stream, chunk=chunk, engine=engine)  # type: ignore[arg-type]
     assert stream.getvalue() == out.read_bytes()
+    text = io.StringIO()  # a text handle gets the same characters
+    write_csv_sweep(_plan(), text, chunk=chunk, engine=engine)  # type: ignore[arg-type]
+    assert text.getvalue().encode() == out.read_bytes()
 
 
 def test_the_engines_spell_differently_and_agree(reference: dict[str, np.ndarray]) -> None:

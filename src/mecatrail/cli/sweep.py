@@ -120,10 +120,9 @@ def handler(args: argparse.Namespace) -> int:
         try:
             if args.output is None:
                 sys.stdout.flush()
-                written = write_csv_sweep(
-                    the_plan, sys.stdout.buffer, chunk=args.chunk, progress=bar.update
-                )
-                sys.stdout.buffer.flush()
+                out = getattr(sys.stdout, "buffer", sys.stdout)  # bytes where it can
+                written = write_csv_sweep(the_plan, out, chunk=args.chunk, progress=bar.update)
+                out.flush()
             else:
                 written = write_sweep(
                     the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,

@@ -7,11 +7,12 @@ chunk integrates, and written as bytes: the progress record holds exact byte off
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import BinaryIO
+from typing import IO, Any
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.csvformat import Engine, csv_bytes
@@ -22,17 +23,19 @@ from mecatrail.simulation.sweep import Plan, sweep
 
 def write_csv_sweep(
     the_plan: Plan,
-    handle: BinaryIO,
+    handle: IO[Any],
     *,
     chunk: int,
     progress: Callable[[int], None] | None = None,
     engine: Engine | None = None,
 ) -> Written:
-    """Write the sweep as CSV to an open binary ``handle`` (standard output's buffer): not
-    resumable. ``engine``: see :func:`~mecatrail.io.csvformat.csv_bytes`."""
+    """Write the sweep as CSV to an open ``handle``, binary (standard output's buffer) or
+    text: not resumable. ``engine``: see :func:`~mecatrail.io.csvformat.csv_bytes`."""
     failed, first = 0, None
+    text = isinstance(handle, io.TextIOBase)
     for k, part in enumerate(sweep(the_plan, chunk=chunk, progress=progress)):
-        handle.write(csv_bytes(part.columns, with_header=k == 0, engine=engine))
+        data = csv_bytes(part.columns, with_header=k == 0, engine=engine)
+        handle.write(data.decode() if text else data)
         failed, first = count(part, failed, first)
     return Written(the_plan.samples, 0, failed, first, "<stdout>")
 
