@@ -119,9 +119,10 @@ def handler(args: argparse.Namespace) -> int:
     ) as bar:  # fmt: skip
         try:
             if args.output is None:
-                written = write_csv_sweep(
-                    the_plan, sys.stdout, chunk=args.chunk, progress=bar.update
-                )
+                sys.stdout.flush()
+                out = getattr(sys.stdout, "buffer", sys.stdout)  # bytes where it can
+                written = write_csv_sweep(the_plan, out, chunk=args.chunk, progress=bar.update)
+                out.flush()
             else:
                 written = write_sweep(
                     the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,

@@ -40,6 +40,8 @@ def check_rows(train: Train, names: Sequence[str], values: np.ndarray) -> None:
 @lru_cache(maxsize=256)
 def _angle(expr: sp.Expr) -> tuple[list[sp.Symbol], Callable[..., np.ndarray]]:
     """The symbols of a roller angle and the angle as a NumPy function of them (memoized:
-    ``lambdify`` costs about a millisecond, more than a small batch)."""
+    ``lambdify`` costs about a millisecond, more than a small batch). ``modules=[np]`` takes
+    NumPy's namespace as it is; SymPy's ``"numpy"`` imports all of it, ``numpy.f2py``
+    included, 0.1 s at a sweep's first chunk (issue 14)."""
     symbols = sorted(expr.free_symbols, key=str)
-    return symbols, sp.lambdify(symbols, expr, modules="numpy")
+    return symbols, sp.lambdify(symbols, expr, modules=[np])
