@@ -174,18 +174,9 @@ def run_rows(
     inlined = choose_inline(kernel, n_rows, inline)
     run = rows_function(kernel, inlined)
     t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
-    args = (
-        kernel.layout,
-        q0,
-        p,
-        u,
-        float(t_end),
-        t_eval,
-        float(rtol),
-        float(atol),
-        float(guard),
-        int(max_steps),
-    )  # fmt: skip  (one set of argument types: one compiled integrator)
+    # scalars coerced: one set of argument types, hence one compiled generic integrator
+    scalars = (float(rtol), float(atol), float(guard), int(max_steps))
+    args = (kernel.layout, q0, p, u, float(t_end), t_eval, *scalars)
 
     def work(a: int, b: int) -> int:
         run(*args, q_out, q_max, info, a, b)

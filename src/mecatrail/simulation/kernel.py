@@ -47,8 +47,9 @@ _SOURCES = (
     "simulation/kernel.py",
 )  # fmt: skip
 #: From this many rows a run compiles the inlined module of a train (once per train and
-#: machine): about 8 s of compilation against some 18 us more per trajectory on the
-#: generic path (Figs. 8-10 problem), repaid within a few such runs.
+#: machine): about 6 s CPU of compilation, against 0-20 % more time per trajectory on the
+#: generic path (0.5-4 us of 13-40 us measured); large sweeps, and their warm targets,
+#: then run on the fastest path.
 INLINE_ROWS = 50_000
 #: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
 INLINE_ENV = "MECATRAIL_INLINE"
