@@ -142,3 +142,16 @@ def test_choice_of_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
     with pytest.raises(MecatrailError) as error:
         choose_inline(stub, 1)
     assert error.value.field == INLINE_ENV and "yes" in str(error.value)
+
+
+def test_cli_bad_path_choice_is_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from mecatrail.cli import main
+
+    monkeypatch.setenv(INLINE_ENV, "yes")
+    out = tmp_path / "s.csv"
+    code = main(["sweep", "four-mecanum-trailer", "--samples", "4", "--vary", "b_S=0.1:0.2",
+                 "--output", str(out)])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and f"{INLINE_ENV}='yes'" in err

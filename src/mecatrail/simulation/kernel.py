@@ -227,7 +227,8 @@ def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> 
     if forced:
         if forced not in ("0", "1"):
             raise MecatrailError(
-                f"{INLINE_ENV}={forced!r}: not a choice of path",
+                f"{INLINE_ENV}={forced!r}: set it to 1 (inlined integrator), 0 (generic) "
+                "or leave it unset (chosen by size)",
                 field=INLINE_ENV,
                 value=forced,
                 allowed="1 (inlined), 0 (generic) or unset (by size)",
