@@ -25,7 +25,8 @@ from typing import Any
 from mecatrail.cli.common import add_source, load_source
 from mecatrail.core.errors import MecatrailError
 
-_MOTIONS = ("paper", "forward", "sideways", "diagonal", "rotation")
+_MOTIONS = ("paper", "forward", "sideways", "diagonal", "rotation", "follow", "reverse-follow",
+            "reverse-track")  # fmt: skip
 
 
 def register(subparsers: Any) -> None:

@@ -260,3 +260,40 @@ def _schedule(
                 pass  # not stabilizable here (the reference stops): hold the last gain
         table[k] = last
     return times, table
+
+
+def correction(
+    reference: Trajectory, tracker: Tracker | None = None, *, base: Train | None = None
+) -> Any:
+    r"""The tracker's feedback on its own, for a plant that is not this kinematic model:
+    a function ``(t, measured) -> {rate name: correction}`` with
+
+    .. math:: \delta\dot q = G(q_{ref}(t))\,\bigl(-K(t)\,T(t)\,(z - z_{ref}(t))\bigr),
+
+    ``measured`` holding the reduced coordinates :math:`z` (lead ``x, y``, heading, every
+    hitch angle) by name; every rate of :math:`\dot q` (``phi4_dot`` too) is returned.
+    Added to the reference's rates it is the law :func:`track` integrates.
+    """
+    train = reference.train
+    names = reference.independent
+    kinematics = solve(base or train, names)
+    nk = numeric(kinematics)
+    p = np.array([train.parameter_values[n] for n in nk.parameters])
+    coords = list(train.coordinates)
+    reduced = _reduced(train)
+    zi = [coords.index(n) for n in reduced]
+    angles = np.array([n not in train.bodies[0].position for n in reduced])
+    ui = [coords.index(n[: -len("_dot")]) for n in names]
+    position = _position_function(kinematics.constraints, train)
+    times, table = _schedule(reference, tracker or Tracker(), nk, p, zi, ui, position)
+    q_of = make_interp_spline(reference.t, reference.q, k=3)
+    rates = [f"{n}_dot" for n in coords]
+
+    def law(t: float, measured: Any) -> dict[str, float]:
+        q = q_of(min(max(t, float(reference.t[0])), float(reference.t[-1])))
+        e = np.array([measured[n] for n in reduced]) - q[zi]
+        e[angles] = _wrap(e[angles])
+        du = -_interp(times, table, t) @ (_frame(float(q[zi[2]]), len(zi)) @ e)
+        return dict(zip(rates, (nk.G(q, p) @ du).tolist(), strict=True))
+
+    return law

@@ -26,10 +26,12 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario, preset
+from mecatrail.motion.tracking import correction
 from mecatrail.simulation.simulator import sample_times, simulate
 from mecatrail.simulation.trajectory import Trajectory
 from mecatrail.validation.engine import ContactRun, compile_model, run
-from mecatrail.validation.motions import MOTIONS, Plan, plan
+from mecatrail.validation.following import along
+from mecatrail.validation.motions import STANDARD, Plan, plan
 from mecatrail.validation.options import PhysicsOptions
 
 
@@ -109,7 +111,7 @@ class Comparison:
         """The report as plain data (no time series but the errors, every 10th sample)."""
         return {
             "train": self.ideal.train.name,
-            "motion": asdict(self.motion),
+            "motion": self.motion.summary(),
             "distance_m": self.distance,
             "deviations": [asdict(d) for d in self.deviations],
             "slip": self.slip,
@@ -193,9 +195,14 @@ def compare(
     )
     times = sample_times(chosen.t_end, dt)
     initial = _initial(scenario)
-    ideal = simulate(
-        scenario, chosen.functions(), t_end=chosen.t_end, t_eval=list(times), rtol=1e-9, atol=1e-11
-    )
+    if chosen.reference is not None:  # a follow plan: its rates vary; it is the ideal motion
+        ideal = along(chosen.reference, times)
+        initial = {}
+    else:
+        ideal = simulate(
+            scenario, chosen.functions(), t_end=chosen.t_end, t_eval=list(times), rtol=1e-9,
+            atol=1e-11,
+        )  # fmt: skip
     train = scenario.train
     lead = train.bodies[0]
     heading_rate = lead.heading + DOT
@@ -208,7 +215,8 @@ def compare(
         n: ideal[n][0] for n in (*lead.position, lead.heading, *(h.angle for h in train.hitches))
     }
     start.update({k: v for k, v in initial.items() if k in start})
-    contact = run(pm, times, rates, start)
+    law = correction(ideal, base=train) if chosen.feedback else None
+    contact = run(pm, times, rates, start, correction=law)
     distance = _distance(ideal)
     deviations: list[Deviation] = []
     errors: dict[str, np.ndarray] = {}
@@ -252,7 +260,7 @@ def standard(
     """The standard set: the example (``paper``) and every stress motion the train can make
     (a lead body that cannot move sideways skips ``sideways`` and ``diagonal``)."""
     results = []
-    for name in MOTIONS:
+    for name in STANDARD:
         try:
             chosen = plan(scenario, name, speed=speed, t_end=t_end)
         except MecatrailError:

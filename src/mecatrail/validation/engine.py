@@ -10,11 +10,15 @@ material point there,
           \times (\mathbf p - \mathbf x_g)),
 
 zero for ideal rolling; per wheel the largest over its contacts is kept.
+
+(Just over 300 lines: the model, its placing and its run loop are one concept, the
+engine; the loop's optional correction closes a controller around it.)
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +29,9 @@ from mecatrail.model.geometry import Train
 from mecatrail.validation.inertial import ModelMasses
 from mecatrail.validation.mjcf import mjcf, wheel_specs
 from mecatrail.validation.options import PhysicsOptions
+
+Correction = Callable[[float, Mapping[str, float]], Mapping[str, float]]
+"""A controller: ``(t, measured) -> corrections of the rates by name``."""
 
 
 def _mujoco() -> Any:
@@ -214,6 +221,7 @@ def run(
     initial: dict[str, float],
     *,
     controls: list[str] | None = None,
+    correction: Correction | None = None,
 ) -> ContactRun:
     r"""Drive the lead body's wheels at ``rates`` (linear between ``times``) and record.
 
@@ -232,6 +240,11 @@ def run(
         the motion starts.
     controls
         The keys of ``rates`` in actuator order, for torque actuators (``"tau1"`` ... [N m]).
+    correction
+        Closes a loop: called at every sample time ``t`` after recording with the measured
+        pose and rates (:attr:`ContactRun.series` keys), it returns a correction for each
+        key of ``rates`` (missing keys: 0), added to the scheduled rates and held until
+        the next sample (a discrete controller at the sample rate).
     """
     mj = _mujoco()
     model = pm.model
@@ -284,12 +297,22 @@ def run(
         records.append(pose)
         slips.append(_slips(pm, data))
 
+    # the scheduled targets at every step, at the end of the step (linear between samples)
+    steps = (np.arange(math.ceil(float(times[-1]) / dt) + 2) + 1) * dt
+    targets = np.array([np.interp(steps, times, row) for row in schedule]).T
+    hold = np.zeros(len(names))
+    k = 0
     record()
     for t_next in times[1:]:
+        if correction is not None:
+            change = correction(float(data.time - start), records[-1])
+            hold = np.array([float(change.get(n, 0.0)) for n in names])
+            if not np.all(np.isfinite(hold)):
+                raise MecatrailError("run: the correction is not finite", field="correction")
         while data.time - start < t_next - 0.5 * dt:
-            t = data.time - start + dt
-            data.ctrl[:] = [np.interp(t, times, row) for row in schedule]
+            data.ctrl[:] = targets[min(k, len(targets) - 1)] + hold
             mj.mj_step(model, data)
+            k += 1
         record()
     if not all(math.isfinite(v) for rec in records for v in rec.values()):
         raise MecatrailError("the contact model diverged; lower options.timestep")

@@ -5,7 +5,10 @@ r"""The motions the ideal and the contact model are compared along.
   moves at ``speed``; the same path therefore takes ``1 / scale`` times as long.
 * ``forward``, ``sideways``, ``diagonal`` -- the lead body translating at ``speed`` along its
   :math:`\xi` axis, its :math:`\eta` axis, and at 45 degrees between them;
-* ``rotation`` -- turning on the spot about C, its farthest wheel centre at ``speed``.
+* ``rotation`` -- turning on the spot about C, its farthest wheel centre at ``speed``;
+* ``follow``, ``reverse-follow``, ``reverse-track`` -- the last trailer along a path,
+  forwards or backed, by a ``follow`` plan's time-varying wheel rates (open loop; the last
+  with the tracker closed around the contact model): :mod:`~mecatrail.validation.following`.
 
 The stress motions are found, not typed in: the lead body's pose is prescribed as a function
 of time and :func:`mecatrail.simulation.simulator.simulate` finds the independent velocities
@@ -18,7 +21,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -28,9 +32,12 @@ from mecatrail.model.presets import Scenario
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
 
-MOTIONS = ("paper", "forward", "sideways", "diagonal", "rotation")
+MOTIONS = ("paper", "forward", "sideways", "diagonal", "rotation", "follow", "reverse-follow",
+           "reverse-track")  # fmt: skip
 STRESS = {"forward": (1.0, 0.0, 0.0), "sideways": (0.0, 1.0, 0.0), "diagonal": (1.0, 1.0, 0.0),
           "rotation": (0.0, 0.0, 1.0)}  # fmt: skip
+STANDARD = ("paper", "forward", "sideways", "diagonal", "rotation")
+"""The standard set of ``mecatrail validate`` (those the train can make)."""
 RAMP = 0.5
 """Ramp time :math:`T` [s]."""
 
@@ -57,6 +64,11 @@ class Plan:
         Factor applied to the example's inputs (``paper``; below 1 slows it down), else 1.
     description
         One line.
+    reference
+        A ``follow`` plan (:class:`Trajectory`, before the ramp) whose time-varying rates
+        drive both models instead of ``inputs``; ``None`` for the constant-input motions.
+    feedback
+        Whether the tracker is closed around the contact model (``reverse-track``).
     """
 
     name: str
@@ -64,6 +76,14 @@ class Plan:
     t_end: float
     scale: float
     description: str
+    reference: Any = field(default=None, repr=False, compare=False)
+    feedback: bool = False
+
+    def summary(self) -> dict[str, Any]:
+        """The plan as plain data (without the reference trajectory)."""
+        return {"name": self.name, "inputs": [list(i) for i in self.inputs],
+                "t_end": self.t_end, "scale": self.scale, "description": self.description,
+                "feedback": self.feedback}  # fmt: skip
 
     def functions(self) -> dict[str, Callable[[float], float]]:
         """The ramped inputs as functions of time."""
@@ -115,7 +135,7 @@ def plan(
         Largest wheel-centre speed of the lead body [m/s] (default 0.2).
     t_end
         Duration [s]; default the example's path (``paper``: its ``t_end / scale``), 5 s for
-        the stress motions.
+        the stress motions, the whole path for the ``follow`` ones.
     """
     if motion not in MOTIONS:
         raise unknown_name("motion", motion, MOTIONS)
@@ -130,6 +150,10 @@ def plan(
             allowed="a duration in (0, 600] s",
         )  # fmt: skip
     lead = scenario.train.bodies[0]
+    if motion in ("follow", "reverse-follow", "reverse-track"):
+        from mecatrail.validation.following import follow_plan  # it builds on this module
+
+        return follow_plan(scenario, motion, speed=speed, t_end=t_end)
     if motion == "paper":
         if not scenario.inputs:
             raise MecatrailError(
