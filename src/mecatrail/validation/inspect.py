@@ -2,7 +2,9 @@ r"""What the compiled model really is, read back from MuJoCo: rolling radius and
 
 For each wheel the rolling radius :math:`R(\theta)` over a full turn is the support function
 of its rollers' mesh vertices (:func:`~mecatrail.validation.rollers.rolling_radius`), with the
-vertices taken from the compiled model (after MuJoCo's own re-centring of each mesh). The
+vertices taken from the compiled model (after MuJoCo's own re-centring of each mesh); for
+ellipsoidal rollers the exact support function of each ellipsoid as MuJoCo placed it
+(:func:`~mecatrail.validation.rollers.ellipsoid_support`). The
 roller angle of roller :math:`k` is the signed angle of its hinge axis :math:`\gamma_k` with
 the wheel plane,
 
@@ -24,7 +26,7 @@ import numpy as np
 
 from mecatrail.validation.engine import PhysicsModel, _mujoco
 from mecatrail.validation.mjcf import wheel_specs
-from mecatrail.validation.rollers import rolling_radius
+from mecatrail.validation.rollers import ellipsoid_support, phase_directions, rolling_radius
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,7 @@ def check_wheels(pm: PhysicsModel) -> list[WheelCheck]:
     data = mj.MjData(model)
     mj.mj_forward(model, data)
     points = geom_points(pm, data)
+    ellipsoid = int(mj.mjtGeom.mjGEOM_ELLIPSOID)
     checks = []
     for spec in wheel_specs(pm.train):
         hub = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, f"hub_{spec.name}")
@@ -91,9 +94,23 @@ def check_wheels(pm: PhysicsModel) -> list[WheelCheck]:
         axis = np.array(data.xaxis[joint])
         centre = np.array(data.xpos[hub])
         geoms = [g for g in pm.geom_ids(spec.name) if g in points]
+        smooth = [g for g in pm.geom_ids(spec.name) if int(model.geom_type[g]) == ellipsoid]
         if geoms:
             cloud = np.concatenate([points[g] for g in geoms]) - centre
             rolling = rolling_radius(cloud, axis)
+        elif smooth:
+            directions = phase_directions(axis)
+            rolling = np.max(
+                [
+                    ellipsoid_support(
+                        directions, data.geom_xpos[g] - centre,
+                        data.geom_xmat[g].reshape(3, 3)[:, 2], *model.geom_size[g][1:],
+                    )
+                    for g in smooth
+                ],
+                axis=0,
+            )  # fmt: skip
+            geoms = smooth
         else:
             rolling = np.zeros(0)
         angles = []

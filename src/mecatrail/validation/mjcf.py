@@ -108,6 +108,11 @@ def _wheel_xml(
         axis0 = np.array([math.cos(delta), math.sin(delta), 0.0])
         rr = options.roller_depth * r
         mr = options.mass_roller
+        if options.roller_shape == "ellipsoid":
+            half = barrel.ellipsoid_half_length(r, r0, delta, options.rollers)
+            shape = f'type="ellipsoid" size="{rr:.10g} {rr:.10g} {half:.10g}"'
+        else:
+            shape = f'type="mesh" mesh="{_mesh_name(spec)}"'
         for k in range(options.rollers):
             turn = _rot_y(2.0 * math.pi * k / options.rollers)
             centre = turn @ np.array([0.0, 0.0, -r0])
@@ -119,8 +124,7 @@ def _wheel_xml(
                 f'diaginertia="{_vec([mr * rr * rr / 3, mr * rr * rr / 3, mr * rr * rr / 2])}"/>',
                 f'{indent}    <joint name="roller_{spec.name}_{k}" type="hinge" axis="0 0 1" '
                 'damping="1e-5" armature="1e-6"/>',
-                f'{indent}    <geom name="roller_{spec.name}_{k}" class="roller" type="mesh" '
-                f'mesh="{_mesh_name(spec)}"/>',
+                f'{indent}    <geom name="roller_{spec.name}_{k}" class="roller" {shape}/>',
                 f"{indent}  </body>",
             ]
     lines.append(f"{indent}</body>")
@@ -239,7 +243,7 @@ def mjcf(
     meshes = [
         f'    <mesh name="{_mesh_name(s)}" vertex="{_vec(_barrel(s, options).ravel())}"/>'
         for s in specs
-        if s.kind is not WheelKind.CONVENTIONAL
+        if s.kind is not WheelKind.CONVENTIONAL and options.roller_shape == "barrel"
     ]
     mu = options.friction
     lead = train.bodies[0]

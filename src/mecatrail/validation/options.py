@@ -13,6 +13,7 @@ from mecatrail.core.errors import MecatrailError
 
 CONES = ("elliptic", "pyramidal")
 INTEGRATORS = ("implicitfast", "implicit", "Euler", "RK4")
+ROLLER_SHAPES = ("barrel", "ellipsoid")
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,12 @@ class PhysicsOptions:
     mass_wheel
         Mass of each hub or conventional wheel [kg] (default 0.3); each roller weighs
         ``mass_roller`` [kg] (default 0.02).
+    roller_shape
+        ``"barrel"`` (default): the exact barrel, meshed
+        (:func:`~mecatrail.validation.rollers.profile`); ``"ellipsoid"``: a smooth
+        ellipsoid of revolution per roller, semi-axes ``roller_depth R`` across and the
+        minimax fit :func:`~mecatrail.validation.rollers.ellipsoid_half_length` along (no
+        facets, but the profile is only approximated; ``docs/validation.md`` measures both).
     mesh_around, mesh_stations
         Vertices around and stations along each roller's barrel mesh (defaults 40 and 33).
         The mesh is a polygon: a roller turning about its own axis rolls over facet edges,
@@ -86,6 +93,7 @@ class PhysicsOptions:
     settle: float = 0.3
     mesh_around: int = 40
     mesh_stations: int = 33
+    roller_shape: str = "barrel"
 
     def __post_init__(self) -> None:
         rollers = self.rollers
@@ -142,6 +150,11 @@ class PhysicsOptions:
                 value=self.cone,
                 allowed=", ".join(CONES),
             )
+        if self.roller_shape not in ROLLER_SHAPES:
+            raise MecatrailError(
+                f"roller_shape: {self.roller_shape!r} is not one of {', '.join(ROLLER_SHAPES)}",
+                field="roller_shape", value=self.roller_shape, allowed=", ".join(ROLLER_SHAPES),
+            )  # fmt: skip
         if self.integrator not in INTEGRATORS:
             raise MecatrailError(
                 f"integrator: {self.integrator!r} is not one of {', '.join(INTEGRATORS)}",

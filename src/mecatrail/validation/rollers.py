@@ -103,12 +103,74 @@ def rolling_radius(points: np.ndarray, axis: np.ndarray, phases: int = 720) -> n
     phases
         Number of phases over a full turn.
     """
+    result: np.ndarray = np.max(points @ phase_directions(axis, phases).T, axis=0)
+    return result
+
+
+def phase_directions(axis: np.ndarray, phases: int = 720) -> np.ndarray:
+    r"""Unit directions :math:`n(\theta)` perpendicular to ``axis`` at ``phases`` phases over a
+    turn, shape ``(phases, 3)``."""
     axis = axis / np.linalg.norm(axis)
     helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
     e1 = np.cross(axis, helper)
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(axis, e1)
     theta = np.linspace(0.0, 2.0 * math.pi, phases, endpoint=False)
-    directions = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
-    result: np.ndarray = np.max(points @ directions.T, axis=0)
+    result: np.ndarray = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
     return result
+
+
+def ellipsoid_support(
+    directions: np.ndarray, centre: np.ndarray, axis: np.ndarray, radius: float, half: float
+) -> np.ndarray:
+    r"""Support function of an ellipsoid of revolution (centre :math:`c`, unit axis
+    :math:`\gamma`, semi-axes :math:`b` across and :math:`a` along):
+
+    .. math:: h(n) = c\cdot n + \sqrt{b^2\,|n|^2 + (a^2 - b^2)\,(\gamma\cdot n)^2}
+
+    for unit directions ``directions`` ``(m, 3)``; exact, no facets (MuJoCo collides an
+    ellipsoid with the floor by the same support function)."""
+    along = directions @ axis
+    result: np.ndarray = directions @ centre + np.sqrt(
+        radius**2 * np.sum(directions**2, axis=1) + (half**2 - radius**2) * along**2
+    )
+    return result
+
+
+def ellipsoid_half_length(
+    radius: float, r0: float, roller_angle: float, count: int, phases: int = 1440
+) -> float:
+    r"""Semi-axis :math:`a` along the roller of ellipsoidal rollers (semi-axis
+    :math:`b = R - r_0` across) that makes the wheel's rolling radius as even as possible:
+
+    .. math:: a = \arg\min_a \max_\theta \bigl|R(\theta; a) - R\bigr|,\qquad
+              R(\theta; a) = \max_k h_k(n(\theta)),
+
+    searched from the ellipse that osculates the barrel at the roller's centre
+    (:math:`a_0 = \sqrt{\rho\,b}`, :math:`\rho` the barrel's meridian radius of curvature
+    there) to :math:`1.3\,a_0`. An ellipsoid cannot be cut off, so it overlaps its
+    neighbours; the support function of all of them is what rolls."""
+    from scipy.optimize import minimize_scalar
+
+    b = radius - r0
+    sigma, r = profile(radius, r0, roller_angle, 1e-3 * radius, 21)
+    rho = -1.0 / (2.0 * float(np.polyfit(sigma, r, 2)[0]))
+    a0 = math.sqrt(rho * b)
+    c, s = math.cos(roller_angle), math.sin(roller_angle)
+    theta = np.linspace(0.0, 2.0 * math.pi, phases, endpoint=False)
+    # hub axis y, wheel plane x-z; roller k is the bottom one turned by 2 pi k / N about y
+    directions = np.stack([np.sin(theta), np.zeros_like(theta), -np.cos(theta)], axis=1)
+    turns = [2.0 * math.pi * k / count for k in range(count)]
+    centres = [np.array([-r0 * math.sin(t), 0.0, -r0 * math.cos(t)]) for t in turns]
+    axes = [np.array([c * math.cos(t), s, -c * math.sin(t)]) for t in turns]
+
+    def worst(a: float) -> float:
+        rolling = np.max(
+            [ellipsoid_support(directions, p, g, b, a) for p, g in zip(centres, axes, strict=True)],
+            axis=0,
+        )
+        return float(np.max(np.abs(rolling - radius)))
+
+    best = minimize_scalar(worst, bounds=(a0, 1.3 * a0), method="bounded",
+                           options={"xatol": 1e-6 * radius})  # fmt: skip
+    return float(best.x)
