@@ -3,7 +3,8 @@
 ::
 
     mecatrail validate PRESET_OR_FILE [--motion NAME] [--rollers N] [--friction MU]
-        [--t-end T] [--speed V] [--timestep DT] [--output REPORT.json] [--plot DIR]
+        [--roller-shape barrel|ellipsoid] [--t-end T] [--speed V] [--timestep DT]
+        [--output REPORT.json] [--plot DIR]
     mecatrail validate PRESET_OR_FILE --export-mjcf FILE.xml
     mecatrail validate PRESET_OR_FILE --dynamics PLAN [--torque TAU0] [--t-end T] [--output ...]
 
@@ -44,6 +45,10 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument("--rollers", type=int, metavar="N", help="rollers per wheel (12)")
     parser.add_argument("--friction", type=float, metavar="MU", help="friction coefficient (1)")
+    parser.add_argument(
+        "--roller-shape", choices=("barrel", "ellipsoid"),
+        help="roller geoms: meshed barrel (default) or ellipsoid (default of --dynamics)",
+    )  # fmt: skip
     parser.add_argument("--timestep", type=float, metavar="DT", help="MuJoCo step [s] (0.001)")
     parser.add_argument(
         "--speed", type=float, default=0.2, metavar="V",
@@ -86,6 +91,7 @@ def handler(args: argparse.Namespace) -> int:
             ("rollers", args.rollers),
             ("friction", args.friction),
             ("timestep", args.timestep),
+            ("roller_shape", args.roller_shape),
         )
         if v is not None
     }
@@ -119,6 +125,7 @@ def handler(args: argparse.Namespace) -> int:
         changes.setdefault("mass_roller", DYNAMIC_OPTIONS.mass_roller)
         changes.setdefault("mesh_around", DYNAMIC_OPTIONS.mesh_around)
         changes.setdefault("mesh_stations", DYNAMIC_OPTIONS.mesh_stations)
+        changes.setdefault("roller_shape", DYNAMIC_OPTIONS.roller_shape)
         results = [
             compare_dynamics(
                 scenario, args.dynamics, PhysicsOptions(**changes), level=args.torque,

@@ -46,12 +46,14 @@ PLANS = ("equal", "constant", "varying")
 
 #: The contact model for the dynamics comparison: light rollers (0.002 kg; the ideal model's
 #: are massless), contacts five times stiffer than the kinematic comparison's (``solref``
-#: timeconst 0.002 s, two timesteps) and barrels meshed four times finer around and twice
-#: along (160 x 65), whose facet edges otherwise resist the rollers' spin
-#: (``docs/validation.md`` measures each).
+#: timeconst 0.002 s, two timesteps) and smooth ellipsoid rollers, since a meshed barrel's
+#: facet edges resist the rollers' spin (with ``roller_shape="barrel"`` the mesh is four
+#: times finer around and twice along, 160 x 65). ``docs/validation.md`` measures each:
+#: the ellipsoids halve the sideways deviation (62 % -> 33 %) at half the cost.
 DYNAMIC_OPTIONS = PhysicsOptions(
-    mass_roller=0.002, solref=(0.002, 1.0), mesh_around=160, mesh_stations=65
-)
+    mass_roller=0.002, solref=(0.002, 1.0), mesh_around=160, mesh_stations=65,
+    roller_shape="ellipsoid",
+)  # fmt: skip
 
 
 def torque_plan(

@@ -91,6 +91,14 @@ def top_view(pm: PhysicsModel, path: str | Path) -> Path:
                                   [-size[0], 0, -size[1]], [-size[0], 0, size[1]]])  # fmt: skip
             pts = data.geom_xpos[g] + local @ rot.T
             ax.fill(pts[:, 0], pts[:, 1], color=(0.5, 0.5, 0.6), alpha=0.35, lw=0.5, ec="k")
+        elif kind == int(mj.mjtGeom.mjGEOM_ELLIPSOID):  # a smooth roller: sampled surface
+            u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+            sphere = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], -1)
+            local = sphere.reshape(-1, 3) * model.geom_size[g]
+            pts = data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
+            hull = ConvexHull(pts[:, :2])
+            poly = pts[hull.vertices, :2]
+            ax.fill(poly[:, 0], poly[:, 1], color=(0.9, 0.5, 0.1), alpha=0.5, lw=0.5, ec="k")
         elif kind == int(mj.mjtGeom.mjGEOM_CAPSULE):
             a = data.geom_xpos[g] + data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g][1]
             b = 2 * data.geom_xpos[g] - a
