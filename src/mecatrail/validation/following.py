@@ -36,15 +36,17 @@ from mecatrail.validation.motions import RAMP, Plan, ramp, wheel_speed
 
 FOLLOW = ("follow", "reverse-follow", "reverse-track")
 
-_ARC = np.radians(np.arange(0.0, 91.0, 15.0))
+_ARC = np.radians(np.arange(5.0, 91.0, 5.0))
 PATH = np.vstack(
     [
-        [[0.0, 0.0], [-0.5, 0.0], [-1.0, 0.0]],
-        np.column_stack([-1.0 - np.sin(_ARC), -1.0 + np.cos(_ARC)])[1:],
-        [[-2.0, -1.5]],
+        np.column_stack([-np.linspace(0.0, 1.0, 11), np.zeros(11)]),
+        np.column_stack([-1.0 - np.sin(_ARC), -1.0 + np.cos(_ARC)]),
+        np.column_stack([np.full(5, -2.0), -1.0 - np.linspace(0.1, 0.5, 5)]),
     ]
 )
-"""Waypoints of S in the trailer's start frame (reverse: backwards along its axis) [m]."""
+"""Waypoints of S in the trailer's start frame (reverse: backwards along its axis) [m],
+every 0.1 m on the lines and 5 degrees on the arc, so that the quintic spline through them
+keeps to the lines (heading within 2e-4 rad of the line's)."""
 
 
 def elapsed(t: np.ndarray | float) -> np.ndarray:
