@@ -57,7 +57,8 @@ def probes() -> None:
             c = compare_dynamics(preset("four-mecanum"), plan, options, level=0.1, t_end=1.0)
             d = {x.quantity: x for x in c.deviations}
             print(f"{name} {plan}: C {d['C'].percent:.1f} %, psi {d['psi'].max:.3f} rad, "
-                  f"v {d['v'].percent:.1f} %, omega {d['omega'].percent} %", flush=True)  # fmt: skip
+                  f"v {d['v'].percent:.1f} %, omega {d['omega'].percent} %",
+                  flush=True)  # fmt: skip
 
 
 def kinematics() -> None:
@@ -74,7 +75,7 @@ def _shifted(sigma: np.ndarray, r: np.ndarray, around: int) -> np.ndarray:
     """The barrel's mesh turned by half a facet about the roller axis."""
     omega = np.linspace(0.0, 2.0 * math.pi, around, endpoint=False) + math.pi / around
     ring = np.stack([np.cos(omega), np.sin(omega)], axis=1)
-    rows = [np.column_stack([ri * ring, np.full(around, si)]) for si, ri in zip(sigma, r)]
+    rows = [np.column_stack([ri * ring, np.full(around, si)]) for si, ri in zip(sigma, r, strict=True)]
     return np.concatenate(rows)
 
 
