@@ -75,7 +75,8 @@ def _shifted(sigma: np.ndarray, r: np.ndarray, around: int) -> np.ndarray:
     """The barrel's mesh turned by half a facet about the roller axis."""
     omega = np.linspace(0.0, 2.0 * math.pi, around, endpoint=False) + math.pi / around
     ring = np.stack([np.cos(omega), np.sin(omega)], axis=1)
-    rows = [np.column_stack([ri * ring, np.full(around, si)]) for si, ri in zip(sigma, r, strict=True)]
+    pairs = zip(sigma, r, strict=True)
+    rows = [np.column_stack([ri * ring, np.full(around, si)]) for si, ri in pairs]
     return np.concatenate(rows)
 
 
