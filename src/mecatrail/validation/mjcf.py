@@ -17,7 +17,9 @@ constraints use.
   the hub axis; the bottom roller's axis is
   :math:`\cos\delta\,e(\beta) + \sin\delta\,e(\beta + \pi/2)`, the direction of the
   no-slip law (eq. 9), at :math:`r_0 = (1 - \text{roller\_depth}) R` from the hub axis.
-  The barrel is :func:`mecatrail.validation.rollers.profile`.
+  The barrel is :func:`mecatrail.validation.rollers.profile`; with
+  ``roller_shape="ellipsoid"`` each roller is instead a smooth ellipsoid
+  (:func:`mecatrail.validation.rollers.ellipsoid_half_length`).
 * A conventional wheel is a cylinder. A lead body with fewer than three wheels gets two
   frictionless ball casters (front and back) that carry weight and no horizontal force.
 * Only wheels, rollers and casters touch the floor; rollers of one wheel do not touch each
