@@ -124,3 +124,10 @@ def test_the_ellipsoid_fit_matters() -> None:
     osculating = 0.0357  # sqrt(rho b) for this barrel, rho its meridian radius of curvature
     assert ripple(fitted) < 0.005
     assert ripple(osculating) > 0.01
+
+
+def test_the_cli_offers_every_motion() -> None:
+    from mecatrail.cli.validate import _MOTIONS
+    from mecatrail.validation.motions import MOTIONS
+
+    assert _MOTIONS == MOTIONS
