@@ -14,12 +14,15 @@ import time
 
 import numpy as np
 
+from mecatrail.analysis.body import twist, wheel_rates
 from mecatrail.model.presets import preset
+from mecatrail.simulation.simulator import simulate
 from mecatrail.validation import rollers
 from mecatrail.validation.compare import compare
 from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics
 from mecatrail.validation.engine import compile_model
 from mecatrail.validation.inspect import check_wheels
+from mecatrail.validation.motions import Plan, plan
 from mecatrail.validation.options import PhysicsOptions
 
 
@@ -38,10 +41,10 @@ def torques() -> None:
         options = dataclasses.replace(DYNAMIC_OPTIONS, roller_shape=shape)
         for train, plans in (("four-mecanum", ("equal", "constant", "varying")),
                              ("four-mecanum-trailer", ("equal", "constant"))):  # fmt: skip
-            for plan in plans:
+            for name in plans:
                 start = time.time()
-                c = compare_dynamics(preset(train), plan, options, level=0.1, t_end=1.0)
-                print(f"## {shape} {train} {plan}, wall {time.time() - start:.1f} s")
+                c = compare_dynamics(preset(train), name, options, level=0.1, t_end=1.0)
+                print(f"## {shape} {train} {name}, wall {time.time() - start:.1f} s")
                 print(c.table(), flush=True)
 
 
@@ -52,11 +55,11 @@ def probes() -> None:
              "mass_roller=0.0002": {"mass_roller": 0.0002}, "rollers=24": {"rollers": 24},
              "friction=3": {"friction": 3.0}}  # fmt: skip
     for name, change in cases.items():
-        for plan in ("constant", "varying"):
+        for which in ("constant", "varying"):
             options = dataclasses.replace(base, **change)  # type: ignore[arg-type]
-            c = compare_dynamics(preset("four-mecanum"), plan, options, level=0.1, t_end=1.0)
+            c = compare_dynamics(preset("four-mecanum"), which, options, level=0.1, t_end=1.0)
             d = {x.quantity: x for x in c.deviations}
-            print(f"{name} {plan}: C {d['C'].percent:.1f} %, psi {d['psi'].max:.3f} rad, "
+            print(f"{name} {which}: C {d['C'].percent:.1f} %, psi {d['psi'].max:.3f} rad, "
                   f"v {d['v'].percent:.1f} %, omega {d['omega'].percent} %",
                   flush=True)  # fmt: skip
 
@@ -80,6 +83,20 @@ def _shifted(sigma: np.ndarray, r: np.ndarray, around: int) -> np.ndarray:
     return np.concatenate(rows)
 
 
+def mirrored() -> Plan:
+    """The paper's example of four-mecanum mirrored about the body's xi axis: body twist
+    (V_xi, V_eta, Omega) -> (V_xi, -V_eta, -Omega), the same path on the other side."""
+    scenario = preset("four-mecanum")
+    chosen = plan(scenario, "paper")
+    probe = simulate(scenario, chosen.functions(), t_end=1.0, dt=0.5)
+    rates = [float(probe[f"phi{k}_dot"][-1]) for k in range(1, 5)]
+    fit = twist(scenario.train, rates)
+    v_xi, v_eta, omega = (float(v) for v in np.ravel(fit.twist))
+    mirror = wheel_rates(scenario.train, [v_xi, -v_eta, -omega])
+    inputs = tuple((f"phi{k}_dot", float(mirror[k - 1])) for k in (1, 2, 3))
+    return Plan("paper-mirrored", inputs, chosen.t_end, chosen.scale, "paper, mirrored")
+
+
 def drift() -> None:
     original = rollers.mesh_vertices
     cases = [
@@ -98,6 +115,13 @@ def drift() -> None:
         print(f"{name}: psi error at the end {err[-1]:+.4f} rad, slope after 2 s "
               f"{slope:+.5f} rad/s, C {c.deviation('C').percent:.2f} %", flush=True)  # fmt: skip
     rollers.mesh_vertices = original  # type: ignore[assignment]
+    c = compare(preset("four-mecanum"), mirrored(), PhysicsOptions())
+    err = c.contact["psi"] - c.contact["psi"][0] - (c.ideal["psi"] - c.ideal["psi"][0])
+    late = c.contact.t > 2.0
+    slope = np.polyfit(c.contact.t[late], err[late], 1)[0]
+    turned = float(c.ideal["psi"][-1] - c.ideal["psi"][0])
+    print(f"barrel 40x33, mirrored (turns {turned:+.3f} rad): psi error at the end "
+          f"{err[-1]:+.4f} rad, slope after 2 s {slope:+.5f} rad/s", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
