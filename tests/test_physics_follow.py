@@ -55,26 +55,25 @@ def test_follow_motions_need_a_trailer_and_a_known_shape() -> None:
 
 @pytest.mark.slow
 def test_reversing_open_loop_leaves_and_the_tracker_holds_the_trailer() -> None:
-    """3 s of ``reverse-follow`` and ``reverse-track`` at 8 rollers (docs/validation.md has
-    the whole path: open loop alpha 3.4 rad off, closed loop 0.03 rad). Open loop the hitch
-    angle error grows like e^(s/b_S) from the start-up offset: measured 0.29 rad at 3 s;
-    closed loop it stays at the start-up offset, measured 0.014 rad, S 1.7 %. Tolerances:
-    closed loop alpha 0.05 rad (three times the measured value, the start-up offset of
-    the forward motions is 0.04-0.09 rad), S 3 % of the distance; open loop more than
-    five times the closed loop's."""
+    """7 s (1 m of the trailer's path) of ``reverse-follow`` and ``reverse-track`` at 8
+    rollers; docs/validation.md has the whole path (open loop alpha 3.1 rad off, folded;
+    closed loop 0.017 rad). Open loop the hitch angle's error grows like e^(s/b_S) from the
+    start: measured 0.048 rad at 7 s, growing e-fold every 0.9 s; closed loop it stays at
+    0.0068 rad, S 0.8 % (the start-up offset). Tolerances: closed loop alpha 0.02 rad (three
+    times the measured value, the full path's 0.017 rad), S 2 % of the distance; open loop
+    alpha more than four times the closed loop's and growing at least threefold from 5 s to
+    7 s (e^(2 v / b_S) is 13; measured 8.1)."""
     scenario = preset("four-mecanum-trailer")
     options = PhysicsOptions(rollers=8)
-    open_loop = compare(scenario, "reverse-follow", options, t_end=3.0)
-    closed = compare(scenario, "reverse-track", options, t_end=3.0)
-    print(open_loop.table(), closed.table(), sep="\n")
-    assert closed.deviation("alpha").max < 0.05
-    assert closed.deviation("S").percent < 3.0  # type: ignore[operator]
-    assert open_loop.deviation("alpha").max > 5 * closed.deviation("alpha").max
-    assert open_loop.deviation("alpha").final > 0.15
-    # the error grows: the second half adds more than the first
+    open_loop = compare(scenario, "reverse-follow", options, t_end=7.0)
+    closed = compare(scenario, "reverse-track", options, t_end=7.0)
     err = open_loop.errors["alpha"]
-    half = err.size // 2
-    assert err[-1] - err[half] > err[half]
+    growth = err[-1] / err[int(np.searchsorted(open_loop.contact.t, 5.0))]
+    print(open_loop.table(), closed.table(), f"growth 5 s -> 7 s: {growth:.2f}", sep="\n")
+    assert closed.deviation("alpha").max < 0.02
+    assert closed.deviation("S").percent < 2.0  # type: ignore[operator]
+    assert open_loop.deviation("alpha").final > 4 * closed.deviation("alpha").final
+    assert growth > 3.0
 
 
 @pytest.mark.parametrize("rollers", [6, 12])
