@@ -130,3 +130,13 @@ def test_the_cli_offers_every_motion() -> None:
     from mecatrail.validation.motions import MOTIONS
 
     assert _MOTIONS == MOTIONS
+
+
+def test_a_follow_plan_gives_its_rates_as_functions() -> None:
+    chosen = plan(preset("four-mecanum-trailer"), "follow", t_end=3.0)
+    functions = chosen.functions()
+    ideal = along(chosen.reference, sample_times(chosen.t_end, 0.01))
+    assert set(functions) == set(ideal.independent)
+    for name, f in functions.items():
+        assert f(0.0) == 0.0
+        assert f(2.0) == pytest.approx(float(ideal[name][200]), abs=1e-12)

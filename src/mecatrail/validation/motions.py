@@ -86,7 +86,19 @@ class Plan:
                 "feedback": self.feedback}  # fmt: skip
 
     def functions(self) -> dict[str, Callable[[float], float]]:
-        """The ramped inputs as functions of time."""
+        """The ramped inputs as functions of time (of a ``follow`` plan: its independent
+        rates retimed from rest, linear between samples 10 ms apart)."""
+        if self.reference is not None:
+            from mecatrail.simulation.times import sample_times
+            from mecatrail.validation.following import along  # it builds on this module
+
+            motion = along(self.reference, sample_times(self.t_end, 0.01))
+
+            def table(name: str) -> Callable[[float], float]:
+                values = motion[name]
+                return lambda t: float(np.interp(t, motion.t, values))
+
+            return {name: table(name) for name in motion.independent}
 
         def scaled(value: float) -> Callable[[float], float]:
             return lambda t: value * ramp(t)
