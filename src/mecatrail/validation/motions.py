@@ -61,7 +61,8 @@ class Plan:
     t_end
         Duration [s].
     scale
-        Factor applied to the example's inputs (``paper``; below 1 slows it down), else 1.
+        Factor applied to the example's inputs (``paper``; below 1 slows it down); of a
+        ``follow`` motion the trailer's speed over ``speed``; else 1.
     description
         One line.
     reference
