@@ -247,7 +247,31 @@ def _tidy(coefficient: sp.Expr) -> sp.Expr:
     for short coefficients, where it is cheap and helps the printed form most)."""
     if coefficient == 0 or coefficient.is_number:
         return coefficient
-    cancelled = sp.factor_terms(sp.cancel(coefficient))
+    numerator, denominator = sp.fraction(sp.cancel(coefficient))
+    if denominator.has(sp.cos):
+        denominator = _pythagorean(denominator)
+    cancelled = sp.factor_terms(sp.cancel(numerator / denominator))
     if sp.count_ops(cancelled) > _TRIGSIMP_OPS:
         return cancelled
     return sp.factor_terms(sp.trigsimp(cancelled))
+
+
+def _pythagorean(polynomial: sp.Expr) -> sp.Expr:
+    r"""``polynomial`` with every :math:`\cos^2 x` written as :math:`1 - \sin^2 x`, expanded.
+
+    .. math:: \cos^{k} x = (1 - \sin^2 x)^{\lfloor k/2 \rfloor} \cos^{k \bmod 2} x
+
+    An exact identity, the normal form of a polynomial in :math:`\sin x, \cos x` modulo
+    :math:`\sin^2 x + \cos^2 x - 1`: an exact linear solve leaves denominators such as
+    :math:`3(\sin^2\delta + \cos^2\delta)`, which this turns into 3.
+    """
+
+    def is_even_power(e: sp.Basic) -> bool:
+        return bool(e.is_Pow and isinstance(e.base, sp.cos) and e.exp.is_Integer and e.exp >= 2)
+
+    def lower(e: sp.Pow) -> sp.Expr:
+        k = int(e.exp)
+        x = e.base.args[0]
+        return (1 - sp.sin(x) ** 2) ** (k // 2) * sp.cos(x) ** (k % 2)
+
+    return sp.expand(sp.expand(polynomial).replace(is_even_power, lower))

@@ -8,10 +8,34 @@ Solving body by body (block lower triangular rows) keeps the expressions small.
 from __future__ import annotations
 
 import sympy as sp
+from sympy.polys.matrices import DomainMatrix
 
 from mecatrail.constraints.derive import Constraints
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
+
+
+def solve_linear(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix | None:
+    r"""The exact solution :math:`X = A^{-1} B` of a square system, or ``None`` if :math:`A`
+    is singular.
+
+    The entries are taken as rational functions over the smallest field holding their
+    numbers (``sqrt(3)`` adjoined where it appears) with the symbols and trigonometric
+    functions as generators, and the system is solved by fraction-free elimination in that
+    field (:class:`sympy.polys.matrices.DomainMatrix`). Each entry of the result comes out
+    cancelled, as one numerator over one denominator; no expression swell from nested
+    fractions, no ``simplify``. (``Matrix.LUsolve`` followed by ``cancel`` took minutes for
+    a three-wheel robot whose wheels sit at 120 degrees.)
+    """
+    rows = [[a[i, j] for j in range(a.cols)] for i in range(a.rows)]
+    rhs = [[b[i, j] for j in range(b.cols)] for i in range(b.rows)]
+    lhs_dm = DomainMatrix.from_list_sympy(a.rows, a.cols, rows, extension=True)
+    rhs_dm = DomainMatrix.from_list_sympy(b.rows, b.cols, rhs, extension=True)
+    lhs_dm, rhs_dm = lhs_dm.unify(rhs_dm)
+    lhs_dm, rhs_dm = lhs_dm.to_field(), rhs_dm.to_field()
+    if lhs_dm.rank() < a.rows:
+        return None
+    return lhs_dm.lu_solve(rhs_dm).to_Matrix()
 
 
 def _solve_by_body(
@@ -43,19 +67,22 @@ def _solve_by_body(
             return None
         columns = [variables.index(v) for v in block_unknowns]
         a = matrix.extract(block, columns)
-        rest = []
+        b_rows = []
         for i in block:
             others = sum(
                 (matrix[i, j] * variables[j] for j in range(len(variables)) if j not in columns),
                 sp.Integer(0),
             )
-            rest.append(-sp.expand(others.xreplace(solution)))
-        if a.det() == 0:
+            rest = -sp.expand(others.xreplace(solution))
+            coefficients = [rest.coeff(w) for w in u]
+            if sp.expand(rest - sum((c * w for c, w in zip(coefficients, u, strict=True)), 0)):
+                return None  # a velocity neither independent nor solved: solve all at once
+            b_rows.append(coefficients)
+        x = solve_linear(a, sp.Matrix(b_rows))
+        if x is None:
             return None
-        x = a.LUsolve(sp.Matrix(rest))
-        for v, expr in zip(block_unknowns, x, strict=True):
-            expanded = sp.expand(expr)
-            solution[v] = sum((sp.cancel(expanded.coeff(w)) * w for w in u), sp.Integer(0))
+        for r, v in enumerate(block_unknowns):
+            solution[v] = sum((x[r, j] * w for j, w in enumerate(u)), sp.Integer(0))
     if set(solution) != unknown:
         return None
     return solution

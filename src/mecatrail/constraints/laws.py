@@ -67,8 +67,15 @@ def roller_constraint(
     With :math:`\delta = 0` this is plain rolling along the wheel plane (eq. 15, first two
     rows); with :math:`\delta = \pi/2` it is the no-lateral-slip condition of a conventional
     wheel (eq. 15, third row), the rate dropping out since :math:`\cos(\pi/2) = 0`.
+
+    The axis is built as :math:`\boldsymbol\gamma = R(\beta)\,e(\delta)`, which is
+    :math:`e(\beta + \delta)` with the angle sum expanded: a wheel heading such as
+    :math:`7\pi/6` then enters through the numbers :math:`\cos\beta, \sin\beta` and the
+    rows are polynomials in :math:`\cos\delta, \sin\delta` alone. Left as
+    :math:`\cos(\delta + \pi/6)`, each wheel adds new trigonometric generators that
+    cancellation cannot relate, and solving the rows of a three-wheel robot took minutes.
     """
-    gamma = unit(wheel_heading + roller_angle)
+    gamma = rotation(wheel_heading) * unit(roller_angle)
     return (wheel_velocity.T * gamma)[0] - radius * wheel_rate * sp.cos(roller_angle)
 
 
