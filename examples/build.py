@@ -13,7 +13,7 @@ from pathlib import Path
 
 from mecatrail.model import parts
 from mecatrail.io import trainfile
-from mecatrail.model.geometry import Body, Parameter, Train, omni
+from mecatrail.model.geometry import Body, Parameter, Train, mecanum, omni
 from mecatrail.model.presets import PRESETS, Scenario
 
 HERE = Path(__file__).parent
@@ -78,12 +78,82 @@ def omni_cart() -> Scenario:
     )
 
 
+def kiwi_mecanum() -> Scenario:
+    """Three Mecanum wheels 120 degrees apart (positions with sqrt(3)), roller angle
+    ``delta`` kept symbolic: the robot of issue 14, part 3."""
+    corners = (("r_C", "0"), ("-r_C/2", "sqrt(3)*r_C/2"), ("-r_C/2", "-sqrt(3)*r_C/2"))
+    headings = ("pi/2", "7*pi/6", "11*pi/6")
+    base = Body(
+        "C",
+        "psi",
+        tuple(
+            mecanum(f"phi{k + 1}", corner, "R_C", "delta", heading=heading)
+            for k, (corner, heading) in enumerate(zip(corners, headings, strict=True))
+        ),
+    )
+    params = (
+        *parts.parameters({"R_C": 0.05, "delta": math.pi / 4}),
+        Parameter("r_C", 0.20, "m", "distance of the wheels from C"),
+    )
+    return Scenario(
+        Train((base,), (), params, "kiwi-mecanum"),
+        ("phi1_dot", "phi2_dot", "phi3_dot"),
+        (("phi1_dot", 2.0), ("phi2_dot", -1.0), ("phi3_dot", 0.5)),
+        (("psi", 0.0),),
+        5.0,
+        "three Mecanum wheels 120 deg apart, roller angle delta symbolic",
+    )
+
+
+def six_mecanum() -> Scenario:
+    """Six Mecanum wheels in three axles at ``x = rho, 0, -rho``, rollers alternating
+    ``-delta, +delta`` on the left and the opposite on the right (the paper's pattern
+    continued along the body)."""
+    wheels = []
+    for k, x in enumerate(("rho", "0", "-rho")):
+        sign = "-" if k % 2 == 0 else ""
+        other = "" if k % 2 == 0 else "-"
+        wheels.append(mecanum(f"phi{2 * k + 1}", (x, "l_C"), "R_C", f"{sign}delta"))
+        wheels.append(mecanum(f"phi{2 * k + 2}", (x, "-l_C"), "R_C", f"{other}delta"))
+    values = {"R_C": 0.05, "rho": 0.3, "l_C": 0.25, "delta": math.pi / 4}
+    train = Train((Body("C", "psi", tuple(wheels)),), (), parts.parameters(values), "six-mecanum")
+    return Scenario(
+        train,
+        ("phi1_dot", "phi2_dot", "phi3_dot"),
+        (("phi1_dot", 4.0), ("phi2_dot", 6.0), ("phi3_dot", 5.0)),
+        (("psi", 0.0),),
+        10.0,
+        "six Mecanum wheels in three axles, rollers alternating",
+    )
+
+
+def three_trailer() -> Scenario:
+    """The paper's four-Mecanum robot pulling three off-axle trailers."""
+    values = {"R_C": 0.05, "rho": 0.3, "l_C": 0.25, "delta": math.pi / 4, "b_C": 0.4}
+    for k in range(1, 4):
+        values |= {f"b_S{k}": 0.5, f"l_S{k}": 0.25, f"R_S{k}": 0.06}
+        if k > 1:
+            values[f"b_T{k}"] = 0.35
+    train = parts.train(parts.four_mecanum(), parts.trailers(3), values, "three-trailer")
+    return Scenario(
+        train,
+        ("phi1_dot", "phi2_dot", "phi3_dot"),
+        (("phi1_dot", 4.0), ("phi2_dot", 6.0), ("phi3_dot", 5.0)),
+        (("psi", 0.0), ("alpha1", 0.1), ("alpha2", -0.1), ("alpha3", 0.05)),
+        20.0,
+        "four Mecanum wheels pulling three off-axle trailers",
+    )
+
+
 def main() -> None:
     """Write every example file."""
     for name, scenario in PRESETS.items():
         trainfile.write(scenario, HERE / f"{name}.toml")
     trainfile.write(warehouse_tug(), HERE / "warehouse-tug.toml")
     trainfile.write(omni_cart(), HERE / "omni-cart.toml")
+    trainfile.write(kiwi_mecanum(), HERE / "kiwi-mecanum.toml")
+    trainfile.write(six_mecanum(), HERE / "six-mecanum.toml")
+    trainfile.write(three_trailer(), HERE / "three-trailer.toml")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ from mecatrail.constraints.derive import Constraints, derive, derived
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import symbol
+from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario, as_train
@@ -41,6 +42,9 @@ __all__ = [
 ]
 
 _TRIGSIMP_OPS = 24
+#: Coefficients of more operations than this are put over a common denominator, not
+#: cancelled (see :func:`_tidy`).
+_CANCEL_OPS = 150
 _CHECK_TOL = 1e-9
 
 
@@ -243,35 +247,21 @@ def _relative_residual(a: sp.Matrix, g: sp.Matrix, point: dict[sp.Symbol, float]
 
 
 def _tidy(coefficient: sp.Expr) -> sp.Expr:
-    """Cheap simplification of one coefficient of ``G`` (trigonometric simplification only
-    for short coefficients, where it is cheap and helps the printed form most)."""
+    """Cheap simplification of one coefficient of ``G``: cancelled (a cosine squared in the
+    denominator written with sines, :func:`~mecatrail.core.trig.pythagorean`), and
+    trigonometric simplification only for short coefficients, where it is cheap and helps
+    the printed form most. Long coefficients are only put over a common denominator: every
+    step is exact, none is needed for the numbers."""
     if coefficient == 0 or coefficient.is_number:
         return coefficient
+    if sp.count_ops(coefficient) > _CANCEL_OPS:
+        # a long coefficient (the third trailer of a train): its terms over one common
+        # denominator, exact, without the polynomial gcds of cancel (tens of seconds)
+        return sp.factor_terms(sp.together(coefficient))
     numerator, denominator = sp.fraction(sp.cancel(coefficient))
     if denominator.has(sp.cos):
-        denominator = _pythagorean(denominator)
+        denominator = pythagorean(denominator)
     cancelled = sp.factor_terms(sp.cancel(numerator / denominator))
     if sp.count_ops(cancelled) > _TRIGSIMP_OPS:
         return cancelled
     return sp.factor_terms(sp.trigsimp(cancelled))
-
-
-def _pythagorean(polynomial: sp.Expr) -> sp.Expr:
-    r"""``polynomial`` with every :math:`\cos^2 x` written as :math:`1 - \sin^2 x`, expanded.
-
-    .. math:: \cos^{k} x = (1 - \sin^2 x)^{\lfloor k/2 \rfloor} \cos^{k \bmod 2} x
-
-    An exact identity, the normal form of a polynomial in :math:`\sin x, \cos x` modulo
-    :math:`\sin^2 x + \cos^2 x - 1`: an exact linear solve leaves denominators such as
-    :math:`3(\sin^2\delta + \cos^2\delta)`, which this turns into 3.
-    """
-
-    def is_even_power(e: sp.Basic) -> bool:
-        return bool(e.is_Pow and isinstance(e.base, sp.cos) and e.exp.is_Integer and e.exp >= 2)
-
-    def lower(e: sp.Pow) -> sp.Expr:
-        k = int(e.exp)
-        x = e.base.args[0]
-        return (1 - sp.sin(x) ** 2) ** (k // 2) * sp.cos(x) ** (k % 2)
-
-    return sp.expand(sp.expand(polynomial).replace(is_even_power, lower))

@@ -55,6 +55,7 @@ def _solve_by_body(
     n_frame = len(constraints.frame)
     unknown = {variables[i] for i in unknown_idx}
     solution: dict[sp.Symbol, sp.Expr] = {}
+    linear: dict[sp.Symbol, list[sp.Expr]] = {}
     owner = [-1] * n_frame + [row.body for row in constraints.rows]
     for k, body in enumerate(train.bodies):
         angle = train.own_angle(k)
@@ -67,22 +68,37 @@ def _solve_by_body(
             return None
         columns = [variables.index(v) for v in block_unknowns]
         a = matrix.extract(block, columns)
-        b_rows = []
+        # the right-hand side in the velocities already known (independent or solved in
+        # front): the block is solved in them, then composed with their solutions
+        known = [
+            variables[j]
+            for j in range(len(variables))
+            if j not in columns
+            and any(matrix[i, j] != 0 for i in block)
+            and (variables[j] in linear or variables[j] in u)
+        ]
         for i in block:
-            others = sum(
-                (matrix[i, j] * variables[j] for j in range(len(variables)) if j not in columns),
-                sp.Integer(0),
-            )
-            rest = -sp.expand(others.xreplace(solution))
-            coefficients = [rest.coeff(w) for w in u]
-            if sp.expand(rest - sum((c * w for c, w in zip(coefficients, u, strict=True)), 0)):
+            if any(
+                matrix[i, j] != 0 and j not in columns and variables[j] not in known
+                for j in range(len(variables))
+            ):
                 return None  # a velocity neither independent nor solved: solve all at once
-            b_rows.append(coefficients)
-        x = solve_linear(a, sp.Matrix(b_rows))
+        b = sp.Matrix([[-matrix[i, variables.index(w)] for w in known] for i in block])
+        x = solve_linear(a, b)
         if x is None:
             return None
         for r, v in enumerate(block_unknowns):
-            solution[v] = sum((x[r, j] * w for j, w in enumerate(u)), sp.Integer(0))
+            linear[v] = [
+                sum(
+                    (
+                        x[r, j] * (linear[w][m] if w in linear else int(w == u[m]))
+                        for j, w in enumerate(known)
+                    ),
+                    sp.Integer(0),
+                )
+                for m in range(len(u))
+            ]
+            solution[v] = sum((c * w for c, w in zip(linear[v], u, strict=True)), sp.Integer(0))
     if set(solution) != unknown:
         return None
     return solution

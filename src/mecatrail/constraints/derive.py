@@ -19,6 +19,7 @@ import sympy as sp
 
 from mecatrail.constraints import laws
 from mecatrail.core.symbols import rate, symbol
+from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train, WheelKind
 
 
@@ -45,6 +46,20 @@ class Row:
     body: int = 0
     kind: str = "wheel"
     part: str = ""
+
+
+#: Coefficients up to this many operations are simplified; longer ones (the Pfaffian rows of
+#: a third trailer, whose heading is a sum of four angles) are left expanded, exact: their
+#: simplification took tens of seconds and serves only the printed form.
+SIMPLIFY_OPS = 40
+
+
+def _tidy(coefficient: sp.Expr) -> sp.Expr:
+    """``simplify`` for short coefficients (see :data:`SIMPLIFY_OPS`), the expanded
+    coefficient otherwise."""
+    if coefficient == 0 or sp.count_ops(coefficient) > SIMPLIFY_OPS:
+        return coefficient
+    return sp.simplify(coefficient)
 
 
 def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
@@ -100,7 +115,7 @@ class Constraints:
         matrix = []
         for row in self.rows:
             expr = row.expr.subs(substitution)
-            matrix.append([sp.simplify(sp.expand(expr).coeff(r)) for r in self.rates])
+            matrix.append([_tidy(sp.expand(expr).coeff(r)) for r in self.rates])
         return sp.Matrix(matrix)
 
     @cached_property
@@ -242,10 +257,27 @@ def _hitch_rows(
     return [
         Row(
             f"hitch {angle}: closure along {axes[i]} (eq. 23)",
-            simplify_linear(in_trailer[i], variables),
+            simplify_linear(_without_front_heading(in_trailer[i], headings, k, angle), variables),
             k,
             "hitch",
             angle,
         )
         for i in range(2)
     ]
+
+
+def _without_front_heading(expr: sp.Expr, headings: list[sp.Expr], k: int, angle: str) -> sp.Expr:
+    r"""``expr`` with the heading :math:`\theta_{k-1}` of the body in front eliminated.
+
+    A hitch row in the trailer's frame depends on the headings only through
+    :math:`\theta_k - \theta_{k-1} = \alpha_k`. With :math:`h = \theta_{k-1}` and
+    :math:`\theta_k = h + \alpha_k`, the angle sums expanded and every :math:`\cos^2 h`
+    written as :math:`1 - \sin^2 h` (:func:`~mecatrail.core.trig.pythagorean`), ``h``
+    cancels exactly; ``simplify`` on the unreduced row took minutes for three trailers.
+    Returns ``expr`` unchanged if ``h`` does not cancel (then ``simplify`` does the work).
+    """
+    h = sp.Dummy("h")
+    alpha = symbol(angle)
+    replaced = expr.xreplace({headings[k]: h + alpha, headings[k - 1]: h})
+    reduced = pythagorean(sp.expand_trig(replaced))
+    return expr if reduced.has(h) else reduced
