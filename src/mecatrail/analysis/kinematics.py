@@ -212,14 +212,14 @@ def check_solution(kinematics: Kinematics, seed: int | None = None) -> None:
     constraints = kinematics.constraints
     rng = np.random.default_rng(seed)
     point = generic_point(constraints, int(rng.integers(2**32)))
-    worst = _relative_residual(constraints.pfaffian, kinematics.G, point)
+    worst = _relative_residual(constraints.expanded_pfaffian, kinematics.G, point)
     if not np.isfinite(worst):
         # G undefined at the train's parameter values (a vanishing parameter factor, which
         # mecatrail.analysis.singular reports): the identity holds for all values, so check
         # it at nearby random ones instead
         for s in constraints.parameter_symbols:
             point[s] = point[s] * float(rng.uniform(0.8, 1.2)) + float(rng.uniform(0.05, 0.2))
-        worst = _relative_residual(constraints.pfaffian, kinematics.G, point)
+        worst = _relative_residual(constraints.expanded_pfaffian, kinematics.G, point)
     if not worst <= _CHECK_TOL:
         at = ", ".join(f"{q}={point[q]:.17g}" for q in constraints.coordinates)
         raise MecatrailError(

@@ -170,7 +170,7 @@ def _analyze(kin: Kinematics, cap: int) -> tuple[Analysis, Closure]:
     constraints = kin.constraints
     n = len(constraints.coordinates)
     points = generic_points(constraints, _SEEDS)
-    a_rank = generic_rank(constraints.pfaffian, points)
+    a_rank = generic_rank(constraints.expanded_pfaffian, points)
     values = {symbol(p.name): p.value for p in train.parameters}
     g_numeric = kin.G.subs(values)
     fields = [g_numeric[:, j] for j in range(g_numeric.cols)]

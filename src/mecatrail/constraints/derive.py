@@ -110,12 +110,19 @@ class Constraints:
         r"""The constraints in generalized velocities only, :math:`A(q)\,\dot q = 0`.
 
         The quasi-velocities are replaced by eq. (1); one row per entry of :attr:`rows`.
+        Each entry is :attr:`expanded_pfaffian`'s, simplified where short.
         """
+        return self.expanded_pfaffian.applyfunc(_tidy)
+
+    @cached_property
+    def expanded_pfaffian(self) -> sp.Matrix:
+        """:attr:`pfaffian` with its entries expanded, not simplified: the same matrix, for
+        numbers (ranks, residuals), where simplification only costs time."""
         substitution = self.quasi_in_rates
         matrix = []
         for row in self.rows:
-            expr = row.expr.subs(substitution)
-            matrix.append([_tidy(sp.expand(expr).coeff(r)) for r in self.rates])
+            expr = sp.expand(row.expr.subs(substitution))
+            matrix.append([expr.coeff(r) for r in self.rates])
         return sp.Matrix(matrix)
 
     @cached_property
