@@ -191,7 +191,10 @@ def test_analysis_counts(name: str, counts: tuple[int, int, int, int]) -> None:
     point = {symbol(p.name): p.value for p in scenario.train.parameters} | {
         c: float(rng.uniform(-np.pi, np.pi)) for c in kin.coordinates
     }
-    a, g = evaluate_at(kin.constraints.expanded_pfaffian, [point])[0], evaluate_at(kin.G, [point])[0]
+    a, g = (
+        evaluate_at(kin.constraints.expanded_pfaffian, [point])[0],
+        evaluate_at(kin.G, [point])[0],
+    )
     assert numeric_rank(a) == equations
     assert np.abs(a @ g).max() < 1e-12 * max(1.0, np.abs(a).max() * np.abs(g).max())
     if name == "three-trailer":  # the search is capped: it must say so, not answer no

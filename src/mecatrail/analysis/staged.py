@@ -19,23 +19,44 @@ def solve_linear(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix | None:
     r"""The exact solution :math:`X = A^{-1} B` of a square system, or ``None`` if :math:`A`
     is singular.
 
-    The entries are taken as rational functions over the smallest field holding their
-    numbers (``sqrt(3)`` adjoined where it appears) with the symbols and trigonometric
-    functions as generators, and the system is solved by fraction-free elimination in that
-    field (:class:`sympy.polys.matrices.DomainMatrix`). Each entry of the result comes out
+    The entries are taken as rational functions over the rationals with the symbols, the
+    trigonometric functions and the irrational numbers (``sqrt(3)``) as generators, and
+    the system is solved by elimination in that field
+    (:class:`sympy.polys.matrices.DomainMatrix`). Each entry of the result comes out
     cancelled, as one numerator over one denominator; no expression swell from nested
     fractions, no ``simplify``. (``Matrix.LUsolve`` followed by ``cancel`` took minutes for
     a three-wheel robot whose wheels sit at 120 degrees.)
     """
+    # the functions (sin(delta), cos(7*pi/6 + 1/50)) and irrational numbers (sqrt(3), pi)
+    # as independent generators of a polynomial ring; SymPy would otherwise fall back to its
+    # slow domain of expressions. Exact as an identity in the generators; the relations
+    # between them (sqrt(3)**2 = 3) apply when they are put back.
+    generators = {f: sp.Dummy(f"g{k}") for k, f in enumerate(_generators(a, b))}
+    back = {d: f for f, d in generators.items()}
+    a, b = a.xreplace(generators), b.xreplace(generators)
     rows = [[a[i, j] for j in range(a.cols)] for i in range(a.rows)]
     rhs = [[b[i, j] for j in range(b.cols)] for i in range(b.rows)]
-    lhs_dm = DomainMatrix.from_list_sympy(a.rows, a.cols, rows, extension=True)
-    rhs_dm = DomainMatrix.from_list_sympy(b.rows, b.cols, rhs, extension=True)
+    lhs_dm = DomainMatrix.from_list_sympy(a.rows, a.cols, rows)
+    rhs_dm = DomainMatrix.from_list_sympy(b.rows, b.cols, rhs)
     lhs_dm, rhs_dm = lhs_dm.unify(rhs_dm)
     lhs_dm, rhs_dm = lhs_dm.to_field(), rhs_dm.to_field()
     if lhs_dm.rank() < a.rows:
         return None
-    return lhs_dm.lu_solve(rhs_dm).to_Matrix()
+    if back and sp.expand(lhs_dm.det().as_expr().xreplace(back)) == 0:
+        return None  # singular only once the relations between the numbers apply
+    return lhs_dm.lu_solve(rhs_dm).to_Matrix().xreplace(back)
+
+
+def _generators(*matrices: sp.Matrix) -> list[sp.Expr]:
+    """The function applications and irrational numbers in ``matrices`` (powers with a
+    non-integer exponent of a number, constants such as pi), sorted."""
+    found: set[sp.Expr] = set()
+    for matrix in matrices:
+        for atom in matrix.atoms(sp.Function, sp.NumberSymbol, sp.Pow):
+            if isinstance(atom, sp.Pow) and not (atom.is_number and not atom.exp.is_Integer):
+                continue
+            found.add(atom)
+    return sorted(found, key=str)
 
 
 def _solve_by_body(
