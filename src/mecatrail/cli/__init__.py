@@ -23,6 +23,7 @@ COMMANDS: tuple[str, ...] = (
     "odometry",
     "view",
     "follow",
+    "bench_derivation",
 )  # fmt: skip
 
 
