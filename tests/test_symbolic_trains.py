@@ -117,7 +117,10 @@ def _check_g(train: Train, seed: int, roller: float | None = None) -> float:
     return max(abs(got[k] - want[k]) / max(1.0, abs(want[k])) for k in want)
 
 
-@pytest.mark.parametrize("name", ["kiwi-mecanum", "six-mecanum", "three-trailer"])
+@pytest.mark.parametrize(
+    "name",
+    ["kiwi-mecanum", "six-mecanum", pytest.param("three-trailer", marks=pytest.mark.slow)],
+)
 def test_g_agrees_with_the_laws_in_numpy(name: str) -> None:
     train = _scenario(name).train
     for seed in range(4):
@@ -174,7 +177,7 @@ def test_a_wrong_model_fails_the_numpy_check() -> None:
         # three wheel angles follow from the other three, psi from the wheel angles
         ("six-mecanum", (9, 6, 3, 4)),
         # per trailer its position (2) and heading (1); psi and phi4 from the wheels
-        ("three-trailer", (22, 19, 3, 11)),
+        pytest.param("three-trailer", (22, 19, 3, 11), marks=pytest.mark.slow),
     ],
 )
 def test_analysis_counts(name: str, counts: tuple[int, int, int, int]) -> None:

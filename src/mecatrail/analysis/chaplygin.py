@@ -45,6 +45,8 @@ _MAX_LISTED = 1 << 16  # choices listed (most are repeats or clashes, skipped at
 _DEPENDENCE_POINTS = 8
 _DEPENDENCE_DIGITS = 40
 _DEPENDENCE_TOL = 1e-20
+#: The relative size of a derivative that double precision reports as a dependence.
+_QUICK_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -197,11 +199,35 @@ def depends_on(expr: sp.Expr, variable: sp.Symbol) -> bool:
         return False
     rng = np.random.default_rng(7)
     symbols = sorted(expr.free_symbols | derivative.free_symbols, key=str)
+    if _clearly_depends(expr, derivative, symbols):
+        return True
     for _ in range(_DEPENDENCE_POINTS):
         point = {s: sp.Float(rng.uniform(0.2, 1.3), _DEPENDENCE_DIGITS) for s in symbols}
         slope = complex(derivative.evalf(_DEPENDENCE_DIGITS, subs=point))
         size = complex(expr.evalf(_DEPENDENCE_DIGITS, subs=point))
         if abs(slope) > _DEPENDENCE_TOL * max(1.0, abs(size)):
+            return True
+    return False
+
+
+def _clearly_depends(expr: sp.Expr, derivative: sp.Expr, symbols: list[sp.Symbol]) -> bool:
+    """A first look in double precision at the points of :func:`depends_on`: true if the
+    derivative exceeds :data:`_QUICK_TOL` of ``max(1, |expr|)`` at one of them (a residue of
+    terms that cancel stays near 1e-16 there, ten orders below); false when undecided (then
+    the 40-digit test decides). Saves the slow multiprecision evaluation where the
+    dependence is plain, as it is for most coefficients."""
+    try:
+        function = sp.lambdify(symbols, (derivative, expr), modules="math")
+    except (SyntaxError, TypeError, NameError):  # pragma: no cover - lambdify's own limits
+        return False
+    rng = np.random.default_rng(7)
+    for _ in range(_DEPENDENCE_POINTS):
+        point = [float(v) for v in rng.uniform(0.2, 1.3, len(symbols))]
+        try:
+            slope, size = (abs(complex(v)) for v in function(*point))
+        except (ArithmeticError, ValueError, TypeError):
+            return False
+        if math.isfinite(slope) and math.isfinite(size) and slope > _QUICK_TOL * max(1.0, size):
             return True
     return False
 
