@@ -56,6 +56,7 @@ __all__ = [
     "singular_factors",
     "singularities",
 ]
+from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 
@@ -115,7 +116,30 @@ def singular_factors(kinematics: Kinematics) -> list[str]:
 
 
 def singularities(kinematics: Kinematics) -> Singularities:
-    """The singular factors of :math:`G` and the layout issues of the train."""
+    """The singular factors of :math:`G` and the layout issues of the train.
+
+    Memoized in the process and on disk like the kinematics (:mod:`mecatrail.core.cache`,
+    keyed by the train's fingerprint with the independent velocities and the derivation's
+    source), so a second ``simulate`` of a train does not factor ``G`` again.
+    """
+    content = kinematics.train.fingerprint([str(u) for u in kinematics.independent])
+    key = digest_key(content, DERIVATION, "singularities")
+    if key in _MEMO:
+        return _MEMO[key]
+    stored = load_pickle("singularities", key)
+    if isinstance(stored, Singularities):
+        _MEMO[key] = stored
+        return stored
+    result = _singularities(kinematics)
+    store_pickle("singularities", key, result)
+    _MEMO[key] = result
+    return result
+
+
+_MEMO: dict[str, Singularities] = {}
+
+
+def _singularities(kinematics: Kinematics) -> Singularities:
     found = factors(kinematics)
     return Singularities(
         configuration=tuple(f for f in found if f.coordinates),
