@@ -106,9 +106,9 @@ def kiwi_mecanum() -> Scenario:
 
 
 def six_mecanum() -> Scenario:
-    """Six Mecanum wheels in three axles at ``x = rho, 0, -rho``, rollers alternating
-    ``-delta, +delta`` on the left and the opposite on the right (the paper's pattern
-    continued along the body)."""
+    """Six Mecanum wheels in three axles at ``x = rho, 0, -rho``, the rollers alternating
+    from axle to axle: front-left ``-delta``, front-right ``+delta`` (as in the paper), the
+    middle axle the other way round, the rear axle like the front."""
     wheels = []
     for k, x in enumerate(("rho", "0", "-rho")):
         sign = "-" if k % 2 == 0 else ""
