@@ -8,10 +8,55 @@ Solving body by body (block lower triangular rows) keeps the expressions small.
 from __future__ import annotations
 
 import sympy as sp
+from sympy.polys.matrices import DomainMatrix
 
 from mecatrail.constraints.derive import Constraints
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
+
+
+def solve_linear(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix | None:
+    r"""The exact solution :math:`X = A^{-1} B` of a square system, or ``None`` if :math:`A`
+    is singular.
+
+    The entries are taken as rational functions over the rationals with the symbols, the
+    trigonometric functions and the irrational numbers (``sqrt(3)``) as generators, and
+    the system is solved by elimination in that field
+    (:class:`sympy.polys.matrices.DomainMatrix`). Each entry of the result comes out
+    cancelled, as one numerator over one denominator; no expression swell from nested
+    fractions, no ``simplify``. (``Matrix.LUsolve`` followed by ``cancel`` took minutes for
+    a three-wheel robot whose wheels sit at 120 degrees.)
+    """
+    # the functions (sin(delta), cos(7*pi/6 + 1/50)) and irrational numbers (sqrt(3), pi)
+    # as independent generators of a polynomial ring; SymPy would otherwise fall back to its
+    # slow domain of expressions. Exact as an identity in the generators; the relations
+    # between them (sqrt(3)**2 = 3) apply when they are put back.
+    generators = {f: sp.Dummy(f"g{k}") for k, f in enumerate(_generators(a, b))}
+    back = {d: f for f, d in generators.items()}
+    a, b = a.xreplace(generators), b.xreplace(generators)
+    rows = [[a[i, j] for j in range(a.cols)] for i in range(a.rows)]
+    rhs = [[b[i, j] for j in range(b.cols)] for i in range(b.rows)]
+    lhs_dm = DomainMatrix.from_list_sympy(a.rows, a.cols, rows)
+    rhs_dm = DomainMatrix.from_list_sympy(b.rows, b.cols, rhs)
+    lhs_dm, rhs_dm = lhs_dm.unify(rhs_dm)
+    lhs_dm, rhs_dm = lhs_dm.to_field(), rhs_dm.to_field()
+    if lhs_dm.rank() < a.rows:
+        return None
+    if back and sp.expand(lhs_dm.det().as_expr().xreplace(back)) == 0:
+        return None  # singular only once the relations between the numbers apply
+    return lhs_dm.lu_solve(rhs_dm).to_Matrix().xreplace(back)
+
+
+def _generators(*matrices: sp.Matrix) -> list[sp.Expr]:
+    """The function applications and irrational numbers in ``matrices`` (powers with a
+    non-integer exponent of a number, constants such as pi), sorted."""
+    found: set[sp.Expr] = set()
+    for matrix in matrices:
+        for atom in matrix.atoms(sp.Function, sp.NumberSymbol, sp.Pow):
+            if isinstance(atom, sp.Pow) and not (atom.is_number and not atom.exp.is_Integer):
+                continue
+            found.add(atom)
+    return sorted(found, key=str)
 
 
 def _solve_by_body(
@@ -31,6 +76,7 @@ def _solve_by_body(
     n_frame = len(constraints.frame)
     unknown = {variables[i] for i in unknown_idx}
     solution: dict[sp.Symbol, sp.Expr] = {}
+    linear: dict[sp.Symbol, list[sp.Expr]] = {}
     owner = [-1] * n_frame + [row.body for row in constraints.rows]
     for k, body in enumerate(train.bodies):
         angle = train.own_angle(k)
@@ -43,19 +89,37 @@ def _solve_by_body(
             return None
         columns = [variables.index(v) for v in block_unknowns]
         a = matrix.extract(block, columns)
-        rest = []
+        # the right-hand side in the velocities already known (independent or solved in
+        # front): the block is solved in them, then composed with their solutions
+        known = [
+            variables[j]
+            for j in range(len(variables))
+            if j not in columns
+            and any(matrix[i, j] != 0 for i in block)
+            and (variables[j] in linear or variables[j] in u)
+        ]
         for i in block:
-            others = sum(
-                (matrix[i, j] * variables[j] for j in range(len(variables)) if j not in columns),
-                sp.Integer(0),
-            )
-            rest.append(-sp.expand(others.xreplace(solution)))
-        if a.det() == 0:
+            if any(
+                matrix[i, j] != 0 and j not in columns and variables[j] not in known
+                for j in range(len(variables))
+            ):
+                return None  # a velocity neither independent nor solved: solve all at once
+        b = sp.Matrix([[-matrix[i, variables.index(w)] for w in known] for i in block])
+        x = solve_linear(a, b)
+        if x is None:
             return None
-        x = a.LUsolve(sp.Matrix(rest))
-        for v, expr in zip(block_unknowns, x, strict=True):
-            expanded = sp.expand(expr)
-            solution[v] = sum((sp.cancel(expanded.coeff(w)) * w for w in u), sp.Integer(0))
+        for r, v in enumerate(block_unknowns):
+            linear[v] = [
+                sum(
+                    (
+                        x[r, j] * (linear[w][m] if w in linear else int(w == u[m]))
+                        for j, w in enumerate(known)
+                    ),
+                    sp.Integer(0),
+                )
+                for m in range(len(u))
+            ]
+            solution[v] = sum((c * w for c, w in zip(linear[v], u, strict=True)), sp.Integer(0))
     if set(solution) != unknown:
         return None
     return solution
