@@ -26,6 +26,7 @@ from mecatrail.constraints.derive import Constraints, derive, derived
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import symbol
+from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario, as_train
@@ -41,6 +42,9 @@ __all__ = [
 ]
 
 _TRIGSIMP_OPS = 24
+#: Coefficients of more operations than this are put over a common denominator, not
+#: cancelled (see :func:`_tidy`).
+_CANCEL_OPS = 150
 _CHECK_TOL = 1e-9
 
 
@@ -208,14 +212,14 @@ def check_solution(kinematics: Kinematics, seed: int | None = None) -> None:
     constraints = kinematics.constraints
     rng = np.random.default_rng(seed)
     point = generic_point(constraints, int(rng.integers(2**32)))
-    worst = _relative_residual(constraints.pfaffian, kinematics.G, point)
+    worst = _relative_residual(constraints.expanded_pfaffian, kinematics.G, point)
     if not np.isfinite(worst):
         # G undefined at the train's parameter values (a vanishing parameter factor, which
         # mecatrail.analysis.singular reports): the identity holds for all values, so check
         # it at nearby random ones instead
         for s in constraints.parameter_symbols:
             point[s] = point[s] * float(rng.uniform(0.8, 1.2)) + float(rng.uniform(0.05, 0.2))
-        worst = _relative_residual(constraints.pfaffian, kinematics.G, point)
+        worst = _relative_residual(constraints.expanded_pfaffian, kinematics.G, point)
     if not worst <= _CHECK_TOL:
         at = ", ".join(f"{q}={point[q]:.17g}" for q in constraints.coordinates)
         raise MecatrailError(
@@ -243,11 +247,21 @@ def _relative_residual(a: sp.Matrix, g: sp.Matrix, point: dict[sp.Symbol, float]
 
 
 def _tidy(coefficient: sp.Expr) -> sp.Expr:
-    """Cheap simplification of one coefficient of ``G`` (trigonometric simplification only
-    for short coefficients, where it is cheap and helps the printed form most)."""
+    """Cheap simplification of one coefficient of ``G``: cancelled (a cosine squared in the
+    denominator written with sines, :func:`~mecatrail.core.trig.pythagorean`), and
+    trigonometric simplification only for short coefficients, where it is cheap and helps
+    the printed form most. Long coefficients are only put over a common denominator: every
+    step is exact, none is needed for the numbers."""
     if coefficient == 0 or coefficient.is_number:
         return coefficient
-    cancelled = sp.factor_terms(sp.cancel(coefficient))
+    if sp.count_ops(coefficient) > _CANCEL_OPS:
+        # a long coefficient (the third trailer of a train): its terms over one common
+        # denominator, exact, without the polynomial gcds of cancel (tens of seconds)
+        return sp.factor_terms(sp.together(coefficient))
+    numerator, denominator = sp.fraction(sp.cancel(coefficient))
+    if denominator.has(sp.cos):
+        denominator = pythagorean(denominator)
+    cancelled = sp.factor_terms(sp.cancel(numerator / denominator))
     if sp.count_ops(cancelled) > _TRIGSIMP_OPS:
         return cancelled
     return sp.factor_terms(sp.trigsimp(cancelled))
