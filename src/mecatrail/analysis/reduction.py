@@ -32,6 +32,7 @@ recovered.
 
 from __future__ import annotations
 
+import cmath
 import random
 from dataclasses import dataclass
 
@@ -211,26 +212,38 @@ def _poses(kin: Kinematics, rows: dict[sp.Symbol, list[sp.Expr]]) -> list[Pose]:
         rate = sum((sp.diff(heading, s) * (sp.Matrix([rows[s]]) * u)[0] for s in q), sp.Integer(0))
         vx = (sp.Matrix([rows[x]]) * u)[0]
         vy = (sp.Matrix([rows[y]]) * u)[0]
-        h = sp.Symbol("_h")
-        v_xi = sp.cos(h) * vx + sp.sin(h) * vy
-        v_eta = -sp.sin(h) * vx + sp.cos(h) * vy
-        zero = dict.fromkeys(q, sp.Integer(0))
-        twist = [e.xreplace({h: heading}).xreplace(zero) for e in (v_xi, v_eta, sp.sympify(rate))]
-        full = [e.xreplace({h: heading}) for e in (v_xi, v_eta, sp.sympify(rate))]
-        if _same(full, twist, kin):
-            result.append(Pose(x, y, heading, *(sp.expand(t) for t in twist)))
+        v_xi = sp.cos(heading) * vx + sp.sin(heading) * vy
+        v_eta = -sp.sin(heading) * vx + sp.cos(heading) * vy
+        twist = _constant([v_xi, v_eta, sp.sympify(rate)], q)
+        if twist is not None:
+            result.append(Pose(x, y, heading, *twist))
     return result
 
 
-def _same(full: list[sp.Expr], twist: list[sp.Expr], kin: Kinematics) -> bool:
-    """Whether ``full(q, p, u) == twist(p, u)`` at a few random points (the test that the
-    twist does not depend on the configuration)."""
-    symbols = sorted(_free(full) | _free(twist), key=str)
+def _constant(exprs: list[sp.Expr], q: tuple[sp.Symbol, ...]) -> list[sp.Expr] | None:
+    r"""``exprs`` as expressions free of ``q`` if each is constant in ``q``, else ``None``.
+
+    A cheap numeric filter first: :math:`e(q_1, p, u) = e(q_2, p, u)` at random points, every
+    value finite (``not (|a - b| <= tol)`` rejects NaN). Then the decision is symbolic: the
+    expanded, trigonometrically simplified expression must be free of ``q`` and finite (no
+    ``nan``, ``zoo``, ``oo``); that expression is the constant. A twist that is constant but
+    not shown so symbolically is integrated instead (slower, never wrong).
+    """
+    symbols = sorted(_free(exprs) - set(q), key=str)
     rng = random.Random(14)
     for _ in range(4):
         point = {s: sp.Float(rng.uniform(0.2, 1.3)) for s in symbols}
-        for a, b in zip(full, twist, strict=True):
-            va, vb = complex(a.evalf(subs=point)), complex(b.evalf(subs=point))
-            if abs(va - vb) > _TWIST_TOL * max(1.0, abs(va)):
-                return False
-    return True
+        first = point | {s: sp.Float(rng.uniform(-3.0, 3.0)) for s in q}
+        second = point | {s: sp.Float(rng.uniform(-3.0, 3.0)) for s in q}
+        for e in exprs:
+            va, vb = complex(e.evalf(subs=first)), complex(e.evalf(subs=second))
+            finite = cmath.isfinite(va) and cmath.isfinite(vb)
+            if not (finite and abs(va - vb) <= _TWIST_TOL * max(1.0, abs(va))):
+                return None
+    result = []
+    for e in exprs:
+        simple = sp.trigsimp(sp.expand(e))
+        if simple.free_symbols & set(q) or simple.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+            return None
+        result.append(sp.expand(simple))
+    return result

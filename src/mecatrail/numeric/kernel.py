@@ -161,6 +161,15 @@ def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSou
     for i in linear:
         linear_const.append(len(constants))
         constants.append(sp.expand(sp.Add(*(g * w for g, w in zip(rows[i], u, strict=True)))))
+    # a parameter (or input) left in a monomial -- a denominator that does not separate --
+    # reaches rhs(y, c, out) through a constant slot of its own
+    leftover = sorted(
+        {v for i in active for _, m in components[i] for v in sp.sympify(m).free_symbols}
+        - monomial_state,
+        key=str,
+    )
+    carried = [(v, len(constants) + k) for k, v in enumerate(leftover)]
+    constants += leftover
     twist_const = []
     for pose in plan.poses:
         twist_const.append(len(constants))
@@ -183,6 +192,7 @@ def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSou
     m_lines, m_exprs = cse_lines(monomials, "_m")
     names = dict(zip(monomials, m_exprs, strict=True))
     rhs = ["def rhs(y, c, out):"]
+    rhs += [f"    {v} = c[{k}]" for v, k in carried]
     rhs += [f"    {q[i]} = y[{a}]" for a, i in enumerate(active) if q[i] in state]
     for s in guarded:
         rhs += [f"    _s_{s} = sin({s})", f"    _c_{s} = cos({s})"]

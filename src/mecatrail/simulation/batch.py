@@ -22,13 +22,21 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.simulation.kernel import FastKernel, load_kernel
-from mecatrail.simulation.rows import check_rows
+from mecatrail.simulation.rows import check_rows, singular_rows
 from mecatrail.simulation.times import check_end, check_eval
 
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
 DEFAULT_GUARD = 2.0
 
-_STATUS = {1: "too many steps", 2: "step size too small", 3: "state not finite"}
+#: Status of a row whose parameters make a factor of G's denominators vanish (not integrated).
+SINGULAR_PARAMETERS = 4
+
+_STATUS = {
+    1: "too many steps",
+    2: "step size too small",
+    3: "state not finite",
+    SINGULAR_PARAMETERS: "singular parameters: a parameter factor of G vanishes",
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,7 +58,9 @@ class BatchResult:
         coordinates (the hitch angles), over ``t = 0``, the output times and the end for
         those in closed form or recovered.
     status
-        0 for success, else the integrator's failure code, ``(N,)``.
+        0 for success, else the integrator's failure code, or ``SINGULAR_PARAMETERS`` (4,
+        the row's parameters make a factor of :math:`G`'s denominators vanish; its states
+        are NaN), ``(N,)``.
     steps, rejected
         Accepted and rejected steps per trajectory, ``(N,)``.
     """
@@ -270,6 +280,10 @@ def simulate_batch(
         threads=threads,
         progress=progress,
     )
+    singular = singular_rows(kernel.singular, kernel.parameters, p)
+    info[singular] = (SINGULAR_PARAMETERS, 0, 0)  # G undefined everywhere: no trajectory
+    for values in (q_end, q_out, q_max):
+        values[singular] = np.nan
     return BatchResult(
         coordinates=kernel.coordinates,
         t=times,

@@ -172,7 +172,8 @@ def _initial_step(y, f0, c, span, rtol, atol, work):
 @njit(cache=True, error_model="numpy")
 def _record(q_out, y, q0, p, c, t, lay, q_max):
     """Full state at time ``t`` from the active part ``y``, the exact linear part and the
-    kernel's ``complete`` (closed-form poses, recovered coordinates); ``q_max`` updated."""
+    kernel's ``complete`` (closed-form poses, recovered coordinates); ``q_max`` updated.
+    Returns whether every entry is finite."""
     n_a = lay[1]
     n_l = lay[2]
     for i in range(n_a):
@@ -181,8 +182,11 @@ def _record(q_out, y, q0, p, c, t, lay, q_max):
         j = lay[4 + n_a + i]
         q_out[j] = q0[j] + c[lay[4 + n_a + n_l + i]] * t
     complete(q_out, q0, p, c, t)
+    finite = True
     for i in range(q_out.shape[0]):
         q_max[i] = max(q_max[i], abs(q_out[i]))
+        finite = finite and math.isfinite(q_out[i])
+    return finite
 
 
 @njit(cache=True, error_model="numpy")
@@ -237,11 +241,14 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
     if t_end <= 0.0:
         return SUCCESS, 0, 0
     if n_a == 0:  # nothing to integrate: every coordinate in closed form
+        status = SUCCESS
         while j_out < n_out:
-            _record(q_out[j_out], y, q0, p, c, t_eval[j_out], lay, q_max)
+            if not _record(q_out[j_out], y, q0, p, c, t_eval[j_out], lay, q_max):
+                status = NOT_FINITE
             j_out += 1
-        _record(q, y, q0, p, c, t_end, lay, q_max)
-        return SUCCESS, 0, 0
+        if not _record(q, y, q0, p, c, t_end, lay, q_max):
+            status = NOT_FINITE
+        return status, 0, 0
     rhs(y, c, k[0])
     h = _initial_step(y, k[0], c, t_end, rtol, atol, work)
     t = 0.0
@@ -315,14 +322,18 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
                 q_max[j] = max(q_max[j], abs(y[i]))
             if landing and j_out < n_out:
                 while j_out < n_out and t_eval[j_out] <= t:
-                    _record(q_out[j_out], y, q0, p, c, t, lay, q_max)
+                    if not _record(q_out[j_out], y, q0, p, c, t, lay, q_max):
+                        status = NOT_FINITE
                     j_out += 1
+                if status != SUCCESS:
+                    break
             h = max(h, step * factor) if (landing and step < h) else step * factor
         else:
             h = step * max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
             rejected_now = True
             rejected += 1
-    _record(q, y, q0, p, c, t, lay, q_max)
+    if not _record(q, y, q0, p, c, t, lay, q_max) and status == SUCCESS:
+        status = NOT_FINITE
     return status, accepted, rejected
 
 

@@ -64,6 +64,10 @@ class FastKernel:
         The generated module on disk.
     origin
         ``"generated"`` (SymPy ran in this process) or ``"cache"`` (read from disk).
+    singular
+        The parameter factors of :math:`G`'s denominators
+        (:func:`~mecatrail.analysis.singular.singularities`), as text: a parameter set where
+        one vanishes makes :math:`G` undefined everywhere.
     module
         The compiled module: ``simulate_rows`` and the rest of
         :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
@@ -78,13 +82,16 @@ class FastKernel:
     path: Path
     origin: str
     module: ModuleType
+    singular: tuple[str, ...] = ()
 
 
 def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, path: Path) -> None:
     from mecatrail.analysis.kinematics import solve
+    from mecatrail.analysis.singular import singularities
     from mecatrail.numeric.kernel import generate_kernel, module_source
 
-    kernel = generate_kernel(solve(train, independent), reduce=reduce)
+    kinematics = solve(train, independent)
+    kernel = generate_kernel(kinematics, reduce=reduce)
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
@@ -95,6 +102,7 @@ def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, pat
         "active": kernel.active,
         "linear": kernel.linear,
         "linear_const": kernel.linear_const,
+        "singular": [str(f.expr) for f in singularities(kinematics).parameter],
     }
     header = (
         f"{_PREFIX}{json.dumps(meta)}\n"
@@ -176,4 +184,5 @@ def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: st
         path=path,
         origin=origin,
         module=module,
+        singular=tuple(meta["singular"]),
     )

@@ -43,3 +43,39 @@ def _angle(expr: sp.Expr) -> tuple[list[sp.Symbol], Callable[..., np.ndarray]]:
     ``lambdify`` costs about a millisecond, more than a small batch)."""
     symbols = sorted(expr.free_symbols, key=str)
     return symbols, sp.lambdify(symbols, expr, modules="numpy")
+
+
+#: A parameter factor vanishes when ``|f(p)| <= _VANISH_TOL * s(p)`` (as
+#: :func:`~mecatrail.analysis.factors.parameter_value`).
+_VANISH_TOL = 1e-9
+
+
+def singular_rows(factors: Sequence[str], names: Sequence[str], values: np.ndarray) -> np.ndarray:
+    r"""Rows of ``values`` (parameters ``names``) where a parameter factor of :math:`G`
+    vanishes: :math:`|f(p)| \le 10^{-9}\, s(p)` with :math:`s` the factor's scale
+    (:func:`~mecatrail.analysis.singular.factor_scale`), so :math:`G` is undefined for every
+    configuration (``l_C cos(delta) + rho sin(delta) = 0``); ``(N,)`` booleans."""
+    bad = np.zeros(values.shape[0], dtype=bool)
+    columns = {name: values[:, j] for j, name in enumerate(names)}
+    for text in factors:
+        symbols, value, size = _factor(text)
+        args = [columns[str(s)] for s in symbols]
+        f = np.broadcast_to(value(*args), bad.shape)
+        s = np.broadcast_to(size(*args), bad.shape)
+        bad |= ~(np.abs(f) > _VANISH_TOL * np.maximum(s, 1e-300))
+    return bad
+
+
+@lru_cache(maxsize=256)
+def _factor(
+    text: str,
+) -> tuple[list[sp.Symbol], Callable[..., np.ndarray], Callable[..., np.ndarray]]:
+    from mecatrail.analysis.singular import factor_scale
+
+    expr = sp.sympify(text)
+    symbols = sorted(expr.free_symbols, key=str)
+    return (
+        symbols,
+        sp.lambdify(symbols, expr, modules="numpy"),
+        sp.lambdify(symbols, factor_scale(expr), modules="numpy"),
+    )
