@@ -91,7 +91,9 @@ def test_thirty_degree_rollers_and_the_compiled_single_run() -> None:
 
 def test_reduced_sweep_equals_the_full_one() -> None:
     ranges = {"b_S": (0.08, 0.16), "phi1_dot": (2.0, 8.0), "alpha": (1.0, 2.0)}
-    chunks = [list(sweep("four-mecanum-trailer", 60, ranges, seed=5, reduce=r)) for r in (1, 0)]
+    chunks = [
+        list(sweep("four-mecanum-trailer", 60, ranges, seed=5, reduce=r)) for r in (True, False)
+    ]
     for one, other in zip(*chunks, strict=True):
         for name, column in one.columns.items():
             assert _error(column, other.columns[name]) <= TOL, name

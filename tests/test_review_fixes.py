@@ -16,10 +16,12 @@ import sympy as sp
 
 from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.reduction import reduce_kinematics
+from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import preset
 from mecatrail.simulation.batch import SINGULAR_PARAMETERS, simulate_batch, status_message
 from mecatrail.simulation.dop853 import NOT_FINITE
 from mecatrail.simulation.simulator import simulate
+from mecatrail.simulation.sweep import sweep
 
 TRAILER_DRIVEN = {"y_S_dot": 0.1, "theta1_dot": 2.0}
 
@@ -91,3 +93,27 @@ def test_closed_form_outputs_that_overflow_are_not_a_success() -> None:
         t_eval=[0.0, 1.0],
     )
     assert list(batch.status) == [NOT_FINITE, 0]
+
+
+@pytest.mark.parametrize("value", ["no", 1, 0.0])
+def test_reduce_must_be_a_switch(value: object) -> None:
+    for call in (
+        lambda: simulate("differential", reduce=value, t_end=0.1),  # type: ignore[arg-type]
+        lambda: simulate_batch("differential", reduce=value, t_end=0.1),  # type: ignore[arg-type]
+        lambda: sweep("differential", 2, {"R_C": (0.1, 0.2)}, reduce=value),  # type: ignore[arg-type]
+    ):
+        with pytest.raises(MecatrailError) as info:
+            list(call() or ())  # type: ignore[call-overload]
+        assert info.value.field == "reduce" and info.value.value == value
+        assert info.value.allowed
+
+
+def test_reduce_is_reported_as_run_and_refused_with_prescribed_coordinates() -> None:
+    assert simulate("differential", t_end=0.1).info["reduce"] is False
+    assert simulate("differential", t_end=0.1, reduce=True).info["reduce"] is True
+    prescribed = {"x_C": "0.2*t", "psi": "0.1*t"}
+    full = simulate("differential", prescribe=prescribed, t_end=0.1, reduce=False)
+    assert full.info["reduce"] is False
+    with pytest.raises(MecatrailError, match="prescribed") as info:
+        simulate("differential", prescribe=prescribed, t_end=0.1, reduce=True)
+    assert info.value.field == "reduce"

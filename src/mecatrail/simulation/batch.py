@@ -21,6 +21,7 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
+from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.kernel import FastKernel, load_kernel
 from mecatrail.simulation.rows import check_rows, singular_rows
 from mecatrail.simulation.times import check_end, check_eval
@@ -253,7 +254,7 @@ def simulate_batch(
         independent = scenario.drives
     end = check_end(scenario.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
-    kernel = load_kernel(train, independent, reduce=reduce)
+    kernel = load_kernel(train, independent, reduce=bool(check_reduce(reduce, none=False)))
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
         if name in kernel.hitched:

@@ -28,6 +28,7 @@ from mecatrail.analysis.singular import closest
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.source import Source
 from mecatrail.simulation.events import NEAR, singular_events
+from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.inputs import TimeLike
 from mecatrail.simulation.request import Request, resolve
 from mecatrail.simulation.times import sample_times
@@ -112,8 +113,8 @@ def simulate(
         rest (:mod:`mecatrail.analysis.reduction`), or every coordinate (``False``).
         Default: reduced on ``"compiled"`` (constant inputs: constant rates advanced exactly,
         a constant twist's pose in closed form), full on ``"scipy"``, where ``True``
-        recovers by the integrals with any inputs (not with prescribed coordinates) but
-        costs Python calls per step.
+        recovers by the integrals with any inputs but costs Python calls per step; with
+        prescribed coordinates ``True`` is refused. ``info["reduce"]`` says which ran.
 
     Returns
     -------
@@ -153,10 +154,20 @@ def simulate(
         parameters=parameters,
         independent=independent,
     )
+    reduce = check_reduce(reduce)
+    if reduce and request.held:
+        raise MecatrailError(
+            "reduce: True does not take prescribed coordinates (the integrals recover the "
+            f"state from the integrated part; {', '.join(request.prescribed)} are prescribed); "
+            "leave reduce out or pass False",
+            field="reduce",
+            value=reduce,
+            allowed="False or None with prescribed coordinates",
+        )
     if backend == "compiled":
         reduce = reduce is not False
         q, info = _compiled(request, rtol, atol, reduce)
-    elif reduce and not request.held:  # y = q_I, the state recovered by the integrals
+    elif reduce:  # y = q_I, the state recovered by the integrals
         from mecatrail.numeric.recovery import compile_recovery
 
         recovery = compile_recovery(request.kinematics)

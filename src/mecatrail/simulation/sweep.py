@@ -30,6 +30,7 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.batch import simulate_batch
+from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.kernel import load_kernel
 
 #: Trajectories per chunk by default.
@@ -147,6 +148,7 @@ def plan(
             f"samples: {samples!r} must be at least 1", field="samples", value=samples,
             allowed="an integer >= 1",
         )  # fmt: skip
+    reduce = bool(check_reduce(reduce, none=False))
     scenario = as_scenario(source, "sweep")
     limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
     roles = _roles(scenario, list(limits))
