@@ -4,7 +4,8 @@
 array per name, the file line of each row (CSV) and the other top-level keys of a JSON
 table. A file is hostile until checked: a mistake raises
 :class:`~mecatrail.core.errors.MecatrailError` with the file, the line (CSV) and the column
-named, on one line. What the columns mean (a trajectory of a train) is
+named, on one line (over 300 lines: one reader per format and the cell checks they share).
+What the columns mean (a trajectory of a train) is
 :mod:`mecatrail.io.readback`'s business.
 """
 
@@ -93,7 +94,7 @@ def read_columns(path: str | Path) -> Columns:
     if fast is not None:
         return fast
     try:
-        text = file.read_text(encoding="utf-8")
+        text = file.read_text(encoding="utf-8-sig")  # a BOM (Excel) is not part of the header
     except UnicodeDecodeError:
         raise table_error(file, "is not UTF-8 text", field="path") from None
     return csv_columns(file, text) if suffix == ".csv" else json_columns(file, text)
@@ -158,11 +159,13 @@ def _fast_csv(path: Path) -> Columns | None:
         return None
     try:
         with path.open("rb") as handle:
-            header = [n.strip() for n in handle.readline(1 << 16).decode("utf-8").split(",")]
+            first = handle.readline(1 << 16).decode("utf-8-sig")  # Excel writes a BOM
+            header = [n.strip() for n in first.split(",")]
         table = pacsv.read_csv(
             path,
             read_options=pacsv.ReadOptions(column_names=header, skip_rows=1),
-            parse_options=pacsv.ParseOptions(ignore_empty_lines=False),  # a blank line: nulls
+            # a blank line gives nulls; no quoting, so "1.5" is refused as the careful path does
+            parse_options=pacsv.ParseOptions(ignore_empty_lines=False, quote_char=False),
             convert_options=pacsv.ConvertOptions(
                 column_types=dict.fromkeys(header, pa.float64()), strings_can_be_null=False
             ),
@@ -204,18 +207,42 @@ def checked_columns(
                 column=k + 1,
                 allowed="each name once",
             )
-        try:
-            result[name] = np.asarray(array, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise table_error(
-                path, f"column {name!r} holds values that are not numbers", field=name
-            ) from None
+        result[name] = _numbers(path, name, array)
     sizes = {a.size for a in result.values()}
     if len(sizes) > 1:
-        raise table_error(path, f"columns have different lengths {sorted(sizes)}", field="columns")
+        lengths = {name: a.size for name, a in result.items()}
+        raise table_error(
+            path,
+            f"columns have different lengths {sorted(sizes)}",
+            field="columns",
+            value=lengths,
+            allowed="one length for every column",
+        )
     if not result or sizes == {0}:
         raise table_error(path, "is empty (no rows)", field="rows", value=0)
     return result
+
+
+def _numbers(path: Path, name: str, array: Any) -> np.ndarray:
+    """``array`` as a flat float array: a flat list of JSON numbers (``int`` or ``float``, not
+    ``bool``) or a one-dimensional integer or float array; anything else is refused."""
+    if isinstance(array, np.ndarray):
+        good = array.ndim == 1 and array.dtype.kind in "iuf"
+        bad = None if good else f"{array.dtype} values"
+    elif isinstance(array, list):
+        bad_cells = [v for v in array if isinstance(v, bool) or not isinstance(v, int | float)]
+        bad = repr(bad_cells[0]) if bad_cells else None
+    else:
+        bad = repr(array)
+    if bad is not None:
+        raise table_error(
+            path,
+            f"column {name!r} holds {bad[:40]}, not numbers",
+            field=name,
+            value=bad[:40],
+            allowed="a flat list of numbers",
+        )
+    return np.asarray(array, dtype=float).reshape(-1)
 
 
 def check_finite(path: Path, table: Columns, names: Sequence[str] | None = None) -> None:
@@ -270,14 +297,26 @@ def json_columns(path: Path, text: str) -> Columns:
 def parquet_columns(path: Path) -> Columns:
     """The columns of a Parquet file (needs pyarrow, in the ``view`` extra)."""
     try:
+        import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError:  # pragma: no cover - pyarrow is in the view extra
         raise table_error(
-            path, "reading Parquet needs pyarrow (pip install 'mecatrail[view]')"
-        ) from None
+            path, "reading Parquet needs pyarrow (pip install 'mecatrail[view]')",
+            field="path", value=str(path), allowed="pyarrow installed",
+        ) from None  # fmt: skip
     try:
         table = pq.read_table(path)
     except Exception as exc:  # pyarrow raises its own types for broken files
-        raise table_error(path, f"is not a readable Parquet file ({exc})") from None
+        raise table_error(
+            path, f"is not a readable Parquet file ({exc})", field="path",
+            value=str(path), allowed="a Parquet file",
+        ) from None  # fmt: skip
+    for name, column in zip(table.column_names, table.columns, strict=True):
+        kind = column.type
+        if not (pa.types.is_integer(kind) or pa.types.is_floating(kind)):
+            raise table_error(
+                path, f"column {name!r} has type {kind}, not numbers", field=name,
+                value=str(kind), allowed="integer or float columns",
+            )  # fmt: skip
     arrays = [c.to_numpy(zero_copy_only=False) for c in table.columns]
     return Columns(checked_columns(path, list(table.column_names), arrays))
