@@ -13,9 +13,12 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.columns import csv_columns, read_columns
 from mecatrail.io.readback import read_table
+from mecatrail.model.presets import preset
+from mecatrail.simulation.simulator import simulate
 
 
 def _json(tmp_path: Path, columns: dict[str, object], **top: object) -> Path:
@@ -82,3 +85,68 @@ def test_columns_of_different_lengths_name_them(tmp_path: Path) -> None:
         read_columns(_json(tmp_path, {"t": [0.0, 1.0], "x_C": [0.0]}))
     assert info.value.field == "columns" and info.value.value == {"t": 2, "x_C": 1}
     assert info.value.allowed
+
+
+@pytest.fixture(scope="module")
+def run_json(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A four-mecanum run with l_C = 0.3 (the preset's is 0.15), as simulate writes it."""
+    traj = simulate("four-mecanum", t_end=0.5, dt=0.25, parameters={"l_C": 0.3})
+    path = tmp_path_factory.mktemp("run") / "run.json"
+    path.write_text(traj.to_json(), encoding="utf-8")
+    return path
+
+
+def test_the_table_parameters_apply_to_the_named_train(run_json: Path) -> None:
+    data = json.loads(run_json.read_text(encoding="utf-8"))
+    assert data["train"] == "four-mecanum" and data["parameters"]["l_C"] == 0.3
+    for given in (None, "four-mecanum", preset("four-mecanum")):
+        train = read_table(run_json, given).trajectory.train  # type: ignore[arg-type]
+        assert train.parameter_values["l_C"] == 0.3, given
+
+
+def test_another_train_is_refused(run_json: Path, tmp_path: Path) -> None:
+    with pytest.raises(MecatrailError, match="four-mecanum") as info:
+        read_table(run_json, "two-mecanum")
+    assert info.value.field == "train" and info.value.allowed == "four-mecanum"
+    # a sidecar naming another train than the table does
+    copy = tmp_path / "run.json"
+    copy.write_text(run_json.read_text(encoding="utf-8"), encoding="utf-8")
+    (tmp_path / "run.meta.json").write_text('{"train": "two-mecanum"}', encoding="utf-8")
+    with pytest.raises(MecatrailError, match="sidecar") as info:
+        read_table(copy)
+    assert info.value.field == "train"
+
+
+@pytest.mark.parametrize(
+    ("sidecar", "field"),
+    [("[1, 2]", "sidecar"), ('{"train": 5}', "train"), ('{"train": "four-mecanum", '
+     '"parameters": {"l_C": -1.0}}', "parameters"), ('{"train": "four-mecanum", "parameters": '
+     '{"nope": 1.0}}', "parameters"), ('{"train": "four-mecanum", "parameters": {"l_C": "1"}}',
+     "parameters")],
+)  # fmt: skip
+def test_bad_sidecars_name_field_value_and_allowed(
+    tmp_path: Path, sidecar: str, field: str
+) -> None:
+    path = tmp_path / "run.csv"
+    path.write_text("t,x_C,y_C,psi\n0.0,0.0,0.0,0.0\n1.0,0.1,0.0,0.0\n", encoding="utf-8")
+    (tmp_path / "run.meta.json").write_text(sidecar, encoding="utf-8")
+    with pytest.raises(MecatrailError) as info:
+        read_table(path, estimate_rates=True)
+    err = info.value
+    assert err.field == field and err.value is not None and err.allowed, str(err)
+
+
+def test_estimated_rates_are_noted_on_stderr(
+    run_json: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = json.loads(run_json.read_text(encoding="utf-8"))
+    data["columns"] = {k: v for k, v in data["columns"].items() if not k.endswith("_dot")}
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps(data), encoding="utf-8")
+    code = main(["figures", "--trajectory", str(bare), "--train", "four-mecanum",
+                 "--out", str(tmp_path / "figs")])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 0 and err.count("\n") == 1 and "estimated" in err
+    main(["figures", "--trajectory", str(run_json), "--train", "four-mecanum",
+          "--out", str(tmp_path / "figs")])  # fmt: skip
+    assert capsys.readouterr().err == ""

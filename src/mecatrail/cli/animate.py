@@ -46,11 +46,12 @@ def handler(args: argparse.Namespace) -> int:
 
     trajectory: Trajectory
     if args.trajectory:
-        from mecatrail.cli.common import load_source
+        from mecatrail.cli.common import load_source, note_estimated
         from mecatrail.io.readback import read_trajectory
 
         source = load_source(args.source)
         trajectory = read_trajectory(args.trajectory, source, estimate_rates=True)
+        note_estimated(trajectory, args.trajectory)
     else:
         trajectory = run_simulation(args)
     path = animate(

@@ -6,7 +6,7 @@ import argparse
 import importlib
 import sys
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import PRESETS, Scenario, preset
@@ -41,3 +41,14 @@ def load_source(source: str) -> Scenario:
         scenario: Scenario = trainfile.read(path)
         return scenario
     return preset(source)
+
+
+def note_estimated(trajectory: Any, path: str) -> None:
+    """One line on stderr (a note, not an error) when the rates of the table at ``path``
+    were estimated by finite differences rather than read."""
+    if getattr(trajectory, "info", {}).get("rates") == "estimated by finite differences":
+        print(
+            f"note: {path}: rates not in the table, estimated from the coordinates by finite "
+            "differences",
+            file=sys.stderr,
+        )

@@ -71,14 +71,18 @@ def _from_file(args: argparse.Namespace) -> int:
 
     import matplotlib.pyplot as plt
 
-    from mecatrail.cli.common import load_source
+    from mecatrail.cli.common import load_source, note_estimated
     from mecatrail.core.errors import MecatrailError
     from mecatrail.io.readback import read_trajectory
     from mecatrail.present.figures import Figure, draw
 
     if not args.train:
-        raise MecatrailError("--trajectory: give the train too (--train PRESET_OR_FILE)")
+        raise MecatrailError(
+            "--trajectory: give the train too (--train PRESET_OR_FILE)", field="train",
+            value=None, allowed="a preset or a .toml train file",
+        )  # fmt: skip
     trajectory = read_trajectory(args.trajectory, load_source(args.train), estimate_rates=True)
+    note_estimated(trajectory, args.trajectory)
     stem = Path(args.trajectory).stem
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -11,8 +11,9 @@ commands that take a trajectory (``animate``, ``figures``, ``torques``).
 The geometry comes from the caller (a train, a scenario, a preset name or a train file), or
 else from the table itself (:mod:`mecatrail.io.tablemeta`: a JSON table's keys or a sidecar
 ``<stem>.meta.json``). A table without every rate can still be read with
-``estimate_rates=True``: the rates are then second-order finite differences of the
-coordinates,
+``estimate_rates=True``: the rates are then finite differences of the coordinates,
+second order with three rows or more (with exactly two rows, the one difference quotient:
+first order),
 
 .. math:: \\dot q(t_k) \\approx \\frac{h_{k-1}}{h_k (h_{k-1} + h_k)} q_{k+1}
           + \\frac{h_k - h_{k-1}}{h_{k-1} h_k} q_k

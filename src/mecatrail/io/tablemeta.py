@@ -53,7 +53,13 @@ def read_meta(file: Path, given: Source | None, top: dict[str, Any]) -> Meta:
     """The train (``given``, else named by ``top`` or the sidecar), reference and limit of
     the table at ``file``; ``top`` holds a JSON table's keys besides its columns."""
     sidecar, sidecar_path = _sidecar(file)
-    meta = {k: top[k] for k in KEYS if k in top} | sidecar
+    own = {k: top[k] for k in KEYS if k in top}
+    if "train" in own and "train" in sidecar and own["train"] != sidecar["train"]:
+        raise table_error(
+            file, f"names the train {own['train']!r}, its sidecar {sidecar['train']!r}",
+            field="train", value=sidecar["train"], allowed=str(own["train"]),
+        )  # fmt: skip
+    meta = own | sidecar
     train = _train(file, given, meta, (sidecar_path or file).parent)
     reference = None
     ref = meta.get("reference")
@@ -83,20 +89,87 @@ def _sidecar(path: Path) -> tuple[dict[str, Any], Path | None]:
         text = meta.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise MecatrailError(
-            f"sidecar {str(meta)!r}: is not UTF-8 text", source=str(meta)
-        ) from None
+            f"sidecar {str(meta)!r}: is not UTF-8 text", source=str(meta), field="sidecar",
+            value=str(meta), allowed="UTF-8 JSON",
+        ) from None  # fmt: skip
     data = parse_json(meta, text, "sidecar")
     if not isinstance(data, dict):
-        raise MecatrailError(f"sidecar {str(meta)!r}: must be a JSON object", source=str(meta))
+        raise MecatrailError(
+            f"sidecar {str(meta)!r}: must be a JSON object", source=str(meta), field="sidecar",
+            value=type(data).__name__, allowed='a JSON object {"train": ..., ...}',
+        )  # fmt: skip
     return data, meta
 
 
 def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -> Train:
-    if isinstance(given, Scenario):
-        return given.train
-    if isinstance(given, Train):
-        return given
-    name = given if given is not None else meta.get("train")
+    """The table's train: ``given`` or the one ``meta`` names, with the table's parameters.
+
+    When both are there they must agree (the same preset, file or train name); the table's
+    ``parameters`` then apply to ``given`` as well -- a table is never drawn on other geometry
+    than it was written with without an error.
+    """
+    named = meta.get("train")
+    if given is None:
+        train = _named(path, named, base, None)
+    else:
+        if isinstance(given, Scenario):
+            train = given.train
+        elif isinstance(given, Train):
+            train = given
+        else:
+            train = _named(path, given, base, given)
+        if named is not None and named != "" and named != given:
+            other = _name_of(named, base)
+            if other != train.name:
+                raise table_error(
+                    path,
+                    f"was written for the train {named!r}, but the train given is "
+                    f"{train.name!r}; give the table's train (or none)",
+                    field="train",
+                    value=train.name,
+                    allowed=str(named),
+                )
+    return _with_parameters(path, train, meta.get("parameters"))
+
+
+def _name_of(named: Any, base: Path) -> Any:
+    """The train name a table's ``train`` entry stands for (a file's own train name)."""
+    if isinstance(named, str) and (named.endswith(".toml") or "/" in named):
+        from mecatrail.io.trainfile import read
+
+        file = Path(named) if Path(named).is_absolute() else base / named
+        if file.is_file():
+            return read(file).train.name
+    return named
+
+
+def _with_parameters(path: Path, train: Train, parameters: Any) -> Train:
+    if parameters is None or parameters == {}:
+        return train
+    if not isinstance(parameters, dict):
+        raise table_error(
+            path, "parameters must be an object {name: value}", field="parameters",
+            value=parameters, allowed="an object {name: number}",
+        )  # fmt: skip
+    for name, value in parameters.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise table_error(
+                path, f"parameter {name!r}: {value!r} is not a number", field="parameters",
+                value={name: value}, allowed="a number for each parameter",
+            )  # fmt: skip
+    try:
+        return train.with_parameters(parameters)
+    except MecatrailError as exc:
+        allowed = ", ".join(p.name for p in train.parameters)
+        raise table_error(
+            path, f"parameters: {exc}", field="parameters", value=parameters,
+            allowed=exc.allowed or f"valid values of {allowed}",
+        ) from None  # fmt: skip
+
+
+def _named(path: Path, name: Any, base: Path, given: Source | None) -> Train:
+    """The train a name stands for: a preset or a train file (relative to ``base`` when the
+    table names it)."""
     if name is None or name == "":
         raise table_error(
             path,
@@ -106,17 +179,23 @@ def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -
             allowed="a preset or a train file",
         )
     if not isinstance(name, str):
-        raise table_error(path, f"train {name!r} is not a preset name or a file", field="train")
+        raise table_error(
+            path, f"train {name!r} is not a preset name or a file", field="train",
+            value=name, allowed=f"{', '.join(PRESETS)} or a .toml file",
+        )  # fmt: skip
     if name in PRESETS:
-        train = preset(name).train
-    elif name.endswith(".toml") or "/" in name:
+        return preset(name).train
+    if name.endswith(".toml") or "/" in name:
         from mecatrail.io.trainfile import read
 
         file = Path(name) if given is not None or Path(name).is_absolute() else base / name
         if not file.is_file():
-            raise table_error(path, f"train file {str(file)!r} does not exist", field="train")
-        train = read(file).train
-    elif given is None:
+            raise table_error(
+                path, f"train file {str(file)!r} does not exist", field="train",
+                value=str(file), allowed="an existing .toml train file",
+            )  # fmt: skip
+        return read(file).train
+    if given is None:
         raise table_error(
             path,
             f"names the train {name!r}, which is not a preset; give its train file "
@@ -125,16 +204,7 @@ def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -
             value=name,
             allowed=", ".join(PRESETS),
         )
-    else:
-        train = preset(name).train  # raises with "did you mean"
-    parameters = meta.get("parameters") if given is None else None
-    if parameters:
-        if not isinstance(parameters, dict):
-            raise table_error(
-                path, "parameters must be an object {name: value}", field="parameters"
-            )
-        train = train.with_parameters(parameters)
-    return train
+    return preset(name).train  # raises with "did you mean"
 
 
 def _limit(path: Path, value: Any) -> float | None:
