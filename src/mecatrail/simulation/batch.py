@@ -92,7 +92,9 @@ class BatchResult:
         return self.q_end[:, self._index(name)]
 
     def abs_max(self, name: str) -> np.ndarray:
-        """Largest ``|name|`` along each trajectory, ``(N,)``."""
+        """Largest ``|name|`` per trajectory, ``(N,)``: over the accepted steps for an
+        integrated coordinate, over ``t = 0``, the output times and the end for one in closed
+        form or recovered (see :attr:`q_abs_max`)."""
         return self.q_abs_max[:, self._index(name)]
 
     @property
