@@ -81,6 +81,15 @@ def test_a_singular_parameter_row_fails_on_both_paths(reduce: bool) -> None:
     assert list(batch.ok) == [False, True]
     assert "singular parameters" in status_message(SINGULAR_PARAMETERS)
     assert np.isnan(batch.q[0]).all() and np.isfinite(batch.q[1]).all()
+    seen: list[int] = []
+    alone = simulate_batch(
+        scenario, parameters={"delta": [-math.pi / 4]}, reduce=reduce, progress=seen.append
+    )
+    assert list(alone.status) == [SINGULAR_PARAMETERS] and sum(seen) == 1
+    # one trajectory through simulate is refused, naming the factor and the parameters
+    with pytest.raises(MecatrailError, match="rho") as info:
+        simulate(scenario, parameters={"delta": -math.pi / 4}, backend="compiled")
+    assert info.value.field == "parameters" and "delta" in info.value.value  # type: ignore[operator]
 
 
 def test_closed_form_outputs_that_overflow_are_not_a_success() -> None:

@@ -197,9 +197,13 @@ def check_parameters(kinematics: Kinematics, train: Train) -> None:
     """
     for factor in singularities(kinematics).parameter:
         if parameter_value(factor.expr, train) == 0.0:
+            used = {str(s): train.parameter_values[str(s)] for s in factor.expr.free_symbols}
             raise MecatrailError(
                 f"parameters: {factor.expr} = 0 at these values, so G is undefined everywhere "
-                f"(rows {', '.join(factor.rates)}); change the parameters"
+                f"(rows {', '.join(factor.rates)}); change the parameters",
+                field="parameters",
+                value=used,
+                allowed=f"values with {factor.expr} != 0",
             )
 
 

@@ -12,6 +12,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import partial
 
 import numba
 import numpy as np
@@ -32,12 +33,8 @@ DEFAULT_GUARD = 2.0
 #: Status of a row whose parameters make a factor of G's denominators vanish (not integrated).
 SINGULAR_PARAMETERS = 4
 
-_STATUS = {
-    1: "too many steps",
-    2: "step size too small",
-    3: "state not finite",
-    SINGULAR_PARAMETERS: "singular parameters: a parameter factor of G vanishes",
-}
+_STATUS = {1: "too many steps", 2: "step size too small", 3: "state not finite",
+           SINGULAR_PARAMETERS: "singular parameters: a parameter factor of G is zero"}  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,24 +266,23 @@ def simulate_batch(
     u = _columns("input", kernel.independent, inputs or {}, dict(scenario.inputs), size)
     start = {name: 0.0 for name in kernel.coordinates} | dict(scenario.initial)
     q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)
-    q_end, q_out, q_max, info = run_rows(
-        kernel,
-        q0,
-        p,
-        u,
-        end,
-        times,
-        rtol=rtol,
-        atol=atol,
-        guard=guard,
-        max_steps=max_steps,
-        threads=threads,
-        progress=progress,
-    )
+    # a row whose parameters make G undefined everywhere is not integrated (on both paths)
     singular = singular_rows(kernel.singular, kernel.parameters, p)
-    info[singular] = (SINGULAR_PARAMETERS, 0, 0)  # G undefined everywhere: no trajectory
-    for values in (q_end, q_out, q_max):
-        values[singular] = np.nan
+    keep = np.flatnonzero(~singular)
+    run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=guard,
+                  max_steps=max_steps, threads=threads, progress=progress)  # fmt: skip
+    if keep.size == size:
+        q_end, q_out, q_max, info = run(q0, p, u)
+    else:
+        q_end, q_max = np.full(q0.shape, np.nan), np.full(q0.shape, np.nan)
+        q_out = np.full((size, times.shape[0], q0.shape[1]), np.nan)
+        info = np.zeros((size, 3), dtype=np.int64)
+        info[singular] = (SINGULAR_PARAMETERS, 0, 0)
+        if progress is not None:
+            progress(int(singular.sum()))
+        q_end[keep], q_out[keep], q_max[keep], info[keep] = run(
+            np.ascontiguousarray(q0[keep]), p[keep], u[keep]
+        )
     return BatchResult(
         coordinates=kernel.coordinates,
         t=times,
