@@ -67,7 +67,9 @@ class FastKernel:
     singular
         The parameter factors of :math:`G`'s denominators
         (:func:`~mecatrail.analysis.singular.singularities`), as text: a parameter set where
-        one vanishes makes :math:`G` undefined everywhere.
+        one vanishes makes :math:`G` undefined everywhere; each with its scale
+        (:func:`~mecatrail.analysis.singular.factor_scale`), so no derivation module is
+        imported to check a batch.
     module
         The compiled module: ``simulate_rows`` and the rest of
         :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
@@ -82,16 +84,17 @@ class FastKernel:
     path: Path
     origin: str
     module: ModuleType
-    singular: tuple[str, ...] = ()
+    singular: tuple[tuple[str, str], ...] = ()
 
 
 def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, path: Path) -> None:
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.analysis.singular import singularities
+    from mecatrail.analysis.singular import factor_scale, singularities
     from mecatrail.numeric.kernel import generate_kernel, module_source
 
     kinematics = solve(train, independent)
     kernel = generate_kernel(kinematics, reduce=reduce)
+    parameter_factors = singularities(kinematics).parameter
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
@@ -102,7 +105,7 @@ def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, pat
         "active": kernel.active,
         "linear": kernel.linear,
         "linear_const": kernel.linear_const,
-        "singular": [str(f.expr) for f in singularities(kinematics).parameter],
+        "singular": [[str(f.expr), str(factor_scale(f.expr))] for f in parameter_factors],
     }
     header = (
         f"{_PREFIX}{json.dumps(meta)}\n"
@@ -184,5 +187,5 @@ def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: st
         path=path,
         origin=origin,
         module=module,
-        singular=tuple(meta["singular"]),
+        singular=tuple((f, scale) for f, scale in meta["singular"]),
     )

@@ -52,15 +52,17 @@ def _angle(expr: sp.Expr) -> tuple[list[sp.Symbol], Callable[..., np.ndarray]]:
 _VANISH_TOL = 1e-9
 
 
-def singular_rows(factors: Sequence[str], names: Sequence[str], values: np.ndarray) -> np.ndarray:
+def singular_rows(
+    factors: Sequence[tuple[str, str]], names: Sequence[str], values: np.ndarray
+) -> np.ndarray:
     r"""Rows of ``values`` (parameters ``names``) where a parameter factor of :math:`G`
     vanishes: :math:`|f(p)| \le 10^{-9}\, s(p)` with :math:`s` the factor's scale
     (:func:`~mecatrail.analysis.singular.factor_scale`), so :math:`G` is undefined for every
     configuration (``l_C cos(delta) + rho sin(delta) = 0``); ``(N,)`` booleans."""
     bad = np.zeros(values.shape[0], dtype=bool)
     columns = {name: values[:, j] for j, name in enumerate(names)}
-    for text in factors:
-        symbols, value, size = _factor(text)
+    for text, scale in factors:
+        symbols, value, size = _factor(text, scale, tuple(names))
         args = [columns[str(s)] for s in symbols]
         f = np.broadcast_to(value(*args), bad.shape)
         s = np.broadcast_to(size(*args), bad.shape)
@@ -70,14 +72,15 @@ def singular_rows(factors: Sequence[str], names: Sequence[str], values: np.ndarr
 
 @lru_cache(maxsize=256)
 def _factor(
-    text: str,
+    text: str, scale: str, names: tuple[str, ...]
 ) -> tuple[list[sp.Symbol], Callable[..., np.ndarray], Callable[..., np.ndarray]]:
-    from mecatrail.analysis.singular import factor_scale
-
-    expr = sp.sympify(text)
-    symbols = sorted(expr.free_symbols, key=str)
+    """A factor and its scale as NumPy functions of their parameters (names read as symbols,
+    never as SymPy's functions: ``beta``, ``gamma``)."""
+    local = {name: sp.Symbol(name) for name in names}
+    expr, size = sp.sympify(text, locals=local), sp.sympify(scale, locals=local)
+    symbols = sorted(expr.free_symbols | size.free_symbols, key=str)
     return (
         symbols,
         sp.lambdify(symbols, expr, modules=[np]),
-        sp.lambdify(symbols, factor_scale(expr), modules=[np]),
+        sp.lambdify(symbols, size, modules=[np]),
     )
