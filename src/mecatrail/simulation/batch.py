@@ -23,7 +23,13 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.simulation.flags import check_reduce
-from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.kernel import (
+    FastKernel,
+    choose_inline,
+    load_kernel,
+    mark_inlined,
+    rows_function,
+)
 from mecatrail.simulation.rows import check_rows, singular_rows
 from mecatrail.simulation.times import check_end, check_eval
 
@@ -160,11 +166,13 @@ def run_rows(
     max_steps: int,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
+    inline: bool | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Integrate the rows of ``q0`` (overwritten by the final states) in chunks on threads.
 
     Returns ``(q_end, q_out, q_abs_max, info)``; ``progress`` is called with the number of
-    rows each finished chunk held.
+    rows each finished chunk held. ``inline``: the path
+    (:func:`~mecatrail.simulation.kernel.choose_inline`; the results do not depend on it).
     """
     n_rows, n = q0.shape
     q_out = np.empty((n_rows, t_eval.shape[0], n))
@@ -173,8 +181,12 @@ def run_rows(
     workers = max(1, threads if threads is not None else numba.get_num_threads())
     chunk = max(32, min(2048, math.ceil(n_rows / (8 * workers))))
     bounds = [(a, min(a + chunk, n_rows)) for a in range(0, n_rows, chunk)]
-    run = kernel.module.simulate_rows
-    args = (kernel.layout, q0, p, u, float(t_end), t_eval, rtol, atol, guard, max_steps)
+    inlined = choose_inline(kernel, n_rows, inline)
+    run = rows_function(kernel, inlined)
+    t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+    # scalars coerced: one set of argument types, hence one compiled generic integrator
+    scalars = (float(rtol), float(atol), float(guard), int(max_steps))
+    args = (kernel.layout, q0, p, u, float(t_end), t_eval, *scalars)
 
     def work(a: int, b: int) -> int:
         run(*args, q_out, q_max, info, a, b)
@@ -192,6 +204,8 @@ def run_rows(
                 done = future.result()
                 if progress is not None:
                     progress(done)
+    if inlined:
+        mark_inlined(kernel)
     return q0, q_out, q_max, info
 
 
@@ -212,6 +226,7 @@ def simulate_batch(
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
     reduce: bool = True,
+    inline: bool | None = None,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -240,6 +255,11 @@ def simulate_batch(
     reduce
         Integrate only the coordinates the holonomic integrals leave free and recover the
         rest (:mod:`mecatrail.analysis.reduction`; default); ``False``: the full integration.
+    inline
+        ``True``: the train's inlined integrator (compiled per train, fastest per step);
+        ``False``: the generic one (compiled once per installation; a new train starts in
+        about a second); ``None`` (default): inlined when already compiled or for large
+        batches (:func:`~mecatrail.simulation.kernel.choose_inline`). Same numbers either way.
 
     Raises
     ------
@@ -270,7 +290,8 @@ def simulate_batch(
     singular = singular_rows(kernel.singular, kernel.parameters, p)
     keep = np.flatnonzero(~singular)
     run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=guard,
-                  max_steps=max_steps, threads=threads, progress=progress)  # fmt: skip
+                  max_steps=max_steps, threads=threads, progress=progress,
+                  inline=inline)  # fmt: skip
     if keep.size == size:
         q_end, q_out, q_max, info = run(q0, p, u)
     else:
