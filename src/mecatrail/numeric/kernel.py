@@ -66,6 +66,9 @@ class KernelSource:
         Names of the coordinates ``close`` sets (trailer positions).
     guarded
         Names of the coordinates ``f`` depends on.
+    lifted
+        Names of the angles whose cosine and sine are integrated beside them (in ``y``
+        after the active coordinates, ``cos, sin`` per angle).
     n_const
         Number of per-trajectory constants.
     active, linear, linear_const
@@ -79,6 +82,7 @@ class KernelSource:
     parameters: tuple[str, ...]
     hitched: tuple[str, ...]
     guarded: tuple[str, ...]
+    lifted: tuple[str, ...]
     n_const: int
     active: tuple[int, ...]
     linear: tuple[int, ...]
@@ -111,12 +115,16 @@ def _component(
     return groups
 
 
-def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSource:
+def generate_kernel(
+    kinematics: Kinematics, *, reduce: bool = True, lift: bool = True
+) -> KernelSource:
     """Generate the kernel source of ``kinematics`` (see the module docstring).
 
     ``reduce``: integrate only what the integrals leave free
     (:func:`~mecatrail.analysis.reduction.reduce_kinematics`); ``False``: every coordinate
     but the constant-rate wheel angles (the full integration, for comparison).
+    ``lift``: integrate the cosine and sine of every angle the right-hand side takes them of
+    (no sine or cosine per stage); ``False``: evaluate them per stage (for comparison).
     """
     q = kinematics.coordinates
     u = kinematics.independent
@@ -182,14 +190,25 @@ def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSou
     )
     m_lines, m_exprs = cse_lines(monomials, "_m")
     names = dict(zip(monomials, m_exprs, strict=True))
+    used = free(monomials)
+    lifted = [s for s in guarded if lift and {atoms[sp.sin(s)], atoms[sp.cos(s)]} & used]
+    n_a = len(active)
     rhs = ["def rhs(y, c, out):"]
     rhs += [f"    {q[i]} = y[{a}]" for a, i in enumerate(active) if q[i] in state]
     for s in guarded:
-        rhs += [f"    _s_{s} = sin({s})", f"    _c_{s} = cos({s})"]
+        if s in lifted:
+            m = 2 * lifted.index(s)
+            rhs += [f"    _c_{s} = y[{n_a + m}]", f"    _s_{s} = y[{n_a + m + 1}]"]
+        else:
+            rhs += [f"    _s_{s} = sin({s})", f"    _c_{s} = cos({s})"]
     rhs += m_lines
     for a, i in enumerate(active):
         parts = [f"c[{k}]" if m == 1 else f"c[{k}]*({names[m]})" for k, m in components[i]]
         rhs.append(f"    out[{a}] = {' + '.join(parts)}")
+    for m, s in enumerate(lifted):  # (cos s)' = -sin(s) s', (sin s)' = cos(s) s'
+        a = plan.integrated.index(s)
+        rhs.append(f"    out[{n_a + 2 * m}] = -_s_{s}*out[{a}]")
+        rhs.append(f"    out[{n_a + 2 * m + 1}] = _c_{s}*out[{a}]")
     if not active:
         rhs.append("    return")
 
@@ -217,6 +236,7 @@ def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSou
         parameters=tuple(str(s) for s in p),
         hitched=tuple(str(s) for s in hitched),
         guarded=tuple(str(s) for s in guarded),
+        lifted=tuple(str(s) for s in lifted),
         n_const=n_const,
         active=tuple(active),
         linear=tuple(linear),

@@ -202,6 +202,7 @@ def simulate_batch(
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
     reduce: bool = True,
+    lift: bool = True,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -230,6 +231,9 @@ def simulate_batch(
     reduce
         Integrate only the coordinates the holonomic integrals leave free and recover the
         rest (:mod:`mecatrail.analysis.reduction`; default); ``False``: the full integration.
+    lift
+        Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
+        :mod:`mecatrail.numeric.kernel`; default); ``False``: evaluate them per stage.
 
     Raises
     ------
@@ -243,7 +247,7 @@ def simulate_batch(
         independent = scenario.drives
     end = check_end(scenario.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
-    kernel = load_kernel(train, independent, reduce=reduce)
+    kernel = load_kernel(train, independent, reduce=reduce, lift=lift)
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
         if name in kernel.hitched:

@@ -108,16 +108,21 @@ def layout(
     linear: list[int],
     linear_const: list[int],
     guarded: list[int],
+    lifted: list[int] | None = None,
 ) -> np.ndarray:
     """Pack a kernel's layout into one int64 vector for the compiled functions.
 
-    ``[n_const, n_active, n_linear, n_guard, *active, *linear, *linear_const, *guarded]``:
-    ``active`` are the indices in ``q`` of the integrated coordinates (in ``y`` order),
-    ``linear`` those advanced exactly with rates ``c[linear_const]``, ``guarded`` the
-    indices in ``y`` of the coordinates the step guard watches.
+    ``[n_const, n_active, n_linear, n_guard, *active, *linear, *linear_const, *guarded,
+    *lifted, n_lifted]``: ``active`` are the indices in ``q`` of the integrated coordinates
+    (in ``y`` order), ``linear`` those advanced exactly with rates ``c[linear_const]``,
+    ``guarded`` the indices in ``y`` of the coordinates the step guard watches, ``lifted``
+    the indices in ``y`` of the angles lifted onto the unit circle: ``y`` holds
+    ``cos, sin`` of the ``m``-th at ``n_active + 2 m`` and ``n_active + 2 m + 1``, set from
+    the angle at the start and integrated with it (see :mod:`mecatrail.numeric.kernel`).
     """
     head = [n_const, len(active), len(linear), len(guarded)]
-    return np.array(head + active + linear + linear_const + guarded, dtype=np.int64)
+    tail = [*(lifted or []), len(lifted or [])]
+    return np.array(head + active + linear + linear_const + guarded + tail, dtype=np.int64)
 
 
 @njit(cache=True, error_model="numpy")
@@ -215,18 +220,24 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
     n_l = lay[2]
     n_g = lay[3]
     g0 = 4 + n_a + 2 * n_l
+    n_lift = lay[lay.shape[0] - 1]
+    n_y = n_a + 2 * n_lift  # the state: the active coordinates, then (cos, sin) pairs
     q0 = q.copy()
-    k = np.empty((N_STAGES + 1, n_a))
-    work = np.zeros((9, n_a))
+    k = np.empty((N_STAGES + 1, n_y))
+    work = np.zeros((9, n_y))
     y = work[3]
     stage = work[4]
     y_new = work[5]
     e5 = work[6]
     e3 = work[7]
     zero = work[8]
-    f = np.empty(n_a)
+    f = np.empty(n_y)
     for i in range(n_a):
         y[i] = q[lay[4 + i]]
+    for m in range(n_lift):
+        angle = y[lay[lay.shape[0] - 1 - n_lift + m]]
+        y[n_a + 2 * m] = math.cos(angle)
+        y[n_a + 2 * m + 1] = math.sin(angle)
     for i in range(q.shape[0]):
         q_max[i] = abs(q[i])
     n_out = t_eval.shape[0]
@@ -267,24 +278,24 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
         landing = t + h >= target
         step = target - t if landing else h
         for s in range(1, N_STAGES):  # no row views of k or A: each costs a refcount
-            for i in range(n_a):
+            for i in range(n_y):
                 acc = 0.0
                 for j in range(s):
                     acc += A[s, j] * k[j, i]
                 stage[i] = y[i] + step * acc
             rhs(stage, c, f)
-            for i in range(n_a):
+            for i in range(n_y):
                 k[s, i] = f[i]
         _combine(y_new, y, step, B, k, N_STAGES)
         rhs(y_new, c, f)
-        for i in range(n_a):
+        for i in range(n_y):
             k[N_STAGES, i] = f[i]
         _combine(e5, zero, 1.0, E5, k, N_STAGES + 1)
         _combine(e3, zero, 1.0, E3, k, N_STAGES + 1)
         err5 = 0.0
         err3 = 0.0
         finite = True
-        for i in range(n_a):
+        for i in range(n_y):
             scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
             err5 += (e5[i] / scale) ** 2
             err3 += (e3[i] / scale) ** 2
@@ -294,7 +305,7 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
             status = NOT_FINITE
             break
         denom = err5 + 0.01 * err3
-        error = step * err5 / math.sqrt(denom * n_a) if denom > 0.0 else 0.0
+        error = step * err5 / math.sqrt(denom * n_y) if denom > 0.0 else 0.0
         if error < 1.0:
             factor = _MAX_FACTOR if error == 0.0 else min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
             if rejected_now:
@@ -308,9 +319,10 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
                 dy = abs(y_new[j] - y[j])
                 if dy > 100.0 * _EPS * max(1.0, abs(y[j])):
                     lipschitz = max(lipschitz, abs(k[N_STAGES, j] - k[0, j]) / dy)
-            for i in range(n_a):
+            for i in range(n_y):
                 y[i] = y_new[i]
                 k[0, i] = k[N_STAGES, i]
+            for i in range(n_a):
                 j = lay[4 + i]
                 q_max[j] = max(q_max[j], abs(y[i]))
             if landing and j_out < n_out:

@@ -36,14 +36,19 @@ _SOURCES = (
 _PREFIX = "# mecatrail kernel "
 
 
-def train_key(train: Train, independent: Sequence[str] | None, reduce: bool = True) -> str:
+def train_key(
+    train: Train, independent: Sequence[str] | None, reduce: bool = True, lift: bool = True
+) -> str:
     """The cache key of the kernel of ``train`` (:func:`mecatrail.numeric.cache.key`)."""
-    return _train_key(train, None if independent is None else tuple(independent), reduce)
+    return _train_key(train, None if independent is None else tuple(independent), reduce, lift)
 
 
 @lru_cache(maxsize=256)
-def _train_key(train: Train, independent: tuple[str, ...] | None, reduce: bool) -> str:
-    return cache.key(train, independent, _SOURCES, "kernel" if reduce else "kernel-full")
+def _train_key(
+    train: Train, independent: tuple[str, ...] | None, reduce: bool, lift: bool
+) -> str:
+    kind = ("kernel" if reduce else "kernel-full") + ("" if lift else "-unlifted")
+    return cache.key(train, independent, _SOURCES, kind)
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,17 +85,20 @@ class FastKernel:
     module: ModuleType
 
 
-def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, path: Path) -> None:
+def _generate(
+    train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
+) -> None:
     from mecatrail.analysis.kinematics import solve
     from mecatrail.numeric.kernel import generate_kernel, module_source
 
-    kernel = generate_kernel(solve(train, independent), reduce=reduce)
+    kernel = generate_kernel(solve(train, independent), reduce=reduce, lift=lift)
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
         "parameters": kernel.parameters,
         "hitched": kernel.hitched,
         "guarded": kernel.guarded,
+        "lifted": kernel.lifted,
         "n_const": kernel.n_const,
         "active": kernel.active,
         "linear": kernel.linear,
@@ -127,32 +135,39 @@ def _import(path: Path, name: str) -> ModuleType:
 
 
 def load_kernel(
-    train: Train, independent: Sequence[str] | None = None, *, reduce: bool = True
+    train: Train,
+    independent: Sequence[str] | None = None,
+    *,
+    reduce: bool = True,
+    lift: bool = True,
 ) -> FastKernel:
     """The compiled kernel of ``train`` for the independent velocities ``independent``.
 
     ``reduce``: integrate only the coordinates the integrals leave free (default); ``False``:
-    the full integration (see :mod:`mecatrail.numeric.kernel`). Memoized in the process;
+    the full integration (see :mod:`mecatrail.numeric.kernel`). ``lift``: integrate the
+    cosines and sines the right-hand side uses (default); ``False``: evaluate them. Memoized in the process;
     across processes, the generated module and numba's machine code come from the cache
     directory.
     """
-    key = train_key(train, independent, reduce)
+    key = train_key(train, independent, reduce, lift)
     kernel = _LOADED.get(key)
     if kernel is None:
-        kernel = _LOADED[key] = _load(train, independent, reduce, key)
+        kernel = _LOADED[key] = _load(train, independent, reduce, lift, key)
     return kernel
 
 
 _LOADED: dict[str, FastKernel] = {}
 
 
-def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: str) -> FastKernel:
+def _load(
+    train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, key: str
+) -> FastKernel:
     name = f"mecatrail_kernel_{key}"
     path = cache.cache_dir() / "kernels" / f"{name}.py"
     meta = _read_meta(path)
     origin = "cache"
     if meta is None:
-        _generate(train, independent, reduce, path)
+        _generate(train, independent, reduce, lift, path)
         meta = _read_meta(path)
         origin = "generated"
         if meta is None:  # pragma: no cover - we just wrote it
@@ -165,6 +180,7 @@ def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: st
         list(meta["linear"]),
         list(meta["linear_const"]),
         [meta["active"].index(g) for g in guarded],
+        [meta["active"].index(meta["coordinates"].index(s)) for s in meta.get("lifted", [])],
     )
     return FastKernel(
         coordinates=tuple(meta["coordinates"]),
