@@ -44,9 +44,7 @@ def train_key(
 
 
 @lru_cache(maxsize=256)
-def _train_key(
-    train: Train, independent: tuple[str, ...] | None, reduce: bool, lift: bool
-) -> str:
+def _train_key(train: Train, independent: tuple[str, ...] | None, reduce: bool, lift: bool) -> str:
     kind = ("kernel" if reduce else "kernel-full") + ("" if lift else "-unlifted")
     return cache.key(train, independent, _SOURCES, kind)
 
@@ -145,9 +143,9 @@ def load_kernel(
 
     ``reduce``: integrate only the coordinates the integrals leave free (default); ``False``:
     the full integration (see :mod:`mecatrail.numeric.kernel`). ``lift``: integrate the
-    cosines and sines the right-hand side uses (default); ``False``: evaluate them. Memoized in the process;
-    across processes, the generated module and numba's machine code come from the cache
-    directory.
+    cosines and sines the right-hand side uses (default); ``False``: evaluate them. Memoized
+    in the process; across processes, the generated module and numba's machine code come from
+    the cache directory.
     """
     key = train_key(train, independent, reduce, lift)
     kernel = _LOADED.get(key)
