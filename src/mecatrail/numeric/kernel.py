@@ -24,6 +24,36 @@ The generated functions, all numba ``@njit(cache=True)``, are inserted into a co
     anchor(q, p, c)     # the integral constants k_r = r(0) - rho_r(q(0)), into c
     complete(q, q0, p, c, t)  # closed-form poses, then r = rho_r(q) + k_r
 
+Unit-circle lift (``lift=True``, the default): every integrated angle :math:`\theta` whose
+sine or cosine appears in the monomials is integrated together with
+:math:`c = \cos\theta`, :math:`s = \sin\theta`,
+
+.. math::
+
+    \dot c = -s\,\dot\theta, \qquad \dot s = c\,\dot\theta,
+
+with :math:`\dot\theta = f_\theta(y)` the angle's own component, itself written in the
+``c`` and ``s``: the right-hand side is then a polynomial in the state, no stage evaluates
+a sine or cosine (about 900 per trajectory of the Figs. 8-10 problem before). ``y`` holds
+the active coordinates, then ``(c, s)`` per lifted angle (:func:`~mecatrail.simulation.
+dop853.layout`); the integrator starts them from the angle, the error norm includes them,
+and the output angle is still the integrated :math:`\theta` (continuous, no ``atan2``).
+The circle :math:`c^2 + s^2 = 1` is not enforced: it drifts as any integral of the
+integrator does, at the tolerance's level (checked in ``tests/test_lift.py``).
+Sines of sums were already expanded by the addition theorems, so the full kernel
+(``reduce=False``) is lifted the same way.
+
+Step guard: the reduced, lifted kernel asks for none (``step_guard``). The guard of
+:mod:`mecatrail.simulation.dop853` caps the steps once a hitch angle settles; it is needed
+where the integrated state holds coordinates that keep turning or travelling (headings,
+positions: the full kernel without it, random batches of 2,000 of the Figs. 8-10 problem
+and of 30-degree rollers: worst error 1.9e-8 to 3.1e-8 at 10 s and 80 s, against 1e-10
+with it). The reduced kernel integrates only hitch and wheel angles (the poses are in closed
+form, the rest recovered): without the guard its worst error over the random batch of
+10,000 of ``mecatrail bench`` stays 1.6e-10 (1.2e-10 with it), at 40 s and 160 s 1.2e-10
+and 8.8e-11, on the other trailer presets and 30-degree rollers at 10 s and 80 s at most
+5.4e-10 (as with the guard), for 10-20 % fewer steps. An explicit ``guard`` still applies.
+
 Only the coordinates :func:`~mecatrail.analysis.reduction.reduce_kinematics` leaves free
 are integrated (``y``); a coordinate with a constant rate is *linear*,
 ``q_i(t) = q_i(0) + c_k t``; a body with a constant twist has its SE(2) pose in closed form
@@ -69,6 +99,9 @@ class KernelSource:
     lifted
         Names of the angles whose cosine and sine are integrated beside them (in ``y``
         after the active coordinates, ``cos, sin`` per angle).
+    step_guard
+        Whether the integrator's step guard is due (``False`` for the reduced, lifted
+        kernel; see the module docstring).
     n_const
         Number of per-trajectory constants.
     active, linear, linear_const
@@ -83,6 +116,7 @@ class KernelSource:
     hitched: tuple[str, ...]
     guarded: tuple[str, ...]
     lifted: tuple[str, ...]
+    step_guard: bool
     n_const: int
     active: tuple[int, ...]
     linear: tuple[int, ...]
@@ -237,6 +271,7 @@ def generate_kernel(
         hitched=tuple(str(s) for s in hitched),
         guarded=tuple(str(s) for s in guarded),
         lifted=tuple(str(s) for s in lifted),
+        step_guard=not (reduce and lift),
         n_const=n_const,
         active=tuple(active),
         linear=tuple(linear),

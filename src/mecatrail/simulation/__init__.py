@@ -11,7 +11,7 @@ __getattr__, __dir__ = exports(
         "BatchResult": "mecatrail.simulation.batch",
         "Trajectory": "mecatrail.simulation.trajectory",
         "initial_state": "mecatrail.simulation.initial",
-        "DEFAULT_GUARD": "mecatrail.simulation.batch",
+        "DEFAULT_GUARD": "mecatrail.simulation.kernel",
         "status_message": "mecatrail.simulation.batch",
         "FastKernel": "mecatrail.simulation.kernel",
         "load_kernel": "mecatrail.simulation.kernel",

@@ -21,12 +21,9 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
-from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.kernel import DEFAULT_GUARD, FastKernel, load_kernel  # noqa: F401
 from mecatrail.simulation.rows import check_rows
 from mecatrail.simulation.times import check_end, check_eval
-
-#: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
-DEFAULT_GUARD = 2.0
 
 _STATUS = {1: "too many steps", 2: "step size too small", 3: "state not finite"}
 
@@ -197,7 +194,7 @@ def simulate_batch(
     t_eval: ArrayLike | None = None,
     rtol: float = 1e-10,
     atol: float = 1e-12,
-    guard: float = DEFAULT_GUARD,
+    guard: float | None = None,
     max_steps: int = 100_000,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
@@ -223,7 +220,8 @@ def simulate_batch(
     t_end, t_eval
         End time [s] (default: the scenario's) and output times in ``[0, t_end]``.
     rtol, atol, guard, max_steps
-        Tolerances of DOP853, the step guard [rad] (0 for none) and the step limit.
+        Tolerances of DOP853, the step guard [rad] (0 for none; default: the kernel's,
+        :attr:`~mecatrail.simulation.kernel.FastKernel.guard`) and the step limit.
     threads
         Threads to run on (default: numba's thread count, all cores).
     progress
@@ -269,7 +267,7 @@ def simulate_batch(
         times,
         rtol=rtol,
         atol=atol,
-        guard=guard,
+        guard=kernel.guard if guard is None else guard,
         max_steps=max_steps,
         threads=threads,
         progress=progress,

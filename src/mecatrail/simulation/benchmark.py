@@ -137,7 +137,7 @@ class _Problem:
         state = self.kq0[None, :].copy()
         self.kernel.module.simulate_rows(
             self.kernel.layout, state, self.kp[None, :], self.ku[None, :],
-            self.scenario.t_end, np.zeros(0), 1e-10, 1e-12, 2.0, 100_000,
+            self.scenario.t_end, np.zeros(0), 1e-10, 1e-12, self.kernel.guard, 100_000,
             np.empty((1, 0, n)), np.empty((1, n)), np.zeros((1, 3), dtype=np.int64), 0, 1,
         )  # fmt: skip
         return state[0]

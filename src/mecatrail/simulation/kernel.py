@@ -34,6 +34,9 @@ _SOURCES = (
     "simulation/kernel.py",
 )  # fmt: skip
 _PREFIX = "# mecatrail kernel "
+#: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator),
+#: for kernels that ask for the guard (:attr:`FastKernel.guard`).
+DEFAULT_GUARD = 2.0
 
 
 def train_key(
@@ -70,6 +73,9 @@ class FastKernel:
     module
         The compiled module: ``simulate_rows`` and the rest of
         :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
+    guard
+        The kernel's default step guard [rad]: :data:`DEFAULT_GUARD`, or 0 (none) for the
+        reduced, lifted kernel (why: :mod:`mecatrail.numeric.kernel`).
     """
 
     coordinates: tuple[str, ...]
@@ -81,6 +87,7 @@ class FastKernel:
     path: Path
     origin: str
     module: ModuleType
+    guard: float = DEFAULT_GUARD
 
 
 def _generate(
@@ -97,6 +104,7 @@ def _generate(
         "hitched": kernel.hitched,
         "guarded": kernel.guarded,
         "lifted": kernel.lifted,
+        "step_guard": kernel.step_guard,
         "n_const": kernel.n_const,
         "active": kernel.active,
         "linear": kernel.linear,
@@ -187,6 +195,7 @@ def _load(
         hitched=tuple(meta["hitched"]),
         guarded=tuple(meta["guarded"]),
         layout=lay,
+        guard=DEFAULT_GUARD if meta.get("step_guard", True) else 0.0,
         path=path,
         origin=origin,
         module=module,

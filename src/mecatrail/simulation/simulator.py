@@ -272,7 +272,7 @@ def _scipy(
 def _compiled(
     request: Request, rtol: float, atol: float, reduce: bool
 ) -> tuple[np.ndarray, dict[str, object]]:
-    from mecatrail.simulation.batch import DEFAULT_GUARD, run_rows, status_message
+    from mecatrail.simulation.batch import run_rows, status_message
     from mecatrail.simulation.kernel import load_kernel
 
     u = request.constant_inputs
@@ -289,7 +289,7 @@ def _compiled(
     p = np.array([request.train.parameter_values[n] for n in kernel.parameters])
     _, q_out, _, info = run_rows(
         kernel, request.q0[order][None, :], p[None, :], u[None, :], float(request.times[-1]),
-        request.times, rtol=rtol, atol=atol, guard=DEFAULT_GUARD, max_steps=100_000,
+        request.times, rtol=rtol, atol=atol, guard=kernel.guard, max_steps=100_000,
     )  # fmt: skip
     if info[0, 0] != 0:
         raise MecatrailError(
