@@ -7,7 +7,10 @@ stages. Here those names are stand-ins (a body at rest) so that the template imp
 and type-checks as ordinary code. The state integrated is the *active* part ``y`` of ``q``
 (see :func:`layout`): coordinates whose rate is a per-trajectory constant and on which ``G``
 does not depend (wheel angles driven at constant rates) are advanced exactly,
-``q_i(t) = q_i(0) + c_k t``.
+``q_i(t) = q_i(0) + c_k t``. After the active coordinates ``y`` holds ``cos, sin`` of each
+lifted angle (the kernel integrates them instead of evaluating sines per stage; see
+:mod:`mecatrail.numeric.kernel`): set from the angle at the start, part of the error norm,
+not written to ``q``.
 
 Method
 ------
