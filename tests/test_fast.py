@@ -49,14 +49,20 @@ def test_kernel_rhs_equals_plain_python_codegen() -> None:
     p = np.array([FOUR.train.parameter(n).value for n in kernel.parameters])
     n_const = int(kernel.layout[0])
     active = kernel.layout[4 : 4 + kernel.layout[1]]
+    lifted = kernel.layout[len(kernel.layout) - 1 - kernel.layout[-1] : -1]  # y indices
     for _ in range(20):
         q = rng.uniform(-3, 3, len(kernel.coordinates))
         u = rng.uniform(-20, 20, len(kernel.independent))
         c = np.empty(n_const)
         kernel.module.prepare(p, u, c)
-        out = np.empty(active.size)
-        kernel.module.rhs(q[active], c, out)
-        np.testing.assert_allclose(out, numeric.qdot(q, u, p)[active], rtol=1e-12, atol=1e-12)
+        angles = q[active][lifted]  # y: the active coordinates, then cos, sin per lifted angle
+        y = np.concatenate([q[active], np.column_stack([np.cos(angles), np.sin(angles)]).ravel()])
+        out = np.empty(y.size)
+        kernel.module.rhs(y, c, out)
+        expected = numeric.qdot(q, u, p)[active]
+        rate = expected[lifted]
+        lift = np.column_stack([-np.sin(angles) * rate, np.cos(angles) * rate]).ravel()
+        np.testing.assert_allclose(out, np.concatenate([expected, lift]), rtol=1e-12, atol=1e-12)
 
 
 def test_fast_path_matches_solve_ivp_on_figs_8_to_10() -> None:

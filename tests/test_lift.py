@@ -69,6 +69,9 @@ def test_lifted_unlifted_and_full_integration_agree(name: str) -> None:
     lifted = load_kernel(scenario.train, scenario.drives or None)
     plain = load_kernel(scenario.train, scenario.drives or None, lift=False)
     assert _lifted(plain) == 0
+    # no step guard by default for the reduced, lifted kernel only (numeric.kernel says why)
+    assert lifted.guard == 0.0 and plain.guard > 0.0
+    assert load_kernel(scenario.train, scenario.drives or None, reduce=False).guard > 0.0
     # the reduced kernel lifts exactly the integrated angles whose sine/cosine it takes
     assert _lifted(lifted) <= len(lifted.guarded)
     if "trailer" in name:
