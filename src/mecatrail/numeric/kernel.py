@@ -80,6 +80,21 @@ _BEGIN = "# >>> kernel"
 #: Kernel functions a block may leave out (no recovered coordinates, no closed-form pose).
 _STUBS = {"anchor": "def anchor(q, p, c):\n", "complete": "def complete(q, q0, p, c, t):\n"}
 _END = "# <<< kernel"
+#: The stages as loops over the tableau, for a block without its own (``N_STAGES``, ``A``
+#: and ``rhs`` are the template's and the block's).
+_GENERIC_STAGES = (
+    "def stages(y, step, k, c, stage, f):\n"
+    '    """Stages 2 to 12: ``k[s] = f(y + step sum_j a_sj k[j])``, as loops."""\n'
+    "    for s in range(1, N_STAGES):  # no row views of k or A: each costs a refcount\n"
+    "        for i in range(y.shape[0]):\n"
+    "            acc = 0.0\n"
+    "            for j in range(s):\n"
+    "                acc += A[s, j] * k[j, i]\n"
+    "            stage[i] = y[i] + step * acc\n"
+    "        rhs(stage, c, f)\n"
+    "        for i in range(y.shape[0]):\n"
+    "            k[s, i] = f[i]\n"
+)
 
 
 @dataclass(frozen=True)
@@ -99,6 +114,8 @@ class KernelSource:
     lifted
         Names of the angles whose cosine and sine are integrated beside them (in ``y``
         after the active coordinates, ``cos, sin`` per angle).
+    n_state
+        Length of the integrated state ``y`` (active coordinates and lifted pairs).
     step_guard
         Whether the integrator's step guard is due (``False`` for the reduced, lifted
         kernel; see the module docstring).
@@ -117,6 +134,7 @@ class KernelSource:
     guarded: tuple[str, ...]
     lifted: tuple[str, ...]
     step_guard: bool
+    n_state: int
     n_const: int
     active: tuple[int, ...]
     linear: tuple[int, ...]
@@ -272,6 +290,7 @@ def generate_kernel(
         guarded=tuple(str(s) for s in guarded),
         lifted=tuple(str(s) for s in lifted),
         step_guard=not (reduce and lift),
+        n_state=n_a + 2 * len(lifted),
         n_const=n_const,
         active=tuple(active),
         linear=tuple(linear),
@@ -313,10 +332,43 @@ def _recovery(
     return anchor, complete
 
 
-def module_source(kernel: KernelSource, template: str, header: str = "") -> str:
+def module_source(
+    kernel: KernelSource,
+    template: str,
+    header: str = "",
+    tableau: Sequence[Sequence[float]] | None = None,
+) -> str:
     """The module for ``kernel``: ``template`` (the source of an integrator module with a
-    block between the kernel markers) with that block replaced by the kernel."""
-    return insert_block(kernel.source, template, header)
+    block between the kernel markers) with that block replaced by the kernel, and with
+    ``tableau`` (the Runge-Kutta matrix ``a_sj``) the stages unrolled (:func:`stages_source`).
+    """
+    block = kernel.source
+    if tableau is not None:
+        block += "\n\n" + stages_source(kernel.n_state, tableau)
+    return insert_block(block, template, header)
+
+
+def stages_source(n: int, a: Sequence[Sequence[float]]) -> str:
+    r"""Source of ``stages(y, step, k, c, stage, f)`` for a state of ``n`` components:
+
+    .. math::
+
+        k_s = f\Bigl(y + h \sum_{j<s,\ a_{sj} \ne 0} a_{sj}\, k_j\Bigr), \qquad
+        s = 2, \dots, S,
+
+    written out with the coefficients as literals and the zeros left out. Same operations
+    in the same order as the loops (bit for bit the same result, adding a zero term is exact)
+    but no loop counters, no reads of ``a`` and short chains the processor overlaps: the
+    Figs. 8-10 single run 15.0 -> 11.9 us in the same process.
+    """
+    lines = [f"@njit({_OPTIONS})", "def stages(y, step, k, c, stage, f):"]
+    for s in range(1, len(a)):
+        for i in range(n):
+            terms = [f"{float(a[s][j])!r}*k[{j}, {i}]" for j in range(s) if a[s][j] != 0.0]
+            lines.append(f"    stage[{i}] = y[{i}] + step*({' + '.join(terms) or '0.0'})")
+        lines.append("    rhs(stage, c, f)")
+        lines += [f"    k[{s}, {i}] = f[{i}]" for i in range(n)]
+    return "\n".join(lines) + "\n"
 
 
 def insert_block(block: str, template: str, header: str = "") -> str:
@@ -327,5 +379,7 @@ def insert_block(block: str, template: str, header: str = "") -> str:
     for name, stub in _STUBS.items():  # a kernel that recovers nothing may leave them out
         if f"def {name}(" not in block:
             block += f"\n\n@njit({_OPTIONS})\n{stub}    return\n"
+    if "def stages(" not in block:
+        block += f"\n\n@njit({_OPTIONS})\n{_GENERIC_STAGES}"
     imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
     return header + template[:start] + imports + block + template[stop:]

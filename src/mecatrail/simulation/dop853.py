@@ -2,15 +2,15 @@
 
 This module is a *template*: :mod:`mecatrail.numeric.kernel` copies its text into the module it
 generates for a train, with the block between the ``kernel`` markers replaced by the train's
-kernel (``prepare``, ``rhs``, ``close``), so that numba inlines the kinematics into the
-stages. Here those names are stand-ins (a body at rest) so that the template imports, lints
-and type-checks as ordinary code. The state integrated is the *active* part ``y`` of ``q``
-(see :func:`layout`): coordinates whose rate is a per-trajectory constant and on which ``G``
-does not depend (wheel angles driven at constant rates) are advanced exactly,
-``q_i(t) = q_i(0) + c_k t``. After the active coordinates ``y`` holds ``cos, sin`` of each
-lifted angle (the kernel integrates them instead of evaluating sines per stage; see
-:mod:`mecatrail.numeric.kernel`): set from the angle at the start, part of the error norm,
-not written to ``q``.
+kernel (``prepare``, ``rhs``, ``stages`` unrolled, ``close``, ...), so that numba inlines the
+kinematics into the stages. Here those names are stand-ins (a body at rest) so that the
+template imports, lints and type-checks as ordinary code. The state integrated is the *active*
+part ``y`` of ``q`` (see :func:`layout`): coordinates whose rate is a per-trajectory constant
+and on which ``G`` does not depend (wheel angles driven at constant rates) are advanced
+exactly, ``q_i(t) = q_i(0) + c_k t``. After the active coordinates ``y`` holds ``cos, sin`` of
+each lifted angle (the kernel integrates them instead of evaluating sines per stage; see
+:mod:`mecatrail.numeric.kernel`): set from the angle at the start, part of the error norm, not
+written to ``q``.
 
 Method
 ------
@@ -73,6 +73,20 @@ def prepare(p, u, c):
 def rhs(y, c, out):
     """``out = y_dot(y)`` for the constants ``c``."""
     out[:] = 0.0
+
+
+@njit(cache=True)
+def stages(y, step, k, c, stage, f):
+    """Stages 2 to 12: ``k[s] = f(y + step sum_j a_sj k[j])``, as loops."""
+    for s in range(1, N_STAGES):  # no row views of k or A: each costs a refcount
+        for i in range(y.shape[0]):
+            acc = 0.0
+            for j in range(s):
+                acc += A[s, j] * k[j, i]
+            stage[i] = y[i] + step * acc
+        rhs(stage, c, f)
+        for i in range(y.shape[0]):
+            k[s, i] = f[i]
 
 
 @njit(cache=True)
@@ -280,15 +294,7 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
         target = t_eval[j_out] if j_out < n_out else t_end
         landing = t + h >= target
         step = target - t if landing else h
-        for s in range(1, N_STAGES):  # no row views of k or A: each costs a refcount
-            for i in range(n_y):
-                acc = 0.0
-                for j in range(s):
-                    acc += A[s, j] * k[j, i]
-                stage[i] = y[i] + step * acc
-            rhs(stage, c, f)
-            for i in range(n_y):
-                k[s, i] = f[i]
+        stages(y, step, k, c, stage, f)
         _combine(y_new, y, step, B, k, N_STAGES)
         rhs(y_new, c, f)
         for i in range(n_y):

@@ -27,6 +27,7 @@ from mecatrail.model.geometry import Train
 from mecatrail.numeric import cache
 from mecatrail.numeric.cache import DERIVATION
 from mecatrail.simulation.dop853 import layout as integrator_layout
+from mecatrail.simulation.tableau import A
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
@@ -115,7 +116,8 @@ def _generate(
         f"# generated for train {train.name!r} by mecatrail.numeric.kernel; do not edit\n"
     )
     template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
-    cache.write_atomic(path, module_source(kernel, template, header).encode())
+    text = module_source(kernel, template, header, A.tolist())
+    cache.write_atomic(path, text.encode())
 
 
 def _read_meta(path: Path) -> dict[str, Any] | None:
