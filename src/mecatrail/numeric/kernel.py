@@ -46,13 +46,14 @@ Sines of sums were already expanded by the addition theorems, so the full kernel
 Step guard: the reduced, lifted kernel asks for none (``step_guard``). The guard of
 :mod:`mecatrail.simulation.dop853` caps the steps once a hitch angle settles; it is needed
 where the integrated state holds coordinates that keep turning or travelling (headings,
-positions: the full kernel without it, random batches of 2,000 of the Figs. 8-10 problem
-and of 30-degree rollers: worst error 1.9e-8 to 3.1e-8 at 10 s and 80 s, against 1e-10
+positions: the full kernel without it, random batches of 2,000 of the Figs. 8-10 problem and
+of 30-degree rollers: worst error 1.9e-8 to 3.1e-8 at 10 s and 80 s, against 9e-11 to 7e-10
 with it). The reduced kernel integrates only hitch and wheel angles (the poses are in closed
-form, the rest recovered): without the guard its worst error over the random batch of
-10,000 of ``mecatrail bench`` stays 1.6e-10 (1.2e-10 with it), at 40 s and 160 s 1.2e-10
-and 8.8e-11, on the other trailer presets and 30-degree rollers at 10 s and 80 s at most
-5.4e-10 (as with the guard), for 10-20 % fewer steps. An explicit ``guard`` still applies.
+form, the rest recovered): without the guard its worst error over the random batch of 10,000
+of ``mecatrail bench`` stays 1.6e-10 (1.2e-10 with it), at 40 s and 160 s 1.2e-10 and
+8.8e-11, on the other trailer presets and 30-degree rollers at 10 s and 80 s at most 5.4e-10
+(as with the guard), three trailers at 80 s 9.4e-11, for 10-20 % fewer steps. An explicit
+``guard`` still applies.
 
 Only the coordinates :func:`~mecatrail.analysis.reduction.reduce_kinematics` leaves free
 are integrated (``y``); a coordinate with a constant rate is *linear*,
