@@ -2,15 +2,15 @@
 
 This module is a *template*: :mod:`mecatrail.numeric.kernel` copies its text into the module it
 generates for a train, with the block between the ``kernel`` markers replaced by the train's
-kernel (``prepare``, ``rhs``, ``stages`` unrolled, ``close``, ...), so that numba inlines the
-kinematics into the stages. Here those names are stand-ins (a body at rest) so that the
-template imports, lints and type-checks as ordinary code. The state integrated is the *active*
-part ``y`` of ``q`` (see :func:`layout`): coordinates whose rate is a per-trajectory constant
-and on which ``G`` does not depend (wheel angles driven at constant rates) are advanced
-exactly, ``q_i(t) = q_i(0) + c_k t``. After the active coordinates ``y`` holds ``cos, sin`` of
-each lifted angle (the kernel integrates them instead of evaluating sines per stage; see
-:mod:`mecatrail.numeric.kernel`): set from the angle at the start, part of the error norm, not
-written to ``q``.
+kernel (``prepare``, ``rhs``, ``stages`` and ``finish`` unrolled, ``close``, ...), so that
+numba inlines the kinematics into the stages. Here those names are stand-ins (a body at rest)
+so that the template imports, lints and type-checks as ordinary code. The state integrated is
+the *active* part ``y`` of ``q`` (see :func:`layout`): coordinates whose rate is a
+per-trajectory constant and on which ``G`` does not depend (wheel angles driven at constant
+rates) are advanced exactly, ``q_i(t) = q_i(0) + c_k t``. After the active coordinates ``y``
+holds ``cos, sin`` of each lifted angle (the kernel integrates them instead of evaluating sines
+per stage; see :mod:`mecatrail.numeric.kernel`): set from the angle at the start, part of the
+error norm, not written to ``q``.
 
 Method
 ------
@@ -87,6 +87,22 @@ def stages(y, step, k, c, stage, f):
         rhs(stage, c, f)
         for i in range(y.shape[0]):
             k[s, i] = f[i]
+
+
+@njit(cache=True)
+def finish(y, step, k, c, y_new, f, e5, e3):
+    """End of a step: ``y_new``, ``k[12] = f(y_new)`` and the error estimates, as loops."""
+    _combine(y_new, y, step, B, k, N_STAGES)
+    rhs(y_new, c, f)
+    for i in range(y.shape[0]):
+        k[N_STAGES, i] = f[i]
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(N_STAGES + 1):
+            a5 += E5[j] * k[j, i]
+            a3 += E3[j] * k[j, i]
+        e5[i] = a5
+        e3[i] = a3
 
 
 @njit(cache=True)
@@ -247,7 +263,6 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
     y_new = work[5]
     e5 = work[6]
     e3 = work[7]
-    zero = work[8]
     f = np.empty(n_y)
     for i in range(n_a):
         y[i] = q[lay[4 + i]]
@@ -295,12 +310,7 @@ def integrate(lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, 
         landing = t + h >= target
         step = target - t if landing else h
         stages(y, step, k, c, stage, f)
-        _combine(y_new, y, step, B, k, N_STAGES)
-        rhs(y_new, c, f)
-        for i in range(n_y):
-            k[N_STAGES, i] = f[i]
-        _combine(e5, zero, 1.0, E5, k, N_STAGES + 1)
-        _combine(e3, zero, 1.0, E3, k, N_STAGES + 1)
+        finish(y, step, k, c, y_new, f, e5, e3)
         err5 = 0.0
         err3 = 0.0
         finite = True

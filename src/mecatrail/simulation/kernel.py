@@ -27,7 +27,7 @@ from mecatrail.model.geometry import Train
 from mecatrail.numeric import cache
 from mecatrail.numeric.cache import DERIVATION
 from mecatrail.simulation.dop853 import layout as integrator_layout
-from mecatrail.simulation.tableau import A
+from mecatrail.simulation.tableau import E3, E5, A, B
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
@@ -95,7 +95,7 @@ def _generate(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
 ) -> None:
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.numeric.kernel import generate_kernel, module_source
+    from mecatrail.numeric.kernel import Tableau, generate_kernel, module_source
 
     kernel = generate_kernel(solve(train, independent), reduce=reduce, lift=lift)
     meta = {
@@ -116,7 +116,8 @@ def _generate(
         f"# generated for train {train.name!r} by mecatrail.numeric.kernel; do not edit\n"
     )
     template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
-    text = module_source(kernel, template, header, A.tolist())
+    tableau = Tableau(A.tolist(), B.tolist(), E5.tolist(), E3.tolist())
+    text = module_source(kernel, template, header, tableau)
     cache.write_atomic(path, text.encode())
 
 
