@@ -10,7 +10,9 @@ a preset); and a wrong initial ``c, s`` breaks the agreement.
 
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -175,3 +177,43 @@ def test_a_wrong_initial_cosine_and_sine_break_the_agreement() -> None:
         errors.append(_error(q, plain.q_end[0]))
     assert errors[0] <= TOL
     assert errors[1] > 1e-3
+
+
+def test_unrolled_stages_equal_the_loops_bit_for_bit(tmp_path: Path) -> None:
+    """The generated module with the stages and the step's end unrolled and the same module
+    with the template's loops (``tableau=None``) give identical results, step for step."""
+    from mecatrail.analysis.kinematics import solve
+    from mecatrail.numeric.kernel import generate_kernel, module_source
+    from mecatrail.simulation import dop853
+
+    scenario = preset("four-mecanum-trailer")
+    kernel = load_kernel(scenario.train, scenario.drives)
+    source = generate_kernel(solve(scenario.train, scenario.drives))
+    template = Path(dop853.__file__).read_text(encoding="utf-8")
+    path = tmp_path / "mecatrail_kernel_loops.py"
+    path.write_text(module_source(source, template).replace("cache=True", "cache=False"))
+    spec = importlib.util.spec_from_file_location("mecatrail_kernel_loops", path)
+    assert spec is not None and spec.loader is not None
+    loops = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(loops)
+    assert "def stages(" in kernel.path.read_text() and "step*(" in kernel.path.read_text()
+    draws = _draws(scenario, 5, 12)
+    batch = simulate_batch(scenario, **draws, t_end=0.0)  # type: ignore[arg-type]
+    p = np.array([[scenario.train.parameter_values[n]] * 5 for n in kernel.parameters]).T.copy()
+    for j, name in enumerate(kernel.parameters):
+        if name in draws["parameters"]:
+            p[:, j] = draws["parameters"][name]
+    u = np.column_stack([draws["inputs"][n] for n in kernel.independent])
+    ends = []
+    for module in (kernel.module, loops):
+        q = batch.q_end.copy()
+        n = q.shape[1]
+        info = np.zeros((5, 3), dtype=np.int64)
+        module.simulate_rows(
+            kernel.layout, q, p, u, scenario.t_end, np.zeros(0), 1e-10, 1e-12, 0.0, 100_000,
+            np.empty((5, 0, n)), np.empty((5, n)), info, 0, 5,
+        )  # fmt: skip
+        assert (info[:, 0] == 0).all()
+        ends.append((q, info.copy()))
+    np.testing.assert_array_equal(ends[0][0], ends[1][0])
+    np.testing.assert_array_equal(ends[0][1], ends[1][1])
