@@ -238,6 +238,15 @@ def generate_kernel(
     for i in linear:
         linear_const.append(len(constants))
         constants.append(sp.expand(sp.Add(*(g * w for g, w in zip(rows[i], u, strict=True)))))
+    # a parameter (or input) left in a monomial -- a denominator that does not separate --
+    # reaches rhs(y, c, out) through a constant slot of its own
+    leftover = sorted(
+        {v for i in active for _, m in components[i] for v in sp.sympify(m).free_symbols}
+        - monomial_state,
+        key=str,
+    )
+    carried = [(v, len(constants) + k) for k, v in enumerate(leftover)]
+    constants += leftover
     twist_const = []
     for pose in plan.poses:
         twist_const.append(len(constants))
@@ -263,6 +272,7 @@ def generate_kernel(
     lifted = [s for s in guarded if lift and {atoms[sp.sin(s)], atoms[sp.cos(s)]} & used]
     n_a = len(active)
     rhs = ["def rhs(y, c, out):"]
+    rhs += [f"    {v} = c[{k}]" for v, k in carried]
     rhs += [f"    {q[i]} = y[{a}]" for a, i in enumerate(active) if q[i] in state]
     for s in guarded:
         if s in lifted:

@@ -12,6 +12,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import partial
 
 import numba
 import numpy as np
@@ -21,11 +22,16 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
+from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.kernel import DEFAULT_GUARD, FastKernel, load_kernel  # noqa: F401
-from mecatrail.simulation.rows import check_rows
+from mecatrail.simulation.rows import check_rows, singular_rows
 from mecatrail.simulation.times import check_end, check_eval
 
-_STATUS = {1: "too many steps", 2: "step size too small", 3: "state not finite"}
+#: Status of a row whose parameters make a factor of G's denominators vanish (not integrated).
+SINGULAR_PARAMETERS = 4
+
+_STATUS = {1: "too many steps", 2: "step size too small", 3: "state not finite",
+           SINGULAR_PARAMETERS: "singular parameters: a parameter factor of G is zero"}  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,7 +53,9 @@ class BatchResult:
         coordinates (the hitch angles), over ``t = 0``, the output times and the end for
         those in closed form or recovered.
     status
-        0 for success, else the integrator's failure code, ``(N,)``.
+        0 for success, else the integrator's failure code, or ``SINGULAR_PARAMETERS`` (4,
+        the row's parameters make a factor of :math:`G`'s denominators vanish; its states
+        are NaN), ``(N,)``.
     steps, rejected
         Accepted and rejected steps per trajectory, ``(N,)``.
     """
@@ -78,7 +86,9 @@ class BatchResult:
         return self.q_end[:, self._index(name)]
 
     def abs_max(self, name: str) -> np.ndarray:
-        """Largest ``|name|`` along each trajectory, ``(N,)``."""
+        """Largest ``|name|`` per trajectory, ``(N,)``: over the accepted steps for an
+        integrated coordinate, over ``t = 0``, the output times and the end for one in closed
+        form or recovered (see :attr:`q_abs_max`)."""
         return self.q_abs_max[:, self._index(name)]
 
     @property
@@ -245,7 +255,9 @@ def simulate_batch(
         independent = scenario.drives
     end = check_end(scenario.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
-    kernel = load_kernel(train, independent, reduce=reduce, lift=lift)
+    kernel = load_kernel(
+        train, independent, reduce=bool(check_reduce(reduce, none=False)), lift=lift
+    )
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
         if name in kernel.hitched:
@@ -258,20 +270,24 @@ def simulate_batch(
     u = _columns("input", kernel.independent, inputs or {}, dict(scenario.inputs), size)
     start = {name: 0.0 for name in kernel.coordinates} | dict(scenario.initial)
     q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)
-    q_end, q_out, q_max, info = run_rows(
-        kernel,
-        q0,
-        p,
-        u,
-        end,
-        times,
-        rtol=rtol,
-        atol=atol,
-        guard=kernel.guard if guard is None else guard,
-        max_steps=max_steps,
-        threads=threads,
-        progress=progress,
-    )
+    # a row whose parameters make G undefined everywhere is not integrated (on both paths)
+    singular = singular_rows(kernel.singular, kernel.parameters, p)
+    keep = np.flatnonzero(~singular)
+    step_guard = kernel.guard if guard is None else guard
+    run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=step_guard,
+                  max_steps=max_steps, threads=threads, progress=progress)  # fmt: skip
+    if keep.size == size:
+        q_end, q_out, q_max, info = run(q0, p, u)
+    else:
+        q_end, q_max = np.full(q0.shape, np.nan), np.full(q0.shape, np.nan)
+        q_out = np.full((size, times.shape[0], q0.shape[1]), np.nan)
+        info = np.zeros((size, 3), dtype=np.int64)
+        info[singular] = (SINGULAR_PARAMETERS, 0, 0)
+        if progress is not None:
+            progress(int(singular.sum()))
+        q_end[keep], q_out[keep], q_max[keep], info[keep] = run(
+            np.ascontiguousarray(q0[keep]), p[keep], u[keep]
+        )
     return BatchResult(
         coordinates=kernel.coordinates,
         t=times,

@@ -71,6 +71,12 @@ class FastKernel:
         The generated module on disk.
     origin
         ``"generated"`` (SymPy ran in this process) or ``"cache"`` (read from disk).
+    singular
+        The parameter factors of :math:`G`'s denominators
+        (:func:`~mecatrail.analysis.singular.singularities`), as text: a parameter set where
+        one vanishes makes :math:`G` undefined everywhere; each with its scale
+        (:func:`~mecatrail.analysis.singular.factor_scale`), so no derivation module is
+        imported to check a batch.
     module
         The compiled module: ``simulate_rows`` and the rest of
         :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
@@ -89,15 +95,19 @@ class FastKernel:
     origin: str
     module: ModuleType
     guard: float = DEFAULT_GUARD
+    singular: tuple[tuple[str, str], ...] = ()
 
 
 def _generate(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
 ) -> None:
     from mecatrail.analysis.kinematics import solve
+    from mecatrail.analysis.singular import factor_scale, singularities
     from mecatrail.numeric.kernel import Tableau, generate_kernel, module_source
 
-    kernel = generate_kernel(solve(train, independent), reduce=reduce, lift=lift)
+    kinematics = solve(train, independent)
+    kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
+    parameter_factors = singularities(kinematics).parameter
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
@@ -110,6 +120,7 @@ def _generate(
         "active": kernel.active,
         "linear": kernel.linear,
         "linear_const": kernel.linear_const,
+        "singular": [[str(f.expr), str(factor_scale(f.expr))] for f in parameter_factors],
     }
     header = (
         f"{_PREFIX}{json.dumps(meta)}\n"
@@ -202,4 +213,5 @@ def _load(
         path=path,
         origin=origin,
         module=module,
+        singular=tuple((f, scale) for f, scale in meta["singular"]),
     )
