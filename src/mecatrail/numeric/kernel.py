@@ -24,6 +24,37 @@ The generated functions, all numba ``@njit(cache=True)``, are inserted into a co
     anchor(q, p, c)     # the integral constants k_r = r(0) - rho_r(q(0)), into c
     complete(q, q0, p, c, t)  # closed-form poses, then r = rho_r(q) + k_r
 
+Unit-circle lift (``lift=True``, the default): every integrated angle :math:`\theta` whose
+sine or cosine appears in the monomials is integrated together with
+:math:`c = \cos\theta`, :math:`s = \sin\theta`,
+
+.. math::
+
+    \dot c = -s\,\dot\theta, \qquad \dot s = c\,\dot\theta,
+
+with :math:`\dot\theta = f_\theta(y)` the angle's own component, itself written in the
+``c`` and ``s``: the right-hand side is then a polynomial in the state, no stage evaluates
+a sine or cosine (about 900 per trajectory of the Figs. 8-10 problem before). ``y`` holds
+the active coordinates, then ``(c, s)`` per lifted angle (:func:`~mecatrail.simulation.
+dop853.layout`); the integrator starts them from the angle, the error norm includes them,
+and the output angle is still the integrated :math:`\theta` (continuous, no ``atan2``).
+The circle :math:`c^2 + s^2 = 1` is not enforced: it drifts as any integral of the
+integrator does, at the tolerance's level (checked in ``tests/test_lift.py``).
+Sines of sums were already expanded by the addition theorems, so the full kernel
+(``reduce=False``) is lifted the same way.
+
+Step guard: the reduced, lifted kernel asks for none (``step_guard``). The guard of
+:mod:`mecatrail.simulation.dop853` caps the steps once a hitch angle settles; it is needed
+where the integrated state holds coordinates that keep turning or travelling (headings,
+positions: the full kernel without it, random batches of 2,000 of the Figs. 8-10 problem and
+of 30-degree rollers: worst error 1.9e-8 to 3.1e-8 at 10 s and 80 s, against 9e-11 to 7e-10
+with it). The reduced kernel integrates only hitch and wheel angles (the poses are in closed
+form, the rest recovered): without the guard its worst error over the random batch of 10,000
+of ``mecatrail bench`` stays 1.6e-10 (1.2e-10 with it), at 40 s and 160 s 1.2e-10 and
+8.8e-11, on the other trailer presets and 30-degree rollers at 10 s and 80 s at most 5.4e-10
+(as with the guard), three trailers at 80 s 9.4e-11, for 10-20 % fewer steps. An explicit
+``guard`` still applies.
+
 Only the coordinates :func:`~mecatrail.analysis.reduction.reduce_kinematics` leaves free
 are integrated (``y``); a coordinate with a constant rate is *linear*,
 ``q_i(t) = q_i(0) + c_k t``; a body with a constant twist has its SE(2) pose in closed form
@@ -67,6 +98,14 @@ class KernelSource:
         Names of the coordinates ``close`` sets (trailer positions).
     guarded
         Names of the coordinates ``f`` depends on.
+    lifted
+        Names of the angles whose cosine and sine are integrated beside them (in ``y``
+        after the active coordinates, ``cos, sin`` per angle).
+    n_state
+        Length of the integrated state ``y`` (active coordinates and lifted pairs).
+    step_guard
+        Whether the integrator's step guard is due (``False`` for the reduced, lifted
+        kernel; see the module docstring).
     n_const
         Number of per-trajectory constants.
     active, linear, linear_const
@@ -80,6 +119,9 @@ class KernelSource:
     parameters: tuple[str, ...]
     hitched: tuple[str, ...]
     guarded: tuple[str, ...]
+    lifted: tuple[str, ...]
+    step_guard: bool
+    n_state: int
     n_const: int
     active: tuple[int, ...]
     linear: tuple[int, ...]
@@ -112,12 +154,16 @@ def _component(
     return groups
 
 
-def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSource:
+def generate_kernel(
+    kinematics: Kinematics, *, reduce: bool = True, lift: bool = True
+) -> KernelSource:
     """Generate the kernel source of ``kinematics`` (see the module docstring).
 
     ``reduce``: integrate only what the integrals leave free
     (:func:`~mecatrail.analysis.reduction.reduce_kinematics`); ``False``: every coordinate
     but the constant-rate wheel angles (the full integration, for comparison).
+    ``lift``: integrate the cosine and sine of every angle the right-hand side takes them of
+    (no sine or cosine per stage); ``False``: evaluate them per stage (for comparison).
     """
     q = kinematics.coordinates
     u = kinematics.independent
@@ -192,15 +238,26 @@ def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSou
     )
     m_lines, m_exprs = cse_lines(monomials, "_m")
     names = dict(zip(monomials, m_exprs, strict=True))
+    used = free(monomials)
+    lifted = [s for s in guarded if lift and {atoms[sp.sin(s)], atoms[sp.cos(s)]} & used]
+    n_a = len(active)
     rhs = ["def rhs(y, c, out):"]
     rhs += [f"    {v} = c[{k}]" for v, k in carried]
     rhs += [f"    {q[i]} = y[{a}]" for a, i in enumerate(active) if q[i] in state]
     for s in guarded:
-        rhs += [f"    _s_{s} = sin({s})", f"    _c_{s} = cos({s})"]
+        if s in lifted:
+            m = 2 * lifted.index(s)
+            rhs += [f"    _c_{s} = y[{n_a + m}]", f"    _s_{s} = y[{n_a + m + 1}]"]
+        else:
+            rhs += [f"    _s_{s} = sin({s})", f"    _c_{s} = cos({s})"]
     rhs += m_lines
     for a, i in enumerate(active):
         parts = [f"c[{k}]" if m == 1 else f"c[{k}]*({names[m]})" for k, m in components[i]]
         rhs.append(f"    out[{a}] = {' + '.join(parts)}")
+    for m, s in enumerate(lifted):  # (cos s)' = -sin(s) s', (sin s)' = cos(s) s'
+        a = plan.integrated.index(s)
+        rhs.append(f"    out[{n_a + 2 * m}] = -_s_{s}*out[{a}]")
+        rhs.append(f"    out[{n_a + 2 * m + 1}] = _c_{s}*out[{a}]")
     if not active:
         rhs.append("    return")
 
@@ -228,6 +285,9 @@ def generate_kernel(kinematics: Kinematics, *, reduce: bool = True) -> KernelSou
         parameters=tuple(str(s) for s in p),
         hitched=tuple(str(s) for s in hitched),
         guarded=tuple(str(s) for s in guarded),
+        lifted=tuple(str(s) for s in lifted),
+        step_guard=not (reduce and lift),
+        n_state=n_a + 2 * len(lifted),
         n_const=n_const,
         active=tuple(active),
         linear=tuple(linear),
@@ -269,10 +329,82 @@ def _recovery(
     return anchor, complete
 
 
-def module_source(kernel: KernelSource, template: str, header: str = "") -> str:
+def module_source(
+    kernel: KernelSource,
+    template: str,
+    header: str = "",
+    tableau: Tableau | None = None,
+) -> str:
     """The module for ``kernel``: ``template`` (the source of an integrator module with a
-    block between the kernel markers) with that block replaced by the kernel."""
-    return insert_block(kernel.source, template, header)
+    block between the kernel markers) with that block replaced by the kernel, and with
+    ``tableau`` the stages and the end of a step unrolled (:func:`stages_source`,
+    :func:`finish_source`).
+    """
+    block = kernel.source
+    if tableau is not None:
+        block += "\n\n" + stages_source(kernel.n_state, tableau.a)
+        block += "\n\n" + finish_source(kernel.n_state, tableau)
+    return insert_block(block, template, header)
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """The coefficients of an embedded Runge-Kutta pair: the matrix ``a``, the weights ``b``
+    of the solution and those of the error estimates ``e5``, ``e3`` (length ``S + 1``: the
+    last for ``f(y_new)``)."""
+
+    a: Sequence[Sequence[float]]
+    b: Sequence[float]
+    e5: Sequence[float]
+    e3: Sequence[float]
+
+
+def _sum(weights: Sequence[float], i: int) -> str:
+    terms = [f"{float(w)!r}*k[{j}, {i}]" for j, w in enumerate(weights) if w != 0.0]
+    return " + ".join(terms) or "0.0"
+
+
+def finish_source(n: int, tableau: Tableau) -> str:
+    r"""Source of ``finish(y, step, k, c, y_new, f, e5, e3)``, the end of a step:
+
+    .. math::
+
+        y_{new} = y + h \sum_j b_j k_j, \qquad k_{S+1} = f(y_{new}), \qquad
+        e_5 = \sum_j e_{5,j} k_j, \qquad e_3 = \sum_j e_{3,j} k_j,
+
+    unrolled as :func:`stages_source` (bit for bit the loops' result; Figs. 8-10 single run
+    12.2 -> 8.9 us in the same process).
+    """
+    s = len(tableau.b)
+    lines = [f"@njit({_OPTIONS})", "def finish(y, step, k, c, y_new, f, e5, e3):"]
+    lines += [f"    y_new[{i}] = y[{i}] + step*({_sum(tableau.b, i)})" for i in range(n)]
+    lines.append("    rhs(y_new, c, f)")
+    lines += [f"    k[{s}, {i}] = f[{i}]" for i in range(n)]
+    lines += [f"    e5[{i}] = {_sum(tableau.e5, i)}" for i in range(n)]
+    lines += [f"    e3[{i}] = {_sum(tableau.e3, i)}" for i in range(n)]
+    return "\n".join(lines) + "\n"
+
+
+def stages_source(n: int, a: Sequence[Sequence[float]]) -> str:
+    r"""Source of ``stages(y, step, k, c, stage, f)`` for a state of ``n`` components:
+
+    .. math::
+
+        k_s = f\Bigl(y + h \sum_{j<s,\ a_{sj} \ne 0} a_{sj}\, k_j\Bigr), \qquad
+        s = 2, \dots, S,
+
+    written out with the coefficients as literals and the zeros left out. Same operations
+    in the same order as the loops (bit for bit the same result, adding a zero term is exact)
+    but no loop counters, no reads of ``a`` and short chains the processor overlaps: the
+    Figs. 8-10 single run 15.0 -> 11.9 us in the same process.
+    """
+    lines = [f"@njit({_OPTIONS})", "def stages(y, step, k, c, stage, f):"]
+    for s in range(1, len(a)):
+        for i in range(n):
+            lines.append(f"    stage[{i}] = y[{i}] + step*({_sum(a[s][:s], i)})")
+        lines.append("    rhs(stage, c, f)")
+        lines += [f"    k[{s}, {i}] = f[{i}]" for i in range(n)]
+    return "\n".join(lines) + "\n"
 
 
 def insert_block(block: str, template: str, header: str = "") -> str:
@@ -283,8 +415,19 @@ def insert_block(block: str, template: str, header: str = "") -> str:
     for name, stub in _STUBS.items():  # a kernel that recovers nothing may leave them out
         if f"def {name}(" not in block:
             block += f"\n\n@njit({_OPTIONS})\n{stub}    return\n"
+    for name in ("stages", "finish"):  # the generic path's loops, called directly
+        if f"def {name}(" not in block:
+            block += "\n\n" + inline_calls(_block_function(template, name))
     imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
     return header + inline_calls(template[:start]) + imports + block + inline_calls(template[stop:])
+
+
+def _block_function(template: str, name: str) -> str:
+    """The source of function ``name`` in the template's kernel block, decorator included."""
+    block = template[template.index(_BEGIN) : template.index(_END)]
+    start = block.rindex("@njit", 0, block.index(f"def {name}("))
+    stop = block.find("\n\n\n", start)
+    return block[start : stop if stop >= 0 else len(block)].rstrip() + "\n"
 
 
 def inline_calls(template: str) -> str:

@@ -24,6 +24,7 @@ from mecatrail.model.presets import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.kernel import (
+    DEFAULT_GUARD,  # noqa: F401 - importable from here as before
     FastKernel,
     choose_inline,
     load_kernel,
@@ -32,9 +33,6 @@ from mecatrail.simulation.kernel import (
 )
 from mecatrail.simulation.rows import check_rows, singular_rows
 from mecatrail.simulation.times import check_end, check_eval
-
-#: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator).
-DEFAULT_GUARD = 2.0
 
 #: Status of a row whose parameters make a factor of G's denominators vanish (not integrated).
 SINGULAR_PARAMETERS = 4
@@ -221,12 +219,13 @@ def simulate_batch(
     t_eval: ArrayLike | None = None,
     rtol: float = 1e-10,
     atol: float = 1e-12,
-    guard: float = DEFAULT_GUARD,
+    guard: float | None = None,
     max_steps: int = 100_000,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
     reduce: bool = True,
     inline: bool | None = None,
+    lift: bool = True,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -247,7 +246,8 @@ def simulate_batch(
     t_end, t_eval
         End time [s] (default: the scenario's) and output times in ``[0, t_end]``.
     rtol, atol, guard, max_steps
-        Tolerances of DOP853, the step guard [rad] (0 for none) and the step limit.
+        Tolerances of DOP853, the step guard [rad] (0 for none; default: the kernel's,
+        :attr:`~mecatrail.simulation.kernel.FastKernel.guard`) and the step limit.
     threads
         Threads to run on (default: numba's thread count, all cores).
     progress
@@ -260,6 +260,9 @@ def simulate_batch(
         ``False``: the generic one (compiled once per installation; a new train starts in
         about a second); ``None`` (default): inlined when already compiled or for large
         batches (:func:`~mecatrail.simulation.kernel.choose_inline`). Same numbers either way.
+    lift
+        Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
+        :mod:`mecatrail.numeric.kernel`; default); ``False``: evaluate them per stage.
 
     Raises
     ------
@@ -273,7 +276,9 @@ def simulate_batch(
         independent = scenario.drives
     end = check_end(scenario.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
-    kernel = load_kernel(train, independent, reduce=bool(check_reduce(reduce, none=False)))
+    kernel = load_kernel(
+        train, independent, reduce=bool(check_reduce(reduce, none=False)), lift=lift
+    )
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
         if name in kernel.hitched:
@@ -289,7 +294,8 @@ def simulate_batch(
     # a row whose parameters make G undefined everywhere is not integrated (on both paths)
     singular = singular_rows(kernel.singular, kernel.parameters, p)
     keep = np.flatnonzero(~singular)
-    run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=guard,
+    step_guard = kernel.guard if guard is None else guard
+    run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=step_guard,
                   max_steps=max_steps, threads=threads, progress=progress,
                   inline=inline)  # fmt: skip
     if keep.size == size:

@@ -40,6 +40,7 @@ from mecatrail.numeric.cache import DERIVATION
 from mecatrail.simulation import dop853
 from mecatrail.simulation.dop853 import layout as integrator_layout
 from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
+from mecatrail.simulation.tableau import E3, E5, A, B
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
@@ -54,16 +55,22 @@ INLINE_ROWS = 50_000
 #: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
 INLINE_ENV = "MECATRAIL_INLINE"
 _PREFIX = "# mecatrail kernel "
+#: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator),
+#: for kernels that ask for the guard (:attr:`FastKernel.guard`).
+DEFAULT_GUARD = 2.0
 
 
-def train_key(train: Train, independent: Sequence[str] | None, reduce: bool = True) -> str:
+def train_key(
+    train: Train, independent: Sequence[str] | None, reduce: bool = True, lift: bool = True
+) -> str:
     """The cache key of the kernel of ``train`` (:func:`mecatrail.numeric.cache.key`)."""
-    return _train_key(train, None if independent is None else tuple(independent), reduce)
+    return _train_key(train, None if independent is None else tuple(independent), reduce, lift)
 
 
 @lru_cache(maxsize=256)
-def _train_key(train: Train, independent: tuple[str, ...] | None, reduce: bool) -> str:
-    return cache.key(train, independent, _SOURCES, "kernel" if reduce else "kernel-full")
+def _train_key(train: Train, independent: tuple[str, ...] | None, reduce: bool, lift: bool) -> str:
+    kind = ("kernel" if reduce else "kernel-full") + ("" if lift else "-unlifted")
+    return cache.key(train, independent, _SOURCES, kind)
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,6 +100,9 @@ class FastKernel:
     module
         The compiled module: ``simulate_rows`` and the rest of
         :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
+    guard
+        The kernel's default step guard [rad]: :data:`DEFAULT_GUARD`, or 0 (none) for the
+        reduced, lifted kernel (why: :mod:`mecatrail.numeric.kernel`).
     """
 
     coordinates: tuple[str, ...]
@@ -104,16 +114,19 @@ class FastKernel:
     path: Path
     origin: str
     module: ModuleType
+    guard: float = DEFAULT_GUARD
     singular: tuple[tuple[str, str], ...] = ()
 
 
-def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, path: Path) -> None:
+def _generate(
+    train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
+) -> None:
     from mecatrail.analysis.kinematics import solve
     from mecatrail.analysis.singular import factor_scale, singularities
-    from mecatrail.numeric.kernel import generate_kernel, module_source
+    from mecatrail.numeric.kernel import Tableau, generate_kernel, module_source
 
     kinematics = solve(train, independent)
-    kernel = generate_kernel(kinematics, reduce=reduce)
+    kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
     parameter_factors = singularities(kinematics).parameter
     meta = {
         "coordinates": kernel.coordinates,
@@ -121,6 +134,8 @@ def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, pat
         "parameters": kernel.parameters,
         "hitched": kernel.hitched,
         "guarded": kernel.guarded,
+        "lifted": kernel.lifted,
+        "step_guard": kernel.step_guard,
         "n_const": kernel.n_const,
         "active": kernel.active,
         "linear": kernel.linear,
@@ -132,7 +147,9 @@ def _generate(train: Train, independent: Sequence[str] | None, reduce: bool, pat
         f"# generated for train {train.name!r} by mecatrail.numeric.kernel; do not edit\n"
     )
     template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
-    cache.write_atomic(path, module_source(kernel, template, header).encode())
+    tableau = Tableau(A.tolist(), B.tolist(), E5.tolist(), E3.tolist())
+    text = module_source(kernel, template, header, tableau)
+    cache.write_atomic(path, text.encode())
 
 
 def _read_meta(path: Path) -> dict[str, Any] | None:
@@ -158,32 +175,39 @@ def _import(path: Path, name: str) -> ModuleType:
 
 
 def load_kernel(
-    train: Train, independent: Sequence[str] | None = None, *, reduce: bool = True
+    train: Train,
+    independent: Sequence[str] | None = None,
+    *,
+    reduce: bool = True,
+    lift: bool = True,
 ) -> FastKernel:
     """The compiled kernel of ``train`` for the independent velocities ``independent``.
 
     ``reduce``: integrate only the coordinates the integrals leave free (default); ``False``:
-    the full integration (see :mod:`mecatrail.numeric.kernel`). Memoized in the process;
-    across processes, the generated module and numba's machine code come from the cache
-    directory.
+    the full integration (see :mod:`mecatrail.numeric.kernel`). ``lift``: integrate the
+    cosines and sines the right-hand side uses (default); ``False``: evaluate them. Memoized
+    in the process; across processes, the generated module and numba's machine code come from
+    the cache directory.
     """
-    key = train_key(train, independent, reduce)
+    key = train_key(train, independent, reduce, lift)
     kernel = _LOADED.get(key)
     if kernel is None:
-        kernel = _LOADED[key] = _load(train, independent, reduce, key)
+        kernel = _LOADED[key] = _load(train, independent, reduce, lift, key)
     return kernel
 
 
 _LOADED: dict[str, FastKernel] = {}
 
 
-def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: str) -> FastKernel:
+def _load(
+    train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, key: str
+) -> FastKernel:
     name = f"mecatrail_kernel_{key}"
     path = cache.cache_dir() / "kernels" / f"{name}.py"
     meta = _read_meta(path)
     origin = "cache"
     if meta is None:
-        _generate(train, independent, reduce, path)
+        _generate(train, independent, reduce, lift, path)
         meta = _read_meta(path)
         origin = "generated"
         if meta is None:  # pragma: no cover - we just wrote it
@@ -196,6 +220,7 @@ def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: st
         list(meta["linear"]),
         list(meta["linear_const"]),
         [meta["active"].index(g) for g in guarded],
+        [meta["active"].index(meta["coordinates"].index(s)) for s in meta.get("lifted", [])],
     )
     return FastKernel(
         coordinates=tuple(meta["coordinates"]),
@@ -204,6 +229,7 @@ def _load(train: Train, independent: Sequence[str] | None, reduce: bool, key: st
         hitched=tuple(meta["hitched"]),
         guarded=tuple(meta["guarded"]),
         layout=lay,
+        guard=DEFAULT_GUARD if meta.get("step_guard", True) else 0.0,
         path=path,
         origin=origin,
         module=module,
