@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from batch_draws import mixed_error, random_draws
 from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
 from mecatrail.simulation.batch import simulate_batch
@@ -26,32 +27,12 @@ from mecatrail.simulation.kernel import FastKernel, load_kernel
 TOL = 1e-9
 
 
-def _error(q: np.ndarray, ref: np.ndarray) -> float:
-    return float(np.max(np.abs(q - ref) / np.maximum(1.0, np.abs(ref))))
-
-
-def _draws(scenario: Scenario, n: int, seed: int) -> dict[str, dict[str, np.ndarray]]:
-    rng = np.random.default_rng(seed)
-    train = scenario.train
-    return {
-        "parameters": {
-            p.name: p.value * rng.uniform(0.8, 1.2, n) for p in train.parameters if p.unit == "m"
-        },
-        "inputs": {k: v * rng.uniform(0.8, 1.2, n) + 0.5 for k, v in scenario.inputs},
-        "initial": {
-            k: v + rng.uniform(-0.4, 0.4, n)
-            for k, v in scenario.initial
-            if k not in train.coordinates or not k.startswith(("x_S", "y_S"))
-        },
-    }
-
-
 def _lifted(kernel: FastKernel) -> int:
     return int(kernel.layout[-1])
 
 
 def _three_ways(scenario: Scenario, n: int, seed: int, samples: int) -> None:
-    draws = _draws(scenario, n, seed)
+    draws = random_draws(scenario, n, seed)
     t = np.linspace(0.0, scenario.t_end, samples)
     runs = [
         simulate_batch(scenario, **draws, t_eval=t, **options)  # type: ignore[arg-type]
@@ -60,8 +41,8 @@ def _three_ways(scenario: Scenario, n: int, seed: int, samples: int) -> None:
     for run in runs:
         assert run.ok.all()
     for other in runs[1:]:
-        assert _error(runs[0].q, other.q) <= TOL
-        assert _error(runs[0].q_end, other.q_end) <= TOL
+        assert mixed_error(runs[0].q, other.q) <= TOL
+        assert mixed_error(runs[0].q_end, other.q_end) <= TOL
 
 
 @pytest.mark.parametrize("name", list(PRESETS))
@@ -148,7 +129,7 @@ def test_the_lifted_state_stays_on_the_unit_circle() -> None:
         return out_plain.copy()
 
     ref = solve_ivp(g, (0, 200.0), y0, "DOP853", t_eval=t, rtol=1e-11, atol=1e-13)
-    assert _error(sol.y[:n_a].T, ref.y.T) <= TOL
+    assert mixed_error(sol.y[:n_a].T, ref.y.T) <= TOL
 
 
 def test_a_wrong_initial_cosine_and_sine_break_the_agreement() -> None:
@@ -174,7 +155,7 @@ def test_a_wrong_initial_cosine_and_sine_break_the_agreement() -> None:
             lay, q, p, c, scenario.t_end, np.zeros(0), 1e-10, 1e-12, 2.0, 100_000, out, q_max
         )
         assert status == 0
-        errors.append(_error(q, plain.q_end[0]))
+        errors.append(mixed_error(q, plain.q_end[0]))
     assert errors[0] <= TOL
     assert errors[1] > 1e-3
 
@@ -197,7 +178,7 @@ def test_unrolled_stages_equal_the_loops_bit_for_bit(tmp_path: Path) -> None:
     loops = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(loops)
     assert "def stages(" in kernel.path.read_text() and "step*(" in kernel.path.read_text()
-    draws = _draws(scenario, 5, 12)
+    draws = random_draws(scenario, 5, 12)
     batch = simulate_batch(scenario, **draws, t_end=0.0)  # type: ignore[arg-type]
     p = np.array([[scenario.train.parameter_values[n]] * 5 for n in kernel.parameters]).T.copy()
     for j, name in enumerate(kernel.parameters):

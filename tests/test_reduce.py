@@ -16,6 +16,7 @@ import pytest
 import sympy as sp
 from scipy.integrate import quad
 
+from batch_draws import mixed_error, random_draws
 from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.reduction import reduce_kinematics
 from mecatrail.model import parts
@@ -27,26 +28,6 @@ from mecatrail.simulation.sweep import sweep
 from mecatrail.simulation.twist import se2_position
 
 TOL = 1e-9
-
-
-def _error(q: np.ndarray, ref: np.ndarray) -> float:
-    return float(np.max(np.abs(q - ref) / np.maximum(1.0, np.abs(ref))))
-
-
-def _draws(scenario: Scenario, n: int, seed: int) -> dict[str, dict[str, np.ndarray]]:
-    rng = np.random.default_rng(seed)
-    train = scenario.train
-    return {
-        "parameters": {
-            p.name: p.value * rng.uniform(0.8, 1.2, n) for p in train.parameters if p.unit == "m"
-        },
-        "inputs": {k: v * rng.uniform(0.8, 1.2, n) + 0.5 for k, v in scenario.inputs},
-        "initial": {
-            k: v + rng.uniform(-0.4, 0.4, n)
-            for k, v in scenario.initial
-            if k not in train.coordinates or not k.startswith(("x_S", "y_S"))
-        },
-    }
 
 
 def test_figs_8_to_10_leave_the_hitch_angle_and_one_trailer_wheel() -> None:
@@ -65,13 +46,13 @@ def test_figs_8_to_10_leave_the_hitch_angle_and_one_trailer_wheel() -> None:
 @pytest.mark.parametrize("name", list(PRESETS))
 def test_reduced_batch_equals_the_full_integration(name: str) -> None:
     scenario = preset(name)
-    draws = _draws(scenario, 40, 3)
+    draws = random_draws(scenario, 40, 3)
     t = np.linspace(0.0, scenario.t_end, 11)
     reduced = simulate_batch(scenario, **draws, t_eval=t)  # type: ignore[arg-type]
     full = simulate_batch(scenario, **draws, t_eval=t, reduce=False)  # type: ignore[arg-type]
     assert reduced.ok.all() and full.ok.all()
-    assert _error(reduced.q, full.q) <= TOL
-    assert _error(reduced.q_end, full.q_end) <= TOL
+    assert mixed_error(reduced.q, full.q) <= TOL
+    assert mixed_error(reduced.q_end, full.q_end) <= TOL
     # fewer coordinates integrated, never more
     small = load_kernel(scenario.train, scenario.drives or None)
     big = load_kernel(scenario.train, scenario.drives or None, reduce=False)
@@ -85,8 +66,8 @@ def test_thirty_degree_rollers_and_the_compiled_single_run() -> None:
     b = simulate(scenario, backend="compiled", parameters=delta, dt=0.5, reduce=False)
     c = simulate(scenario, parameters=delta, dt=0.5, rtol=1e-12, atol=1e-14)
     for name in a.train.coordinates:
-        assert _error(a[name], b[name]) <= TOL, name
-        assert _error(a[name], c[name]) <= TOL, name
+        assert mixed_error(a[name], b[name]) <= TOL, name
+        assert mixed_error(a[name], c[name]) <= TOL, name
 
 
 def test_reduced_sweep_equals_the_full_one() -> None:
@@ -96,7 +77,7 @@ def test_reduced_sweep_equals_the_full_one() -> None:
     ]
     for one, other in zip(*chunks, strict=True):
         for name, column in one.columns.items():
-            assert _error(column, other.columns[name]) <= TOL, name
+            assert mixed_error(column, other.columns[name]) <= TOL, name
 
 
 def three_trailer_scenario() -> Scenario:
@@ -121,12 +102,12 @@ def test_three_trailers() -> None:
     assert sorted(map(str, plan.integrated)) == sorted(
         [f"alpha{k}" for k in (1, 2, 3)] + [f"theta{k}_1" for k in (1, 2, 3)]
     )
-    draws = _draws(scenario, 20, 4)
+    draws = random_draws(scenario, 20, 4)
     t = np.linspace(0.0, scenario.t_end, 6)
     reduced = simulate_batch(scenario, **draws, t_eval=t)  # type: ignore[arg-type]
     full = simulate_batch(scenario, **draws, t_eval=t, reduce=False)  # type: ignore[arg-type]
     assert reduced.ok.all() and full.ok.all()
-    assert _error(reduced.q, full.q) <= TOL
+    assert mixed_error(reduced.q, full.q) <= TOL
 
 
 @pytest.mark.parametrize("omega", [0.0, 1e-14, 1e-9, 1e-3, 0.0999, 0.1001, 0.7, -3.0])
@@ -198,7 +179,7 @@ def test_a_wrong_integral_constant_breaks_the_agreement() -> None:
             100_000, out, q_max,
         )  # fmt: skip
         assert status == 0
-        errors.append(_error(q, full.q_end[0]))
+        errors.append(mixed_error(q, full.q_end[0]))
     assert errors[0] <= TOL
     assert errors[1] > 100 * TOL
 
@@ -213,7 +194,7 @@ def test_reduced_scipy_integration_with_inputs_that_vary_in_time(name: str) -> N
     full = simulate(scenario, inputs, reduce=False, **options)  # type: ignore[arg-type]
     assert reduced.info["integrated"] < len(reduced.train.coordinates)
     for coordinate in reduced.train.coordinates:
-        assert _error(reduced[coordinate], full[coordinate]) <= TOL, coordinate
+        assert mixed_error(reduced[coordinate], full[coordinate]) <= TOL, coordinate
 
 
 def test_the_kernel_key_covers_the_reduction_sources() -> None:

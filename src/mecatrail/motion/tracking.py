@@ -98,6 +98,23 @@ def _wrap(x: np.ndarray) -> np.ndarray:
     return (x + np.pi) % (2 * np.pi) - np.pi
 
 
+def _setup(reference: Trajectory, base: Train | None) -> tuple[Any, ...]:
+    """What :func:`track` and :func:`correction` share: the kinematics of the reference's
+    independent velocities, their numeric form and parameter vector, the coordinate names,
+    the indices of the reduced coordinates ``z`` and of the inputs, and which of ``z`` are
+    angles."""
+    train = reference.train
+    kinematics = solve(base or train, reference.independent)
+    nk = numeric(kinematics)
+    p = np.array([train.parameter_values[n] for n in nk.parameters])
+    coords = list(train.coordinates)
+    reduced = _reduced(train)
+    zi = [coords.index(n) for n in reduced]
+    angles = np.array([n not in train.bodies[0].position for n in reduced])
+    ui = [coords.index(n[: -len("_dot")]) for n in reference.independent]
+    return kinematics, nk, p, coords, zi, angles, ui
+
+
 def track(
     reference: Trajectory,
     initial: dict[str, float],
@@ -117,13 +134,7 @@ def track(
     """
     train = reference.train
     names = reference.independent
-    kinematics = solve(base or train, names)
-    nk = numeric(kinematics)
-    p = np.array([train.parameter_values[n] for n in nk.parameters])
-    coords = list(train.coordinates)
-    zi = [coords.index(n) for n in _reduced(train)]
-    angles = np.array([n not in train.bodies[0].position for n in _reduced(train)])
-    ui = [coords.index(n[: -len("_dot")]) for n in names]
+    kinematics, nk, p, _coords, zi, angles, ui = _setup(reference, base)
     clip = np.array([wheel_limit is not None and n[:-4] in _wheels(train) for n in names])
 
     t_ref = reference.t
@@ -275,15 +286,8 @@ def correction(
     Added to the reference's rates it is the law :func:`track` integrates.
     """
     train = reference.train
-    names = reference.independent
-    kinematics = solve(base or train, names)
-    nk = numeric(kinematics)
-    p = np.array([train.parameter_values[n] for n in nk.parameters])
-    coords = list(train.coordinates)
     reduced = _reduced(train)
-    zi = [coords.index(n) for n in reduced]
-    angles = np.array([n not in train.bodies[0].position for n in reduced])
-    ui = [coords.index(n[: -len("_dot")]) for n in names]
+    kinematics, nk, p, coords, zi, angles, ui = _setup(reference, base)
     position = _position_function(kinematics.constraints, train)
     times, table = _schedule(reference, tracker or Tracker(), nk, p, zi, ui, position)
     q_of = make_interp_spline(reference.t, reference.q, k=3)
