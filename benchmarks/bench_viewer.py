@@ -30,6 +30,7 @@ import numpy as np
 
 from mecatrail.model import parts
 from mecatrail.present.viewer import write_page
+from mecatrail.simulation.benchmark import best
 from mecatrail.simulation.simulator import simulate
 
 FLAGS = [
@@ -54,15 +55,6 @@ def three_trailers():
     return parts.train(robot, parts.trailers(3), values, "three-trailers")
 
 
-def best(function, repeat: int = 5) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--gif", action="store_true", help="also time the GIF of animate")
@@ -81,8 +73,8 @@ def main() -> None:
     out = Path(tempfile.mkdtemp(prefix="bench-viewer-"))
     page = out / "page.html"
     write_page(trajectory, page)  # cold: imports, first geometry
-    t_page = best(lambda: write_page(trajectory, page))
-    t_json = best(lambda: trajectory.to_json(out / "dump.json"))
+    t_page = best(lambda: write_page(trajectory, page), 5)
+    t_json = best(lambda: trajectory.to_json(out / "dump.json"), 5)
     size_page = page.stat().st_size
     size_json = (out / "dump.json").stat().st_size
     print(f"write page (warm, best of 5): {t_page:.3f} s; to_json baseline {t_json:.3f} s; "

@@ -28,15 +28,6 @@ from pathlib import Path
 RANGES = {"b_S": (0.08, 0.16), "alpha": (1.0, 2.0)}
 
 
-def _best(function, repeat: int = 3) -> float:  # type: ignore[no-untyped-def]
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rows", type=int, default=20_000)
@@ -45,21 +36,22 @@ def main() -> None:
 
     from mecatrail.io.csvformat import csv_bytes
     from mecatrail.io.dataset import write_part, write_sweep
+    from mecatrail.simulation.benchmark import best
     from mecatrail.simulation.sweep import plan, run_chunk
 
     n = args.rows
     full = plan("four-mecanum-trailer", n, RANGES)
     run_chunk(full, 0, 10)  # load the kernel
-    one = _best(lambda: run_chunk(full, 0, n, threads=1), 2)
-    every = _best(lambda: run_chunk(full, 0, n), 2)
+    one = best(lambda: run_chunk(full, 0, n, threads=1), 2)
+    every = best(lambda: run_chunk(full, 0, n), 2)
     tiny = plan("four-mecanum-trailer", 10_000, RANGES, t_end=1e-6)
     chunks = 200
-    per_chunk = _best(lambda: [run_chunk(tiny, k, k + 1) for k in range(chunks)]) / chunks
+    per_chunk = best(lambda: [run_chunk(tiny, k, k + 1) for k in range(chunks)], 3) / chunks
     part = run_chunk(full, 0, n)
-    arrow = _best(lambda: csv_bytes(part.columns, engine="arrow"))
-    python = _best(lambda: csv_bytes(part.columns, engine="python"))
+    arrow = best(lambda: csv_bytes(part.columns, engine="arrow"), 3)
+    python = best(lambda: csv_bytes(part.columns, engine="python"), 3)
     with tempfile.TemporaryDirectory() as tmp:
-        parquet = _best(lambda: write_part(Path(tmp), part))
+        parquet = best(lambda: write_part(Path(tmp), part), 3)
     print(f"cores={os.cpu_count()} rows={n} load={os.getloadavg()[0]:.1f}")
     print(f"per_core_us={one / n * 1e6:.1f} all_cores_us={every / n * 1e6:.1f} "
           f"chunk_ms={per_chunk * 1e3:.2f}")  # fmt: skip
