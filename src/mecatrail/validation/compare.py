@@ -241,8 +241,16 @@ def compare(
     for name in (lead.heading, *(h.angle for h in train.hitches), *train.derived_angles):
         add(name, "rad", np.abs(delta(name) - delta(name, "ideal")))
     mean_speed = distance / chosen.t_end if chosen.t_end > 0 else 0.0
+    slip = slip_summary(contact, pm.wheels, mean_speed)
+    return Comparison(chosen, ideal, contact, tuple(deviations), distance, slip, options, errors)
+
+
+def slip_summary(contact: Any, wheels: Any, mean_speed: float) -> dict[str, dict[str, float]]:
+    r"""Per wheel the largest and the RMS slip speed of the contact model's column
+    ``slip_<wheel>`` [m/s], and the RMS in percent of the mean speed,
+    :math:`100\,\sqrt{\overline{s^2}}/\bar v` (0 when the train stands still)."""
     slip: dict[str, dict[str, float]] = {}
-    for wheel in pm.wheels:
+    for wheel in wheels:
         s = contact[f"slip_{wheel}"]
         rms = float(np.sqrt(np.mean(s**2)))
         slip[wheel] = {
@@ -250,7 +258,7 @@ def compare(
             "rms": rms,
             "percent": 100.0 * rms / mean_speed if mean_speed > 0 else 0.0,
         }
-    return Comparison(chosen, ideal, contact, tuple(deviations), distance, slip, options, errors)
+    return slip
 
 
 def standard(

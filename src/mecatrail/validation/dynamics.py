@@ -36,7 +36,7 @@ from mecatrail.model.presets import Scenario
 from mecatrail.simulation.dynamic import simulate_dynamics
 from mecatrail.simulation.dynamic_start import split_parameters
 from mecatrail.simulation.times import sample_times
-from mecatrail.validation.compare import Comparison, Deviation, _distance
+from mecatrail.validation.compare import Comparison, Deviation, _distance, slip_summary
 from mecatrail.validation.engine import compile_model, run
 from mecatrail.validation.inertial import split_masses
 from mecatrail.validation.motions import Plan
@@ -167,16 +167,7 @@ def compare_dynamics(
     add("v", "m/s", v_err, speed_peak)
     omega_peak = float(np.max(np.abs(twist["ideal"][2])))
     add("omega", "rad/s", np.abs(twist["contact"][2] - twist["ideal"][2]), omega_peak)
-    slip: dict[str, dict[str, float]] = {}
-    mean_speed = distance / t_end
-    for wheel in pm.wheels:
-        s = contact[f"slip_{wheel}"]
-        rms = float(np.sqrt(np.mean(s**2)))
-        slip[wheel] = {
-            "max": float(np.max(s)),
-            "rms": rms,
-            "percent": 100.0 * rms / mean_speed if mean_speed > 0 else 0.0,
-        }
+    slip = slip_summary(contact, pm.wheels, distance / t_end)
     inputs = tuple((n, float(schedule[n][0])) for n in torque_names)
     what = {
         "equal": "tau_k = tau0",
