@@ -27,8 +27,10 @@ COMMANDS: tuple[str, ...] = (
 )  # fmt: skip
 
 
-def build_parser() -> OneLineParser:
-    """The argument parser with every subcommand."""
+def build_parser(only: str | None = None) -> OneLineParser:
+    """The argument parser with every subcommand, or with subcommand ``only`` alone (its
+    module is the only one imported: ``mecatrail sweep`` need not import what ``analyze``
+    does)."""
     parser = OneLineParser(
         prog="mecatrail",
         description=(
@@ -40,14 +42,22 @@ def build_parser() -> OneLineParser:
         dest="command", metavar="COMMAND", parser_class=OneLineParser
     )
     subparsers.required = True
-    for name in COMMANDS:
+    for name in COMMANDS if only is None else (only,):
         importlib.import_module(f"mecatrail.cli.{name}").register(subparsers)
     return parser
 
 
+def _command(argv: Sequence[str]) -> str | None:
+    """The module of the subcommand ``argv`` names first, if it names one."""
+    first = argv[0] if argv else ""
+    name = first.replace("-", "_")
+    return name if name in COMMANDS and not first.startswith("-") else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 success, 2 bad input)."""
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command(argv))
     args = parser.parse_args(argv)
     try:
         status = args.handler(args)

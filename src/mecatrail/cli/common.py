@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib
 import sys
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.model.presets import PRESETS, Scenario, preset
+from mecatrail.model.catalogue import PRESET_NAMES
+
+if TYPE_CHECKING:
+    from mecatrail.model.scenario import Scenario
+    from mecatrail.simulation.problem import Problem
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -25,22 +30,58 @@ def add_source(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "source",
         metavar="PRESET_OR_FILE",
-        help=f"a preset ({', '.join(PRESETS)}) or a train file (.toml)",
+        help=f"a preset ({', '.join(PRESET_NAMES)}) or a train file (.toml)",
     )
 
 
-def load_source(source: str) -> Scenario:
-    """The scenario of a preset name or a train file path."""
+def _train_file(source: str) -> Path | None:
+    """The path of a train file source (checked to be a file), ``None`` for a preset name."""
     if source.endswith(".toml") or Path(source).suffix or "/" in source:
         path = Path(source)
         if not path.exists():
             raise MecatrailError(f"train file: {source!r} does not exist")
         if not path.is_file():
             raise MecatrailError(f"train file: {source!r} is not a file")
+        return path
+    return None
+
+
+def load_source(source: str) -> Scenario:
+    """The scenario of a preset name or a train file path."""
+    path = _train_file(source)
+    if path is not None:
         trainfile = importlib.import_module("mecatrail.io.trainfile")
         scenario: Scenario = trainfile.read(path)
         return scenario
+    from mecatrail.model.presets import preset
+
     return preset(source)
+
+
+def load_problem(source: str) -> Problem:
+    """The compiled path's problem (:class:`~mecatrail.simulation.problem.Problem`) of a
+    preset name or a train file path: recalled from the cache without SymPy when the same
+    preset or the same file bytes were run before, else built from the scenario (checked as
+    :func:`load_source` checks it) and remembered."""
+    from mecatrail.simulation.problem import problem, recall, remember
+
+    path = _train_file(source)
+    if path is not None:
+        try:
+            identity = "file:" + hashlib.sha256(path.read_bytes()).hexdigest()
+        except OSError as exc:
+            raise MecatrailError(
+                f"train file: {source!r} cannot be read ({exc.strerror})"
+            ) from None
+    elif source in PRESET_NAMES:
+        identity = "preset:" + source
+    else:
+        identity = ""  # an unknown preset: load_source says so
+    found = recall(identity) if identity else None
+    if found is None:
+        found, _ = problem(load_source(source))
+        remember(identity, found)
+    return found
 
 
 def note_estimated(trajectory: Any, path: str) -> None:

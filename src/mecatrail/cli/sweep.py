@@ -22,7 +22,7 @@ import math
 import signal
 import sys
 
-from mecatrail.cli.common import add_source, load_source
+from mecatrail.cli.common import add_source, load_problem
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.dataset import Interrupted, write_csv_sweep, write_sweep
 from mecatrail.simulation.batch import status_message
@@ -102,7 +102,7 @@ def handler(args: argparse.Namespace) -> int:
         raise MecatrailError(f"--samples: {args.samples} must be at least 1")
     if args.chunk < 1:
         raise MecatrailError(f"--chunk: {args.chunk} must be at least 1")
-    scenario = load_source(args.source)
+    the_problem = load_problem(args.source)
     ranges: dict[str, tuple[float, float]] = {}
     for item in args.vary:
         name, low, high = parse_vary(item)
@@ -111,7 +111,7 @@ def handler(args: argparse.Namespace) -> int:
         ranges[name] = (low, high)
     if args.output is None and (args.resume or args.dask):
         raise MecatrailError("--resume and --dask need --output (a .csv file or DIR.parquet)")
-    the_plan = plan(scenario, args.samples, ranges, seed=args.seed, t_end=args.t_end)
+    the_plan = plan(the_problem, args.samples, ranges, seed=args.seed, t_end=args.t_end)
     signal.signal(signal.SIGTERM, _terminate)
     with tqdm(
         total=args.samples, file=sys.stderr, unit="traj", delay=1.5,

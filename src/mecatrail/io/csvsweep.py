@@ -14,10 +14,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
 
+from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.csvformat import Engine, csv_bytes
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.numeric.cache import write_atomic
 from mecatrail.simulation.sweep import Plan, sweep
 
 

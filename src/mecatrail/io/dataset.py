@@ -29,12 +29,12 @@ from typing import Any
 
 import numpy as np
 
+from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.csvformat import Engine
 from mecatrail.io.csvsweep import csv_file, write_csv_sweep
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
 from mecatrail.io.table import is_parquet, require_pyarrow
-from mecatrail.numeric.cache import write_atomic
 from mecatrail.simulation.sweep import Chunk, Plan, overlapped, run_chunk
 
 __all__ = ["Interrupted", "Written", "read_table", "write_csv_sweep", "write_part", "write_sweep"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,15 +36,15 @@ class Interrupted(Exception):
 
 def describe(the_plan: Plan, chunk: int) -> dict[str, Any]:
     """What identifies a sweep, for resuming: everything that decides its rows."""
-    train = the_plan.scenario.train
+    problem = the_plan.problem
     return {
         "samples": the_plan.samples,
         "ranges": [[name, list(bounds)] for name, bounds in the_plan.ranges],
         "seed": the_plan.seed,
         "t_end": the_plan.t_end,
         "chunk": chunk,
-        "train": repr((train.bodies, train.hitches, train.parameters)),
-        "scenario": repr(the_plan.scenario),
+        "train": problem.key,
+        "scenario": json.loads(problem.as_json()),
     }
 
 

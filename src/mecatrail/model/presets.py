@@ -15,6 +15,7 @@ from collections.abc import Callable, Iterator, Mapping
 
 from mecatrail.core.errors import unknown_name
 from mecatrail.model import parts
+from mecatrail.model.catalogue import PRESET_NAMES
 from mecatrail.model.geometry import Body
 from mecatrail.model.scenario import Scenario
 
@@ -131,12 +132,6 @@ def _scenario(name: str) -> Scenario:
     )
 
 
-_NAMES = (
-    "four-mecanum-trailer", "two-mecanum-trailer", "differential-trailer", "four-mecanum",
-    "two-mecanum", "differential",
-)  # fmt: skip
-
-
 class _Presets(Mapping[str, Scenario]):
     """A read-only mapping name -> :class:`Scenario` that builds each preset on first use."""
 
@@ -162,7 +157,7 @@ class _Presets(Mapping[str, Scenario]):
         return f"PRESETS({', '.join(self._names)})"
 
 
-PRESETS: Mapping[str, Scenario] = _Presets(_NAMES, _scenario)
+PRESETS: Mapping[str, Scenario] = _Presets(PRESET_NAMES, _scenario)
 """Every preset by name (each built on first use)."""
 
 

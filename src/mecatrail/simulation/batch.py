@@ -13,26 +13,27 @@ from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.model.geometry import Train
-from mecatrail.model.presets import Scenario
-from mecatrail.model.source import as_scenario
 from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.kernel import (
     DEFAULT_GUARD,  # noqa: F401 - importable from here as before
     FastKernel,
     choose_inline,
-    load_kernel,
     mark_inlined,
     rows_function,
 )
-from mecatrail.simulation.rows import check_rows, singular_rows
+from mecatrail.simulation.problem import Problem, problem
 from mecatrail.simulation.times import check_end, check_eval
+
+if TYPE_CHECKING:
+    from mecatrail.model.geometry import Train
+    from mecatrail.model.scenario import Scenario
 
 #: Status of a row whose parameters make a factor of G's denominators vanish (not integrated).
 SINGULAR_PARAMETERS = 4
@@ -208,7 +209,7 @@ def run_rows(
 
 
 def simulate_batch(
-    source: Scenario | Train | str,
+    source: Scenario | Train | str | Problem,
     n: int | None = None,
     *,
     parameters: Mapping[str, ArrayLike] | None = None,
@@ -233,7 +234,9 @@ def simulate_batch(
     ----------
     source
         A scenario (its train, independent velocities, inputs, initial values and ``t_end``
-        are the defaults), a preset name, or a train (``t_end`` 10 s unless given).
+        are the defaults), a preset name, a train (``t_end`` 10 s unless given), or a
+        :class:`~mecatrail.simulation.problem.Problem` (no SymPy: its kernel, independent
+        velocities, ``reduce`` and ``lift`` are fixed; giving others is an error).
     n
         Number of trajectories; default: the length of the arrays given, else 1.
     parameters, inputs, initial
@@ -270,15 +273,11 @@ def simulate_batch(
         For an unknown name, a value that is not finite, a length that is not positive,
         arrays of unequal lengths, or a trailer position given as initial value.
     """
-    scenario = as_scenario(source, "simulate_batch")
-    train = scenario.train
-    if independent is None and scenario.drives:
-        independent = scenario.drives
-    end = check_end(scenario.t_end if t_end is None else t_end)
+    reduce = bool(check_reduce(reduce, none=False))
+    lift = bool(check_reduce(lift, none=False, field="lift"))
+    the_problem, kernel = _problem(source, independent, reduce, lift)
+    end = check_end(the_problem.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
-    kernel = load_kernel(
-        train, independent, reduce=bool(check_reduce(reduce, none=False)), lift=lift
-    )
     size = _size(n, parameters, inputs, initial)
     for name in initial or {}:
         if name in kernel.hitched:
@@ -286,13 +285,14 @@ def simulate_batch(
                 f"initial value {name}: a trailer position follows from the hitch closure "
                 "(eq. 23); leave it out"
             )
-    p = _columns("parameter", kernel.parameters, parameters or {}, train.parameter_values, size)
-    check_rows(train, kernel.parameters, p)
-    u = _columns("input", kernel.independent, inputs or {}, dict(scenario.inputs), size)
-    start = {name: 0.0 for name in kernel.coordinates} | dict(scenario.initial)
-    q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)
+    p = _columns(
+        "parameter", kernel.parameters, parameters or {}, dict(the_problem.parameters), size
+    )
     # a row whose parameters make G undefined everywhere is not integrated (on both paths)
-    singular = singular_rows(kernel.singular, kernel.parameters, p)
+    singular = kernel.check_rows(p)
+    u = _columns("input", kernel.independent, inputs or {}, dict(the_problem.inputs), size)
+    start = {name: 0.0 for name in kernel.coordinates} | dict(the_problem.initial)
+    q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)
     keep = np.flatnonzero(~singular)
     step_guard = kernel.guard if guard is None else guard
     run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=step_guard,
@@ -320,6 +320,33 @@ def simulate_batch(
         steps=info[:, 1].copy(),
         rejected=info[:, 2].copy(),
     )
+
+
+def _problem(
+    source: Scenario | Train | str | Problem,
+    independent: Sequence[str] | None,
+    reduce: bool,
+    lift: bool,
+) -> tuple[Problem, FastKernel]:
+    """The problem and kernel of ``source`` (a :class:`Problem` must match the options)."""
+    if not isinstance(source, Problem):
+        from mecatrail.model.source import as_scenario
+
+        return problem(as_scenario(source, "simulate_batch"), independent, reduce=reduce, lift=lift)
+    kernel = source.kernel()
+    for field, given, fixed in (
+        ("independent", None if independent is None else tuple(independent), kernel.independent),
+        ("reduce", reduce, source.reduce),
+        ("lift", lift, source.lift),
+    ):
+        if given is not None and given != fixed:
+            raise MecatrailError(
+                f"{field}: {given!r} differs from the problem's {fixed!r}; a Problem fixes it",
+                field=field,
+                value=given,
+                allowed=repr(fixed),
+            )
+    return source, kernel
 
 
 def status_message(code: int) -> str:

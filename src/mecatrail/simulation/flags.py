@@ -7,8 +7,9 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError
 
 
-def check_reduce(value: object, *, none: bool = True) -> bool | None:
-    """``value`` as the ``reduce`` switch: ``True``, ``False`` (or ``None`` when ``none``).
+def check_reduce(value: object, *, none: bool = True, field: str = "reduce") -> bool | None:
+    """``value`` as the ``reduce`` switch (or another called ``field``): ``True``, ``False``
+    (or ``None`` when ``none``).
 
     Raises
     ------
@@ -21,5 +22,5 @@ def check_reduce(value: object, *, none: bool = True) -> bool | None:
         return bool(value)
     allowed = "True, False or None" if none else "True or False"
     raise MecatrailError(
-        f"reduce: {value!r} is not {allowed}", field="reduce", value=value, allowed=allowed
+        f"{field}: {value!r} is not {allowed}", field=field, value=value, allowed=allowed
     )

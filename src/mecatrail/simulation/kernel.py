@@ -29,18 +29,22 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mecatrail.core import cache
+from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.model.geometry import Train
-from mecatrail.numeric import cache
-from mecatrail.numeric.cache import DERIVATION
 from mecatrail.simulation import dop853
 from mecatrail.simulation.dop853 import layout as integrator_layout
 from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
+from mecatrail.simulation.rows import check_rows, compile_checks, singular_rows
+from mecatrail.simulation.startup import start_numba
 from mecatrail.simulation.tableau import E3, E5, A, B
+
+if TYPE_CHECKING:
+    from mecatrail.model.geometry import Train
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
@@ -55,6 +59,7 @@ INLINE_ROWS = 50_000
 #: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
 INLINE_ENV = "MECATRAIL_INLINE"
 _PREFIX = "# mecatrail kernel "
+_MODULE = "mecatrail_kernel_"
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator),
 #: for kernels that ask for the guard (:attr:`FastKernel.guard`).
 DEFAULT_GUARD = 2.0
@@ -69,8 +74,10 @@ def train_key(
 
 @lru_cache(maxsize=256)
 def _train_key(train: Train, independent: tuple[str, ...] | None, reduce: bool, lift: bool) -> str:
+    from mecatrail.numeric.cache import key
+
     kind = ("kernel" if reduce else "kernel-full") + ("" if lift else "-unlifted")
-    return cache.key(train, independent, _SOURCES, kind)
+    return key(train, independent, _SOURCES, kind)
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,9 +101,18 @@ class FastKernel:
     singular
         The parameter factors of :math:`G`'s denominators
         (:func:`~mecatrail.analysis.singular.singularities`), as text: a parameter set where
-        one vanishes makes :math:`G` undefined everywhere; each with its scale
-        (:func:`~mecatrail.analysis.singular.factor_scale`), so no derivation module is
-        imported to check a batch.
+        one vanishes makes :math:`G` undefined everywhere.
+    lengths
+        Names of the length parameters (positive in every row).
+    roller_angles
+        ``(wheel, angle as text)`` of each roller angle that depends on parameters.
+    hitch_angles
+        Names of the hitch angles, front to rear.
+    checks
+        Source of ``checks(P)``: the parameter factors, their scales
+        (:func:`~mecatrail.analysis.singular.factor_scale`) and the roller angles per row of
+        parameters (:func:`mecatrail.numeric.kernel.checks_source`), so that a batch checks
+        its rows without SymPy (:meth:`check_rows`).
     module
         The compiled module: ``simulate_rows`` and the rest of
         :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
@@ -115,7 +131,26 @@ class FastKernel:
     origin: str
     module: ModuleType
     guard: float = DEFAULT_GUARD
-    singular: tuple[tuple[str, str], ...] = ()
+    singular: tuple[str, ...] = ()
+    lengths: tuple[str, ...] = ()
+    roller_angles: tuple[tuple[str, str], ...] = ()
+    hitch_angles: tuple[str, ...] = ()
+    checks: str = "def checks(P):\n    return []\n"
+
+    @property
+    def key(self) -> str:
+        """The cache key the kernel was found or generated under."""
+        return self.path.stem.removeprefix(_MODULE)
+
+    def check_rows(self, p: np.ndarray) -> np.ndarray:
+        """Check the parameter rows ``p`` (``(N, len(parameters))``): raises for a length
+        that is not positive or a roller angle outside (-90 deg, 90 deg)
+        (:func:`~mecatrail.simulation.rows.check_rows`); returns which rows make a parameter
+        factor of :math:`G` vanish (:func:`~mecatrail.simulation.rows.singular_rows`)."""
+        values = compile_checks(self.checks)(p)
+        n = len(self.singular)
+        check_rows(self.parameters, p, self.lengths, self.roller_angles, values[2 * n :])
+        return singular_rows(values[:n], values[n : 2 * n], p.shape[0])
 
 
 def _generate(
@@ -123,11 +158,17 @@ def _generate(
 ) -> None:
     from mecatrail.analysis.kinematics import solve
     from mecatrail.analysis.singular import factor_scale, singularities
-    from mecatrail.numeric.kernel import Tableau, generate_kernel, module_source
+    from mecatrail.numeric.kernel import Tableau, checks_source, generate_kernel, module_source
 
     kinematics = solve(train, independent)
     kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
-    parameter_factors = singularities(kinematics).parameter
+    parameter_factors = [f.expr for f in singularities(kinematics).parameter]
+    angles = [(w.name, w.roller_angle) for w in train.wheels if not w.roller_angle.is_number]
+    checks = checks_source(
+        kinematics.constraints.parameter_symbols,
+        [*parameter_factors, *(factor_scale(f) for f in parameter_factors)],
+        [angle for _, angle in angles],
+    )
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
@@ -140,7 +181,11 @@ def _generate(
         "active": kernel.active,
         "linear": kernel.linear,
         "linear_const": kernel.linear_const,
-        "singular": [[str(f.expr), str(factor_scale(f.expr))] for f in parameter_factors],
+        "singular": [str(f) for f in parameter_factors],
+        "lengths": [p.name for p in train.parameters if p.unit == "m"],
+        "roller_angles": [[name, str(angle)] for name, angle in angles],
+        "hitch_angles": [h.angle for h in train.hitches],
+        "checks": checks,
     }
     header = (
         f"{_PREFIX}{json.dumps(meta)}\n"
@@ -202,17 +247,48 @@ _LOADED: dict[str, FastKernel] = {}
 def _load(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, key: str
 ) -> FastKernel:
-    name = f"mecatrail_kernel_{key}"
-    path = cache.cache_dir() / "kernels" / f"{name}.py"
-    meta = _read_meta(path)
+    path = kernel_path(key)
     origin = "cache"
-    if meta is None:
+    if _read_meta(path) is None:
         _generate(train, independent, reduce, lift, path)
-        meta = _read_meta(path)
         origin = "generated"
-        if meta is None:  # pragma: no cover - we just wrote it
-            raise OSError(f"kernel cache: could not read back {path}")
-    module = _import(path, name)
+    kernel = _from_file(path, origin)
+    if kernel is None:  # pragma: no cover - we just wrote it
+        raise OSError(f"kernel cache: could not read back {path}")
+    return kernel
+
+
+def kernel_path(key: str) -> Path:
+    """Where the generated module with cache key ``key`` lives."""
+    return cache.cache_dir() / "kernels" / f"{_MODULE}{key}.py"
+
+
+def cached_kernel(key: str, text: str | None = None) -> FastKernel | None:
+    """The kernel with cache key ``key`` (:func:`train_key`) from the cache directory alone,
+    without the train (no SymPy), or ``None`` if it is not there. ``text``: the generated
+    module (:meth:`FastKernel.path`'s content), written first where it is missing, e.g. on
+    a cluster worker with a cache of its own. Memoized like :func:`load_kernel`."""
+    kernel = _LOADED.get(key)
+    if kernel is not None:
+        return kernel
+    path = kernel_path(key)
+    if text is not None and _read_meta(path) is None:
+        if not text.startswith(_PREFIX):
+            raise MecatrailError(
+                "kernel text: not a generated mecatrail kernel", field="kernel", value=key
+            )
+        cache.write_atomic(path, text.encode())
+    kernel = _from_file(path, "cache")
+    if kernel is not None:
+        _LOADED[key] = kernel
+    return kernel
+
+
+def _from_file(path: Path, origin: str) -> FastKernel | None:
+    meta = _read_meta(path)
+    if meta is None:
+        return None
+    module = _import(path, path.stem)
     guarded = [meta["coordinates"].index(g) for g in meta["guarded"]]
     lay = integrator_layout(
         meta["n_const"],
@@ -233,7 +309,11 @@ def _load(
         path=path,
         origin=origin,
         module=module,
-        singular=tuple((f, scale) for f, scale in meta["singular"]),
+        singular=tuple(meta["singular"]),
+        lengths=tuple(meta["lengths"]),
+        roller_angles=tuple((wheel, angle) for wheel, angle in meta["roller_angles"]),
+        hitch_angles=tuple(meta["hitch_angles"]),
+        checks=meta["checks"],
     )
 
 
@@ -278,6 +358,7 @@ def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> 
 def rows_function(kernel: FastKernel, inline: bool) -> Callable[..., None]:
     """``simulate_rows(lay, q0, p, u, ...)`` of the chosen path (the generic one with the
     train's function pointers bound)."""
+    start_numba()
     if inline:
         run: Callable[..., None] = kernel.module.simulate_rows
         return run

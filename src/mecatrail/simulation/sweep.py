@@ -22,16 +22,19 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.model.scenario import Scenario
-from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.batch import simulate_batch
 from mecatrail.simulation.flags import check_reduce
-from mecatrail.simulation.kernel import INLINE_ROWS, load_kernel
+from mecatrail.simulation.kernel import INLINE_ROWS, FastKernel
+from mecatrail.simulation.problem import Problem, problem
+
+if TYPE_CHECKING:
+    from mecatrail.model.source import Source
 
 #: Trajectories per chunk by default.
 CHUNK = 20_000
@@ -63,10 +66,8 @@ class Chunk:
     status: np.ndarray
 
 
-def _roles(source: Source, names: list[str]) -> dict[str, str]:
+def _roles(kernel: FastKernel, names: list[str]) -> dict[str, str]:
     """``name -> "parameter" | "input" | "initial"`` for each varied name, checked."""
-    scenario = as_scenario(source, "sweep")
-    kernel = load_kernel(scenario.train, scenario.drives or None)
     known = {name: "parameter" for name in kernel.parameters}
     known |= {name: "input" for name in kernel.independent}
     known |= {name: "initial" for name in kernel.coordinates if name not in kernel.hitched}
@@ -105,8 +106,9 @@ class Plan:
 
     Attributes
     ----------
-    scenario
-        The train and its motion.
+    problem
+        The train and its motion, as the compiled path sees it
+        (:class:`~mecatrail.simulation.problem.Problem`).
     samples
         Number of rows.
     ranges
@@ -115,18 +117,27 @@ class Plan:
         ``name -> "parameter" | "input" | "initial"``.
     seed, t_end
         The seed of the draws; the end time (``None``: the scenario's).
-    reduce
-        Reduced integration (default) or the full one (see
-        :func:`~mecatrail.simulation.batch.simulate_batch`).
+    hitch_angles
+        The hitch angles, whose largest ``|angle|`` each row reports.
+    kernel_text
+        The generated kernel module, so that a worker whose cache lacks it writes it
+        (:func:`~mecatrail.simulation.kernel.cached_kernel`).
     """
 
-    scenario: Scenario
+    problem: Problem
     samples: int
     ranges: tuple[tuple[str, tuple[float, float]], ...]
     roles: tuple[tuple[str, str], ...]
     seed: int
     t_end: float | None
-    reduce: bool = True
+    hitch_angles: tuple[str, ...] = ()
+    kernel_text: str = field(default="", repr=False, compare=False)
+
+    @property
+    def reduce(self) -> bool:
+        """Reduced integration (default) or the full one (see
+        :func:`~mecatrail.simulation.batch.simulate_batch`)."""
+        return self.problem.reduce
 
     def bounds(self, chunk: int) -> list[tuple[int, int]]:
         """Row ranges ``[a, b)`` of chunks of ``chunk`` rows."""
@@ -134,7 +145,7 @@ class Plan:
 
 
 def plan(
-    source: Source,
+    source: Source | Problem,
     samples: int,
     ranges: Mapping[str, tuple[float, float]],
     *,
@@ -142,19 +153,30 @@ def plan(
     t_end: float | None = None,
     reduce: bool = True,
 ) -> Plan:
-    """Check a sweep before anything is integrated (see :func:`sweep`)."""
+    """Check a sweep before anything is integrated (see :func:`sweep`); ``source`` may be
+    a :class:`~mecatrail.simulation.problem.Problem` (then ``reduce`` must be its own)."""
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise MecatrailError(
             f"samples: {samples!r} must be at least 1", field="samples", value=samples,
             allowed="an integer >= 1",
         )  # fmt: skip
     reduce = bool(check_reduce(reduce, none=False))
-    scenario = as_scenario(source, "sweep")
+    if isinstance(source, Problem):
+        if source.reduce != reduce:
+            raise MecatrailError(
+                f"reduce: {reduce!r} differs from the problem's {source.reduce!r}",
+                field="reduce", value=reduce, allowed=repr(source.reduce),
+            )  # fmt: skip
+        the_problem, kernel = source, source.kernel()
+    else:
+        from mecatrail.model.source import as_scenario
+
+        the_problem, kernel = problem(as_scenario(source, "sweep"), reduce=reduce)
     limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
-    roles = _roles(scenario, list(limits))
+    roles = _roles(kernel, list(limits))
     return Plan(
-        scenario, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end,
-        bool(reduce),
+        the_problem, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end,
+        kernel.hitch_angles, kernel.path.read_text(encoding="utf-8"),
     )  # fmt: skip
 
 
@@ -184,8 +206,10 @@ def run_chunk(
     groups: dict[str, dict[str, np.ndarray]] = {"parameter": {}, "input": {}, "initial": {}}
     for name, values in drawn.items():
         groups[roles[name]][name] = values
+    if the_plan.kernel_text:  # a worker whose cache lacks the kernel writes it first
+        the_plan.problem.kernel(the_plan.kernel_text)
     result = simulate_batch(
-        the_plan.scenario,
+        the_plan.problem,
         b - a,
         parameters=groups["parameter"],
         inputs=groups["input"],
@@ -203,13 +227,13 @@ def run_chunk(
         columns[name + "_0" if roles[name] == "initial" else name] = values
     for name in result.coordinates:
         columns[name] = result.end(name)
-    for hitch in the_plan.scenario.train.hitches:
-        columns[f"max_abs_{hitch.angle}"] = result.abs_max(hitch.angle)
+    for angle in the_plan.hitch_angles:
+        columns[f"max_abs_{angle}"] = result.abs_max(angle)
     return Chunk(a, columns, a + failed, result.status[failed].copy())
 
 
 def sweep(
-    source: Source | Plan,
+    source: Source | Problem | Plan,
     samples: int | None = None,
     ranges: Mapping[str, tuple[float, float]] | None = None,
     *,
