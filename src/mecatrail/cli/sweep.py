@@ -18,9 +18,11 @@ on a Dask cluster. Finished chunks survive an interruption; ``--resume`` goes on
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import signal
 import sys
+from collections.abc import Callable, Iterator
 
 from mecatrail.cli.common import add_source, load_problem
 from mecatrail.core.errors import MecatrailError
@@ -89,6 +91,18 @@ def parse_vary(item: str) -> tuple[str, float, float]:
     return name, low, high
 
 
+@contextlib.contextmanager
+def _progress(total: int) -> Iterator[Callable[[int], None] | None]:
+    """A tqdm bar's ``update`` on a terminal; ``None`` (no bar, tqdm not imported) else."""
+    if not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    with tqdm(total=total, file=sys.stderr, unit="traj", delay=1.5) as bar:
+        yield bar.update
+
+
 def _terminate(signum: int, frame: object) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
@@ -96,8 +110,6 @@ def _terminate(signum: int, frame: object) -> None:
 def handler(args: argparse.Namespace) -> int:
     """Run the sweep (:mod:`mecatrail.simulation.sweep`, :mod:`mecatrail.io.dataset`) and
     write the table; exit status 130 when interrupted (the finished chunks are kept)."""
-    from tqdm import tqdm
-
     if args.samples < 1:
         raise MecatrailError(f"--samples: {args.samples} must be at least 1")
     if args.chunk < 1:
@@ -113,20 +125,17 @@ def handler(args: argparse.Namespace) -> int:
         raise MecatrailError("--resume and --dask need --output (a .csv file or DIR.parquet)")
     the_plan = plan(the_problem, args.samples, ranges, seed=args.seed, t_end=args.t_end)
     signal.signal(signal.SIGTERM, _terminate)
-    with tqdm(
-        total=args.samples, file=sys.stderr, unit="traj", delay=1.5,
-        disable=not sys.stderr.isatty(),
-    ) as bar:  # fmt: skip
+    with _progress(args.samples) as update:
         try:
             if args.output is None:
                 sys.stdout.flush()
                 out = getattr(sys.stdout, "buffer", sys.stdout)  # bytes where it can
-                written = write_csv_sweep(the_plan, out, chunk=args.chunk, progress=bar.update)
+                written = write_csv_sweep(the_plan, out, chunk=args.chunk, progress=update)
                 out.flush()
             else:
                 written = write_sweep(
                     the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,
-                    progress=bar.update,
+                    progress=update,
                 )  # fmt: skip
         except Interrupted as stop:
             print(f"mecatrail sweep: {stop}", file=sys.stderr)

@@ -21,7 +21,6 @@ the train's structure and parameters); a different one is refused.
 from __future__ import annotations
 
 import json
-import logging
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -159,6 +158,8 @@ def _run_on_dask(
         ) from None
     cluster = None
     if address == "local":
+        import logging
+
         cluster = LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
             dashboard_address=None, silence_logs=logging.ERROR,
