@@ -107,6 +107,33 @@ def test_singular_crossing_names_the_factor() -> None:
     assert abs(float(info.value.value) - 2 * (math.pi / 2 - 1e-4)) < 1e-6  # type: ignore[arg-type]
 
 
+def test_compiled_singular_crossing_names_the_factor() -> None:
+    """The same crossing on the compiled backend: it stops by step-size failure, and the
+    message names the factor the last accepted state is near, with that state."""
+    with pytest.raises(MecatrailError) as info:
+        mt.simulate(
+            "differential-trailer",
+            {"x_C_dot": 0.1, "psi_dot": 0.5},
+            initial={"psi": 0.0, "alpha": 0.0},
+            t_end=5.0,
+            backend="compiled",
+        )
+    message = str(info.value)
+    assert "step size too small" in message
+    assert "near the singular configuration cos(psi) = 0" in message
+    assert "psi=1.5708" in message and info.value.field == "state"
+
+
+def test_compiled_failure_far_from_singular_names_no_factor() -> None:
+    """A failure away from every singular configuration (a tolerance below round-off)
+    names none."""
+    with pytest.raises(MecatrailError) as info:
+        mt.simulate("four-mecanum-trailer", backend="compiled", rtol=1e-14, atol=1e-300,
+                    t_end=1e6)  # fmt: skip
+    assert "step size too small" in str(info.value) and "alpha=1.5708" in str(info.value)
+    assert "singular configuration" not in str(info.value)
+
+
 def test_old_import_paths() -> None:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -298,14 +298,28 @@ def _compiled(
     kernel = load_kernel(request.train, request.independent, reduce=reduce)
     order = [request.numeric.coordinates.index(n) for n in kernel.coordinates]
     p = np.array([request.train.parameter_values[n] for n in kernel.parameters])
-    _, q_out, _, info = run_rows(
+    q_end, q_out, _, info = run_rows(
         kernel, request.q0[order][None, :], p[None, :], u[None, :], float(request.times[-1]),
         request.times, rtol=rtol, atol=atol, guard=kernel.guard, max_steps=100_000,
     )  # fmt: skip
-    if info[0, 0] != 0:
-        raise MecatrailError(
-            f"simulate: the compiled integrator stopped: {status_message(int(info[0, 0]))}"
-        )
     back = [kernel.coordinates.index(n) for n in request.numeric.coordinates]
+    if info[0, 0] != 0:  # q_end: the state of the last accepted step
+        q_fail = q_end[0][back]
+        near = closest(request.kinematics, q_fail) if np.all(np.isfinite(q_fail)) else None
+        hint = (
+            f"; it is near the singular configuration {near[0]} (relative size {near[1]:.2g}), "
+            f"where G is undefined for the independent velocities "
+            f"{', '.join(request.independent)}"
+            if near is not None and near[1] < 10 * NEAR
+            else ""
+        )
+        raise MecatrailError(
+            f"simulate: the compiled integrator stopped after {int(info[0, 1])} steps: "
+            f"{status_message(int(info[0, 0]))}; state: "
+            f"{_describe(request.numeric.coordinates, q_fail)}{hint}",
+            field="state",
+            value=int(info[0, 0]),
+            allowed="a motion that stays off the singular configurations",
+        )
     steps = {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
     return q_out[0][:, back], steps
