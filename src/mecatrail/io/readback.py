@@ -48,10 +48,7 @@ from mecatrail.io.tablemeta import Meta, read_meta, read_reference
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source
 from mecatrail.simulation.dynamic import DynamicTrajectory
-from mecatrail.simulation.trajectory import Trajectory
-
-#: Extra columns read as the reference path (those ``mecatrail follow`` writes).
-REFERENCE_COLUMNS = ("x_ref", "y_ref")
+from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
 
 
 @dataclass(frozen=True)

@@ -35,10 +35,7 @@ from mecatrail.motion.plan import (
 from mecatrail.motion.reference import Reference
 from mecatrail.motion.tracking import Tracker, track
 from mecatrail.simulation.times import sample_times
-from mecatrail.simulation.trajectory import Trajectory
-
-#: Extra columns of a follow table, after the rates.
-REFERENCE_COLUMNS = ("x_ref", "y_ref")
+from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
 
 
 def _path(

@@ -13,6 +13,10 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 
+#: Extra columns of a table ``mecatrail follow`` writes, after the rates: the reference path
+#: (read back as such by :mod:`mecatrail.io.readback`).
+REFERENCE_COLUMNS = ("x_ref", "y_ref")
+
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
