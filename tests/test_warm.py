@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import pickle
 import subprocess
@@ -29,6 +30,7 @@ from mecatrail.analysis.singular import singularities
 from mecatrail.core import cache
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
+from mecatrail.io import trainfile
 from mecatrail.model.presets import preset
 from mecatrail.simulation import kernel as kernel_module
 from mecatrail.simulation import problem as problem_module
@@ -46,6 +48,13 @@ REPORT = (
 )
 
 
+@pytest.fixture(scope="module")
+def private_cache(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
+    """An environment with a cache of its own, empty at first: the first sweep of each
+    source is really cold."""
+    return dict(os.environ, MECATRAIL_CACHE_DIR=str(tmp_path_factory.mktemp("cache")))
+
+
 def _sweep(source: str, output: Path, env: dict[str, str]) -> str:
     """Run ``mecatrail sweep`` in a fresh process; the heavy modules it imported."""
     command = [sys.executable, "-c", REPORT, "sweep", source, "--samples", "300",
@@ -57,30 +66,33 @@ def _sweep(source: str, output: Path, env: dict[str, str]) -> str:
 
 
 @pytest.mark.parametrize("source", ["four-mecanum-trailer", "examples/omni-cart.toml"])
-def test_a_warm_sweep_skips_sympy_and_writes_the_same_bytes(tmp_path: Path, source: str) -> None:
-    env = dict(os.environ)
+def test_a_warm_sweep_skips_sympy_and_writes_the_same_bytes(
+    tmp_path: Path, source: str, private_cache: dict[str, str]
+) -> None:
     if source.endswith(".toml"):
         copy = tmp_path / "train.toml"
         copy.write_bytes((ROOT / source).read_bytes())
         source = str(copy)
-    _sweep(source, tmp_path / "first.csv", env)  # fills the index (and the kernel cache)
-    imported = _sweep(source, tmp_path / "second.csv", env)
-    assert imported == "", f"a warm sweep imported {imported}"
+    cold = _sweep(source, tmp_path / "first.csv", private_cache)
+    assert "sympy" in cold, "the first sweep in an empty cache must derive the train"
+    warm = _sweep(source, tmp_path / "second.csv", private_cache)
+    assert warm == "", f"a warm sweep imported {warm}"
     assert (tmp_path / "first.csv").read_bytes() == (tmp_path / "second.csv").read_bytes()
 
 
-def test_another_train_file_is_another_problem(tmp_path: Path) -> None:
+def test_another_train_file_is_another_problem(
+    tmp_path: Path, private_cache: dict[str, str]
+) -> None:
     """Same path, new bytes (a parameter changed): the warm path must not reuse the old
     problem; the table follows the file."""
-    env = dict(os.environ)
     path = tmp_path / "train.toml"
     text = (ROOT / "examples" / "omni-cart.toml").read_text()
     path.write_text(text)
-    _sweep(str(path), tmp_path / "a.csv", env)
+    _sweep(str(path), tmp_path / "a.csv", private_cache)
     old = "[parameters.b_C]\nvalue = 0.3\n"
     assert old in text, "omni-cart.toml has b_C = 0.3"
     path.write_text(text.replace(old, "[parameters.b_C]\nvalue = 0.45\n"))
-    _sweep(str(path), tmp_path / "b.csv", env)
+    _sweep(str(path), tmp_path / "b.csv", private_cache)
     a = np.genfromtxt(tmp_path / "a.csv", delimiter=",", names=True)
     b = np.genfromtxt(tmp_path / "b.csv", delimiter=",", names=True)
     assert np.array_equal(a["b_S"], b["b_S"])  # the same draws ...
@@ -102,6 +114,45 @@ def test_a_problem_integrates_as_its_scenario() -> None:
         simulate_batch(found, independent=["x_C_dot", "y_C_dot", "psi_dot"])
 
 
+@pytest.mark.parametrize("option", ["reduce", "lift"])
+def test_a_problem_keeps_its_own_options(option: str) -> None:
+    """A problem of the full or the unlifted kernel runs as such by default, in a batch and
+    in a sweep, and gives the scenario's numbers."""
+    found, _ = problem(SCENARIO, **{option: False})  # type: ignore[arg-type]
+    a = simulate_batch(SCENARIO, 5, t_end=2.0, **{option: False})  # type: ignore[arg-type]
+    b = simulate_batch(found, 5, t_end=2.0)
+    assert np.array_equal(a.q_end, b.q_end)
+    the_plan = plan(found, 10, {"b_S": (0.1, 0.2)}, t_end=2.0)
+    assert the_plan.reduce is found.reduce
+    assert run_chunk(the_plan, 0, 10).failed.size == 0
+
+
+def test_a_sweep_is_described_for_resuming_as_before() -> None:
+    """``describe`` -- what a resumed sweep must match -- is the same for a problem found
+    cold and recalled warm, and the same strings as before problems existed."""
+    from mecatrail.io.progress import describe
+
+    cold, _ = problem(SCENARIO)
+    warm = Problem.from_json(cold.as_json())
+    train = SCENARIO.train
+    for found in (cold, warm):
+        spec = describe(plan(found, 10, {"b_S": (0.1, 0.2)}), 5)
+        assert spec["train"] == repr((train.bodies, train.hitches, train.parameters))
+        assert spec["scenario"] == repr(SCENARIO)
+
+
+def test_a_parameter_named_like_the_checks_argument() -> None:
+    """Parameters are unpacked in the generated checks: no name may clash with its
+    argument (a parameter called ``P``)."""
+    text = (ROOT / "examples" / "four-mecanum.toml").read_text().replace("delta", "P")
+    scenario = trainfile.loads(text)
+    assert "P" in scenario.train.parameter_values
+    result = simulate_batch(scenario, 3, parameters={"P": [0.5, 0.6, 0.7]}, t_end=1.0)
+    assert result.ok.all()
+    with pytest.raises(MecatrailError, match="roller_angle"):
+        simulate_batch(scenario, 1, parameters={"P": 2.0}, t_end=1.0)
+
+
 @pytest.fixture
 def sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):  # type: ignore[no-untyped-def]
     """A copy of the package's source that the cache hashes instead of the real one."""
@@ -115,23 +166,27 @@ def sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):  # type: ignore[no
     cache.source_digest.cache_clear()
 
 
-def test_the_index_cannot_go_stale(sources: Path) -> None:
-    found, _ = problem(SCENARIO)
+def test_the_index_cannot_go_stale(sources: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(sources.parent / "cache"))
+    found, _ = problem(SCENARIO)  # its kernel stays loaded in this process
     remember("preset:test-index", found)
     assert recall("preset:test-index") == found
     assert recall("preset:another") is None
     # any source change -- here a preset's module, which no kernel depends on -- gives a new key
     path = sources / "model" / "presets.py"
     path.write_text(path.read_text() + "\n# changed\n")
-    cache.source_digest.cache_clear()
+    cache.source_stamp.cache_clear()
     assert recall("preset:test-index") is None
 
 
-def test_a_damaged_entry_or_a_removed_kernel_is_a_miss(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_a_damaged_entry_or_a_removed_kernel_is_a_miss(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
     found, _ = problem(SCENARIO)
-    index = problem_module._index_key("preset:damaged")
     remember("preset:damaged", found)
-    entry = cache.artefact_path("problems", index, ".json")
+    entry = cache.artefact_path("problems", problem_module._index_key("preset:damaged"), ".json")
+    assert entry.exists()
     entry.write_text('{"key": 1')
     assert recall("preset:damaged") is None
     gone = Problem("0" * 24, "x", (), (), (), 1.0)
@@ -140,6 +195,11 @@ def test_a_damaged_entry_or_a_removed_kernel_is_a_miss(tmp_path: Path, monkeypat
     with pytest.raises(MecatrailError, match="not in the cache") as error:
         gone.kernel()
     assert error.value.field == "kernel"
+    bad = Problem("../../etc", "x", (), (), (), 1.0)
+    remember("preset:bad", bad)
+    assert recall("preset:bad") is None
+    with pytest.raises(MecatrailError, match="not a cache key"):
+        bad.kernel()
 
 
 def test_a_worker_with_an_empty_cache_writes_the_kernel_it_is_sent(
@@ -155,7 +215,13 @@ def test_a_worker_with_an_empty_cache_writes_the_kernel_it_is_sent(
     for name, values in here.columns.items():
         assert np.array_equal(values, there.columns[name]), name
     with pytest.raises(MecatrailError, match="not a generated"):
-        kernel_module.cached_kernel("1" * 24, "print('hello')\n")
+        kernel_module.cached_kernel("1" * 24, "print('hello')\n", the_plan.kernel_sources)
+    # a kernel generated by another mecatrail is refused, not run against this integrator
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path / "other"))
+    monkeypatch.setattr(kernel_module, "_LOADED", {})
+    with pytest.raises(MecatrailError, match="another mecatrail") as error:
+        run_chunk(dataclasses.replace(shipped, kernel_sources="0" * 64), 0, 40)
+    assert error.value.field == "kernel"
 
 
 @pytest.mark.parametrize("name", ["four-mecanum-trailer", "two-mecanum-trailer"])
@@ -174,6 +240,11 @@ def test_the_generated_checks_agree_with_sympy(name: str) -> None:
     P = values[:, [names.index(n) for n in kern.parameters]]
     got = compile_checks(kern.checks)(P)
     symbols = [symbol(n) for n in kern.parameters]
+    angles = [w.roller_angle for w in scenario.train.wheels if not w.roller_angle.is_number]
+    assert [text for _, text in kern.roller_angles] == [str(a) for a in angles]
+    for j, angle in enumerate(angles):
+        want = np.broadcast_to(sp.lambdify(symbols, angle, modules=[np])(*P.T), (50,))
+        np.testing.assert_array_equal(np.broadcast_to(got[2 * len(factors) + j], (50,)), want)
     for k, f in enumerate(factors):
         want = np.broadcast_to(sp.lambdify(symbols, f, modules=[np])(*P.T), (50,))
         want_scale = np.broadcast_to(sp.lambdify(symbols, scale(f), modules=[np])(*P.T), (50,))
@@ -186,20 +257,75 @@ def test_the_generated_checks_agree_with_sympy(name: str) -> None:
     assert len(got) == 2 * len(factors) + len(kern.roller_angles)
 
 
-def test_numba_started_without_the_blas_probe_still_compiles_dot() -> None:
+def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path) -> None:
+    """After :func:`start_numba` the target is initialised (numba's NumPy implementations
+    loaded) without ``scipy.linalg``; then ``np.dot`` compiles and imports SciPy's BLAS,
+    ``np.correlate`` takes the BLAS path as it would have, a numba extension registered by
+    an entry point was loaded with SciPy available, and another thread may import
+    ``scipy.linalg`` meanwhile (the refusal is this thread's only)."""
+    dist = tmp_path / "fakeext-0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: fakeext\nVersion: 0\n")
+    (dist / "entry_points.txt").write_text("[numba_extensions]\ninit = fakeext:init\n")
+    (tmp_path / "fakeext.py").write_text(
+        "LOADED = []\ndef init():\n    import scipy.linalg\n    LOADED.append(True)\n"
+    )
     code = (
         "import sys, numpy as np\n"
         "from mecatrail.simulation.startup import start_numba\n"
         "start_numba()\n"
-        "assert 'scipy.linalg' not in sys.modules, 'the probe ran'\n"
+        "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
+        "import fakeext\n"
+        "assert fakeext.LOADED == [True], 'the extension was not loaded'\n"
+        "from numba.np import arraymath\n"
+        "assert arraymath._HAVE_BLAS\n"
         "from numba import njit\n"
         "f = njit(lambda a, b: np.dot(a, b))\n"
         "a = np.arange(6.0).reshape(2, 3)\n"
         "assert np.array_equal(f(a, a.T), a @ a.T)\n"
+        "assert 'scipy.linalg' in sys.modules\n"
         "g = njit(lambda a, b: np.correlate(a, b))\n"
-        "assert np.allclose(g(np.arange(5.0), np.ones(3)), np.correlate(np.arange(5.0), np.ones(3)))\n"  # noqa: E501
+        "x = np.arange(5.0)\n"
+        "assert np.allclose(g(x, np.ones(3)), np.correlate(x, np.ones(3)))\n"
+        "print('ok')\n"
+    )
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "ok"
+
+
+def test_the_refusal_is_one_threads() -> None:
+    """While one thread is refused ``scipy.linalg``, another imports it."""
+    code = (
+        "import sys, threading\n"
+        "from mecatrail.simulation.startup import _Refuse\n"
+        "finder = _Refuse(threading.get_ident())\n"
+        "sys.meta_path.insert(0, finder)\n"
+        "try:\n"
+        "    import scipy.linalg\n"
+        "    raise SystemExit('not refused')\n"
+        "except ImportError:\n"
+        "    pass\n"
+        "seen = []\n"
+        "t = threading.Thread(target=lambda: seen.append(__import__('scipy.linalg')))\n"
+        "t.start(); t.join()\n"
+        "assert seen and 'scipy.linalg' in sys.modules\n"
         "print('ok')\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "ok"
+
+
+def test_a_command_typed_with_an_underscore_lists_every_command(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from mecatrail.cli import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(["bench_derivation"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "'bench-derivation'" in err and "'analyze'" in err and "'sweep'" in err

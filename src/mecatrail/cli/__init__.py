@@ -48,10 +48,11 @@ def build_parser(only: str | None = None) -> OneLineParser:
 
 
 def _command(argv: Sequence[str]) -> str | None:
-    """The module of the subcommand ``argv`` names first, if it names one."""
-    first = argv[0] if argv else ""
-    name = first.replace("-", "_")
-    return name if name in COMMANDS and not first.startswith("-") else None
+    """The module of the subcommand ``argv`` names first, if it names one as registered
+    (``bench-derivation``, not ``bench_derivation``: anything else gets the full parser and
+    its list of commands)."""
+    names = {name.replace("_", "-"): name for name in COMMANDS}
+    return names.get(argv[0]) if argv else None
 
 
 def main(argv: Sequence[str] | None = None) -> int:

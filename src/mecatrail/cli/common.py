@@ -60,26 +60,26 @@ def load_source(source: str) -> Scenario:
 
 def load_problem(source: str) -> Problem:
     """The compiled path's problem (:class:`~mecatrail.simulation.problem.Problem`) of a
-    preset name or a train file path: recalled from the cache without SymPy when the same
-    preset or the same file bytes were run before, else built from the scenario (checked as
-    :func:`load_source` checks it) and remembered."""
+    preset name or a train file path: recalled from the cache without building the train
+    (no SymPy) when the same preset or the same file bytes were run before, else built from
+    the scenario (checked as :func:`load_source` checks it) and remembered. A train file is
+    read once: the bytes hashed are the bytes parsed."""
+    from mecatrail.io.textfile import read_text
     from mecatrail.simulation.problem import problem, recall, remember
 
     path = _train_file(source)
-    if path is not None:
-        try:
-            identity = "file:" + hashlib.sha256(path.read_bytes()).hexdigest()
-        except OSError as exc:
-            raise MecatrailError(
-                f"train file: {source!r} cannot be read ({exc.strerror})"
-            ) from None
-    elif source in PRESET_NAMES:
-        identity = "preset:" + source
-    else:
-        identity = ""  # an unknown preset: load_source says so
-    found = recall(identity) if identity else None
+    if path is None:
+        found = recall("preset:" + source) if source in PRESET_NAMES else None
+        if found is None:
+            found, _ = problem(load_source(source))  # an unknown name: load_source says so
+            remember("preset:" + source, found)
+        return found
+    text = read_text(path)
+    identity = "file:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+    found = recall(identity)
     if found is None:
-        found, _ = problem(load_source(source))
+        trainfile = importlib.import_module("mecatrail.io.trainfile")
+        found, _ = problem(trainfile.loads(text, source=str(path)))
         remember(identity, found)
     return found
 

@@ -74,6 +74,21 @@ def source_digest(sources: tuple[str, ...]) -> str:
     return digest.hexdigest()
 
 
+@lru_cache(maxsize=16)
+def source_stamp(sources: tuple[str, ...]) -> str:
+    """SHA-256 over the versions of SymPy, NumPy, numba and each of ``sources``'s files' path,
+    size and modification time (ns): what Python's own bytecode cache checks, at a tenth of
+    the cost of :func:`source_digest` (no file is read). An edit changes the stamp; so does a
+    touch that changes nothing (a rebuild, never a stale artefact). Memoized per process."""
+    digest = hashlib.sha256()
+    for package in ("sympy", "numpy", "numba"):
+        digest.update(f"{package}={_version(package)};".encode())
+    for path in source_files(sources):
+        stat = path.stat()
+        digest.update(f"{path.relative_to(_ROOT)}:{stat.st_size}:{stat.st_mtime_ns};".encode())
+    return digest.hexdigest()
+
+
 def digest_key(content: dict[str, object], sources: tuple[str, ...], kind: str) -> str:
     """The cache key of artefact ``kind`` that depends on ``content`` (e.g. a train's
     structure, :func:`mecatrail.numeric.cache.train_structure`) and is produced by

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,8 +42,8 @@ def describe(the_plan: Plan, chunk: int) -> dict[str, Any]:
         "seed": the_plan.seed,
         "t_end": the_plan.t_end,
         "chunk": chunk,
-        "train": problem.key,
-        "scenario": json.loads(problem.as_json()),
+        "train": problem.train_text,
+        "scenario": problem.scenario_text,
     }
 
 

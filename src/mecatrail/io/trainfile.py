@@ -53,6 +53,7 @@ from pathlib import Path
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.lines import key_lines
 from mecatrail.io.reader import FORMAT, Reader
+from mecatrail.io.textfile import read_text
 from mecatrail.io.writer import document, dumps, write
 from mecatrail.model.scenario import Scenario
 
@@ -70,14 +71,7 @@ def read(path: str | Path) -> Scenario:
         If the file cannot be read, is not valid TOML (the message gives the line and
         column), or describes no valid train (the message gives the line and the field).
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MecatrailError(f"train file: {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MecatrailError(f"train file {str(path)!r}: cannot read it: {exc}") from None
-    return loads(text, source=str(path))
+    return loads(read_text(path), source=str(path))
 
 
 def loads(text: str, *, source: str = "train file") -> Scenario:

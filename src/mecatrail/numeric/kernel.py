@@ -447,8 +447,8 @@ _KERN_CALL = re.compile(r"\bkern\.")
 def checks_source(
     parameters: Sequence[sp.Symbol], factors: Sequence[sp.Expr], angles: Sequence[sp.Expr]
 ) -> str:
-    """Source of ``def checks(P)``, the per-row values a batch checks its parameter rows
-    with, as NumPy arrays over the rows of ``P`` (``(N, len(parameters))``, column ``k``
+    """Source of ``def checks(_P)``, the per-row values a batch checks its parameter rows
+    with, as NumPy arrays over the rows of ``_P`` (``(N, len(parameters))``, column ``k``
     parameter ``k``): the ``factors`` (the parameter factors of :math:`G`'s denominators and
     their scales), then the roller ``angles`` that depend on parameters, in order.
 
@@ -457,8 +457,8 @@ def checks_source(
     batch checks its rows without SymPy. An expression free of parameters gives a number.
     """
     exprs = [*factors, *angles]
-    lines = ["def checks(P):"]
-    lines += [f"    {s} = P[:, {k}]" for k, s in enumerate(parameters) if s in free(exprs)]
+    lines = ["def checks(_P):"]  # no parameter name starts with "_"
+    lines += [f"    {s} = _P[:, {k}]" for k, s in enumerate(parameters) if s in free(exprs)]
     body, printed = cse_lines(exprs, "_x")
     lines += [*body, f"    return [{', '.join(printed)}]"]
     return "\n".join(lines) + "\n"

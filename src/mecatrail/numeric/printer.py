@@ -17,11 +17,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-#: ``math`` names the generated source may use.
-MATH_NAMES = (
-    "acos", "asin", "atan", "atan2", "cos", "cosh", "exp", "log", "sin", "sinh", "sqrt", "tan",
-    "tanh", "pi", "e",
-)  # fmt: skip
+from mecatrail.core.mathnames import MATH_NAMES
 
 #: The namespace generated source runs in as plain Python.
 NAMESPACE: dict[str, Any] = {name: getattr(math, name) for name in MATH_NAMES} | {

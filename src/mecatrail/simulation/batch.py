@@ -224,9 +224,9 @@ def simulate_batch(
     max_steps: int = 100_000,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
-    reduce: bool = True,
+    reduce: bool | None = None,
     inline: bool | None = None,
-    lift: bool = True,
+    lift: bool | None = None,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -257,7 +257,8 @@ def simulate_batch(
         Called with the number of trajectories each finished chunk held.
     reduce
         Integrate only the coordinates the holonomic integrals leave free and recover the
-        rest (:mod:`mecatrail.analysis.reduction`; default); ``False``: the full integration.
+        rest (:mod:`mecatrail.analysis.reduction`; ``None``: a problem's own, else this);
+        ``False``: the full integration.
     inline
         ``True``: the train's inlined integrator (compiled per train, fastest per step);
         ``False``: the generic one (compiled once per installation; a new train starts in
@@ -265,7 +266,8 @@ def simulate_batch(
         batches (:func:`~mecatrail.simulation.kernel.choose_inline`). Same numbers either way.
     lift
         Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
-        :mod:`mecatrail.numeric.kernel`; default); ``False``: evaluate them per stage.
+        :mod:`mecatrail.numeric.kernel`; ``None``: a problem's own, else this); ``False``:
+        evaluate them per stage.
 
     Raises
     ------
@@ -273,9 +275,9 @@ def simulate_batch(
         For an unknown name, a value that is not finite, a length that is not positive,
         arrays of unequal lengths, or a trailer position given as initial value.
     """
-    reduce = bool(check_reduce(reduce, none=False))
-    lift = bool(check_reduce(lift, none=False, field="lift"))
-    the_problem, kernel = _problem(source, independent, reduce, lift)
+    the_problem, kernel = _problem(
+        source, independent, check_reduce(reduce), check_reduce(lift, field="lift")
+    )
     end = check_end(the_problem.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
     size = _size(n, parameters, inputs, initial)
@@ -325,14 +327,16 @@ def simulate_batch(
 def _problem(
     source: Scenario | Train | str | Problem,
     independent: Sequence[str] | None,
-    reduce: bool,
-    lift: bool,
+    reduce: bool | None,
+    lift: bool | None,
 ) -> tuple[Problem, FastKernel]:
-    """The problem and kernel of ``source`` (a :class:`Problem` must match the options)."""
+    """The problem and kernel of ``source`` (a :class:`Problem`: the options given must be
+    its own; ``None``: its own, or ``True`` for other sources)."""
     if not isinstance(source, Problem):
         from mecatrail.model.source import as_scenario
 
-        return problem(as_scenario(source, "simulate_batch"), independent, reduce=reduce, lift=lift)
+        scenario = as_scenario(source, "simulate_batch")
+        return problem(scenario, independent, reduce=reduce is not False, lift=lift is not False)
     kernel = source.kernel()
     for field, given, fixed in (
         ("independent", None if independent is None else tuple(independent), kernel.independent),

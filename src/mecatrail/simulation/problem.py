@@ -6,22 +6,24 @@ inputs, initial values, end time. :func:`problem` makes that from a scenario (de
 compiling the kernel on first use); :func:`remember` stores it under the identity of where
 the scenario came from (a preset's name, a train file's bytes) and :func:`recall` finds it
 again, so that a later process runs a sweep of the same source without SymPy and without
-the model layer: about 0.3 s less per command (issue 14).
+building the train (no ``model.geometry``): about 0.3 s less per command (issue 14).
 
-The index key covers the identity and the bytes of every source file of the package with
-the versions of SymPy, NumPy and numba (:func:`~mecatrail.core.cache.source_digest`): a
-change of a preset, the train-file reader or anything that produced the kernel gives a new
-key, never a stale problem.
+The index key covers the identity and every source file of the package (path, size and
+modification time, as Python's bytecode cache checks them) with the versions of SymPy,
+NumPy and numba (:func:`~mecatrail.core.cache.source_stamp`): a change of a preset, the
+train-file reader or anything that produced the kernel gives a new key, never a stale
+problem.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from mecatrail.core.cache import artefact_path, digest_key, write_atomic
+from mecatrail.core.cache import artefact_path, source_stamp, write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.simulation.kernel import FastKernel, cached_kernel, load_kernel, train_key
 
@@ -50,6 +52,10 @@ class Problem:
         The scenario's end time [s].
     reduce, lift
         Which kernel (see :func:`~mecatrail.simulation.batch.simulate_batch`).
+    train_text, scenario_text
+        ``repr`` of the train's bodies, hitches and parameters, and of the scenario: what
+        identifies a sweep on disk for resuming (:func:`mecatrail.io.progress.describe`),
+        the same however the problem was found.
     """
 
     key: str
@@ -60,11 +66,14 @@ class Problem:
     t_end: float
     reduce: bool = True
     lift: bool = True
+    train_text: str = ""
+    scenario_text: str = ""
 
-    def kernel(self, text: str | None = None) -> FastKernel:
-        """The compiled kernel, from the cache directory (``text``: the generated module, for
-        a cache that lacks it, see :func:`~mecatrail.simulation.kernel.cached_kernel`)."""
-        kernel = cached_kernel(self.key, text)
+    def kernel(self, text: str | None = None, sources: str = "") -> FastKernel:
+        """The compiled kernel, from the cache directory (``text``, ``sources``: the generated
+        module and what generated it, for a cache that lacks it, see
+        :func:`~mecatrail.simulation.kernel.cached_kernel`)."""
+        kernel = cached_kernel(self.key, text, sources)
         if kernel is None:
             raise MecatrailError(
                 f"kernel {self.key} of train {self.name!r} is not in the cache "
@@ -81,7 +90,8 @@ class Problem:
             {
                 "key": self.key, "name": self.name, "parameters": self.parameters,
                 "inputs": self.inputs, "initial": self.initial, "t_end": self.t_end,
-                "reduce": self.reduce, "lift": self.lift,
+                "reduce": self.reduce, "lift": self.lift, "train_text": self.train_text,
+                "scenario_text": self.scenario_text,
             }
         )  # fmt: skip
 
@@ -96,6 +106,7 @@ class Problem:
         return cls(
             str(data["key"]), str(data["name"]), pairs("parameters"), pairs("inputs"),
             pairs("initial"), float(data["t_end"]), bool(data["reduce"]), bool(data["lift"]),
+            str(data["train_text"]), str(data["scenario_text"]),
         )  # fmt: skip
 
 
@@ -122,12 +133,15 @@ def problem(
         t_end=scenario.t_end,
         reduce=reduce,
         lift=lift,
+        train_text=repr((train.bodies, train.hitches, train.parameters)),
+        scenario_text=repr(scenario),
     )
     return found, kernel
 
 
 def _index_key(identity: str) -> str:
-    return digest_key({"source": identity}, _EVERYTHING, _KIND)
+    full = {"kind": _KIND, "source": identity, "stamp": source_stamp(_EVERYTHING)}
+    return hashlib.sha256(json.dumps(full, sort_keys=True).encode()).hexdigest()[:24]
 
 
 def remember(identity: str, found: Problem) -> None:
@@ -145,6 +159,7 @@ def recall(identity: str) -> Problem | None:
     path = artefact_path(_KIND, _index_key(identity), ".json")
     try:
         found = Problem.from_json(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, KeyError, TypeError):
+        kernel = cached_kernel(found.key)
+    except (OSError, ValueError, KeyError, TypeError, MecatrailError):
         return None
-    return found if cached_kernel(found.key) is not None else None
+    return found if kernel is not None else None

@@ -16,14 +16,13 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.core.mathnames import MATH_NAMES, NUMPY_SPELLING
 
-#: NumPy's functions under the names the code printer uses (``math``'s).
+#: NumPy's functions under the names the code printer uses (``math``'s, and those of its
+#: plain-Python namespace, :data:`mecatrail.numeric.printer.NAMESPACE`).
 NUMPY_NAMES: dict[str, Any] = {
-    "acos": np.arccos, "asin": np.arcsin, "atan": np.arctan, "atan2": np.arctan2,
-    "cos": np.cos, "cosh": np.cosh, "exp": np.exp, "log": np.log, "sin": np.sin,
-    "sinh": np.sinh, "sqrt": np.sqrt, "tan": np.tan, "tanh": np.tanh, "pi": np.pi,
-    "e": np.e, "E": np.e, "Abs": np.abs, "abs": np.abs,
-}  # fmt: skip
+    name: getattr(np, NUMPY_SPELLING.get(name, name)) for name in MATH_NAMES
+} | {"Abs": np.abs, "abs": np.abs, "E": np.e}
 
 #: A parameter factor vanishes when ``|f(p)| <= _VANISH_TOL * s(p)`` (as
 #: :func:`~mecatrail.analysis.factors.parameter_value`).
@@ -56,7 +55,7 @@ def check_rows(
         if name in lengths and not (values[:, j] > 0).all():
             i = int(np.argmin(values[:, j] > 0))
             raise MecatrailError(
-                f"parameter {name}: length {values[i, j]!r} m (row {i}) must be positive",
+                f"parameter {name}: length {float(values[i, j])!r} m (row {i}) must be positive",
                 field=f"parameters.{name}",
                 value=float(values[i, j]),
                 allowed="a positive length [m]",

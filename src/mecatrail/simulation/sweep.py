@@ -30,7 +30,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.simulation.batch import simulate_batch
 from mecatrail.simulation.flags import check_reduce
-from mecatrail.simulation.kernel import INLINE_ROWS, FastKernel
+from mecatrail.simulation.kernel import INLINE_ROWS, FastKernel, kernel_sources
 from mecatrail.simulation.problem import Problem, problem
 
 if TYPE_CHECKING:
@@ -119,8 +119,9 @@ class Plan:
         The seed of the draws; the end time (``None``: the scenario's).
     hitch_angles
         The hitch angles, whose largest ``|angle|`` each row reports.
-    kernel_text
-        The generated kernel module, so that a worker whose cache lacks it writes it
+    kernel_text, kernel_sources
+        The generated kernel module and the digest of what generated it, so that a worker
+        whose cache lacks it writes it, if it runs the same mecatrail
         (:func:`~mecatrail.simulation.kernel.cached_kernel`).
     """
 
@@ -130,8 +131,9 @@ class Plan:
     roles: tuple[tuple[str, str], ...]
     seed: int
     t_end: float | None
-    hitch_angles: tuple[str, ...] = ()
-    kernel_text: str = field(default="", repr=False, compare=False)
+    hitch_angles: tuple[str, ...]
+    kernel_text: str = field(repr=False, compare=False)
+    kernel_sources: str = field(repr=False, compare=False)
 
     @property
     def reduce(self) -> bool:
@@ -151,18 +153,19 @@ def plan(
     *,
     seed: int = 0,
     t_end: float | None = None,
-    reduce: bool = True,
+    reduce: bool | None = None,
 ) -> Plan:
     """Check a sweep before anything is integrated (see :func:`sweep`); ``source`` may be
-    a :class:`~mecatrail.simulation.problem.Problem` (then ``reduce`` must be its own)."""
+    a :class:`~mecatrail.simulation.problem.Problem` (then ``reduce``, if given, must be its
+    own)."""
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise MecatrailError(
             f"samples: {samples!r} must be at least 1", field="samples", value=samples,
             allowed="an integer >= 1",
         )  # fmt: skip
-    reduce = bool(check_reduce(reduce, none=False))
+    reduce = check_reduce(reduce)
     if isinstance(source, Problem):
-        if source.reduce != reduce:
+        if reduce is not None and source.reduce != reduce:
             raise MecatrailError(
                 f"reduce: {reduce!r} differs from the problem's {source.reduce!r}",
                 field="reduce", value=reduce, allowed=repr(source.reduce),
@@ -171,12 +174,12 @@ def plan(
     else:
         from mecatrail.model.source import as_scenario
 
-        the_problem, kernel = problem(as_scenario(source, "sweep"), reduce=reduce)
+        the_problem, kernel = problem(as_scenario(source, "sweep"), reduce=reduce is not False)
     limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
     roles = _roles(kernel, list(limits))
     return Plan(
         the_problem, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end,
-        kernel.hitch_angles, kernel.path.read_text(encoding="utf-8"),
+        kernel.hitch_angles, kernel.path.read_text(encoding="utf-8"), kernel_sources(),
     )  # fmt: skip
 
 
@@ -206,8 +209,8 @@ def run_chunk(
     groups: dict[str, dict[str, np.ndarray]] = {"parameter": {}, "input": {}, "initial": {}}
     for name, values in drawn.items():
         groups[roles[name]][name] = values
-    if the_plan.kernel_text:  # a worker whose cache lacks the kernel writes it first
-        the_plan.problem.kernel(the_plan.kernel_text)
+    # a worker whose cache lacks the kernel writes it first
+    the_plan.problem.kernel(the_plan.kernel_text, the_plan.kernel_sources)
     result = simulate_batch(
         the_plan.problem,
         b - a,
@@ -217,7 +220,8 @@ def run_chunk(
         t_end=the_plan.t_end,
         progress=progress,
         threads=threads,
-        reduce=the_plan.reduce,
+        reduce=the_plan.problem.reduce,
+        lift=the_plan.problem.lift,
         inline=True if the_plan.samples >= INLINE_ROWS else None,  # chunks are smaller
     )
     failed = np.flatnonzero(~result.ok)
@@ -242,7 +246,7 @@ def sweep(
     chunk: int = CHUNK,
     start: int = 0,
     progress: Callable[[int], None] | None = None,
-    reduce: bool = True,
+    reduce: bool | None = None,
 ) -> Iterator[Chunk]:
     """Integrate ``samples`` trajectories of ``source`` with the values of ``ranges`` drawn
     uniformly, yielding the table in chunks of ``chunk`` rows from row ``start`` on (see the
