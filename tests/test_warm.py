@@ -329,3 +329,17 @@ def test_a_command_typed_with_an_underscore_lists_every_command(
     assert stop.value.code == 2
     err = capsys.readouterr().err
     assert "'bench-derivation'" in err and "'analyze'" in err and "'sweep'" in err
+
+
+def test_a_sweep_to_a_pipe_arrives_whole(tmp_path: Path) -> None:
+    """The CLI freezes the collector at exit (``cli._exit_without_collecting``): nothing
+    written is lost on the way out; CSV on standard output equals the file, byte for byte."""
+    args = ["sweep", "four-mecanum-trailer", "--samples", "700", "--vary", "b_S=0.08:0.16",
+            "--t-end", "1", "--chunk", "300"]  # fmt: skip
+    base = [sys.executable, "-m", "mecatrail.cli", *args]
+    piped = subprocess.run(base, capture_output=True, timeout=600)
+    assert piped.returncode == 0, piped.stderr
+    done = subprocess.run([*base, "--output", str(tmp_path / "s.csv")], timeout=600)
+    assert done.returncode == 0
+    assert piped.stdout == (tmp_path / "s.csv").read_bytes()
+    assert piped.stdout.count(b"\n") == 701

@@ -8,6 +8,8 @@ returns the exit status. Bad input raises :class:`~mecatrail.errors.MecatrailErr
 
 from __future__ import annotations
 
+import atexit
+import gc
 import importlib
 import sys
 from collections.abc import Sequence
@@ -55,8 +57,25 @@ def _command(argv: Sequence[str]) -> str | None:
     return names.get(argv[0]) if argv else None
 
 
+def _exit_without_collecting() -> None:
+    """At exit, move every object out of the collector's reach (:func:`gc.freeze`), so that
+    the interpreter's last garbage collection does not traverse them: numba's type system
+    and compiled code leave enough objects that it takes 0.2-0.4 s after a command has
+    finished (a warm ``sweep`` takes about 1 s in all). Every atexit handler still runs and
+    every object still freed by reference counting is still finalized; Python does not
+    promise to finalize objects that are alive at exit anyway (its data model, ``__del__``)."""
+    global _FREEZE_AT_EXIT
+    if not _FREEZE_AT_EXIT:
+        atexit.register(gc.freeze)
+        _FREEZE_AT_EXIT = True
+
+
+_FREEZE_AT_EXIT = False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 success, 2 bad input)."""
+    _exit_without_collecting()
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(_command(argv))
     args = parser.parse_args(argv)
