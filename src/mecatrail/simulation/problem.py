@@ -21,6 +21,7 @@ import hashlib
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 from mecatrail.core.cache import artefact_path, source_stamp, write_atomic
@@ -120,11 +121,20 @@ def problem(
     """The problem of ``scenario`` with its kernel (derived and compiled on first use), for
     the independent velocities ``independent`` (default: the scenario's drives, else the
     train's default choice)."""
-    train = scenario.train
     if independent is None and scenario.drives:
         independent = scenario.drives
-    kernel = load_kernel(train, independent, reduce=reduce, lift=lift)
-    found = Problem(
+    kernel = load_kernel(scenario.train, independent, reduce=reduce, lift=lift)
+    choice = None if independent is None else tuple(independent)
+    return _problem(scenario, choice, reduce, lift), kernel
+
+
+@lru_cache(maxsize=256)
+def _problem(
+    scenario: Scenario, independent: tuple[str, ...] | None, reduce: bool, lift: bool
+) -> Problem:
+    """:func:`problem` without the kernel, memoized (the texts cost about a millisecond)."""
+    train = scenario.train
+    return Problem(
         key=train_key(train, independent, reduce, lift),
         name=train.name,
         parameters=tuple((p.name, p.value) for p in train.parameters),
@@ -136,7 +146,6 @@ def problem(
         train_text=repr((train.bodies, train.hitches, train.parameters)),
         scenario_text=repr(scenario),
     )
-    return found, kernel
 
 
 def _index_key(identity: str) -> str:
