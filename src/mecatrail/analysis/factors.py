@@ -78,14 +78,34 @@ def denominator_factors(entry: sp.Expr) -> list[sp.Expr]:
     _, denominator = sp.fraction(sp.cancel(sp.together(_as_sin_cos(entry))))
     if denominator.is_number:
         return []
+    return list(_denominator_pieces(denominator))
+
+
+@lru_cache(maxsize=1024)
+def _denominator_pieces(denominator: sp.Expr) -> tuple[sp.Expr, ...]:
+    """The sign-normalized irreducible factors of a cancelled denominator, in order.
+
+    Memoized: the entries of a row of :math:`G`, and the rows of one trailer, share their
+    denominators (the three-trailer train: 51 denominators, 21 distinct), and each of their
+    factors (``sin(delta)``, ``b_S1``) recurs, so each is factored and simplified once."""
     result: list[sp.Expr] = []
     for factor in _irreducible(denominator):
-        for part in _split_trig(factor):
-            tidy = _irreducible(sp.trigsimp(part)) or [part]
-            for piece in tidy:
-                if _normalized(piece) not in result:
-                    result.append(_normalized(piece))
-    return result
+        for piece in _factor_pieces(factor):
+            if piece not in result:
+                result.append(piece)
+    return tuple(result)
+
+
+@lru_cache(maxsize=1024)
+def _factor_pieces(factor: sp.Expr) -> tuple[sp.Expr, ...]:
+    """One irreducible factor split by :func:`_split_trig`, each part simplified and
+    factored again, sign-normalized (memoized, see :func:`_denominator_pieces`)."""
+    result: list[sp.Expr] = []
+    for part in _split_trig(factor):
+        for piece in _irreducible(sp.trigsimp(part)) or [part]:
+            if _normalized(piece) not in result:
+                result.append(_normalized(piece))
+    return tuple(result)
 
 
 def scale(factor: sp.Expr) -> sp.Expr:

@@ -8,7 +8,7 @@ inputs ``u``, the rest (and the quasi-velocities) follow by solving that linear 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 
 import numpy as np
@@ -60,14 +60,31 @@ class Kinematics:
         The independent velocities ``u``, as rate symbols.
     G
         The ``n x m`` matrix with :math:`\dot q_i = \sum_j G_{ij}(q)\,u_j`.
-    quasi
-        Each body-frame velocity as a linear form in ``u`` (``V_xi_C = ...``).
+    solved
+        Each body-frame velocity as solved, a linear form in ``u`` not yet simplified
+        (see :attr:`quasi`).
     """
 
     constraints: Constraints
     independent: tuple[sp.Symbol, ...]
     G: sp.Matrix
-    quasi: dict[sp.Symbol, sp.Expr]
+    solved: dict[sp.Symbol, sp.Expr] = field(repr=False)
+
+    @cached_property
+    def quasi(self) -> dict[sp.Symbol, sp.Expr]:
+        """Each body-frame velocity as a linear form in ``u`` (``V_xi_C = ...``), each
+        coefficient simplified as those of ``G``.
+
+        Computed when first asked for, not by :func:`solve`: nothing on the way to numbers
+        (the kernel, a sweep) uses it, and for the three-trailer train its simplification
+        is a tenth of the derivation."""
+        return {
+            v: sum(
+                (_tidy(sp.expand(self.solved[v]).coeff(w)) * w for w in self.independent),
+                sp.Integer(0),
+            )
+            for v in self.constraints.quasi
+        }
 
     @property
     def train(self) -> Train:
@@ -183,11 +200,8 @@ def solve_uncached(
     for r in constraints.rates:
         expr = r if r in u else solution[r]
         g_rows.append([_tidy(sp.expand(expr).coeff(v)) for v in u])
-    quasi = {
-        v: sum((_tidy(sp.expand(solution[v]).coeff(w)) * w for w in u), sp.Integer(0))
-        for v in constraints.quasi
-    }
-    kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), quasi)
+    solved = {v: solution[v] for v in constraints.quasi}
+    kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), solved)
     check_solution(kinematics)
     return kinematics
 
@@ -258,10 +272,12 @@ def _tidy(coefficient: sp.Expr) -> sp.Expr:
         # a long coefficient (the third trailer of a train): its terms over one common
         # denominator, exact, without the polynomial gcds of cancel (tens of seconds)
         return sp.factor_terms(sp.together(coefficient))
-    numerator, denominator = sp.fraction(sp.cancel(coefficient))
+    once = sp.cancel(coefficient)
+    numerator, denominator = sp.fraction(once)
     if denominator.has(sp.cos):
-        denominator = pythagorean(denominator)
-    cancelled = sp.factor_terms(sp.cancel(numerator / denominator))
+        once = sp.cancel(numerator / pythagorean(denominator))
+    # else: cancel is canonical, so cancelling its own result again changes nothing
+    cancelled = sp.factor_terms(once)
     if sp.count_ops(cancelled) > _TRIGSIMP_OPS:
         return cancelled
     return sp.factor_terms(sp.trigsimp(cancelled))

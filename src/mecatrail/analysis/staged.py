@@ -164,5 +164,7 @@ def solve_staged(
     if staged:
         for expr in constraints.frame:
             target = next(r for r in constraints.rates if sp.expand(expr).coeff(r) == 1)
-            solution[target] = sp.expand((target - expr).subs(solution))
+            # the solved velocities hold no unknowns, so one simultaneous replacement
+            # (xreplace) is the sequential one of subs, without its sorting and rebuilding
+            solution[target] = sp.expand((target - expr).xreplace(solution))
     return solution
