@@ -58,6 +58,7 @@ __all__ = [
 ]
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.parallel import in_background
 from mecatrail.model.geometry import Train
 
 
@@ -122,8 +123,7 @@ def singularities(kinematics: Kinematics) -> Singularities:
     keyed by the train's fingerprint with the independent velocities and the derivation's
     source), so a second ``simulate`` of a train does not factor ``G`` again.
     """
-    content = kinematics.train.fingerprint([str(u) for u in kinematics.independent])
-    key = digest_key(content, DERIVATION, "singularities")
+    key = _key(kinematics)
     if key in _MEMO:
         return _MEMO[key]
     stored = load_pickle("singularities", key)
@@ -137,6 +137,31 @@ def singularities(kinematics: Kinematics) -> Singularities:
 
 
 _MEMO: dict[str, Singularities] = {}
+
+
+def _key(kinematics: Kinematics) -> str:
+    content = kinematics.train.fingerprint([str(u) for u in kinematics.independent])
+    return digest_key(content, DERIVATION, "singularities")
+
+
+def prefetch(kinematics: Kinematics) -> Callable[[], Singularities]:
+    """Start :func:`singularities` of ``kinematics`` in a second process
+    (:func:`~mecatrail.core.parallel.in_background`) and return a function that gives the
+    result (waiting for it, or computing it here if the child could not).
+
+    For a new train's kernel: the factoring runs beside the kernel generation, which does
+    not need it (only the kernel's metadata takes the parameter factors)."""
+    key = _key(kinematics)
+    if key in _MEMO:
+        known = _MEMO[key]
+        return lambda: known
+    pending = in_background(singularities, kinematics)
+
+    def result() -> Singularities:
+        found = _MEMO[key] = pending.result()
+        return found
+
+    return result
 
 
 def _singularities(kinematics: Kinematics) -> Singularities:

@@ -20,6 +20,7 @@ numbers bit for bit.
 
 from __future__ import annotations
 
+import atexit
 import importlib.util
 import json
 import os
@@ -34,12 +35,13 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.core.parallel import Background
 from mecatrail.model.geometry import Train
 from mecatrail.numeric import cache
 from mecatrail.numeric.cache import DERIVATION
 from mecatrail.simulation import dop853
 from mecatrail.simulation.dop853 import layout as integrator_layout
-from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
+from mecatrail.simulation.pointers import KernelFunctions, compile_elsewhere, kernel_functions
 from mecatrail.simulation.tableau import E3, E5, A, B
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
@@ -122,12 +124,13 @@ def _generate(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
 ) -> None:
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.analysis.singular import factor_scale, singularities
+    from mecatrail.analysis.singular import factor_scale, prefetch
     from mecatrail.numeric.kernel import Tableau, generate_kernel, module_source
 
     kinematics = solve(train, independent)
+    singular = prefetch(kinematics)  # factored beside the generation, in a second process
     kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
-    parameter_factors = singularities(kinematics).parameter
+    parameter_factors = singular().parameter
     meta = {
         "coordinates": kernel.coordinates,
         "independent": kernel.independent,
@@ -213,6 +216,11 @@ def _load(
         if meta is None:  # pragma: no cover - we just wrote it
             raise OSError(f"kernel cache: could not read back {path}")
     module = _import(path, name)
+    if origin == "generated" and path not in _ELSEWHERE:
+        # a new train: its larger kernel functions compile in a second process meanwhile
+        started = compile_elsewhere(module)
+        if started is not None:
+            _ELSEWHERE[path] = started
     guarded = [meta["coordinates"].index(g) for g in meta["guarded"]]
     lay = integrator_layout(
         meta["n_const"],
@@ -246,11 +254,22 @@ def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
     loaded from numba's cache once per process)."""
     found = _POINTERS.get(kernel.path)
     if found is None:
-        found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
+        elsewhere = _ELSEWHERE.pop(kernel.path, None)
+        found = _POINTERS[kernel.path] = kernel_functions(kernel.module, elsewhere)
     return found
 
 
 _POINTERS: dict[Path, KernelFunctions] = {}
+#: Compilations started in a second process for a new train (:func:`compile_elsewhere`).
+_ELSEWHERE: dict[Path, tuple[Background[object], Sequence[str]]] = {}
+
+
+@atexit.register
+def _end_elsewhere() -> None:
+    """End the compilations nobody asked for (the inlined path needs no pointers)."""
+    while _ELSEWHERE:
+        _, (pending, _names) = _ELSEWHERE.popitem()
+        pending.cancel()
 
 
 def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> bool:

@@ -17,6 +17,7 @@ functions, for exactly these signatures.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from types import ModuleType
 from typing import NamedTuple
 
@@ -24,6 +25,8 @@ from numba import types
 from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.core.types.function_type import CompileResultWAP
 from numba.extending import typeof_impl
+
+from mecatrail.core.parallel import Background, forking, in_background
 
 _VEC = types.float64[::1]
 
@@ -61,12 +64,43 @@ def _typeof_kernel_functions(value: KernelFunctions, context: object) -> types.T
     return _TYPE
 
 
-def kernel_functions(module: ModuleType) -> KernelFunctions:
+def kernel_functions(
+    module: ModuleType, elsewhere: tuple[Background[object], Sequence[str]] | None = None
+) -> KernelFunctions:
     """Compile (or load from numba's cache) the kernel functions of a generated module for
-    :data:`SIGNATURES` and wrap them as first-class function pointers."""
+    :data:`SIGNATURES` and wrap them as first-class function pointers.
+
+    ``elsewhere``: a :func:`compile_elsewhere` under way for some of them; the others are
+    compiled here meanwhile, then those are loaded from numba's cache once it is done."""
+    later = set(elsewhere[1]) if elsewhere is not None else set()
+    compile_functions(module, [n for n in SIGNATURES if n not in later])
+    if elsewhere is not None:
+        elsewhere[0].result()
+    compile_functions(module, [n for n in SIGNATURES if n in later])
     found = {}
     for name, signature in SIGNATURES.items():
-        dispatcher = getattr(module, name)
-        dispatcher.compile(signature)
-        found[name] = CompileResultWAP(dispatcher.get_compile_result(signature))
+        found[name] = CompileResultWAP(getattr(module, name).get_compile_result(signature))
     return KernelFunctions(**found)
+
+
+def compile_functions(module: ModuleType, names: Sequence[str]) -> bool:
+    """Compile the kernel functions ``names`` of ``module`` for :data:`SIGNATURES` (numba
+    keeps them in its cache beside the module)."""
+    for name in names:
+        getattr(module, name).compile(SIGNATURES[name])
+    return True
+
+
+def compile_elsewhere(module: ModuleType) -> tuple[Background[object], Sequence[str]] | None:
+    """Start compiling the larger half of a new module's kernel functions in a second
+    process (:func:`~mecatrail.core.parallel.in_background`), which leaves their machine
+    code in numba's cache; pass the result to :func:`kernel_functions`. ``None`` when no
+    second process can be had (then everything is compiled here, as before).
+
+    The larger half: the two functions of five with the most bytecode (for the
+    three-trailer train ``prepare`` and ``complete``, 60 % of the compilation)."""
+    if not forking():
+        return None
+    sizes = {n: len(getattr(module, n).py_func.__code__.co_code) for n in SIGNATURES}
+    theirs = sorted(SIGNATURES, key=lambda n: -sizes[n])[:2]
+    return in_background(compile_functions, module, theirs), theirs

@@ -1,0 +1,157 @@
+"""Symbolic work spread over a second process: the cold start of a new train on two cores.
+
+SymPy runs in one thread; a new train's derivation is a series of independent pieces
+(each coefficient of :math:`G` simplified on its own, the singular factors beside the kernel
+generation). :func:`fork_map` and :func:`in_background` run such pieces in a forked child
+process, which starts with a copy of everything the parent has computed, and bring the
+results back pickled through a pipe (SymPy expressions pickle as they are stored in the
+cache, so the parent gets the same expressions it would have computed).
+
+Nothing depends on the child: if ``os.fork`` is missing, other threads are running (a fork
+copies only the calling thread, and their locks could be held), the environment variable
+:data:`JOBS_ENV` is ``1``, or the child fails in any way, the parent computes the missing
+part itself, serially, and raises any error itself. The results are those of the serial
+computation, in the same order.
+
+The wall-time gain needs a free core; the CPU time is the serial one plus a fork and the
+pickling of the results (a few milliseconds).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import signal
+import threading
+from collections.abc import Callable, Sequence
+from typing import Generic, TypeVar
+
+__all__ = ["JOBS_ENV", "Background", "fork_map", "forking", "in_background"]
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+#: ``MECATRAIL_JOBS=1`` keeps all symbolic work in the calling process.
+JOBS_ENV = "MECATRAIL_JOBS"
+
+
+def forking() -> bool:
+    """Whether work may go to a forked child now: ``os.fork`` exists, this is the only
+    thread, at least two processors are usable and :data:`JOBS_ENV` is not ``1``."""
+    if not hasattr(os, "fork") or threading.active_count() != 1:
+        return False
+    if os.environ.get(JOBS_ENV, "").strip() == "1":
+        return False
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cpus = os.cpu_count() or 1
+    return cpus >= 2
+
+
+class _Child:
+    """A forked child computing ``func()``; :meth:`collect` its result or ``None``."""
+
+    def __init__(self, func: Callable[[], object]) -> None:
+        read, write = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # pragma: no cover - the child (coverage does not follow it)
+            os.close(read)
+            status = 0
+            try:
+                data = pickle.dumps(func(), protocol=pickle.HIGHEST_PROTOCOL)
+                with os.fdopen(write, "wb") as out:
+                    out.write(data)
+            except BaseException:
+                status = 1
+            finally:
+                os._exit(status)
+        os.close(write)
+        self._pid, self._read = pid, read
+
+    def kill(self) -> None:
+        """End the child and reap it."""
+        os.close(self._read)
+        with contextlib.suppress(ProcessLookupError):  # it may have ended already
+            os.kill(self._pid, signal.SIGTERM)
+        os.waitpid(self._pid, 0)
+
+    def collect(self) -> tuple[bool, object]:
+        """``(True, result)``, or ``(False, None)`` if the child failed."""
+        with os.fdopen(self._read, "rb") as stream:
+            data = stream.read()
+        _, status = os.waitpid(self._pid, 0)
+        if status != 0 or not data:
+            return False, None
+        try:
+            return True, pickle.loads(data)
+        except Exception:
+            return False, None
+
+
+def fork_map(
+    func: Callable[[T], R], items: Sequence[T], cost: Callable[[T], float] | None = None
+) -> list[R]:
+    """``[func(x) for x in items]``, the items split between this process and a child.
+
+    ``cost`` estimates each item's work (default: all equal); the items are dealt, the
+    dearest first, to whichever of the two has less so far. Falls back to the serial list
+    (see the module docstring).
+    """
+    items = list(items)
+    if len(items) < 2 or not forking():
+        return [func(x) for x in items]
+    weights = [cost(x) if cost else 1.0 for x in items]
+    loads = [0.0, 0.0]
+    share: list[list[int]] = [[], []]
+    for i in sorted(range(len(items)), key=lambda k: -weights[k]):
+        side = 0 if loads[0] <= loads[1] else 1
+        share[side].append(i)
+        loads[side] += weights[i]
+    theirs = sorted(share[1])
+    child = _Child(lambda: [func(items[i]) for i in theirs])
+    results: dict[int, R] = {i: func(items[i]) for i in sorted(share[0])}
+    ok, found = child.collect()
+    if ok and isinstance(found, list) and len(found) == len(theirs):
+        results.update(zip(theirs, found, strict=True))
+    else:
+        results.update((i, func(items[i])) for i in theirs)
+    return [results[i] for i in range(len(items))]
+
+
+class Background(Generic[R]):
+    """``func(*args)`` under way in a forked child (or nothing yet, when not forking);
+    :meth:`result` waits for it, or computes it here if the child is absent or failed."""
+
+    def __init__(self, func: Callable[..., R], *args: object) -> None:
+        self._func, self._args = func, args
+        self._child = _Child(lambda: func(*args)) if forking() else None
+        self._lock = threading.Lock()
+
+    @property
+    def forked(self) -> bool:
+        """Whether a child is (or was) computing it."""
+        return self._child is not None
+
+    def result(self) -> R:
+        """The value of ``func(*args)`` (from any thread; the child is collected once)."""
+        with self._lock:
+            if self._child is not None:
+                child, self._child = self._child, None
+                ok, found = child.collect()
+                if ok:
+                    return found  # type: ignore[return-value]
+        return self._func(*self._args)
+
+    def cancel(self) -> None:
+        """End the child if it is still running (its result is not needed)."""
+        with self._lock:
+            if self._child is not None:
+                child, self._child = self._child, None
+                child.kill()
+
+
+def in_background(func: Callable[..., R], *args: object) -> Background[R]:
+    """Start ``func(*args)`` in a forked child; ``.result()`` gives its value."""
+    return Background(func, *args)
