@@ -18,6 +18,7 @@ from functools import cached_property, lru_cache
 import sympy as sp
 
 from mecatrail.constraints import laws
+from mecatrail.core.parallel import fork_map
 from mecatrail.core.symbols import rate, symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train, WheelKind
@@ -155,6 +156,10 @@ class Constraints:
         return tuple(symbol(p.name) for p in self.train.parameters)
 
 
+#: A hitch's closure, angle, the headings and quasi-velocities so far, and the body index.
+_HitchArgs = tuple[sp.Matrix, str, tuple[sp.Expr, ...], tuple[sp.Symbol, ...], int]
+
+
 def derive(train: Train) -> Constraints:
     """Derive the constraints of ``train`` from its geometry.
 
@@ -173,6 +178,7 @@ def derive(train: Train) -> Constraints:
     frame: list[sp.Expr] = []
     rows: list[Row] = []
     closures: list[sp.Expr] = []
+    hitch_rows: list[tuple[int, _HitchArgs]] = []  # where each hitch's rows go, and what
 
     for k, body in enumerate(train.bodies):
         if k == 0:
@@ -217,7 +223,15 @@ def derive(train: Train) -> Constraints:
                 hitch.b_rear,
             )
             closures += list(closure)
-            rows += _hitch_rows(closure, hitch.angle, coordinates, rates, headings, quasi, train, k)
+            hitch_rows.append((len(rows), (closure, hitch.angle, tuple(headings), tuple(quasi), k)))
+
+    # each hitch's rows are simplified on their own: half of them in a second process
+    solved = fork_map(
+        lambda a: _hitch_rows(a[0], a[1], coordinates, rates, list(a[2]), list(a[3]), train, a[4]),
+        [args for _, args in hitch_rows],
+    )
+    for (at, _), found in reversed(list(zip(hitch_rows, solved, strict=True))):
+        rows[at:at] = found
 
     return Constraints(
         train=train,

@@ -27,7 +27,7 @@ import threading
 from collections.abc import Callable, Sequence
 from typing import Generic, TypeVar
 
-__all__ = ["JOBS_ENV", "Background", "fork_map", "forking", "in_background"]
+__all__ = ["JOBS_ENV", "Background", "deal", "fork_map", "forking", "in_background"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -90,6 +90,22 @@ class _Child:
             return False, None
 
 
+def deal(weights: Sequence[float]) -> tuple[list[int], list[int]]:
+    """Indices of ``weights`` split in two of about equal sums (the heaviest first, each to
+    the lighter side; ties to the first), each in increasing order.
+
+    >>> deal([3.0, 1.0, 1.0, 2.0])
+    ([0, 2], [1, 3])
+    """
+    loads = [0.0, 0.0]
+    share: list[list[int]] = [[], []]
+    for i in sorted(range(len(weights)), key=lambda k: -weights[k]):
+        side = 0 if loads[0] <= loads[1] else 1
+        share[side].append(i)
+        loads[side] += weights[i]
+    return sorted(share[0]), sorted(share[1])
+
+
 def fork_map(
     func: Callable[[T], R], items: Sequence[T], cost: Callable[[T], float] | None = None
 ) -> list[R]:
@@ -102,16 +118,9 @@ def fork_map(
     items = list(items)
     if len(items) < 2 or not forking():
         return [func(x) for x in items]
-    weights = [cost(x) if cost else 1.0 for x in items]
-    loads = [0.0, 0.0]
-    share: list[list[int]] = [[], []]
-    for i in sorted(range(len(items)), key=lambda k: -weights[k]):
-        side = 0 if loads[0] <= loads[1] else 1
-        share[side].append(i)
-        loads[side] += weights[i]
-    theirs = sorted(share[1])
+    ours, theirs = deal([cost(x) if cost else 1.0 for x in items])
     child = _Child(lambda: [func(items[i]) for i in theirs])
-    results: dict[int, R] = {i: func(items[i]) for i in sorted(share[0])}
+    results: dict[int, R] = {i: func(items[i]) for i in ours}
     ok, found = child.collect()
     if ok and isinstance(found, list) and len(found) == len(theirs):
         results.update(zip(theirs, found, strict=True))

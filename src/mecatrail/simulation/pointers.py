@@ -26,7 +26,7 @@ from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.core.types.function_type import CompileResultWAP
 from numba.extending import typeof_impl
 
-from mecatrail.core.parallel import Background, forking, in_background
+from mecatrail.core.parallel import Background, deal, forking, in_background
 
 _VEC = types.float64[::1]
 
@@ -97,10 +97,12 @@ def compile_elsewhere(module: ModuleType) -> tuple[Background[object], Sequence[
     code in numba's cache; pass the result to :func:`kernel_functions`. ``None`` when no
     second process can be had (then everything is compiled here, as before).
 
-    The larger half: the two functions of five with the most bytecode (for the
-    three-trailer train ``prepare`` and ``complete``, 60 % of the compilation)."""
+    The functions are dealt by their bytecode's size (:func:`~mecatrail.core.parallel.deal`),
+    which the compile time follows (three-trailer train: ``prepare``, ``rhs`` and ``close``
+    there, ``anchor`` and ``complete`` here)."""
     if not forking():
         return None
-    sizes = {n: len(getattr(module, n).py_func.__code__.co_code) for n in SIGNATURES}
-    theirs = sorted(SIGNATURES, key=lambda n: -sizes[n])[:2]
+    names = list(SIGNATURES)
+    sizes = [float(len(getattr(module, n).py_func.__code__.co_code)) for n in names]
+    theirs = [names[i] for i in deal(sizes)[0]]
     return in_background(compile_functions, module, theirs), theirs
