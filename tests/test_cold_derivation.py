@@ -28,6 +28,7 @@ import sympy as sp
 from mecatrail.analysis import singular
 from mecatrail.analysis.kinematics import Kinematics, solve_uncached
 from mecatrail.constraints.derive import derive
+from mecatrail.core import parallel
 from mecatrail.core.parallel import JOBS_ENV, deal, fork_map, forking, in_background
 from mecatrail.io.trainfile import read
 from mecatrail.model.source import as_scenario
@@ -72,6 +73,14 @@ REFERENCE = {
 }
 
 
+@pytest.fixture
+def two(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Fork as the CLI does, even if earlier tests left idle threads behind (Dask's): the
+    forked path is what these tests check; :func:`forking` refuses with other threads."""
+    monkeypatch.setattr(parallel.threading, "active_count", lambda: 1)
+    monkeypatch.delenv(JOBS_ENV, raising=False)
+
+
 def _digest(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -105,7 +114,7 @@ def _kinematics(source: str) -> Kinematics:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("source", list(REFERENCE))
-def test_derivation_and_kernel_are_those_before_the_change(source: str) -> None:
+def test_derivation_and_kernel_are_those_before_the_change(source: str, two: None) -> None:
     assert _digests(_kinematics(source)) == REFERENCE[source]
 
 
@@ -145,8 +154,8 @@ def _pid_of(x: int) -> tuple[int, int]:
     return x * x, os.getpid()
 
 
-def test_fork_map_keeps_order_and_shares_the_work() -> None:
-    assert forking(), "this test needs fork, two processors and no other threads"
+def test_fork_map_keeps_order_and_shares_the_work(two: None) -> None:
+    assert forking(), "this test needs fork and two processors"
     found = fork_map(_pid_of, list(range(7)), cost=lambda x: float(x))
     assert [v for v, _ in found] == [x * x for x in range(7)]
     pids = {pid for _, pid in found}
@@ -166,7 +175,7 @@ def test_fork_map_is_serial_with_another_thread_or_jobs_1(monkeypatch: pytest.Mo
     assert {pid for _, pid in fork_map(_pid_of, [1, 2, 3])} == {os.getpid()}
 
 
-def test_a_failing_child_is_done_again_here_and_errors_raise_here() -> None:
+def test_a_failing_child_is_done_again_here_and_errors_raise_here(two: None) -> None:
     parent = os.getpid()
 
     def only_here(x: int) -> int:
@@ -186,7 +195,7 @@ def test_a_failing_child_is_done_again_here_and_errors_raise_here() -> None:
         in_background(everywhere, 3).result()
 
 
-def test_background_result_and_cancel() -> None:
+def test_background_result_and_cancel(two: None) -> None:
     pending = in_background(_pid_of, 4)
     assert pending.forked
     value, pid = pending.result()
@@ -219,7 +228,7 @@ def fresh(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     yield tmp_path / "cache"
 
 
-def test_prefetched_singular_factors_are_the_serial_ones(fresh: Path) -> None:
+def test_prefetched_singular_factors_are_the_serial_ones(fresh: Path, two: None) -> None:
     kin = _kinematics("four-mecanum-trailer")
     found = singular.prefetch(kin)()
     assert found == singular._singularities(kin)
@@ -228,7 +237,7 @@ def test_prefetched_singular_factors_are_the_serial_ones(fresh: Path) -> None:
 
 
 @pytest.mark.slow
-def test_kernel_functions_compiled_elsewhere_are_loaded_and_agree(fresh: Path) -> None:
+def test_kernel_functions_compiled_elsewhere_are_loaded_and_agree(fresh: Path, two: None) -> None:
     source = read(EXAMPLES / "omni-cart.toml")
     kernel = load_kernel(source.train, source.drives or None)
     assert kernel.origin == "generated"
@@ -244,7 +253,7 @@ def test_kernel_functions_compiled_elsewhere_are_loaded_and_agree(fresh: Path) -
 
 
 @pytest.mark.slow
-def test_a_failed_compilation_elsewhere_is_done_here(fresh: Path) -> None:
+def test_a_failed_compilation_elsewhere_is_done_here(fresh: Path, two: None) -> None:
     source = read(EXAMPLES / "omni-cart.toml")
     kernel = load_kernel(source.train, source.drives or None, reduce=False)
     kernel_module._ELSEWHERE.pop(kernel.path)[0].cancel()
