@@ -71,10 +71,12 @@ class _Child:
         self._pid, self._read = pid, read
 
     def kill(self) -> None:
-        """End the child and reap it."""
+        """End the child and reap it (``SIGKILL``: it may have inherited a handler of
+        ``SIGTERM``; what it leaves half-written is a temporary file, numba and the cache
+        write atomically)."""
         os.close(self._read)
         with contextlib.suppress(ProcessLookupError):  # it may have ended already
-            os.kill(self._pid, signal.SIGTERM)
+            os.kill(self._pid, signal.SIGKILL)
         os.waitpid(self._pid, 0)
 
     def collect(self) -> tuple[bool, object]:
