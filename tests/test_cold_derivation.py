@@ -78,7 +78,7 @@ def two(monkeypatch: pytest.MonkeyPatch) -> None:
     """Fork as the CLI does, even if earlier tests left idle threads behind (Dask's): the
     forked path is what these tests check; :func:`forking` refuses with other threads."""
     monkeypatch.setattr(parallel.threading, "active_count", lambda: 1)
-    monkeypatch.delenv(JOBS_ENV, raising=False)
+    monkeypatch.setenv(JOBS_ENV, "2")  # whatever the machine's load
 
 
 def _digest(text: str) -> str:
@@ -155,7 +155,7 @@ def _pid_of(x: int) -> tuple[int, int]:
 
 
 def test_fork_map_keeps_order_and_shares_the_work(two: None) -> None:
-    assert forking(), "this test needs fork and two processors"
+    assert forking(), "this test needs fork"
     found = fork_map(_pid_of, list(range(7)), cost=lambda x: float(x))
     assert [v for v, _ in found] == [x * x for x in range(7)]
     pids = {pid for _, pid in found}
@@ -163,6 +163,7 @@ def test_fork_map_keeps_order_and_shares_the_work(two: None) -> None:
 
 
 def test_fork_map_is_serial_with_another_thread_or_jobs_1(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(JOBS_ENV, "2")
     stop = threading.Event()
     other = threading.Thread(target=stop.wait)
     other.start()
@@ -270,3 +271,21 @@ def test_a_failed_compilation_elsewhere_is_done_here(fresh: Path, two: None) -> 
     kernel_functions(kernel.module, (pending, names))
     for name in SIGNATURES:
         assert getattr(kernel.module, name).signatures
+
+
+def test_forks_only_with_an_idle_processor(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(parallel.threading, "active_count", lambda: 1)
+    monkeypatch.delenv(JOBS_ENV, raising=False)
+    monkeypatch.setattr(parallel.os, "sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.setattr(parallel.os, "getloadavg", lambda: (0.9, 1.0, 1.0))
+    assert forking()
+    monkeypatch.setattr(parallel.os, "getloadavg", lambda: (1.6, 1.0, 1.0))
+    assert not forking()  # the other processor is busy
+    monkeypatch.setenv(JOBS_ENV, "2")
+    assert forking()
+    monkeypatch.setenv(JOBS_ENV, "1")
+    assert not forking()
+    monkeypatch.delenv(JOBS_ENV)
+    monkeypatch.setattr(parallel.os, "sched_getaffinity", lambda pid: {0})
+    monkeypatch.setattr(parallel.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    assert not forking()  # one processor

@@ -8,10 +8,10 @@ results back pickled through a pipe (SymPy expressions pickle as they are stored
 cache, so the parent gets the same expressions it would have computed).
 
 Nothing depends on the child: if ``os.fork`` is missing, other threads are running (a fork
-copies only the calling thread, and their locks could be held), the environment variable
-:data:`JOBS_ENV` is ``1``, or the child fails in any way, the parent computes the missing
-part itself, serially, and raises any error itself. The results are those of the serial
-computation, in the same order.
+copies only the calling thread, and their locks could be held), no processor is idle, the
+environment variable :data:`JOBS_ENV` is ``1``, or the child fails in any way, the parent
+computes the missing part itself, serially, and raises any error itself. The results are
+those of the serial computation, in the same order.
 
 The wall-time gain needs a free core; the CPU time is the serial one plus a fork and the
 pickling of the results (a few milliseconds).
@@ -32,22 +32,32 @@ __all__ = ["JOBS_ENV", "Background", "deal", "fork_map", "forking", "in_backgrou
 T = TypeVar("T")
 R = TypeVar("R")
 
-#: ``MECATRAIL_JOBS=1`` keeps all symbolic work in the calling process.
+#: ``MECATRAIL_JOBS=1`` keeps all work in the calling process, ``2`` forks whatever the
+#: load; unset: forks when a processor is idle (see :func:`forking`).
 JOBS_ENV = "MECATRAIL_JOBS"
 
 
 def forking() -> bool:
     """Whether work may go to a forked child now: ``os.fork`` exists, this is the only
-    thread, at least two processors are usable and :data:`JOBS_ENV` is not ``1``."""
+    thread, and either :data:`JOBS_ENV` is ``2`` (or more), or it is unset, at least two
+    processors are usable and one of them is idle (the one-minute load average below the
+    processors less one half). ``MECATRAIL_JOBS=1`` never forks.
+
+    Why the load: a child only helps on an idle processor. Without one it takes turns with
+    the parent and costs more CPU than it saves (each process fills its own SymPy cache):
+    the three-trailer cold sweep at load 2.5 on two processors took 13.9-15.5 s forked,
+    10.0-12.3 s in one process.
+    """
     if not hasattr(os, "fork") or threading.active_count() != 1:
         return False
-    if os.environ.get(JOBS_ENV, "").strip() == "1":
-        return False
+    jobs = os.environ.get(JOBS_ENV, "").strip()
+    if jobs:
+        return jobs != "1"
     try:
         cpus = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         cpus = os.cpu_count() or 1
-    return cpus >= 2
+    return cpus >= 2 and os.getloadavg()[0] < cpus - 0.5
 
 
 class _Child:
