@@ -277,15 +277,19 @@ def test_forks_only_with_an_idle_processor(monkeypatch: pytest.MonkeyPatch) -> N
     monkeypatch.setattr(parallel.threading, "active_count", lambda: 1)
     monkeypatch.delenv(JOBS_ENV, raising=False)
     monkeypatch.setattr(parallel.os, "sched_getaffinity", lambda pid: {0, 1})
-    monkeypatch.setattr(parallel.os, "getloadavg", lambda: (0.9, 1.0, 1.0))
+    monkeypatch.setattr(parallel, "_IDLE", [0.9])
     assert forking()
-    monkeypatch.setattr(parallel.os, "getloadavg", lambda: (1.6, 1.0, 1.0))
+    monkeypatch.setattr(parallel, "_IDLE", [0.2])
     assert not forking()  # the other processor is busy
     monkeypatch.setenv(JOBS_ENV, "2")
     assert forking()
     monkeypatch.setenv(JOBS_ENV, "1")
     assert not forking()
     monkeypatch.delenv(JOBS_ENV)
+    monkeypatch.setattr(parallel, "_IDLE", [1.0])
     monkeypatch.setattr(parallel.os, "sched_getaffinity", lambda pid: {0})
-    monkeypatch.setattr(parallel.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
     assert not forking()  # one processor
+
+
+def test_idle_processors_is_a_share_of_the_processors() -> None:
+    assert 0.0 <= parallel.idle_processors(0.05) <= (os.cpu_count() or 1)

@@ -24,10 +24,19 @@ import os
 import pickle
 import signal
 import threading
+import time
 from collections.abc import Callable, Sequence
 from typing import Generic, TypeVar
 
-__all__ = ["JOBS_ENV", "Background", "deal", "fork_map", "forking", "in_background"]
+__all__ = [
+    "JOBS_ENV",
+    "Background",
+    "deal",
+    "fork_map",
+    "forking",
+    "idle_processors",
+    "in_background",
+]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -40,10 +49,10 @@ JOBS_ENV = "MECATRAIL_JOBS"
 def forking() -> bool:
     """Whether work may go to a forked child now: ``os.fork`` exists, this is the only
     thread, and either :data:`JOBS_ENV` is ``2`` (or more), or it is unset, at least two
-    processors are usable and one of them is idle (the one-minute load average below the
-    processors less one half). ``MECATRAIL_JOBS=1`` never forks.
+    processors are usable and one of them is idle (:func:`idle_processors`, measured once
+    per process). ``MECATRAIL_JOBS=1`` never forks.
 
-    Why the load: a child only helps on an idle processor. Without one it takes turns with
+    Why the idle processor: a child only helps on one. Without it the child takes turns with
     the parent and costs more CPU than it saves (each process fills its own SymPy cache):
     the three-trailer cold sweep at load 2.5 on two processors took 13.9-15.5 s forked,
     10.0-12.3 s in one process.
@@ -57,7 +66,43 @@ def forking() -> bool:
         cpus = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         cpus = os.cpu_count() or 1
-    return cpus >= 2 and os.getloadavg()[0] < cpus - 0.5
+    return cpus >= 2 and _idle() >= 0.5
+
+
+_IDLE: list[float] = []
+
+
+def _idle() -> float:
+    if not _IDLE:
+        _IDLE.append(idle_processors())
+    return _IDLE[0]
+
+
+def idle_processors(window: float = 0.1) -> float:
+    """How many processors are idle, on average over the next ``window`` seconds (Linux:
+    the idle and iowait time of ``/proc/stat``; steal time counts as busy). Elsewhere the
+    processors less the one-minute load average. An instantaneous measure: the load
+    average lags by a minute, so a user's previous command would count as busy."""
+    try:
+        first = _cpu_times()
+        time.sleep(window)
+        second = _cpu_times()
+    except (OSError, ValueError, IndexError):
+        cpus = os.cpu_count() or 1
+        return max(0.0, cpus - os.getloadavg()[0])
+    total = sum(second) - sum(first)
+    idle = (second[3] + second[4]) - (first[3] + first[4])
+    cpus = os.cpu_count() or 1
+    return cpus * idle / total if total > 0 else 0.0
+
+
+def _cpu_times() -> list[int]:
+    """The aggregate ``cpu`` line of ``/proc/stat`` (user nice system idle iowait ...)."""
+    with open("/proc/stat", encoding="ascii") as stat:
+        fields = stat.readline().split()
+    if fields[0] != "cpu":
+        raise ValueError("no cpu line")
+    return [int(v) for v in fields[1:9]]
 
 
 class _Child:
