@@ -8,7 +8,7 @@ inputs ``u``, the rest (and the quasi-velocities) follow by solving that linear 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 
 import numpy as np
@@ -25,6 +25,7 @@ from mecatrail.analysis.staged import solve_staged
 from mecatrail.constraints.derive import Constraints, derive, derived
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.parallel import fork_map
 from mecatrail.core.symbols import symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train
@@ -60,14 +61,31 @@ class Kinematics:
         The independent velocities ``u``, as rate symbols.
     G
         The ``n x m`` matrix with :math:`\dot q_i = \sum_j G_{ij}(q)\,u_j`.
-    quasi
-        Each body-frame velocity as a linear form in ``u`` (``V_xi_C = ...``).
+    solved
+        Each body-frame velocity as solved, a linear form in ``u`` not yet simplified
+        (see :attr:`quasi`).
     """
 
     constraints: Constraints
     independent: tuple[sp.Symbol, ...]
     G: sp.Matrix
-    quasi: dict[sp.Symbol, sp.Expr]
+    solved: dict[sp.Symbol, sp.Expr] = field(repr=False)
+
+    @cached_property
+    def quasi(self) -> dict[sp.Symbol, sp.Expr]:
+        """Each body-frame velocity as a linear form in ``u`` (``V_xi_C = ...``), each
+        coefficient simplified as those of ``G``.
+
+        Computed when first asked for, not by :func:`solve`: nothing on the way to numbers
+        (the kernel, a sweep) uses it, and for the three-trailer train its simplification
+        is a tenth of the derivation."""
+        return {
+            v: sum(
+                (_tidy(sp.expand(self.solved[v]).coeff(w)) * w for w in self.independent),
+                sp.Integer(0),
+            )
+            for v in self.constraints.quasi
+        }
 
     @property
     def train(self) -> Train:
@@ -179,15 +197,16 @@ def solve_uncached(
     matrix, variables, _ = velocity_system(constraints)
     u = [symbol(n) for n in independent]
     solution = solve_staged(constraints, matrix, variables, keep, independent)
-    g_rows = []
-    for r in constraints.rates:
-        expr = r if r in u else solution[r]
-        g_rows.append([_tidy(sp.expand(expr).coeff(v)) for v in u])
-    quasi = {
-        v: sum((_tidy(sp.expand(solution[v]).coeff(w)) * w for w in u), sp.Integer(0))
-        for v in constraints.quasi
-    }
-    kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), quasi)
+    exprs = [r if r in u else solution[r] for r in constraints.rates]
+
+    def row(expr: sp.Expr) -> list[sp.Expr]:
+        expanded = sp.expand(expr)
+        return [_tidy(expanded.coeff(v)) for v in u]
+
+    # the rows are independent: half of them in a second process (same results, same order)
+    g_rows = fork_map(row, exprs, cost=_row_cost)
+    solved = {v: solution[v] for v in constraints.quasi}
+    kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), solved)
     check_solution(kinematics)
     return kinematics
 
@@ -246,6 +265,15 @@ def _relative_residual(a: sp.Matrix, g: sp.Matrix, point: dict[sp.Symbol, float]
     return float(relative.max(initial=0.0))
 
 
+def _row_cost(expr: sp.Expr) -> float:
+    """A rough cost of simplifying one row of ``G``, to share the rows out: a fixed part
+    and the solved expression's number of nodes (three-trailer train: 0.1 s for a row of
+    200 nodes, 0.2-0.4 s for one of 1,000)."""
+    if expr.is_Symbol:
+        return 0.0
+    return 300.0 + sum(1 for _ in sp.preorder_traversal(expr))
+
+
 def _tidy(coefficient: sp.Expr) -> sp.Expr:
     """Cheap simplification of one coefficient of ``G``: cancelled (a cosine squared in the
     denominator written with sines, :func:`~mecatrail.core.trig.pythagorean`), and
@@ -258,10 +286,12 @@ def _tidy(coefficient: sp.Expr) -> sp.Expr:
         # a long coefficient (the third trailer of a train): its terms over one common
         # denominator, exact, without the polynomial gcds of cancel (tens of seconds)
         return sp.factor_terms(sp.together(coefficient))
-    numerator, denominator = sp.fraction(sp.cancel(coefficient))
+    once = sp.cancel(coefficient)
+    numerator, denominator = sp.fraction(once)
     if denominator.has(sp.cos):
-        denominator = pythagorean(denominator)
-    cancelled = sp.factor_terms(sp.cancel(numerator / denominator))
+        once = sp.cancel(numerator / pythagorean(denominator))
+    # else: cancel is canonical, so cancelling its own result again changes nothing
+    cancelled = sp.factor_terms(once)
     if sp.count_ops(cancelled) > _TRIGSIMP_OPS:
         return cancelled
     return sp.factor_terms(sp.trigsimp(cancelled))
