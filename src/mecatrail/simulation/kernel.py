@@ -56,9 +56,11 @@ _SOURCES = (
     "simulation/kernel.py",
 )  # fmt: skip
 #: From this many rows a run compiles the inlined module of a train (once per train and
-#: machine): about 6 s CPU of compilation, against 0-20 % more time per trajectory on the
-#: generic path (0.5-4 us of 13-40 us measured); large sweeps, and their warm targets,
-#: then run on the fastest path.
+#: machine): about 6 s CPU of compilation, against more time per trajectory on the generic
+#: path -- 0-20 % for the unlifted kernels (0.5-4 us of 13-40 us), 2.2x for the reduced,
+#: lifted kernel of the Figs. 8-10 problem (13-14 us against 6 us), whose right-hand side is
+#: so small that the calls through pointers weigh as much as the arithmetic; large sweeps,
+#: and their warm targets, then run on the fastest path.
 INLINE_ROWS = 50_000
 #: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
 INLINE_ENV = "MECATRAIL_INLINE"
