@@ -25,7 +25,6 @@ from mecatrail.analysis.staged import solve_staged
 from mecatrail.constraints.derive import Constraints, derive, derived
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.parallel import fork_map
 from mecatrail.core.symbols import symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train
@@ -203,8 +202,7 @@ def solve_uncached(
         expanded = sp.expand(expr)
         return [_tidy(expanded.coeff(v)) for v in u]
 
-    # the rows are independent: half of them in a second process (same results, same order)
-    g_rows = fork_map(row, exprs, cost=_row_cost)
+    g_rows = [row(expr) for expr in exprs]
     solved = {v: solution[v] for v in constraints.quasi}
     kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), solved)
     check_solution(kinematics)
@@ -263,15 +261,6 @@ def _relative_residual(a: sp.Matrix, g: sp.Matrix, point: dict[sp.Symbol, float]
         return float("inf")
     relative = np.divide(product, size, out=np.zeros_like(product), where=size > 0)
     return float(relative.max(initial=0.0))
-
-
-def _row_cost(expr: sp.Expr) -> float:
-    """A rough cost of simplifying one row of ``G``, to share the rows out: a fixed part
-    and the solved expression's number of nodes (three-trailer train: 0.1 s for a row of
-    200 nodes, 0.2-0.4 s for one of 1,000)."""
-    if expr.is_Symbol:
-        return 0.0
-    return 300.0 + sum(1 for _ in sp.preorder_traversal(expr))
 
 
 def _tidy(coefficient: sp.Expr) -> sp.Expr:

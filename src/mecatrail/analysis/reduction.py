@@ -40,7 +40,6 @@ import sympy as sp
 
 from mecatrail.analysis.integrals import find_integrals
 from mecatrail.analysis.kinematics import Kinematics
-from mecatrail.core.parallel import in_background
 from mecatrail.core.symbols import symbol
 
 #: Relative tolerance of the numeric test that a body's twist does not depend on ``q``.
@@ -120,15 +119,13 @@ def reduce_kinematics(kin: Kinematics, *, constant_inputs: bool = True) -> Reduc
     rows = {s: list(G[i, :]) for i, s in enumerate(q)}
     inputs = set(kin.independent)
     input_coordinates = {s for s, r in zip(q, kin.rates, strict=True) if r in inputs}
-    # the constant twists are decided in a second process while the integrals are found
-    twists = in_background(_poses, kin, rows) if constant_inputs else None
     recovered = _recoveries(kin, state, input_coordinates)
     targets = {r.coordinate for r in recovered}
     linear: list[sp.Symbol] = []
     poses: list[Pose] = []
-    if twists is not None:
+    if constant_inputs:
         linear = [s for s in q if s not in targets and not (_free(rows[s]) & set(q))]
-        for pose in twists.result():
+        for pose in _poses(kin, rows):
             if not ({pose.x, pose.y} & (targets | set(linear))):
                 poses.append(pose)
     while True:

@@ -58,7 +58,6 @@ __all__ = [
 ]
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.core.parallel import in_background
 from mecatrail.model.geometry import Train
 
 
@@ -142,26 +141,6 @@ _MEMO: dict[str, Singularities] = {}
 def _key(kinematics: Kinematics) -> str:
     content = kinematics.train.fingerprint([str(u) for u in kinematics.independent])
     return digest_key(content, DERIVATION, "singularities")
-
-
-def prefetch(kinematics: Kinematics) -> Callable[[], Singularities]:
-    """Start :func:`singularities` of ``kinematics`` in a second process
-    (:func:`~mecatrail.core.parallel.in_background`) and return a function that gives the
-    result (waiting for it, or computing it here if the child could not).
-
-    For a new train's kernel: the factoring runs beside the kernel generation, which does
-    not need it (only the kernel's metadata takes the parameter factors)."""
-    key = _key(kinematics)
-    if key in _MEMO:
-        known = _MEMO[key]
-        return lambda: known
-    pending = in_background(singularities, kinematics)
-
-    def result() -> Singularities:
-        found = _MEMO[key] = pending.result()
-        return found
-
-    return result
 
 
 def _singularities(kinematics: Kinematics) -> Singularities:

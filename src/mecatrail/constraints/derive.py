@@ -18,7 +18,6 @@ from functools import cached_property, lru_cache
 import sympy as sp
 
 from mecatrail.constraints import laws
-from mecatrail.core.parallel import fork_map
 from mecatrail.core.symbols import rate, symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train, WheelKind
@@ -225,11 +224,11 @@ def derive(train: Train) -> Constraints:
             closures += list(closure)
             hitch_rows.append((len(rows), (closure, hitch.angle, tuple(headings), tuple(quasi), k)))
 
-    # each hitch's rows are simplified on their own: half of them in a second process
-    solved = fork_map(
-        lambda a: _hitch_rows(a[0], a[1], coordinates, rates, list(a[2]), list(a[3]), train, a[4]),
-        [args for _, args in hitch_rows],
-    )
+    # each hitch's rows are simplified on their own, once the frame rows are all known
+    solved = [
+        _hitch_rows(a[0], a[1], coordinates, rates, list(a[2]), list(a[3]), train, a[4])
+        for _, a in hitch_rows
+    ]
     for (at, _), found in reversed(list(zip(hitch_rows, solved, strict=True))):
         rows[at:at] = found
 

@@ -20,7 +20,6 @@ numbers bit for bit.
 
 from __future__ import annotations
 
-import atexit
 import importlib.util
 import json
 import os
@@ -39,10 +38,9 @@ import numpy as np
 from mecatrail.core import cache
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.core.parallel import Background
 from mecatrail.simulation import dop853
 from mecatrail.simulation.dop853 import layout as integrator_layout
-from mecatrail.simulation.pointers import KernelFunctions, compile_elsewhere, kernel_functions
+from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
 from mecatrail.simulation.rows import check_rows, compile_checks, singular_rows
 from mecatrail.simulation.startup import start_numba
 from mecatrail.simulation.tableau import E3, E5, A, B
@@ -164,13 +162,12 @@ def _generate(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
 ) -> None:
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.analysis.singular import factor_scale, prefetch
+    from mecatrail.analysis.singular import factor_scale, singularities
     from mecatrail.numeric.kernel import Tableau, checks_source, generate_kernel, module_source
 
     kinematics = solve(train, independent)
-    singular = prefetch(kinematics)  # factored beside the generation, in a second process
     kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
-    parameter_factors = [f.expr for f in singular().parameter]
+    parameter_factors = [f.expr for f in singularities(kinematics).parameter]
     angles = [(w.name, w.roller_angle) for w in train.wheels if not w.roller_angle.is_number]
     checks = checks_source(
         kinematics.constraints.parameter_symbols,
@@ -340,11 +337,6 @@ def _from_file(path: Path, origin: str) -> FastKernel | None:
     if meta is None:
         return None
     module = _import(path, path.stem)
-    if origin == "generated" and path not in _ELSEWHERE:
-        # a new train: its larger kernel functions compile in a second process meanwhile
-        started = compile_elsewhere(module)
-        if started is not None:
-            _ELSEWHERE[path] = started
     guarded = [meta["coordinates"].index(g) for g in meta["guarded"]]
     lay = integrator_layout(
         meta["n_const"],
@@ -382,22 +374,11 @@ def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
     loaded from numba's cache once per process)."""
     found = _POINTERS.get(kernel.path)
     if found is None:
-        elsewhere = _ELSEWHERE.pop(kernel.path, None)
-        found = _POINTERS[kernel.path] = kernel_functions(kernel.module, elsewhere)
+        found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
     return found
 
 
 _POINTERS: dict[Path, KernelFunctions] = {}
-#: Compilations started in a second process for a new train (:func:`compile_elsewhere`).
-_ELSEWHERE: dict[Path, tuple[Background[object], Sequence[str]]] = {}
-
-
-@atexit.register
-def _end_elsewhere() -> None:
-    """End the compilations nobody asked for (the inlined path needs no pointers)."""
-    while _ELSEWHERE:
-        _, (pending, _names) = _ELSEWHERE.popitem()
-        pending.cancel()
 
 
 def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> bool:

@@ -17,7 +17,6 @@ functions, for exactly these signatures.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
 from types import ModuleType
 from typing import NamedTuple
 
@@ -25,8 +24,6 @@ from numba import types
 from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.core.types.function_type import CompileResultWAP
 from numba.extending import typeof_impl
-
-from mecatrail.core.parallel import Background, deal, forking, in_background
 
 _VEC = types.float64[::1]
 
@@ -64,45 +61,12 @@ def _typeof_kernel_functions(value: KernelFunctions, context: object) -> types.T
     return _TYPE
 
 
-def kernel_functions(
-    module: ModuleType, elsewhere: tuple[Background[object], Sequence[str]] | None = None
-) -> KernelFunctions:
+def kernel_functions(module: ModuleType) -> KernelFunctions:
     """Compile (or load from numba's cache) the kernel functions of a generated module for
-    :data:`SIGNATURES` and wrap them as first-class function pointers.
-
-    ``elsewhere``: a :func:`compile_elsewhere` under way for some of them; the others are
-    compiled here meanwhile, then those are loaded from numba's cache once it is done."""
-    later = set(elsewhere[1]) if elsewhere is not None else set()
-    compile_functions(module, [n for n in SIGNATURES if n not in later])
-    if elsewhere is not None:
-        elsewhere[0].result()
-    compile_functions(module, [n for n in SIGNATURES if n in later])
+    :data:`SIGNATURES` and wrap them as first-class function pointers."""
     found = {}
     for name, signature in SIGNATURES.items():
-        found[name] = CompileResultWAP(getattr(module, name).get_compile_result(signature))
+        dispatcher = getattr(module, name)
+        dispatcher.compile(signature)
+        found[name] = CompileResultWAP(dispatcher.get_compile_result(signature))
     return KernelFunctions(**found)
-
-
-def compile_functions(module: ModuleType, names: Sequence[str]) -> bool:
-    """Compile the kernel functions ``names`` of ``module`` for :data:`SIGNATURES` (numba
-    keeps them in its cache beside the module)."""
-    for name in names:
-        getattr(module, name).compile(SIGNATURES[name])
-    return True
-
-
-def compile_elsewhere(module: ModuleType) -> tuple[Background[object], Sequence[str]] | None:
-    """Start compiling the larger half of a new module's kernel functions in a second
-    process (:func:`~mecatrail.core.parallel.in_background`), which leaves their machine
-    code in numba's cache; pass the result to :func:`kernel_functions`. ``None`` when no
-    second process can be had (then everything is compiled here, as before).
-
-    The functions are dealt by their bytecode's size (:func:`~mecatrail.core.parallel.deal`),
-    which the compile time follows (three-trailer train: ``prepare``, ``rhs`` and ``close``
-    there, ``anchor`` and ``complete`` here)."""
-    if not forking():
-        return None
-    names = list(SIGNATURES)
-    sizes = [float(len(getattr(module, n).py_func.__code__.co_code)) for n in names]
-    theirs = [names[i] for i in deal(sizes)[0]]
-    return in_background(compile_functions, module, theirs), theirs
