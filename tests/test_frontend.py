@@ -88,17 +88,24 @@ def test_compiled_backend_is_a_batch_row() -> None:
         mt.simulate(FOUR, backend="numba")
 
 
-def test_singular_crossing_names_the_factor() -> None:
-    """Driving a differential train by x_C_dot: G has cos(psi) in a denominator. Turning
-    through psi = pi/2 is stopped at the crossing, with the factor, the time and the state,
-    not by SciPy's step-size failure."""
+def _turn_through_the_singular_heading(backend: str) -> pytest.ExceptionInfo[MecatrailError]:
+    """The differential train driven by ``x_C_dot`` while it turns through psi = pi/2."""
     with pytest.raises(MecatrailError) as info:
         mt.simulate(
             "differential-trailer",
             {"x_C_dot": 0.1, "psi_dot": 0.5},
             initial={"psi": 0.0, "alpha": 0.0},
             t_end=5.0,
+            backend=backend,
         )
+    return info
+
+
+def test_singular_crossing_names_the_factor() -> None:
+    """Driving a differential train by x_C_dot: G has cos(psi) in a denominator. Turning
+    through psi = pi/2 is stopped at the crossing, with the factor, the time and the state,
+    not by SciPy's step-size failure."""
+    info = _turn_through_the_singular_heading("scipy")
     message = str(info.value)
     assert "singular configuration cos(psi) = 0" in message
     assert "t = 3.14" in message and "psi=1.5707" in message
@@ -110,14 +117,7 @@ def test_singular_crossing_names_the_factor() -> None:
 def test_compiled_singular_crossing_names_the_factor() -> None:
     """The same crossing on the compiled backend: it stops by step-size failure, and the
     message names the factor the last accepted state is near, with that state."""
-    with pytest.raises(MecatrailError) as info:
-        mt.simulate(
-            "differential-trailer",
-            {"x_C_dot": 0.1, "psi_dot": 0.5},
-            initial={"psi": 0.0, "alpha": 0.0},
-            t_end=5.0,
-            backend="compiled",
-        )
+    info = _turn_through_the_singular_heading("compiled")
     message = str(info.value)
     assert "step size too small" in message
     assert "near the singular configuration cos(psi) = 0" in message
