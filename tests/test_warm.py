@@ -141,6 +141,38 @@ def test_a_sweep_is_described_for_resuming_as_before() -> None:
         assert spec["scenario"] == repr(SCENARIO)
 
 
+def test_a_sweep_of_another_integration_is_another_sweep() -> None:
+    """The full or unlifted integration is part of what a resumed sweep must match."""
+    from mecatrail.io.progress import describe
+
+    ranges = {"b_S": (0.1, 0.2)}
+    default = describe(plan(SCENARIO, 10, ranges), 5)
+    assert "integration" not in default  # specs written before stay valid
+    for option in ("reduce", "lift"):
+        found, _ = problem(SCENARIO, **{option: False})  # type: ignore[arg-type]
+        assert describe(plan(found, 10, ranges), 5) != default
+
+
+def test_a_damaged_kernel_module_is_made_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A module whose header reads but whose body does not: a miss for the warm path, made
+    again by the cold one (not the same exception twice)."""
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(kernel_module, "_LOADED", {})
+    found, kern = problem(SCENARIO)
+    header = kern.path.read_text().splitlines(keepends=True)[0]
+    kern.path.write_text(header + "def broken(:\n")
+    monkeypatch.setattr(kernel_module, "_LOADED", {})
+    assert kernel_module.cached_kernel(found.key) is None
+    again = kernel_module.load_kernel(SCENARIO.train, SCENARIO.drives)
+    assert again.origin == "generated" and again.key == found.key
+    assert simulate_batch(found, 2, t_end=1.0).ok.all()
+    with pytest.raises(MecatrailError, match="without the digest") as error:
+        kernel_module.cached_kernel("2" * 24, header)
+    assert error.value.field == "sources"
+
+
 def test_a_parameter_named_like_the_checks_argument() -> None:
     """Parameters are unpacked in the generated checks: no name may clash with its
     argument (a parameter called ``P``)."""
@@ -162,8 +194,10 @@ def sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):  # type: ignore[no
     shutil.copytree(cache._ROOT, copy, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(cache, "_ROOT", copy)
     cache.source_digest.cache_clear()
+    cache.source_stamp.cache_clear()
     yield copy
     cache.source_digest.cache_clear()
+    cache.source_stamp.cache_clear()
 
 
 def test_the_index_cannot_go_stale(sources: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -270,6 +304,24 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     (tmp_path / "fakeext.py").write_text(
         "LOADED = []\ndef init():\n    import scipy.linalg\n    LOADED.append(True)\n"
     )
+    plain = (
+        "import sys, numpy as np\n"
+        "from mecatrail.simulation.startup import start_numba\n"
+        "start_numba()\n"
+        "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
+        "assert 'scipy.linalg' not in sys.modules, 'the probe imported SciPy'\n"
+        "from numba.np import arraymath\n"
+        "assert arraymath._HAVE_BLAS is True, 'the flag was not restored'\n"
+        "from numba import njit\n"
+        "g = njit(lambda a, b: np.correlate(a, b))\n"
+        "x = np.arange(5.0)\n"
+        "assert np.allclose(g(x, np.ones(3)), np.correlate(x, np.ones(3)))\n"
+        "print('ok')\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", plain], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
     code = (
         "import sys, numpy as np\n"
         "from mecatrail.simulation.startup import start_numba\n"

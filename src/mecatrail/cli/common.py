@@ -39,9 +39,15 @@ def _train_file(source: str) -> Path | None:
     if source.endswith(".toml") or Path(source).suffix or "/" in source:
         path = Path(source)
         if not path.exists():
-            raise MecatrailError(f"train file: {source!r} does not exist")
+            raise MecatrailError(
+                f"train file: {source!r} does not exist", field="source", value=source,
+                allowed="a preset name or an existing train file (.toml)",
+            )  # fmt: skip
         if not path.is_file():
-            raise MecatrailError(f"train file: {source!r} is not a file")
+            raise MecatrailError(
+                f"train file: {source!r} is not a file", field="source", value=source,
+                allowed="a preset name or an existing train file (.toml)",
+            )  # fmt: skip
         return path
     return None
 

@@ -36,7 +36,7 @@ class Interrupted(Exception):
 def describe(the_plan: Plan, chunk: int) -> dict[str, Any]:
     """What identifies a sweep, for resuming: everything that decides its rows."""
     problem = the_plan.problem
-    return {
+    spec: dict[str, Any] = {
         "samples": the_plan.samples,
         "ranges": [[name, list(bounds)] for name, bounds in the_plan.ranges],
         "seed": the_plan.seed,
@@ -45,6 +45,9 @@ def describe(the_plan: Plan, chunk: int) -> dict[str, Any]:
         "train": problem.train_text,
         "scenario": problem.scenario_text,
     }
+    if (problem.reduce, problem.lift) != (True, True):  # the defaults: specs as before
+        spec["integration"] = {"reduce": problem.reduce, "lift": problem.lift}
+    return spec
 
 
 def check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> None:

@@ -318,7 +318,7 @@ def _compiled(
             f"{status_message(int(info[0, 0]))}; state: "
             f"{_describe(request.numeric.coordinates, q_fail)}{hint}",
             field="state",
-            value=int(info[0, 0]),
+            value=dict(zip(request.numeric.coordinates, map(float, q_fail), strict=True)),
             allowed="a motion that stays off the singular configurations",
         )
     steps = {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}

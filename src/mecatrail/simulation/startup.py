@@ -15,9 +15,11 @@ algebra.
 2. initialises the CPU target while a finder at the front of ``sys.meta_path`` refuses
    ``scipy.linalg`` -- to this thread only, so another thread importing SciPy meanwhile gets
    it as usual;
-3. sets the flag to what the probe would have found (SciPy importable), so ``np.correlate``
-   compiled later uses the BLAS as it would have, and ``np.dot`` and ``np.linalg`` import
-   SciPy's BLAS when they are compiled, as always.
+3. sets the flag as the probe would have where SciPy is installed (``scipy.linalg`` can be
+   found; the probe's import and its check of LAPACK's integer width are left to numba's
+   ``ensure_blas`` when BLAS code is first compiled), so ``np.correlate`` compiled later
+   uses the BLAS as it would have, and ``np.dot`` and ``np.linalg`` import SciPy's BLAS
+   when they are compiled, as always.
 
 Where ``scipy.linalg`` is already imported, nothing is refused and nothing saved. Checked in
 ``tests/test_warm.py``.
@@ -77,5 +79,5 @@ def start_numba() -> None:
         if refuse:
             from numba.np import arraymath
 
-            arraymath._HAVE_BLAS = importlib.util.find_spec("scipy") is not None
+            arraymath._HAVE_BLAS = importlib.util.find_spec(_REFUSED) is not None
         _started = True
