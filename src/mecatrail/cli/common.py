@@ -74,20 +74,28 @@ def load_problem(source: str) -> Problem:
     from mecatrail.simulation.problem import problem, recall, remember
 
     path = _train_file(source)
-    if path is None:
-        found = recall("preset:" + source) if source in PRESET_NAMES else None
-        if found is None:
-            found, _ = problem(load_source(source))  # an unknown name: load_source says so
-            remember("preset:" + source, found)
-        return found
-    text = read_text(path)
-    identity = "file:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
-    found = recall(identity)
-    if found is None:
-        trainfile = importlib.import_module("mecatrail.io.trainfile")
-        found, _ = problem(trainfile.loads(text, source=str(path)))
-        remember(identity, found)
-    return found
+    if path is None:  # an unknown name: load_source says so before anything is stored
+        identity = "preset:" + source
+        known = source in PRESET_NAMES
+
+        def scenario() -> Scenario:
+            return load_source(source)
+    else:
+        text = read_text(path)
+        identity = "file:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+        known = True
+
+        def scenario() -> Scenario:
+            trainfile = importlib.import_module("mecatrail.io.trainfile")
+            found: Scenario = trainfile.loads(text, source=str(path))
+            return found
+
+    recalled = recall(identity) if known else None
+    if recalled is not None:
+        return recalled
+    built, _ = problem(scenario())
+    remember(identity, built)
+    return built
 
 
 def note_estimated(trajectory: Any, path: str) -> None:
