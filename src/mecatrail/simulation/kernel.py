@@ -140,7 +140,7 @@ class FastKernel:
     lengths: tuple[str, ...] = ()
     roller_angles: tuple[tuple[str, str], ...] = ()
     hitch_angles: tuple[str, ...] = ()
-    checks: str = "def checks(P):\n    return []\n"
+    checks: str = "def checks(_P):\n    return []\n"
 
     @property
     def key(self) -> str:
