@@ -19,7 +19,7 @@ import pytest
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.trainfile import read
 from mecatrail.numeric.kernel import insert_block
-from mecatrail.simulation import dop853
+from mecatrail.simulation import dop853, dop853_taped
 from mecatrail.simulation import kernel as kernel_module
 from mecatrail.simulation.batch import BatchResult, simulate_batch
 from mecatrail.simulation.kernel import (
@@ -42,6 +42,7 @@ def fresh(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     monkeypatch.delenv(INLINE_ENV, raising=False)
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     monkeypatch.setattr(kernel_module, "_POINTERS", {})
+    monkeypatch.setattr(kernel_module, "_TAPES", {})
     yield tmp_path / "cache"
 
 
@@ -81,14 +82,16 @@ def test_new_train_runs_generic_and_agrees_bit_for_bit_with_inlined(fresh: Path)
 
 @pytest.mark.slow
 def test_one_generic_integrator_serves_every_train(fresh: Path) -> None:
-    before = len(dop853.simulate_rows.signatures)
+    before = len(dop853_taped.simulate_rows.signatures)
     cart = read(EXAMPLES / "omni-cart.toml")
     result = simulate_batch(cart, 8, inline=False, t_eval=np.linspace(0.0, 5.0, 6))
     assert result.ok.all() and np.isfinite(result.q).all()
     paper = _batch("four-mecanum-trailer", 8, inline=False)
     assert paper.ok.all()
-    # two trains, different state sizes: one compiled integrator (at most the first call)
-    assert len(dop853.simulate_rows.signatures) == max(before, 1)
+    # two new trains, different state sizes, both taped: one compiled integrator (at most
+    # the first call), nothing compiled per train
+    assert len(dop853_taped.simulate_rows.signatures) == max(before, 1)
+    assert not list((fresh / "kernels").glob("*.compiled"))
 
 
 def test_precompile_uses_the_types_of_every_run() -> None:

@@ -25,6 +25,7 @@ from mecatrail.simulation.kernel import (
     DEFAULT_GUARD,  # noqa: F401 - importable from here as before
     FastKernel,
     choose_inline,
+    choose_tape,
     mark_inlined,
     rows_function,
 )
@@ -181,7 +182,7 @@ def run_rows(
     chunk = max(32, min(2048, math.ceil(n_rows / (8 * workers))))
     bounds = [(a, min(a + chunk, n_rows)) for a in range(0, n_rows, chunk)]
     inlined = choose_inline(kernel, n_rows, inline)
-    run = rows_function(kernel, inlined)
+    run = rows_function(kernel, inlined, not inlined and choose_tape(kernel, n_rows))
     t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
     # scalars coerced: one set of argument types, hence one compiled generic integrator
     scalars = (float(rtol), float(atol), float(guard), int(max_steps))

@@ -8,14 +8,22 @@ the key of :mod:`mecatrail.numeric.cache` (the train's structure, the source of 
 module that produced the kernel, SymPy's, NumPy's and numba's versions) and skip both SymPy
 and compilation. Parameter values do not enter the key: the kernel takes them as an array.
 
-Two paths run a batch (:func:`rows_function`), from the one template of
-:mod:`mecatrail.simulation.dop853`: the *generic* integrator, compiled once per
-installation, calling the train's five small functions through pointers (a new train
-compiles in about a second), and the *inlined* per-train module (several seconds of
-compilation per train, some 40 ns less per kernel call). A run takes the inlined module
-when it is already compiled on this machine (a marker beside the generated module says
-so), when it has at least :data:`INLINE_ROWS` rows, or when asked; the two give the same
-numbers bit for bit.
+Three paths run a batch (:func:`rows_function`), from the one template of
+:mod:`mecatrail.simulation.dop853`, and give the same numbers bit for bit:
+
+- *taped*: the integrator (:mod:`mecatrail.simulation.dop853_taped`, the template calling
+  the interpreter), compiled once per installation, running the train's five kernel
+  functions as programs (:mod:`mecatrail.simulation.tapevm`): nothing is compiled for the
+  train, each step costs more;
+- *compiled*: the same integrator calling the train's five small functions, compiled
+  for it (a second or more, once per train and machine), through pointers;
+- *inlined*: the per-train module (several seconds of compilation per train, some 40 ns
+  less per kernel call).
+
+A run takes the inlined module when it is already compiled on this machine (a marker beside
+the generated module says so), when it has at least :data:`INLINE_ROWS` rows, or when
+asked; otherwise the compiled functions when they are compiled already (a marker too) or
+the run has at least :data:`TAPE_ROWS` rows, else the tape.
 """
 
 from __future__ import annotations
@@ -38,12 +46,14 @@ import numpy as np
 from mecatrail.core import cache
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation import dop853
+from mecatrail.numeric.tape import STORE, Program, TapeError, tape
+from mecatrail.simulation import dop853, dop853_taped
 from mecatrail.simulation.dop853 import layout as integrator_layout
 from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
 from mecatrail.simulation.rows import check_rows, compile_checks, singular_rows
 from mecatrail.simulation.startup import start_numba
 from mecatrail.simulation.tableau import E3, E5, A, B
+from mecatrail.simulation.tapevm import Tape
 
 if TYPE_CHECKING:
     from mecatrail.model.geometry import Train
@@ -51,7 +61,7 @@ if TYPE_CHECKING:
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
     *DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/twist.py",
-    "simulation/kernel.py",
+    "simulation/kernel.py", "simulation/tapevm.py",
 )  # fmt: skip
 #: From this many rows a run compiles the inlined module of a train (once per train and
 #: machine): about 6 s CPU of compilation, against more time per trajectory on the generic
@@ -60,6 +70,10 @@ _SOURCES = (
 #: so small that the calls through pointers weigh as much as the arithmetic; large sweeps,
 #: and their warm targets, then run on the fastest path.
 INLINE_ROWS = 50_000
+#: From this many rows a run of a train whose five kernel functions are not compiled yet
+#: compiles them (a second or more) instead of running them taped (see
+#: ``docs/performance.md`` for the cost of each).
+TAPE_ROWS = 5_000
 #: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
 INLINE_ENV = "MECATRAIL_INLINE"
 _PREFIX = "# mecatrail kernel "
@@ -393,10 +407,52 @@ def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
     found = _POINTERS.get(kernel.path)
     if found is None:
         found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
+        marker = _compiled_marker(kernel)
+        if not marker.exists():
+            cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
     return found
 
 
 _POINTERS: dict[Path, KernelFunctions] = {}
+
+
+def kernel_tape(kernel: FastKernel) -> Tape | None:
+    """The five kernel functions of ``kernel`` as programs (:mod:`mecatrail.numeric.tape`),
+    or ``None`` if one of them is not straight-line arithmetic (then they are compiled)."""
+    if kernel.path not in _TAPES:
+        text = kernel.path.read_text(encoding="utf-8")
+        try:
+            programs = {
+                name: tape(text, name, arrays, scalars)
+                for name, (arrays, scalars) in TAPE_ARGUMENTS.items()
+            }
+        except TapeError:
+            _TAPES[kernel.path] = None
+        else:
+            _TAPES[kernel.path] = Tape.of(programs)
+    return _TAPES[kernel.path]
+
+
+_TAPES: dict[Path, Tape | None] = {}
+#: The arguments of each kernel function (array names, scalar names), as generated.
+TAPE_ARGUMENTS = {
+    "prepare": (("p", "u", "c"), ()),
+    "rhs": (("y", "c", "out"), ()),
+    "close": (("q", "p"), ()),
+    "anchor": (("q", "p", "c"), ()),
+    "complete": (("q", "q0", "p", "c"), ("t",)),
+}
+
+
+def _compiled_marker(kernel: FastKernel) -> Path:
+    return kernel.path.with_suffix(".compiled")
+
+
+def choose_tape(kernel: FastKernel, rows: int) -> bool:
+    """Whether a run of ``rows`` rows that does not take the inlined module runs the kernel
+    taped: when its functions are not compiled on this machine yet and ``rows <
+    TAPE_ROWS`` (see the module docstring)."""
+    return rows < TAPE_ROWS and not _compiled_marker(kernel).exists()
 
 
 def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> bool:
@@ -421,13 +477,22 @@ def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> 
     return rows >= INLINE_ROWS or _marker(kernel).exists()
 
 
-def rows_function(kernel: FastKernel, inline: bool) -> Callable[..., None]:
+def rows_function(kernel: FastKernel, inline: bool, taped: bool = False) -> Callable[..., None]:
     """``simulate_rows(lay, q0, p, u, ...)`` of the chosen path (the generic one with the
-    train's function pointers bound)."""
+    train's function pointers or, ``taped``, its tape bound; see the module docstring).
+    The taped function gives each call a register file of its own (one call per thread)."""
     start_numba()
     if inline:
         run: Callable[..., None] = kernel.module.simulate_rows
         return run
+    programs = kernel_tape(kernel) if taped else None
+    if programs is not None:
+        found = programs
+
+        def taped_rows(*args: object) -> None:
+            dop853_taped.simulate_rows(found.for_thread(), *args)
+
+        return taped_rows
     functions = kernel_pointers(kernel)
 
     def generic(*args: object) -> None:
@@ -444,19 +509,23 @@ def mark_inlined(kernel: FastKernel) -> None:
 
 
 def precompile() -> None:
-    """Compile the generic integrator now (or load it from numba's cache), e.g. once after
-    installing, so that even the first train on a machine starts in seconds.
+    """Compile the generic and the taped integrator now (or load them from numba's cache),
+    e.g. once after installing, so that even the first train on a machine starts in seconds.
 
-    Runs the template's stand-in kernel (a body at rest) through
-    :func:`mecatrail.simulation.dop853.simulate_rows` with the argument types of every run.
+    Runs a body at rest through :func:`mecatrail.simulation.dop853.simulate_rows` (the
+    template's stand-in kernel) and :func:`mecatrail.simulation.dop853_taped.simulate_rows`
+    (the same as programs) with the argument types of every run.
     """
-    functions = kernel_functions(dop853)
-    lay = integrator_layout(1, [0], [], [], [])
-    rows = np.zeros((1, 1))
-    info = np.zeros((1, 3), dtype=np.int64)
-    dop853.simulate_rows(
-        functions, lay, rows.copy(), rows.copy(), rows.copy(), 1.0, np.zeros(0), 1e-10, 1e-12,
-        2.0, 100, np.empty((1, 0, 1)), np.empty((1, 1)), info, 0, 1,
-    )  # fmt: skip
-    if info[0, 0] != 0:  # pragma: no cover - a body at rest cannot fail
-        raise RuntimeError(f"precompile: the generic integrator returned status {info[0, 0]}")
+    at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
+    nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)
+    taped = Tape.of({name: at_rest if name == "rhs" else nothing for name in TAPE_ARGUMENTS})
+    for module, kern in ((dop853, kernel_functions(dop853)), (dop853_taped, taped)):
+        lay = integrator_layout(1, [0], [], [], [])
+        rows = np.zeros((1, 1))
+        info = np.zeros((1, 3), dtype=np.int64)
+        module.simulate_rows(
+            kern, lay, rows.copy(), rows.copy(), rows.copy(), 1.0, np.zeros(0), 1e-10, 1e-12,
+            2.0, 100, np.empty((1, 0, 1)), np.empty((1, 1)), info, 0, 1,
+        )  # fmt: skip
+        if info[0, 0] != 0:  # pragma: no cover - a body at rest cannot fail
+            raise RuntimeError(f"precompile: {module.__name__} returned status {info[0, 0]}")

@@ -1,0 +1,198 @@
+"""The train as data: one interpreter, compiled once per installation, runs a train's kernel.
+
+A new train's first run used to compile its five kernel functions with numba (a second or
+more; three seconds for a train with three trailers). :class:`Tape` holds them instead as
+programs (:mod:`mecatrail.numeric.tape`, made from the same generated source), and
+:func:`run` executes a program row by row, one floating-point operation per row in the
+source's order, so a taped run gives the compiled run's numbers bit for bit (tested on every
+preset). :mod:`mecatrail.simulation.dop853_taped` is the integrator template with its
+calls ``kern.rhs(...)`` written ``kernel_rhs(kern, ...)``, the entry points here: like the
+generic integrator, its types do not depend on the train, so numba compiles it once per
+installation and caches it like any package function.
+
+A taped step costs more than a compiled one (each row is a dispatch), so a train's runs
+take the tape only until it is worth compiling its functions
+(:func:`mecatrail.simulation.kernel.rows_function`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from mecatrail.numeric.tape import (
+    ADD,
+    CALL1,
+    CALL2,
+    COPY,
+    DIV,
+    LOAD,
+    MUL,
+    NEG,
+    SE2,
+    STORE,
+    SUB,
+    Program,
+)
+from mecatrail.simulation.twist import se2_position
+
+
+class Tape(NamedTuple):
+    """A train's five kernel functions as programs (:class:`~mecatrail.numeric.tape.Program`
+    rows and constants), with the register file they share (one per thread: a run gives
+    each chunk its own, :meth:`for_thread`) and an empty array for unused slots."""
+
+    prepare: np.ndarray
+    prepare_consts: np.ndarray
+    rhs: np.ndarray
+    rhs_consts: np.ndarray
+    close: np.ndarray
+    close_consts: np.ndarray
+    anchor: np.ndarray
+    anchor_consts: np.ndarray
+    complete: np.ndarray
+    complete_consts: np.ndarray
+    registers: np.ndarray
+    empty: np.ndarray
+
+    @classmethod
+    def of(cls, programs: dict[str, Program]) -> Tape:
+        """The tape of the programs named ``prepare``, ``rhs``, ``close``, ``anchor``,
+        ``complete``."""
+        size = max(p.registers for p in programs.values()) + 1  # + the scalar slot
+        parts: list[np.ndarray] = []
+        for name in ("prepare", "rhs", "close", "anchor", "complete"):
+            program = programs[name]
+            parts += [np.ascontiguousarray(program.code), np.ascontiguousarray(program.consts)]
+        return cls(*parts, np.zeros(size), np.zeros(0))  # type: ignore[call-arg]
+
+    def for_thread(self) -> Tape:
+        """The same programs with a register file of their own."""
+        return self._replace(registers=np.zeros_like(self.registers))
+
+
+@njit(cache=True, error_model="numpy")
+def run(
+    code: np.ndarray,
+    consts: np.ndarray,
+    r: np.ndarray,
+    a0: np.ndarray,
+    a1: np.ndarray,
+    a2: np.ndarray,
+    a3: np.ndarray,
+    t: float,
+) -> None:
+    """Execute the rows of ``code`` (see :class:`~mecatrail.numeric.tape.Program`) on the
+    registers ``r``, with the argument arrays ``a0``-``a3`` and the scalar ``t``."""
+    n_const = consts.shape[0]
+    for i in range(n_const):
+        r[i] = consts[i]
+    r[n_const] = t
+    for i in range(code.shape[0]):
+        op = code[i, 0]
+        d = code[i, 1]
+        a = code[i, 2]
+        b = code[i, 3]
+        if op == MUL:
+            r[d] = r[a] * r[b]
+        elif op == ADD:
+            r[d] = r[a] + r[b]
+        elif op == LOAD:
+            if a == 0:
+                r[d] = a0[b]
+            elif a == 1:
+                r[d] = a1[b]
+            elif a == 2:
+                r[d] = a2[b]
+            else:
+                r[d] = a3[b]
+        elif op == STORE:
+            if d == 0:
+                a0[a] = r[b]
+            elif d == 1:
+                a1[a] = r[b]
+            elif d == 2:
+                a2[a] = r[b]
+            else:
+                a3[a] = r[b]
+        elif op == SUB:
+            r[d] = r[a] - r[b]
+        elif op == DIV:
+            r[d] = r[a] / r[b]
+        elif op == NEG:
+            r[d] = -r[a]
+        elif op == COPY:
+            r[d] = r[a]
+        elif op == CALL1:
+            r[d] = _call1(b, r[a])
+        elif op == CALL2:
+            r[d] = math.atan2(r[a], r[a + 1])
+        elif op == SE2:
+            x, y = se2_position(r[a], r[a + 1], r[a + 2], r[a + 3], r[a + 4], r[a + 5], r[a + 6])
+            r[d] = x
+            r[d + 1] = y
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _call1(f: int, x: float) -> float:
+    """``FUNCTIONS1[f](x)`` (:mod:`mecatrail.numeric.tape`)."""
+    if f == 0:
+        return math.cos(x)
+    if f == 1:
+        return math.sin(x)
+    if f == 2:
+        return math.tan(x)
+    if f == 3:
+        return math.sqrt(x)
+    if f == 4:
+        return math.exp(x)
+    if f == 5:
+        return math.log(x)
+    if f == 6:
+        return math.acos(x)
+    if f == 7:
+        return math.asin(x)
+    if f == 8:
+        return math.atan(x)
+    if f == 9:
+        return math.cosh(x)
+    if f == 10:
+        return math.sinh(x)
+    if f == 11:
+        return math.tanh(x)
+    return abs(x)
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_prepare(kern: Tape, p: np.ndarray, u: np.ndarray, c: np.ndarray) -> None:
+    """``prepare(p, u, c)`` of the taped kernel ``kern``."""
+    run(kern.prepare, kern.prepare_consts, kern.registers, p, u, c, kern.empty, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_rhs(kern: Tape, y: np.ndarray, c: np.ndarray, out: np.ndarray) -> None:
+    """``rhs(y, c, out)`` of the taped kernel ``kern``."""
+    run(kern.rhs, kern.rhs_consts, kern.registers, y, c, out, kern.empty, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_close(kern: Tape, q: np.ndarray, p: np.ndarray) -> None:
+    """``close(q, p)`` of the taped kernel ``kern``."""
+    run(kern.close, kern.close_consts, kern.registers, q, p, kern.empty, kern.empty, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_anchor(kern: Tape, q: np.ndarray, p: np.ndarray, c: np.ndarray) -> None:
+    """``anchor(q, p, c)`` of the taped kernel ``kern``."""
+    run(kern.anchor, kern.anchor_consts, kern.registers, q, p, c, kern.empty, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_complete(
+    kern: Tape, q: np.ndarray, q0: np.ndarray, p: np.ndarray, c: np.ndarray, t: float
+) -> None:
+    """``complete(q, q0, p, c, t)`` of the taped kernel ``kern``."""
+    run(kern.complete, kern.complete_consts, kern.registers, q, q0, p, c, t)
