@@ -21,6 +21,7 @@ from mecatrail.io.trainfile import read
 from mecatrail.numeric.kernel import insert_block
 from mecatrail.simulation import dop853, dop853_taped
 from mecatrail.simulation import kernel as kernel_module
+from mecatrail.simulation import taped as taped_module
 from mecatrail.simulation.batch import BatchResult, simulate_batch
 from mecatrail.simulation.kernel import (
     INLINE_ENV,
@@ -42,7 +43,7 @@ def fresh(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     monkeypatch.delenv(INLINE_ENV, raising=False)
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     monkeypatch.setattr(kernel_module, "_POINTERS", {})
-    monkeypatch.setattr(kernel_module, "_TAPES", {})
+    monkeypatch.setattr(taped_module, "_TAPES", {})
     yield tmp_path / "cache"
 
 
@@ -94,13 +95,15 @@ def test_one_generic_integrator_serves_every_train(fresh: Path) -> None:
     assert not list((fresh / "kernels").glob("*.compiled"))
 
 
-def test_precompile_uses_the_types_of_every_run() -> None:
+def test_precompile_uses_the_types_of_every_run(fresh: Path) -> None:
     precompile()
-    count = len(dop853.simulate_rows.signatures)
-    assert count == 1
+    assert len(dop853.simulate_rows.signatures) == 1
+    assert len(dop853_taped.simulate_rows.signatures) == 1
     precompile()  # nothing new
-    _batch("four-mecanum-trailer", 2, inline=False, rtol=1e-9)
-    assert len(dop853.simulate_rows.signatures) == count
+    for taped in (True, False):  # a new train, on either generic path
+        _batch("four-mecanum-trailer", 2, inline=False, taped=taped, rtol=1e-9)
+    assert len(dop853.simulate_rows.signatures) == 1
+    assert len(dop853_taped.simulate_rows.signatures) == 1
 
 
 def test_inlined_rendering_has_no_kernel_argument() -> None:

@@ -16,20 +16,24 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 from mecatrail.io.trainfile import read
-from mecatrail.numeric.kernel import taped_calls
+from mecatrail.numeric import tape as tape_module
 from mecatrail.numeric.tape import TapeError, tape
 from mecatrail.simulation import batch as batch_module
-from mecatrail.simulation import dop853, dop853_taped
+from mecatrail.simulation import dop853, dop853_taped, tapevm
 from mecatrail.simulation import kernel as kernel_module
+from mecatrail.simulation import taped as taped_module
 from mecatrail.simulation.batch import BatchResult, simulate_batch
-from mecatrail.simulation.kernel import TAPE_ROWS, choose_tape, kernel_tape, load_kernel
+from mecatrail.simulation.kernel import TAPE_ROWS, choose_tape, load_kernel
+from mecatrail.simulation.taped import kernel_tape, taped_calls
 from mecatrail.simulation.tapevm import run
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FIELDS = ("q", "q_end", "q_abs_max", "status", "steps", "rejected")
-NAMESPACE = {name: getattr(math, name) for name in ("cos", "sin", "tan", "sqrt", "atan2")}
+NAMESPACE = {name: getattr(math, name) for name in tape_module.FUNCTIONS1 if name != "abs"}
+NAMESPACE |= {"atan2": math.atan2, "pi": math.pi, "e": math.e}
 
 
 def _run_source(source: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -56,6 +60,23 @@ def test_the_order_of_evaluation_is_kept() -> None:
     right = "def f(a, b, out):\n    out[0] = a[0] + (a[1] + a[2])\n"
     assert _run_source(left, a, a)[0] == 1.0
     assert _run_source(right, a, a)[0] == 0.0  # the check can fail: the orders differ
+
+
+def test_the_interpreter_knows_the_codes_the_tape_writes() -> None:
+    """The interpreter spells the codes out (numba's cache watches only its own file)."""
+    names = ("MUL", "ADD", "LOAD", "STORE", "SUB", "DIV", "NEG", "COPY", "CALL1", "CALL2", "SE2")
+    assert [getattr(tapevm, n) for n in names] == [getattr(tape_module, n) for n in names]
+    assert tapevm.FUNCTIONS1 == tape_module.FUNCTIONS1
+    assert tapevm.FUNCTIONS2 == tape_module.FUNCTIONS2
+
+
+@pytest.mark.parametrize("name", [*tape_module.FUNCTIONS1, *tape_module.FUNCTIONS2])
+def test_every_function_is_the_one_named(name: str) -> None:
+    """Each function code calls its own function (a swapped pair would fail here)."""
+    a = np.array([0.37, -0.61, 1.0])
+    call = f"{name}(a[0], a[1])" if name in tape_module.FUNCTIONS2 else f"{name}(a[0])"
+    source = f"def f(a, b, out):\n    out[0] = {call}\n    out[1] = -e*{call} + pi\n"
+    assert np.array_equal(_run_source(source, a, a), _run_python(source, a, a))
 
 
 def test_integers_fold_as_numba_types_them() -> None:
@@ -144,46 +165,97 @@ def _batch(source: object, n: int, **options: object) -> BatchResult:
     )
 
 
-def _paths(source: object, n: int, monkeypatch: pytest.MonkeyPatch) -> dict[str, BatchResult]:
-    results = {}
-    for taped in (True, False):
-        monkeypatch.setattr(batch_module, "choose_tape", lambda kernel, rows, t=taped: t)
-        results["taped" if taped else "compiled"] = _batch(source, n, inline=False)
-    return results
+def _same(a: BatchResult, b: BatchResult) -> None:
+    for field in FIELDS:
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+
+
+def _taped_kernel(monkeypatch: pytest.MonkeyPatch) -> list[tuple[object, bool]]:
+    """The kernels the runs take and whether taped (to check that they tape)."""
+    seen: list[tuple[object, bool]] = []
+    rows_function = kernel_module.rows_function
+
+    def spy(kernel: object, inline: bool, taped: bool = False) -> object:
+        seen.append((kernel, taped))
+        return rows_function(kernel, inline, taped)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(batch_module, "rows_function", spy)
+    return seen
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "source",
+    ("source", "options"),
     [
-        "four-mecanum-trailer",
-        "two-mecanum-trailer",
-        "differential-trailer",
-        "four-mecanum",
-        "two-mecanum",
-        "differential",
-        "omni-cart.toml",
-        "three-trailer.toml",
-        "kiwi-mecanum.toml",
+        ("four-mecanum-trailer", {}),
+        ("four-mecanum-trailer", {"reduce": False}),
+        ("four-mecanum-trailer", {"lift": False}),
+        ("two-mecanum-trailer", {}),
+        ("differential-trailer", {}),
+        ("four-mecanum", {}),
+        ("two-mecanum", {}),
+        ("differential", {}),
+        ("omni-cart.toml", {}),
+        ("three-trailer.toml", {}),
+        ("kiwi-mecanum.toml", {}),
+        ("six-mecanum.toml", {}),
+        ("warehouse-tug.toml", {}),
     ],
 )
 def test_taped_and_compiled_batches_agree_bit_for_bit(
-    source: str, monkeypatch: pytest.MonkeyPatch
+    source: str, options: dict[str, bool], monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    """Every preset and example, the full and the unlifted integration too: the taped run
+    (on two threads, several chunks) equals the compiled one bit for bit."""
     scenario = read(EXAMPLES / source) if source.endswith(".toml") else source
-    results = _paths(scenario, 12, monkeypatch)
-    taped, compiled = results["taped"], results["compiled"]
+    seen = _taped_kernel(monkeypatch)
+    taped = _batch(scenario, 80, inline=False, taped=True, threads=2, **options)
+    # the kernel tapes (else the "taped" run silently took the compiled functions)
+    assert seen[0][1] and kernel_tape(seen[0][0]) is not None  # type: ignore[arg-type]
+    compiled = _batch(scenario, 80, inline=False, taped=False, threads=1, **options)
     assert taped.ok.all()
-    for field in FIELDS:
-        assert np.array_equal(getattr(taped, field), getattr(compiled, field)), field
+    _same(taped, compiled)
 
 
+@pytest.mark.slow
+def test_taped_runs_equal_the_inlined_module() -> None:
+    taped = _batch("four-mecanum-trailer", 40, inline=False, taped=True)
+    _same(taped, _batch("four-mecanum-trailer", 40, inline=True))
+    # the check is sharp: a slightly different integration is not equal
+    different = _batch("four-mecanum-trailer", 40, inline=False, taped=True, rtol=1.1e-10)
+    assert not np.array_equal(taped.q_end, different.q_end)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(expressions(), min_size=1, max_size=3), st.integers(0, 2**32 - 1))
+def test_random_expressions_round_as_numba_compiles_them(exprs: list[str], seed: int) -> None:
+    """The same source compiled by numba (``error_model="numpy"``, as the kernels are)."""
+    body = "".join(f"    out[{k}] = {e}\n" for k, e in enumerate(exprs))
+    source = "def f(a, b, out):\n" + body
+    namespace = dict(NAMESPACE, abs=abs)
+    exec(source, namespace)
+    compiled = njit(error_model="numpy")(namespace["f"])
+    rng = np.random.default_rng(seed)
+    a, b = rng.uniform(-3, 3, 3), rng.uniform(-3, 3, 2)
+    expected = np.zeros(4)
+    with np.errstate(all="ignore"):
+        compiled(a, b, expected)
+        got = _run_source(source, a, b)
+    assert np.array_equal(got, expected, equal_nan=True), source
+
+
+def _fresh(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
+    for memo in ("_LOADED", "_POINTERS"):
+        monkeypatch.setattr(kernel_module, memo, {})
+    monkeypatch.setattr(taped_module, "_TAPES", {})
+
+
+@pytest.mark.slow
 def test_a_new_train_runs_taped_until_its_functions_are_compiled(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
-    for memo in ("_LOADED", "_POINTERS", "_TAPES"):
-        monkeypatch.setattr(kernel_module, memo, {})
+    _fresh(tmp_path, monkeypatch)
     kernel = load_kernel(read(EXAMPLES / "four-mecanum-trailer.toml").train)
     assert kernel_tape(kernel) is not None
     assert choose_tape(kernel, TAPE_ROWS - 1) and not choose_tape(kernel, TAPE_ROWS)
@@ -191,15 +263,25 @@ def test_a_new_train_runs_taped_until_its_functions_are_compiled(
     assert not choose_tape(kernel, 1)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ("def rhs(y, c, out):\n", "def rhs(y, c, out):\n    out[0] = y[0]**3\n"),  # a power
+        ("def close(q, p):\n", "def close(q, p):\n    q[999] = 1.0\n"),  # outside q
+        ("def prepare(p, u, c):\n", "def prepare(p, u, c):\n    x = u[99]\n"),  # outside u
+        ("def rhs(y, c, out):\n", "def rhs(y, c, out):\n    out[0] = (\n"),  # damaged
+    ],
+)
 def test_a_kernel_that_does_not_tape_is_compiled(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    old: str, new: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
-    for memo in ("_LOADED", "_POINTERS", "_TAPES"):
-        monkeypatch.setattr(kernel_module, memo, {})
+    _fresh(tmp_path, monkeypatch)
     kernel = load_kernel(read(EXAMPLES / "four-mecanum-trailer.toml").train)
     text = kernel.path.read_text(encoding="utf-8")
-    kernel.path.write_text(
-        text.replace("def rhs(y, c, out):\n", "def rhs(y, c, out):\n    out[0] = y[0]**3\n", 1)
-    )
-    assert kernel_tape(kernel) is None  # the run falls back to the compiled functions
+    assert old in text
+    kernel.path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    assert kernel_tape(kernel) is None
+    seen = _taped_kernel(monkeypatch)
+    result = _batch(read(EXAMPLES / "four-mecanum-trailer.toml"), 4, inline=False)
+    assert seen[0][1] and result.ok.all()  # asked for the tape, ran the compiled functions

@@ -68,7 +68,6 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import sympy as sp
 
@@ -445,29 +444,6 @@ _KERN_ARG = re.compile(r"\bkern,\s*")
 _KERN_CALL = re.compile(r"\bkern\.")
 
 
-def taped_calls(template: str) -> str:
-    """The integrator text calling a :class:`~mecatrail.simulation.tapevm.Tape` ``kern``:
-    ``kern.rhs(...)`` becomes ``kernel_rhs(kern, ...)`` (and so for the other four
-    functions), the interpreter's entry points. Nothing else changes, so the taped
-    integrator does the generic one's arithmetic (the module
-    :mod:`mecatrail.simulation.dop853_taped` is this text, checked by a test)."""
-    calls = _TAPED_CALL.sub(r"kernel_\1(kern, ", template)
-    head = calls.index("\nfrom mecatrail.simulation.twist import")
-    return _TAPED_HEADER + calls[:head] + _TAPED_IMPORT + calls[head:]
-
-
-_TAPED_CALL = re.compile(r"\bkern\.(prepare|rhs|close|anchor|complete)\(")
-_TAPED_HEADER = (
-    "# generated from dop853.py by mecatrail.numeric.kernel.taped_calls; do not edit\n"
-    "# (python -m mecatrail.numeric.kernel writes it again)\n"
-)
-_TAPED_IMPORT = (
-    "\nfrom mecatrail.simulation.tapevm import (\n"
-    "    kernel_anchor,\n    kernel_close,\n    kernel_complete,\n    kernel_prepare,\n"
-    "    kernel_rhs,\n)"
-)
-
-
 def checks_source(
     parameters: Sequence[sp.Symbol], factors: Sequence[sp.Expr], angles: Sequence[sp.Expr]
 ) -> str:
@@ -486,9 +462,3 @@ def checks_source(
     body, printed = cse_lines(exprs, "_x")
     lines += [*body, f"    return [{', '.join(printed)}]"]
     return "\n".join(lines) + "\n"
-
-
-if __name__ == "__main__":  # pragma: no cover - writes the taped integrator from its template
-    _here = Path(__file__).parent.parent / "simulation"
-    _text = taped_calls((_here / "dop853.py").read_text(encoding="utf-8"))
-    (_here / "dop853_taped.py").write_text(_text, encoding="utf-8")

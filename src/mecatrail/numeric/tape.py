@@ -69,8 +69,11 @@ class Program:
     registers: int
 
 
-def tape(source: str, name: str, arrays: Sequence[str], scalars: Sequence[str] = ()) -> Program:
-    """The :class:`Program` of function ``name`` in the module source ``source``.
+def tape(
+    source: str | ast.Module, name: str, arrays: Sequence[str], scalars: Sequence[str] = ()
+) -> Program:
+    """The :class:`Program` of function ``name`` in the module source ``source`` (text, or
+    parsed once with :func:`ast.parse` for several functions).
 
     ``arrays``: the names of its array arguments in order (at most four), ``scalars``: of
     its scalar arguments (at most one), as the function declares them.
@@ -81,18 +84,16 @@ def tape(source: str, name: str, arrays: Sequence[str], scalars: Sequence[str] =
         If the function is missing, its arguments differ, or it does more than
         straight-line arithmetic on its arguments.
     """
-    found = [
-        node
-        for node in ast.parse(source).body
-        if isinstance(node, ast.FunctionDef) and node.name == name
-    ]
+    tree = ast.parse(source) if isinstance(source, str) else source
+    found = [node for node in tree.body if isinstance(node, ast.FunctionDef) and node.name == name]
     if len(found) != 1:
         raise TapeError(f"tape: {len(found)} functions named {name!r}", field="name", value=name)
     function = found[0]
     declared = [a.arg for a in function.args.args]
     if declared != [*arrays, *scalars] or len(arrays) > 4 or len(scalars) > 1:
+        wanted = ", ".join([*arrays, *scalars])
         raise TapeError(
-            f"tape: {name} takes ({', '.join(declared)}), not ({', '.join([*arrays, *scalars])})",
+            f"tape: {name} takes ({', '.join(declared)}), not ({wanted})",
             field=name,
             value=declared,
         )

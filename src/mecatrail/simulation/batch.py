@@ -167,12 +167,14 @@ def run_rows(
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
     inline: bool | None = None,
+    taped: bool | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Integrate the rows of ``q0`` (overwritten by the final states) in chunks on threads.
 
     Returns ``(q_end, q_out, q_abs_max, info)``; ``progress`` is called with the number of
-    rows each finished chunk held. ``inline``: the path
-    (:func:`~mecatrail.simulation.kernel.choose_inline`; the results do not depend on it).
+    rows each finished chunk held. ``inline``, ``taped``: the path
+    (:func:`~mecatrail.simulation.kernel.choose_inline`,
+    :func:`~mecatrail.simulation.kernel.choose_tape`; the results do not depend on it).
     """
     n_rows, n = q0.shape
     q_out = np.empty((n_rows, t_eval.shape[0], n))
@@ -182,7 +184,8 @@ def run_rows(
     chunk = max(32, min(2048, math.ceil(n_rows / (8 * workers))))
     bounds = [(a, min(a + chunk, n_rows)) for a in range(0, n_rows, chunk)]
     inlined = choose_inline(kernel, n_rows, inline)
-    run = rows_function(kernel, inlined, not inlined and choose_tape(kernel, n_rows))
+    tape = not inlined and (choose_tape(kernel, n_rows) if taped is None else taped)
+    run = rows_function(kernel, inlined, tape)
     t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
     # scalars coerced: one set of argument types, hence one compiled generic integrator
     scalars = (float(rtol), float(atol), float(guard), int(max_steps))
@@ -228,6 +231,7 @@ def simulate_batch(
     reduce: bool | None = None,
     inline: bool | None = None,
     lift: bool | None = None,
+    taped: bool | None = None,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -265,6 +269,13 @@ def simulate_batch(
         ``False``: the generic one (compiled once per installation; a new train starts in
         about a second); ``None`` (default): inlined when already compiled or for large
         batches (:func:`~mecatrail.simulation.kernel.choose_inline`). Same numbers either way.
+    taped
+        On the generic path: ``True`` runs the train's kernel functions as programs of one
+        interpreter (nothing compiled for the train, slower per step), ``False`` their
+        compiled form (compiled once per train and machine); ``None`` (default): taped
+        while they are not compiled and the batch has fewer than
+        :data:`~mecatrail.simulation.kernel.TAPE_ROWS` rows
+        (:func:`~mecatrail.simulation.kernel.choose_tape`). Same numbers either way.
     lift
         Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
         :mod:`mecatrail.numeric.kernel`; ``None``: a problem's own, else this); ``False``:
@@ -300,7 +311,7 @@ def simulate_batch(
     step_guard = kernel.guard if guard is None else guard
     run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=step_guard,
                   max_steps=max_steps, threads=threads, progress=progress,
-                  inline=inline)  # fmt: skip
+                  inline=inline, taped=taped)  # fmt: skip
     if keep.size == size:
         q_end, q_out, q_max, info = run(q0, p, u)
     else:

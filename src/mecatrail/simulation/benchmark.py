@@ -114,7 +114,7 @@ class _Problem:
         self.rhs, names, p_names, u_names = lambdified(train, scenario.drives or None)
         self.names = (names, p_names, u_names)
         self.kernel: FastKernel = load_kernel(train, scenario.drives or None)
-        start = simulate_batch(scenario, t_end=0.0)  # also loads (and compiles) the kernel
+        start = simulate_batch(scenario, t_end=0.0, inline=True)  # compiles the inlined module
         q0 = dict(zip(start.coordinates, start.q_end[0], strict=True))
         self.q0 = values(names, q0)
         self.p = values(p_names, train.parameter_values)
@@ -151,9 +151,10 @@ def _batch(
 ) -> tuple[float, float, np.ndarray, dict[str, dict[str, np.ndarray]]]:
     draws = draw(problem.scenario, n, seed)
     start = time.perf_counter()
-    result = simulate_batch(problem.scenario, n, **draws)  # type: ignore[arg-type]
+    # the fastest path, whatever the cache holds (the train's inlined module)
+    result = simulate_batch(problem.scenario, n, inline=True, **draws)  # type: ignore[arg-type]
     seconds = (time.perf_counter() - start) / n
-    ref = simulate_batch(problem.scenario, n, **draws, **TIGHT)  # type: ignore[arg-type]
+    ref = simulate_batch(problem.scenario, n, inline=True, **draws, **TIGHT)  # type: ignore[arg-type]
     return seconds, float(error(result.q_end, ref.q_end).max()), ref.q_end, draws
 
 
@@ -166,8 +167,8 @@ def run_bench(
     t_base = best(problem.baseline, 5)
     problem.single()
     t_single = best(problem.single, 200)
-    t_api = best(lambda: simulate_batch(scenario), 50)
-    single_end = simulate_batch(scenario).q_end[0]
+    t_api = best(lambda: simulate_batch(scenario, inline=True), 50)
+    single_end = simulate_batch(scenario, inline=True).q_end[0]
     ref_single = problem.baseline(1e-13, 1e-15)
     e_single = float(error(single_end, ref_single))
     lines = [

@@ -1,6 +1,10 @@
-# generated from dop853.py by mecatrail.numeric.kernel.taped_calls; do not edit
-# (python -m mecatrail.numeric.kernel writes it again)
+# generated from dop853.py by mecatrail.simulation.taped.taped_calls; do not edit
+# (python -m mecatrail.simulation.taped writes it again)
 """Compiled DOP853 for ``y_dot = f(y)`` with a step-size guard, one trajectory or a batch.
+
+The *taped* rendering of the template below: ``kern`` is a
+:class:`~mecatrail.simulation.tapevm.Tape` and every call of a kernel function goes to
+the interpreter (``kernel_rhs(kern, ...)``); the rest of the text is the template's.
 
 This module is a *template* rendered two ways from the same text, so that both run the
 same arithmetic in the same order (no ``fastmath``) and agree bit for bit:

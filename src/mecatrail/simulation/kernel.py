@@ -46,13 +46,14 @@ import numpy as np
 from mecatrail.core import cache
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.numeric.tape import STORE, Program, TapeError, tape
+from mecatrail.numeric.tape import STORE, Program
 from mecatrail.simulation import dop853, dop853_taped
 from mecatrail.simulation.dop853 import layout as integrator_layout
 from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
 from mecatrail.simulation.rows import check_rows, compile_checks, singular_rows
 from mecatrail.simulation.startup import start_numba
 from mecatrail.simulation.tableau import E3, E5, A, B
+from mecatrail.simulation.taped import TAPE_ARGUMENTS, kernel_tape
 from mecatrail.simulation.tapevm import Tape
 
 if TYPE_CHECKING:
@@ -61,7 +62,7 @@ if TYPE_CHECKING:
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
     *DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/twist.py",
-    "simulation/kernel.py", "simulation/tapevm.py",
+    "simulation/kernel.py",
 )  # fmt: skip
 #: From this many rows a run compiles the inlined module of a train (once per train and
 #: machine): about 6 s CPU of compilation, against more time per trajectory on the generic
@@ -414,34 +415,6 @@ def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
 
 
 _POINTERS: dict[Path, KernelFunctions] = {}
-
-
-def kernel_tape(kernel: FastKernel) -> Tape | None:
-    """The five kernel functions of ``kernel`` as programs (:mod:`mecatrail.numeric.tape`),
-    or ``None`` if one of them is not straight-line arithmetic (then they are compiled)."""
-    if kernel.path not in _TAPES:
-        text = kernel.path.read_text(encoding="utf-8")
-        try:
-            programs = {
-                name: tape(text, name, arrays, scalars)
-                for name, (arrays, scalars) in TAPE_ARGUMENTS.items()
-            }
-        except TapeError:
-            _TAPES[kernel.path] = None
-        else:
-            _TAPES[kernel.path] = Tape.of(programs)
-    return _TAPES[kernel.path]
-
-
-_TAPES: dict[Path, Tape | None] = {}
-#: The arguments of each kernel function (array names, scalar names), as generated.
-TAPE_ARGUMENTS = {
-    "prepare": (("p", "u", "c"), ()),
-    "rhs": (("y", "c", "out"), ()),
-    "close": (("q", "p"), ()),
-    "anchor": (("q", "p", "c"), ()),
-    "complete": (("q", "q0", "p", "c"), ("t",)),
-}
 
 
 def _compiled_marker(kernel: FastKernel) -> Path:

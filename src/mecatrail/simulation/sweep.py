@@ -30,7 +30,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.simulation.batch import simulate_batch
 from mecatrail.simulation.flags import check_reduce
-from mecatrail.simulation.kernel import INLINE_ROWS, FastKernel, kernel_sources
+from mecatrail.simulation.kernel import INLINE_ROWS, TAPE_ROWS, FastKernel, kernel_sources
 from mecatrail.simulation.problem import Problem, problem
 
 if TYPE_CHECKING:
@@ -222,7 +222,9 @@ def run_chunk(
         threads=threads,
         reduce=the_plan.problem.reduce,
         lift=the_plan.problem.lift,
-        inline=True if the_plan.samples >= INLINE_ROWS else None,  # chunks are smaller
+        # the path by the sweep's size, not the chunk's
+        inline=True if the_plan.samples >= INLINE_ROWS else None,
+        taped=False if the_plan.samples >= TAPE_ROWS else None,
     )
     failed = np.flatnonzero(~result.ok)
     result.q_end[failed] = np.nan

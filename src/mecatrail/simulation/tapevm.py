@@ -23,21 +23,19 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from mecatrail.numeric.tape import (
-    ADD,
-    CALL1,
-    CALL2,
-    COPY,
-    DIV,
-    LOAD,
-    MUL,
-    NEG,
-    SE2,
-    STORE,
-    SUB,
-    Program,
-)
+from mecatrail.numeric.tape import Program
 from mecatrail.simulation.twist import se2_position
+
+# The operation codes of mecatrail.numeric.tape, written out here: numba freezes globals
+# into the cached machine code and its cache watches only this file, so a code changed
+# there alone must not leave a stale interpreter (a test checks that the two agree).
+MUL, ADD, LOAD, STORE, SUB, DIV, NEG, COPY, CALL1, CALL2, SE2 = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10
+#: ``FUNCTIONS1`` and ``FUNCTIONS2`` of mecatrail.numeric.tape, in their order (as above).
+FUNCTIONS1 = (
+    "cos", "sin", "tan", "sqrt", "exp", "log", "acos", "asin", "atan", "cosh", "sinh", "tanh",
+    "abs",
+)  # fmt: skip
+FUNCTIONS2 = ("atan2",)
 
 
 class Tape(NamedTuple):
@@ -129,7 +127,7 @@ def run(
         elif op == CALL1:
             r[d] = _call1(b, r[a])
         elif op == CALL2:
-            r[d] = math.atan2(r[a], r[a + 1])
+            r[d] = _call2(b, r[a], r[a + 1])
         elif op == SE2:
             x, y = se2_position(r[a], r[a + 1], r[a + 2], r[a + 3], r[a + 4], r[a + 5], r[a + 6])
             r[d] = x
@@ -164,6 +162,14 @@ def _call1(f: int, x: float) -> float:
     if f == 11:
         return math.tanh(x)
     return abs(x)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _call2(f: int, x: float, y: float) -> float:
+    """``FUNCTIONS2[f](x, y)``."""
+    if f == 0:
+        return math.atan2(x, y)
+    return math.nan  # no other code is made (mecatrail.numeric.tape)
 
 
 @njit(cache=True, error_model="numpy")
