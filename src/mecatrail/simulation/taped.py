@@ -14,6 +14,7 @@ compiled code, does not check).
 from __future__ import annotations
 
 import ast
+import hashlib
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -91,12 +92,18 @@ def taped_calls(template: str) -> str:
     ``kern``: ``kern.rhs(...)`` becomes ``kernel_rhs(kern, ...)`` (and so for the other four
     functions), the interpreter's entry points, and the docstring says so. Nothing else
     changes, so the taped integrator does the generic one's arithmetic
-    (:mod:`mecatrail.simulation.dop853_taped` is this text, checked by a test)."""
+    (:mod:`mecatrail.simulation.dop853_taped` is this text, checked by a test).
+
+    The header holds a digest of the interpreter's source: numba's cache of the taped
+    integrator watches only its own file, so a changed interpreter must change this one
+    (the test fails until it is written again, which renews the cache)."""
     calls = _CALL.sub(r"kernel_\1(kern, ", template)
     first = calls.index("\n\n", calls.index('"""')) + 2  # after the docstring's summary
     calls = calls[:first] + _NOTE + calls[first:]
     head = calls.index("\nfrom mecatrail.simulation.twist import")
-    return _HEADER + calls[:head] + _IMPORT + calls[head:]
+    interpreter = hashlib.sha256((Path(__file__).parent / "tapevm.py").read_bytes())
+    stamp = f"# made with tapevm.py {interpreter.hexdigest()[:16]}\n"
+    return _HEADER + stamp + calls[:head] + _IMPORT + calls[head:]
 
 
 _CALL = re.compile(r"\bkern\.(prepare|rhs|close|anchor|complete)\(")
