@@ -1,6 +1,6 @@
 # generated from dop853.py by mecatrail.simulation.taped.taped_calls; do not edit
 # (python -m mecatrail.simulation.taped writes it again)
-# made with tapevm.py 20e00be598c6e721
+# made with tapevm.py 55bad32b5cd5c90f
 """Compiled DOP853 for ``y_dot = f(y)`` with a step-size guard, one trajectory or a batch.
 
 The *taped* rendering of the template below: ``kern`` is a

@@ -39,43 +39,48 @@ FUNCTIONS2 = ("atan2",)
 
 
 class Tape(NamedTuple):
-    """A train's five kernel functions as programs (:class:`~mecatrail.numeric.tape.Program`
-    rows and constants), with the register file they share (one per thread: a run gives
-    each chunk its own, :meth:`for_thread`) and an empty array for unused slots."""
+    """A train's five kernel functions as programs (:class:`~mecatrail.numeric.tape.Program`),
+    packed: the rows of all five in ``code``, their constants in ``consts``, and per function
+    ``spans[k] = (first row, end row, first constant, end constant)`` in the order of
+    :data:`NAMES`; with the register file they share (one per thread: a run gives each
+    chunk its own, :meth:`for_thread`) and an empty array for unused slots. Few arrays,
+    because the integrator passes the tape to every function it calls."""
 
-    prepare: np.ndarray
-    prepare_consts: np.ndarray
-    rhs: np.ndarray
-    rhs_consts: np.ndarray
-    close: np.ndarray
-    close_consts: np.ndarray
-    anchor: np.ndarray
-    anchor_consts: np.ndarray
-    complete: np.ndarray
-    complete_consts: np.ndarray
+    code: np.ndarray
+    consts: np.ndarray
+    spans: np.ndarray
     registers: np.ndarray
     empty: np.ndarray
 
     @classmethod
     def of(cls, programs: dict[str, Program]) -> Tape:
-        """The tape of the programs named ``prepare``, ``rhs``, ``close``, ``anchor``,
-        ``complete``."""
+        """The tape of the programs named as in :data:`NAMES`."""
         size = max(p.registers for p in programs.values()) + 1  # + the scalar slot
-        parts: list[np.ndarray] = []
-        for name in ("prepare", "rhs", "close", "anchor", "complete"):
+        spans = np.zeros((len(NAMES), 4), dtype=np.int64)
+        rows, consts = 0, 0
+        for k, name in enumerate(NAMES):
             program = programs[name]
-            parts += [np.ascontiguousarray(program.code), np.ascontiguousarray(program.consts)]
-        return cls(*parts, np.zeros(size), np.zeros(0))  # type: ignore[call-arg]
+            spans[k] = rows, rows + len(program.code), consts, consts + len(program.consts)
+            rows, consts = int(spans[k, 1]), int(spans[k, 3])
+        code = np.concatenate([programs[n].code.reshape(-1, 4) for n in NAMES]).astype(np.int64)
+        values = np.concatenate([programs[n].consts for n in NAMES]).astype(np.float64)
+        return cls(np.ascontiguousarray(code), values, spans, np.zeros(size), np.zeros(0))
 
     def for_thread(self) -> Tape:
         """The same programs with a register file of their own."""
         return self._replace(registers=np.zeros_like(self.registers))
 
 
+#: The kernel functions, in the order of :attr:`Tape.spans`.
+NAMES = ("prepare", "rhs", "close", "anchor", "complete")
+
+
 @njit(cache=True, error_model="numpy")
 def run(
     code: np.ndarray,
     consts: np.ndarray,
+    spans: np.ndarray,
+    k: int,
     r: np.ndarray,
     a0: np.ndarray,
     a1: np.ndarray,
@@ -83,13 +88,14 @@ def run(
     a3: np.ndarray,
     t: float,
 ) -> None:
-    """Execute the rows of ``code`` (see :class:`~mecatrail.numeric.tape.Program`) on the
-    registers ``r``, with the argument arrays ``a0``-``a3`` and the scalar ``t``."""
-    n_const = consts.shape[0]
-    for i in range(n_const):
-        r[i] = consts[i]
-    r[n_const] = t
-    for i in range(code.shape[0]):
+    """Execute program ``k`` of a packed tape (``code``, ``consts``, ``spans``: see
+    :class:`Tape`; rows as in :class:`~mecatrail.numeric.tape.Program`) on the registers
+    ``r``, with the argument arrays ``a0``-``a3`` and the scalar ``t``."""
+    first, end, c_first, c_end = spans[k, 0], spans[k, 1], spans[k, 2], spans[k, 3]
+    for i in range(c_first, c_end):
+        r[i - c_first] = consts[i]
+    r[c_end - c_first] = t
+    for i in range(first, end):
         op = code[i, 0]
         d = code[i, 1]
         a = code[i, 2]
@@ -175,25 +181,25 @@ def _call2(f: int, x: float, y: float) -> float:
 @njit(cache=True, error_model="numpy")
 def kernel_prepare(kern: Tape, p: np.ndarray, u: np.ndarray, c: np.ndarray) -> None:
     """``prepare(p, u, c)`` of the taped kernel ``kern``."""
-    run(kern.prepare, kern.prepare_consts, kern.registers, p, u, c, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans, 0, kern.registers, p, u, c, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def kernel_rhs(kern: Tape, y: np.ndarray, c: np.ndarray, out: np.ndarray) -> None:
     """``rhs(y, c, out)`` of the taped kernel ``kern``."""
-    run(kern.rhs, kern.rhs_consts, kern.registers, y, c, out, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans, 1, kern.registers, y, c, out, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def kernel_close(kern: Tape, q: np.ndarray, p: np.ndarray) -> None:
     """``close(q, p)`` of the taped kernel ``kern``."""
-    run(kern.close, kern.close_consts, kern.registers, q, p, kern.empty, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans, 2, kern.registers, q, p, kern.empty, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def kernel_anchor(kern: Tape, q: np.ndarray, p: np.ndarray, c: np.ndarray) -> None:
     """``anchor(q, p, c)`` of the taped kernel ``kern``."""
-    run(kern.anchor, kern.anchor_consts, kern.registers, q, p, c, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans, 3, kern.registers, q, p, c, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -201,4 +207,4 @@ def kernel_complete(
     kern: Tape, q: np.ndarray, q0: np.ndarray, p: np.ndarray, c: np.ndarray, t: float
 ) -> None:
     """``complete(q, q0, p, c, t)`` of the taped kernel ``kern``."""
-    run(kern.complete, kern.complete_consts, kern.registers, q, q0, p, c, t)
+    run(kern.code, kern.consts, kern.spans, 4, kern.registers, q, q0, p, c, t)
