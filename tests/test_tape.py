@@ -42,7 +42,7 @@ def _run_source(source: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     out = np.zeros(4)
     registers = np.zeros(program.registers + 1)
     spans = np.array([[0, len(program.code), 0, len(program.consts)]], dtype=np.int64)
-    run(program.code, program.consts, spans, 0, registers, a, b, out, np.zeros(0), 0.0)
+    run(program.code, program.consts, spans[0], registers, a, b, out, np.zeros(0), 0.0)
     return out
 
 

@@ -1,6 +1,6 @@
 # generated from dop853.py by mecatrail.simulation.taped.taped_calls; do not edit
 # (python -m mecatrail.simulation.taped writes it again)
-# made with tapevm.py 55bad32b5cd5c90f
+# made with tapevm.py 92c310f51a5a106e
 """Compiled DOP853 for ``y_dot = f(y)`` with a step-size guard, one trajectory or a batch.
 
 The *taped* rendering of the template below: ``kern`` is a

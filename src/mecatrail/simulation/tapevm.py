@@ -79,8 +79,7 @@ NAMES = ("prepare", "rhs", "close", "anchor", "complete")
 def run(
     code: np.ndarray,
     consts: np.ndarray,
-    spans: np.ndarray,
-    k: int,
+    span: np.ndarray,
     r: np.ndarray,
     a0: np.ndarray,
     a1: np.ndarray,
@@ -88,10 +87,12 @@ def run(
     a3: np.ndarray,
     t: float,
 ) -> None:
-    """Execute program ``k`` of a packed tape (``code``, ``consts``, ``spans``: see
-    :class:`Tape`; rows as in :class:`~mecatrail.numeric.tape.Program`) on the registers
-    ``r``, with the argument arrays ``a0``-``a3`` and the scalar ``t``."""
-    first, end, c_first, c_end = spans[k, 0], spans[k, 1], spans[k, 2], spans[k, 3]
+    """Execute the program of a packed tape (``code``, ``consts``; see :class:`Tape`) whose
+    rows and constants ``span`` bounds (a row of :attr:`Tape.spans`; rows as in
+    :class:`~mecatrail.numeric.tape.Program`) on the registers ``r``, with the argument
+    arrays ``a0``-``a3`` and the scalar ``t``. (The span is an array, not the program's
+    number, so that numba compiles one ``run`` for all five callers, not one per literal.)"""
+    first, end, c_first, c_end = span[0], span[1], span[2], span[3]
     for i in range(c_first, c_end):
         r[i - c_first] = consts[i]
     r[c_end - c_first] = t
@@ -181,25 +182,25 @@ def _call2(f: int, x: float, y: float) -> float:
 @njit(cache=True, error_model="numpy")
 def kernel_prepare(kern: Tape, p: np.ndarray, u: np.ndarray, c: np.ndarray) -> None:
     """``prepare(p, u, c)`` of the taped kernel ``kern``."""
-    run(kern.code, kern.consts, kern.spans, 0, kern.registers, p, u, c, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans[0], kern.registers, p, u, c, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def kernel_rhs(kern: Tape, y: np.ndarray, c: np.ndarray, out: np.ndarray) -> None:
     """``rhs(y, c, out)`` of the taped kernel ``kern``."""
-    run(kern.code, kern.consts, kern.spans, 1, kern.registers, y, c, out, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans[1], kern.registers, y, c, out, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def kernel_close(kern: Tape, q: np.ndarray, p: np.ndarray) -> None:
     """``close(q, p)`` of the taped kernel ``kern``."""
-    run(kern.code, kern.consts, kern.spans, 2, kern.registers, q, p, kern.empty, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans[2], kern.registers, q, p, kern.empty, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def kernel_anchor(kern: Tape, q: np.ndarray, p: np.ndarray, c: np.ndarray) -> None:
     """``anchor(q, p, c)`` of the taped kernel ``kern``."""
-    run(kern.code, kern.consts, kern.spans, 3, kern.registers, q, p, c, kern.empty, 0.0)
+    run(kern.code, kern.consts, kern.spans[3], kern.registers, q, p, c, kern.empty, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -207,4 +208,4 @@ def kernel_complete(
     kern: Tape, q: np.ndarray, q0: np.ndarray, p: np.ndarray, c: np.ndarray, t: float
 ) -> None:
     """``complete(q, q0, p, c, t)`` of the taped kernel ``kern``."""
-    run(kern.code, kern.consts, kern.spans, 4, kern.registers, q, q0, p, c, t)
+    run(kern.code, kern.consts, kern.spans[4], kern.registers, q, q0, p, c, t)
