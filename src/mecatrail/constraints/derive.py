@@ -62,6 +62,14 @@ def _tidy(coefficient: sp.Expr) -> sp.Expr:
     return sp.simplify(coefficient)
 
 
+@lru_cache(maxsize=1024)
+def _simplified_coefficient(coefficient: sp.Expr) -> sp.Expr:
+    """``trigsimp(factor_terms(simplify(coefficient)))``, memoized: the hitch rows of a
+    train share coefficients (``-b_S3 - b_T3*cos(alpha3)`` in six rows of three trailers),
+    and the same coefficient always simplifies to the same expression."""
+    return sp.trigsimp(sp.factor_terms(sp.simplify(coefficient)))
+
+
 def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
     """Simplify ``expr``, linear in ``variables``, coefficient by coefficient."""
     expanded = sp.expand(expr)
@@ -69,7 +77,7 @@ def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
     for variable in variables:
         coefficient = expanded.coeff(variable)
         if coefficient != 0:
-            result += sp.trigsimp(sp.factor_terms(sp.simplify(coefficient))) * variable
+            result += _simplified_coefficient(coefficient) * variable
     rest = sp.simplify(expanded - sum((expanded.coeff(v) * v for v in variables), sp.Integer(0)))
     return result + rest
 
