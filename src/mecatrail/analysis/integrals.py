@@ -9,6 +9,7 @@ integral :math:`c^T q = \text{const}` (eq. 12 for the four-wheel robot).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import sympy as sp
@@ -65,6 +66,7 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
     train = kin.train
     result: list[Integral] = []
     constants = iter(sp.numbered_symbols("c", start=1))
+    simplify = _memoized_simplify()
 
     for target, expr in constraints.hitched_positions.items():
         result.append(Integral(target - expr, target, expr + next(constants), "hitch"))
@@ -88,11 +90,11 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
             raise MecatrailError("analysis: wheel rows depend on the configuration")
         v_block, r_block = matrix[:, : len(quasi)], matrix[:, len(quasi) :]
         forms = [(null.T * r_block) for null in v_block.T.nullspace()]
-        forms = [f.applyfunc(sp.simplify) for f in forms]
+        forms = [f.applyfunc(simplify) for f in forms]
         forms = [f for f in forms if not f.is_zero_matrix]
         if not forms:
             continue
-        reduced, pivots = sp.Matrix.vstack(*forms).rref(simplify=True)
+        reduced, pivots = sp.Matrix.vstack(*forms).rref(simplify=simplify)
         heading_expr = constraints.headings[k]
         for row, pivot in enumerate(pivots):
             if columns[pivot] in inputs:  # pragma: no cover - would make the inputs dependent
@@ -100,7 +102,7 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
                     f"analysis: a wheel relation of body {body.name} involves only independent "
                     "velocities"
                 )
-            coefficients = [sp.simplify(c) for c in reduced[row, :]]
+            coefficients = [simplify(c) for c in reduced[row, :]]
             target_rate = columns[pivot]
             others = [
                 -coefficients[j] * _angle(columns[j], rate_of, heading_expr, omega)
@@ -121,6 +123,20 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
                 Integral(sp.expand(expr), solved_for, solution + next(constants), "wheels", note)
             )
     return result
+
+
+def _memoized_simplify() -> Callable[[sp.Expr], sp.Expr]:
+    """``sp.simplify``, memoized for one call of :func:`find_integrals`: the row reduction
+    simplifies the entries it was given simplified, and the coefficients it returns, again
+    and again. A plain function, so that ``rref`` takes it as its ``simplify``."""
+    memo: dict[sp.Expr, sp.Expr] = {}
+
+    def simplify(expr: sp.Expr) -> sp.Expr:
+        if expr not in memo:
+            memo[expr] = sp.simplify(expr)
+        return memo[expr]
+
+    return simplify
 
 
 def _heading_rate(kin: Kinematics, k: int) -> sp.Expr:
