@@ -71,15 +71,20 @@ def _simplified_coefficient(coefficient: sp.Expr) -> sp.Expr:
 
 
 def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
-    """Simplify ``expr``, linear in ``variables``, coefficient by coefficient."""
+    """Simplify ``expr``, linear in ``variables``, coefficient by coefficient (the terms
+    free of ``variables`` simplified together)."""
     expanded = sp.expand(expr)
     result = sp.Integer(0)
     for variable in variables:
         coefficient = expanded.coeff(variable)
         if coefficient != 0:
             result += _simplified_coefficient(coefficient) * variable
-    rest = sp.simplify(expanded - sum((expanded.coeff(v) * v for v in variables), sp.Integer(0)))
-    return result + rest
+    rest = expanded - sum((expanded.coeff(v) * v for v in variables), sp.Integer(0))
+    if sp.expand(rest) == 0:
+        # the usual case (a hitch row is homogeneous in the velocities): the rest cancels
+        # as a polynomial, so simplify's cancel gives 0 and so would simplify, at a cost
+        return result
+    return result + sp.simplify(rest)
 
 
 @dataclass(frozen=True, eq=False)
