@@ -137,6 +137,9 @@ def solve_staged(
     When no position rate is independent, the wheel and hitch rows are solved first (their
     coefficients hold only parameters and hitch angles) and the frame relations (eq. 2) give
     the position rates afterwards, as in the paper. Otherwise all rows are solved together.
+    The position rates of the frame relations are left as substituted, not expanded: the
+    caller (:func:`~mecatrail.analysis.kinematics.solve_uncached`) expands every solution
+    before taking its coefficients, and expanding twice only costs time.
     """
     names = [str(v) for v in variables]
     u = [symbol(n) for n in independent]
@@ -166,5 +169,5 @@ def solve_staged(
             target = next(r for r in constraints.rates if sp.expand(expr).coeff(r) == 1)
             # the solved velocities hold no unknowns, so one simultaneous replacement
             # (xreplace) is the sequential one of subs, without its sorting and rebuilding
-            solution[target] = sp.expand((target - expr).xreplace(solution))
+            solution[target] = (target - expr).xreplace(solution)
     return solution
