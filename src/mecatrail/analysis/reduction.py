@@ -209,7 +209,10 @@ def _poses(kin: Kinematics, rows: dict[sp.Symbol, list[sp.Expr]]) -> list[Pose]:
         if x not in rows or y not in rows:
             continue
         heading = kin.constraints.headings[k]
-        rate = sum((sp.diff(heading, s) * (sp.Matrix([rows[s]]) * u)[0] for s in q), sp.Integer(0))
+        slopes = [(s, sp.diff(heading, s)) for s in q]
+        # the coordinates the heading does not depend on add nothing: 0 times a finite
+        # rate is 0 (G is finite, check_solution), so their rates are not formed
+        rate = sum((d * (sp.Matrix([rows[s]]) * u)[0] for s, d in slopes if d != 0), sp.Integer(0))
         vx = (sp.Matrix([rows[x]]) * u)[0]
         vy = (sp.Matrix([rows[y]]) * u)[0]
         v_xi = sp.cos(heading) * vx + sp.sin(heading) * vy
