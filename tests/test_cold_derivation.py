@@ -118,3 +118,16 @@ def test_quasi_velocities_are_simplified_when_asked_for() -> None:
     assert {str(k): sp.srepr(v) for k, v in back.quasi.items()} == {
         str(k): sp.srepr(v) for k, v in first.items()
     }
+
+
+def test_simplify_linear_keeps_a_rest_and_drops_a_zero_one() -> None:
+    """Both branches of :func:`~mecatrail.constraints.derive.simplify_linear`: a rest free of
+    the variables is kept (simplified), a rest that expands to 0 is dropped."""
+    from mecatrail.constraints.derive import simplify_linear
+
+    x, y, a = sp.symbols("x y a")
+    kept = simplify_linear((sp.sin(a) ** 2 + sp.cos(a) ** 2) * x + a * (a + 1) - a**2, (x,))
+    assert sp.expand(kept - (x + a)) == 0
+    zero_rest = (a + 1) ** 2 - a**2 - 2 * a - 1  # 0, not written as 0
+    dropped = simplify_linear(2 * y + zero_rest, (x, y))
+    assert dropped == 2 * y

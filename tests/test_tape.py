@@ -150,7 +150,7 @@ def test_what_is_not_straight_line_arithmetic_is_refused(source: str) -> None:
 
 def test_the_taped_integrator_is_its_template_rendered() -> None:
     """``dop853_taped.py`` is generated; a change of the template must be written again
-    (``python -m mecatrail.numeric.kernel``)."""
+    (``python -m mecatrail.simulation.taped``)."""
     template = Path(dop853.__file__).read_text(encoding="utf-8")
     assert Path(dop853_taped.__file__).read_text(encoding="utf-8") == taped_calls(template)
 
@@ -286,3 +286,20 @@ def test_a_kernel_that_does_not_tape_is_compiled(
     seen = _taped_kernel(monkeypatch)
     result = _batch(read(EXAMPLES / "four-mecanum-trailer.toml"), 4, inline=False)
     assert seen[0][1] and result.ok.all()  # asked for the tape, ran the compiled functions
+
+
+def test_packed_programs_run_from_their_own_rows_and_constants() -> None:
+    """A tape packs the five programs one after the other: each runs from its own rows and
+    constants (an offset forgotten would run another program's or read the wrong
+    constant)."""
+    first = "def f(a, b, out):\n    out[0] = 2.5*a[0] + 1.25\n"
+    second = "def f(a, b, out):\n    out[1] = a[1]*0.75 - 3.5\n"
+    programs = {name: tape(first, "f", ("a", "b", "out")) for name in tapevm.NAMES}
+    programs["rhs"] = tape(second, "f", ("a", "b", "out"))
+    packed = tapevm.Tape.of(programs)
+    assert packed.spans[1, 0] > 0 and packed.spans[1, 2] > 0  # rhs is not first
+    a, out = np.array([0.3, 0.7, 0.0]), np.zeros(4)
+    run(packed.code, packed.consts, packed.spans[1], packed.registers, a, a, out, packed.empty, 0.0)
+    assert out[1] == 0.7 * 0.75 - 3.5 and out[0] == 0.0
+    run(packed.code, packed.consts, packed.spans[4], packed.registers, a, a, out, packed.empty, 0.0)
+    assert out[0] == 2.5 * 0.3 + 1.25

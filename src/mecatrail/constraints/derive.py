@@ -81,8 +81,9 @@ def simplify_linear(expr: sp.Expr, variables: tuple[sp.Symbol, ...]) -> sp.Expr:
             result += _simplified_coefficient(coefficient) * variable
     rest = expanded - sum((expanded.coeff(v) * v for v in variables), sp.Integer(0))
     if sp.expand(rest) == 0:
-        # the usual case (a hitch row is homogeneous in the velocities): the rest cancels
-        # as a polynomial, so simplify's cancel gives 0 and so would simplify, at a cost
+        # the usual case (a hitch row is homogeneous in the velocities): the rest is 0 as
+        # a polynomial in its symbols and functions, so it is 0 (simplify, at a cost,
+        # returns 0 for it on every example train; tests/test_cold_derivation.py)
         return result
     return result + sp.simplify(rest)
 

@@ -46,15 +46,12 @@ import numpy as np
 from mecatrail.core import cache
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.numeric.tape import STORE, Program
-from mecatrail.simulation import dop853, dop853_taped
+from mecatrail.simulation import dop853
 from mecatrail.simulation.dop853 import layout as integrator_layout
 from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
 from mecatrail.simulation.rows import check_rows, compile_checks, singular_rows
 from mecatrail.simulation.startup import start_numba
 from mecatrail.simulation.tableau import E3, E5, A, B
-from mecatrail.simulation.taped import TAPE_ARGUMENTS, kernel_tape
-from mecatrail.simulation.tapevm import Tape
 
 if TYPE_CHECKING:
     from mecatrail.model.geometry import Train
@@ -458,6 +455,10 @@ def rows_function(kernel: FastKernel, inline: bool, taped: bool = False) -> Call
     if inline:
         run: Callable[..., None] = kernel.module.simulate_rows
         return run
+    if taped:  # imported here: a warm run of a compiled kernel never needs them
+        from mecatrail.simulation import dop853_taped
+        from mecatrail.simulation.taped import kernel_tape
+
     programs = kernel_tape(kernel) if taped else None
     if programs is not None:
         found = programs
@@ -489,6 +490,11 @@ def precompile() -> None:
     template's stand-in kernel) and :func:`mecatrail.simulation.dop853_taped.simulate_rows`
     (the same as programs) with the argument types of every run.
     """
+    from mecatrail.numeric.tape import STORE, Program
+    from mecatrail.simulation import dop853_taped
+    from mecatrail.simulation.taped import TAPE_ARGUMENTS
+    from mecatrail.simulation.tapevm import Tape
+
     at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
     nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)
     taped = Tape.of({name: at_rest if name == "rhs" else nothing for name in TAPE_ARGUMENTS})
