@@ -69,6 +69,7 @@ def test_the_interpreter_knows_the_codes_the_tape_writes() -> None:
     assert [getattr(tapevm, n) for n in names] == [getattr(tape_module, n) for n in names]
     assert tapevm.FUNCTIONS1 == tape_module.FUNCTIONS1
     assert tapevm.FUNCTIONS2 == tape_module.FUNCTIONS2
+    assert tuple(taped_module.TAPE_ARGUMENTS) == tapevm.NAMES  # the order of the spans
 
 
 @pytest.mark.parametrize("name", [*tape_module.FUNCTIONS1, *tape_module.FUNCTIONS2])

@@ -405,9 +405,7 @@ def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
     found = _POINTERS.get(kernel.path)
     if found is None:
         found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
-        marker = _compiled_marker(kernel)
-        if not marker.exists():
-            cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
+        _mark(_compiled_marker(kernel))
     return found
 
 
@@ -459,14 +457,14 @@ def rows_function(kernel: FastKernel, inline: bool, taped: bool = False) -> Call
         from mecatrail.simulation import dop853_taped
         from mecatrail.simulation.taped import kernel_tape
 
-    programs = kernel_tape(kernel) if taped else None
-    if programs is not None:
-        found = programs
+        programs = kernel_tape(kernel)
+        if programs is not None:  # else (a kernel that does not tape) the compiled functions
+            found = programs
 
-        def taped_rows(*args: object) -> None:
-            dop853_taped.simulate_rows(found.for_thread(), *args)
+            def taped_rows(*args: object) -> None:
+                dop853_taped.simulate_rows(found.for_thread(), *args)
 
-        return taped_rows
+            return taped_rows
     functions = kernel_pointers(kernel)
 
     def generic(*args: object) -> None:
@@ -477,7 +475,11 @@ def rows_function(kernel: FastKernel, inline: bool, taped: bool = False) -> Call
 
 def mark_inlined(kernel: FastKernel) -> None:
     """Record that the inlined module of ``kernel`` is compiled (numba cached it)."""
-    marker = _marker(kernel)
+    _mark(_marker(kernel))
+
+
+def _mark(marker: Path) -> None:
+    """Write the marker file ``marker`` beside a generated module, once."""
     if not marker.exists():
         cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
 
@@ -492,12 +494,11 @@ def precompile() -> None:
     """
     from mecatrail.numeric.tape import STORE, Program
     from mecatrail.simulation import dop853_taped
-    from mecatrail.simulation.taped import TAPE_ARGUMENTS
-    from mecatrail.simulation.tapevm import Tape
+    from mecatrail.simulation.tapevm import NAMES, Tape
 
     at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
     nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)
-    taped = Tape.of({name: at_rest if name == "rhs" else nothing for name in TAPE_ARGUMENTS})
+    taped = Tape.of({name: at_rest if name == "rhs" else nothing for name in NAMES})
     for module, kern in ((dop853, kernel_functions(dop853)), (dop853_taped, taped)):
         lay = integrator_layout(1, [0], [], [], [])
         rows = np.zeros((1, 1))

@@ -26,7 +26,8 @@ from mecatrail.simulation.tapevm import Tape
 if TYPE_CHECKING:
     from mecatrail.simulation.kernel import FastKernel
 
-#: The arguments of each kernel function (array names, scalar names), as generated.
+#: The arguments of each kernel function (array names, scalar names), as generated, in the
+#: order of :data:`mecatrail.simulation.tapevm.NAMES`.
 TAPE_ARGUMENTS = {
     "prepare": (("p", "u", "c"), ()),
     "rhs": (("y", "c", "out"), ()),
