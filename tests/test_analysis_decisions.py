@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import warnings
 
 import numpy as np
@@ -26,6 +27,7 @@ from mecatrail.analysis.kinematics import check_solution, solve, solve_uncached
 from mecatrail.analysis.liealgebra import RankUncertainWarning
 from mecatrail.analysis.rank import generic_rank, numeric_rank
 from mecatrail.analysis.report import analyze
+from mecatrail.analysis.residual import value_and_size
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
@@ -232,3 +234,63 @@ def test_cli_analyze_takes_any_independent_set(capsys: pytest.CaptureFixture[str
     assert main(["analyze", "four-mecanum", "--independent", "phi1_dot,phi2_dot"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "3 degrees of freedom" in err[0]
+
+
+# --- same-hand rollers at exactly 45 degrees, body velocities independent (issue 20.8) ----
+
+
+@pytest.mark.parametrize("symbolic", [False, True], ids=["float-pi/4", "exact-pi/4"])
+def test_same_hand_rollers_at_45_degrees_with_body_velocities_give_a_right_G(
+    symbolic: bool,
+) -> None:
+    # four +delta rollers at (+-a, +-a): at delta = pi/4 in floats, a*sin(delta) -
+    # a*cos(delta) is rounding noise (1e-17), and the old check compared it with terms of
+    # the same noise and refused a right G ("A G has relative size 0.172")
+    a, big_r = 0.15, 0.05
+    spots = [("a", "a"), ("a", "-a"), ("-a", "a"), ("-a", "-a")]
+    hand = "pi/4" if symbolic else "delta"
+    wheels = tuple(mecanum(f"phi{i}", c, "R", hand) for i, c in enumerate(spots, 1))
+    values = {"R": big_r, "a": a} | ({} if symbolic else {"delta": math.pi / 4})
+    train = parts.train(Body("C", "psi", wheels), [], values, "same-hand-45")
+    kin = solve_uncached(train, ["x_C_dot", "y_C_dot", "psi_dot"])
+    # the rolling law written by hand (not derived by the code): wheel i at (xi, eta),
+    # V_K . e(psi + delta) = R phi_dot cos(delta), in world rates
+    delta = sp.pi / 4 if symbolic else sp.Float(math.pi / 4, 60)  # the float, exactly
+    psi = symbol("psi")
+    rows = []
+    for i, (xi, eta) in enumerate([(a, a), (a, -a), (-a, a), (-a, -a)]):
+        phi = [0] * 4
+        phi[i] = -big_r * sp.cos(delta)
+        xi_, eta_ = sp.Float(xi, 60), sp.Float(eta, 60)
+        lever = xi_ * sp.sin(delta) - eta_ * sp.cos(delta)
+        rows.append([sp.cos(psi + delta), sp.sin(psi + delta), lever, *phi])
+    hand_a = sp.Matrix(rows)
+    names = ["x_C", "y_C", "psi", "phi1", "phi2", "phi3", "phi4"]
+    assert [str(q) for q in kin.coordinates] == names
+    point = {s: sp.Float(v, 60) for s, v in {symbol("R"): big_r, symbol("a"): a}.items()}
+    point[symbol("delta")] = delta
+    for value in (0.3, -2.1):
+        point[psi] = sp.Float(value, 60)
+        g = kin.G.subs(point).evalf(60)
+        residual = (hand_a.subs(psi, point[psi]) * g).evalf(60)
+        assert max(abs(float(x)) for x in residual) < 1e-40
+        # and the closed form phi_i_dot = (lever_i psi_dot) / (R cos delta) for u = psi_dot
+        # (two wheels turn the same way at 45 degrees: lever 0 for wheels 1 and 4)
+        turn = [float(g[3 + i, 2]) for i in range(4)]
+        assert turn == pytest.approx([0, 2 * a / big_r, -2 * a / big_r, 0], abs=1e-12)
+    check_solution(kin)
+    wrong = kin.G.copy()
+    wrong[4, 2] = 2 * wrong[4, 2]  # phi2_dot's share of psi_dot doubled: still refused
+    with pytest.raises(MecatrailError, match="violates the constraints"):
+        check_solution(dataclasses.replace(kin, G=wrong))
+
+
+def test_term_size_bounds_the_rounding_of_a_cancelling_entry() -> None:
+    a, d = symbol("a"), symbol("delta")
+    point = {a: 0.15, d: math.pi / 4}
+    value, size = value_and_size(a * sp.sin(d) - a * sp.cos(d), point)
+    assert abs(value) < 1e-16  # rounding noise: sin and cos of the float pi/4 differ
+    assert size == pytest.approx(2 * 0.15 * math.sqrt(0.5), rel=1e-15)
+    value, size = value_and_size(-a * (1 - sp.tan(d)) / symbol("R"), point | {symbol("R"): 0.05})
+    assert size == pytest.approx(0.15 * 2 / 0.05, rel=1e-15)
+    assert math.isnan(value_and_size((a - sp.Rational(3, 20)) ** -1, point)[0])  # 1/0

@@ -11,7 +11,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 
-import numpy as np
 import sympy as sp
 
 from mecatrail.analysis.independent import (
@@ -20,11 +19,12 @@ from mecatrail.analysis.independent import (
     sample,
     velocity_system,
 )
-from mecatrail.analysis.rank import evaluate_at, generic_point, numeric_rank
+from mecatrail.analysis.rank import generic_point, numeric_rank
+from mecatrail.analysis.residual import check_solution
 from mecatrail.analysis.staged import solve_staged
 from mecatrail.constraints.derive import Constraints, derive, derived
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
-from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.errors import unknown_name
 from mecatrail.core.symbols import symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train
@@ -45,7 +45,6 @@ _TRIGSIMP_OPS = 24
 #: Coefficients of more operations than this are put over a common denominator, not
 #: cancelled (see :func:`_tidy`).
 _CANCEL_OPS = 150
-_CHECK_TOL = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,60 +206,6 @@ def solve_uncached(
     kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), solved)
     check_solution(kinematics)
     return kinematics
-
-
-def check_solution(kinematics: Kinematics, seed: int | None = None) -> None:
-    r"""Check that the admissible velocities satisfy every constraint, at a fresh point.
-
-    .. math:: \max_{ij} \frac{\bigl|\sum_k A_{ik}(q) G_{kj}(q)\bigr|}
-        {\sum_k |A_{ik}(q)|\,|G_{kj}(q)|} \le 10^{-9}
-
-    at a random configuration ``q`` (a new one on every call unless ``seed`` is given), with
-    :math:`A` the Pfaffian matrix of the constraints: each entry of :math:`A G` relative to
-    the size of its terms (entries whose terms are all zero are zero). The parameters take
-    the train's values; where :math:`G` is undefined for those (a vanishing parameter
-    factor, see :mod:`mecatrail.analysis.singular`), nearby random values instead.
-
-    Raises
-    ------
-    MecatrailError
-        If the residual is larger, or ``A G`` is not finite there.
-    """
-    constraints = kinematics.constraints
-    rng = np.random.default_rng(seed)
-    point = generic_point(constraints, int(rng.integers(2**32)))
-    worst = _relative_residual(constraints.expanded_pfaffian, kinematics.G, point)
-    if not np.isfinite(worst):
-        # G undefined at the train's parameter values (a vanishing parameter factor, which
-        # mecatrail.analysis.singular reports): the identity holds for all values, so check
-        # it at nearby random ones instead
-        for s in constraints.parameter_symbols:
-            point[s] = point[s] * float(rng.uniform(0.8, 1.2)) + float(rng.uniform(0.05, 0.2))
-        worst = _relative_residual(constraints.expanded_pfaffian, kinematics.G, point)
-    if not worst <= _CHECK_TOL:
-        at = ", ".join(f"{q}={point[q]:.17g}" for q in constraints.coordinates)
-        raise MecatrailError(
-            f"kinematics: the solved G violates the constraints: A G has relative size "
-            f"{worst:.3g} (allowed 1e-9) at {at}",
-            field="G",
-            value=worst,
-            allowed="A(q) G(q) = 0 to 1e-9 relative",
-        )
-
-
-def _relative_residual(a: sp.Matrix, g: sp.Matrix, point: dict[sp.Symbol, float]) -> float:
-    """The largest entry of ``|A G|`` relative to the size of its terms (``inf`` if not
-    finite)."""
-    with np.errstate(all="ignore"):
-        try:
-            a_value, g_value = evaluate_at(a, [point])[0], evaluate_at(g, [point])[0]
-        except ZeroDivisionError:
-            return float("inf")
-        product, size = np.abs(a_value @ g_value), np.abs(a_value) @ np.abs(g_value)
-    if not (np.all(np.isfinite(product)) and np.all(np.isfinite(size))):
-        return float("inf")
-    relative = np.divide(product, size, out=np.zeros_like(product), where=size > 0)
-    return float(relative.max(initial=0.0))
 
 
 def _tidy(coefficient: sp.Expr) -> sp.Expr:
