@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     from mecatrail.analysis.kinematics import solve  # lazy: keeps the CLI's start-up light
-    from mecatrail.present.printing import equations_latex, equations_text
+    from mecatrail.present.printing import printed_for, printed_text
 
     scenario = load_source(args.source)
     parameters = [p.name for p in scenario.train.parameters]
@@ -67,19 +67,20 @@ def handler(args: argparse.Namespace) -> int:
         if not value.is_number or value.is_real is False:
             raise MecatrailError(f"--subs {name}: {expr} is not a real value")
         check[name] = float(value)
-    scenario.train.with_parameters(check)
+    if check:
+        scenario.train.with_parameters(check)
     independent = (
         tuple(s.strip() for s in args.independent.split(",") if s.strip())
         if args.independent
         else scenario.drives or None
     )
-    kin = solve(scenario.train, independent)
     if args.dynamics:
         from mecatrail.dynamics.equations import derive_dynamics
         from mecatrail.present.dynamics import dynamics_latex, dynamics_text
 
-        dyn = derive_dynamics(kin)
+        dyn = derive_dynamics(solve(scenario.train, independent))
         print(dynamics_latex(dyn, values) if args.latex else dynamics_text(dyn, values))
         return 0
-    print(equations_latex(kin, values) if args.latex else equations_text(kin, values))
+    # the printed forms come from the cache when it holds them (the solve is skipped too)
+    print(printed_text(printed_for(scenario.train, independent, values), args.latex))
     return 0

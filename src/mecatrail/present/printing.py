@@ -2,16 +2,62 @@
 
 Names follow docs/design.md in text (``alpha_dot = ...``); in LaTeX they become the paper's
 symbols: ``phi1_dot`` -> ``\\dot{\\varphi}_{1}``, ``x_S`` -> ``x_{S}``, ``rho`` -> ``\\rho``.
+
+Each coefficient of an independent velocity is simplified for reading (SymPy's
+``simplify``), which is where the time goes (seconds per coefficient for a train with two
+carts). So the work is bounded and its result kept:
+
+* a coefficient of more than :data:`SIMPLIFY_OPS` operations, and every coefficient once
+  :data:`SIMPLIFY_BUDGET` seconds of simplification are spent, is printed as derived (the
+  entry of ``G``, exact but longer), and the output says which ones (a ``#`` line in text,
+  a ``%`` line in LaTeX);
+* the printed forms are stored in the on-disk cache (:mod:`mecatrail.core.cache`), keyed
+  by the train's structure, ``G`` itself, the choice of independent velocities, the
+  substitutions, the source of the derivation and of this module and the library
+  versions, so a second ``mecatrail equations`` of the same train only loads them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
 
 import sympy as sp
 
-from mecatrail.analysis.kinematics import Kinematics
+from mecatrail.analysis.kinematics import Kinematics, solve
 from mecatrail.core import names
+from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
+from mecatrail.core.symbols import symbol
+from mecatrail.model.geometry import Train
+
+__all__ = [
+    "SIMPLIFY_BUDGET",
+    "SIMPLIFY_OPS",
+    "Printed",
+    "equations_latex",
+    "equations_text",
+    "latex_name",
+    "printed",
+    "printed_for",
+    "printed_text",
+    "substituted",
+]
+
+SIMPLIFY_OPS = 400
+"""Coefficients with more operations than this (``sp.count_ops``) are not simplified."""
+
+SIMPLIFY_BUDGET = 60.0
+"""Seconds of simplification per set of equations; the coefficients after it are printed
+as derived."""
+
+#: The sources the printed forms depend on (with the train's G and the substitutions).
+SOURCES = (*DERIVATION, "present/printing.py")
+
+_clock: Callable[[], float] = time.monotonic
 
 
 def latex_name(name: str) -> str:
@@ -29,32 +75,200 @@ def _names(expr: sp.Expr) -> dict[sp.Symbol, str]:
     return {s: latex_name(str(s)) for s in expr.free_symbols if isinstance(s, sp.Symbol)}
 
 
-def substituted(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> list[sp.Eq]:
-    """The equations with some parameters replaced (``{"delta": pi/4}``), each coefficient
-    of an independent velocity simplified for reading."""
-    equations = list(kin.equations)
-    substitution = {sp.Symbol(k, real=True): v for k, v in (values or {}).items()}
-    result = []
-    for eq in equations:
-        rhs = sp.expand(eq.rhs.subs(substitution))
-        rhs = sum(
-            (sp.factor_terms(sp.simplify(rhs.coeff(u))) * u for u in kin.independent),
-            sp.Integer(0),
+@dataclass(frozen=True)
+class Printed:
+    """The equations as printed, as text (what the cache stores: rebuilding SymPy objects
+    from a pickle costs more than printing them).
+
+    Attributes
+    ----------
+    lhs
+        The dependent velocities, one per equation (``"alpha_dot"``).
+    rhs
+        Each right-hand side, ``sum_j c_ij u_j``, as :func:`sympy.srepr` (see
+        :attr:`equations`).
+    text
+        Each equation as text, ``alpha_dot = ...``.
+    latex
+        Each equation as a LaTeX ``align`` row.
+    unsimplified
+        The coefficients printed as derived, not simplified, each as
+        ``"theta2_1_dot (phi2_dot)"``.
+    reason
+        Why those were not simplified ("" if all were).
+    """
+
+    lhs: tuple[str, ...]
+    rhs: tuple[str, ...]
+    text: tuple[str, ...]
+    latex: tuple[str, ...]
+    unsimplified: tuple[str, ...] = ()
+    reason: str = ""
+
+    @property
+    def equations(self) -> tuple[sp.Eq, ...]:
+        """The equations as SymPy objects."""
+        return tuple(
+            sp.Eq(symbol(name), sp.sympify(rhs), evaluate=False)
+            for name, rhs in zip(self.lhs, self.rhs, strict=True)
         )
-        result.append(sp.Eq(eq.lhs, rhs))
+
+    def note(self) -> str:
+        """One line saying which coefficients are printed as derived ("" if none)."""
+        if not self.unsimplified:
+            return ""
+        return f"not simplified ({self.reason}): {', '.join(self.unsimplified)}"
+
+
+class _OutOfTime(BaseException):
+    """Raised by the timer inside a simplification that ran past the budget (a
+    ``BaseException``, so that no ``except Exception`` in SymPy swallows it)."""
+
+
+@contextmanager
+def _time_limit(seconds: float) -> Iterator[None]:
+    """Raise :class:`_OutOfTime` in the block after ``seconds`` (a real-time interval
+    timer; only in the main thread on POSIX, elsewhere the block is not interrupted and the
+    budget is checked between coefficients only)."""
+    usable = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
+    if not usable:
+        yield
+        return
+
+    def expire(signum: int, frame: object) -> None:
+        raise _OutOfTime
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, max(seconds, 1e-3))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _readable(coefficient: sp.Expr) -> sp.Expr:
+    """One coefficient simplified for reading (the slow step)."""
+    return sp.factor_terms(sp.simplify(coefficient))
+
+
+def _substitution(values: Mapping[str, sp.Expr] | None) -> dict[sp.Symbol, sp.Expr]:
+    return {sp.Symbol(k, real=True): v for k, v in (values or {}).items()}
+
+
+def _key(
+    train: Train, independent: Sequence[str] | None, values: Mapping[str, sp.Expr] | None
+) -> str:
+    """The printed forms are a function of G, which is one of the train (structure and
+    values), the choice and the derivation's source: the key of the kinematics' own cache
+    (:func:`mecatrail.analysis.kinematics.solve`), with the substitutions and this module."""
+    content = train.fingerprint(None if independent is None else list(independent)) | {
+        "subs": {k: sp.srepr(v) for k, v in sorted((values or {}).items())},
+        "limits": [SIMPLIFY_OPS, SIMPLIFY_BUDGET],
+    }
+    return digest_key(content, SOURCES, "equations")
+
+
+def _cached(key: str, make: Callable[[], Printed]) -> Printed:
+    stored = load_pickle("equations", key)
+    if isinstance(stored, Printed):
+        return stored
+    result = make()
+    store_pickle("equations", key, result)
     return result
 
 
+def printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None = None) -> Printed:
+    """The equations with some parameters replaced (``{"delta": pi/4}``), each coefficient
+    of an independent velocity simplified for reading within the bounds of the module
+    docstring; loaded from the on-disk cache when it holds them."""
+    independent = [str(u) for u in kin.independent]
+    return _cached(_key(kin.train, independent, values), lambda: _printed(kin, values))
+
+
+def printed_for(
+    train: Train, independent: Sequence[str] | None, values: Mapping[str, sp.Expr] | None = None
+) -> Printed:
+    """:func:`printed` of ``solve(train, independent)``, the solve skipped when the cache
+    holds the printed forms (what ``mecatrail equations`` calls)."""
+    return _cached(
+        _key(train, independent, values), lambda: _printed(solve(train, independent), values)
+    )
+
+
+def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
+    substitution = _substitution(values)
+    rates = list(kin.rates)
+    start = _clock()
+    skipped: list[str] = []
+    reasons: set[str] = set()
+    lhs, rhs_forms, text, latex = [], [], [], []
+    for eq in kin.equations:
+        row = rates.index(eq.lhs)
+        rhs = sp.expand(eq.rhs.subs(substitution))
+        terms = []
+        for j, u in enumerate(kin.independent):
+            coefficient = rhs.coeff(u)
+            left = SIMPLIFY_BUDGET - (_clock() - start)
+            simple = None
+            if coefficient == 0 or coefficient.is_number:
+                simple = coefficient
+            elif sp.count_ops(coefficient) > SIMPLIFY_OPS:
+                reasons.add(f"over {SIMPLIFY_OPS} operations")
+            elif left <= 0:
+                reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
+            else:
+                try:
+                    with _time_limit(left):
+                        simple = _readable(coefficient)
+                except _OutOfTime:
+                    reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
+            if simple is None:
+                skipped.append(f"{eq.lhs} ({u})")
+                # the entry of G as derived (cancelled, exact), with the substitution
+                simple = sp.factor_terms(kin.G[row, j].subs(substitution))
+            terms.append(simple * u)
+        total = sum(terms, sp.Integer(0))
+        lhs.append(str(eq.lhs))
+        rhs_forms.append(sp.srepr(total))
+        text.append(f"{eq.lhs} = {sp.sstr(total)}")
+        symbols = _names(eq.lhs) | _names(total)
+        latex.append(f"  {latex_name(str(eq.lhs))} &= {sp.latex(total, symbol_names=symbols)}")
+    return Printed(
+        tuple(lhs), tuple(rhs_forms), tuple(text), tuple(latex), tuple(skipped),
+        "; ".join(sorted(reasons)),
+    )  # fmt: skip
+
+
+def substituted(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> list[sp.Eq]:
+    """The equations of :func:`printed`."""
+    return list(printed(kin, values).equations)
+
+
+def _text(result: Printed) -> str:
+    lines = list(result.text)
+    if result.note():
+        lines.append(f"# {result.note()}")
+    return "\n".join(lines)
+
+
+def _latex(result: Printed) -> str:
+    text = "\\begin{align}\n" + " \\\\\n".join(result.latex) + "\n\\end{align}"
+    return text + (f"\n% {result.note()}" if result.note() else "")
+
+
 def equations_text(kin: Kinematics, values: Mapping[str, sp.Expr] | None = None) -> str:
-    """One line per dependent velocity: ``alpha_dot = ...``."""
-    return "\n".join(f"{eq.lhs} = {sp.sstr(eq.rhs)}" for eq in substituted(kin, values))
+    """One line per dependent velocity: ``alpha_dot = ...``; then a ``#`` line naming the
+    coefficients printed as derived, if any."""
+    return _text(printed(kin, values))
 
 
 def equations_latex(kin: Kinematics, values: Mapping[str, sp.Expr] | None = None) -> str:
-    """A LaTeX ``align`` environment with one row per dependent velocity."""
-    rows = []
-    for eq in substituted(kin, values):
-        names = _names(eq.lhs) | _names(eq.rhs)
-        rhs = sp.latex(eq.rhs, symbol_names=names)
-        rows.append(f"  {latex_name(str(eq.lhs))} &= {rhs}")
-    return "\\begin{align}\n" + " \\\\\n".join(rows) + "\n\\end{align}"
+    """A LaTeX ``align`` environment with one row per dependent velocity; then a ``%`` line
+    naming the coefficients printed as derived, if any."""
+    return _latex(printed(kin, values))
+
+
+def printed_text(result: Printed, latex: bool = False) -> str:
+    """``result`` as :func:`equations_text` or :func:`equations_latex` print it."""
+    return _latex(result) if latex else _text(result)
