@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 import warnings
 
 import numpy as np
@@ -294,3 +295,44 @@ def test_term_size_bounds_the_rounding_of_a_cancelling_entry() -> None:
     value, size = value_and_size(-a * (1 - sp.tan(d)) / symbol("R"), point | {symbol("R"): 0.05})
     assert size == pytest.approx(0.15 * 2 / 0.05, rel=1e-15)
     assert math.isnan(value_and_size((a - sp.Rational(3, 20)) ** -1, point)[0])  # 1/0
+
+
+# --- chosen velocities tied to each other (issue 20, item 15) ------------------------------
+
+
+def test_a_cart_that_cannot_move_sideways_is_named_and_follow_suggested() -> None:
+    with pytest.raises(MecatrailError) as err:
+        solve("four-mecanum-trailer", ["x_S_dot", "y_S_dot", "psi_dot"])
+    message = str(err.value)
+    assert "they are tied to each other: body S cannot move sideways" in message
+    assert "x_S_dot and y_S_dot always give a velocity along its heading (chi = alpha + psi)" in (
+        message
+    )
+    assert "use mecatrail follow (e.g. --path x_S=... --path y_S=..." in message
+    # the suggestion still works
+    suggestion = message.split("choose another set, e.g. ")[1].split(";")[0].split(",")
+    solve("four-mecanum-trailer", suggestion)
+
+
+def test_a_relation_among_chosen_wheel_rates_is_written_out_and_holds() -> None:
+    body = Body(
+        "C", "psi", tuple(mecanum(f"phi{i}", c, "R_C", "delta") for i, c in enumerate(CORNERS, 1))
+    )
+    train = parts.train(body, [], VALUES | {"delta": 0.6}, "same-hand")
+    with pytest.raises(MecatrailError) as err:
+        solve(train, ["phi1_dot", "phi2_dot", "phi3_dot"])
+    found = re.search(
+        r"every admissible motion has phi1_dot - ([0-9.]+)\*phi2_dot - ([0-9.]+)\*phi3_dot = 0",
+        str(err.value),
+    )
+    assert found is not None, str(err.value)
+    # the same relation from the rolling law written by hand: R cos(d) phi_i_dot = V_xi cos d
+    # + V_eta sin d + Omega (xi_i sin d - eta_i cos d), rows 1-3 of that map have a left null
+    # vector (1, -a, -b)
+    d, rho, l_c = 0.6, VALUES["rho"], VALUES["l_C"]
+    rows = np.array(
+        [[math.cos(d), math.sin(d), xi * math.sin(d) - eta * math.cos(d)]
+         for xi, eta in [(rho, l_c), (rho, -l_c), (-rho, l_c)]]
+    )  # fmt: skip
+    w = np.array([1.0, -float(found.group(1)), -float(found.group(2))])
+    assert np.abs(w @ rows).max() < 2e-3  # three digits printed

@@ -116,12 +116,16 @@ def test_singular_crossing_names_the_factor() -> None:
 
 def test_compiled_singular_crossing_names_the_factor() -> None:
     """The same crossing on the compiled backend: it stops by step-size failure, and the
-    message names the factor the last accepted state is near, with that state."""
+    message says, as the SciPy backend does, that the state reaches the singular
+    configuration, with the factor, the time and the state (issue 20, item 17)."""
     info = _turn_through_the_singular_heading("compiled")
     message = str(info.value)
-    assert "step size too small" in message
-    assert "near the singular configuration cos(psi) = 0" in message
+    assert "the state reaches the singular configuration cos(psi) = 0" in message
+    assert "(the compiled integrator: step size too small after" in message
     assert "psi=1.5708" in message and info.value.field == "state"
+    # the time: psi = 0.5 t reaches pi/2 at t = pi (read off the state, not the integrator)
+    assert message.startswith("simulate: stopped at t = 3.14159")
+    assert float(info.value.value) == pytest.approx(math.pi, abs=1e-4)  # type: ignore[arg-type]
 
 
 def test_compiled_failure_far_from_singular_names_no_factor() -> None:

@@ -171,12 +171,69 @@ def _undetermined(
         f"{n} = {v:.3g}" for n, v in motion.items() if abs(v) > 1e-9
     )
     suggestion = default_independent(constraints, independent, sampled)
+    tied = _tie(constraints, independent, sampled)
+    positions = [
+        (body.name, body.position)
+        for body in constraints.train.bodies
+        if any(p + DOT in independent for p in body.position)
+    ]
+    follow = (
+        "; to make a point go along a path, use mecatrail follow (e.g. "
+        + " ".join(f"--path {p}=..." for p in positions[-1][1])
+        + ", docs/motion.md), which finds the wheel rates"
+        if positions
+        else ""
+    )
     return MecatrailError(
-        f"independent velocities: {list(independent)} do not determine the motion: with "
-        f"them zero, {described}; choose another set, e.g. {','.join(suggestion)}",
+        f"independent velocities: {list(independent)} do not determine the motion: {tied}; "
+        f"with them zero, {described}; choose another set, e.g. {','.join(suggestion)}"
+        f"{follow}",
         field="independent",
         value=list(independent),
         allowed=f"a set that determines the motion, e.g. {', '.join(suggestion)}",
+    )
+
+
+def _tie(constraints: Constraints, independent: tuple[str, ...], sampled: Sampled) -> str:
+    r"""The relation the constraints impose among the chosen velocities themselves, in words.
+
+    The admissible motions at a sampled configuration are the null space :math:`N` of the
+    velocity system (:math:`M N = 0`, one column per degree of freedom). The chosen
+    velocities are independent exactly when their rows :math:`C = N_{[u, :]}` (square) are
+    of full rank; otherwise a left null vector :math:`w` (:math:`w^T C = 0`) is a relation
+    :math:`\sum_i w_i \dot q_{u_i} = 0` every admissible motion obeys. Where it is a body's
+    missing sideways motion (its body-frame velocity :math:`V_\eta` is zero in every
+    admissible motion and both its position rates are chosen) it is said so."""
+    matrix = sampled.samples[0]
+    norms = np.linalg.norm(matrix, axis=0)
+    scaled = matrix / np.where(norms > 0, norms, 1.0)
+    vt = np.linalg.svd(scaled)[2]
+    null = (vt[sampled.rank :] / np.where(norms > 0, norms, 1.0)).T  # columns: motions
+    null /= np.abs(null).max(axis=0).clip(1e-300)
+    names = list(sampled.names)
+    for k, body in enumerate(constraints.train.bodies):
+        x, y = (p + DOT for p in body.position)
+        lateral = names.index(str(constraints.quasi[2 * k + 1]))
+        if x in independent and y in independent and np.abs(null[lateral]).max() < 1e-9:
+            angle = str(constraints.headings[k])
+            heading = body.heading if angle == body.heading else f"{body.heading} = {angle}"
+            return (
+                f"they are tied to each other: body {body.name} cannot move sideways (its "
+                f"wheels do not slip laterally), so {x} and {y} always give a velocity along "
+                f"its heading ({heading}), and one follows from the other"
+            )
+    rows = null[[names.index(n) for n in independent], :]
+    left = np.linalg.svd(rows)[0][:, -1]
+    left /= left[int(np.argmax(np.abs(left)))]
+    terms = [
+        f"{'-' if c < 0 else '+'} {n if abs(abs(c) - 1) < 1e-9 else f'{_number(abs(c))}*{n}'}"
+        for c, n in zip(left, independent, strict=True)
+        if abs(c) > 1e-9
+    ]
+    relation = " ".join(terms).removeprefix("+ ")
+    return (
+        f"they are tied to each other: every admissible motion has {relation} = 0 (at a "
+        "sampled configuration)"
     )
 
 

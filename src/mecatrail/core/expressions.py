@@ -32,6 +32,11 @@ _FUNCTIONS: dict[str, Callable[..., sp.Expr]] = {
     "abs": sp.Abs,
 }
 _CONSTANTS: dict[str, sp.Expr] = {"pi": sp.pi, "e": sp.E}
+
+#: Names with a meaning of their own in an expression: its constants and functions. A
+#: parameter or coordinate of one of these names would be read as the constant (``e`` as
+#: 2.718...) or could not be written at all (``sqrt``), so they are refused as names.
+RESERVED = frozenset(_CONSTANTS) | frozenset(_FUNCTIONS)
 _BINARY = {
     ast.Add: lambda a, b: a + b,
     ast.Sub: lambda a, b: a - b,

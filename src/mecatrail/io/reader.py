@@ -166,7 +166,7 @@ class Reader:
                 result.append(Parameter(pname, value, unit, text))
             except MecatrailError as exc:
                 key = "unit" if "unit" in str(exc) else "value"
-                raise self.error(where, str(exc), at=(*where, key)) from None
+                raise self.error(where, str(exc), at=(*where, key), cause=exc) from None
         return result
 
     def body(self, raw: object, path: Path_, lead: bool) -> tuple[Body, Hitch | None]:

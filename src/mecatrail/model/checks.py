@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.model.values import allowed_range, in_range
 
 if TYPE_CHECKING:
     import sympy as sp
@@ -105,6 +106,7 @@ def _check_quantity(
     except (TypeError, OverflowError):
         raise MecatrailError(f"{label}: {expr} is not a real number", field=where) from None
     problem = None
+    unit = "rad" if kind == "roller" or label.endswith("heading") else "m"
     if not math.isfinite(number):
         problem, allowed = f"{expr} = {number} is not finite", "a finite number"
     elif kind == "length" and number <= 0:
@@ -117,5 +119,9 @@ def _check_quantity(
             "interval (-90 deg, 90 deg)"
         )
         allowed = "(-90 deg, 90 deg)"
+    elif not in_range(abs(number), unit, zero=kind != "length"):
+        # positions and headings may be 0 or negative; every size within values.py's ranges
+        allowed = allowed_range(unit, zero=kind != "length")
+        problem = f"{expr} = {number:g} {unit} is outside the allowed range: {allowed}"
     if problem is not None:
         raise MecatrailError(f"{label}: {problem}", field=where, value=number, allowed=allowed)

@@ -19,7 +19,7 @@ import sympy as sp
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.checks import check_train
-from mecatrail.model.values import ExprLike, expr, identifier
+from mecatrail.model.values import ExprLike, check_range, expr, identifier
 from mecatrail.model.wheel import Wheel, WheelKind, conventional, mecanum, omni
 
 __all__ = [
@@ -62,6 +62,10 @@ class Parameter:
             )
         if self.unit == "m" and value <= 0:
             raise MecatrailError(f"parameter {self.name}: length {value!r} m must be positive")
+        kind = {"m": "length", "rad": "angle"}.get(self.unit, "value")
+        check_range(
+            float(value), self.unit, f"parameter {self.name}: {kind}", f"parameters.{self.name}"
+        )
         object.__setattr__(self, "value", float(value))
 
 

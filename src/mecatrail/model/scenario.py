@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.limits import MAX_T_END
 from mecatrail.model import inertia
 from mecatrail.model.geometry import Train
 
@@ -73,12 +74,12 @@ class Scenario:
         t_end = self.t_end
         if isinstance(t_end, bool) or not isinstance(t_end, int | float):
             raise MecatrailError(f"t_end: {t_end!r} is not a number", field="t_end", value=t_end)
-        if not (math.isfinite(t_end) and t_end > 0):
+        if not (math.isfinite(t_end) and 0 < t_end <= MAX_T_END):
             raise MecatrailError(
-                f"t_end: {t_end!r} s must be positive and finite",
+                f"t_end: {t_end!r} s must be positive and at most {MAX_T_END:g} s",
                 field="t_end",
                 value=t_end,
-                allowed="a positive finite time [s]",
+                allowed=f"a time in (0, {MAX_T_END:g}] s",
             )
         object.__setattr__(self, "independent", independent)
         object.__setattr__(self, "inputs", inputs)

@@ -104,17 +104,64 @@ def initial_velocities(
     residual = np.abs(a @ u - b)
     scale = max(1.0, float(np.max(np.abs(b))))
     if np.max(residual) > _VELOCITY_TOL * scale:
-        worst = rates[rows[int(np.argmax(residual))]]
-        implied = float((G @ u)[rates.index(worst)])
-        raise MecatrailError(
-            f"initial velocity {worst}: the rates given ({', '.join(given)}) violate the "
-            f"velocity constraints (rolling, hitch); they imply {worst} = {implied:.9g}; give "
-            f"only independent velocities ({', '.join(model.independent)}) or consistent rates",
-            field=worst,
-            value=float(given.get(worst, 0.0)),
-            allowed=f"{implied:.9g}",
-        )
+        names = [rates[i] for i in rows]
+        raise _violated(a, b, names, [n for n in names if n not in given], model.independent)
     return np.asarray(u, dtype=float)
+
+
+def _term(coefficient: float, name: str, first: bool) -> str:
+    """``+ 0.5*phi1_dot`` (``phi1_dot`` for 1, ``- phi1_dot`` for -1) in a relation."""
+    size = abs(coefficient)
+    body = name if abs(size - 1) < 1e-9 else f"{size:.6g}*{name}"
+    if first:
+        return body if coefficient > 0 else f"-{body}"
+    return f" + {body}" if coefficient > 0 else f" - {body}"
+
+
+def _violated(
+    a: np.ndarray,
+    b: np.ndarray,
+    names: list[str],
+    zeros: list[str],
+    independent: tuple[str, ...],
+) -> MecatrailError:
+    r"""The error for rates ``b`` of ``names`` that no ``u`` gives: ``b`` not in the range of
+    :math:`A = G_{rows}`. Each left null vector :math:`w` of :math:`A` (:math:`w^T A = 0`) is a
+    relation :math:`\sum_i w_i \dot q_i = 0` the constraints impose on those rates; the one
+    the given rates break most is written out, solved for one rate (a dependent one where
+    it can), with what the rest make of it and by how much the given value is off."""
+    left, singular_values, _ = np.linalg.svd(a)
+    rank = int(np.sum(singular_values > 1e-9 * max(float(singular_values[0]), 1e-300)))
+    null = left[:, rank:].T  # rows w with w @ a = 0
+    worst = int(np.argmax(np.abs(null @ b)))
+    w = null[worst]
+    w = np.where(np.abs(w) > 1e-12 * np.abs(w).max(), w, 0.0)
+    dependent = [i for i, n in enumerate(names) if n not in independent and w[i] != 0]
+    pool = dependent or [i for i in range(len(names)) if w[i] != 0]
+    k = max(pool, key=lambda i: abs(w[i]))
+    relation = -w / w[k]  # q_k = sum_{i != k} relation_i q_i
+    others = [i for i in range(len(names)) if i != k and relation[i] != 0]
+    rhs = "".join(_term(relation[i], names[i], j == 0) for j, i in enumerate(others)) or "0"
+    implied = float(sum(relation[i] * b[i] for i in others))
+    given = float(b[k])
+    zero_note = (
+        f" ({', '.join(n for n in zeros if n in [names[i] for i in [k, *others]])} not given, "
+        "taken as 0)"
+        if any(n in [names[i] for i in [k, *others]] for n in zeros)
+        else ""
+    )
+    more = len(null) - 1
+    also = f"; {more} more relation{'s' if more > 1 else ''} among them" if more else ""
+    return MecatrailError(
+        f"initial velocity {names[k]}: the rates given violate the velocity constraints "
+        f"(rolling, hitch): at the initial state {names[k]} = {rhs}, which the other rates "
+        f"make {implied:.6g}, but {names[k]} = {given:.6g} was given{zero_note} (off by "
+        f"{abs(given - implied):.3g}){also}; give {names[k]} = {implied:.6g}, or only "
+        f"independent velocities ({', '.join(independent)})",
+        field=names[k],
+        value=given,
+        allowed=f"{implied:.9g}",
+    )
 
 
 def initial_coordinates(

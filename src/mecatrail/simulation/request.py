@@ -203,6 +203,9 @@ def resolve(
     for name in prescribed:
         if name not in train.coordinates:
             raise unknown_name("prescribed coordinate", name, train.coordinates)
+    # the times first: a horizon or a sample count no run could finish is refused before
+    # any derivation or integration
+    times = sample_times(scenario.t_end if t_end is None else t_end, dt, t_eval)
     chosen, values = choose_independent(scenario, dict(inputs or {}), prescribed, independent)
     try:
         # G is symbolic in the parameters: changed values need no new derivation
@@ -220,7 +223,6 @@ def resolve(
         if name[: -len(DOT)] in prescribed
     ]
     q0 = _start(scenario, kinematics, train, held, initial)
-    times = sample_times(scenario.t_end if t_end is None else t_end, dt, t_eval)
     check_parameters(kinematics, train)
     p = np.array([train.parameter_values[n] for n in nk.parameters])
     return Request(train, kinematics, nk, names, sigs, tuple(prescribed), q0, times, p)

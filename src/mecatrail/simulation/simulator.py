@@ -24,20 +24,36 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mecatrail.analysis.singular import closest
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.source import Source
 from mecatrail.simulation.events import NEAR, singular_events
 from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.inputs import TimeLike
 from mecatrail.simulation.request import Request, resolve
+from mecatrail.simulation.single import (
+    EVALUATIONS_PER_STEP,
+    MAX_STEPS,
+    check_max_steps,
+    compiled_run,
+    near_hint,
+    too_much_work,
+    where,
+)
 from mecatrail.simulation.times import sample_times
 from mecatrail.simulation.trajectory import Trajectory
 
-__all__ = ["BACKENDS", "sample_times", "simulate"]
+__all__ = ["BACKENDS", "EVALUATIONS_PER_STEP", "MAX_STEPS", "sample_times", "simulate"]
 
 #: The integrators :func:`simulate` can use.
 BACKENDS = ("scipy", "compiled")
+
+
+class _Budget(Exception):
+    """Raised inside the right-hand side when the evaluations run out; carries where."""
+
+    def __init__(self, t: float, q: np.ndarray) -> None:
+        super().__init__("too many evaluations")
+        self.t, self.q = t, q
 
 
 class _Singular(Exception):
@@ -46,10 +62,6 @@ class _Singular(Exception):
     def __init__(self, t: float, q: np.ndarray, reason: str) -> None:
         super().__init__(reason)
         self.t, self.q, self.reason = t, q, reason
-
-
-def _describe(names: Sequence[str], q: np.ndarray) -> str:
-    return ", ".join(f"{n}={v:.6g}" for n, v in zip(names, q, strict=True))
 
 
 def simulate(
@@ -69,6 +81,7 @@ def simulate(
     atol: float = 1e-12,
     max_step: float = math.inf,
     reduce: bool | None = None,
+    max_steps: int = MAX_STEPS,
 ) -> Trajectory:
     r"""Integrate :math:`\dot q = G(q)\,u(t)` from :math:`q(0)` to ``t_end``.
 
@@ -115,6 +128,11 @@ def simulate(
         a constant twist's pose in closed form), full on ``"scipy"``, where ``True``
         recovers by the integrals with any inputs but costs Python calls per step; with
         prescribed coordinates ``True`` is refused. ``info["reduce"]`` says which ran.
+    max_steps
+        The integrator's work bound: the compiled DOP853 takes at most this many steps
+        (accepted and rejected), the SciPy backend at most :data:`EVALUATIONS_PER_STEP`
+        (12, DOP853's stages per step) times as many evaluations of :math:`G(q)\,u`; a run
+        that needs more stops with an error naming the time reached. Default 100,000.
 
     Returns
     -------
@@ -125,10 +143,12 @@ def simulate(
     ------
     MecatrailError
         For unknown names, a missing input, a choice of independent velocities or prescribed
-        coordinates that does not determine the motion (before integrating), or, while
-        integrating, a crossing of a singular configuration (the factor of :math:`G` that
-        vanishes, the time and the state), a right-hand side that stops being finite or an
-        integrator failure -- with the time and the state.
+        coordinates that does not determine the motion, a ``t_end`` over
+        :data:`~mecatrail.model.values.MAX_T_END` or too many samples (before integrating),
+        or, while integrating, a crossing of a singular configuration (the factor of
+        :math:`G` that vanishes, the time and the state, on both backends), a right-hand
+        side that stops being finite, more work than ``max_steps`` or an integrator failure
+        -- with the time and the state.
 
     Examples
     --------
@@ -154,6 +174,7 @@ def simulate(
         parameters=parameters,
         independent=independent,
     )
+    max_steps = check_max_steps(max_steps)
     reduce = check_reduce(reduce)
     if reduce and request.held:
         raise MecatrailError(
@@ -166,16 +187,18 @@ def simulate(
         )
     if backend == "compiled":
         reduce = reduce is not False
-        q, info = _compiled(request, rtol, atol, reduce)
+        q, info = compiled_run(request, rtol, atol, reduce, max_steps)
     elif reduce:  # y = q_I, the state recovered by the integrals
         from mecatrail.numeric.recovery import compile_recovery
 
         recovery = compile_recovery(request.kinematics)
         full, rows = recovery.state(request.q0, request.p), list(recovery.integrated)
-        q, info = _scipy(request, method, rtol, atol, max_step, lambda _, t, y: full(y), rows)
+        q, info = _scipy(
+            request, method, rtol, atol, max_step, max_steps, lambda _, t, y: full(y), rows
+        )
         info["integrated"] = len(rows)
     else:
-        q, info = _scipy(request, method, rtol, atol, max_step)
+        q, info = _scipy(request, method, rtol, atol, max_step, max_steps)
     qdot = np.array([_rhs(request, t, y) for t, y in zip(request.times, q, strict=True)])
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
         raise MecatrailError("simulate: the trajectory is not finite")  # pragma: no cover
@@ -215,27 +238,34 @@ def _rhs(
     return out
 
 
-def _where(request: Request, t: float, q: np.ndarray) -> str:
-    return f"t = {t:.9g} s; state: {_describe(request.numeric.coordinates, q)}"
-
-
 def _scipy(
     request: Request,
     method: str,
     rtol: float,
     atol: float,
     max_step: float,
+    max_steps: int = MAX_STEPS,
     state: State = _state,
     rows: list[int] | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
-    """``solve_ivp`` on the full state, or on its ``rows`` (``state``: the full state)."""
+    """``solve_ivp`` on the full state, or on its ``rows`` (``state``: the full state),
+    with at most ``EVALUATIONS_PER_STEP * max_steps`` evaluations of the right-hand side."""
     times, t_end = request.times, float(request.times[-1])
     if t_end == 0:
         return request.q0[None, :].copy(), {"method": method, "nfev": 0}
     names, events = singular_events(request, state)
+    budget = EVALUATIONS_PER_STEP * max_steps
+    count = [0]
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        count[0] += 1
+        if count[0] > budget:
+            raise _Budget(t, state(request, t, y))
+        return _rhs(request, t, y, state, rows)
+
     try:
         result = solve_ivp(
-            lambda t, y: _rhs(request, t, y, state, rows),
+            rhs,
             (0.0, t_end),
             request.q0 if rows is None else request.q0[rows],
             method=method,
@@ -247,16 +277,19 @@ def _scipy(
         )
     except _Singular as exc:
         raise MecatrailError(
-            f"simulate: stopped at {_where(request, exc.t, exc.q)}: {exc.reason}, the state "
-            "has left the domain of G for the independent velocities "
-            f"{', '.join(request.independent)}"
+            f"simulate: stopped at {where(request, exc.t, exc.q)}: {exc.reason}"
+            f"{near_hint(request, exc.q)}, the state has left the domain of G for the independent "
+            f"velocities {', '.join(request.independent)}"
         ) from None
+    except _Budget as exc:
+        spent = f"{budget:,} evaluations of G(q) u, {EVALUATIONS_PER_STEP} per step"
+        raise too_much_work(request, exc.t, exc.q, max_steps, spent) from None
     if result.status == 1:
         k = next(i for i, te in enumerate(result.t_events) if te.size)
         t_hit = float(result.t_events[k][0])
         q_hit = state(request, t_hit, result.y_events[k][0])
         raise MecatrailError(
-            f"simulate: stopped at {_where(request, t_hit, q_hit)}: the state reaches the "
+            f"simulate: stopped at {where(request, t_hit, q_hit)}: the state reaches the "
             f"singular configuration {names[k]} (relative size {NEAR:g}), where G is undefined "
             f"for the independent velocities {', '.join(request.independent)}",
             field="state",
@@ -266,60 +299,9 @@ def _scipy(
     if result.status != 0 or result.y.shape[1] != times.size:
         t_fail = float(result.t[-1]) if result.t.size else 0.0
         q_fail = state(request, t_fail, result.y[:, -1]) if result.y.size else request.q0
-        near = closest(request.kinematics, q_fail)
-        hint = (
-            f"; it is near the singular configuration {near[0]} (relative size {near[1]:.2g})"
-            if near is not None and near[1] < 10 * NEAR
-            else ""
-        )
         raise MecatrailError(
-            f"simulate: the integrator ({method}) stopped at {_where(request, t_fail, q_fail)}: "
-            f"{result.message}{hint}"
+            f"simulate: the integrator ({method}) stopped at {where(request, t_fail, q_fail)}: "
+            f"{result.message}{near_hint(request, q_fail)}"
         )
     q = np.array([state(request, t, y) for t, y in zip(result.t, result.y.T, strict=True)])
     return q, {"method": method, "nfev": int(result.nfev)}
-
-
-def _compiled(
-    request: Request, rtol: float, atol: float, reduce: bool
-) -> tuple[np.ndarray, dict[str, object]]:
-    from mecatrail.simulation.batch import run_rows, status_message
-    from mecatrail.simulation.kernel import load_kernel
-
-    u = request.constant_inputs
-    if u is None:
-        raise MecatrailError(
-            "backend 'compiled': takes constant inputs and no prescribed coordinates; "
-            "use backend 'scipy' for inputs that vary in time or prescribed coordinates",
-            field="backend",
-            value="compiled",
-            allowed="constant inputs",
-        )
-    kernel = load_kernel(request.train, request.independent, reduce=reduce)
-    order = [request.numeric.coordinates.index(n) for n in kernel.coordinates]
-    p = np.array([request.train.parameter_values[n] for n in kernel.parameters])
-    q_end, q_out, _, info = run_rows(
-        kernel, request.q0[order][None, :], p[None, :], u[None, :], float(request.times[-1]),
-        request.times, rtol=rtol, atol=atol, guard=kernel.guard, max_steps=100_000,
-    )  # fmt: skip
-    back = [kernel.coordinates.index(n) for n in request.numeric.coordinates]
-    if info[0, 0] != 0:  # q_end: the state of the last accepted step
-        q_fail = q_end[0][back]
-        near = closest(request.kinematics, q_fail) if np.all(np.isfinite(q_fail)) else None
-        hint = (
-            f"; it is near the singular configuration {near[0]} (relative size {near[1]:.2g}), "
-            f"where G is undefined for the independent velocities "
-            f"{', '.join(request.independent)}"
-            if near is not None and near[1] < 10 * NEAR
-            else ""
-        )
-        raise MecatrailError(
-            f"simulate: the compiled integrator stopped after {int(info[0, 1])} steps: "
-            f"{status_message(int(info[0, 0]))}; state: "
-            f"{_describe(request.numeric.coordinates, q_fail)}{hint}",
-            field="state",
-            value=dict(zip(request.numeric.coordinates, map(float, q_fail), strict=True)),
-            allowed="a motion that stays off the singular configurations",
-        )
-    steps = {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
-    return q_out[0][:, back], steps

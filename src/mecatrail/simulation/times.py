@@ -10,25 +10,45 @@ from collections.abc import Sequence
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.core.limits import MAX_T_END
 
 _DEFAULT_SAMPLES = 1000
 _MAX_SAMPLES = 10_000_000
 
 
 def check_end(t_end: object, field: str = "t_end") -> float:
-    """``t_end`` as a float, refused unless it is a finite number of seconds ``>= 0``
-    (``0`` gives the initial state alone)."""
+    """``t_end`` as a float, refused unless it is a finite number of seconds in
+    ``[0, MAX_T_END]`` (``0`` gives the initial state alone; the bound,
+    :data:`~mecatrail.model.values.MAX_T_END` = 1e6 s, refuses a horizon no run could
+    finish before any work starts)."""
     if isinstance(t_end, bool) or not isinstance(t_end, int | float | np.floating):
         raise MecatrailError(f"{field}: {t_end!r} is not a number", field=field, value=t_end)
-    end = float(t_end)
+    try:
+        end = float(t_end)
+    except OverflowError:  # an int beyond the doubles
+        end = math.inf
     if not (math.isfinite(end) and end >= 0):
         raise MecatrailError(
-            f"{field}: {t_end!r} s must be a finite time >= 0",
+            f"{field}: {_plain(t_end)} s must be a finite time >= 0",
             field=field,
             value=t_end,
-            allowed="a finite time >= 0 s",
+            allowed=f"a time in [0, {MAX_T_END:g}] s",
+        )
+    if end > MAX_T_END:
+        raise MecatrailError(
+            f"{field}: {_plain(t_end)} s is longer than the longest run, {MAX_T_END:g} s "
+            f"(11.6 days); simulate a shorter horizon",
+            field=field,
+            value=end,
+            allowed=f"a time in [0, {MAX_T_END:g}] s",
         )
     return end
+
+
+def _plain(value: object) -> str:
+    """A number for a message (``1e+308``, never ``np.float64(...)`` or 400 digits)."""
+    text = repr(float(value)) if isinstance(value, np.floating) else repr(value)
+    return text if len(text) <= 24 else f"{text[:6]}... ({len(text)} digits)"
 
 
 def check_eval(t_eval: object, t_end: float) -> np.ndarray:
