@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.limits import MAX_ANGLE, MAX_LENGTH
 from mecatrail.model.values import allowed_range, in_range
 
 if TYPE_CHECKING:
@@ -119,9 +120,13 @@ def _check_quantity(
             "interval (-90 deg, 90 deg)"
         )
         allowed = "(-90 deg, 90 deg)"
-    elif not in_range(abs(number), unit, zero=kind != "length"):
-        # positions and headings may be 0 or negative; every size within values.py's ranges
-        allowed = allowed_range(unit, zero=kind != "length")
+    elif kind == "length" and not in_range(number, unit):
+        allowed = allowed_range(unit)
+        problem = f"{expr} = {number:g} {unit} is outside the allowed range: {allowed}"
+    elif abs(number) > (MAX_ANGLE if unit == "rad" else MAX_LENGTH):
+        # a position, offset, heading or roller angle: any sign, 0 or tiny (the same as 0
+        # to the derivation), but not beyond the largest size
+        allowed = f"a size of at most {MAX_ANGLE if unit == 'rad' else MAX_LENGTH:g} {unit}"
         problem = f"{expr} = {number:g} {unit} is outside the allowed range: {allowed}"
     if problem is not None:
         raise MecatrailError(f"{label}: {problem}", field=where, value=number, allowed=allowed)
