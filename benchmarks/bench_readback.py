@@ -28,7 +28,7 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
-from mecatrail.simulation.benchmark import best
+from mecatrail.bench.timing import best
 from mecatrail.io.readback import read_table
 from mecatrail.simulation.simulator import simulate
 

@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
+from mecatrail.bench.timing import best
 from mecatrail.model import parts
 from mecatrail.present.viewer import write_page
-from mecatrail.simulation.benchmark import best
 from mecatrail.simulation.simulator import simulate
 
 FLAGS = [

@@ -34,9 +34,9 @@ def main() -> None:
     parser.add_argument("--dask", action="store_true")
     args = parser.parse_args()
 
+    from mecatrail.bench.timing import best
     from mecatrail.io.csvformat import csv_bytes
     from mecatrail.io.dataset import write_part, write_sweep
-    from mecatrail.simulation.benchmark import best
     from mecatrail.simulation.sweep import plan, run_chunk
 
     n = args.rows

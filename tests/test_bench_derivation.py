@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from mecatrail.bench.derivation import timed
 from mecatrail.cli import main
-from mecatrail.cli.bench_derivation import timed
 from mecatrail.core.errors import MecatrailError
 
 

@@ -10,12 +10,14 @@ run; mecatrail's compiled, reduced path for one trajectory and in batches of 1,0
 and 100,000 (``--quick``: no 100,000), with lengths, inputs and initial angles drawn at
 random; then lines for 30-degree rollers and a three-trailer train (``--no-extra``: none).
 Prints a table and, last, ``speedup single=<x> batch=<y> worst_error=<e>``. The benchmark
-itself is :mod:`mecatrail.simulation.benchmark`; this module parses and prints.
+itself is :mod:`mecatrail.bench.kinematics` (``--dynamics``: :mod:`mecatrail.bench.dynamics`);
+this module parses and prints.
 """
 
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from mecatrail.cli.common import add_source, load_source
 
@@ -42,20 +44,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--dynamics",
         action="store_true",
-        help="bench the forward dynamics instead (see mecatrail.cli.bench_dynamics)",
+        help="bench the forward dynamics instead (see mecatrail.bench.dynamics)",
     )
     parser.set_defaults(handler=handler)
 
 
 def handler(args: argparse.Namespace) -> int:
     """Run the benchmark and print the table."""
-    if getattr(args, "dynamics", False):
-        from mecatrail.cli.bench_dynamics import run
-
-        return run(args)
-    from mecatrail.simulation.benchmark import run_bench
-
     scenario = load_source(args.source)
+    if getattr(args, "dynamics", False):
+        return _dynamics(scenario)
+    from mecatrail.bench.kinematics import run_bench
+
     report = run_bench(scenario, quick=args.quick, seed=args.seed, extras=not args.no_extra)
     base = report.baseline
     print(f"{'run':<42} {'N':>8} {'time/traj':>12} {'speedup':>9} {'worst error':>12}")
@@ -80,4 +80,21 @@ def handler(args: argparse.Namespace) -> int:
         f"speedup single={report.single:.0f} batch={report.batch:.0f} "
         f"worst_error={report.worst:.1e}"
     )
+    return 0
+
+
+def _dynamics(scenario: Any) -> int:
+    """Run the dynamics benchmark and print its table."""
+    from mecatrail.bench.dynamics import run_dynamics
+
+    report = run_dynamics(scenario)
+    print(f"problem: {report.train}, 1 s of forward dynamics, rtol 1e-10, atol 1e-12")
+    print(f"baseline setup (KanesMethod + lambdify): {report.setup:.1f} s (not in the timings)")
+    print(f"{'run':<46} {'time':>12} {'speedup':>9} {'error':>10}")
+    for name, seconds, err in report.lines:
+        print(
+            f"{name:<46} {seconds * 1e3:>9.3f} ms {report.baseline / seconds:>8.0f}x {err:>10.1e}"
+        )
+    compiled, api = (report.baseline / line[1] for line in report.lines[1:])
+    print(f"speedup compiled={compiled:.0f} api={api:.0f}")
     return 0

@@ -1,8 +1,8 @@
-r"""The benchmark of ``mecatrail bench``: the fast path against SymPy + ``lambdify`` +
+r"""The benchmark of ``mecatrail bench`` (kinematics): the fast path against SymPy + ``lambdify`` +
 ``solve_ivp``, both measured in the same run.
 
 Problem: a scenario's motion (the CLI's default ``four-mecanum-trailer``, the Figs. 8-10
-problem) at rtol 1e-10, atol 1e-12. Baseline: :mod:`mecatrail.numeric.baseline` and
+problem) at rtol 1e-10, atol 1e-12. Baseline: :mod:`mecatrail.bench.baseline` and
 ``scipy.integrate.solve_ivp(method="DOP853")``. Then the compiled, reduced path for one
 trajectory and in batches of 1,000, 10,000 and 100,000 (``quick``: no 100,000), every length
 and input drawn within +-20 % of the scenario's and the initial values of its coordinates
@@ -22,15 +22,15 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from mecatrail.bench.baseline import Rhs, lambdified, values
+from mecatrail.bench.timing import best, error
 from mecatrail.model import parts
 from mecatrail.model.presets import Scenario, preset
-from mecatrail.numeric.baseline import Rhs, lambdified, values
 from mecatrail.simulation.batch import simulate_batch
 from mecatrail.simulation.kernel import FastKernel, load_kernel
 
@@ -74,21 +74,6 @@ class Report:
     integrated: int
     coordinates: int
     extras: tuple[Extra, ...] = ()
-
-
-def best(run: Callable[[], object], repeat: int) -> float:
-    """The shortest of ``repeat`` timed calls of ``run`` [s]."""
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
-def error(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """:math:`\\max_i |q_i - r_i| / \\max(1, |r_i|)` over the last axis."""
-    return np.asarray(np.max(np.abs(q - ref) / np.maximum(1.0, np.abs(ref)), axis=-1))
 
 
 def draw(scenario: Scenario, n: int, seed: int) -> dict[str, dict[str, np.ndarray]]:

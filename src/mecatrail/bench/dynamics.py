@@ -1,4 +1,5 @@
-"""``mecatrail bench --dynamics``: forward dynamics, compiled, against the usual workflow.
+"""The benchmark of ``mecatrail bench --dynamics``: forward dynamics, compiled, against the
+usual workflow, both measured in the same run.
 
 Problem: one second of the forward dynamics of the source (default
 ``four-mecanum-trailer``) from its pose, the wheel rates of its example as initial
@@ -8,31 +9,44 @@ atol 1e-12. Baseline: ``sympy.physics.mechanics.KanesMethod`` built from the sam
 ``G(q)`` by ``sympy.lambdify``, integrated by ``scipy.integrate.solve_ivp(method="DOP853")``.
 mecatrail: the compiled kernel (one call) and ``simulate_dynamics(..., compiled=True)``.
 Error: ``max_i |y_i - y_ref_i| / max(1, |y_ref_i|)`` at 1 s against mecatrail's SciPy path
-at rtol 1e-13, atol 1e-15. Prints a table and, last, ``speedup compiled=<x> api=<y>``.
+at rtol 1e-13, atol 1e-15.
 """
 
 from __future__ import annotations
 
-import argparse
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from mecatrail.simulation.benchmark import best
+from mecatrail.bench.timing import best
+from mecatrail.model.presets import Scenario
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the dynamics benchmark and print the table."""
+@dataclass(frozen=True)
+class DynamicsReport:
+    """Times [s] and errors of the dynamics benchmark (see the module docstring)."""
+
+    train: str
+    setup: float
+    lines: tuple[tuple[str, float, float], ...]
+
+    @property
+    def baseline(self) -> float:
+        """The baseline's time [s]."""
+        return self.lines[0][1]
+
+
+def run_dynamics(scenario: Scenario) -> DynamicsReport:
+    """Time the baseline and the compiled forward dynamics on ``scenario``."""
     import sympy as sp
     from scipy.integrate import solve_ivp
 
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.cli.common import load_source
     from mecatrail.dynamics.kane import kane_model
     from mecatrail.simulation.dynamic import simulate_dynamics
     from mecatrail.simulation.dynamic_cache import load_model
 
-    scenario = load_source(args.source)
     train = scenario.train
     model = load_model(train, scenario.independent or None)
     masses = dict(scenario.masses)
@@ -96,14 +110,9 @@ def run(args: argparse.Namespace) -> int:
 
     api()
     t_api = best(api, 20)
-    print(f"problem: {train.name}, 1 s of forward dynamics, rtol 1e-10, atol 1e-12")
-    print(f"baseline setup (KanesMethod + lambdify): {t_setup:.1f} s (not in the timings)")
-    print(f"{'run':<46} {'time':>12} {'speedup':>9} {'error':>10}")
-    for name, seconds, err in (
+    lines = (
         ("baseline (KanesMethod + lambdify + solve_ivp)", t_base, err_base),
         ("mecatrail compiled kernel, one call", t_fast, err_fast),
         ("mecatrail simulate_dynamics(compiled=True)", t_api, err_fast),
-    ):
-        print(f"{name:<46} {seconds * 1e3:>9.3f} ms {t_base / seconds:>8.0f}x {err:>10.1e}")
-    print(f"speedup compiled={t_base / t_fast:.0f} api={t_base / t_api:.0f}")
-    return 0
+    )
+    return DynamicsReport(train.name, t_setup, lines)
