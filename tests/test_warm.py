@@ -161,7 +161,8 @@ def test_a_damaged_kernel_module_is_made_again(
     monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     found, kern = problem(SCENARIO)
-    header = kern.path.read_text().splitlines(keepends=True)[0]
+    text = kern.path.read_text()
+    header = "".join(text.splitlines(keepends=True)[:2])
     kern.path.write_text(header + "def broken(:\n")
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     assert kernel_module.cached_kernel(found.key) is None
@@ -169,7 +170,7 @@ def test_a_damaged_kernel_module_is_made_again(
     assert again.origin == "generated" and again.key == found.key
     assert simulate_batch(found, 2, t_end=1.0).ok.all()
     with pytest.raises(MecatrailError, match="without the digest") as error:
-        kernel_module.cached_kernel("2" * 24, header)
+        kernel_module.cached_kernel("2" * 24, text)
     assert error.value.field == "sources"
 
 

@@ -28,8 +28,6 @@ the run has at least :data:`TAPE_ROWS` rows, else the tape.
 
 from __future__ import annotations
 
-import importlib.util
-import json
 import os
 import re
 import sys
@@ -43,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mecatrail.core import cache
+from mecatrail.core import cache, store
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
 from mecatrail.simulation import dop853
@@ -74,7 +72,13 @@ INLINE_ROWS = 50_000
 TAPE_ROWS = 5_000
 #: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
 INLINE_ENV = "MECATRAIL_INLINE"
-_PREFIX = "# mecatrail kernel "
+#: The kind of the generated kernel modules (:mod:`mecatrail.core.store`).
+KIND = "kernel"
+_META = (
+    "coordinates", "independent", "parameters", "hitched", "guarded", "lifted", "step_guard",
+    "n_const", "active", "linear", "linear_const", "singular", "lengths", "roller_angles",
+    "hitch_angles", "checks",
+)  # fmt: skip
 _MODULE = "mecatrail_kernel_"
 _KEY = re.compile("[0-9a-f]{24}")
 #: Default largest turn [rad] of a heading or hitch angle in one step (see the integrator),
@@ -204,39 +208,15 @@ def _generate(
         "hitch_angles": [h.angle for h in train.hitches],
         "checks": checks,
     }
-    header = (
-        f"{_PREFIX}{json.dumps(meta)}\n"
-        f"# generated for train {train.name!r} by mecatrail.numeric.kernel; do not edit\n"
-    )
+    header = f"# the compiled kernel of train {train.name!r} (mecatrail.numeric.kernel)\n"
     template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
     tableau = Tableau(A.tolist(), B.tolist(), E5.tolist(), E3.tolist())
-    text = module_source(kernel, template, header, tableau)
-    cache.write_atomic(path, text.encode())
+    store.write(path, KIND, meta, module_source(kernel, template, header, tableau))
 
 
 def _read_meta(path: Path) -> dict[str, Any] | None:
-    try:
-        with path.open(encoding="utf-8") as handle:
-            first = handle.readline()
-    except OSError:
-        return None
-    if not first.startswith(_PREFIX):
-        return None
-    try:
-        meta = json.loads(first[len(_PREFIX) :])
-    except ValueError:  # a damaged header: as if there were no module
-        return None
-    return meta if isinstance(meta, dict) else None
-
-
-def _import(path: Path, name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(name, path)
-    if spec is None or spec.loader is None:  # pragma: no cover - a .py path always has one
-        raise ImportError(f"cannot import the kernel {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    found = store.read(path, KIND, _META)
+    return None if found is None else found.meta
 
 
 def load_kernel(
@@ -287,8 +267,7 @@ def _load(
     return kernel
 
 
-#: What reading a damaged kernel module raises.
-_DAMAGED = (ValueError, KeyError, TypeError, SyntaxError, ImportError, IndexError)
+_DAMAGED = store.DAMAGED
 
 
 def kernel_path(key: str) -> Path:
@@ -335,7 +314,7 @@ def cached_kernel(key: str, text: str | None = None, sources: str = "") -> FastK
             return kernel
         path = kernel_path(key)
         if text is not None and _read_meta(path) is None:
-            if not text.startswith(_PREFIX):
+            if store.parse(text, KIND, _META) is None:
                 raise MecatrailError(
                     "kernel text: not a generated mecatrail kernel", field="kernel", value=key,
                     allowed="the text of a module mecatrail generated",
@@ -366,7 +345,7 @@ def _from_file(path: Path, origin: str) -> FastKernel | None:
     meta = _read_meta(path)
     if meta is None:
         return None
-    module = _import(path, path.stem)
+    module = store.load(path, path.stem)
     guarded = [meta["coordinates"].index(g) for g in meta["guarded"]]
     lay = integrator_layout(
         meta["n_const"],
