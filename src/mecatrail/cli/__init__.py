@@ -26,6 +26,7 @@ COMMANDS: tuple[str, ...] = (
     "view",
     "follow",
     "bench_derivation",
+    "cache",
 )  # fmt: skip
 
 

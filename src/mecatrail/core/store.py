@@ -58,8 +58,11 @@ def render(kind: str, meta: dict[str, Any], body: str) -> str:
 
 def write(path: Path, kind: str, meta: dict[str, Any], body: str) -> str:
     """Write the module (atomically, :func:`mecatrail.core.cache.write_atomic`); its text."""
+    from mecatrail.core.prune import keep_bounded
+
     text = render(kind, meta, body)
     write_atomic(path, text.encode("utf-8"))
+    keep_bounded()
     return text
 
 
