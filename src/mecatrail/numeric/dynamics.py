@@ -222,22 +222,3 @@ class NumericDynamics:
         M, f, qdot = self.terms(q, u, p, tau)
         return qdot, np.linalg.solve(M, f)
 
-
-def load_source(dyn: Dynamics, source: str) -> NumericDynamics:
-    """Compile ``source`` (from :func:`generate_source` of ``dyn``, maybe read from a cache)."""
-    namespace = dict(NAMESPACE)
-    exec(compile(source, f"<mecatrail dynamics of {dyn.train.name or 'train'}>", "exec"), namespace)
-    _, _, p, _ = _arguments(dyn)
-    return NumericDynamics(
-        coordinates=tuple(str(s) for s in dyn.kinematics.coordinates),
-        independent=tuple(str(s) for s in dyn.independent),
-        parameters=tuple(str(s) for s in p),
-        torques=tuple(str(s) for s in dyn.torques),
-        source=source,
-        _namespace=namespace,
-    )
-
-
-def compile_dynamics(dyn: Dynamics) -> NumericDynamics:
-    """Generate and compile the numeric form of ``dyn`` once."""
-    return load_source(dyn, generate_source(dyn))
