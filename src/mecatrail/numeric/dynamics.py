@@ -28,7 +28,7 @@ import numpy as np
 import sympy as sp
 
 from mecatrail.dynamics.equations import Dynamics
-from mecatrail.numeric.printer import NAMESPACE, cse_lines, free, unpack
+from mecatrail.numeric.printer import cse_lines, free, unpack
 
 
 def _arguments(dyn: Dynamics) -> tuple[tuple[sp.Symbol, ...], ...]:
