@@ -37,7 +37,8 @@ def _scenario(source: str):  # type: ignore[no-untyped-def]
     return read(source) if source.endswith(".toml") else as_scenario(source, "bench")
 
 
-#: The paths: (label, ``inline``, ``taped``) of :func:`mecatrail.simulation.batch.simulate_batch`.
+#: The paths: (label, ``inline``, ``taped``) of
+#: :func:`mecatrail.simulation.compiled.batch.simulate_batch`.
 PATHS = (("taped", False, True), ("compiled", False, False), ("inlined", True, False))
 
 
@@ -50,8 +51,8 @@ def _child(source: str, path: str) -> None:
         phases[name] = [marks[-1][k] - marks[-2][k] for k in (0, 1)]
 
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.simulation.batch import simulate_batch
-    from mecatrail.simulation.kernel import kernel_pointers, load_kernel
+    from mecatrail.simulation.compiled.batch import simulate_batch
+    from mecatrail.simulation.compiled.loader import kernel_pointers, load_kernel
 
     _, inline, taped = next(p for p in PATHS if p[0] == path)
     lap("imports")
@@ -82,7 +83,7 @@ def _cold(source: str, path: str) -> dict[str, list[float]]:
 def _warm(source: str) -> dict[str, float]:
     import numpy as np
 
-    from mecatrail.simulation.batch import simulate_batch
+    from mecatrail.simulation.compiled.batch import simulate_batch
 
     scenario = _scenario(source)
     best = {label: np.inf for label, _, _ in PATHS}

@@ -12,7 +12,7 @@ import pytest
 
 from mecatrail.core import cache
 from mecatrail.model.presets import preset
-from mecatrail.simulation import kernel
+from mecatrail.simulation.compiled import loader as kernel
 
 TRAIN = preset("four-mecanum").train
 
@@ -42,7 +42,7 @@ def _fresh_key() -> str:
 
 @pytest.mark.parametrize(
     "module", ["constraints/laws.py", "analysis/kinematics.py", "numeric/kernel.py",
-               "simulation/dop853.py", "core/symbols.py"],
+               "simulation/compiled/dop853.py", "core/symbols.py"],
 )  # fmt: skip
 def test_a_source_change_changes_the_key(sources: Path, module: str) -> None:
     before = _fresh_key()

@@ -1,7 +1,7 @@
 """Cold start (issue 14, part 4): a new train runs on the generic integrator, compiled once
 for every train, and gets the same numbers, bit for bit, as on its inlined module.
 
-Both paths come from the one template :mod:`mecatrail.simulation.dop853`; with the same
+Both paths come from the one template :mod:`mecatrail.simulation.compiled.dop853`; with the same
 arithmetic in the same order (no ``fastmath``) nothing may differ, so the checks are
 ``np.array_equal``, not a tolerance.
 """
@@ -18,12 +18,12 @@ import pytest
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.trainfile import read
-from mecatrail.numeric.kernel import insert_block
-from mecatrail.simulation import dop853, dop853_taped
-from mecatrail.simulation import kernel as kernel_module
-from mecatrail.simulation import taped as taped_module
-from mecatrail.simulation.batch import BatchResult, simulate_batch
-from mecatrail.simulation.kernel import (
+from mecatrail.numeric.render import insert_block
+from mecatrail.simulation.compiled import dop853, dop853_taped
+from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.compiled import taped as taped_module
+from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
+from mecatrail.simulation.compiled.loader import (
     INLINE_ENV,
     INLINE_ROWS,
     FastKernel,

@@ -21,8 +21,8 @@ from mecatrail.dynamics.kane import kane_model
 from mecatrail.dynamics.voronets import voronets
 from mecatrail.model import inertia, parts
 from mecatrail.model.presets import MASSES, PRESETS, Scenario, preset
-from mecatrail.simulation.dynamic import simulate_dynamics
-from mecatrail.simulation.dynamic_cache import load_model
+from mecatrail.simulation.dynamic.forward import simulate_dynamics
+from mecatrail.simulation.dynamic.model import load_model
 
 TWO_TRAILERS = Scenario(
     parts.train(

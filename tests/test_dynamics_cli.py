@@ -11,8 +11,8 @@ import pytest
 from mecatrail.cli import main
 from mecatrail.io.readback import read_trajectory
 from mecatrail.model.presets import preset
-from mecatrail.simulation.dynamic_cache import load_model
-from mecatrail.simulation.inverse import inverse_dynamics
+from mecatrail.simulation.dynamic.inverse import inverse_dynamics
+from mecatrail.simulation.dynamic.model import load_model
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
 

@@ -15,9 +15,9 @@ from mecatrail.analysis.kinematics import solve
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import preset
 from mecatrail.numeric.evaluate import compile_kinematics
-from mecatrail.simulation.batch import simulate_batch
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.loader import load_kernel
 from mecatrail.simulation.initial import initial_state
-from mecatrail.simulation.kernel import load_kernel
 
 FOUR = preset("four-mecanum-trailer")
 TWO = preset("two-mecanum-trailer")
@@ -188,8 +188,8 @@ def test_second_process_loads_from_the_disk_cache() -> None:
     expected = simulate_batch(FOUR).q_end[0]
     code = (
         "import sys, time; from mecatrail.model.presets import preset; "
-        "from mecatrail.simulation.batch import simulate_batch; "
-        "from mecatrail.simulation.kernel import load_kernel; "
+        "from mecatrail.simulation.compiled.batch import simulate_batch; "
+        "from mecatrail.simulation.compiled.loader import load_kernel; "
         "s = preset('four-mecanum-trailer'); k = load_kernel(s.train, s.independent); "
         "print(k.origin); print(repr(simulate_batch(s).q_end[0].tolist())); "
         "print('sympy.solvers.solveset' in sys.modules "

@@ -21,8 +21,8 @@ from scipy.integrate import solve_ivp
 from batch_draws import mixed_error, random_draws
 from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
-from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
 
 TOL = 1e-9
 
@@ -164,8 +164,9 @@ def test_unrolled_stages_equal_the_loops_bit_for_bit(tmp_path: Path) -> None:
     """The generated module with the stages and the step's end unrolled and the same module
     with the template's loops (``tableau=None``) give identical results, step for step."""
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.numeric.kernel import generate_kernel, module_source
-    from mecatrail.simulation import dop853
+    from mecatrail.numeric.kernel import generate_kernel
+    from mecatrail.numeric.render import module_source
+    from mecatrail.simulation.compiled import dop853
 
     scenario = preset("four-mecanum-trailer")
     kernel = load_kernel(scenario.train, scenario.drives)

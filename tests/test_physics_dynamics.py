@@ -11,7 +11,7 @@ import pytest
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import preset
-from mecatrail.simulation.dynamic_start import split_parameters
+from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics
 from mecatrail.validation.engine import compile_model
 from mecatrail.validation.inertial import split_masses

@@ -21,11 +21,11 @@ from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.reduction import reduce_kinematics
 from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
-from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.kernel import load_kernel
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.loader import load_kernel
+from mecatrail.simulation.compiled.twist import se2_position
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.sweep import sweep
-from mecatrail.simulation.twist import se2_position
 
 TOL = 1e-9
 
@@ -201,12 +201,12 @@ def test_the_kernel_key_covers_the_reduction_sources() -> None:
     """A change to the reduction, its generator, the SE(2) exponential or the template
     gives a new kernel key (the key hashes these files), and reduce=False has its own."""
     from mecatrail.core.cache import source_files
-    from mecatrail.simulation import kernel as kernel_module
+    from mecatrail.simulation.compiled import loader as kernel_module
 
     names = {p.as_posix().split("mecatrail/")[-1] for p in source_files(kernel_module._SOURCES)}
     for module in (
         "analysis/reduction.py", "analysis/integrals.py", "numeric/kernel.py",
-        "simulation/twist.py", "simulation/dop853.py",
+        "simulation/compiled/twist.py", "simulation/compiled/dop853.py",
     ):  # fmt: skip
         assert module in names, module
     train = preset("four-mecanum-trailer").train

@@ -18,8 +18,8 @@ from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.reduction import reduce_kinematics
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import preset
-from mecatrail.simulation.batch import SINGULAR_PARAMETERS, simulate_batch, status_message
-from mecatrail.simulation.dop853 import NOT_FINITE
+from mecatrail.simulation.compiled.batch import SINGULAR_PARAMETERS, simulate_batch, status_message
+from mecatrail.simulation.compiled.dop853 import NOT_FINITE
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.sweep import sweep
 

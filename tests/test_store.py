@@ -9,8 +9,8 @@ import pytest
 
 from mecatrail.core import store
 from mecatrail.model.presets import preset
-from mecatrail.simulation import dynamic_cache
-from mecatrail.simulation import kernel as kernel_module
+from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.dynamic import model as dynamic_cache
 
 BODY = "def f(x):\n    return 2 * x\n"
 

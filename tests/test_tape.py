@@ -21,14 +21,14 @@ from numba import njit
 from mecatrail.io.trainfile import read
 from mecatrail.numeric import tape as tape_module
 from mecatrail.numeric.tape import TapeError, tape
-from mecatrail.simulation import batch as batch_module
-from mecatrail.simulation import dop853, dop853_taped, tapevm
-from mecatrail.simulation import kernel as kernel_module
-from mecatrail.simulation import taped as taped_module
-from mecatrail.simulation.batch import BatchResult, simulate_batch
-from mecatrail.simulation.kernel import TAPE_ROWS, choose_tape, load_kernel
-from mecatrail.simulation.taped import kernel_tape, taped_calls
-from mecatrail.simulation.tapevm import run
+from mecatrail.simulation.compiled import batch as batch_module
+from mecatrail.simulation.compiled import dop853, dop853_taped, tapevm
+from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.compiled import taped as taped_module
+from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
+from mecatrail.simulation.compiled.loader import TAPE_ROWS, choose_tape, load_kernel
+from mecatrail.simulation.compiled.taped import kernel_tape, taped_calls
+from mecatrail.simulation.compiled.tapevm import run
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FIELDS = ("q", "q_end", "q_abs_max", "status", "steps", "rejected")
@@ -151,7 +151,7 @@ def test_what_is_not_straight_line_arithmetic_is_refused(source: str) -> None:
 
 def test_the_taped_integrator_is_its_template_rendered() -> None:
     """``dop853_taped.py`` is generated; a change of the template must be written again
-    (``python -m mecatrail.simulation.taped``)."""
+    (``python -m mecatrail.simulation.compiled.taped``)."""
     template = Path(dop853.__file__).read_text(encoding="utf-8")
     assert Path(dop853_taped.__file__).read_text(encoding="utf-8") == taped_calls(template)
 

@@ -2,7 +2,7 @@
 
 * a second ``mecatrail sweep`` of a preset or a train file imports neither SymPy, nor the
   model layer, nor ``scipy.linalg``, and writes the same bytes as the first;
-* a :class:`~mecatrail.simulation.problem.Problem` integrates exactly as its scenario does,
+* a :class:`~mecatrail.simulation.compiled.problem.Problem` integrates exactly as its scenario does,
   survives JSON and pickling, and refuses options it fixes;
 * the index cannot go stale: another train file's bytes, a source change, a removed kernel
   or a damaged entry give a rebuild, never a wrong problem;
@@ -32,11 +32,11 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.io import trainfile
 from mecatrail.model.presets import preset
-from mecatrail.simulation import kernel as kernel_module
-from mecatrail.simulation import problem as problem_module
-from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.problem import Problem, problem, recall, remember
-from mecatrail.simulation.rows import compile_checks
+from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.compiled import problem as problem_module
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.problem import Problem, problem, recall, remember
+from mecatrail.simulation.compiled.rows import compile_checks
 from mecatrail.simulation.sweep import plan, run_chunk
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -307,7 +307,7 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     )
     plain = (
         "import sys, numpy as np\n"
-        "from mecatrail.simulation.startup import start_numba\n"
+        "from mecatrail.simulation.compiled.startup import start_numba\n"
         "start_numba()\n"
         "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
         "assert 'scipy.linalg' not in sys.modules, 'the probe imported SciPy'\n"
@@ -325,7 +325,7 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     assert done.returncode == 0, done.stderr
     code = (
         "import sys, numpy as np\n"
-        "from mecatrail.simulation.startup import start_numba\n"
+        "from mecatrail.simulation.compiled.startup import start_numba\n"
         "start_numba()\n"
         "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
         "import fakeext\n"
@@ -354,7 +354,7 @@ def test_the_refusal_is_one_threads() -> None:
     """While one thread is refused ``scipy.linalg``, another imports it."""
     code = (
         "import sys, threading\n"
-        "from mecatrail.simulation.startup import _Refuse\n"
+        "from mecatrail.simulation.compiled.startup import _Refuse\n"
         "finder = _Refuse(threading.get_ident())\n"
         "sys.meta_path.insert(0, finder)\n"
         "try:\n"

@@ -53,9 +53,9 @@ if TYPE_CHECKING:
     from mecatrail.motion.follow import follow
     from mecatrail.motion.tracking import Tracker
     from mecatrail.present.viewer import view
-    from mecatrail.simulation.batch import BatchResult, simulate_batch
-    from mecatrail.simulation.dynamic import DynamicTrajectory, simulate_dynamics
-    from mecatrail.simulation.inverse import inverse_dynamics
+    from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
+    from mecatrail.simulation.dynamic.forward import DynamicTrajectory, simulate_dynamics
+    from mecatrail.simulation.dynamic.inverse import inverse_dynamics
     from mecatrail.simulation.simulator import simulate
     from mecatrail.simulation.trajectory import Trajectory
     from mecatrail.validation.compare import validate
@@ -117,8 +117,8 @@ _LAZY = {
     "Constraints": "mecatrail.constraints.derive",
     "derive": "mecatrail.constraints.derive",
     "MecatrailError": "mecatrail.core.errors",
-    "BatchResult": "mecatrail.simulation.batch",
-    "simulate_batch": "mecatrail.simulation.batch",
+    "BatchResult": "mecatrail.simulation.compiled.batch",
+    "simulate_batch": "mecatrail.simulation.compiled.batch",
     **dict.fromkeys(
         ("Body", "Hitch", "Parameter", "Train", "Wheel", "WheelKind", "conventional",
          "mecanum", "omni"),
@@ -139,9 +139,9 @@ _LAZY = {
     "Trajectory": "mecatrail.simulation.trajectory",
     "Dynamics": "mecatrail.dynamics.equations",
     "derive_dynamics": "mecatrail.dynamics.equations",
-    "DynamicTrajectory": "mecatrail.simulation.dynamic",
-    "simulate_dynamics": "mecatrail.simulation.dynamic",
-    "inverse_dynamics": "mecatrail.simulation.inverse",
+    "DynamicTrajectory": "mecatrail.simulation.dynamic.forward",
+    "simulate_dynamics": "mecatrail.simulation.dynamic.forward",
+    "inverse_dynamics": "mecatrail.simulation.dynamic.inverse",
     "PhysicsOptions": "mecatrail.validation.options",
     "validate": "mecatrail.validation.compare",
     **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),

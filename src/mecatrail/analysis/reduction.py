@@ -18,7 +18,7 @@ the coordinates split into four classes:
 * **pose** (constant inputs only) -- a body whose body-frame twist
   :math:`(V_\xi, V_\eta, \omega)` does not depend on the configuration (the lead robot driven
   by constant wheel rates) has the closed-form pose
-  :math:`g(t) = g(0)\exp(t\,\hat\xi)` in SE(2) (:mod:`mecatrail.simulation.twist`);
+  :math:`g(t) = g(0)\exp(t\,\hat\xi)` in SE(2) (:mod:`mecatrail.simulation.compiled.twist`);
 * **integrated** -- the rest. With constant inputs their rates must depend on integrated
   coordinates only (an autonomous ODE of the compiled kernel); a coordinate they depend on
   is moved to this class until that holds. With inputs that vary in time the right-hand

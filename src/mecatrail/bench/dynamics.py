@@ -44,8 +44,8 @@ def run_dynamics(scenario: Scenario) -> DynamicsReport:
 
     from mecatrail.analysis.kinematics import solve
     from mecatrail.dynamics.kane import kane_model
-    from mecatrail.simulation.dynamic import simulate_dynamics
-    from mecatrail.simulation.dynamic_cache import load_model
+    from mecatrail.simulation.dynamic.forward import simulate_dynamics
+    from mecatrail.simulation.dynamic.model import load_model
 
     train = scenario.train
     model = load_model(train, scenario.independent or None)

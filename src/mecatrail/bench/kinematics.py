@@ -31,8 +31,8 @@ from mecatrail.bench.baseline import Rhs, lambdified, values
 from mecatrail.bench.timing import best, error
 from mecatrail.model import parts
 from mecatrail.model.presets import Scenario, preset
-from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.kernel import FastKernel, load_kernel
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
 
 TIGHT = {"rtol": 1e-13, "atol": 1e-15, "guard": 0.05}
 

@@ -14,7 +14,7 @@ from mecatrail.model.catalogue import PRESET_NAMES
 
 if TYPE_CHECKING:
     from mecatrail.model.scenario import Scenario
-    from mecatrail.simulation.problem import Problem
+    from mecatrail.simulation.compiled.problem import Problem
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -65,13 +65,13 @@ def load_source(source: str) -> Scenario:
 
 
 def load_problem(source: str) -> Problem:
-    """The compiled path's problem (:class:`~mecatrail.simulation.problem.Problem`) of a
+    """The compiled path's problem (:class:`~mecatrail.simulation.compiled.problem.Problem`) of a
     preset name or a train file path: recalled from the cache without building the train
     (no SymPy) when the same preset or the same file bytes were run before, else built from
     the scenario (checked as :func:`load_source` checks it) and remembered. A train file is
     read once: the bytes hashed are the bytes parsed."""
     from mecatrail.io.textfile import read_text
-    from mecatrail.simulation.problem import problem, recall, remember
+    from mecatrail.simulation.compiled.problem import problem, recall, remember
 
     path = _train_file(source)
     if path is None:  # an unknown name: load_source says so before anything is stored

@@ -65,7 +65,7 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``dynamics``."""
-    from mecatrail.simulation.dynamic import simulate_dynamics
+    from mecatrail.simulation.dynamic.forward import simulate_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in _OUTPUTS:
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")

@@ -27,7 +27,7 @@ from collections.abc import Callable, Iterator
 from mecatrail.cli.common import add_source, load_problem
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.dataset import Interrupted, write_csv_sweep, write_sweep
-from mecatrail.simulation.batch import status_message
+from mecatrail.simulation.compiled.batch import status_message
 from mecatrail.simulation.sweep import CHUNK, plan
 
 

@@ -49,7 +49,7 @@ def register(subparsers: Any) -> None:
 def handler(args: argparse.Namespace) -> int:
     """Run ``torques``."""
     from mecatrail.io.readback import read_trajectory
-    from mecatrail.simulation.inverse import inverse_dynamics
+    from mecatrail.simulation.dynamic.inverse import inverse_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")

@@ -51,7 +51,7 @@ def _version(package: str) -> str:
 
 def source_files(sources: Iterable[str]) -> list[Path]:
     """The ``.py`` files of ``sources``: sub-package names (``"analysis"``) or module paths
-    relative to the package root (``"simulation/dop853.py"``), sorted."""
+    relative to the package root (``"simulation/compiled/dop853.py"``), sorted."""
     files: list[Path] = []
     for source in sources:
         path = _ROOT / source

@@ -5,7 +5,7 @@ Every table has the columns ``t``, every coordinate, every rate (``_dot``), then
 (``T``, ``P``, ``tau1``, ``phi1_ddot``, ``x_ref``...). :func:`read_table` returns a
 :class:`Table`: the trajectory, the extras, a reference path and a hitch limit;
 :func:`read_trajectory` is the same read as one
-:class:`~mecatrail.simulation.dynamic.DynamicTrajectory` (extras as its columns), for the
+:class:`~mecatrail.simulation.dynamic.forward.DynamicTrajectory` (extras as its columns), for the
 commands that take a trajectory (``animate``, ``figures``, ``torques``).
 
 The geometry comes from the caller (a train, a scenario, a preset name or a train file), or
@@ -47,7 +47,7 @@ from mecatrail.io.columns import (
 from mecatrail.io.tablemeta import Meta, read_meta, read_reference
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source
-from mecatrail.simulation.dynamic import DynamicTrajectory
+from mecatrail.simulation.dynamic.forward import DynamicTrajectory
 from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
 
 

@@ -16,7 +16,7 @@ their common subexpressions eliminated. A component whose expansion would grow t
 keeps the unexpanded entries of ``G`` as its monomials.
 
 The generated functions, all numba ``@njit(cache=True)``, are inserted into a copy of
-:mod:`mecatrail.simulation.dop853`::
+:mod:`mecatrail.simulation.compiled.dop853`::
 
     prepare(p, u, c)    # c: the per-trajectory constants
     rhs(y, c, out)      # out = f restricted to the active coordinates y
@@ -44,28 +44,22 @@ Sines of sums were already expanded by the addition theorems, so the full kernel
 (``reduce=False``) is lifted the same way.
 
 Step guard: the reduced, lifted kernel asks for none (``step_guard``). The guard of
-:mod:`mecatrail.simulation.dop853` caps the steps once a hitch angle settles; it is needed
-where the integrated state holds coordinates that keep turning or travelling (headings,
-positions: the full kernel without it, random batches of 2,000 of the Figs. 8-10 problem and
-of 30-degree rollers: worst error 1.9e-8 to 3.1e-8 at 10 s and 80 s, against 9e-11 to 7e-10
-with it). The reduced kernel integrates only hitch and wheel angles (the poses are in closed
-form, the rest recovered): without the guard its worst error over the random batch of 10,000
-of ``mecatrail bench`` stays 1.6e-10 (1.2e-10 with it), at 40 s and 160 s 1.2e-10 and
-8.8e-11, on the other trailer presets and 30-degree rollers at 10 s and 80 s at most 5.4e-10
-(as with the guard), three trailers at 80 s 9.4e-11, for 10-20 % fewer steps. An explicit
-``guard`` still applies.
+:mod:`mecatrail.simulation.compiled.dop853` caps the steps once a hitch angle settles; it is
+needed where the integrated state holds coordinates that keep turning or travelling
+(headings, positions: the full kernel). The reduced kernel integrates only hitch and wheel
+angles (the poses are in closed form, the rest recovered) and keeps its accuracy without it
+(``tests/test_fast.py``); an explicit ``guard`` still applies.
 
 Only the coordinates :func:`~mecatrail.analysis.reduction.reduce_kinematics` leaves free
 are integrated (``y``); a coordinate with a constant rate is *linear*,
 ``q_i(t) = q_i(0) + c_k t``; a body with a constant twist has its SE(2) pose in closed form
-(:mod:`mecatrail.simulation.twist`); the others are recovered from the integrals. With
+(:mod:`mecatrail.simulation.compiled.twist`); the others are recovered from the integrals. With
 ``reduce=False`` every coordinate but the constant-rate ones ``G`` does not depend on is
 integrated (the full integration, kept to check the reduced one).
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -73,15 +67,11 @@ import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics
 from mecatrail.analysis.reduction import Reduction, reduce_kinematics
-from mecatrail.numeric.printer import MATH_NAMES, cse_lines, free, unpack
+from mecatrail.numeric.printer import cse_lines, free, unpack
+from mecatrail.numeric.render import OPTIONS as _OPTIONS
 
 #: Expanded components may grow by at most this factor in operation count (or 200 ops).
 _GROWTH = 8
-_OPTIONS = 'cache=True, error_model="numpy"'
-_BEGIN = "# >>> kernel"
-#: Kernel functions a block may leave out (no recovered coordinates, no closed-form pose).
-_STUBS = {"anchor": "def anchor(q, p, c):\n", "complete": "def complete(q, q0, p, c, t):\n"}
-_END = "# <<< kernel"
 
 
 @dataclass(frozen=True)
@@ -329,121 +319,6 @@ def _recovery(
     return anchor, complete
 
 
-def module_source(
-    kernel: KernelSource,
-    template: str,
-    header: str = "",
-    tableau: Tableau | None = None,
-) -> str:
-    """The module for ``kernel``: ``template`` (the source of an integrator module with a
-    block between the kernel markers) with that block replaced by the kernel, and with
-    ``tableau`` the stages and the end of a step unrolled (:func:`stages_source`,
-    :func:`finish_source`).
-    """
-    block = kernel.source
-    if tableau is not None:
-        block += "\n\n" + stages_source(kernel.n_state, tableau.a)
-        block += "\n\n" + finish_source(kernel.n_state, tableau)
-    return insert_block(block, template, header)
-
-
-@dataclass(frozen=True)
-class Tableau:
-    """The coefficients of an embedded Runge-Kutta pair: the matrix ``a``, the weights ``b``
-    of the solution and those of the error estimates ``e5``, ``e3`` (length ``S + 1``: the
-    last for ``f(y_new)``)."""
-
-    a: Sequence[Sequence[float]]
-    b: Sequence[float]
-    e5: Sequence[float]
-    e3: Sequence[float]
-
-
-def _sum(weights: Sequence[float], i: int) -> str:
-    terms = [f"{float(w)!r}*k[{j}, {i}]" for j, w in enumerate(weights) if w != 0.0]
-    return " + ".join(terms) or "0.0"
-
-
-def finish_source(n: int, tableau: Tableau) -> str:
-    r"""Source of ``finish(y, step, k, c, y_new, f, e5, e3)``, the end of a step:
-
-    .. math::
-
-        y_{new} = y + h \sum_j b_j k_j, \qquad k_{S+1} = f(y_{new}), \qquad
-        e_5 = \sum_j e_{5,j} k_j, \qquad e_3 = \sum_j e_{3,j} k_j,
-
-    unrolled as :func:`stages_source` (bit for bit the loops' result; Figs. 8-10 single run
-    12.2 -> 8.9 us in the same process).
-    """
-    s = len(tableau.b)
-    lines = [f"@njit({_OPTIONS})", "def finish(y, step, k, c, y_new, f, e5, e3):"]
-    lines += [f"    y_new[{i}] = y[{i}] + step*({_sum(tableau.b, i)})" for i in range(n)]
-    lines.append("    rhs(y_new, c, f)")
-    lines += [f"    k[{s}, {i}] = f[{i}]" for i in range(n)]
-    lines += [f"    e5[{i}] = {_sum(tableau.e5, i)}" for i in range(n)]
-    lines += [f"    e3[{i}] = {_sum(tableau.e3, i)}" for i in range(n)]
-    return "\n".join(lines) + "\n"
-
-
-def stages_source(n: int, a: Sequence[Sequence[float]]) -> str:
-    r"""Source of ``stages(y, step, k, c, stage, f)`` for a state of ``n`` components:
-
-    .. math::
-
-        k_s = f\Bigl(y + h \sum_{j<s,\ a_{sj} \ne 0} a_{sj}\, k_j\Bigr), \qquad
-        s = 2, \dots, S,
-
-    written out with the coefficients as literals and the zeros left out. Same operations
-    in the same order as the loops (bit for bit the same result, adding a zero term is exact)
-    but no loop counters, no reads of ``a`` and short chains the processor overlaps: the
-    Figs. 8-10 single run 15.0 -> 11.9 us in the same process.
-    """
-    lines = [f"@njit({_OPTIONS})", "def stages(y, step, k, c, stage, f):"]
-    for s in range(1, len(a)):
-        for i in range(n):
-            lines.append(f"    stage[{i}] = y[{i}] + step*({_sum(a[s][:s], i)})")
-        lines.append("    rhs(stage, c, f)")
-        lines += [f"    k[{s}, {i}] = f[{i}]" for i in range(n)]
-    return "\n".join(lines) + "\n"
-
-
-def insert_block(block: str, template: str, header: str = "") -> str:
-    """``template`` with the block between the kernel markers replaced by ``block`` (the
-    source of ``prepare``, ``rhs`` and ``close``), after the imports the block may use."""
-    start = template.index(_BEGIN)
-    stop = template.index(_END) + len(_END)
-    for name, stub in _STUBS.items():  # a kernel that recovers nothing may leave them out
-        if f"def {name}(" not in block:
-            block += f"\n\n@njit({_OPTIONS})\n{stub}    return\n"
-    for name in ("stages", "finish"):  # the generic path's loops, called directly
-        if f"def {name}(" not in block:
-            block += "\n\n" + inline_calls(_block_function(template, name))
-    imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
-    return header + inline_calls(template[:start]) + imports + block + inline_calls(template[stop:])
-
-
-def _block_function(template: str, name: str) -> str:
-    """The source of function ``name`` in the template's kernel block, decorator included."""
-    block = template[template.index(_BEGIN) : template.index(_END)]
-    start = block.rindex("@njit", 0, block.index(f"def {name}("))
-    stop = block.find("\n\n\n", start)
-    return block[start : stop if stop >= 0 else len(block)].rstrip() + "\n"
-
-
-def inline_calls(template: str) -> str:
-    """The integrator text with its kernel functions called directly, as module globals.
-
-    The template's generic form takes the kernel functions as its first argument ``kern``
-    and calls ``kern.rhs(...)``; dropping ``kern, `` and ``kern.`` leaves ``rhs(...)``, a
-    global numba inlines. Nothing else changes, so both forms do the same arithmetic.
-    """
-    return _KERN_CALL.sub("", _KERN_ARG.sub("", template))
-
-
-_KERN_ARG = re.compile(r"\bkern,\s*")
-_KERN_CALL = re.compile(r"\bkern\.")
-
-
 def checks_source(
     parameters: Sequence[sp.Symbol], factors: Sequence[sp.Expr], angles: Sequence[sp.Expr]
 ) -> str:
@@ -453,7 +328,7 @@ def checks_source(
     their scales), then the roller ``angles`` that depend on parameters, in order.
 
     Plain Python in the bare ``math`` names of the printer, meant to run with NumPy's
-    functions under those names (:func:`mecatrail.simulation.rows.compile_checks`), so a
+    functions under those names (:func:`mecatrail.simulation.compiled.rows.compile_checks`), so a
     batch checks its rows without SymPy. An expression free of parameters gives a number.
     """
     exprs = [*factors, *angles]

@@ -1,11 +1,11 @@
 """A generated kernel function as data: the same arithmetic as a flat list of operations.
 
 The five functions of a train's kernel (``prepare``, ``rhs``, ``close``, ``anchor``,
-``complete``; see :mod:`mecatrail.simulation.pointers`) are straight-line Python that numba
+``complete``; see :mod:`mecatrail.simulation.compiled.pointers`) are straight-line Python that numba
 compiles per train, a second or more of a train's first run. :func:`tape` turns the source
 of one of them into a :class:`Program`: rows ``(op, dst, a, b)`` over a register file, run
 by one interpreter compiled once per installation
-(:func:`mecatrail.simulation.tapevm.run`). Each row is one floating-point operation of the
+(:func:`mecatrail.simulation.compiled.tapevm.run`). Each row is one floating-point operation of the
 source, in Python's order of evaluation (left to right, as the tree of the source nests
 them), so the interpreter rounds as the compiled function does: ``x*y + z`` is
 ``t = x*y; t + z``, never a fused multiply-add (numba compiles without ``fastmath``).
@@ -42,7 +42,7 @@ FUNCTIONS2 = ("atan2",)
 _ALIASES = {"Abs": "abs"}
 _CONSTANTS = {"pi": float(np.pi), "e": float(np.e)}
 _BINARY = {ast.Mult: MUL, ast.Add: ADD, ast.Sub: SUB, ast.Div: DIV}
-#: Arguments of ``se2_position`` (:mod:`mecatrail.simulation.twist`).
+#: Arguments of ``se2_position`` (:mod:`mecatrail.simulation.compiled.twist`).
 SE2_ARGS = 7
 
 

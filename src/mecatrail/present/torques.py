@@ -3,7 +3,7 @@
 :func:`torque_figure` draws the torques the paper's Figs. 8-10 motion takes (preset
 ``four-mecanum-trailer``: wheel rates 5, 10, 15 rad/s, :math:`\\psi(0) = \\pi/4`,
 :math:`\\alpha(0) = \\pi/2`), by inverse dynamics
-(:func:`~mecatrail.simulation.inverse.inverse_dynamics`) with the preset's masses.
+(:func:`~mecatrail.simulation.dynamic.inverse.inverse_dynamics`) with the preset's masses.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 from mecatrail.core import names
 from mecatrail.present.plotting import style
-from mecatrail.simulation.dynamic import DynamicTrajectory
+from mecatrail.simulation.dynamic.forward import DynamicTrajectory
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -38,7 +38,7 @@ def torque_figure(path: str | Path, t_end: float = 10.0, dt: float = 0.005) -> P
     """The torques of the Figs. 8-10 motion, with the power ``P`` below; written to ``path``."""
     import matplotlib.pyplot as plt
 
-    from mecatrail.simulation.inverse import inverse_dynamics
+    from mecatrail.simulation.dynamic.inverse import inverse_dynamics
     from mecatrail.simulation.simulator import simulate
 
     motion = simulate("four-mecanum-trailer", t_end=t_end, dt=dt)

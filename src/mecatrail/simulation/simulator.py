@@ -102,7 +102,7 @@ def simulate(
     backend
         ``"scipy"`` (default): :func:`scipy.integrate.solve_ivp`, any inputs, prescribed
         coordinates, and the singular factors of :math:`G` as terminal events.
-        ``"compiled"``: the compiled DOP853 of :func:`~mecatrail.simulation.batch.
+        ``"compiled"``: the compiled DOP853 of :func:`~mecatrail.simulation.compiled.batch.
         simulate_batch` for one trajectory (constant inputs, nothing prescribed), the same
         numbers as a batch row.
     method, rtol, atol, max_step
@@ -283,8 +283,8 @@ def _scipy(
 def _compiled(
     request: Request, rtol: float, atol: float, reduce: bool
 ) -> tuple[np.ndarray, dict[str, object]]:
-    from mecatrail.simulation.batch import run_rows, status_message
-    from mecatrail.simulation.kernel import load_kernel
+    from mecatrail.simulation.compiled.batch import run_rows, status_message
+    from mecatrail.simulation.compiled.loader import load_kernel
 
     u = request.constant_inputs
     if u is None:

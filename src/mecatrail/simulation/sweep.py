@@ -8,7 +8,7 @@ values depend only on the seed and its index -- never on how the rows are split 
 processes or cluster workers, and no more than a chunk's values are ever in memory.
 
 The rows are integrated in chunks (:func:`run_chunk`, a :class:`Chunk` each) on the compiled
-fast path (:func:`~mecatrail.simulation.batch.simulate_batch`, rtol 1e-10, atol 1e-12);
+fast path (:func:`~mecatrail.simulation.compiled.batch.simulate_batch`, rtol 1e-10, atol 1e-12);
 :func:`sweep` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
 writes chunk ``k``. :mod:`mecatrail.io.dataset` runs the same chunks on Dask workers.
 
@@ -28,10 +28,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.simulation.batch import simulate_batch
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.loader import INLINE_ROWS, TAPE_ROWS, FastKernel, kernel_sources
+from mecatrail.simulation.compiled.problem import Problem, problem
 from mecatrail.simulation.flags import check_reduce
-from mecatrail.simulation.kernel import INLINE_ROWS, TAPE_ROWS, FastKernel, kernel_sources
-from mecatrail.simulation.problem import Problem, problem
 
 if TYPE_CHECKING:
     from mecatrail.model.source import Source
@@ -108,7 +108,7 @@ class Plan:
     ----------
     problem
         The train and its motion, as the compiled path sees it
-        (:class:`~mecatrail.simulation.problem.Problem`).
+        (:class:`~mecatrail.simulation.compiled.problem.Problem`).
     samples
         Number of rows.
     ranges
@@ -122,7 +122,7 @@ class Plan:
     kernel_text, kernel_sources
         The generated kernel module and the digest of what generated it, so that a worker
         whose cache lacks it writes it, if it runs the same mecatrail
-        (:func:`~mecatrail.simulation.kernel.cached_kernel`).
+        (:func:`~mecatrail.simulation.compiled.loader.cached_kernel`).
     """
 
     problem: Problem
@@ -138,7 +138,7 @@ class Plan:
     @property
     def reduce(self) -> bool:
         """Reduced integration (default) or the full one (see
-        :func:`~mecatrail.simulation.batch.simulate_batch`)."""
+        :func:`~mecatrail.simulation.compiled.batch.simulate_batch`)."""
         return self.problem.reduce
 
     def bounds(self, chunk: int) -> list[tuple[int, int]]:
@@ -156,8 +156,8 @@ def plan(
     reduce: bool | None = None,
 ) -> Plan:
     """Check a sweep before anything is integrated (see :func:`sweep`); ``source`` may be
-    a :class:`~mecatrail.simulation.problem.Problem` (then ``reduce``, if given, must be its
-    own)."""
+    a :class:`~mecatrail.simulation.compiled.problem.Problem` (then ``reduce``, if given,
+    must be its own)."""
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise MecatrailError(
             f"samples: {samples!r} must be at least 1", field="samples", value=samples,

@@ -3,7 +3,7 @@ r"""The ideal dynamics and the contact model under the same wheel torques, side 
 Both models have the same masses and inertias (the scenario's mass parameters, split onto
 the contact model's bodies by :mod:`mecatrail.validation.inertial`), start from rest at the
 same pose and get the same torques on the lead body's wheels: the ideal model through
-:func:`~mecatrail.simulation.dynamic.simulate_dynamics`, the contact model through ``motor``
+:func:`~mecatrail.simulation.dynamic.forward.simulate_dynamics`, the contact model through ``motor``
 actuators on its hubs. Deviations are, as in :mod:`mecatrail.validation.compare`, of
 displacements from the start for the pose, and of the values for the rates: every wheel
 rate :math:`\dot\varphi_i` and the lead body's twist in its own frame,
@@ -33,8 +33,8 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.dynamics.equations import torque_name
 from mecatrail.model.geometry import Body
 from mecatrail.model.presets import Scenario
-from mecatrail.simulation.dynamic import simulate_dynamics
-from mecatrail.simulation.dynamic_start import split_parameters
+from mecatrail.simulation.dynamic.forward import simulate_dynamics
+from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.simulation.times import sample_times
 from mecatrail.validation.compare import Comparison, Deviation, _distance, slip_summary
 from mecatrail.validation.engine import compile_model, run

@@ -1,6 +1,6 @@
 """A train's kernel as a tape: its five functions read from the generated module as programs
-(:mod:`mecatrail.numeric.tape`) for the interpreter of :mod:`mecatrail.simulation.tapevm`,
-and the taped integrator's source, :mod:`mecatrail.simulation.dop853_taped`, rendered from
+(:mod:`mecatrail.numeric.tape`) for the interpreter of :mod:`mecatrail.simulation.compiled.tapevm`,
+and the taped integrator's source, :mod:`mecatrail.simulation.compiled.dop853_taped`, rendered from
 the template.
 
 The programs are made from the generated module's text on disk, the text the compiled
@@ -21,13 +21,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from mecatrail.numeric.tape import LOAD, STORE, Program, TapeError, tape
-from mecatrail.simulation.tapevm import Tape
+from mecatrail.simulation.compiled.tapevm import Tape
 
 if TYPE_CHECKING:
-    from mecatrail.simulation.kernel import FastKernel
+    from mecatrail.simulation.compiled.loader import FastKernel
 
 #: The arguments of each kernel function (array names, scalar names), as generated, in the
-#: order of :data:`mecatrail.simulation.tapevm.NAMES`.
+#: order of :data:`mecatrail.simulation.compiled.tapevm.NAMES`.
 TAPE_ARGUMENTS = {
     "prepare": (("p", "u", "c"), ()),
     "rhs": (("y", "c", "out"), ()),
@@ -65,7 +65,7 @@ _TAPES: dict[Path, Tape | None] = {}
 
 def _sizes(kernel: FastKernel) -> dict[str, int]:
     """The length of each array a kernel function takes
-    (:func:`mecatrail.simulation.dop853.layout`: ``c`` has ``lay[0]`` entries, ``y`` the
+    (:func:`mecatrail.simulation.compiled.dop853.layout`: ``c`` has ``lay[0]`` entries, ``y`` the
     active coordinates and a cosine and a sine per lifted angle)."""
     lay = kernel.layout
     n_q = len(kernel.coordinates)
@@ -89,11 +89,11 @@ def _in_bounds(program: Program, arrays: Sequence[str], sizes: dict[str, int]) -
 
 
 def taped_calls(template: str) -> str:
-    """The integrator template's text calling a :class:`~mecatrail.simulation.tapevm.Tape`
+    """The integrator template's text calling a :class:`~mecatrail.simulation.compiled.tapevm.Tape`
     ``kern``: ``kern.rhs(...)`` becomes ``kernel_rhs(kern, ...)`` (and so for the other four
     functions), the interpreter's entry points, and the docstring says so. Nothing else
     changes, so the taped integrator does the generic one's arithmetic
-    (:mod:`mecatrail.simulation.dop853_taped` is this text, checked by a test).
+    (:mod:`mecatrail.simulation.compiled.dop853_taped` is this text, checked by a test).
 
     The header holds a digest of the interpreter's source: numba's cache of the taped
     integrator watches only its own file, so a changed interpreter must change this one
@@ -101,7 +101,7 @@ def taped_calls(template: str) -> str:
     calls = _CALL.sub(r"kernel_\1(kern, ", template)
     first = calls.index("\n\n", calls.index('"""')) + 2  # after the docstring's summary
     calls = calls[:first] + _NOTE + calls[first:]
-    head = calls.index("\nfrom mecatrail.simulation.twist import")
+    head = calls.index("\nfrom mecatrail.simulation.compiled.twist import")
     interpreter = hashlib.sha256((Path(__file__).parent / "tapevm.py").read_bytes())
     stamp = f"# made with tapevm.py {interpreter.hexdigest()[:16]}\n"
     return _HEADER + stamp + calls[:head] + _IMPORT + calls[head:]
@@ -109,16 +109,17 @@ def taped_calls(template: str) -> str:
 
 _CALL = re.compile(r"\bkern\.(prepare|rhs|close|anchor|complete)\(")
 _HEADER = (
-    "# generated from dop853.py by mecatrail.simulation.taped.taped_calls; do not edit\n"
-    "# (python -m mecatrail.simulation.taped writes it again)\n"
+    "# generated from dop853.py by mecatrail.simulation.compiled.taped.taped_calls; do not edit\n"
+    "# (python -m mecatrail.simulation.compiled.taped writes it again)\n"
 )
 _NOTE = (
     "The *taped* rendering of the template below: ``kern`` is a\n"
-    ":class:`~mecatrail.simulation.tapevm.Tape` and every call of a kernel function goes to\n"
-    "the interpreter (``kernel_rhs(kern, ...)``); the rest of the text is the template's.\n\n"
+    ":class:`~mecatrail.simulation.compiled.tapevm.Tape` and every call of a kernel function\n"
+    "goes to the interpreter (``kernel_rhs(kern, ...)``); the rest of the text is the\n"
+    "template's.\n\n"
 )
 _IMPORT = (
-    "\nfrom mecatrail.simulation.tapevm import (\n"
+    "\nfrom mecatrail.simulation.compiled.tapevm import (\n"
     "    kernel_anchor,\n    kernel_close,\n    kernel_complete,\n    kernel_prepare,\n"
     "    kernel_rhs,\n)"
 )

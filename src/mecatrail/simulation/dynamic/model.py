@@ -4,7 +4,7 @@ The first use of a train derives the equations with SymPy
 (:func:`~mecatrail.dynamics.equations.derive_dynamics`), generates Python source
 (:mod:`mecatrail.numeric.dynamics`, with ``G(q)`` from :mod:`mecatrail.numeric.evaluate`)
 and writes it to the cache directory; the compiled kernel (the equations inserted into
-:mod:`mecatrail.simulation.dop853`) is generated beside it on first use and compiled by
+:mod:`mecatrail.simulation.compiled.dop853`) is generated beside it on first use and compiled by
 numba, which caches the machine code. The key is that of :mod:`mecatrail.numeric.cache`
 (train structure, the source of every module that produced the file, library versions);
 later processes skip SymPy and compilation.
@@ -27,12 +27,12 @@ from mecatrail.numeric.cache import DERIVATION
 from mecatrail.numeric.dynamics import NumericDynamics
 from mecatrail.numeric.evaluate import NumericKinematics
 from mecatrail.numeric.printer import NAMESPACE
-from mecatrail.simulation.dop853 import layout as integrator_layout
-from mecatrail.simulation.kernel import FastKernel
+from mecatrail.simulation.compiled.dop853 import layout as integrator_layout
+from mecatrail.simulation.compiled.loader import FastKernel
 
 _SOURCES = (
-    *DERIVATION, "dynamics", "simulation/dop853.py", "simulation/tableau.py",
-    "simulation/dynamic_cache.py",
+    *DERIVATION, "dynamics", "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
+    "simulation/dynamic/model.py",
 )  # fmt: skip
 #: The kinds of the generated modules (:mod:`mecatrail.core.store`): the equations of motion
 #: as Python, and their compiled kernel.
@@ -111,10 +111,12 @@ class DynamicModel:
     def _generate_kernel(self, path: Path) -> None:
         from mecatrail.dynamics.equations import derive_dynamics
         from mecatrail.numeric.dynamics import generate_kernel_block
-        from mecatrail.numeric.kernel import insert_block
+        from mecatrail.numeric.render import insert_block
 
         dyn = derive_dynamics(self._train, self._independent)
-        template = (Path(__file__).parent / "dop853.py").read_text(encoding="utf-8")
+        template = (Path(__file__).parent.parent / "compiled" / "dop853.py").read_text(
+            encoding="utf-8"
+        )
         header = f"# the dynamics kernel of train {self._train.name!r}\n"
         body = insert_block(generate_kernel_block(dyn), template, header)
         store.write(path, KERNEL_KIND, {"train": self._train.name}, body)

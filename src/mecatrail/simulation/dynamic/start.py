@@ -1,4 +1,4 @@
-"""The start of a forward-dynamics run (:mod:`mecatrail.simulation.dynamic`): parameters
+"""The start of a forward-dynamics run (:mod:`mecatrail.simulation.dynamic.forward`): parameters
 split into geometry and masses, torques as time functions, and an initial state whose
 velocities satisfy the constraints."""
 
@@ -12,7 +12,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
-from mecatrail.simulation.dynamic_cache import DynamicModel
+from mecatrail.simulation.dynamic.model import DynamicModel
 from mecatrail.simulation.inputs import Signal, TimeLike, signal
 
 _VELOCITY_TOL = 1e-9

@@ -6,8 +6,8 @@ input machinery of :func:`~mecatrail.simulation.simulator.simulate`). Two paths,
 equations (:mod:`mecatrail.numeric.dynamics`):
 
 * **compiled** (constant torques, ``method="DOP853"``): the equations inserted into the
-  compiled DOP853 template (:mod:`mecatrail.simulation.dop853`), cached on disk like the
-  kinematic kernels (:mod:`mecatrail.simulation.dynamic_cache`);
+  compiled DOP853 template (:mod:`mecatrail.simulation.compiled.dop853`), cached on disk like the
+  kinematic kernels (:mod:`mecatrail.simulation.dynamic.model`);
 * **SciPy**: :func:`scipy.integrate.solve_ivp` on the generated Python functions, for
   torques that vary in time or another method.
 
@@ -30,8 +30,8 @@ from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
-from mecatrail.simulation.dynamic_cache import DynamicModel, load_model
-from mecatrail.simulation.dynamic_start import (
+from mecatrail.simulation.dynamic.model import DynamicModel, load_model
+from mecatrail.simulation.dynamic.start import (
     initial_coordinates,
     initial_velocities,
     split_parameters,

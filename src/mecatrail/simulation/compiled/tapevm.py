@@ -5,14 +5,14 @@ more; three seconds for a train with three trailers). :class:`Tape` holds them i
 programs (:mod:`mecatrail.numeric.tape`, made from the same generated source), and
 :func:`run` executes a program row by row, one floating-point operation per row in the
 source's order, so a taped run gives the compiled run's numbers bit for bit (tested on every
-preset). :mod:`mecatrail.simulation.dop853_taped` is the integrator template with its
+preset). :mod:`mecatrail.simulation.compiled.dop853_taped` is the integrator template with its
 calls ``kern.rhs(...)`` written ``kernel_rhs(kern, ...)``, the entry points here: like the
 generic integrator, its types do not depend on the train, so numba compiles it once per
 installation and caches it like any package function.
 
 A taped step costs more than a compiled one (each row is a dispatch), so a train's runs
 take the tape only until it is worth compiling its functions
-(:func:`mecatrail.simulation.kernel.rows_function`).
+(:func:`mecatrail.simulation.compiled.loader.rows_function`).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from mecatrail.numeric.tape import Program
-from mecatrail.simulation.twist import se2_position
+from mecatrail.simulation.compiled.twist import se2_position
 
 # The operation codes of mecatrail.numeric.tape, written out here: numba freezes globals
 # into the cached machine code and its cache watches only this file, so a code changed

@@ -47,9 +47,9 @@ from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
-from mecatrail.simulation.dynamic import DynamicTrajectory
-from mecatrail.simulation.dynamic_cache import load_model
-from mecatrail.simulation.dynamic_start import split_parameters
+from mecatrail.simulation.dynamic.forward import DynamicTrajectory
+from mecatrail.simulation.dynamic.model import load_model
+from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.simulation.trajectory import Trajectory
 
 _ADMISSIBLE_TOL = 1e-6

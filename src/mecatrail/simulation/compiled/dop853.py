@@ -1,17 +1,10 @@
-# generated from dop853.py by mecatrail.simulation.taped.taped_calls; do not edit
-# (python -m mecatrail.simulation.taped writes it again)
-# made with tapevm.py 92c310f51a5a106e
 """Compiled DOP853 for ``y_dot = f(y)`` with a step-size guard, one trajectory or a batch.
-
-The *taped* rendering of the template below: ``kern`` is a
-:class:`~mecatrail.simulation.tapevm.Tape` and every call of a kernel function goes to
-the interpreter (``kernel_rhs(kern, ...)``); the rest of the text is the template's.
 
 This module is a *template* rendered two ways from the same text, so that both run the
 same arithmetic in the same order (no ``fastmath``) and agree bit for bit:
 
 - **generic** (this module as it is): the integrator takes the train's kernel functions
-  as its first argument ``kern``, a :class:`~mecatrail.simulation.pointers.KernelFunctions`
+  as its first argument ``kern``, a :class:`~mecatrail.simulation.compiled.pointers.KernelFunctions`
   of numba first-class function pointers, and calls them as its attributes. Its types do
   not depend on the train, so numba compiles it once per installation and caches it like any package
   function; a new train compiles only its five small functions. Each call through a
@@ -87,15 +80,8 @@ import math
 import numpy as np
 from numba import njit
 
-from mecatrail.simulation.tableau import E3, E5, N_STAGES, A, B
-from mecatrail.simulation.tapevm import (
-    kernel_anchor,
-    kernel_close,
-    kernel_complete,
-    kernel_prepare,
-    kernel_rhs,
-)
-from mecatrail.simulation.twist import se2_position  # noqa: F401 - used by generated kernels
+from mecatrail.simulation.compiled.tableau import E3, E5, N_STAGES, A, B
+from mecatrail.simulation.compiled.twist import se2_position  # noqa: F401 - used by generated kernels
 
 
 # >>> kernel
@@ -120,7 +106,7 @@ def stages(kern, y, step, k, c, stage, f):
             for j in range(s):
                 acc += A[s, j] * k[j, i]
             stage[i] = y[i] + step * acc
-        kernel_rhs(kern, stage, c, f)
+        kern.rhs(stage, c, f)
         for i in range(y.shape[0]):
             k[s, i] = f[i]
 
@@ -129,7 +115,7 @@ def stages(kern, y, step, k, c, stage, f):
 def finish(kern, y, step, k, c, y_new, f, e5, e3):
     """End of a step: ``y_new``, ``k[12] = f(y_new)`` and the error estimates, as loops."""
     _combine(y_new, y, step, B, k, N_STAGES)
-    kernel_rhs(kern, y_new, c, f)
+    kern.rhs(y_new, c, f)
     for i in range(y.shape[0]):
         k[N_STAGES, i] = f[i]
         a5 = 0.0
@@ -232,7 +218,7 @@ def _initial_step(kern, y, f0, c, span, rtol, atol, work):
     h0 = min(h0, span)
     for i in range(n):
         y1[i] = y[i] + h0 * f0[i]
-    kernel_rhs(kern, y1, c, f1)
+    kern.rhs(y1, c, f1)
     for i in range(n):
         f1[i] -= f0[i]
     d2 = _rms_scaled(f1, scale) / h0
@@ -255,7 +241,7 @@ def _record(kern, q_out, y, q0, p, c, t, lay, q_max):
     for i in range(n_l):
         j = lay[4 + n_a + i]
         q_out[j] = q0[j] + c[lay[4 + n_a + n_l + i]] * t
-    kernel_complete(kern, q_out, q0, p, c, t)
+    kern.complete(q_out, q0, p, c, t)
     finite = True
     for i in range(q_out.shape[0]):
         q_max[i] = max(q_max[i], abs(q_out[i]))
@@ -328,7 +314,7 @@ def integrate(kern, lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q
         if not _record(kern, q, y, q0, p, c, t_end, lay, q_max):
             status = NOT_FINITE
         return status, 0, 0
-    kernel_rhs(kern, y, c, k[0])
+    kern.rhs(y, c, k[0])
     h = _initial_step(kern, y, k[0], c, t_end, rtol, atol, work)
     t = 0.0
     accepted = 0
@@ -432,9 +418,9 @@ def simulate_rows(
     """
     c = np.empty(lay[0])
     for i in range(start, stop):
-        kernel_prepare(kern, p[i], u[i], c)
-        kernel_close(kern, q0[i], p[i])
-        kernel_anchor(kern, q0[i], p[i], c)
+        kern.prepare(p[i], u[i], c)
+        kern.close(q0[i], p[i])
+        kern.anchor(q0[i], p[i], c)
         status, accepted, rejected = integrate(
             kern,
             lay,

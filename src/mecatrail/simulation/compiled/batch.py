@@ -1,7 +1,7 @@
 """Batches of trajectories on the compiled fast path: :func:`simulate_batch`.
 
 Each trajectory has its own parameters, constant inputs and initial state, and its own
-adaptive DOP853 steps (:mod:`mecatrail.simulation.dop853`). Chunks of the batch run in
+adaptive DOP853 steps (:mod:`mecatrail.simulation.compiled.dop853`). Chunks of the batch run in
 threads, as many as numba's thread count (all cores by default), on a compiled function that
 releases the GIL; chunks are handed out as threads finish, so uneven trajectories balance.
 """
@@ -20,8 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.simulation.flags import check_reduce
-from mecatrail.simulation.kernel import (
+from mecatrail.simulation.compiled.loader import (
     DEFAULT_GUARD,  # noqa: F401 - importable from here as before
     FastKernel,
     choose_inline,
@@ -29,7 +28,8 @@ from mecatrail.simulation.kernel import (
     mark_inlined,
     rows_function,
 )
-from mecatrail.simulation.problem import Problem, problem
+from mecatrail.simulation.compiled.problem import Problem, problem
+from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.times import check_end, check_eval
 
 if TYPE_CHECKING:
@@ -173,8 +173,8 @@ def run_rows(
 
     Returns ``(q_end, q_out, q_abs_max, info)``; ``progress`` is called with the number of
     rows each finished chunk held. ``inline``, ``taped``: the path
-    (:func:`~mecatrail.simulation.kernel.choose_inline`,
-    :func:`~mecatrail.simulation.kernel.choose_tape`; the results do not depend on it).
+    (:func:`~mecatrail.simulation.compiled.loader.choose_inline`,
+    :func:`~mecatrail.simulation.compiled.loader.choose_tape`; the results do not depend on it).
     """
     n_rows, n = q0.shape
     q_out = np.empty((n_rows, t_eval.shape[0], n))
@@ -240,7 +240,7 @@ def simulate_batch(
     source
         A scenario (its train, independent velocities, inputs, initial values and ``t_end``
         are the defaults), a preset name, a train (``t_end`` 10 s unless given), or a
-        :class:`~mecatrail.simulation.problem.Problem` (no SymPy: its kernel, independent
+        :class:`~mecatrail.simulation.compiled.problem.Problem` (no SymPy: its kernel, independent
         velocities, ``reduce`` and ``lift`` are fixed; giving others is an error).
     n
         Number of trajectories; default: the length of the arrays given, else 1.
@@ -255,7 +255,7 @@ def simulate_batch(
         End time [s] (default: the scenario's) and output times in ``[0, t_end]``.
     rtol, atol, guard, max_steps
         Tolerances of DOP853, the step guard [rad] (0 for none; default: the kernel's,
-        :attr:`~mecatrail.simulation.kernel.FastKernel.guard`) and the step limit.
+        :attr:`~mecatrail.simulation.compiled.loader.FastKernel.guard`) and the step limit.
     threads
         Threads to run on (default: numba's thread count, all cores).
     progress
@@ -268,14 +268,15 @@ def simulate_batch(
         ``True``: the train's inlined integrator (compiled per train, fastest per step);
         ``False``: the generic one (compiled once per installation; a new train starts in
         about a second); ``None`` (default): inlined when already compiled or for large
-        batches (:func:`~mecatrail.simulation.kernel.choose_inline`). Same numbers either way.
+        batches (:func:`~mecatrail.simulation.compiled.loader.choose_inline`). Same numbers
+        either way.
     taped
         On the generic path: ``True`` runs the train's kernel functions as programs of one
         interpreter (nothing compiled for the train, slower per step), ``False`` their
         compiled form (compiled once per train and machine); ``None`` (default): taped
         while they are not compiled and the batch has fewer than
-        :data:`~mecatrail.simulation.kernel.TAPE_ROWS` rows
-        (:func:`~mecatrail.simulation.kernel.choose_tape`). Same numbers either way.
+        :data:`~mecatrail.simulation.compiled.loader.TAPE_ROWS` rows
+        (:func:`~mecatrail.simulation.compiled.loader.choose_tape`). Same numbers either way.
     lift
         Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
         :mod:`mecatrail.numeric.kernel`; ``None``: a problem's own, else this); ``False``:

@@ -1,7 +1,7 @@
 """A scenario as the compiled fast path sees it: :class:`Problem`, plain data without SymPy.
 
 A batch or a sweep needs of a scenario only its compiled kernel (found by its cache key,
-:func:`~mecatrail.simulation.kernel.cached_kernel`) and the default values: parameters,
+:func:`~mecatrail.simulation.compiled.loader.cached_kernel`) and the default values: parameters,
 inputs, initial values, end time. :func:`problem` makes that from a scenario (deriving and
 compiling the kernel on first use); :func:`remember` stores it under the identity of where
 the scenario came from (a preset's name, a train file's bytes) and :func:`recall` finds it
@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 
 from mecatrail.core.cache import artefact_path, source_stamp, write_atomic
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation.kernel import FastKernel, cached_kernel, load_kernel, train_key
+from mecatrail.simulation.compiled.loader import FastKernel, cached_kernel, load_kernel, train_key
 
 if TYPE_CHECKING:
     from mecatrail.model.scenario import Scenario
@@ -43,7 +43,7 @@ class Problem:
     Attributes
     ----------
     key
-        Cache key of the kernel (:func:`~mecatrail.simulation.kernel.train_key`).
+        Cache key of the kernel (:func:`~mecatrail.simulation.compiled.loader.train_key`).
     name
         The train's name, for messages.
     parameters, inputs, initial
@@ -52,7 +52,7 @@ class Problem:
     t_end
         The scenario's end time [s].
     reduce, lift
-        Which kernel (see :func:`~mecatrail.simulation.batch.simulate_batch`).
+        Which kernel (see :func:`~mecatrail.simulation.compiled.batch.simulate_batch`).
     train_text, scenario_text
         ``repr`` of the train's bodies, hitches and parameters, and of the scenario: what
         identifies a sweep on disk for resuming (:func:`mecatrail.io.progress.describe`),
@@ -73,7 +73,7 @@ class Problem:
     def kernel(self, text: str | None = None, sources: str = "") -> FastKernel:
         """The compiled kernel, from the cache directory (``text``, ``sources``: the generated
         module and what generated it, for a cache that lacks it, see
-        :func:`~mecatrail.simulation.kernel.cached_kernel`)."""
+        :func:`~mecatrail.simulation.compiled.loader.cached_kernel`)."""
         kernel = cached_kernel(self.key, text, sources)
         if kernel is None:
             raise MecatrailError(

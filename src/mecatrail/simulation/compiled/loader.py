@@ -9,11 +9,11 @@ module that produced the kernel, SymPy's, NumPy's and numba's versions) and skip
 and compilation. Parameter values do not enter the key: the kernel takes them as an array.
 
 Three paths run a batch (:func:`rows_function`), from the one template of
-:mod:`mecatrail.simulation.dop853`, and give the same numbers bit for bit:
+:mod:`mecatrail.simulation.compiled.dop853`, and give the same numbers bit for bit:
 
-- *taped*: the integrator (:mod:`mecatrail.simulation.dop853_taped`, the template calling
+- *taped*: the integrator (:mod:`mecatrail.simulation.compiled.dop853_taped`, the template calling
   the interpreter), compiled once per installation, running the train's five kernel
-  functions as programs (:mod:`mecatrail.simulation.tapevm`): nothing is compiled for the
+  functions as programs (:mod:`mecatrail.simulation.compiled.tapevm`): nothing is compiled for the
   train, each step costs more;
 - *compiled*: the same integrator calling the train's five small functions, compiled
   for it (a second or more, once per train and machine), through pointers;
@@ -44,20 +44,20 @@ import numpy as np
 from mecatrail.core import cache, store
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation import dop853
-from mecatrail.simulation.dop853 import layout as integrator_layout
-from mecatrail.simulation.pointers import KernelFunctions, kernel_functions
-from mecatrail.simulation.rows import check_rows, compile_checks, singular_rows
-from mecatrail.simulation.startup import start_numba
-from mecatrail.simulation.tableau import E3, E5, A, B
+from mecatrail.simulation.compiled import dop853
+from mecatrail.simulation.compiled.dop853 import layout as integrator_layout
+from mecatrail.simulation.compiled.pointers import KernelFunctions, kernel_functions
+from mecatrail.simulation.compiled.rows import check_rows, compile_checks, singular_rows
+from mecatrail.simulation.compiled.startup import start_numba
+from mecatrail.simulation.compiled.tableau import E3, E5, A, B
 
 if TYPE_CHECKING:
     from mecatrail.model.geometry import Train
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
-    *DERIVATION, "simulation/dop853.py", "simulation/tableau.py", "simulation/twist.py",
-    "simulation/kernel.py",
+    *DERIVATION, "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
+    "simulation/compiled/twist.py", "simulation/compiled/loader.py",
 )  # fmt: skip
 #: From this many rows a run compiles the inlined module of a train (once per train and
 #: machine): about 6 s CPU of compilation, against more time per trajectory on the generic
@@ -114,7 +114,7 @@ class FastKernel:
     guarded
         Coordinates ``G(q)`` depends on; the step guard watches their rates.
     layout
-        The layout vector of :func:`mecatrail.simulation.dop853.layout`.
+        The layout vector of :func:`mecatrail.simulation.compiled.dop853.layout`.
     path
         The generated module on disk.
     origin
@@ -136,7 +136,8 @@ class FastKernel:
         its rows without SymPy (:meth:`check_rows`).
     module
         The compiled module: ``simulate_rows`` and the rest of
-        :mod:`mecatrail.simulation.dop853`, with the train's ``prepare``, ``rhs``, ``close``.
+        :mod:`mecatrail.simulation.compiled.dop853`, with the train's ``prepare``, ``rhs``,
+        ``close``.
     guard
         The kernel's default step guard [rad]: :data:`DEFAULT_GUARD`, or 0 (none) for the
         reduced, lifted kernel (why: :mod:`mecatrail.numeric.kernel`).
@@ -166,8 +167,9 @@ class FastKernel:
     def check_rows(self, p: np.ndarray) -> np.ndarray:
         """Check the parameter rows ``p`` (``(N, len(parameters))``): raises for a length
         that is not positive or a roller angle outside (-90 deg, 90 deg)
-        (:func:`~mecatrail.simulation.rows.check_rows`); returns which rows make a parameter
-        factor of :math:`G` vanish (:func:`~mecatrail.simulation.rows.singular_rows`)."""
+        (:func:`~mecatrail.simulation.compiled.rows.check_rows`); returns which rows make a
+        parameter factor of :math:`G` vanish
+        (:func:`~mecatrail.simulation.compiled.rows.singular_rows`)."""
         values = compile_checks(self.checks)(p)
         n = len(self.singular)
         check_rows(self.parameters, p, self.lengths, self.roller_angles, values[2 * n :])
@@ -179,7 +181,8 @@ def _generate(
 ) -> None:
     from mecatrail.analysis.kinematics import solve
     from mecatrail.analysis.singular import factor_scale, singularities
-    from mecatrail.numeric.kernel import Tableau, checks_source, generate_kernel, module_source
+    from mecatrail.numeric.kernel import checks_source, generate_kernel
+    from mecatrail.numeric.render import Tableau, module_source
 
     kinematics = solve(train, independent)
     kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
@@ -433,8 +436,8 @@ def rows_function(kernel: FastKernel, inline: bool, taped: bool = False) -> Call
         run: Callable[..., None] = kernel.module.simulate_rows
         return run
     if taped:  # imported here: a warm run of a compiled kernel never needs them
-        from mecatrail.simulation import dop853_taped
-        from mecatrail.simulation.taped import kernel_tape
+        from mecatrail.simulation.compiled import dop853_taped
+        from mecatrail.simulation.compiled.taped import kernel_tape
 
         programs = kernel_tape(kernel)
         if programs is not None:  # else (a kernel that does not tape) the compiled functions
@@ -467,13 +470,13 @@ def precompile() -> None:
     """Compile the generic and the taped integrator now (or load them from numba's cache),
     e.g. once after installing, so that even the first train on a machine starts in seconds.
 
-    Runs a body at rest through :func:`mecatrail.simulation.dop853.simulate_rows` (the
-    template's stand-in kernel) and :func:`mecatrail.simulation.dop853_taped.simulate_rows`
+    Runs a body at rest through :func:`mecatrail.simulation.compiled.dop853.simulate_rows` (the
+    template's stand-in kernel) and :func:`mecatrail.simulation.compiled.dop853_taped.simulate_rows`
     (the same as programs) with the argument types of every run.
     """
     from mecatrail.numeric.tape import STORE, Program
-    from mecatrail.simulation import dop853_taped
-    from mecatrail.simulation.tapevm import NAMES, Tape
+    from mecatrail.simulation.compiled import dop853_taped
+    from mecatrail.simulation.compiled.tapevm import NAMES, Tape
 
     at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
     nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)

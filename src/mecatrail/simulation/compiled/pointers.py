@@ -1,6 +1,6 @@
 """A train's kernel functions as numba first-class function pointers, for the generic path.
 
-The generic integrator (:mod:`mecatrail.simulation.dop853` as it is) takes a
+The generic integrator (:mod:`mecatrail.simulation.compiled.dop853` as it is) takes a
 :class:`KernelFunctions` as its first argument. Its numba type is the same for every train:
 five ``FunctionType`` pointers with the fixed signatures below (all arrays ``float64``,
 one-dimensional, C-contiguous), so the integrator is compiled once per installation and
