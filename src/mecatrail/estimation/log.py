@@ -5,8 +5,9 @@ train names them: the lead body's wheel angles (``phi1`` ... , all required), op
 heading from a gyro (``psi``), hitch angles (``alpha``, ``alpha2`` ...) and trailer wheel
 angles (``theta1`` ...). Other columns are ignored. Options adapt a log to these names and
 units (:class:`LogOptions`): a map from the log's own column names, encoder ticks per
-revolution (:math:`\varphi = 2\pi\,n / N`), counters of ``wrap`` bits that overflow
-(each difference taken modulo :math:`2^{\mathrm{bits}}`), encoders that count backwards.
+revolution (counters read as integers, every tick kept: :mod:`~mecatrail.estimation.ticks`),
+counters of ``wrap`` bits that overflow (each difference taken modulo
+:math:`2^{\mathrm{bits}}`, in integers), encoders that count backwards.
 Headings are unwrapped (a step larger than :math:`\pi` is a turn through :math:`\pm\pi`).
 
 The checks refuse what cannot be replayed honestly and name the row and column: bad cells,
@@ -28,6 +29,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError
 from mecatrail.estimation.checks import check_gaps, check_steps
 from mecatrail.estimation.table import Problem, RawTable, read_csv, read_parquet
+from mecatrail.estimation.ticks import counts_to_angles
 from mecatrail.model.geometry import Train
 
 
@@ -42,7 +44,7 @@ class LogOptions:
     ticks_per_rev
         Wheel angle columns count encoder ticks, this many per revolution.
     wrap
-        Tick counters overflow after this many bits (needs ``ticks_per_rev``).
+        Tick counters overflow after this many bits, 2 to 64 (needs ``ticks_per_rev``).
     flip
         Coordinates whose sign is reversed (an encoder counting backwards).
     max_gap
@@ -167,8 +169,8 @@ def from_table(
     arrays: dict[str, np.ndarray] = {}
     for name, values in columns.items():
         try:
-            arrays[str(name)] = np.array(values, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
+            arrays[str(name)] = _column(values)
+        except (TypeError, ValueError, OverflowError):
             raise MecatrailError(
                 f"log column {name!r}: not an array of numbers", field=str(name)
             ) from None
@@ -181,6 +183,24 @@ def from_table(
             problems.append(Problem(int(i) + 1, name, "is not finite"))
     problems.sort(key=lambda p: p.row)
     return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
+
+
+def _column(values: object) -> np.ndarray:
+    """A column as a flat array: integers stay integers (``int64``, or ``uint64`` beyond
+    it: tick counters, exactly), anything else becomes ``float64``."""
+    array = np.asarray(values)
+    if array.dtype.kind == "u":
+        return array.astype(np.uint64).reshape(-1)
+    if array.dtype.kind == "i":
+        return array.astype(np.int64).reshape(-1)
+    if isinstance(values, list | tuple):
+        whole = bool(values) and all(
+            isinstance(v, int | np.integer) and not isinstance(v, bool) for v in values
+        )
+        if whole and all(0 <= int(v) < 2**64 for v in values):
+            # Python ints beyond int64, which NumPy would have turned into floats
+            return np.array([int(v) for v in values], dtype=np.uint64)
+    return np.array(values, dtype=float).reshape(-1)
 
 
 def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
@@ -218,8 +238,20 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
             )
     names = ["t", *required, *(n for n in optional if column_of[n] in raw.columns)]
     wheels = {w.name for w in train.wheels}
-    # read-only views: every step below makes new arrays
-    data = {n: np.asarray(raw.columns[column_of[n]], dtype=float) for n in names}
+
+    def label(name: str) -> str:
+        """``'fr_ticks' (phi2)`` for a coordinate read from another column, else ``'phi2'``."""
+        column = column_of[name]
+        return repr(column) if column == name else f"{column!r} ({name})"
+
+    ticks = options.ticks_per_rev is not None
+    # read-only views: every step below makes new arrays; counters stay integers
+    data = {
+        n: raw.columns[column_of[n]]
+        if ticks and n in wheels
+        else np.asarray(raw.columns[column_of[n]], dtype=float)
+        for n in names
+    }
     bad = np.zeros(raw.rows, dtype=bool)
     for problem in raw.problems:
         reads = any(column_of[n] == problem.column for n in names)
@@ -240,12 +272,8 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
     for name in names[1:]:
         v = data[name]
         if name in wheels and options.ticks_per_rev is not None:
-            if options.wrap is not None:
-                modulus = 2.0**options.wrap
-                steps = np.diff(v)
-                steps = (steps + modulus / 2) % modulus - modulus / 2
-                v = np.concatenate([v[:1], v[0] + np.cumsum(steps)])
-            v = v * (2 * math.pi / options.ticks_per_rev)
+            where = f"{source}: column {label(name)}"
+            v = counts_to_angles(v, options.ticks_per_rev, options.wrap, where)
         if name not in wheels:
             v = np.unwrap(v) if v.size else v
         if name in options.flip:
