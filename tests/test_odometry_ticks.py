@@ -103,9 +103,7 @@ def test_floating_point_counts_beyond_2_53_are_refused(tmp_path: Path) -> None:
     assert "column 'phi1'" in str(error.value)
     lines = ["t,a,b,c,d"] + [f"{T[k]!r},{','.join([f'{counts[k]:.17g}'] * 4)}" for k in range(5)]
     (tmp_path / "floats.csv").write_text("\n".join(lines) + "\n")
-    mapped = LogOptions(
-        columns=dict(zip(WHEELS, "abcd", strict=True)), ticks_per_rev=N, wrap=64
-    )
+    mapped = LogOptions(columns=dict(zip(WHEELS, "abcd", strict=True)), ticks_per_rev=N, wrap=64)
     with pytest.raises(MecatrailError, match=r"column 'a' \(phi1\): tick count .* above 2\*\*53"):
         read_log(tmp_path / "floats.csv", TRAIN, mapped)
 

@@ -7,6 +7,7 @@ of bad intervals is dropped and the check repeated, so a one-row spike costs one
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,14 +19,25 @@ if TYPE_CHECKING:  # pragma: no cover
     from mecatrail.estimation.log import LogOptions
 
 
+def plain(value: object) -> str:
+    """A number as a message prints it: ``0.15``, never ``np.float64(0.15)``; the shortest
+    text that reads back to the same float (epoch times keep their digits)."""
+    if isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool):
+        return repr(float(value))
+    return repr(value)
+
+
 def check_steps(
     data: dict[str, np.ndarray],
     rows: np.ndarray,
     raw: RawTable,
     options: LogOptions,
     wheels: list[str],
+    label: Callable[[str], str] = repr,
 ) -> np.ndarray:
-    """Rows (1-based) kept: each time after the last kept one, each wheel step possible."""
+    """Rows (1-based) kept: each time after the last kept one, each wheel step possible.
+
+    ``label`` names a coordinate's column in messages (``'fr_ticks' (phi2)``)."""
     kept = np.arange(len(rows))
     for _ in range(1000):
         t = data["t"][kept]
@@ -50,8 +62,8 @@ def check_steps(
             if bad_t[k]:
                 what = "repeats the time before it" if dt[k] == 0 else "goes back in time"
                 raise MecatrailError(
-                    f"{raw.source}: {where}, column 't' {what} ({t[k + 1]!r} s after "
-                    f"{t[k]!r} s); times must increase",
+                    f"{raw.source}: {where}, column {label('t')} {what} ({plain(t[k + 1])} s "
+                    f"after {plain(t[k])} s); times must increase",
                     field="t",
                     value=float(t[k + 1]),
                     allowed="increasing times",
@@ -62,7 +74,7 @@ def check_steps(
             )
             size = float(data[name][kept[k + 1]] - data[name][kept[k]])
             raise MecatrailError(
-                f"{raw.source}: {where}, column {name!r} jumps by {size:.6g} rad in "
+                f"{raw.source}: {where}, column {label(name)} jumps by {size:.6g} rad in "
                 f"{dt[k]:.6g} s, faster than max_wheel_rate = {options.max_wheel_rate:g} rad/s "
                 "(check --ticks-per-rev, --wrap and --max-wheel-rate)",
                 field=name,
@@ -80,14 +92,22 @@ def check_steps(
     )
 
 
-def check_gaps(t: np.ndarray, rows: np.ndarray, raw: RawTable, options: LogOptions) -> None:
+def check_gaps(
+    t: np.ndarray,
+    rows: np.ndarray,
+    raw: RawTable,
+    options: LogOptions,
+    label: Callable[[str], str] = repr,
+) -> None:
+    """No interval longer than ``options.max_gap``."""
     dt = np.diff(t)
     over = np.flatnonzero(dt > options.max_gap)
     if over.size:
         k = int(over[0])
         raise MecatrailError(
-            f"{raw.source}: {raw.where(int(rows[k + 1]))}, column 't': a gap of {dt[k]:.6g} s "
-            f"after t = {t[k]!r} s, longer than max_gap = {options.max_gap:g} s; "
+            f"{raw.source}: {raw.where(int(rows[k + 1]))}, column {label('t')}: a gap of "
+            f"{dt[k]:.6g} s after t = {plain(t[k])} s, longer than max_gap = "
+            f"{options.max_gap:g} s; "
             "nothing is interpolated (split the log or raise --max-gap)",
             field="t",
             value=float(dt[k]),

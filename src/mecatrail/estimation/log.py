@@ -20,6 +20,7 @@ never bridged. Nothing is interpolated.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -27,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.estimation.checks import check_gaps, check_steps
+from mecatrail.estimation.checks import check_gaps, check_steps, plain
 from mecatrail.estimation.table import Problem, RawTable, read_csv, read_parquet
 from mecatrail.estimation.ticks import counts_to_angles
 from mecatrail.model.geometry import Train
@@ -78,10 +79,12 @@ class LogOptions:
             if value is None:
                 continue
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise MecatrailError(f"{name}: {value!r} is not a number", field=name, value=value)
+                raise MecatrailError(
+                    f"{name}: {plain(value)} is not a number", field=name, value=value
+                )
             if not (math.isfinite(value) and value > low):
                 raise MecatrailError(
-                    f"{name}: {value!r} must be a positive number",
+                    f"{name}: {plain(value)} must be a positive number",
                     field=name,
                     value=value,
                     allowed="a positive number",
@@ -185,6 +188,23 @@ def from_table(
     return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
 
 
+def _looks_like_time(column: str) -> bool:
+    """``time``, ``timestamp``, ``stamp_ns``, ``T [s]``, ``secs``, ...: a column named as
+    times usually are."""
+    key = re.sub("[^a-z]", "", column.lower())
+    return "time" in key or "stamp" in key or key in ("t", "ts", "tsec", "sec", "secs", "seconds")
+
+
+def _suggest(name: str, unmapped: list[str]) -> str:
+    """How to map a missing column: the log's column that looks like the times, if one does
+    (``map it: --column t=time``), else the form of the option."""
+    if name == "t":
+        for column in unmapped:
+            if _looks_like_time(column):
+                return f"if {column!r} holds the times [s], map it: --column t={column}"
+    return f"map the log's column to it: --column {name}=COLUMN"
+
+
 def _column(values: object) -> np.ndarray:
     """A column as a flat array: integers stay integers (``int64``, or ``uint64`` beyond
     it: tick counters, exactly), anything else becomes ``float64``."""
@@ -231,7 +251,8 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
             what = "times" if name == "t" else "a wheel angle of the lead body"
             mapped = f" (mapped to {column_of[name]!r})" if column_of[name] != name else ""
             raise MecatrailError(
-                f"{source}: no column {name!r}{mapped}, {what}; the log has: {available}",
+                f"{source}: no column {name!r}{mapped}, {what}; the log has: {available}; "
+                + _suggest(name, [c for c in raw.columns if c not in column_of.values()]),
                 field=name,
                 allowed="a column for t and for every wheel of the lead body",
                 source=source,
@@ -258,8 +279,9 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
         if not reads:
             continue  # a column the replay does not read
         if not options.skip_bad_rows:
+            coordinate = next(n for n in names if column_of[n] == problem.column)
             raise MecatrailError(
-                f"{source}: {raw.where(problem.row)}, column {problem.column!r} {problem.what}",
+                f"{source}: {raw.where(problem.row)}, column {label(coordinate)} {problem.what}",
                 field=problem.column,
                 source=source,
                 line=problem.row + raw.line_offset - 1 if raw.line_offset else None,
@@ -279,7 +301,7 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
         if name in options.flip:
             v = -v
         data[name] = v
-    keep_rows = check_steps(data, rows, raw, options, [n for n in names if n in wheels])
+    keep_rows = check_steps(data, rows, raw, options, [n for n in names if n in wheels], label)
     skipped = int(bad.sum()) + (len(rows) - len(keep_rows))
     if len(keep_rows) != len(rows):
         index = np.searchsorted(rows, keep_rows)
@@ -291,6 +313,6 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
             field="t",
             source=source,
         )
-    check_gaps(data["t"], rows, raw, options)
+    check_gaps(data["t"], rows, raw, options, label)
     t = data.pop("t")
     return Log(t, data, source, skipped)

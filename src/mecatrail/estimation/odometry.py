@@ -31,6 +31,7 @@ from mecatrail.constraints.derive import derived
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.estimation import se2
+from mecatrail.estimation.checks import plain
 from mecatrail.estimation.log import Log, LogOptions, from_table, read_log
 from mecatrail.estimation.slip import Residual, SlipReport
 from mecatrail.estimation.trailers import (
@@ -120,7 +121,7 @@ def odometry(
         )
     for name, value in (("slip_threshold", slip_threshold), ("gyro_threshold", gyro_threshold)):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise MecatrailError(f"{name}: {value!r} must be a positive number", field=name)
+            raise MecatrailError(f"{name}: {plain(value)} must be a positive number", field=name)
     data = _as_log(log, train, options)
     t, dt = data.t, np.diff(data.t)
     lead = train.bodies[0]
@@ -130,8 +131,8 @@ def odometry(
     for name in data.values:
         if name in given and name != lead.heading and abs(given[name] - data[name][0]) > _AGREE:
             raise MecatrailError(
-                f"initial value {name}: {given[name]!r} disagrees with the log's first value "
-                f"{float(data[name][0])!r}; leave it out",
+                f"initial value {name}: {plain(given[name])} disagrees with the log's first "
+                f"value {plain(data[name][0])}; leave it out",
                 field=name,
                 value=given[name],
             )
