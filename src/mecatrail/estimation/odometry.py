@@ -21,29 +21,20 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from mecatrail.analysis.body import BodyMap, TwistFit, body_map
-from mecatrail.constraints.derive import derived
+from mecatrail.analysis.body import BodyMap, TwistFit
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.estimation import se2
 from mecatrail.estimation.checks import plain
+from mecatrail.estimation.compiled import odometry_code
 from mecatrail.estimation.log import Log, LogOptions, from_table, read_log
 from mecatrail.estimation.slip import Residual, SlipReport
-from mecatrail.estimation.trailers import (
-    closure_function,
-    gradient,
-    integrate_train,
-    lead_inputs,
-    rolling_rates,
-)
-from mecatrail.model.geometry import Train
+from mecatrail.estimation.trailers import gradient, integrate_train, rolling_rates
 from mecatrail.model.source import Source, as_scenario
-from mecatrail.simulation.initial import initial_state
 from mecatrail.simulation.trajectory import Trajectory
 
 #: Default thresholds of the slip report: wheel rows [m/s] and gyro [rad/s].
@@ -138,12 +129,12 @@ def odometry(
             )
         if name != lead.heading:
             values[name] = float(data[name][0])
-    constraints = derived(train)
-    q0 = initial_state(constraints, values)
+    code = odometry_code(train, scenario.independent)  # derived once per train and machine
+    q0 = code.initial_state(values)
     start = dict(zip(train.coordinates, q0.tolist(), strict=True))
 
     # the lead body: twist increments from the wheel deltas (and the gyro)
-    lead_map = _body_map(train, 0)
+    lead_map = code.bodies[0]
     wheels = np.column_stack([data[w] for w in lead_map.wheels])
     rates = np.diff(wheels, axis=0) / dt[:, None]
     residuals: list[Residual] = []
@@ -189,22 +180,19 @@ def odometry(
         q.update({a: data[a] for a in hitches})
         info["trailers"] = "hitch angles logged (eq. 23)"
     elif hitches:
-        kinematics = lead_inputs(train, scenario.independent)
-        u = _lead_velocities(kinematics.independent, lead_map, chosen.twist, poses, dt, train)
-        integrated = integrate_train(kinematics, q0, u, dt, substeps)
+        u = _lead_velocities(code.independent, lead_map, chosen.twist, poses, dt, train)
+        integrated = integrate_train(code, q0, u, dt, substeps)
         for a in hitches:
             q[a] = integrated[:, train.coordinates.index(a)]
         info["trailers"] = f"integrated (RK4, {substeps} substeps per interval)"
     if hitches:
-        positions = closure_function(train)(**q)
-        names = [n for body in train.bodies[1:] for n in body.position]
-        q.update(dict(zip(names, positions, strict=True)))
+        q.update(code.positions(q))
     heading = q[lead.heading]
     for k, (body, hitch) in enumerate(zip(train.bodies[1:], train.hitches, strict=True), 1):
         heading = heading + q[hitch.angle]
         trailer_pose = np.column_stack([q[body.position[0]], q[body.position[1]], heading])
         d = se2.relative(trailer_pose)
-        bmap = _body_map(train, k)
+        bmap = code.bodies[k]
         steps = rolling_rates(bmap, d)
         for j, w in enumerate(bmap.wheels):
             q[w] = start[w] + np.concatenate([[0.0], np.cumsum(steps[:, j])])
@@ -217,11 +205,6 @@ def odometry(
     report = SlipReport(t[:-1], t[1:], tuple(residuals), data.skipped, method, {})
     info["skipped_rows"] = data.skipped
     return Odometry(train, t, qs, qdot, (), info, report)
-
-
-@lru_cache(maxsize=64)
-def _body_map(train: Train, body: int) -> BodyMap:
-    return body_map(train, body)
 
 
 def _as_log(log: LogLike, train: object, options: LogOptions | None) -> Log:

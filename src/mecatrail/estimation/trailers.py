@@ -4,12 +4,14 @@ integrating the train's kinematics with the lead's motion as the input.
 * **Hitch angles logged.** Each trailer's heading is :math:`\chi_k = \psi + \sum_{j\le k}
   \alpha_j` (eq. 24) and its axle centre follows from the hitch closure (eq. 23),
   :math:`\overrightarrow{OS} = \overrightarrow{OC} - b_C\,e(\psi) - b_S\,e(\chi)`, as derived
-  by :attr:`~mecatrail.constraints.derive.Constraints.hitched_positions`.
+  by :attr:`~mecatrail.constraints.derive.Constraints.hitched_positions`
+  (:meth:`~mecatrail.estimation.compiled.OdometryCode.positions`).
 * **No hitch angles.** The train's kinematics :math:`\dot q = G(q)\,u` (the equations
   ``simulate`` integrates, :func:`~mecatrail.analysis.kinematics.solve`) with independent
   velocities :math:`u` of the lead body -- its wheel rates and heading rate, which are
   constant over a sample interval when its twist is -- are integrated by the classical
-  Runge-Kutta scheme (fourth order, ``substeps`` steps per interval), compiled with numba.
+  Runge-Kutta scheme (fourth order, ``substeps`` steps per interval), compiled with numba
+  once per train and machine (:mod:`~mecatrail.estimation.compiled`).
 
 Trailer wheel angles follow from each trailer's rolling rows
 (:mod:`mecatrail.analysis.body`) and its constant-twist increments
@@ -19,40 +21,20 @@ Trailer wheel angles follow from each trailer's rolling rows
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from functools import lru_cache
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
-import sympy as sp
 
 from mecatrail.analysis.body import BodyMap
 from mecatrail.analysis.kinematics import Kinematics, solve
-from mecatrail.constraints.derive import derived
 from mecatrail.core.errors import MecatrailError
-from mecatrail.core.symbols import DOT, symbol
+from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
-from mecatrail.numeric.evaluate import compiled
-from mecatrail.numeric.printer import run
 
-
-@lru_cache(maxsize=32)
-def closure_function(train: Train) -> Callable[..., list[np.ndarray]]:
-    """Vectorised trailer positions ``[x_S, y_S, x_S2, ...]`` from the other coordinates
-    (passed by keyword), at the train's parameter values."""
-    constraints = derived(train)
-    values = {symbol(p.name): p.value for p in train.parameters}
-    exprs = [sp.sympify(e).subs(values) for e in constraints.hitched_positions.values()]
-    names = sorted({str(s) for e in exprs for s in e.free_symbols})
-    function = sp.lambdify([symbol(n) for n in names], exprs, modules="numpy")
-
-    def positions(**coordinates: np.ndarray) -> list[np.ndarray]:
-        shape = np.shape(next(iter(coordinates.values())))
-        out = function(*(coordinates[n] for n in names))
-        return [np.broadcast_to(np.asarray(v, dtype=float), shape) for v in out]
-
-    return positions
+if TYPE_CHECKING:  # pragma: no cover
+    from mecatrail.estimation.compiled import OdometryCode
 
 
 def rolling_rates(bmap: BodyMap, increments: np.ndarray) -> np.ndarray:
@@ -65,16 +47,25 @@ def rolling_rates(bmap: BodyMap, increments: np.ndarray) -> np.ndarray:
     return out
 
 
-def lead_inputs(train: Train, scenario_independent: tuple[str, ...]) -> Kinematics:
-    """The kinematics with independent velocities of the lead body only (wheel rates,
-    heading rate, position rates), preferring the scenario's choice."""
+def lead_choice(train: Train, independent: Sequence[str] | None) -> tuple[str, ...] | None:
+    """``independent`` (a scenario's choice) where all are velocities of the lead body, else
+    ``None`` (the default choice of :func:`~mecatrail.analysis.kinematics.solve`)."""
     lead = train.bodies[0]
     allowed = {n + DOT for n in (*lead.position, lead.heading, *(w.name for w in lead.wheels))}
-    if scenario_independent and set(scenario_independent) <= allowed:
-        return solve(train, scenario_independent)
+    if independent and set(independent) <= allowed:
+        return tuple(independent)
+    return None
+
+
+def lead_inputs(train: Train, scenario_independent: Sequence[str]) -> Kinematics:
+    """The kinematics with independent velocities of the lead body only (wheel rates,
+    heading rate, position rates), preferring the scenario's choice."""
+    choice = lead_choice(train, scenario_independent)
+    if choice is not None:
+        return solve(train, choice)
     kinematics = solve(train)
     chosen = tuple(str(s) for s in kinematics.independent)
-    if not set(chosen) <= allowed:
+    if lead_choice(train, chosen) is None:
         raise MecatrailError(
             f"odometry: the motion of train {train.name!r} is not determined by its lead body "
             f"(its independent velocities are {', '.join(chosen)}); log the hitch angles",
@@ -85,52 +76,18 @@ def lead_inputs(train: Train, scenario_independent: tuple[str, ...]) -> Kinemati
     return kinematics
 
 
-@lru_cache(maxsize=32)
-def _compiled_rhs(kinematics: Kinematics) -> Any:
-    nk = compiled(kinematics)
-    return numba.njit(run(nk.source, f"odometry G of {kinematics.train.name}")["rhs"])
-
-
-@numba.njit(cache=True)
-def _rk4(rhs: Any, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, p: np.ndarray, sub: int) -> Any:
-    n = q0.size
-    out = np.empty((u.shape[0] + 1, n))
-    q, y = q0.copy(), np.empty(n)
-    out[0] = q
-    k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    for i in range(u.shape[0]):
-        h = dt[i] / sub
-        ui = u[i]
-        for _ in range(sub):
-            rhs(q, ui, p, k1)
-            for j in range(n):
-                y[j] = q[j] + 0.5 * h * k1[j]
-            rhs(y, ui, p, k2)
-            for j in range(n):
-                y[j] = q[j] + 0.5 * h * k2[j]
-            rhs(y, ui, p, k3)
-            for j in range(n):
-                y[j] = q[j] + h * k3[j]
-            rhs(y, ui, p, k4)
-            for j in range(n):
-                q[j] += (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-        out[i + 1] = q
-    return out
-
-
 def integrate_train(
-    kinematics: Kinematics, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, substeps: int = 1
+    code: OdometryCode, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, substeps: int = 1
 ) -> np.ndarray:
     r"""Coordinates ``(N + 1, n)`` from ``q0`` under inputs ``u`` ``(N, m)`` held over the
-    intervals ``dt`` ``(N,)``: fourth-order Runge-Kutta on :math:`\dot q = G(q)\,u`."""
-    if not isinstance(substeps, int) or substeps < 1:
+    intervals ``dt`` ``(N,)``: fourth-order Runge-Kutta on :math:`\dot q = G(q)\,u`, compiled
+    once per train and machine (:meth:`~mecatrail.estimation.compiled.OdometryCode.integrate`).
+    """
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise MecatrailError(
             f"substeps: {substeps!r} must be a positive whole number", field="substeps"
         )
-    train = kinematics.train
-    p = np.array([train.parameter_values[str(s)] for s in kinematics.constraints.parameter_symbols])
-    rhs = _compiled_rhs(kinematics)
-    q = _rk4(rhs, np.asarray(q0, float), np.ascontiguousarray(u, float), dt, p, substeps)
+    q = code.integrate(q0, u, dt, substeps)
     if not np.all(np.isfinite(q)):
         k = int(np.argmax(~np.all(np.isfinite(q), axis=1)))
         raise MecatrailError(
