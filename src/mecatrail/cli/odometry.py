@@ -7,11 +7,15 @@ poses of every body.
         [--method exact|euler] [--ticks-per-rev N] [--wrap BITS] [--column NAME=COLUMN]...
         [--flip NAME]... [--max-gap S] [--max-wheel-rate W] [--skip-bad-rows]
         [--topic TOPIC] [--imu-topic TOPIC] [--joint NAME=JOINT]...
-        [--slip-threshold V] [--gyro-threshold W] --output POSES.csv [--report REPORT.json]
+        [--slip-threshold V] [--trailer-threshold V] [--hitch-resolution RAD]
+        [--gyro-threshold W] --output POSES.csv [--report REPORT.json]
 
 The poses are written with the columns of ``simulate`` (``t``, every coordinate, every
 rate), so ``animate`` and ``figures`` read them back; the slip report's summary goes to
-standard output, and as JSON to ``--report``.
+standard output (the first ten flagged stretches, and how many more), and as JSON, every
+stretch, to ``--report``. The lead body's wheel rows and the trailers' rows have thresholds
+of their own, by default from the sensors' resolution (``--ticks-per-rev``,
+``--hitch-resolution``; docs/odometry.md).
 """
 
 from __future__ import annotations
@@ -84,7 +88,25 @@ def register(subparsers: Any) -> None:
         help="bags: coordinate NAME is joint JOINT, e.g. phi1=front_left_wheel_joint",
     )
     parser.add_argument(
-        "--slip-threshold", type=float, default=0.005, metavar="V", help="[m/s] (default 0.005)"
+        "--slip-threshold",
+        type=float,
+        metavar="V",
+        help="lead wheel rows [m/s] (default: 2 ticks at the median interval with "
+        "--ticks-per-rev, else 0.005)",
+    )
+    parser.add_argument(
+        "--trailer-threshold",
+        type=float,
+        metavar="V",
+        help="trailer rows [m/s] (default: 0.005 + what the hitch sensors' and trailer "
+        "encoders' resolution allows)",
+    )
+    parser.add_argument(
+        "--hitch-resolution",
+        type=float,
+        metavar="RAD",
+        help="hitch sensors' reading error: their step or ~3 sigma of their noise "
+        "(default 3.8e-4, a 14-bit sensor)",
     )
     parser.add_argument(
         "--gyro-threshold", type=float, default=0.05, metavar="W", help="[rad/s] (default 0.05)"
@@ -129,7 +151,9 @@ def handler(args: argparse.Namespace) -> int:
         method=args.method,
         options=options,
         slip_threshold=args.slip_threshold,
+        trailer_threshold=args.trailer_threshold,
         gyro_threshold=args.gyro_threshold,
+        **({} if args.hitch_resolution is None else {"hitch_resolution": args.hitch_resolution}),
         substeps=args.substeps,
     )
     if Path(args.output).suffix.lower() == ".json":
@@ -139,5 +163,6 @@ def handler(args: argparse.Namespace) -> int:
     assert result.report is not None
     if args.report:
         result.report.to_json(args.report)
-    print(result.report.text())
+    more = f"all in {args.report}" if args.report else "see --report FILE.json"
+    print(result.report.text(more=more))
     return 0

@@ -112,6 +112,8 @@ class OdometryCode:
         Why the trailers cannot be integrated from the lead body, else ``""``.
     bodies
         Each body's numeric wheel rows (:class:`~mecatrail.analysis.body.BodyMap`).
+    lengths
+        ``(b_front, b_rear)`` of each hitch, front to back [m].
     p
         The parameter values.
     path
@@ -127,6 +129,7 @@ class OdometryCode:
     independent: tuple[str, ...]
     lead_error: str
     bodies: tuple[BodyMap, ...]
+    lengths: tuple[tuple[float, float], ...]
     p: np.ndarray
     path: Path
     origin: str
@@ -220,6 +223,8 @@ def _code(train: Train, independent: tuple[str, ...] | None) -> OdometryCode:
     bodies = tuple(
         _body_map(train, k, body, p, meta["parameters"]) for k, body in enumerate(meta["bodies"])
     )
+    hitch_lengths = np.zeros(2 * len(train.hitches))
+    _run(meta["lengths"], "lengths")(p, hitch_lengths)
     return OdometryCode(
         train=train,
         coordinates=tuple(meta["coordinates"]),
@@ -228,6 +233,7 @@ def _code(train: Train, independent: tuple[str, ...] | None) -> OdometryCode:
         independent=tuple(meta["independent"]),
         lead_error=meta["lead_error"],
         bodies=bodies,
+        lengths=tuple(zip(hitch_lengths[::2].tolist(), hitch_lengths[1::2].tolist(), strict=True)),
         p=p,
         path=Path(module.__file__ or ""),
         origin=origin,
@@ -243,10 +249,8 @@ def _body_map(
     SymPy): the numbers :func:`~mecatrail.analysis.body.body_map` gives; the rows
     (:class:`~mecatrail.analysis.body.BodyRows`) hold them as numbers too."""
     n = len(body["labels"])
-    namespace = dict(NUMPY_NAMES)
-    exec(compile(body["rows"], f"<mecatrail odometry rows {k}>", "exec"), namespace)
     values = np.zeros(4 * n)
-    namespace["rows"](p, values)
+    _run(body["rows"], "rows")(p, values)
     a, c = values[: 3 * n].reshape(n, 3), values[3 * n :]
     a.setflags(write=False)
     c.setflags(write=False)
@@ -255,6 +259,14 @@ def _body_map(
         tuple(sp.Float(x) for x in c.tolist()), tuple(body["wheel_of_row"]),
     )  # fmt: skip
     return BodyMap(rows, a, c, np.array(rows.wheel_of_row, dtype=int))
+
+
+def _run(source: str, name: str) -> Callable[..., None]:
+    """Function ``name`` of printed ``source``, run with NumPy's functions."""
+    namespace = dict(NUMPY_NAMES)
+    exec(compile(source, f"<mecatrail odometry {name}>", "exec"), namespace)
+    function: Callable[..., None] = namespace[name]
+    return function
 
 
 _LOADED: dict[str, tuple[ModuleType, dict[str, Any], Callable[..., None]]] = {}
@@ -316,9 +328,7 @@ def _from_file(path: Path) -> tuple[ModuleType, dict[str, Any], Callable[..., No
     spec.loader.exec_module(module)
     if not meta["lead_error"] and not hasattr(module, "rk4"):
         raise ImportError(f"odometry module {path}: no integrator")
-    namespace = dict(NUMPY_NAMES)
-    exec(compile(meta["close"], f"<mecatrail odometry closure {path.stem}>", "exec"), namespace)
-    close: Callable[..., None] = namespace["close"]
+    close = _run(meta["close"], "close")
     for name in ("coordinates", "parameters", "hitched", "independent", "bodies"):
         if not isinstance(meta[name], list):
             raise TypeError(f"odometry module {path}: {name} is not a list")
@@ -359,7 +369,11 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
         "lead_error": lead_error,
         "bodies": bodies,
         "close": function_source("close", arrays, list(hitched.values())),
-    }
+        "lengths": function_source(
+            "lengths", {"p": constraints.parameter_symbols},
+            [e for h in train.hitches for e in (h.b_front, h.b_rear)],
+        ),
+    }  # fmt: skip
     text = (
         f"{_PREFIX}{json.dumps(meta)}\n"
         f"# generated for train {train.name!r} by mecatrail.estimation.compiled; do not edit\n"

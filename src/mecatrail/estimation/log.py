@@ -121,12 +121,16 @@ class Log:
         Where it came from.
     skipped
         Rows dropped by ``skip_bad_rows``.
+    ticks_per_rev
+        The encoders' ticks per revolution where the wheel angles were read as counts (the
+        slip report's default thresholds follow from it), else ``None``.
     """
 
     t: np.ndarray
     values: dict[str, np.ndarray]
     source: str = ""
     skipped: int = 0
+    ticks_per_rev: float | None = None
 
     def __contains__(self, name: str) -> bool:
         return name in self.values
@@ -315,4 +319,4 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
         )
     check_gaps(data["t"], rows, raw, options, label)
     t = data.pop("t")
-    return Log(t, data, source, skipped)
+    return Log(t, data, source, skipped, options.ticks_per_rev)

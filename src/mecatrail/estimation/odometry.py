@@ -33,12 +33,20 @@ from mecatrail.estimation.checks import plain
 from mecatrail.estimation.compiled import odometry_code
 from mecatrail.estimation.log import Log, LogOptions, from_table, read_log
 from mecatrail.estimation.slip import Residual, SlipReport
+from mecatrail.estimation.thresholds import (
+    HITCH_RESOLUTION,
+    SLIP_THRESHOLD,
+    STEPS,
+    TRAILER_FLOOR,
+    lead_bounds,
+    trailer_bounds,
+)
 from mecatrail.estimation.trailers import gradient, integrate_train, rolling_rates
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.trajectory import Trajectory
 
-#: Default thresholds of the slip report: wheel rows [m/s] and gyro [rad/s].
-SLIP_THRESHOLD = 0.005
+#: Default threshold of the slip report's gyro row [rad/s] (the wheel rows' defaults follow
+#: from the sensors' resolution: :mod:`~mecatrail.estimation.thresholds`).
 GYRO_THRESHOLD = 0.05
 _AGREE = 1e-9
 
@@ -60,8 +68,10 @@ def odometry(
     initial: Mapping[str, float] | None = None,
     method: str = "exact",
     options: LogOptions | None = None,
-    slip_threshold: float = SLIP_THRESHOLD,
+    slip_threshold: float | None = None,
+    trailer_threshold: float | None = None,
     gyro_threshold: float = GYRO_THRESHOLD,
+    hitch_resolution: float = HITCH_RESOLUTION,
     substeps: int = 1,
 ) -> Odometry:
     r"""Poses of every body of the train from a log.
@@ -82,8 +92,21 @@ def odometry(
         ``exact`` (SE(2) exponential) or ``euler`` (semi-implicit Euler).
     options
         How to read a file or check arrays (:class:`~mecatrail.estimation.log.LogOptions`).
-    slip_threshold, gyro_threshold
-        Residual magnitudes that flag an interval [m/s], [rad/s].
+    slip_threshold
+        Residual magnitude [m/s] that flags an interval in the lead body's wheel rows;
+        default from the encoders' resolution where the log counts ticks (two ticks per
+        wheel at the median interval, :func:`~mecatrail.estimation.thresholds.lead_bounds`),
+        else :data:`~mecatrail.estimation.thresholds.SLIP_THRESHOLD` (0.005 m/s).
+    trailer_threshold
+        The same for the trailers' rows; default per row from the hitch sensors' and the
+        trailer encoders' resolution
+        (:func:`~mecatrail.estimation.thresholds.trailer_bounds`).
+    gyro_threshold
+        The same for the gyro row [rad/s].
+    hitch_resolution
+        The hitch-angle sensors' reading error [rad] (their step, or about three standard
+        deviations of their noise) for the trailers' default thresholds; default one step
+        of a 14-bit sensor, 3.8e-4 rad.
     substeps
         Runge-Kutta steps per interval for trailers without logged hitch angles.
 
@@ -110,11 +133,19 @@ def odometry(
             value=method,
             allowed=", ".join(se2.METHODS),
         )
-    for name, value in (("slip_threshold", slip_threshold), ("gyro_threshold", gyro_threshold)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+    for name, value in (
+        ("slip_threshold", slip_threshold),
+        ("trailer_threshold", trailer_threshold),
+        ("gyro_threshold", gyro_threshold),
+        ("hitch_resolution", hitch_resolution),
+    ):
+        if value is None and name in ("slip_threshold", "trailer_threshold"):
+            continue
+        if not _positive(value):
             raise MecatrailError(f"{name}: {plain(value)} must be a positive number", field=name)
     data = _as_log(log, train, options)
     t, dt = data.t, np.diff(data.t)
+    typical = float(np.median(dt))  # the interval the default thresholds assume
     lead = train.bodies[0]
     given = dict(initial or {})
     values = {k: v for k, v in scenario.initial}
@@ -154,8 +185,11 @@ def odometry(
         chosen = fit if fit is not None else lead_map.twist(rates)
     shown, unknowns = (fit, 3) if fit is not None else (chosen, 2)
     if len(shown.labels) > unknowns:  # more rows than the fit's unknowns: over-determined
+        design = lead_map.A[:, :unknowns]
+        bounds = lead_bounds(design, lead_map.c, lead_map.wheel_of_row, data.ticks_per_rev, typical)
         for j, label in enumerate(shown.labels):
-            residuals.append(Residual(label, shown.residual[:, j], "m/s", slip_threshold))
+            limit = slip_threshold if slip_threshold is not None else float(bounds[j])
+            residuals.append(Residual(label, shown.residual[:, j], "m/s", limit))
     increments = chosen.twist * dt[:, None]
     psi0 = start[lead.heading]
     headings = psi0 + (data[lead.heading] - data[lead.heading][0]) if gyro else None
@@ -196,15 +230,43 @@ def odometry(
         steps = rolling_rates(bmap, d)
         for j, w in enumerate(bmap.wheels):
             q[w] = start[w] + np.concatenate([[0.0], np.cumsum(steps[:, j])])
-        residuals += _trailer_residuals(bmap, d, data, dt, bool(logged), slip_threshold)
+        if trailer_threshold is not None:
+            limits = np.full(len(bmap.rows.labels), float(trailer_threshold))
+        else:
+            speed = float(np.max(np.hypot(d[:, 0], d[:, 1]) / dt))
+            encoders = data.ticks_per_rev if any(w in data for w in bmap.wheels) else None
+            resolution = hitch_resolution if logged else None
+            limits = trailer_bounds(
+                bmap.A, bmap.c, k, code.lengths, typical, speed, resolution, encoders
+            )
+        residuals += _trailer_residuals(bmap, d, data, dt, bool(logged), limits)
 
     qs = np.empty((t.size, len(train.coordinates)))
     for j, n in enumerate(train.coordinates):
         qs[:, j] = q[n]
     qdot = gradient(qs, t)
-    report = SlipReport(t[:-1], t[1:], tuple(residuals), data.skipped, method, {})
+    chosen_by = {
+        "lead_threshold": "given" if slip_threshold is not None else (
+            f"{STEPS:g} ticks of {data.ticks_per_rev:g} per revolution per wheel"
+            if data.ticks_per_rev is not None
+            else f"{SLIP_THRESHOLD:g} m/s (wheel angles in radians: resolution unknown)"
+        ),
+        "trailer_threshold": "given" if trailer_threshold is not None else (
+            f"{TRAILER_FLOOR:g} m/s"
+            + (f" + hitch sensors of {hitch_resolution:.3g} rad" if logged else "")
+        ),
+        "median_interval": typical,
+    }  # fmt: skip
+    report = SlipReport(t[:-1], t[1:], tuple(residuals), data.skipped, method, chosen_by)
     info["skipped_rows"] = data.skipped
     return Odometry(train, t, qs, qdot, (), info, report)
+
+
+def _positive(value: object) -> bool:
+    """Whether ``value`` is a positive, finite number (not a bool)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    return math.isfinite(value) and value > 0
 
 
 def _as_log(log: LogLike, train: object, options: LogOptions | None) -> Log:
@@ -258,10 +320,15 @@ def _lead_velocities(
 
 
 def _trailer_residuals(
-    bmap: BodyMap, d: np.ndarray, data: Log, dt: np.ndarray, hitch_logged: bool, threshold: float
+    bmap: BodyMap,
+    d: np.ndarray,
+    data: Log,
+    dt: np.ndarray,
+    hitch_logged: bool,
+    thresholds: np.ndarray,
 ) -> list[Residual]:
     """A trailer's wheel rows for its increments: no lateral slip (hitch logged), rolling
-    against logged wheel angles."""
+    against logged wheel angles; ``thresholds`` per row."""
     out = []
     nu = d / dt[:, None]
     along = np.einsum("nj,ij->ni", nu, bmap.A)
@@ -269,8 +336,9 @@ def _trailer_residuals(
         wheel = bmap.wheels[bmap.wheel_of_row[j]]
         if bmap.c[j] == 0:
             if hitch_logged:
-                out.append(Residual(label, along[:, j], "m/s", threshold))
+                out.append(Residual(label, along[:, j], "m/s", float(thresholds[j])))
         elif wheel in data:
             logged = np.diff(data[wheel]) / dt
-            out.append(Residual(label, along[:, j] + bmap.c[j] * logged, "m/s", threshold))
+            residual = along[:, j] + bmap.c[j] * logged
+            out.append(Residual(label, residual, "m/s", float(thresholds[j])))
     return out

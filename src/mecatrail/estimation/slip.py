@@ -13,7 +13,8 @@ The residuals come from :mod:`mecatrail.estimation.odometry`:
   the hitch angles are logged, its rolling rows when its wheel angles are logged.
 
 An interval is *flagged* when any residual's magnitude passes its threshold (m/s or
-rad/s).
+rad/s); each residual has its own (the defaults follow from the sensors' resolution:
+:mod:`~mecatrail.estimation.thresholds`).
 """
 
 from __future__ import annotations
@@ -129,8 +130,10 @@ class SlipReport:
             Path(path).write_text(text)
         return text
 
-    def text(self) -> str:
-        """A few lines for a terminal."""
+    def text(self, stretches: int = 10, more: str = "see summary()") -> str:
+        """A few lines for a terminal: per residual its RMS, largest value, threshold and
+        flagged intervals; the first ``stretches`` flagged stretches, and how many more
+        (``... and 281 more stretches, <more>``)."""
         lines = [
             f"odometry ({self.method}): {self.t.size + 1} samples, "
             f"{np.count_nonzero(self.flags)} intervals flagged"
@@ -140,8 +143,12 @@ class SlipReport:
             s = r.summary(self.t)
             when = f" at t = {s['t_max']:.6g} s" if s["t_max"] is not None else ""
             lines.append(
-                f"  {r.name}: rms {s['rms']:.3g} {r.unit}, max {s['max']:.3g} {r.unit}{when}"
+                f"  {r.name}: rms {s['rms']:.3g} {r.unit}, max {s['max']:.3g} {r.unit}{when} "
+                f"(threshold {r.threshold:.3g} {r.unit}, {s['flagged']} flagged)"
             )
-        for a, b in self.intervals()[:10]:
+        found = self.intervals()
+        for a, b in found[:stretches]:
             lines.append(f"  flagged: {a:.6g} s to {b:.6g} s")
+        if len(found) > stretches:
+            lines.append(f"  ... and {len(found) - stretches} more stretches, {more}")
         return "\n".join(lines)
