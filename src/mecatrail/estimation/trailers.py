@@ -28,12 +28,12 @@ import numba
 import numpy as np
 
 from mecatrail.analysis.body import BodyMap
-from mecatrail.analysis.kinematics import Kinematics, solve
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 
 if TYPE_CHECKING:  # pragma: no cover
+    from mecatrail.analysis.kinematics import Kinematics
     from mecatrail.estimation.compiled import OdometryCode
 
 
@@ -59,7 +59,10 @@ def lead_choice(train: Train, independent: Sequence[str] | None) -> tuple[str, .
 
 def lead_inputs(train: Train, scenario_independent: Sequence[str]) -> Kinematics:
     """The kinematics with independent velocities of the lead body only (wheel rates,
-    heading rate, position rates), preferring the scenario's choice."""
+    heading rate, position rates), preferring the scenario's choice. Only the first replay
+    of a train on a machine needs it (:mod:`~mecatrail.estimation.compiled`)."""
+    from mecatrail.analysis.kinematics import solve  # lazy: a warm replay solves nothing
+
     choice = lead_choice(train, scenario_independent)
     if choice is not None:
         return solve(train, choice)
