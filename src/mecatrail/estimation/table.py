@@ -115,6 +115,8 @@ def _fast_csv(path: Path, first: bytes, source: str) -> RawTable | None:
     except ImportError:  # pragma: no cover - pyarrow is installed with the test extra
         return _numpy_csv(path.read_bytes(), names, source)
     table = _arrow_csv(path, names, {})
+    if table is None:  # e.g. whole numbers first, fractions further down: floats throughout
+        table = _arrow_csv(path, names, {n: pa.float64() for n in names})
     if table is None:
         return None
     # whole numbers beyond int64 are inferred as doubles: read them again as uint64
