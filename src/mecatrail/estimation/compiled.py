@@ -17,10 +17,11 @@ A replay needs, from the geometry:
 
 The first replay of a train on a machine derives them with SymPy and writes one Python
 module, ``odometry/mecatrail_odometry_<key>.py`` in the cache directory
-(:mod:`mecatrail.core.cache`), as the simulation does with its kernels
-(:mod:`mecatrail.simulation.kernel`): a first line of JSON with the names and the printed
+through the one store of generated modules (:mod:`mecatrail.core.store`), as the
+simulation does with its kernels: a header of JSON with the names and the printed
 wheel rows and closure (plain Python in the printer's ``math`` names, run with NumPy's
-functions, :data:`mecatrail.simulation.rows.NUMPY_NAMES`; the closure over whole columns),
+functions, :data:`mecatrail.simulation.compiled.rows.NUMPY_NAMES`; the closure over whole
+columns),
 then the right-hand side and the Runge-Kutta loop, compiled by numba with ``cache=True``,
 which keeps their machine code beside the module. A later process reads the module and
 numba's cache: no derivation, no compilation. The key (:func:`mecatrail.numeric.cache.key`)
@@ -31,8 +32,6 @@ generator, and SymPy's, NumPy's and numba's versions; a damaged module is made a
 
 from __future__ import annotations
 
-import importlib.util
-import json
 import math
 import sys
 import threading
@@ -47,21 +46,22 @@ import numpy as np
 import sympy as sp
 
 from mecatrail.analysis.body import BodyMap, BodyRows
-from mecatrail.core import cache
+from mecatrail.core import cache, store
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.mathnames import MATH_NAMES
 from mecatrail.model.geometry import Train
-from mecatrail.simulation.rows import NUMPY_NAMES
-from mecatrail.simulation.startup import start_numba
+from mecatrail.simulation.compiled.rows import NUMPY_NAMES
+from mecatrail.simulation.compiled.startup import start_numba
 
 #: What the module is produced by: the derivation, the printer, this generator.
 _SOURCES = (*DERIVATION, "estimation/compiled.py", "estimation/trailers.py")
-_PREFIX = "# mecatrail odometry "
+#: The kind of the generated modules (:mod:`mecatrail.core.store`).
+KIND = "odometry"
+_META = ("coordinates", "parameters", "hitched", "independent", "lead_error", "bodies", "close")
 _MODULE = "mecatrail_odometry_"
 _HOLONOMIC_TOL = 1e-9
-#: What reading a damaged module raises.
-_DAMAGED = (ValueError, KeyError, TypeError, SyntaxError, ImportError, IndexError, NameError)
+_DAMAGED = store.DAMAGED
 
 #: The Runge-Kutta loop (the module docstring's scheme), ``sub`` steps per interval.
 _RK4 = '''
@@ -302,30 +302,15 @@ def _load(
 
 
 def _read_meta(path: Path) -> dict[str, Any] | None:
-    try:
-        with path.open(encoding="utf-8") as handle:
-            first = handle.readline()
-    except OSError:
-        return None
-    if not first.startswith(_PREFIX):
-        return None
-    try:
-        meta = json.loads(first[len(_PREFIX) :])
-    except ValueError:
-        return None
-    return meta if isinstance(meta, dict) else None
+    found = store.read(path, KIND, _META)
+    return None if found is None else found.meta
 
 
 def _from_file(path: Path) -> tuple[ModuleType, dict[str, Any], Callable[..., None]]:
     meta = _read_meta(path)
     if meta is None:
         raise ValueError(f"odometry module {path}: no header")
-    spec = importlib.util.spec_from_file_location(path.stem, path)
-    if spec is None or spec.loader is None:  # pragma: no cover - a .py path always has one
-        raise ImportError(f"cannot import {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[path.stem] = module
-    spec.loader.exec_module(module)
+    module = store.load(path, path.stem)
     if not meta["lead_error"] and not hasattr(module, "rk4"):
         raise ImportError(f"odometry module {path}: no integrator")
     close = _run(meta["close"], "close")
@@ -375,8 +360,7 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
         ),
     }  # fmt: skip
     text = (
-        f"{_PREFIX}{json.dumps(meta)}\n"
-        f"# generated for train {train.name!r} by mecatrail.estimation.compiled; do not edit\n"
+        f"# the odometry of train {train.name!r} (mecatrail.estimation.compiled)\n"
         "import numpy as np\nfrom numba import njit\n\n"
         f"from math import {', '.join(MATH_NAMES)}\n\nAbs = abs\n\n"
     )
@@ -385,4 +369,4 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
             "\ndef ", '\n@njit(cache=True, error_model="numpy")\ndef '
         )
         text += '\n@njit(cache=True, error_model="numpy")\n' + source.lstrip("\n") + "\n" + _RK4
-    cache.write_atomic(path, text.encode())
+    store.write(path, KIND, meta, text)
