@@ -11,7 +11,7 @@ import tomli_w
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io import trainfile
-from mecatrail.io.lines import key_lines
+from mecatrail.model.keylines import key_lines
 from mecatrail.model.presets import PRESETS, preset
 
 EXAMPLES = Path(__file__).parent.parent / "examples"

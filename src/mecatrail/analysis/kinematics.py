@@ -28,8 +28,7 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train
-from mecatrail.model.scenario import Scenario
-from mecatrail.model.source import as_scenario, as_train
+from mecatrail.model.source import Source, as_scenario
 
 __all__ = [
     "Kinematics",
@@ -128,21 +127,21 @@ class Kinematics:
 
 
 def solve(
-    source: Train | Constraints | Scenario | str,
+    source: Source | Constraints,
     independent: Sequence[str] | None = None,
 ) -> Kinematics:
     """Solve the constraints for ``q_dot = G(q) u`` (memoized per train and choice).
 
-    ``source`` is a train, its derived constraints, a scenario or a preset name; a scenario's
-    independent velocities (:attr:`Scenario.drives`) are the default. See
+    ``source`` is a train, its derived constraints, a scenario, a preset name or a train
+    file; a scenario's independent velocities (:attr:`Scenario.drives`) are the default. See
     :func:`solve_uncached` for the rest.
     """
-    if isinstance(source, Constraints):
-        train = source.train
+    if isinstance(source, Constraints | Train):
+        train = source.train if isinstance(source, Constraints) else source
     else:
-        scenario = as_scenario(source) if not isinstance(source, Train) else None
-        train = as_train(source)
-        if independent is None and scenario is not None and scenario.drives:
+        scenario = as_scenario(source, "solve")
+        train = scenario.train
+        if independent is None and scenario.drives:
             independent = scenario.drives
     return _solve_cached(train, None if independent is None else tuple(independent))
 

@@ -34,7 +34,7 @@ from mecatrail.analysis.singular import singularities
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
-from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import Source, as_scenario
 
 __all__ = ["Analysis", "Integral", "analyze", "find_integrals"]
 
@@ -119,12 +119,13 @@ class Analysis:
 
 
 def analyze(
-    source: Train | Scenario | str,
+    source: Source,
     independent: Sequence[str] | None = None,
     *,
     max_order: int | None = None,
 ) -> Analysis:
-    """Count, classify and test the constraints of a train, a scenario or a preset.
+    """Count, classify and test the constraints of a train, a scenario, a preset or a train
+    file.
 
     ``independent`` (default: the scenario's, else the train's default choice) names the
     velocities ``G`` is solved for; the counts do not depend on it, the Chaplygin test does.
@@ -146,6 +147,8 @@ def analyze(
     The result is cached on disk like the kinematics (:func:`~mecatrail.analysis.
     kinematics.solve`), so a second ``analyze`` of the same train skips the work.
     """
+    if not isinstance(source, Train):
+        source = as_scenario(source, "analyze")
     kin = solve(source, None if independent is None else tuple(independent))
     cap = MAX_ORDER if max_order is None else max_order
     # the search limits are part of what the answer means

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import importlib
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from mecatrail.core.errors import MecatrailError
-from mecatrail.model.catalogue import PRESET_NAMES
+from mecatrail.model.catalogue import PRESET_NAMES, train_file
 
 if TYPE_CHECKING:
     from mecatrail.model.scenario import Scenario
@@ -35,33 +33,17 @@ def add_source(parser: argparse.ArgumentParser) -> None:
 
 
 def _train_file(source: str) -> Path | None:
-    """The path of a train file source (checked to be a file), ``None`` for a preset name."""
-    if source.endswith(".toml") or Path(source).suffix or "/" in source:
-        path = Path(source)
-        if not path.exists():
-            raise MecatrailError(
-                f"train file: {source!r} does not exist", field="source", value=source,
-                allowed="a preset name or an existing train file (.toml)",
-            )  # fmt: skip
-        if not path.is_file():
-            raise MecatrailError(
-                f"train file: {source!r} is not a file", field="source", value=source,
-                allowed="a preset name or an existing train file (.toml)",
-            )  # fmt: skip
-        return path
-    return None
+    """The path of a train file source (checked to be a file), ``None`` for a preset name
+    (the rule of every verb, :func:`mecatrail.model.catalogue.train_file`)."""
+    return train_file(source)
 
 
 def load_source(source: str) -> Scenario:
-    """The scenario of a preset name or a train file path."""
-    path = _train_file(source)
-    if path is not None:
-        trainfile = importlib.import_module("mecatrail.io.trainfile")
-        scenario: Scenario = trainfile.read(path)
-        return scenario
-    from mecatrail.model.presets import preset
+    """The scenario of a preset name or a train file path
+    (:func:`mecatrail.model.source.as_scenario`)."""
+    from mecatrail.model.source import as_scenario
 
-    return preset(source)
+    return as_scenario(source)
 
 
 def load_problem(source: str) -> Problem:
@@ -70,7 +52,7 @@ def load_problem(source: str) -> Problem:
     (no SymPy) when the same preset or the same file bytes were run before, else built from
     the scenario (checked as :func:`load_source` checks it) and remembered. A train file is
     read once: the bytes hashed are the bytes parsed."""
-    from mecatrail.io.textfile import read_text
+    from mecatrail.core.textfile import read_text
     from mecatrail.simulation.problem import problem, recall, remember
 
     path = _train_file(source)
@@ -86,9 +68,9 @@ def load_problem(source: str) -> Problem:
         known = True
 
         def scenario() -> Scenario:
-            trainfile = importlib.import_module("mecatrail.io.trainfile")
-            found: Scenario = trainfile.loads(text, source=str(path))
-            return found
+            from mecatrail.model.tomlreader import loads
+
+            return loads(text, source=str(path))
 
     recalled = recall(identity) if known else None
     if recalled is not None:

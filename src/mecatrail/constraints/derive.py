@@ -21,6 +21,7 @@ from mecatrail.constraints import laws
 from mecatrail.core.symbols import rate, symbol
 from mecatrail.core.trig import pythagorean
 from mecatrail.model.geometry import Train, WheelKind
+from mecatrail.model.source import Source, as_train
 
 
 @dataclass(frozen=True)
@@ -173,8 +174,9 @@ class Constraints:
 _HitchArgs = tuple[sp.Matrix, str, tuple[sp.Expr, ...], tuple[sp.Symbol, ...], int]
 
 
-def derive(train: Train) -> Constraints:
-    """Derive the constraints of ``train`` from its geometry.
+def derive(source: Source) -> Constraints:
+    """Derive the constraints of ``source`` (a train, a scenario, a preset name or a train
+    file) from its geometry.
 
     Examples
     --------
@@ -183,6 +185,7 @@ def derive(train: Train) -> Constraints:
     >>> len(c.rows), len(c.coordinates)
     (4, 7)
     """
+    train = as_train(source, "derive")
     coordinates = tuple(symbol(name) for name in train.coordinates)
     rates = tuple(rate(name) for name in train.coordinates)
     quasi: list[sp.Symbol] = []

@@ -33,11 +33,11 @@ from functools import cached_property, lru_cache
 import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics, solve
-from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.dynamics.energy import kinetic_energy, mass_symbols
 from mecatrail.model import inertia
 from mecatrail.model.geometry import Train
+from mecatrail.model.source import Source, as_train
 
 DDOT = "_ddot"
 
@@ -142,7 +142,7 @@ def wheel_coordinates(train: Train) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 
 def derive_dynamics(
-    source: Train | Kinematics,
+    source: Source | Kinematics,
     independent: Sequence[str] | None = None,
     *,
     offsets: bool = False,
@@ -166,12 +166,11 @@ def derive_dynamics(
     >>> dyn.M.shape, dyn.B.shape, [str(t) for t in dyn.torques]
     ((3, 3), (3, 4), ['tau1', 'tau2', 'tau3', 'tau4'])
     """
-    if isinstance(source, Kinematics):
-        kin = source
-    elif isinstance(source, Train):
-        kin = solve(source, independent)
-    else:
-        raise MecatrailError(f"dynamics: {source!r} is not a Train or Kinematics")
+    kin = (
+        source
+        if isinstance(source, Kinematics)
+        else solve(as_train(source, "derive_dynamics"), independent)
+    )
     return _derive(kin, offsets)
 
 

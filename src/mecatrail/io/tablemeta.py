@@ -33,8 +33,7 @@ from mecatrail.io.columns import (
 )
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import PRESETS, preset
-from mecatrail.model.scenario import Scenario
-from mecatrail.model.source import Source
+from mecatrail.model.source import Source, as_train
 
 #: The keys a JSON table or a sidecar may carry besides its columns.
 KEYS = ("train", "parameters", "reference", "hitch_limit")
@@ -112,12 +111,7 @@ def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -
     if given is None:
         train = _named(path, named, base, None)
     else:
-        if isinstance(given, Scenario):
-            train = given.train
-        elif isinstance(given, Train):
-            train = given
-        else:
-            train = _named(path, given, base, given)
+        train = as_train(given, "train")
         if named is not None and named != "" and named != given:
             other = _name_of(named, base)
             if other != train.name:

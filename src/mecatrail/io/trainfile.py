@@ -39,59 +39,21 @@ The format (documented in ``docs/trainfile.md``)::
     J_C = 0.2133
     J_wC = 0.000375
 
-:func:`read` and :func:`loads` give a :class:`~mecatrail.presets.Scenario`; :func:`write`
-and :func:`dumps` write one, and reading it back gives an equal scenario. Every problem is
-a :class:`~mecatrail.errors.MecatrailError` naming the file, the line, the field, the value
-and what is allowed; unknown keys get a "did you mean".
+:func:`read` and :func:`loads` give a :class:`~mecatrail.model.scenario.Scenario`; they
+live in :mod:`mecatrail.model.tomlreader`, below every verb, so that each verb takes a train
+file as its source. :func:`write` and :func:`dumps` write a scenario (or any source: a train,
+a preset name, a train file), and reading it back gives an equal scenario. Every problem is
+a :class:`~mecatrail.core.errors.MecatrailError` naming the file, the line, the field, the
+value and what is allowed; unknown keys get a "did you mean".
+
+>>> from mecatrail.model.presets import preset
+>>> loads(dumps(preset("two-mecanum"))) == preset("two-mecanum")
+True
 """
 
 from __future__ import annotations
 
-import tomllib
-from pathlib import Path
-
-from mecatrail.core.errors import MecatrailError
-from mecatrail.io.lines import key_lines
-from mecatrail.io.reader import FORMAT, Reader
-from mecatrail.io.textfile import read_text
 from mecatrail.io.writer import document, dumps, write
-from mecatrail.model.scenario import Scenario
+from mecatrail.model.tomlreader import FORMAT, loads, read
 
 __all__ = ["FORMAT", "document", "dumps", "loads", "read", "write"]
-
-_MAX_TEXT = 1_000_000
-
-
-def read(path: str | Path) -> Scenario:
-    """Read the train file at ``path``.
-
-    Raises
-    ------
-    MecatrailError
-        If the file cannot be read, is not valid TOML (the message gives the line and
-        column), or describes no valid train (the message gives the line and the field).
-    """
-    return loads(read_text(path), source=str(path))
-
-
-def loads(text: str, *, source: str = "train file") -> Scenario:
-    """The scenario described by the TOML ``text``; ``source`` names it in messages.
-
-    Examples
-    --------
-    >>> from mecatrail.model.presets import preset
-    >>> loads(dumps(preset("two-mecanum"))) == preset("two-mecanum")
-    True
-    """
-    if not isinstance(text, str):
-        raise MecatrailError(f"{source}: expected TOML text, got {type(text).__name__}")
-    if len(text) > _MAX_TEXT:
-        raise MecatrailError(f"{source}: longer than {_MAX_TEXT} characters")
-    try:
-        document = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise MecatrailError(f"{source}: not valid TOML: {exc}") from None
-    except RecursionError:
-        raise MecatrailError(f"{source}: not valid TOML: nested too deeply") from None
-    reader = Reader(source, key_lines(text))
-    return reader.scenario(document)

@@ -14,9 +14,10 @@ from sympy.printing.str import StrPrinter
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.expressions import parse_expression
-from mecatrail.io.reader import FORMAT
 from mecatrail.model.geometry import Wheel, WheelKind
 from mecatrail.model.scenario import Scenario
+from mecatrail.model.source import Source, as_scenario
+from mecatrail.model.tomlreader import FORMAT
 
 
 class _Printer(StrPrinter):
@@ -108,8 +109,10 @@ def _wheel_entry(wheel: Wheel) -> dict[str, Any]:
     return entry
 
 
-def dumps(scenario: Scenario) -> str:
-    """The train file of ``scenario``, as TOML text."""
+def dumps(source: Source) -> str:
+    """The train file of ``source`` (a scenario, a train, a preset name or a train file), as
+    TOML text."""
+    scenario = as_scenario(source, "dumps")
     header = (
         "# mecatrail train file (format 1), see docs/trainfile.md\n"
         "# lengths in m, angles in rad; geometry may use the parameter names\n\n"
@@ -129,9 +132,10 @@ def _one_line(match: re.Match[str]) -> str:
     return "[" + ", ".join(items) + "]"
 
 
-def write(scenario: Scenario, path: str | Path) -> None:
-    """Write the train file of ``scenario`` to ``path``."""
-    text = dumps(scenario)
+def write(source: Source, path: str | Path) -> None:
+    """Write the train file of ``source`` (a scenario, a train, a preset name or a train
+    file) to ``path``."""
+    text = dumps(as_scenario(source, "write"))
     try:
         Path(path).write_text(text, encoding="utf-8")
     except OSError as exc:

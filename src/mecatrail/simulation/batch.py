@@ -33,8 +33,7 @@ from mecatrail.simulation.problem import Problem, problem
 from mecatrail.simulation.times import check_end, check_eval
 
 if TYPE_CHECKING:
-    from mecatrail.model.geometry import Train
-    from mecatrail.model.scenario import Scenario
+    from mecatrail.model.source import Source
 
 #: Status of a row whose parameters make a factor of G's denominators vanish (not integrated).
 SINGULAR_PARAMETERS = 4
@@ -213,7 +212,7 @@ def run_rows(
 
 
 def simulate_batch(
-    source: Scenario | Train | str | Problem,
+    source: Source | Problem,
     n: int | None = None,
     *,
     parameters: Mapping[str, ArrayLike] | None = None,
@@ -337,7 +336,7 @@ def simulate_batch(
 
 
 def _problem(
-    source: Scenario | Train | str | Problem,
+    source: Source | Problem,
     independent: Sequence[str] | None,
     reduce: bool | None,
     lift: bool | None,

@@ -28,8 +28,7 @@ from scipy.integrate import solve_ivp
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
-from mecatrail.model.scenario import Scenario
-from mecatrail.model.source import as_scenario
+from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.dynamic_cache import DynamicModel, load_model
 from mecatrail.simulation.dynamic_start import (
     initial_coordinates,
@@ -80,7 +79,7 @@ class DynamicTrajectory(Trajectory):
 
 
 def simulate_dynamics(
-    source: Train | Scenario | str,
+    source: Source,
     torques: Mapping[str, TimeLike] | None = None,
     *,
     initial: Mapping[str, float] | None = None,

@@ -44,9 +44,7 @@ from scipy.interpolate import CubicSpline
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
-from mecatrail.model.geometry import Train
-from mecatrail.model.scenario import Scenario
-from mecatrail.model.source import as_scenario
+from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.dynamic import DynamicTrajectory
 from mecatrail.simulation.dynamic_cache import load_model
 from mecatrail.simulation.dynamic_start import split_parameters
@@ -72,7 +70,7 @@ def _accelerations(trajectory: Trajectory, names: Sequence[str]) -> np.ndarray:
 
 
 def inverse_dynamics(
-    source: Train | Scenario | str,
+    source: Source,
     trajectory: Trajectory,
     *,
     parameters: Mapping[str, float] | None = None,

@@ -24,8 +24,8 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT, symbol
-from mecatrail.model.geometry import Train
-from mecatrail.model.presets import Scenario, preset
+from mecatrail.model.presets import Scenario
+from mecatrail.model.source import Source, as_scenario
 from mecatrail.motion.tracking import correction
 from mecatrail.simulation.simulator import sample_times, simulate
 from mecatrail.simulation.trajectory import Trajectory
@@ -280,28 +280,17 @@ def standard(
 
 
 def validate(
-    source: Scenario | Train | str,
+    source: Source,
     motion: str | None = None,
     options: PhysicsOptions | None = None,
     *,
     speed: float = 0.2,
     t_end: float | None = None,
 ) -> list[Comparison]:
-    """Compare the ideal and the contact model of ``source`` (a preset name, a scenario or a
-    train) along ``motion``, or along the standard set (:func:`standard`) without one."""
-    if isinstance(source, str):
-        scenario = preset(source)
-    elif isinstance(source, Train):
-        scenario = Scenario(source)
-    elif isinstance(source, Scenario):
-        scenario = source
-    else:
-        raise MecatrailError(
-            f"validate: {source!r} is not a preset name, a Scenario or a Train",
-            field="source",
-            value=source,
-            allowed="a preset name, a Scenario or a Train",
-        )
+    """Compare the ideal and the contact model of ``source`` (a preset name, a train file,
+    a scenario or a train) along ``motion``, or along the standard set (:func:`standard`)
+    without one."""
+    scenario = as_scenario(source, "validate")
     if motion is None:
         return standard(scenario, options, speed=speed, t_end=t_end)
     return [compare(scenario, motion, options, speed=speed, t_end=t_end)]

@@ -1,5 +1,9 @@
-"""Reading train files: a parsed TOML document to a :class:`Scenario`, every problem a
+"""Reading train files: TOML text to a :class:`Scenario`, every problem a
 :class:`~mecatrail.core.errors.MecatrailError` located at its line.
+
+The format is documented in ``docs/trainfile.md`` and :mod:`mecatrail.io.trainfile` (which
+also writes it). The reader lives in the model layer, below every verb, so that every verb
+takes a train file as its source (:func:`mecatrail.model.source.as_scenario`).
 
 Lines come from :func:`key_lines`, a map from each key's path (array indices included) to its
 line; the place of an error the geometry or scenario checks raise comes from the error's
@@ -10,16 +14,19 @@ from __future__ import annotations
 
 import math
 import re
+import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, TypeVar
 
 import sympy as sp
 
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.expressions import parse_expression
-from mecatrail.io.lines import Path_
+from mecatrail.core.textfile import read_text
 from mecatrail.model.geometry import Body, Hitch, Parameter, Train, Wheel, WheelKind
+from mecatrail.model.keylines import Path_, key_lines
 from mecatrail.model.scenario import Scenario
 
 FORMAT = 1
@@ -33,6 +40,35 @@ _WHEEL = ("name", "kind", "position", "radius", "roller_angle", "heading")
 _MOTION = ("independent", "inputs", "initial", "t_end")
 
 T = TypeVar("T")
+
+_MAX_TEXT = 1_000_000
+
+
+def read(path: str | Path) -> Scenario:
+    """Read the train file at ``path``.
+
+    Raises
+    ------
+    MecatrailError
+        If the file cannot be read, is not valid TOML (the message gives the line and
+        column), or describes no valid train (the message gives the line and the field).
+    """
+    return loads(read_text(path), source=str(path))
+
+
+def loads(text: str, *, source: str = "train file") -> Scenario:
+    """The scenario described by the TOML ``text``; ``source`` names it in messages."""
+    if not isinstance(text, str):
+        raise MecatrailError(f"{source}: expected TOML text, got {type(text).__name__}")
+    if len(text) > _MAX_TEXT:
+        raise MecatrailError(f"{source}: longer than {_MAX_TEXT} characters")
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise MecatrailError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise MecatrailError(f"{source}: not valid TOML: nested too deeply") from None
+    return Reader(source, key_lines(text)).scenario(document)
 
 
 @dataclass(frozen=True)
