@@ -1,7 +1,8 @@
 """Write the example train files of this folder (run from the repository root).
 
 The paper's systems are the presets, written as ``mecatrail preset NAME --output`` would;
-two trains not in the paper are composed from parts here.
+five trains not in the paper are composed from parts here. The writer keeps no comments;
+:data:`NOTES` are put above a table of a file (:func:`text`).
 
     .venv/bin/python examples/build.py
 """
@@ -17,6 +18,47 @@ from mecatrail.model.geometry import Body, Parameter, Train, mecanum, omni
 from mecatrail.model.presets import PRESETS, Scenario
 
 HERE = Path(__file__).parent
+
+#: The tug's mass parameters. It is no real product, so they are estimates for a machine of
+#: its size, each from a uniform body: the tug a 0.70 m x 0.60 m box of 80 kg (wheels, drives
+#: and batteries included), J = m (a^2 + b^2) / 12; each cart a 1.2 m x 0.8 m platform cart of
+#: 50 kg (lightly loaded) centred on its axle; a 152 mm Mecanum wheel a 1.2 kg disc and a
+#: 100 mm cart wheel a 0.4 kg disc, J_w = m R^2 / 2. No wheel friction (c_w = 0).
+TUG_MASSES = {
+    "m_C": 80.0,
+    "J_C": 80.0 * (0.70**2 + 0.60**2) / 12,
+    "J_wC": 1.2 * 0.076**2 / 2,
+    **{
+        name: value
+        for k in (1, 2)
+        for name, value in (
+            (f"m_S{k}", 50.0),
+            (f"J_S{k}", 50.0 * (1.2**2 + 0.8**2) / 12),
+            (f"J_wS{k}", 0.4 * 0.05**2 / 2),
+        )
+    },
+}
+
+#: Comments above a table of a written file: ``{file stem: {table header: comment}}``.
+NOTES = {
+    "warehouse-tug": {
+        "[masses]": (
+            "# Estimated masses (the tug is no real product; examples/build.py, TUG_MASSES):\n"
+            "# the tug a uniform 0.70 m x 0.60 m box of 80 kg, J_C = m (a^2 + b^2) / 12; each\n"
+            "# cart a 1.2 m x 0.8 m platform cart of 50 kg centred on its axle; wheels discs,\n"
+            "# J_w = m R^2 / 2, of 1.2 kg (152 mm Mecanum) and 0.4 kg (100 mm cart wheel).\n"
+        )
+    }
+}
+
+
+def text(name: str, scenario: Scenario) -> str:
+    """The train file of ``scenario`` as written to ``name.toml``: the writer's text, with
+    the :data:`NOTES` of ``name`` above their tables."""
+    written = trainfile.dumps(scenario)
+    for header, note in NOTES.get(name, {}).items():
+        written = written.replace(f"\n{header}\n", f"\n{note}{header}\n", 1)
+    return written
 
 
 def warehouse_tug() -> Scenario:
@@ -43,6 +85,7 @@ def warehouse_tug() -> Scenario:
         (("psi", 0.0), ("alpha1", 0.0), ("alpha2", 0.0)),
         60.0,
         "warehouse tug: four Mecanum wheels with 30 deg rollers pulling two carts",
+        tuple(TUG_MASSES.items()),
     )
 
 
@@ -149,11 +192,18 @@ def main() -> None:
     """Write every example file."""
     for name, scenario in PRESETS.items():
         trainfile.write(scenario, HERE / f"{name}.toml")
-    trainfile.write(warehouse_tug(), HERE / "warehouse-tug.toml")
-    trainfile.write(omni_cart(), HERE / "omni-cart.toml")
-    trainfile.write(kiwi_mecanum(), HERE / "kiwi-mecanum.toml")
-    trainfile.write(six_mecanum(), HERE / "six-mecanum.toml")
-    trainfile.write(three_trailer(), HERE / "three-trailer.toml")
+    for name, make in BUILT.items():
+        (HERE / f"{name}.toml").write_text(text(name, make()), encoding="utf-8")
+
+
+#: The trains not in the paper, by file stem.
+BUILT = {
+    "warehouse-tug": warehouse_tug,
+    "omni-cart": omni_cart,
+    "kiwi-mecanum": kiwi_mecanum,
+    "six-mecanum": six_mecanum,
+    "three-trailer": three_trailer,
+}
 
 
 if __name__ == "__main__":

@@ -43,10 +43,12 @@ def test_example_file_of_each_preset_is_what_the_tool_writes(name: str) -> None:
 
 def test_examples_not_in_the_paper_are_current() -> None:
     build = _builder()
-    for name, make in (("warehouse-tug", build.warehouse_tug), ("omni-cart", build.omni_cart)):
+    assert len(build.BUILT) == 5  # the count docs/trainfile.md and the README give
+    for name, make in build.BUILT.items():
         scenario = make()
-        assert (EXAMPLES / f"{name}.toml").read_text() == trainfile.dumps(scenario)
+        assert (EXAMPLES / f"{name}.toml").read_text() == build.text(name, scenario)
         assert trainfile.read(EXAMPLES / f"{name}.toml") == scenario
+    assert {p.stem for p in EXAMPLES.glob("*.toml")} == set(PRESETS) | set(build.BUILT)
 
 
 def test_every_example_file_is_valid_toml_with_the_documented_top_level() -> None:

@@ -1,7 +1,8 @@
 """``mecatrail animate``: a top-view animation (GIF, or MP4 where ffmpeg exists).
 
 Takes the options of ``mecatrail simulate`` and ``--output FILE.gif``; with
-``--trajectory FILE`` it animates a table written by ``simulate`` or ``odometry`` instead.
+``--trajectory FILE`` it animates a table written by any command instead (the train is then
+the one the table names, unless given), with the reference path of a ``follow`` table.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import argparse
 from typing import TYPE_CHECKING, Any
 
 from mecatrail.cli.simulate import add_motion_options, run_simulation
+from mecatrail.core.errors import MecatrailError
 
 if TYPE_CHECKING:
     from mecatrail.simulation.trajectory import Trajectory
@@ -22,7 +24,7 @@ def register(subparsers: Any) -> None:
         help="animate the motion seen from above (GIF or MP4)",
         description=__doc__,
     )
-    add_motion_options(parser)
+    add_motion_options(parser, optional_source=True)
     parser.add_argument(
         "--output", "-o", required=True, metavar="FILE", help="FILE.gif or FILE.mp4"
     )
@@ -35,7 +37,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--trajectory",
         metavar="FILE",
-        help="animate this table (from simulate or odometry) instead of simulating",
+        help="animate this table (from any command) instead of simulating",
     )
     parser.set_defaults(handler=handler)
 
@@ -45,13 +47,20 @@ def handler(args: argparse.Namespace) -> int:
     from mecatrail.present.animation import animate  # lazy: matplotlib only when drawing
 
     trajectory: Trajectory
+    reference = None
     if args.trajectory:
         from mecatrail.cli.common import load_source, note_estimated
-        from mecatrail.io.readback import read_trajectory
+        from mecatrail.io.readback import read_table
 
-        source = load_source(args.source)
-        trajectory = read_trajectory(args.trajectory, source, estimate_rates=True)
+        train = None if args.source is None else load_source(args.source).train
+        table = read_table(args.trajectory, train, estimate_rates=True)
+        trajectory, reference = table.trajectory, table.reference
         note_estimated(trajectory, args.trajectory)
+    elif args.source is None:
+        raise MecatrailError(
+            "animate: give PRESET_OR_FILE to simulate, or --trajectory FILE", field="source",
+            allowed="a preset, a train file, or --trajectory FILE",
+        )  # fmt: skip
     else:
         trajectory = run_simulation(args)
     path = animate(
@@ -61,6 +70,7 @@ def handler(args: argparse.Namespace) -> int:
         speed=args.speed,
         max_frames=args.max_frames,
         dpi=args.dpi,
+        reference=reference,
     )
     print(path)
     return 0

@@ -23,12 +23,15 @@ class OneLineParser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def add_source(parser: argparse.ArgumentParser) -> None:
-    """Add the positional ``PRESET_OR_FILE`` argument."""
+def add_source(parser: argparse.ArgumentParser, optional: bool = False) -> None:
+    """Add the positional ``PRESET_OR_FILE`` argument (``optional``: it may be left out,
+    then ``None``: a command that reads a table takes the train the table names)."""
     parser.add_argument(
         "source",
         metavar="PRESET_OR_FILE",
-        help=f"a preset ({', '.join(PRESET_NAMES)}) or a train file (.toml)",
+        nargs="?" if optional else None,
+        help=f"a preset ({', '.join(PRESET_NAMES)}) or a train file (.toml)"
+        + ("; default: the train the table names (its sidecar or JSON)" if optional else ""),
     )
 
 

@@ -85,8 +85,12 @@ def handler(args: argparse.Namespace) -> int:
     )
     if args.output is None:
         sys.stdout.write(trajectory.to_csv())
-    elif Path(args.output).suffix.lower() == ".json":
-        trajectory.to_json(args.output)
     else:
-        trajectory.to_csv(args.output)
+        from mecatrail.io.sidecar import write_table
+
+        masses = dict(scenario.masses) | {
+            k: v for k, v in parameters.items() if k not in trajectory.train.parameter_values
+        }
+        write_table(args.output, trajectory, source=args.source, command="dynamics",
+                    masses=masses)  # fmt: skip
     return 0

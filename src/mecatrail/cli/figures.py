@@ -38,12 +38,14 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--trajectory",
         metavar="FILE",
-        help="instead: a top view and the coordinates of this table (simulate or odometry)",
+        help="instead: a top view and the coordinates of this table (any command's), with "
+        "the reference path of a follow table",
     )
     parser.add_argument(
         "--train",
         metavar="PRESET_OR_FILE",
-        help="the train of --trajectory (a preset or a train file)",
+        help="the train of --trajectory (a preset or a train file); default: the one the "
+        "table names (its sidecar or JSON)",
     )
     parser.set_defaults(handler=handler)
 
@@ -66,22 +68,18 @@ def handler(args: argparse.Namespace) -> int:
 
 
 def _from_file(args: argparse.Namespace) -> int:
-    """``figures --trajectory FILE --train TRAIN``: top view and coordinates of a table."""
+    """``figures --trajectory FILE [--train TRAIN]``: top view and coordinates of a table."""
     from pathlib import Path
 
     import matplotlib.pyplot as plt
 
     from mecatrail.cli.common import load_source, note_estimated
-    from mecatrail.core.errors import MecatrailError
-    from mecatrail.io.readback import read_trajectory
+    from mecatrail.io.readback import read_table
     from mecatrail.present.figures import Figure, draw
 
-    if not args.train:
-        raise MecatrailError(
-            "--trajectory: give the train too (--train PRESET_OR_FILE)", field="train",
-            value=None, allowed="a preset or a .toml train file",
-        )  # fmt: skip
-    trajectory = read_trajectory(args.trajectory, load_source(args.train), estimate_rates=True)
+    train = load_source(args.train).train if args.train else None
+    table = read_table(args.trajectory, train, estimate_rates=True)
+    trajectory = table.trajectory
     note_estimated(trajectory, args.trajectory)
     stem = Path(args.trajectory).stem
     out = Path(args.out)
@@ -93,7 +91,7 @@ def _from_file(args: argparse.Namespace) -> int:
         Figure(f"coordinates-{stem}", name, (*train.bodies[0].position, train.bodies[0].heading,
                *(h.angle for h in train.hitches)), f"Coordinates: {stem}"),
     ):  # fmt: skip
-        fig = draw(figure, trajectory)
+        fig = draw(figure, trajectory, table.reference if not figure.quantities else None)
         for fmt in args.formats or ("png",):
             path = out / f"{figure.name}.{fmt}"
             fig.savefig(path, dpi=args.dpi)  # type: ignore[attr-defined]

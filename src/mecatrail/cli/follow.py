@@ -15,7 +15,6 @@ centre) at that time.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -68,6 +67,7 @@ def _optional(text: str | None, field: str) -> float | None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``follow``."""
+    from mecatrail.io.sidecar import write_table
     from mecatrail.motion.follow import follow, table  # lazy: keeps the CLI's start-up light
 
     suffix = Path(args.output).suffix.lower()
@@ -93,17 +93,8 @@ def handler(args: argparse.Namespace) -> int:
         dt=float(number(args.dt, "--dt")),
     )
     columns, values = table(traj)
-    if suffix == ".json":
-        info = {k: v for k, v in traj.info.items() if isinstance(v, str | int | float)}
-        data = {
-            "train": traj.train.name,
-            "parameters": traj.train.parameter_values,
-            "independent": list(traj.independent),
-            "info": info,
-            "columns": {name: values[:, j].tolist() for j, name in enumerate(columns)},
-        }
-        Path(args.output).write_text(json.dumps(data, indent=1))
-    else:
-        lines = [",".join(columns)] + [",".join(map(repr, row)) for row in values.tolist()]
-        Path(args.output).write_text("\n".join(lines) + "\n")
+    limit = _optional(args.hitch_limit, "--hitch-limit")
+    inputs = {} if args.waypoints is None else {"waypoints": args.waypoints}
+    write_table(args.output, traj, source=args.source, command="follow", hitch_limit=limit,
+                inputs=inputs, columns=columns, values=values)  # fmt: skip
     return 0

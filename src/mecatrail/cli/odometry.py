@@ -132,10 +132,9 @@ def handler(args: argparse.Namespace) -> int:
         gyro_threshold=args.gyro_threshold,
         substeps=args.substeps,
     )
-    if Path(args.output).suffix.lower() == ".json":
-        result.to_json(args.output)
-    else:
-        result.to_csv(args.output)
+    from mecatrail.io.sidecar import write_table  # the table and its sidecar (train, log)
+
+    write_table(args.output, result, source=args.source, command="odometry", inputs={"log": log})
     assert result.report is not None
     if args.report:
         result.report.to_json(args.report)

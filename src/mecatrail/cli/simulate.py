@@ -47,9 +47,10 @@ def number(text: str, field: str) -> float:
     return float(parse_expression(text, [], field))
 
 
-def add_motion_options(parser: argparse.ArgumentParser) -> None:
-    """The options ``simulate`` and ``animate`` share."""
-    add_source(parser)
+def add_motion_options(parser: argparse.ArgumentParser, optional_source: bool = False) -> None:
+    """The options ``simulate`` and ``animate`` share (``optional_source``: the train may be
+    left out, :func:`~mecatrail.cli.common.add_source`)."""
+    add_source(parser, optional_source)
     parser.add_argument(
         "--param",
         action="append",
@@ -143,8 +144,8 @@ def handler(args: argparse.Namespace) -> int:
     trajectory = run_simulation(args)
     if args.output is None:
         sys.stdout.write(trajectory.to_csv())
-    elif Path(args.output).suffix.lower() == ".json":
-        trajectory.to_json(args.output)
     else:
-        trajectory.to_csv(args.output)
+        from mecatrail.io.sidecar import write_table
+
+        write_table(args.output, trajectory, source=args.source, command="simulate")
     return 0

@@ -2,13 +2,16 @@
 
 ::
 
-    mecatrail torques PRESET_OR_FILE --trajectory IN.csv [--param NAME=VALUE]...
+    mecatrail torques [PRESET_OR_FILE] --trajectory IN.csv [--param NAME=VALUE]...
         [--output OUT.csv]
 
-``IN.csv`` is a table of ``mecatrail simulate``, ``follow`` or ``dynamics``. The output has
-its ``t``, coordinates and rates, then ``T``, ``P``, the least-norm torques ``tau1`` ...,
-the accelerations used, the constraint forces ``lambda_...``, ``residual`` (generalized
-force the torques cannot supply), ``constraint_residual`` and ``velocity_residual``.
+``IN.csv`` is a table of ``mecatrail simulate``, ``follow`` or ``dynamics``; without
+``PRESET_OR_FILE`` the train (and the masses of a dynamics run) are those its sidecar or
+JSON names. The output has its ``t``, coordinates and rates, then ``T``, ``P``, the
+least-norm torques ``tau1`` ..., the accelerations used, the constraint forces
+``lambda_...``, ``residual`` (generalized force the torques cannot supply),
+``constraint_residual``, ``velocity_residual``, and the reference ``x_ref``, ``y_ref`` of a
+``follow`` table; its sidecar carries the train and the hitch limit on.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ def register(subparsers: Any) -> None:
         help="inverse dynamics: the wheel torques a trajectory takes",
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
-    add_source(parser)
+    add_source(parser, optional=True)
     parser.add_argument(
         "--trajectory",
         required=True,
@@ -48,19 +51,30 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``torques``."""
-    from mecatrail.io.readback import read_trajectory
+    from mecatrail.io.readback import REFERENCE_COLUMNS, read_table
+    from mecatrail.io.sidecar import write_table
+    from mecatrail.simulation.dynamic import DynamicTrajectory
     from mecatrail.simulation.inverse import inverse_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
-    scenario = load_source(args.source)
+    given = None if args.source is None else load_source(args.source)
     parameters = {k: number(v, f"--param {k}") for k, v in pairs(args.param, "--param").items()}
-    trajectory = read_trajectory(args.trajectory, scenario.train)
-    result = inverse_dynamics(scenario, trajectory, parameters=parameters)
+    table = read_table(args.trajectory, None if given is None else given.train)
+    source = args.source if given is not None else table.source
+    scenario = given if given is not None else load_source(str(source))
+    if given is None and table.masses:
+        parameters = table.masses | parameters
+    result = inverse_dynamics(scenario, table.trajectory, parameters=parameters)
+    if all(n in table.extras for n in REFERENCE_COLUMNS):  # a follow table's reference
+        result = DynamicTrajectory(
+            result.train, result.t, result.q, result.qdot, result.independent, result.info,
+            result.extras | {n: table.extras[n] for n in REFERENCE_COLUMNS},
+        )  # fmt: skip
     if args.output is None:
         sys.stdout.write(result.to_csv())
-    elif Path(args.output).suffix.lower() == ".json":
-        result.to_json(args.output)
     else:
-        result.to_csv(args.output)
+        write_table(args.output, result, source=source, command="torques",
+                    hitch_limit=table.hitch_limit, masses=dict(scenario.masses) | parameters,
+                    inputs={"trajectory": args.trajectory})  # fmt: skip
     return 0

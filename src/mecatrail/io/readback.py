@@ -67,6 +67,11 @@ class Table:
         The hitch-angle limit [rad], or ``None``.
     path
         The file read.
+    source
+        The preset name or the train file (a path) the table or its sidecar names; ``None``
+        when the caller gave the train.
+    masses
+        The mass parameters the table's sidecar names (a dynamics run), or ``None``.
     """
 
     trajectory: Trajectory
@@ -74,6 +79,8 @@ class Table:
     reference: tuple[np.ndarray, np.ndarray] | None = None
     hitch_limit: float | None = None
     path: Path | None = None
+    source: str | Path | None = None
+    masses: dict[str, float] | None = None
 
     def with_extras(self) -> DynamicTrajectory:
         """The trajectory with the extras as its columns after the rates."""
@@ -235,7 +242,7 @@ def _assemble(
         if with_extras
         else Trajectory(train, t, q, qdot, info=info)
     )
-    return Table(trajectory, extras, reference, meta.hitch_limit, file)
+    return Table(trajectory, extras, reference, meta.hitch_limit, file, meta.source, meta.masses)
 
 
 __all__ = [

@@ -8,7 +8,13 @@ keys (they win over the JSON table's own),
 
 * ``train``: a preset name or a train file (relative to the sidecar), and ``parameters``;
 * ``reference``: ``{"x": [...], "y": [...]}``, the reference path of a ``follow`` run [m];
-* ``hitch_limit``: the hitch-angle limit [rad].
+* ``hitch_limit``: the hitch-angle limit [rad];
+* ``masses``: the mass parameters of a dynamics run (``torques`` uses them).
+
+Every command that writes a table writes its sidecar (:mod:`mecatrail.io.sidecar`), so that
+``view``, ``torques``, ``figures`` and ``animate`` need no ``--train`` after it. A JSON
+table and its sidecar that name the train differently (a train's own name, its file) agree
+when the file's train has that name.
 
 Both are hostile until checked, like the table (:mod:`mecatrail.io.columns`), and so is a
 reference path given as its own file (:func:`read_reference`, ``view --reference``).
@@ -34,18 +40,25 @@ from mecatrail.io.columns import (
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import PRESETS, preset
 from mecatrail.model.source import Source, as_train
+from mecatrail.model.tomlreader import read
 
 #: The keys a JSON table or a sidecar may carry besides its columns.
-KEYS = ("train", "parameters", "reference", "hitch_limit")
+KEYS = ("train", "parameters", "reference", "hitch_limit", "masses")
 
 
 @dataclass(frozen=True)
 class Meta:
-    """The train of a table, and the reference path [m] and hitch limit [rad] it names."""
+    """The train of a table, and the reference path [m] and hitch limit [rad] it names.
+
+    ``source`` is the preset name or the train file (resolved) the table names, ``None``
+    when the caller gave the train; ``masses`` the mass parameters of the run, if named.
+    """
 
     train: Train
     reference: tuple[np.ndarray, np.ndarray] | None = None
     hitch_limit: float | None = None
+    source: str | Path | None = None
+    masses: dict[str, float] | None = None
 
 
 def read_meta(file: Path, given: Source | None, top: dict[str, Any]) -> Meta:
@@ -54,12 +67,17 @@ def read_meta(file: Path, given: Source | None, top: dict[str, Any]) -> Meta:
     sidecar, sidecar_path = _sidecar(file)
     own = {k: top[k] for k in KEYS if k in top}
     if "train" in own and "train" in sidecar and own["train"] != sidecar["train"]:
-        raise table_error(
-            file, f"names the train {own['train']!r}, its sidecar {sidecar['train']!r}",
-            field="train", value=sidecar["train"], allowed=str(own["train"]),
-        )  # fmt: skip
+        ours = _name_of(own["train"], file.parent)
+        theirs = _name_of(sidecar["train"], (sidecar_path or file).parent)
+        if ours != theirs:
+            raise table_error(
+                file, f"names the train {own['train']!r}, its sidecar {sidecar['train']!r}",
+                field="train", value=sidecar["train"], allowed=str(own["train"]),
+            )  # fmt: skip
     meta = own | sidecar
-    train = _train(file, given, meta, (sidecar_path or file).parent)
+    base = (sidecar_path or file).parent
+    train = _train(file, given, meta, base)
+    source = None if given is not None else _source(meta.get("train"), base)
     reference = None
     ref = meta.get("reference")
     if ref is not None:
@@ -77,7 +95,8 @@ def read_meta(file: Path, given: Source | None, top: dict[str, Any]) -> Meta:
                     file, f"reference {name!r} is not finite", field="reference", value=name
                 )
         reference = (arrays["x"], arrays["y"])
-    return Meta(train, reference, _limit(file, meta.get("hitch_limit")))
+    limit = _limit(file, meta.get("hitch_limit"))
+    return Meta(train, reference, limit, source, _masses(file, meta.get("masses")))
 
 
 def _sidecar(path: Path) -> tuple[dict[str, Any], Path | None]:
@@ -109,7 +128,7 @@ def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -
     """
     named = meta.get("train")
     if given is None:
-        train = _named(path, named, base, None)
+        train = _named(path, named, base)
     else:
         train = as_train(given, "train")
         if named is not None and named != "" and named != given:
@@ -126,13 +145,27 @@ def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -
     return _with_parameters(path, train, meta.get("parameters"))
 
 
+def _file(named: str, base: Path) -> Path | None:
+    """The train file a table's ``train`` entry names (relative to ``base``), ``None`` for a
+    name (a preset or a train's own name)."""
+    if named in PRESETS or not (named.endswith(".toml") or "/" in named or "\\" in named):
+        return None
+    return Path(named) if Path(named).is_absolute() else base / named
+
+
+def _source(named: Any, base: Path) -> str | Path | None:
+    """The source a table names: a preset name, or its train file resolved."""
+    if not isinstance(named, str) or named == "":
+        return None
+    file = _file(named, base)
+    return named if file is None else file
+
+
 def _name_of(named: Any, base: Path) -> Any:
     """The train name a table's ``train`` entry stands for (a file's own train name)."""
-    if isinstance(named, str) and (named.endswith(".toml") or "/" in named):
-        from mecatrail.io.trainfile import read
-
-        file = Path(named) if Path(named).is_absolute() else base / named
-        if file.is_file():
+    if isinstance(named, str):
+        file = _file(named, base)
+        if file is not None and file.is_file():
             return read(file).train.name
     return named
 
@@ -161,9 +194,9 @@ def _with_parameters(path: Path, train: Train, parameters: Any) -> Train:
         ) from None  # fmt: skip
 
 
-def _named(path: Path, name: Any, base: Path, given: Source | None) -> Train:
-    """The train a name stands for: a preset or a train file (relative to ``base`` when the
-    table names it)."""
+def _named(path: Path, name: Any, base: Path) -> Train:
+    """The train a table's entry stands for: a preset or a train file (relative to
+    ``base``, the folder of the sidecar or the JSON table)."""
     if name is None or name == "":
         raise table_error(
             path,
@@ -179,26 +212,36 @@ def _named(path: Path, name: Any, base: Path, given: Source | None) -> Train:
         )  # fmt: skip
     if name in PRESETS:
         return preset(name).train
-    if name.endswith(".toml") or "/" in name:
-        from mecatrail.io.trainfile import read
-
-        file = Path(name) if given is not None or Path(name).is_absolute() else base / name
+    file = _file(name, base)
+    if file is not None:
         if not file.is_file():
             raise table_error(
                 path, f"train file {str(file)!r} does not exist", field="train",
                 value=str(file), allowed="an existing .toml train file",
             )  # fmt: skip
         return read(file).train
-    if given is None:
+    raise table_error(
+        path,
+        f"names the train {name!r}, which is not a preset; give its train file "
+        "(--train FILE.toml)",
+        field="train",
+        value=name,
+        allowed=", ".join(PRESETS),
+    )
+
+
+def _masses(path: Path, value: Any) -> dict[str, float] | None:
+    if value is None:
+        return None
+    if not isinstance(value, dict) or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        for v in value.values()
+    ):
         raise table_error(
-            path,
-            f"names the train {name!r}, which is not a preset; give its train file "
-            "(--train FILE.toml)",
-            field="train",
-            value=name,
-            allowed=", ".join(PRESETS),
-        )
-    return preset(name).train  # raises with "did you mean"
+            path, "masses must be an object {name: number}", field="masses",
+            value=str(value)[:60], allowed="an object {name: finite number}",
+        )  # fmt: skip
+    return {str(k): float(v) for k, v in value.items()}
 
 
 def _limit(path: Path, value: Any) -> float | None:

@@ -36,6 +36,7 @@ def animate(
     max_frames: int = 400,
     dpi: int = 100,
     width: float = 6.0,
+    reference: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Path:
     """Write a top-view animation of ``trajectory`` to ``output`` (``.gif`` or ``.mp4``).
 
@@ -53,6 +54,8 @@ def animate(
         Upper bound on the number of frames (they are spread evenly when the bound bites).
     dpi, width
         Resolution and width [inches] of the frames.
+    reference
+        The reference path ``(x, y)`` [m] of a ``follow`` run, drawn dashed, or ``None``.
 
     Returns
     -------
@@ -88,9 +91,11 @@ def animate(
     indices = frame_indices(trajectory, fps, speed, max_frames)
     train = trajectory.train
     with style():
-        w, h = extent(trajectory)
+        w, h = extent(trajectory, reference=reference)
         fig, ax = plt.subplots(figsize=(width, width * min(h / w, 1.2) + 0.7))
         traces = []
+        if reference is not None:
+            ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
         for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
             x, y = trajectory[body.position[0]], trajectory[body.position[1]]
             ax.plot(x, y, color=COLORS[k % len(COLORS)], lw=0.8, alpha=0.15, zorder=1)
@@ -99,7 +104,7 @@ def animate(
             )
         drawing = TrainDrawing(ax, trajectory)
         clock = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", fontsize=9)
-        set_limits(ax, trajectory)
+        set_limits(ax, trajectory, reference=reference)
         ax.set_xlabel("$X$ [m]")
         ax.set_ylabel("$Y$ [m]")
         ax.set_title(train.name or "train", loc="left")

@@ -149,10 +149,8 @@ def _draw_parking(trajectory: Trajectory) -> tuple[object, object]:
     fig, (top, hitch) = plt.subplots(
         2, 1, figsize=(6.0, 8.0), gridspec_kw={"height_ratios": [2.2, 1.0]}
     )
-    plot_top_view(trajectory, top, snapshots=5)
     reference = trajectory.info["reference"]
-    top.plot(reference[:, 0], reference[:, 1], "k--", lw=1.0, label="reference", zorder=1)
-    top.legend(loc="best")
+    plot_top_view(trajectory, top, snapshots=5, reference=(reference[:, 0], reference[:, 1]))
     plot_trajectory(trajectory, ["alpha"], hitch)
     for sign in (1, -1):
         hitch.axhline(sign * PARKING_HITCH_LIMIT, color="0.4", ls=":", lw=1.0)
@@ -160,8 +158,13 @@ def _draw_parking(trajectory: Trajectory) -> tuple[object, object]:
     return fig, top
 
 
-def draw(figure: Figure, trajectory: Trajectory) -> object:
-    """The Matplotlib figure of ``figure`` from ``trajectory``."""
+def draw(
+    figure: Figure,
+    trajectory: Trajectory,
+    reference: tuple[np.ndarray, np.ndarray] | None = None,
+) -> object:
+    """The Matplotlib figure of ``figure`` from ``trajectory``; a top view draws the
+    ``reference`` path ``(x, y)`` [m] too (a follow table's)."""
     import matplotlib.pyplot as plt
 
     with style():
@@ -171,10 +174,10 @@ def draw(figure: Figure, trajectory: Trajectory) -> object:
             fig, ax = plt.subplots()
             plot_trajectory(trajectory, list(figure.quantities), ax)
         else:
-            width, height = extent(trajectory)
+            width, height = extent(trajectory, reference=reference)
             ratio = min(height / width, 1.1)
             fig, ax = plt.subplots(figsize=(6.0, 6.0 * ratio + 0.9))
-            plot_top_view(trajectory, ax)
+            plot_top_view(trajectory, ax, reference=reference)
         ax.set_title(figure.caption, loc="left")  # type: ignore[attr-defined]
         fig.tight_layout()  # type: ignore[attr-defined]
     return fig

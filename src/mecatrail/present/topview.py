@@ -190,28 +190,39 @@ def reach(train: Train) -> float:
     return max(float(np.hypot(*shape.hull.T).max()) for shape in shapes(train))
 
 
-def _box(trajectory: Trajectory, min_ratio: float) -> tuple[float, float, float, float]:
+Reference = tuple[np.ndarray, np.ndarray]
+"""A reference path ``(x, y)`` [m]."""
+
+
+def _box(
+    trajectory: Trajectory, min_ratio: float, reference: Reference | None = None
+) -> tuple[float, float, float, float]:
     margin = 1.7 * reach(trajectory.train) + 0.05
-    xs = np.concatenate([trajectory[b.position[0]] for b in trajectory.train.bodies])
-    ys = np.concatenate([trajectory[b.position[1]] for b in trajectory.train.bodies])
+    extra = [] if reference is None else [np.asarray(reference[0]), np.asarray(reference[1])]
+    xs = np.concatenate([trajectory[b.position[0]] for b in trajectory.train.bodies] + extra[:1])
+    ys = np.concatenate([trajectory[b.position[1]] for b in trajectory.train.bodies] + extra[1:])
     x0, x1 = xs.min() - margin, xs.max() + margin
     y0, y1 = ys.min() - margin, ys.max() + margin
     grow = max(min_ratio * (x1 - x0) - (y1 - y0), 0.0) / 2
     return float(x0), float(x1), float(y0 - grow), float(y1 + grow)
 
 
-def set_limits(ax: Axes, trajectory: Trajectory, min_ratio: float = 0.4) -> None:
-    """Equal-aspect limits that hold every body's path, outline and time labels, at least
-    ``min_ratio`` as high as wide."""
-    x0, x1, y0, y1 = _box(trajectory, min_ratio)
+def set_limits(
+    ax: Axes, trajectory: Trajectory, min_ratio: float = 0.4, reference: Reference | None = None
+) -> None:
+    """Equal-aspect limits that hold every body's path, outline and time labels (and the
+    ``reference`` path), at least ``min_ratio`` as high as wide."""
+    x0, x1, y0, y1 = _box(trajectory, min_ratio, reference)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="box")
 
 
-def extent(trajectory: Trajectory, min_ratio: float = 0.4) -> tuple[float, float]:
+def extent(
+    trajectory: Trajectory, min_ratio: float = 0.4, reference: Reference | None = None
+) -> tuple[float, float]:
     """Width and height [m] of the region :func:`set_limits` shows."""
-    x0, x1, y0, y1 = _box(trajectory, min_ratio)
+    x0, x1, y0, y1 = _box(trajectory, min_ratio, reference)
     return x1 - x0, y1 - y0
 
 
@@ -238,14 +249,22 @@ def _annotate_time(ax: Axes, trajectory: Trajectory, index: int, distance: float
     )
 
 
-def plot_top_view(trajectory: Trajectory, ax: Axes | None = None, snapshots: int = 4) -> Axes:
+def plot_top_view(
+    trajectory: Trajectory,
+    ax: Axes | None = None,
+    snapshots: int = 4,
+    reference: Reference | None = None,
+) -> Axes:
     """The paths of every body's reference point in the plane XOY, with the train drawn at
-    ``snapshots`` instants (faint to solid from start to end)."""
+    ``snapshots`` instants (faint to solid from start to end), and the ``reference`` path
+    ``(x, y)`` [m] of a ``follow`` run (black dashes) when given."""
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots()
     train = trajectory.train
+    if reference is not None:
+        ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
     for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
         x, y = trajectory[body.position[0]], trajectory[body.position[1]]
         ax.plot(x, y, color=body_color(k), label=f"path of {name}", zorder=2)
@@ -257,7 +276,7 @@ def plot_top_view(trajectory: Trajectory, ax: Axes | None = None, snapshots: int
         drawing = TrainDrawing(ax, trajectory, alpha=0.35 + 0.65 * (n + 1) / len(indices))
         drawing.update(int(index))
         _annotate_time(ax, trajectory, int(index), distance)
-    set_limits(ax, trajectory)
+    set_limits(ax, trajectory, reference=reference)
     ax.set_xlabel("$X$ [m]")
     ax.set_ylabel("$Y$ [m]")
     ax.legend(loc="best")
