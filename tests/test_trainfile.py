@@ -51,6 +51,27 @@ def test_examples_not_in_the_paper_are_current() -> None:
     assert {p.stem for p in EXAMPLES.glob("*.toml")} == set(PRESETS) | set(build.BUILT)
 
 
+def test_the_tug_example_has_masses_that_fit_its_geometry() -> None:
+    """``examples/warehouse-tug.toml`` carries every mass the dynamics need, and they fit the
+    geometry in the same file: a body's yaw inertia about its centre is at least that of a
+    uniform plate spanning its wheel footprint, J / m >= ((2 rho)^2 + (2 l_C)^2) / 12 for the
+    tug and >= (2 l_S)^2 / 12 for a cart (a body is no smaller than its wheels' span), and a
+    wheel's spin inertia is at most that of a ring of the body's whole mass, J_w <= m R^2."""
+    from mecatrail.model import inertia
+
+    scenario = trainfile.read(EXAMPLES / "warehouse-tug.toml")
+    masses = dict(scenario.masses)
+    assert set(inertia.required(scenario.train)) <= set(masses)
+    values = scenario.train.parameter_values
+    footprint = ((2 * values["rho"]) ** 2 + (2 * values["l_C"]) ** 2) / 12
+    assert masses["J_C"] / masses["m_C"] >= footprint
+    assert masses["J_wC"] <= masses["m_C"] * values["R_C"] ** 2 / 4  # four wheels share m_C
+    for k in (1, 2):
+        m, j, jw = masses[f"m_S{k}"], masses[f"J_S{k}"], masses[f"J_wS{k}"]
+        assert j / m >= (2 * values[f"l_S{k}"]) ** 2 / 12
+        assert jw <= m * values[f"R_S{k}"] ** 2 / 2
+
+
 def test_every_example_file_is_valid_toml_with_the_documented_top_level() -> None:
     files = sorted(EXAMPLES.glob("*.toml"))
     assert len(files) >= len(PRESETS) + 1
