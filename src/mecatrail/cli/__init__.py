@@ -14,7 +14,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from mecatrail.cli.common import OneLineParser
+from mecatrail.cli.common import OneLineParser, plain
 from mecatrail.core.errors import MecatrailError
 
 #: Subcommand modules, in the order ``--help`` lists them.
@@ -46,6 +46,10 @@ def build_parser(only: str | None = None) -> OneLineParser:
     subparsers.required = True
     for name in COMMANDS if only is None else (only,):
         importlib.import_module(f"mecatrail.cli.{name}").register(subparsers)
+    for sub in subparsers.choices.values():  # the modules' reST, as plain text for --help
+        sub.description = plain(sub.description)
+        for action in sub._actions:
+            action.help = plain(action.help)
     return parser
 
 

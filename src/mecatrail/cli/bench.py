@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "bench",
         help="time the fast path against SymPy + lambdify + solve_ivp (a benchmark)",
-        description=__doc__.split("\n\n")[2].replace("\n", " "),
+        description=__doc__,
     )
     add_source(parser)
     parser.set_defaults(source="four-mecanum-trailer")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import re
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -21,6 +22,52 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
         raise SystemExit(2)
+
+
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`(~?)([^`<]*?)\s*(?:<[^>]*>)?`")
+_LINK = re.compile(r"`([^`<]*?)\s*<[^>]*>`_+")
+_LITERAL = re.compile(r"``(.+?)``", re.DOTALL)
+_QUOTED = re.compile(r"`([^`]+)`")
+
+
+def plain(text: str | None) -> str | None:
+    r"""``text`` (a module docstring, reST) as plain text for ``--help``.
+
+    ``code`` and `x` lose their back-quotes; a role, :func:`~a.b.c`, becomes its target
+    (``c`` with ``~``, else ``a.b.c``); a link `text <url>`_ its text; a literal block (the
+    indented paragraphs after ``::``, the usage line again) and a ``.. directive::`` are
+    dropped, and ``text::`` ends in one colon.
+
+    Examples
+    --------
+    >>> plain("``mecatrail view``: see :func:`~mecatrail.io.readback.read_table`.")
+    'mecatrail view: see read_table.'
+    >>> plain("Usage::\n\n    mecatrail view SOURCE\n\nThe page.")
+    'Usage:\n\nThe page.'
+    """
+    if text is None:
+        return None
+    kept: list[str] = []
+    literal = False
+    for paragraph in re.split(r"\n\s*\n", text.strip("\n")):
+        indented = paragraph[:1].isspace()
+        if literal and indented:
+            continue  # inside a literal block
+        literal = False
+        stripped = paragraph.strip()
+        if stripped.startswith(".. ") or stripped == "::":
+            literal = True
+            continue
+        if stripped.endswith("::"):
+            paragraph = paragraph.rstrip()[:-1]
+            literal = True
+        kept.append(paragraph)
+    result = "\n\n".join(kept)
+    result = _ROLE.sub(lambda m: m.group(2).rsplit(".", 1)[-1] if m.group(1) else m.group(2),
+                       result)  # fmt: skip
+    result = _LINK.sub(r"\1", result)
+    result = _LITERAL.sub(r"\1", result)
+    return _QUOTED.sub(r"\1", result)
 
 
 def add_source(parser: argparse.ArgumentParser, optional: bool = False) -> None:

@@ -36,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "sweep",
         help="run N trajectories with values drawn uniformly from ranges, one row each",
-        description=__doc__.split("\n\n")[2].replace("\n", " "),
+        description=__doc__,
     )
     add_source(parser)
     parser.add_argument("--samples", type=int, required=True, metavar="N", help="trajectories")
