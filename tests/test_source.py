@@ -139,6 +139,7 @@ def test_each_verb_takes_the_four_kinds_of_source(verb: str, tmp_path: Path) -> 
 def test_each_verb_refuses_anything_else(verb: str, bad: object, tmp_path: Path) -> None:
     with pytest.raises(MecatrailError, match="is not a preset name, a train file") as info:
         VERBS[verb](bad, tmp_path)
+    assert info.value.field == "source"
     assert info.value.allowed is not None and "Train" in info.value.allowed
 
 

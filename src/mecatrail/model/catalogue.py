@@ -19,14 +19,15 @@ PRESET_NAMES = (
 ALLOWED = "a preset name, a train file (.toml, str or Path), a Scenario or a Train"
 
 
-def train_file(source: str | os.PathLike[str], field: str = "source") -> Path | None:
+def train_file(source: str | os.PathLike[str], verb: str = "source") -> Path | None:
     """The path of a train-file source (checked to be an existing file), ``None`` for a
     string that is a preset name or does not look like a path.
 
     Raises
     ------
     MecatrailError
-        If ``source`` looks like a path (or is one) but names no existing file.
+        If ``source`` looks like a path (or is one) but names no existing file (the
+        message names ``verb``, the error's field is ``source``).
     """
     if isinstance(source, str):
         if source in PRESET_NAMES:
@@ -39,12 +40,12 @@ def train_file(source: str | os.PathLike[str], field: str = "source") -> Path | 
         path = Path(source)
     if not path.exists():
         raise MecatrailError(
-            f"{field}: the train file {str(path)!r} does not exist", field=field,
+            f"{verb}: the train file {str(path)!r} does not exist", field="source",
             value=str(path), allowed=f"{ALLOWED}; a file must exist",
         )  # fmt: skip
     if not path.is_file():
         raise MecatrailError(
-            f"{field}: the train file {str(path)!r} is not a file", field=field,
+            f"{verb}: the train file {str(path)!r} is not a file", field="source",
             value=str(path), allowed=f"{ALLOWED}; a file must exist",
         )  # fmt: skip
     return path

@@ -22,7 +22,7 @@ from mecatrail.model.tomlreader import read
 Source = Train | Scenario | str | os.PathLike[str]
 
 
-def as_scenario(source: Source, field: str = "source") -> Scenario:
+def as_scenario(source: Source, verb: str = "source") -> Scenario:
     """The scenario of a preset name, a train file, a scenario (itself) or a train (no
     example motion).
 
@@ -34,7 +34,8 @@ def as_scenario(source: Source, field: str = "source") -> Scenario:
     Raises
     ------
     MecatrailError
-        If ``source`` is none of these (``field`` names the verb), names no preset and no
+        If ``source`` is none of these (the message names ``verb``; the error's field is
+        ``source``), names no preset and no
         existing file, or the file is not a valid train file (its line and field named).
     """
     if isinstance(source, Scenario):
@@ -42,27 +43,27 @@ def as_scenario(source: Source, field: str = "source") -> Scenario:
     if isinstance(source, Train):
         return Scenario(source)
     if isinstance(source, str | os.PathLike):
-        path = train_file(source, field)
+        path = train_file(source, verb)
         if path is not None:
             return read(path)
         try:
             return preset(str(source))
         except MecatrailError as exc:
             raise MecatrailError(
-                f"{field}: {exc}; or give a train file (.toml)", field=field, value=source,
+                f"{verb}: {exc}; or give a train file (.toml)", field="source", value=source,
                 allowed=ALLOWED,
             ) from None  # fmt: skip
     raise MecatrailError(
-        f"{field}: {_show(source)} is not {ALLOWED}",
-        field=field,
+        f"{verb}: {_show(source)} is not {ALLOWED}",
+        field="source",
         value=_show(source),
         allowed=ALLOWED,
     )
 
 
-def as_train(source: Source, field: str = "source") -> Train:
+def as_train(source: Source, verb: str = "source") -> Train:
     """The train of a preset name, a train file, a scenario or a train (itself)."""
-    return source if isinstance(source, Train) else as_scenario(source, field).train
+    return source if isinstance(source, Train) else as_scenario(source, verb).train
 
 
 def _show(value: object) -> str:

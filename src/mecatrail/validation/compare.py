@@ -126,12 +126,13 @@ class Comparison:
         """A text table: quantity, max deviation, at time, final."""
         head = f"{self.ideal.train.name or 'train'} / {self.motion.name}: "
         head += f"{self.motion.description}; distance {self.distance:.3f} m"
-        lines = [head, f"{'quantity':<10} {'max deviation':>24} {'at [s]':>8} {'final':>12}"]
+        width = max([10, *(len(d.quantity) for d in self.deviations)])  # long wheel names
+        lines = [head, f"{'quantity':<{width}} {'max deviation':>24} {'at [s]':>8} {'final':>16}"]
         for d in self.deviations:
             pct = f" ({d.percent:.2f} %)" if d.percent is not None else ""
             lines.append(
-                f"{d.quantity:<10} {f'{d.max:.4g} {d.unit}{pct}':>24} {d.at:8.2f} "
-                f"{f'{d.final:.4g} {d.unit}':>12}"
+                f"{d.quantity:<{width}} {f'{d.max:.4g} {d.unit}{pct}':>24} {d.at:8.2f} "
+                f"{f'{d.final:.4g} {d.unit}':>16}"
             )
         worst = max(self.slip.values(), key=lambda s: s["rms"]) if self.slip else None
         if worst is not None:
