@@ -3,8 +3,8 @@
 * the same sweep gives the same table, row for row, in process (any chunk size), as a CSV
   file, as a Parquet dataset, on a ``LocalCluster`` of two workers on 127.0.0.1 and through
   a scheduler address;
-* a sweep killed by SIGTERM leaves its finished chunks readable and says how many rows are
-  done; ``--resume`` ends with the table of an uninterrupted run;
+* a sweep killed by SIGTERM (exit status 143) leaves its finished chunks readable and says
+  how many rows are done; ``--resume`` ends with the table of an uninterrupted run;
 * resuming another sweep, Dask with a CSV output, an unreachable scheduler: refused.
 """
 
@@ -75,31 +75,45 @@ def test_dask_local_cluster_and_scheduler_address_give_the_same_table(tmp_path: 
     _same(whole, read_table(tmp_path / "remote.parquet"))
 
 
+#: The interrupted sweep: many small chunks, so that much work is left when the first is on
+#: disk (checked, not assumed: :func:`_freeze_after_first_chunk`).
+SAMPLES, CHUNK = 4000, 10
+
+
 def _cli(*args: str) -> list[str]:
-    return [sys.executable, "-m", "mecatrail.cli", "sweep", SOURCE, "--samples", "3000",
+    return [sys.executable, "-m", "mecatrail.cli", "sweep", SOURCE, "--samples", str(SAMPLES),
             "--vary", "b_S=0.08:0.16", "--vary", "alpha=1:2", "--t-end", "2", "--chunk",
-            "150", *args]  # fmt: skip
+            str(CHUNK), *args]  # fmt: skip
 
 
-def _wait_for(path: Path, rows: int, process: subprocess.Popen[str], limit: float = 120) -> None:
-    start = time.monotonic()
-    while time.monotonic() - start < limit:
+def _rows_on_disk(path: Path) -> int:
+    try:
+        if path.suffix == ".json":
+            return int(json.loads(path.read_text())["rows"])
+        return len(list(path.glob("part-*.parquet"))) * CHUNK if path.is_dir() else 0
+    except (OSError, ValueError, KeyError):
+        return 0
+
+
+def _freeze_after_first_chunk(path: Path, process: subprocess.Popen[str]) -> int:
+    """Wait for the first chunk on disk, then stop the process (SIGSTOP, waited for: it is
+    frozen when this returns); the rows on disk, which cannot change until SIGCONT."""
+    while _rows_on_disk(path) < CHUNK:
         if process.poll() is not None:
-            raise AssertionError(f"the sweep ended before it was stopped: {process.stderr}")
-        try:
-            if path.suffix == ".json" and json.loads(path.read_text())["rows"] >= rows:
-                return
-            if path.is_dir() and len(list(path.glob("part-*.parquet"))) * 150 >= rows:
-                return
-        except (OSError, ValueError, KeyError):
-            pass
-        time.sleep(0.05)
-    raise AssertionError("the sweep made no progress")
+            raise AssertionError(f"the sweep ended before a chunk was seen: {process.stderr}")
+        time.sleep(0.01)
+    process.send_signal(signal.SIGSTOP)
+    _, status = os.waitpid(process.pid, os.WUNTRACED)
+    assert os.WIFSTOPPED(status), status
+    return _rows_on_disk(path)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["out.csv", "out.parquet"])
 def test_sigterm_keeps_finished_chunks_and_resume_completes(tmp_path: Path, name: str) -> None:
+    """Deterministic: the sweep is frozen (SIGSTOP) once a chunk is on disk, the rows left
+    are checked to be more than the chunks it can have in flight (two: one integrating, one
+    being written), and only then does it get SIGTERM and SIGCONT; it cannot finish first."""
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     reference = tmp_path / ("ref" + Path(name).suffix)
     subprocess.run(_cli("--output", str(reference)), check=True, env=env, capture_output=True)
@@ -109,14 +123,16 @@ def test_sigterm_keeps_finished_chunks_and_resume_completes(tmp_path: Path, name
         _cli("--output", str(out)), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         text=True,
     )  # fmt: skip
-    _wait_for(progress, 300, process)
+    frozen = _freeze_after_first_chunk(progress, process)
+    assert SAMPLES - frozen > 4 * CHUNK, f"only {SAMPLES - frozen} rows left when frozen"
     process.send_signal(signal.SIGTERM)
+    process.send_signal(signal.SIGCONT)
     _, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err
+    assert process.returncode == 128 + signal.SIGTERM, err  # 143, not SIGINT's 130
     line = err.strip().splitlines()[-1]
     assert "interrupted after" in line and "--resume" in line
     done = int(line.split("interrupted after ")[1].split(" of")[0].replace(",", ""))
-    assert 300 <= done < 3000
+    assert frozen <= done <= frozen + 2 * CHUNK < SAMPLES
     # what is on disk is readable and is the reference's first rows
     if out.suffix == ".csv":
         partial = read_table(out.with_name(out.name + ".partial"))

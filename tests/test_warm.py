@@ -129,16 +129,18 @@ def test_a_problem_keeps_its_own_options(option: str) -> None:
 
 def test_a_sweep_is_described_for_resuming_as_before() -> None:
     """``describe`` -- what a resumed sweep must match -- is the same for a problem found
-    cold and recalled warm, and the same strings as before problems existed."""
+    cold and recalled warm: the digest of the same strings as before problems existed."""
+    import hashlib
+
     from mecatrail.io.progress import describe
 
     cold, _ = problem(SCENARIO)
     warm = Problem.from_json(cold.as_json())
     train = SCENARIO.train
+    text = f"{(train.bodies, train.hitches, train.parameters)!r}\n{SCENARIO!r}"
     for found in (cold, warm):
         spec = describe(plan(found, 10, {"b_S": (0.1, 0.2)}), 5)
-        assert spec["train"] == repr((train.bodies, train.hitches, train.parameters))
-        assert spec["scenario"] == repr(SCENARIO)
+        assert spec["identity"] == hashlib.sha256(text.encode()).hexdigest()
 
 
 def test_a_sweep_of_another_integration_is_another_sweep() -> None:

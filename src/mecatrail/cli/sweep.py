@@ -27,6 +27,7 @@ from collections.abc import Callable, Iterator
 from mecatrail.cli.common import add_source, load_problem
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.dataset import Interrupted, write_csv_sweep, write_sweep
+from mecatrail.io.progress import train_record
 from mecatrail.simulation.batch import status_message
 from mecatrail.simulation.sweep import CHUNK, plan
 
@@ -103,13 +104,19 @@ def _progress(total: int) -> Iterator[Callable[[int], None] | None]:
         yield bar.update
 
 
+#: The signals received (SIGTERM through :func:`_terminate`), for the exit status.
+_RECEIVED: list[int] = []
+
+
 def _terminate(signum: int, frame: object) -> None:
+    _RECEIVED.append(signum)
     raise KeyboardInterrupt(f"signal {signum}")
 
 
 def handler(args: argparse.Namespace) -> int:
     """Run the sweep (:mod:`mecatrail.simulation.sweep`, :mod:`mecatrail.io.dataset`) and
-    write the table; exit status 130 when interrupted (the finished chunks are kept)."""
+    write the table; exit status 128 + the signal when interrupted (130 for Ctrl-C, 143 for
+    SIGTERM; the finished chunks are kept)."""
     if args.samples < 1:
         raise MecatrailError(f"--samples: {args.samples} must be at least 1")
     if args.chunk < 1:
@@ -135,11 +142,11 @@ def handler(args: argparse.Namespace) -> int:
             else:
                 written = write_sweep(
                     the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,
-                    progress=update,
+                    progress=update, train=train_record(args.source),
                 )  # fmt: skip
         except Interrupted as stop:
             print(f"mecatrail sweep: {stop}", file=sys.stderr)
-            return 130
+            return 128 + (_RECEIVED[-1] if _RECEIVED else signal.SIGINT)  # 143, 130
     if written.failed and written.first_failure is not None:
         row, status = written.first_failure
         print(

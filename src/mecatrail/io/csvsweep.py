@@ -47,10 +47,11 @@ def csv_file(
     resume: bool,
     progress: Callable[[int], None] | None,
     engine: Engine | None = None,
+    train: dict[str, str] | None = None,
 ) -> Written:
     partial = path.with_name(path.name + ".partial")
     state_path = path.with_name(path.name + ".partial.json")
-    spec = describe(the_plan, chunk)
+    spec = describe(the_plan, chunk, train)
     done, offset = 0, 0
     if resume and state_path.exists():
         state = json.loads(state_path.read_text(encoding="utf-8"))

@@ -7,12 +7,14 @@ a CSV file, or a partitioned Parquet dataset filled in-process or by Dask worker
   partial file to the last recorded chunk and goes on from there.
 * **Parquet** (a directory ``DIR.parquet``): one file ``part-<first row>.parquet`` per
   chunk, each written to a temporary name and renamed, and ``_sweep.json`` with the sweep's
-  description. ``resume=True`` runs only the chunks whose part is missing. ``dask`` (an
-  address ``tcp://HOST:PORT`` of a running scheduler, or ``"local"`` for a
-  :class:`distributed.LocalCluster` of two worker processes on 127.0.0.1) runs the chunks as
-  Dask tasks; each worker loads the train's compiled kernel from its cache and writes its
-  parts itself. The table is the same, row for row, however it was run
-  (:mod:`mecatrail.simulation.sweep` draws each row's values from the seed and its index).
+  description (samples, ranges, seed, end time, chunk, a digest of the train and motion, and
+  the train: its preset name or its train file's text). ``resume=True`` runs only the
+  chunks whose part is missing. ``dask`` (an address ``tcp://HOST:PORT`` of a running
+  scheduler, or ``"local"`` for a :class:`distributed.LocalCluster` of two worker processes
+  on 127.0.0.1) runs the chunks as Dask tasks; each worker loads the train's compiled kernel
+  from its cache and writes its parts itself. The table is the same, row for row, however
+  it was run (:mod:`mecatrail.simulation.sweep` draws each row's values from the seed and
+  its index).
 
 Resuming checks that the sweep is the same one (samples, ranges, seed, end time, chunk size,
 the train's structure and parameters); a different one is refused.
@@ -111,9 +113,10 @@ def _parquet_dataset(
     resume: bool,
     dask: str | None,
     progress: Callable[[int], None] | None,
+    train: dict[str, str] | None = None,
 ) -> Written:
     require_pyarrow(directory)
-    spec = describe(the_plan, chunk)
+    spec = describe(the_plan, chunk, train)
     present = _prepare_directory(directory, spec, resume)
     todo = [(a, b) for a, b in the_plan.bounds(chunk) if a not in present]
     resumed = the_plan.samples - sum(b - a for a, b in todo)
@@ -198,9 +201,12 @@ def write_sweep(
     dask: str | None = None,
     progress: Callable[[int], None] | None = None,
     engine: Engine | None = None,
+    train: dict[str, str] | None = None,
 ) -> Written:
     """Run ``the_plan`` and write it to ``output`` (see the module docstring); ``engine``
-    formats a CSV output (:func:`~mecatrail.io.csvformat.csv_bytes`).
+    formats a CSV output (:func:`~mecatrail.io.csvformat.csv_bytes`); ``train``
+    (:func:`~mecatrail.io.progress.train_record`: a preset name or a train file's text) goes
+    into the sweep's description.
 
     Raises
     ------
@@ -212,7 +218,7 @@ def write_sweep(
     """
     path = Path(output)
     if is_parquet(path):
-        return _parquet_dataset(the_plan, path, chunk, resume, dask, progress)
+        return _parquet_dataset(the_plan, path, chunk, resume, dask, progress, train)
     if dask is not None:
         raise MecatrailError(
             f"dask: writes a partitioned Parquet dataset; give --output DIR.parquet, not {path}",
@@ -220,7 +226,7 @@ def write_sweep(
             value=dask,
             allowed="an output ending in .parquet",
         )
-    return csv_file(the_plan, path, chunk, resume, progress, engine)
+    return csv_file(the_plan, path, chunk, resume, progress, engine, train)
 
 
 def read_table(output: str | Path) -> dict[str, np.ndarray]:
