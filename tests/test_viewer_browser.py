@@ -9,6 +9,7 @@ the screenshot test also writes ``docs/viewer.png``.
 from __future__ import annotations
 
 import io
+import itertools
 import os
 import shutil
 from pathlib import Path
@@ -68,6 +69,7 @@ class Opened:
         self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
         self.page.on("request", lambda r: self.requests.append(r.url))
+        self.page.clock.install()  # the page's clock, driven by the tests (:func:`_pause`)
         self.page.goto(url)
         self.page.wait_for_function("window.mecatrail && window.mecatrail.ready === true")
 
@@ -200,10 +202,18 @@ def test_drawn_train_moves(opened, trajectory):
     assert opened.errors == []
 
 
+def _pause(page: Page) -> None:
+    """Stop the page's clock (installed by :class:`Opened`): from now on time, and with it
+    playback (``requestAnimationFrame``, ``performance.now``), moves only by
+    ``page.clock.run_for(ms)``, however loaded the machine is."""
+    page.clock.pause_at(page.evaluate("Date.now()") + 1000)
+
+
 def test_offline_from_disk_fetches_nothing(opened):
+    _pause(opened.page)
     opened.page.evaluate("window.mecatrail.seek(3)")
     opened.page.locator(".mt-play").click()
-    opened.page.wait_for_timeout(300)
+    opened.page.clock.run_for(300)
     assert opened.requests == [opened.page.url]  # the file itself and nothing else
     assert opened.page.url.startswith("file://")
     assert opened.errors == []
@@ -211,14 +221,17 @@ def test_offline_from_disk_fetches_nothing(opened):
 
 def test_play_pause_keyboard_and_slider(opened, trajectory):
     page = opened.page
+    _pause(page)
     page.evaluate("window.mecatrail.seek(0)")
     page.keyboard.press("Space")
-    page.wait_for_timeout(400)
+    page.clock.run_for(400)
     assert page.evaluate("window.mecatrail.playing()")
     page.keyboard.press("Space")
     t = float(page.get_attribute("#mecatrail", "data-t"))
-    assert 0.05 < t < 3.0  # about 0.4 s of motion at 1x
-    page.wait_for_timeout(200)
+    # 0.4 s of the page's time at 1x, less the frame that starts playback (one frame at
+    # 60 Hz, 16 ms); monotone: one frame later, a little more
+    assert 0.4 - 0.04 <= t <= 0.4, t
+    page.clock.run_for(200)
     assert float(page.get_attribute("#mecatrail", "data-t")) == t  # paused
     page.locator(".mt-play").click()  # the button, then space: pause (not a second click)
     page.keyboard.press("Space")
@@ -282,11 +295,32 @@ def test_plot_cursor_follows_the_slider(opened, trajectory):
 
 def test_speed_changes_playback(opened):
     page = opened.page
+    _pause(page)
     page.select_option(".mt-speed", "10")
     page.evaluate("window.mecatrail.seek(0); window.mecatrail.play()")
-    page.wait_for_timeout(300)
+    seen = []
+    for _ in range(3):
+        page.clock.run_for(100)
+        seen.append(float(page.get_attribute("#mecatrail", "data-t")))
     page.evaluate("window.mecatrail.pause()")
-    assert float(page.get_attribute("#mecatrail", "data-t")) > 1.0  # 10x: > 1 s in 0.3 s
+    # 10x: 3 s of motion in 0.3 s of the page's time (less the starting frame), steadily
+    assert 3.0 - 0.4 <= seen[-1] <= 3.0, seen
+    assert seen[0] < seen[1] < seen[2] and abs((seen[2] - seen[1]) - 1.0) < 0.2, seen
+
+
+def test_time_axis_numbers_leave_room_for_its_label(opened):
+    """Each plot's time axis labels its ticks where they do not run into ``t [s]`` at its
+    right end (the last tick, t = 6 s, sits right under it and goes unlabelled)."""
+    for axis in opened.page.evaluate("window.mecatrail.timeAxes()"):
+        label, ticks = axis["label"], axis["ticks"]
+        assert label["text"] == "t [s]" and label["w"] > 10
+        labelled = [t for t in ticks if t["text"] is not None]
+        assert len(labelled) >= 4 and ticks[-1]["t"] == 6.0 and ticks[-1]["text"] is None
+        for tick in labelled:
+            assert tick["x"] + tick["w"] <= label["x"] - 6, (tick, label)
+        for a, b in itertools.pairwise(labelled):
+            assert a["x"] + a["w"] < b["x"], (a, b)  # nor into each other
+    assert opened.errors == []
 
 
 def test_hitch_limit_marks_the_readout(opened, trajectory):

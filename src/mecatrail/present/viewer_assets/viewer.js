@@ -7,7 +7,7 @@
  *     q(t) = h00 q_i + h10 h qdot_i + h01 q_{i+1} + h11 h qdot_{i+1},
  *     h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2;
  *   rates and extra columns: linear, (1 - s) a_i + s a_{i+1}.
- * Test hooks: window.mecatrail.seek(t), window.mecatrail.state(), data-t on the root.
+ * Test hooks: window.mecatrail.seek(t), window.mecatrail.state(), timeAxes(), data-t on the root.
  */
 (function () {
   "use strict";
@@ -353,6 +353,19 @@
   var M = { l: 56, r: 12, t: 20, b: 22 };
   function px(p, t) { return M.l + (N < 2 ? 0 : (t - t0) / (t1 - t0)) * (p.w - M.l - M.r); }
   function py(p, v) { return M.t + (p.hi - v) / (p.hi - p.lo) * (p.h - M.t - M.b); }
+  // the time axis of plot p: a grid line at each tick, its number where it does not run into
+  // the axis label "t [s]" at the right end (measured with the context g's font)
+  function timeAxis(p, g) {
+    var text = "t [s]", w = g.measureText(text).width;
+    var label = { text: text, x: p.w - M.r - w, w: w };
+    var ts = niceStep(Math.max(t1 - t0, 1e-9) / 8), ticks = [], k;
+    for (k = Math.ceil(t0 / ts) * ts; k <= t1; k += ts) {
+      var s = Number(k.toPrecision(4)).toString(), x = px(p, k) - 6;
+      var sw = g.measureText(s).width, fits = x + sw <= label.x - 6;
+      ticks.push({ t: k, text: fits ? s : null, x: x, w: fits ? sw : 0 });
+    }
+    return { ticks: ticks, label: label };
+  }
   function paintPlot(p) {
     var off = document.createElement("canvas");
     off.width = p.w * size.dpr; off.height = p.h * size.dpr;
@@ -366,13 +379,13 @@
       g.moveTo(M.l, py(p, k)); g.lineTo(p.w - M.r, py(p, k));
       g.fillText(Number(k.toPrecision(3)).toString(), 4, py(p, k) + 3);
     }
-    var ts = niceStep(Math.max(t1 - t0, 1e-9) / 8);
-    for (k = Math.ceil(t0 / ts) * ts; k <= t1; k += ts) {
-      g.moveTo(px(p, k), M.t); g.lineTo(px(p, k), p.h - M.b);
-      g.fillText(Number(k.toPrecision(4)).toString(), px(p, k) - 6, p.h - 8);
-    }
+    var axis = timeAxis(p, g);
+    axis.ticks.forEach(function (tick) {
+      g.moveTo(px(p, tick.t), M.t); g.lineTo(px(p, tick.t), p.h - M.b);
+      if (tick.text !== null) g.fillText(tick.text, tick.x, p.h - 8);
+    });
     g.stroke();
-    g.fillText("t [s]", p.w - M.r - 24, p.h - 8);
+    g.fillText(axis.label.text, axis.label.x, p.h - 8);
     if (p.limited) {
       g.save(); g.strokeStyle = "#d1495b"; g.setLineDash([5, 3]); g.beginPath();
       [-spec.hitchLimit, spec.hitchLimit].forEach(function (v) {
@@ -535,6 +548,15 @@
     pause: pause,
     playing: function () { return playing; },
     project: function (x, y) { return [sx(x), sy(y)]; },   // world [m] -> canvas [CSS px]
+    timeAxes: function () {   // each plot's time axis: ticks {t, text, x, w}, label [CSS px]
+      return plots.map(function (p) {
+        var g = p.canvas.getContext("2d");
+        g.save(); g.font = "10px sans-serif";
+        var axis = timeAxis(p, g);
+        g.restore();
+        return axis;
+      });
+    },
     scale: function () { return cam.s; },
     columns: names.slice(),
     range: [t0, t1],
