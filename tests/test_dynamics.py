@@ -20,7 +20,7 @@ from mecatrail.dynamics import derive_dynamics
 from mecatrail.dynamics.kane import kane_model
 from mecatrail.dynamics.voronets import voronets
 from mecatrail.model import inertia, parts
-from mecatrail.model.presets import MASSES, PRESETS, Scenario, preset
+from mecatrail.model.presets import PRESETS, Scenario, preset
 from mecatrail.simulation.dynamic import simulate_dynamics
 from mecatrail.simulation.dynamic_cache import load_model
 
@@ -331,8 +331,40 @@ def test_pseudo_inverse_approach_zeidis_zimmermann_2019() -> None:
     assert differences["combined"] > 1e-2
 
 
-def test_preset_masses_are_data_with_a_source() -> None:
+def _plate(mass: float, side: float, n: int = 400) -> float:
+    """Yaw inertia of a uniform square plate about its centre, integrated numerically:
+    the midpoint sum of (x^2 + y^2) dm over an n x n grid (not the closed form)."""
+    x = (np.arange(n) + 0.5) / n * side - side / 2
+    xx, yy = np.meshgrid(x, x)
+    return float(mass * np.mean(xx**2 + yy**2))
+
+
+def _disc(mass: float, radius: float, n: int = 4000) -> float:
+    """Spin inertia of a uniform disc, the midpoint sum of r^2 dm over n rings."""
+    r = (np.arange(n) + 0.5) / n * radius
+    return float(np.sum(r**2 * mass * 2 * r / radius**2 * (radius / n)))
+
+
+def test_preset_masses_are_those_of_the_bodies_they_describe() -> None:
+    """The presets' masses against their stated source (``model/presets.py``): the robot a
+    uniform 0.4 m x 0.4 m plate of 8 kg, the trailer a 0.25 m x 0.25 m plate of 2 kg centred
+    on its axle, each wheel a uniform disc (0.3 kg of the robot's radius R_C, 0.05 kg of the
+    trailer's R_S), every inertia integrated here from mass and size; and each plate covers
+    its body's wheels (|xi|, |eta| of every wheel centre within it)."""
     for scenario in PRESETS.values():
         masses = dict(scenario.masses)
-        assert set(inertia.required(scenario.train)) <= set(masses)
-        assert all(masses[k] == MASSES[k] for k in masses)
+        train = scenario.train
+        values = train.parameter_values
+        assert set(inertia.required(train)) <= set(masses)
+        plates = {"C": (8.0, 0.4, 0.3, values["R_C"])}
+        if len(train.bodies) > 1:
+            plates["S"] = (2.0, 0.25, 0.05, values["R_S"])
+        for k, body in enumerate(train.bodies):
+            mass, side, wheel, radius = plates[body.name]
+            m, j, j_w = inertia.body_names(train, k)
+            assert masses[m] == mass
+            assert masses[j] == pytest.approx(_plate(mass, side), rel=1e-5)
+            assert masses[j_w] == pytest.approx(_disc(wheel, radius), rel=1e-6)
+            for w in body.wheels:
+                xi, eta = (float(c.subs(train.parameter_symbols)) for c in w.position)
+                assert max(abs(xi), abs(eta)) <= side / 2

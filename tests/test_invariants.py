@@ -16,7 +16,6 @@ and the non-holonomic residuals ``A(q) q_dot`` along the path. All within 1e-8.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -33,11 +32,10 @@ pytestmark = pytest.mark.slow
 
 
 def _run(name: str) -> tuple[Trajectory, dict[str, float]]:
+    """The 1,000 s run of preset ``name`` (how long it takes is measured by the benchmarks,
+    never here)."""
     scenario = preset(name)
-    solve(scenario.train, scenario.independent)  # symbolic work outside the timing
-    start = time.perf_counter()
     trajectory = simulate(scenario, t_end=T_END, dt=0.5)
-    assert time.perf_counter() - start < 20.0
     return trajectory, scenario.train.parameter_values
 
 

@@ -120,10 +120,26 @@ def test_reversed_inputs_return_to_start() -> None:
     assert np.abs(back.q[::-1] - there.q).max() < 1e-8
 
 
+def _wrapped(angle: np.ndarray, period: float) -> np.ndarray:
+    return np.abs((angle + period / 2) % period - period / 2)
+
+
+def test_trailer_heading_is_the_direction_its_axle_moves(two, four) -> None:  # type: ignore[no-untyped-def]
+    """``chi`` (a derived column, eq. 24) checked against the trailer's own motion: the
+    axle centre S moves along the trailer's axis (no lateral slip), so on the forward run of
+    Figs. 8-10 ``chi = atan2(y_S_dot, x_S_dot)``, and on Figs. 4-7's run, which backs up for
+    a while, the same modulo pi."""
+    direction = np.arctan2(four["y_S_dot"], four["x_S_dot"])
+    assert np.hypot(four["x_S_dot"], four["y_S_dot"]).min() > 0.3  # it moves throughout
+    assert _wrapped(four["chi"] - direction, 2 * np.pi).max() < 1e-9
+    moving = np.hypot(two["x_S_dot"], two["y_S_dot"]) > 1e-4
+    direction = np.arctan2(two["y_S_dot"], two["x_S_dot"])[moving]
+    assert _wrapped(two["chi"][moving] - direction, np.pi).max() < 1e-9
+
+
 def test_trajectory_names_and_exports(two) -> None:  # type: ignore[no-untyped-def]
     train = preset("two-mecanum-trailer").train
     assert two.columns == ("t", *train.coordinates, *train.rates)
-    assert np.allclose(two["chi"], two["psi"] + two["alpha"])
     text = two.to_csv()
     header, *rows = text.splitlines()
     assert header.split(",") == list(two.columns)
