@@ -4,10 +4,12 @@ path traced behind it. GIF through Pillow; MP4 through ffmpeg where it is instal
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from matplotlib.artist import Artist
+from matplotlib.figure import Figure
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.present.plotting import COLORS, TrainDrawing, body_names, extent, set_limits, style
@@ -89,35 +91,8 @@ def animate(
         writer = mpl_animation.PillowWriter(fps=fps)
 
     indices = frame_indices(trajectory, fps, speed, max_frames)
-    train = trajectory.train
     with style():
-        w, h = extent(trajectory, reference=reference)
-        fig, ax = plt.subplots(figsize=(width, width * min(h / w, 1.2) + 0.7))
-        traces = []
-        if reference is not None:
-            ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
-        for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
-            x, y = trajectory[body.position[0]], trajectory[body.position[1]]
-            ax.plot(x, y, color=COLORS[k % len(COLORS)], lw=0.8, alpha=0.15, zorder=1)
-            traces.append(
-                ax.plot([], [], color=COLORS[k % len(COLORS)], lw=1.4, label=f"path of {name}")[0]
-            )
-        drawing = TrainDrawing(ax, trajectory)
-        clock = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", fontsize=9)
-        set_limits(ax, trajectory, reference=reference)
-        ax.set_xlabel("$X$ [m]")
-        ax.set_ylabel("$Y$ [m]")
-        ax.set_title(train.name or "train", loc="left")
-        ax.legend(loc="upper right")
-        fig.tight_layout()
-
-        def update(index: int) -> list[Artist]:
-            for body, trace in zip(train.bodies, traces, strict=True):
-                x, y = trajectory[body.position[0]], trajectory[body.position[1]]
-                trace.set_data(x[: index + 1], y[: index + 1])
-            clock.set_text(f"$t$ = {trajectory.t[index]:.2f} s")
-            return [*drawing.update(index), *traces, clock]
-
+        fig, update = animation_figure(trajectory, width, reference)
         movie = mpl_animation.FuncAnimation(
             fig, update, frames=[int(i) for i in indices], blit=False
         )
@@ -125,3 +100,45 @@ def animate(
         movie.save(str(path), writer=writer, dpi=dpi)
         plt.close(fig)
     return path
+
+
+def animation_figure(
+    trajectory: Trajectory,
+    width: float = 6.0,
+    reference: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[Figure, Callable[[int], list[Artist]]]:
+    """The figure of :func:`animate` and the function that moves it to a sample index.
+
+    The legend and the clock sit outside the axes (the legend to the right, the clock in
+    the title line), so that neither covers a path."""
+    import matplotlib.pyplot as plt
+
+    train = trajectory.train
+    w, h = extent(trajectory, reference=reference)
+    fig, ax = plt.subplots(figsize=(width + 2.2, width * min(h / w, 1.2) + 0.7))
+    traces = []
+    if reference is not None:
+        ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
+    for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
+        x, y = trajectory[body.position[0]], trajectory[body.position[1]]
+        ax.plot(x, y, color=COLORS[k % len(COLORS)], lw=0.8, alpha=0.15, zorder=1)
+        traces.append(
+            ax.plot([], [], color=COLORS[k % len(COLORS)], lw=1.4, label=f"path of {name}")[0]
+        )
+    drawing = TrainDrawing(ax, trajectory)
+    set_limits(ax, trajectory, reference=reference)
+    ax.set_xlabel("$X$ [m]")
+    ax.set_ylabel("$Y$ [m]")
+    ax.set_title(train.name or "train", loc="left")
+    clock = ax.set_title("", loc="right", fontsize=9)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.tight_layout()
+
+    def update(index: int) -> list[Artist]:
+        for body, trace in zip(train.bodies, traces, strict=True):
+            x, y = trajectory[body.position[0]], trajectory[body.position[1]]
+            trace.set_data(x[: index + 1], y[: index + 1])
+        clock.set_text(f"$t$ = {trajectory.t[index]:.2f} s")
+        return [*drawing.update(index), *traces, clock]
+
+    return fig, update

@@ -19,6 +19,7 @@ from matplotlib.patches import Polygon
 
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train, WheelKind
+from mecatrail.present.labels import TimeLabels
 from mecatrail.present.style import body_color
 from mecatrail.simulation.trajectory import Trajectory
 
@@ -226,27 +227,25 @@ def extent(
     return x1 - x0, y1 - y0
 
 
-def _annotate_time(ax: Axes, trajectory: Trajectory, index: int, distance: float) -> None:
-    """Write the time beside the lead body, on the side of its path away from the centroid."""
+def _time_labels(trajectory: Trajectory, indices: np.ndarray, distance: float) -> TimeLabels:
+    """The time label of each sample in ``indices`` beside the lead body, preferably on the
+    side of its path away from the path's middle (placed at draw time: :mod:`.labels`)."""
     body = trajectory.train.bodies[0]
     x, y = (trajectory[n] for n in body.position)
-    vx, vy = (trajectory[n + DOT][index] for n in body.position)
-    speed = math.hypot(vx, vy)
-    if speed == 0:
-        nx, ny = 0.0, 1.0
-    else:
-        nx, ny = -vy / speed, vx / speed
-        if (x[index] - x.mean()) * nx + (y[index] - y.mean()) * ny < -1e-9:
-            nx, ny = -nx, -ny
-    ax.annotate(
-        f"$t$ = {trajectory.t[index]:g} s",
-        (x[index] + distance * nx, y[index] + distance * ny),
-        ha="center",
-        va="center",
-        fontsize=8,
-        color="0.3",
-        zorder=8,
-    )
+    anchors, texts, preferred = [], [], []
+    for index in (int(i) for i in indices):
+        vx, vy = (trajectory[n + DOT][index] for n in body.position)
+        speed = math.hypot(vx, vy)
+        if speed == 0:
+            nx, ny = 0.0, 1.0
+        else:
+            nx, ny = -vy / speed, vx / speed
+            if (x[index] - x.mean()) * nx + (y[index] - y.mean()) * ny < -1e-9:
+                nx, ny = -nx, -ny
+        anchors.append((float(x[index]), float(y[index])))
+        texts.append(f"$t$ = {trajectory.t[index]:g} s")
+        preferred.append((nx, ny))
+    return TimeLabels(anchors, texts, preferred, distance / 1.25)
 
 
 def plot_top_view(
@@ -256,8 +255,9 @@ def plot_top_view(
     reference: Reference | None = None,
 ) -> Axes:
     """The paths of every body's reference point in the plane XOY, with the train drawn at
-    ``snapshots`` instants (faint to solid from start to end), and the ``reference`` path
-    ``(x, y)`` [m] of a ``follow`` run (black dashes) when given."""
+    ``snapshots`` instants (faint to solid from start to end), each with its time where the
+    label covers nothing (:class:`~mecatrail.present.labels.TimeLabels`), and the
+    ``reference`` path ``(x, y)`` [m] of a ``follow`` run (black dashes) when given."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -275,7 +275,7 @@ def plot_top_view(
     for n, index in enumerate(indices):
         drawing = TrainDrawing(ax, trajectory, alpha=0.35 + 0.65 * (n + 1) / len(indices))
         drawing.update(int(index))
-        _annotate_time(ax, trajectory, int(index), distance)
+    ax.add_artist(_time_labels(trajectory, indices, distance))
     set_limits(ax, trajectory, reference=reference)
     ax.set_xlabel("$X$ [m]")
     ax.set_ylabel("$Y$ [m]")
