@@ -256,3 +256,14 @@ def test_time_labels_cover_no_body_and_stay_inside_the_axes(name: str) -> None:
         assert frame.y0 <= box.y0 and box.y1 <= frame.y1, text.get_text()
         assert not any(_covers(box, outline) for outline in outlines), text.get_text()
     plt.close(fig)
+
+
+def test_a_coordinates_figure_puts_each_unit_on_its_own_axes(short) -> None:  # type: ignore[no-untyped-def]
+    """``figures --trajectory``'s coordinates figure: positions [m] and angles [rad] on two
+    axes, each labelled with its unit, never on one."""
+    figure = Figure_("coordinates-run", "", ("x_C", "y_C", "psi", "alpha"), "Coordinates")
+    fig = draw(figure, short)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert len(labels) == 2 and labels[0].endswith("[m]") and labels[1].endswith("[rad]")
+    assert [len(ax.get_lines()) for ax in fig.axes] == [2, 2]
+    plt.close(fig)

@@ -22,7 +22,7 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.motion.follow import follow
-from mecatrail.present.plotting import extent, plot_top_view, plot_trajectory, style
+from mecatrail.present.plotting import extent, plot_top_view, plot_trajectory, style, unit
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
 
@@ -171,8 +171,19 @@ def draw(
         if figure.name == "top-reverse-parking":
             fig, ax = _draw_parking(trajectory)
         elif figure.quantities:
-            fig, ax = plt.subplots()
-            plot_trajectory(trajectory, list(figure.quantities), ax)
+            groups: dict[str, list[str]] = {}  # one axes per unit: never m and rad on one
+            for name in figure.quantities:
+                key = unit(trajectory, name) if name in trajectory.columns else "rad"
+                groups.setdefault(key, []).append(name)
+            fig, axes = plt.subplots(
+                len(groups), 1, sharex=True, squeeze=False,
+                figsize=(6.4, 4.8 if len(groups) == 1 else 2.6 * len(groups) + 0.6),
+            )  # fmt: skip
+            for row, names in zip(axes[:, 0], groups.values(), strict=True):
+                plot_trajectory(trajectory, names, row)
+            for row in axes[:-1, 0]:
+                row.set_xlabel("")
+            ax = axes[0, 0]
         else:
             width, height = extent(trajectory, reference=reference)
             ratio = min(height / width, 1.1)
