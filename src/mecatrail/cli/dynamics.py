@@ -8,7 +8,8 @@
 Torques are numbers or expressions in ``t`` [N m]; ``--initial`` takes coordinates and rates
 (``--initial phi1_dot=2``); ``--param`` geometry and mass parameters (``m_C``, ``J_C``,
 ``J_wC``, ``c_w`` ...). The table has ``t``, every coordinate, every rate, then ``T``, ``P``,
-the torques and the accelerations.
+the torques and the accelerations; its sidecar ``<stem>.meta.json`` names the train and the
+masses used, which ``mecatrail torques --trajectory FILE`` then takes.
 """
 
 from __future__ import annotations

@@ -8,6 +8,8 @@
 
 The trajectory, sampled every ``DT`` from 0 to ``T``, is written as CSV (header ``t``, every
 coordinate, every rate) or JSON by the file's extension, to standard output without a file.
+A file gets its sidecar ``<stem>.meta.json`` (the train, :mod:`mecatrail.io.sidecar`), so
+``view``, ``animate`` and ``figures`` read it back without ``--train``.
 """
 
 from __future__ import annotations
