@@ -49,7 +49,7 @@ def test_verbs_take_a_scenario_or_a_name() -> None:
     np.testing.assert_allclose(
         mt.wheel_rates("four-mecanum", [0.1, 0, 0]), mt.wheel_rates(scenario, [0.1, 0, 0])
     )
-    with pytest.raises(MecatrailError, match="not a Train, a Scenario or a preset name"):
+    with pytest.raises(MecatrailError, match="not a preset name, a train file .* or a Train"):
         mt.analyze(42)  # type: ignore[arg-type]
 
 
