@@ -2,7 +2,7 @@
 
 * a second ``mecatrail sweep`` of a preset or a train file imports neither SymPy, nor the
   model layer, nor ``scipy.linalg``, and writes the same bytes as the first;
-* a :class:`~mecatrail.simulation.problem.Problem` integrates exactly as its scenario does,
+* a :class:`~mecatrail.simulation.compiled.problem.Problem` integrates exactly as its scenario does,
   survives JSON and pickling, and refuses options it fixes;
 * the index cannot go stale: another train file's bytes, a source change, a removed kernel
   or a damaged entry give a rebuild, never a wrong problem;
@@ -32,11 +32,11 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.io import trainfile
 from mecatrail.model.presets import preset
-from mecatrail.simulation import kernel as kernel_module
-from mecatrail.simulation import problem as problem_module
-from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.problem import Problem, problem, recall, remember
-from mecatrail.simulation.rows import compile_checks
+from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.compiled import problem as problem_module
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.problem import Problem, problem, recall, remember
+from mecatrail.simulation.compiled.rows import compile_checks
 from mecatrail.simulation.sweep import plan, run_chunk
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -163,7 +163,8 @@ def test_a_damaged_kernel_module_is_made_again(
     monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     found, kern = problem(SCENARIO)
-    header = kern.path.read_text().splitlines(keepends=True)[0]
+    text = kern.path.read_text()
+    header = "".join(text.splitlines(keepends=True)[:2])
     kern.path.write_text(header + "def broken(:\n")
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     assert kernel_module.cached_kernel(found.key) is None
@@ -171,7 +172,7 @@ def test_a_damaged_kernel_module_is_made_again(
     assert again.origin == "generated" and again.key == found.key
     assert simulate_batch(found, 2, t_end=1.0).ok.all()
     with pytest.raises(MecatrailError, match="without the digest") as error:
-        kernel_module.cached_kernel("2" * 24, header)
+        kernel_module.cached_kernel("2" * 24, text)
     assert error.value.field == "sources"
 
 
@@ -308,7 +309,7 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     )
     plain = (
         "import sys, numpy as np\n"
-        "from mecatrail.simulation.startup import start_numba\n"
+        "from mecatrail.simulation.compiled.startup import start_numba\n"
         "start_numba()\n"
         "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
         "assert 'scipy.linalg' not in sys.modules, 'the probe imported SciPy'\n"
@@ -326,7 +327,7 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     assert done.returncode == 0, done.stderr
     code = (
         "import sys, numpy as np\n"
-        "from mecatrail.simulation.startup import start_numba\n"
+        "from mecatrail.simulation.compiled.startup import start_numba\n"
         "start_numba()\n"
         "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
         "import fakeext\n"
@@ -355,7 +356,7 @@ def test_the_refusal_is_one_threads() -> None:
     """While one thread is refused ``scipy.linalg``, another imports it."""
     code = (
         "import sys, threading\n"
-        "from mecatrail.simulation.startup import _Refuse\n"
+        "from mecatrail.simulation.compiled.startup import _Refuse\n"
         "finder = _Refuse(threading.get_ident())\n"
         "sys.meta_path.insert(0, finder)\n"
         "try:\n"

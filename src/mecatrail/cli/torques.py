@@ -53,8 +53,8 @@ def handler(args: argparse.Namespace) -> int:
     """Run ``torques``."""
     from mecatrail.io.readback import REFERENCE_COLUMNS, read_table
     from mecatrail.io.sidecar import write_table
-    from mecatrail.simulation.dynamic import DynamicTrajectory
-    from mecatrail.simulation.inverse import inverse_dynamics
+    from mecatrail.simulation.dynamic.forward import DynamicTrajectory
+    from mecatrail.simulation.dynamic.inverse import inverse_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")

@@ -1,0 +1,249 @@
+"""Generate, cache and load the numeric equations of motion of a train.
+
+The first use of a train derives the equations with SymPy
+(:func:`~mecatrail.dynamics.equations.derive_dynamics`), generates Python source
+(:mod:`mecatrail.numeric.dynamics`, with ``G(q)`` from :mod:`mecatrail.numeric.evaluate`)
+and writes it to the cache directory; the compiled kernel (the equations inserted into
+:mod:`mecatrail.simulation.compiled.dop853`) is generated beside it on first use and compiled by
+numba, which caches the machine code. The key is that of :mod:`mecatrail.numeric.cache`
+(train structure, the source of every module that produced the file, library versions);
+later processes skip SymPy and compilation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mecatrail.core import store
+from mecatrail.model.geometry import Train
+from mecatrail.numeric import cache
+from mecatrail.numeric.cache import DERIVATION
+from mecatrail.numeric.dynamics import NumericDynamics
+from mecatrail.numeric.evaluate import NumericKinematics
+from mecatrail.numeric.printer import NAMESPACE
+from mecatrail.simulation.compiled.dop853 import layout as integrator_layout
+from mecatrail.simulation.compiled.loader import FastKernel
+
+_SOURCES = (
+    *DERIVATION, "dynamics", "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
+    "simulation/dynamic/model.py",
+)  # fmt: skip
+#: The kinds of the generated modules (:mod:`mecatrail.core.store`): the equations of motion
+#: as Python, and their compiled kernel.
+KIND, KERNEL_KIND = "dynamics", "dynamics_kernel"
+_META = (
+    "coordinates", "independent", "parameters", "torques", "free_wheels", "hitched",
+    "constraint_forces", "driven", "guarded", "kinematics_parameters",
+)  # fmt: skip
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicModel:
+    """The numeric equations of motion of one train and choice of independent velocities.
+
+    Attributes
+    ----------
+    coordinates, independent, parameters, torques
+        Names in the order of the arrays ``q``, ``u``, ``p`` (train parameters, then mass
+        parameters) and ``tau``.
+    free_wheels
+        The trailers' wheels (not driven).
+    hitched
+        The trailer positions, which the hitch closure sets.
+    constraint_forces
+        Names of the multipliers of the derived constraint rows (``lambda_phi1`` ...).
+    driven
+        The wheel angles the torques drive.
+    guarded
+        Coordinates ``G(q)`` depends on (watched by the compiled integrator's step guard).
+    numeric, kinematics
+        The equations and ``G(q)`` as Python functions.
+    path
+        The generated Python source on disk.
+    """
+
+    coordinates: tuple[str, ...]
+    independent: tuple[str, ...]
+    parameters: tuple[str, ...]
+    torques: tuple[str, ...]
+    free_wheels: tuple[str, ...]
+    hitched: tuple[str, ...]
+    constraint_forces: tuple[str, ...]
+    driven: tuple[str, ...]
+    guarded: tuple[str, ...]
+    numeric: NumericDynamics
+    kinematics: NumericKinematics
+    path: Path
+    key: str
+    _train: Train = field(repr=False)
+    _independent: tuple[str, ...] | None = field(repr=False)
+
+    @property
+    def rates(self) -> tuple[str, ...]:
+        """Names of the generalized velocities."""
+        return tuple(name + "_dot" for name in self.coordinates)
+
+    @staticmethod
+    def torque_name(wheel: str) -> str:
+        """The torque name of ``wheel`` (see :func:`mecatrail.dynamics.torque_name`)."""
+        from mecatrail.dynamics.equations import torque_name
+
+        return torque_name(wheel)
+
+    def parameter_vector(self, train: Train, masses: Mapping[str, float]) -> np.ndarray:
+        """``p``: the train's parameter values, then the mass parameters (checked; offsets
+        and friction default to 0)."""
+        from mecatrail.model.inertia import check_masses
+
+        values = dict(train.parameter_values) | check_masses(train, masses)
+        return np.array([values[name] for name in self.parameters], dtype=float)
+
+    def kernel(self) -> FastKernel:
+        """The compiled kernel (generated and compiled on first use, then cached)."""
+        return self._kernel
+
+    def _generate_kernel(self, path: Path) -> None:
+        from mecatrail.dynamics.equations import derive_dynamics
+        from mecatrail.numeric.dynamics import generate_kernel_block
+        from mecatrail.numeric.render import insert_block
+
+        dyn = derive_dynamics(self._train, self._independent)
+        template = (Path(__file__).parent.parent / "compiled" / "dop853.py").read_text(
+            encoding="utf-8"
+        )
+        header = f"# the dynamics kernel of train {self._train.name!r}\n"
+        body = insert_block(generate_kernel_block(dyn), template, header)
+        store.write(path, KERNEL_KIND, {"train": self._train.name}, body)
+
+    @cached_property
+    def _kernel(self) -> FastKernel:
+        name = f"mecatrail_dynkernel_{self.key}"
+        path = cache.cache_dir() / "kernels" / f"{name}.py"
+        try:
+            if store.read(path, KERNEL_KIND) is None:
+                self._generate_kernel(path)
+            module = store.load(path, name)
+        except store.DAMAGED:  # a damaged body that still matches its digest: made again
+            self._generate_kernel(path)
+            module = store.load(path, name)
+        n, m = len(self.coordinates), len(self.independent)
+        guarded = [self.coordinates.index(g) for g in self.guarded]
+        lay = integrator_layout(
+            len(self.parameters) + len(self.torques), list(range(n + m)), [], [], guarded
+        )
+        return FastKernel(
+            coordinates=self.coordinates + self.independent,
+            independent=self.torques,
+            parameters=self.parameters,
+            hitched=(),
+            guarded=self.guarded,
+            layout=lay,
+            path=path,
+            origin="cache",
+            module=module,
+        )
+
+
+_LOADED: dict[str, DynamicModel] = {}
+
+
+def load_model(train: Train, independent: Sequence[str] | None = None) -> DynamicModel:
+    """The numeric equations of motion of ``train`` (memoized; cached on disk)."""
+    chosen = None if independent is None else tuple(independent)
+    key = _key(train, chosen)
+    model = _LOADED.get(key)
+    if model is None:
+        model = _LOADED[key] = _load(train, chosen, key)
+    return model
+
+
+@lru_cache(maxsize=256)
+def _key(train: Train, independent: tuple[str, ...] | None) -> str:
+    return cache.key(train, independent, _SOURCES, "dynamics")
+
+
+def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> None:
+    from mecatrail.dynamics.equations import derive_dynamics, wheel_coordinates
+    from mecatrail.numeric.dynamics import constraint_names, generate_source
+    from mecatrail.numeric.evaluate import generate_source as kinematics_source
+
+    dyn = derive_dynamics(train, independent)
+    kin = dyn.kinematics
+    names = dyn.kinematics.constraints.parameter_symbols + dyn.masses
+    meta = {
+        "coordinates": [str(s) for s in kin.coordinates],
+        "independent": [str(s) for s in kin.independent],
+        "parameters": [str(s) for s in names],
+        "torques": [str(s) for s in dyn.torques],
+        "free_wheels": list(wheel_coordinates(train)[1]),
+        "hitched": [str(s) for s in kin.constraints.hitched_positions],
+        "constraint_forces": list(constraint_names(dyn)),
+        "driven": list(dyn.driven),
+        "guarded": [str(s) for s in kin.coordinates if kin.G.has(s)],
+        "kinematics_parameters": [str(s) for s in kin.constraints.parameter_symbols],
+    }
+    body = (
+        "# the equations of motion of a train (mecatrail.numeric.dynamics)\n"
+        + generate_source(dyn).replace("def B(", "def B_matrix(")
+        + "\n\n"
+        + kinematics_source(kin)
+    )
+    store.write(path, KIND, meta, body)
+
+
+def _read(path: Path) -> tuple[dict[str, Any], str] | None:
+    found = store.read(path, KIND, _META)
+    return None if found is None else (found.meta, found.text)
+
+
+def _load(train: Train, independent: tuple[str, ...] | None, key: str) -> DynamicModel:
+    path = cache.cache_dir() / "dynamics" / f"mecatrail_dynamics_{key}.py"
+    found = _read(path)
+    if found is None:
+        _generate(train, independent, path)
+        found = _read(path)
+        if found is None:  # pragma: no cover - we just wrote it
+            raise OSError(f"dynamics cache: could not read back {path}")
+    meta, text = found
+    namespace = dict(NAMESPACE)
+    exec(compile(text, str(path), "exec"), namespace)
+    namespace["B"] = namespace["B_matrix"]
+    kin_namespace = dict(namespace)
+    kinematics = NumericKinematics(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["kinematics_parameters"]),
+        source=text,
+        _namespace=kin_namespace,
+    )
+    numeric = NumericDynamics(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["parameters"]),
+        torques=tuple(meta["torques"]),
+        source=text,
+        _namespace=namespace,
+    )
+    return DynamicModel(
+        coordinates=tuple(meta["coordinates"]),
+        independent=tuple(meta["independent"]),
+        parameters=tuple(meta["parameters"]),
+        torques=tuple(meta["torques"]),
+        free_wheels=tuple(meta["free_wheels"]),
+        hitched=tuple(meta["hitched"]),
+        constraint_forces=tuple(meta["constraint_forces"]),
+        driven=tuple(meta["driven"]),
+        guarded=tuple(meta["guarded"]),
+        numeric=numeric,
+        kinematics=kinematics,
+        path=path,
+        key=key,
+        _train=train,
+        _independent=independent,
+    )
