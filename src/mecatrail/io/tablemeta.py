@@ -148,9 +148,11 @@ def _train(path: Path, given: Source | None, meta: dict[str, Any], base: Path) -
 def _file(named: str, base: Path) -> Path | None:
     """The train file a table's ``train`` entry names (relative to ``base``), ``None`` for a
     name (a preset or a train's own name)."""
-    if named in PRESETS or not (named.endswith(".toml") or "/" in named or "\\" in named):
+    if named in PRESETS:
         return None
-    return Path(named) if Path(named).is_absolute() else base / named
+    file = Path(named) if Path(named).is_absolute() else base / named
+    looks = named.endswith(".toml") or bool(Path(named).suffix) or "/" in named or "\\" in named
+    return file if looks or file.is_file() else None
 
 
 def _source(named: Any, base: Path) -> str | Path | None:
