@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import importlib
+import re
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from mecatrail.core.errors import MecatrailError
-from mecatrail.model.catalogue import PRESET_NAMES
+from mecatrail.model.catalogue import PRESET_NAMES, train_file
 
 if TYPE_CHECKING:
     from mecatrail.model.scenario import Scenario
@@ -25,43 +24,76 @@ class OneLineParser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def add_source(parser: argparse.ArgumentParser) -> None:
-    """Add the positional ``PRESET_OR_FILE`` argument."""
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`(~?)([^`<]*?)\s*(?:<[^>]*>)?`")
+_LINK = re.compile(r"`([^`<]*?)\s*<[^>]*>`_+")
+_LITERAL = re.compile(r"``(.+?)``", re.DOTALL)
+_QUOTED = re.compile(r"`([^`]+)`")
+
+
+def plain(text: str | None) -> str | None:
+    r"""``text`` (a module docstring, reST) as plain text for ``--help``.
+
+    ``code`` and `x` lose their back-quotes; a role, :func:`~a.b.c`, becomes its target
+    (``c`` with ``~``, else ``a.b.c``); a link `text <url>`_ its text; a literal block (the
+    indented paragraphs after ``::``, the usage line again) and a ``.. directive::`` are
+    dropped, and ``text::`` ends in one colon.
+
+    Examples
+    --------
+    >>> plain("``mecatrail view``: see :func:`~mecatrail.io.readback.read_table`.")
+    'mecatrail view: see read_table.'
+    >>> plain("Usage::\n\n    mecatrail view SOURCE\n\nThe page.")
+    'Usage:\n\nThe page.'
+    """
+    if text is None:
+        return None
+    kept: list[str] = []
+    literal = False
+    for paragraph in re.split(r"\n\s*\n", text.strip("\n")):
+        indented = paragraph[:1].isspace()
+        if literal and indented:
+            continue  # inside a literal block
+        literal = False
+        stripped = paragraph.strip()
+        if stripped.startswith(".. ") or stripped == "::":
+            literal = True
+            continue
+        if stripped.endswith("::"):
+            paragraph = paragraph.rstrip()[:-1]
+            literal = True
+        kept.append(paragraph)
+    result = "\n\n".join(kept)
+    result = _ROLE.sub(lambda m: m.group(2).rsplit(".", 1)[-1] if m.group(1) else m.group(2),
+                       result)  # fmt: skip
+    result = _LINK.sub(r"\1", result)
+    result = _LITERAL.sub(r"\1", result)
+    return _QUOTED.sub(r"\1", result)
+
+
+def add_source(parser: argparse.ArgumentParser, optional: bool = False) -> None:
+    """Add the positional ``PRESET_OR_FILE`` argument (``optional``: it may be left out,
+    then ``None``: a command that reads a table takes the train the table names)."""
     parser.add_argument(
         "source",
         metavar="PRESET_OR_FILE",
-        help=f"a preset ({', '.join(PRESET_NAMES)}) or a train file (.toml)",
+        nargs="?" if optional else None,
+        help=f"a preset ({', '.join(PRESET_NAMES)}) or a train file (.toml)"
+        + ("; default: the train the table names (its sidecar or JSON)" if optional else ""),
     )
 
 
 def _train_file(source: str) -> Path | None:
-    """The path of a train file source (checked to be a file), ``None`` for a preset name."""
-    if source.endswith(".toml") or Path(source).suffix or "/" in source:
-        path = Path(source)
-        if not path.exists():
-            raise MecatrailError(
-                f"train file: {source!r} does not exist", field="source", value=source,
-                allowed="a preset name or an existing train file (.toml)",
-            )  # fmt: skip
-        if not path.is_file():
-            raise MecatrailError(
-                f"train file: {source!r} is not a file", field="source", value=source,
-                allowed="a preset name or an existing train file (.toml)",
-            )  # fmt: skip
-        return path
-    return None
+    """The path of a train file source (checked to be a file), ``None`` for a preset name
+    (the rule of every verb, :func:`mecatrail.model.catalogue.train_file`)."""
+    return train_file(source)
 
 
 def load_source(source: str) -> Scenario:
-    """The scenario of a preset name or a train file path."""
-    path = _train_file(source)
-    if path is not None:
-        trainfile = importlib.import_module("mecatrail.io.trainfile")
-        scenario: Scenario = trainfile.read(path)
-        return scenario
-    from mecatrail.model.presets import preset
+    """The scenario of a preset name or a train file path
+    (:func:`mecatrail.model.source.as_scenario`)."""
+    from mecatrail.model.source import as_scenario
 
-    return preset(source)
+    return as_scenario(source)
 
 
 def load_problem(source: str) -> Problem:
@@ -70,7 +102,7 @@ def load_problem(source: str) -> Problem:
     (no SymPy) when the same preset or the same file bytes were run before, else built from
     the scenario (checked as :func:`load_source` checks it) and remembered. A train file is
     read once: the bytes hashed are the bytes parsed."""
-    from mecatrail.io.textfile import read_text
+    from mecatrail.core.textfile import read_text
     from mecatrail.simulation.compiled.problem import problem, recall, remember
 
     path = _train_file(source)
@@ -86,9 +118,9 @@ def load_problem(source: str) -> Problem:
         known = True
 
         def scenario() -> Scenario:
-            trainfile = importlib.import_module("mecatrail.io.trainfile")
-            found: Scenario = trainfile.loads(text, source=str(path))
-            return found
+            from mecatrail.model.tomlreader import loads
+
+            return loads(text, source=str(path))
 
     recalled = recall(identity) if known else None
     if recalled is not None:
