@@ -46,6 +46,7 @@ validation:
 
 nav:
   - Home: index.md
+  - Tutorial: tutorial.md
   - User guide:
       - Train files: trainfile.md
       - Analysis: analysis.md
