@@ -2,7 +2,7 @@
 
 * a second ``mecatrail sweep`` of a preset or a train file imports neither SymPy, nor the
   model layer, nor ``scipy.linalg``, and writes the same bytes as the first;
-* a :class:`~mecatrail.simulation.problem.Problem` integrates exactly as its scenario does,
+* a :class:`~mecatrail.simulation.compiled.problem.Problem` integrates exactly as its scenario does,
   survives JSON and pickling, and refuses options it fixes;
 * the index cannot go stale: another train file's bytes, a source change, a removed kernel
   or a damaged entry give a rebuild, never a wrong problem;
@@ -32,11 +32,11 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.io import trainfile
 from mecatrail.model.presets import preset
-from mecatrail.simulation import kernel as kernel_module
-from mecatrail.simulation import problem as problem_module
-from mecatrail.simulation.batch import simulate_batch
-from mecatrail.simulation.problem import Problem, problem, recall, remember
-from mecatrail.simulation.rows import compile_checks
+from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.compiled import problem as problem_module
+from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.problem import Problem, problem, recall, remember
+from mecatrail.simulation.compiled.rows import compile_checks
 from mecatrail.simulation.sweep import plan, run_chunk
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -129,16 +129,18 @@ def test_a_problem_keeps_its_own_options(option: str) -> None:
 
 def test_a_sweep_is_described_for_resuming_as_before() -> None:
     """``describe`` -- what a resumed sweep must match -- is the same for a problem found
-    cold and recalled warm, and the same strings as before problems existed."""
+    cold and recalled warm: the digest of the same strings as before problems existed."""
+    import hashlib
+
     from mecatrail.io.progress import describe
 
     cold, _ = problem(SCENARIO)
     warm = Problem.from_json(cold.as_json())
     train = SCENARIO.train
+    text = f"{(train.bodies, train.hitches, train.parameters)!r}\n{SCENARIO!r}"
     for found in (cold, warm):
         spec = describe(plan(found, 10, {"b_S": (0.1, 0.2)}), 5)
-        assert spec["train"] == repr((train.bodies, train.hitches, train.parameters))
-        assert spec["scenario"] == repr(SCENARIO)
+        assert spec["identity"] == hashlib.sha256(text.encode()).hexdigest()
 
 
 def test_a_sweep_of_another_integration_is_another_sweep() -> None:
@@ -161,7 +163,8 @@ def test_a_damaged_kernel_module_is_made_again(
     monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     found, kern = problem(SCENARIO)
-    header = kern.path.read_text().splitlines(keepends=True)[0]
+    text = kern.path.read_text()
+    header = "".join(text.splitlines(keepends=True)[:2])
     kern.path.write_text(header + "def broken(:\n")
     monkeypatch.setattr(kernel_module, "_LOADED", {})
     assert kernel_module.cached_kernel(found.key) is None
@@ -169,7 +172,7 @@ def test_a_damaged_kernel_module_is_made_again(
     assert again.origin == "generated" and again.key == found.key
     assert simulate_batch(found, 2, t_end=1.0).ok.all()
     with pytest.raises(MecatrailError, match="without the digest") as error:
-        kernel_module.cached_kernel("2" * 24, header)
+        kernel_module.cached_kernel("2" * 24, text)
     assert error.value.field == "sources"
 
 
@@ -306,7 +309,7 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     )
     plain = (
         "import sys, numpy as np\n"
-        "from mecatrail.simulation.startup import start_numba\n"
+        "from mecatrail.simulation.compiled.startup import start_numba\n"
         "start_numba()\n"
         "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
         "assert 'scipy.linalg' not in sys.modules, 'the probe imported SciPy'\n"
@@ -324,7 +327,7 @@ def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path)
     assert done.returncode == 0, done.stderr
     code = (
         "import sys, numpy as np\n"
-        "from mecatrail.simulation.startup import start_numba\n"
+        "from mecatrail.simulation.compiled.startup import start_numba\n"
         "start_numba()\n"
         "assert 'numba.np.arraymath' in sys.modules, 'the target did not start'\n"
         "import fakeext\n"
@@ -353,7 +356,7 @@ def test_the_refusal_is_one_threads() -> None:
     """While one thread is refused ``scipy.linalg``, another imports it."""
     code = (
         "import sys, threading\n"
-        "from mecatrail.simulation.startup import _Refuse\n"
+        "from mecatrail.simulation.compiled.startup import _Refuse\n"
         "finder = _Refuse(threading.get_ident())\n"
         "sys.meta_path.insert(0, finder)\n"
         "try:\n"

@@ -8,7 +8,8 @@
 Torques are numbers or expressions in ``t`` [N m]; ``--initial`` takes coordinates and rates
 (``--initial phi1_dot=2``); ``--param`` geometry and mass parameters (``m_C``, ``J_C``,
 ``J_wC``, ``c_w`` ...). The table has ``t``, every coordinate, every rate, then ``T``, ``P``,
-the torques and the accelerations.
+the torques and the accelerations; its sidecar ``<stem>.meta.json`` names the train and the
+masses used, which ``mecatrail torques --trajectory FILE`` then takes.
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``dynamics``."""
-    from mecatrail.simulation.dynamic import simulate_dynamics
+    from mecatrail.simulation.dynamic.forward import simulate_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in _OUTPUTS:
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
@@ -85,8 +86,12 @@ def handler(args: argparse.Namespace) -> int:
     )
     if args.output is None:
         sys.stdout.write(trajectory.to_csv())
-    elif Path(args.output).suffix.lower() == ".json":
-        trajectory.to_json(args.output)
     else:
-        trajectory.to_csv(args.output)
+        from mecatrail.io.sidecar import write_table
+
+        masses = dict(scenario.masses) | {
+            k: v for k, v in parameters.items() if k not in trajectory.train.parameter_values
+        }
+        write_table(args.output, trajectory, source=args.source, command="dynamics",
+                    masses=masses)  # fmt: skip
     return 0

@@ -5,8 +5,9 @@ train names them: the lead body's wheel angles (``phi1`` ... , all required), op
 heading from a gyro (``psi``), hitch angles (``alpha``, ``alpha2`` ...) and trailer wheel
 angles (``theta1`` ...). Other columns are ignored. Options adapt a log to these names and
 units (:class:`LogOptions`): a map from the log's own column names, encoder ticks per
-revolution (:math:`\varphi = 2\pi\,n / N`), counters of ``wrap`` bits that overflow
-(each difference taken modulo :math:`2^{\mathrm{bits}}`), encoders that count backwards.
+revolution (counters read as integers, every tick kept: :mod:`~mecatrail.estimation.ticks`),
+counters of ``wrap`` bits that overflow (each difference taken modulo
+:math:`2^{\mathrm{bits}}`, in integers), encoders that count backwards.
 Headings are unwrapped (a step larger than :math:`\pi` is a turn through :math:`\pm\pi`).
 
 The checks refuse what cannot be replayed honestly and name the row and column: bad cells,
@@ -19,6 +20,7 @@ never bridged. Nothing is interpolated.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -26,8 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.estimation.checks import check_gaps, check_steps
+from mecatrail.estimation.checks import check_gaps, check_steps, plain
 from mecatrail.estimation.table import Problem, RawTable, read_csv, read_parquet
+from mecatrail.estimation.ticks import counts_to_angles
 from mecatrail.model.geometry import Train
 
 
@@ -42,7 +45,7 @@ class LogOptions:
     ticks_per_rev
         Wheel angle columns count encoder ticks, this many per revolution.
     wrap
-        Tick counters overflow after this many bits (needs ``ticks_per_rev``).
+        Tick counters overflow after this many bits, 2 to 64 (needs ``ticks_per_rev``).
     flip
         Coordinates whose sign is reversed (an encoder counting backwards).
     max_gap
@@ -76,10 +79,12 @@ class LogOptions:
             if value is None:
                 continue
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise MecatrailError(f"{name}: {value!r} is not a number", field=name, value=value)
+                raise MecatrailError(
+                    f"{name}: {plain(value)} is not a number", field=name, value=value
+                )
             if not (math.isfinite(value) and value > low):
                 raise MecatrailError(
-                    f"{name}: {value!r} must be a positive number",
+                    f"{name}: {plain(value)} must be a positive number",
                     field=name,
                     value=value,
                     allowed="a positive number",
@@ -116,12 +121,16 @@ class Log:
         Where it came from.
     skipped
         Rows dropped by ``skip_bad_rows``.
+    ticks_per_rev
+        The encoders' ticks per revolution where the wheel angles were read as counts (the
+        slip report's default thresholds follow from it), else ``None``.
     """
 
     t: np.ndarray
     values: dict[str, np.ndarray]
     source: str = ""
     skipped: int = 0
+    ticks_per_rev: float | None = None
 
     def __contains__(self, name: str) -> bool:
         return name in self.values
@@ -167,8 +176,8 @@ def from_table(
     arrays: dict[str, np.ndarray] = {}
     for name, values in columns.items():
         try:
-            arrays[str(name)] = np.array(values, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
+            arrays[str(name)] = _column(values)
+        except (TypeError, ValueError, OverflowError):
             raise MecatrailError(
                 f"log column {name!r}: not an array of numbers", field=str(name)
             ) from None
@@ -181,6 +190,41 @@ def from_table(
             problems.append(Problem(int(i) + 1, name, "is not finite"))
     problems.sort(key=lambda p: p.row)
     return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
+
+
+def _looks_like_time(column: str) -> bool:
+    """``time``, ``timestamp``, ``stamp_ns``, ``T [s]``, ``secs``, ...: a column named as
+    times usually are."""
+    key = re.sub("[^a-z]", "", column.lower())
+    return "time" in key or "stamp" in key or key in ("t", "ts", "tsec", "sec", "secs", "seconds")
+
+
+def _suggest(name: str, unmapped: list[str]) -> str:
+    """How to map a missing column: the log's column that looks like the times, if one does
+    (``map it: --column t=time``), else the form of the option."""
+    if name == "t":
+        for column in unmapped:
+            if _looks_like_time(column):
+                return f"if {column!r} holds the times [s], map it: --column t={column}"
+    return f"map the log's column to it: --column {name}=COLUMN"
+
+
+def _column(values: object) -> np.ndarray:
+    """A column as a flat array: integers stay integers (``int64``, or ``uint64`` beyond
+    it: tick counters, exactly), anything else becomes ``float64``."""
+    array = np.asarray(values)
+    if array.dtype.kind == "u":
+        return array.astype(np.uint64).reshape(-1)
+    if array.dtype.kind == "i":
+        return array.astype(np.int64).reshape(-1)
+    if isinstance(values, list | tuple):
+        whole = bool(values) and all(
+            isinstance(v, int | np.integer) and not isinstance(v, bool) for v in values
+        )
+        if whole and all(0 <= int(v) < 2**64 for v in values):
+            # Python ints beyond int64, which NumPy would have turned into floats
+            return np.array([int(v) for v in values], dtype=np.uint64)
+    return np.array(values, dtype=float).reshape(-1)
 
 
 def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
@@ -211,23 +255,37 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
             what = "times" if name == "t" else "a wheel angle of the lead body"
             mapped = f" (mapped to {column_of[name]!r})" if column_of[name] != name else ""
             raise MecatrailError(
-                f"{source}: no column {name!r}{mapped}, {what}; the log has: {available}",
+                f"{source}: no column {name!r}{mapped}, {what}; the log has: {available}; "
+                + _suggest(name, [c for c in raw.columns if c not in column_of.values()]),
                 field=name,
                 allowed="a column for t and for every wheel of the lead body",
                 source=source,
             )
     names = ["t", *required, *(n for n in optional if column_of[n] in raw.columns)]
     wheels = {w.name for w in train.wheels}
-    # read-only views: every step below makes new arrays
-    data = {n: np.asarray(raw.columns[column_of[n]], dtype=float) for n in names}
+
+    def label(name: str) -> str:
+        """``'fr_ticks' (phi2)`` for a coordinate read from another column, else ``'phi2'``."""
+        column = column_of[name]
+        return repr(column) if column == name else f"{column!r} ({name})"
+
+    ticks = options.ticks_per_rev is not None
+    # read-only views: every step below makes new arrays; counters stay integers
+    data = {
+        n: raw.columns[column_of[n]]
+        if ticks and n in wheels
+        else np.asarray(raw.columns[column_of[n]], dtype=float)
+        for n in names
+    }
     bad = np.zeros(raw.rows, dtype=bool)
     for problem in raw.problems:
         reads = any(column_of[n] == problem.column for n in names)
         if not reads:
             continue  # a column the replay does not read
         if not options.skip_bad_rows:
+            coordinate = next(n for n in names if column_of[n] == problem.column)
             raise MecatrailError(
-                f"{source}: {raw.where(problem.row)}, column {problem.column!r} {problem.what}",
+                f"{source}: {raw.where(problem.row)}, column {label(coordinate)} {problem.what}",
                 field=problem.column,
                 source=source,
                 line=problem.row + raw.line_offset - 1 if raw.line_offset else None,
@@ -240,18 +298,14 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
     for name in names[1:]:
         v = data[name]
         if name in wheels and options.ticks_per_rev is not None:
-            if options.wrap is not None:
-                modulus = 2.0**options.wrap
-                steps = np.diff(v)
-                steps = (steps + modulus / 2) % modulus - modulus / 2
-                v = np.concatenate([v[:1], v[0] + np.cumsum(steps)])
-            v = v * (2 * math.pi / options.ticks_per_rev)
+            where = f"{source}: column {label(name)}"
+            v = counts_to_angles(v, options.ticks_per_rev, options.wrap, where)
         if name not in wheels:
             v = np.unwrap(v) if v.size else v
         if name in options.flip:
             v = -v
         data[name] = v
-    keep_rows = check_steps(data, rows, raw, options, [n for n in names if n in wheels])
+    keep_rows = check_steps(data, rows, raw, options, [n for n in names if n in wheels], label)
     skipped = int(bad.sum()) + (len(rows) - len(keep_rows))
     if len(keep_rows) != len(rows):
         index = np.searchsorted(rows, keep_rows)
@@ -263,6 +317,6 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
             field="t",
             source=source,
         )
-    check_gaps(data["t"], rows, raw, options)
+    check_gaps(data["t"], rows, raw, options, label)
     t = data.pop("t")
-    return Log(t, data, source, skipped)
+    return Log(t, data, source, skipped, options.ticks_per_rev)

@@ -5,7 +5,7 @@ Every table has the columns ``t``, every coordinate, every rate (``_dot``), then
 (``T``, ``P``, ``tau1``, ``phi1_ddot``, ``x_ref``...). :func:`read_table` returns a
 :class:`Table`: the trajectory, the extras, a reference path and a hitch limit;
 :func:`read_trajectory` is the same read as one
-:class:`~mecatrail.simulation.dynamic.DynamicTrajectory` (extras as its columns), for the
+:class:`~mecatrail.simulation.dynamic.forward.DynamicTrajectory` (extras as its columns), for the
 commands that take a trajectory (``animate``, ``figures``, ``torques``).
 
 The geometry comes from the caller (a train, a scenario, a preset name or a train file), or
@@ -47,7 +47,7 @@ from mecatrail.io.columns import (
 from mecatrail.io.tablemeta import Meta, read_meta, read_reference
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source
-from mecatrail.simulation.dynamic import DynamicTrajectory
+from mecatrail.simulation.dynamic.forward import DynamicTrajectory
 from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
 
 
@@ -67,6 +67,11 @@ class Table:
         The hitch-angle limit [rad], or ``None``.
     path
         The file read.
+    source
+        The preset name or the train file (a path) the table or its sidecar names; ``None``
+        when the caller gave the train.
+    masses
+        The mass parameters the table's sidecar names (a dynamics run), or ``None``.
     """
 
     trajectory: Trajectory
@@ -74,6 +79,8 @@ class Table:
     reference: tuple[np.ndarray, np.ndarray] | None = None
     hitch_limit: float | None = None
     path: Path | None = None
+    source: str | Path | None = None
+    masses: dict[str, float] | None = None
 
     def with_extras(self) -> DynamicTrajectory:
         """The trajectory with the extras as its columns after the rates."""
@@ -235,7 +242,7 @@ def _assemble(
         if with_extras
         else Trajectory(train, t, q, qdot, info=info)
     )
-    return Table(trajectory, extras, reference, meta.hitch_limit, file)
+    return Table(trajectory, extras, reference, meta.hitch_limit, file, meta.source, meta.masses)
 
 
 __all__ = [

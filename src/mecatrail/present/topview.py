@@ -19,6 +19,7 @@ from matplotlib.patches import Polygon
 
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train, WheelKind
+from mecatrail.present.labels import TimeLabels
 from mecatrail.present.style import body_color
 from mecatrail.simulation.trajectory import Trajectory
 
@@ -190,62 +191,80 @@ def reach(train: Train) -> float:
     return max(float(np.hypot(*shape.hull.T).max()) for shape in shapes(train))
 
 
-def _box(trajectory: Trajectory, min_ratio: float) -> tuple[float, float, float, float]:
+Reference = tuple[np.ndarray, np.ndarray]
+"""A reference path ``(x, y)`` [m]."""
+
+
+def _box(
+    trajectory: Trajectory, min_ratio: float, reference: Reference | None = None
+) -> tuple[float, float, float, float]:
     margin = 1.7 * reach(trajectory.train) + 0.05
-    xs = np.concatenate([trajectory[b.position[0]] for b in trajectory.train.bodies])
-    ys = np.concatenate([trajectory[b.position[1]] for b in trajectory.train.bodies])
+    extra = [] if reference is None else [np.asarray(reference[0]), np.asarray(reference[1])]
+    xs = np.concatenate([trajectory[b.position[0]] for b in trajectory.train.bodies] + extra[:1])
+    ys = np.concatenate([trajectory[b.position[1]] for b in trajectory.train.bodies] + extra[1:])
     x0, x1 = xs.min() - margin, xs.max() + margin
     y0, y1 = ys.min() - margin, ys.max() + margin
     grow = max(min_ratio * (x1 - x0) - (y1 - y0), 0.0) / 2
     return float(x0), float(x1), float(y0 - grow), float(y1 + grow)
 
 
-def set_limits(ax: Axes, trajectory: Trajectory, min_ratio: float = 0.4) -> None:
-    """Equal-aspect limits that hold every body's path, outline and time labels, at least
-    ``min_ratio`` as high as wide."""
-    x0, x1, y0, y1 = _box(trajectory, min_ratio)
+def set_limits(
+    ax: Axes, trajectory: Trajectory, min_ratio: float = 0.4, reference: Reference | None = None
+) -> None:
+    """Equal-aspect limits that hold every body's path, outline and time labels (and the
+    ``reference`` path), at least ``min_ratio`` as high as wide."""
+    x0, x1, y0, y1 = _box(trajectory, min_ratio, reference)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="box")
 
 
-def extent(trajectory: Trajectory, min_ratio: float = 0.4) -> tuple[float, float]:
+def extent(
+    trajectory: Trajectory, min_ratio: float = 0.4, reference: Reference | None = None
+) -> tuple[float, float]:
     """Width and height [m] of the region :func:`set_limits` shows."""
-    x0, x1, y0, y1 = _box(trajectory, min_ratio)
+    x0, x1, y0, y1 = _box(trajectory, min_ratio, reference)
     return x1 - x0, y1 - y0
 
 
-def _annotate_time(ax: Axes, trajectory: Trajectory, index: int, distance: float) -> None:
-    """Write the time beside the lead body, on the side of its path away from the centroid."""
+def _time_labels(trajectory: Trajectory, indices: np.ndarray, distance: float) -> TimeLabels:
+    """The time label of each sample in ``indices`` beside the lead body, preferably on the
+    side of its path away from the path's middle (placed at draw time: :mod:`.labels`)."""
     body = trajectory.train.bodies[0]
     x, y = (trajectory[n] for n in body.position)
-    vx, vy = (trajectory[n + DOT][index] for n in body.position)
-    speed = math.hypot(vx, vy)
-    if speed == 0:
-        nx, ny = 0.0, 1.0
-    else:
-        nx, ny = -vy / speed, vx / speed
-        if (x[index] - x.mean()) * nx + (y[index] - y.mean()) * ny < -1e-9:
-            nx, ny = -nx, -ny
-    ax.annotate(
-        f"$t$ = {trajectory.t[index]:g} s",
-        (x[index] + distance * nx, y[index] + distance * ny),
-        ha="center",
-        va="center",
-        fontsize=8,
-        color="0.3",
-        zorder=8,
-    )
+    anchors, texts, preferred = [], [], []
+    for index in (int(i) for i in indices):
+        vx, vy = (trajectory[n + DOT][index] for n in body.position)
+        speed = math.hypot(vx, vy)
+        if speed == 0:
+            nx, ny = 0.0, 1.0
+        else:
+            nx, ny = -vy / speed, vx / speed
+            if (x[index] - x.mean()) * nx + (y[index] - y.mean()) * ny < -1e-9:
+                nx, ny = -nx, -ny
+        anchors.append((float(x[index]), float(y[index])))
+        texts.append(f"$t$ = {trajectory.t[index]:g} s")
+        preferred.append((nx, ny))
+    return TimeLabels(anchors, texts, preferred, distance / 1.25)
 
 
-def plot_top_view(trajectory: Trajectory, ax: Axes | None = None, snapshots: int = 4) -> Axes:
+def plot_top_view(
+    trajectory: Trajectory,
+    ax: Axes | None = None,
+    snapshots: int = 4,
+    reference: Reference | None = None,
+) -> Axes:
     """The paths of every body's reference point in the plane XOY, with the train drawn at
-    ``snapshots`` instants (faint to solid from start to end)."""
+    ``snapshots`` instants (faint to solid from start to end), each with its time where the
+    label covers nothing (:class:`~mecatrail.present.labels.TimeLabels`), and the
+    ``reference`` path ``(x, y)`` [m] of a ``follow`` run (black dashes) when given."""
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots()
     train = trajectory.train
+    if reference is not None:
+        ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
     for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
         x, y = trajectory[body.position[0]], trajectory[body.position[1]]
         ax.plot(x, y, color=body_color(k), label=f"path of {name}", zorder=2)
@@ -256,8 +275,8 @@ def plot_top_view(trajectory: Trajectory, ax: Axes | None = None, snapshots: int
     for n, index in enumerate(indices):
         drawing = TrainDrawing(ax, trajectory, alpha=0.35 + 0.65 * (n + 1) / len(indices))
         drawing.update(int(index))
-        _annotate_time(ax, trajectory, int(index), distance)
-    set_limits(ax, trajectory)
+    ax.add_artist(_time_labels(trajectory, indices, distance))
+    set_limits(ax, trajectory, reference=reference)
     ax.set_xlabel("$X$ [m]")
     ax.set_ylabel("$Y$ [m]")
     ax.legend(loc="best")

@@ -115,7 +115,7 @@ def simulate(
     backend
         ``"scipy"`` (default): :func:`scipy.integrate.solve_ivp`, any inputs, prescribed
         coordinates, and the singular factors of :math:`G` as terminal events.
-        ``"compiled"``: the compiled DOP853 of :func:`~mecatrail.simulation.batch.
+        ``"compiled"``: the compiled DOP853 of :func:`~mecatrail.simulation.compiled.batch.
         simulate_batch` for one trajectory (constant inputs, nothing prescribed), the same
         numbers as a batch row.
     method, rtol, atol, max_step

@@ -101,8 +101,8 @@ def compiled_run(
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Integrate ``request`` on the compiled DOP853 (one batch row); the samples in
     ``request.numeric.coordinates`` order and the run's info."""
-    from mecatrail.simulation.batch import run_rows, status_message
-    from mecatrail.simulation.kernel import load_kernel
+    from mecatrail.simulation.compiled.batch import run_rows, status_message
+    from mecatrail.simulation.compiled.loader import load_kernel
 
     u = request.constant_inputs
     if u is None:
