@@ -9,7 +9,7 @@ import pytest
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation.dynamic import simulate_dynamics
+from mecatrail.simulation.dynamic.forward import simulate_dynamics
 
 RATES = {"phi1_dot": 2.0, "phi2_dot": 0.0, "phi3_dot": 0.0, "phi4_dot": 0.0}
 

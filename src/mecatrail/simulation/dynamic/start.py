@@ -144,18 +144,15 @@ def _violated(
     rhs = "".join(_term(relation[i], names[i], j == 0) for j, i in enumerate(others)) or "0"
     implied = float(sum(relation[i] * b[i] for i in others))
     given = float(b[k])
-    zero_note = (
-        f" ({', '.join(n for n in zeros if n in [names[i] for i in [k, *others]])} not given, "
-        "taken as 0)"
-        if any(n in [names[i] for i in [k, *others]] for n in zeros)
-        else ""
-    )
+    taken = [names[i] for i in others if names[i] in zeros]
+    zero_note = f" ({', '.join(taken)} not given, taken as 0)" if taken else ""
+    stated = "was given" if names[k] not in zeros else "when not given"
     more = len(null) - 1
     also = f"; {more} more relation{'s' if more > 1 else ''} among them" if more else ""
     return MecatrailError(
         f"initial velocity {names[k]}: the rates given violate the velocity constraints "
         f"(rolling, hitch): at the initial state {names[k]} = {rhs}, which the other rates "
-        f"make {implied:.6g}, but {names[k]} = {given:.6g} was given{zero_note} (off by "
+        f"make{zero_note} {implied:.6g}, but {names[k]} = {given:.6g} {stated} (off by "
         f"{abs(given - implied):.3g}){also}; give {names[k]} = {implied:.6g}, or only "
         f"independent velocities ({', '.join(independent)})",
         field=names[k],
