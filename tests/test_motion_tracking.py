@@ -3,6 +3,8 @@ its path; without feedback the same run diverges. Every sample keeps every const
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -50,8 +52,12 @@ def test_tracker_pulls_a_reversing_trailer_onto_its_path(
     assert error[travel >= 10.0].max() <= 0.01
     rates, closure = residuals(run)
     assert rates <= 1e-8 and closure <= 1e-8
-    # without feedback the same reversing run diverges: the trailer jackknifes
-    open_loop = follow(source, path, reverse=True, t_end=T_END, dt=0.05, initial=offset)
+    # without feedback the same reversing run diverges: the trailer jackknifes, which the
+    # default hitch limit refuses, naming the time and the remedy
+    with pytest.raises(MecatrailError, match=r"hitch limit: alpha\d? = .* at t = .*--feedback"):
+        follow(source, path, reverse=True, t_end=T_END, dt=0.05, initial=offset)
+    open_loop = follow(source, path, reverse=True, t_end=T_END, dt=0.05, initial=offset,
+                       hitch_limit=math.inf)  # fmt: skip
     error, travel = _errors(open_loop, followed)
     assert error[travel >= 10.0].max() > 0.5
     assert max(residuals(open_loop)) <= 1e-8

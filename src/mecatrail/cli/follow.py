@@ -9,13 +9,17 @@
 
 The table has the columns of ``mecatrail simulate`` (``t``, every coordinate, every rate),
 then ``x_ref``, ``y_ref``: the reference of the followed point (the last trailer's axle
-centre) at that time.
+centre) at that time. One line on stdout says what was done (exact plan, closed or open
+loop; flat or not and why; the largest hitch angle against its limit, the largest wheel rate,
+where the followed point ends); a note on stderr when ``--t-end`` ends a waypoint path early.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +53,12 @@ def register(subparsers: Any) -> None:
         help="a start coordinate off the reference, e.g. y_C=0.2 (then simulated)",
     )
     parser.add_argument("--feedback", action="store_true", help="closed-loop LQR tracking")
-    parser.add_argument("--hitch-limit", metavar="RAD", help="|alpha| limit [rad], e.g. pi/3")
+    parser.add_argument(
+        "--hitch-limit",
+        metavar="RAD",
+        help="|alpha| limit [rad] for the plan and every run, e.g. pi/3 (default 1.4; "
+        "'none' for no limit)",
+    )
     parser.add_argument("--wheel-limit", metavar="RAD_PER_S", help="|phi_dot| limit [rad/s]")
     parser.add_argument(
         "--slow-down", action="store_true", help="retime the path to keep the wheel limit"
@@ -66,9 +75,20 @@ def _optional(text: str | None, field: str) -> float | None:
     return None if text is None else number(text, field)
 
 
+def _hitch_limit(text: str | None) -> float:
+    from mecatrail.motion.limits import HITCH_LIMIT
+
+    if text is None:
+        return HITCH_LIMIT
+    if text.strip().lower() in ("none", "inf"):
+        return math.inf
+    return number(text, "--hitch-limit")
+
+
 def handler(args: argparse.Namespace) -> int:
     """Run ``follow``."""
     from mecatrail.motion.follow import follow, table  # lazy: keeps the CLI's start-up light
+    from mecatrail.motion.summary import notice, summary
 
     suffix = Path(args.output).suffix.lower()
     if suffix not in (".csv", ".json"):
@@ -86,7 +106,7 @@ def handler(args: argparse.Namespace) -> int:
         reverse=args.reverse,
         initial=initial,
         feedback=args.feedback,
-        hitch_limit=_optional(args.hitch_limit, "--hitch-limit"),
+        hitch_limit=_hitch_limit(args.hitch_limit),
         wheel_limit=_optional(args.wheel_limit, "--wheel-limit"),
         slow_down=args.slow_down,
         t_end=_optional(args.t_end, "--t-end"),
@@ -106,4 +126,8 @@ def handler(args: argparse.Namespace) -> int:
     else:
         lines = [",".join(columns)] + [",".join(map(repr, row)) for row in values.tolist()]
         Path(args.output).write_text("\n".join(lines) + "\n")
+    cut = notice(traj)
+    if cut:
+        print(cut, file=sys.stderr)
+    print(summary(traj))
     return 0

@@ -10,8 +10,11 @@ heading: :math:`\dot S \parallel e(\chi)`, so :math:`\chi = \operatorname{atan2}
     admissible); its heading is the extra flat output (``psi``, or the hitch angle), and its
     centre :math:`C = Q + b_C e(\psi)`.
 ``"on-axle"``
-    the joint sits on the front body's axle (:math:`b_{front} = 0`): the front body's
-    reference point *is* :math:`Q`, its heading that of :math:`\dot Q` -- algebraic again.
+    the joint sits on the front body's axle (:math:`b_{front} = 0`, or below
+    :data:`ON_AXLE` = 1e-9 of the hitch's length :math:`|b_{front}| + |b_{rear}|`, where the
+    closure it leaves out is below the plans' 1e-8 m and the ODE below would be too stiff to
+    give rates): the front body's reference point *is* :math:`Q`, its heading that of
+    :math:`\dot Q` -- algebraic again.
 ``"off-axle"``
     the joint is :math:`b > 0` behind the axle of a body that cannot move sideways: its
     heading obeys :math:`\dot\theta = -e^\perp(\theta)\cdot\dot Q / b`, an ODE, not an
@@ -34,7 +37,8 @@ from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_train
 
-_ZERO = 1e-12
+#: A joint closer to the front axle than this fraction of the hitch length is on the axle.
+ON_AXLE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -151,7 +155,7 @@ def structure(source: Source, base: Train | None = None) -> Structure:
         front, rear = _value(hitch.b_front, values), _value(hitch.b_rear, values)
         if k == 0 and omnidirectional:
             kind = "given"
-        elif abs(front) <= _ZERO:
+        elif abs(front) <= ON_AXLE * (abs(front) + abs(rear)):
             kind = "on-axle"
         else:
             kind = "off-axle"

@@ -13,7 +13,6 @@ array, the columns ``x_ref``, ``y_ref`` of ``mecatrail follow``'s table).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from pathlib import Path as FilePath
 from typing import Any
@@ -24,18 +23,16 @@ from numpy.typing import ArrayLike
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.motion.flatness import Structure, structure
+from mecatrail.motion.limits import HITCH_LIMIT, advice, check_hitch, check_limit, check_wheels
 from mecatrail.motion.path import Path, expression_path, read_waypoints, waypoint_path
-from mecatrail.motion.plan import (
-    check_hitch,
-    check_wheels,
-    independent_of,
-    retime,
-    trajectory,
-)
+from mecatrail.motion.plan import independent_of, retime, trajectory
 from mecatrail.motion.reference import Reference
 from mecatrail.motion.tracking import Tracker, track
 from mecatrail.simulation.times import sample_times
 from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
+
+#: Most samples a follow result has.
+MAX_SAMPLES = 1_000_000
 
 
 def _path(
@@ -100,6 +97,36 @@ def _path(
     return expression_path({n: items[n] for n in (*followed, *given_extra)})
 
 
+def _feedback(feedback: object) -> Tracker | None:
+    """The tracker ``feedback`` asks for: ``True`` the default one, a :class:`Tracker`
+    itself, ``False`` none; anything else is refused (``None`` and ``0`` are not switches)."""
+    if feedback is True:
+        return Tracker()
+    if isinstance(feedback, Tracker):
+        return feedback
+    if feedback is False:
+        return None
+    raise MecatrailError(
+        f"feedback: {feedback!r} is not True, False or a Tracker",
+        field="feedback",
+        value=feedback,
+        allowed="True (the default tracker), a Tracker(...), or False (no feedback)",
+    )
+
+
+def _samples(horizon: float, dt: float) -> np.ndarray:
+    times = sample_times(horizon, dt)
+    if times.size > MAX_SAMPLES:
+        raise MecatrailError(
+            f"dt: {dt:g} s gives {times.size:,} samples over {horizon:g} s; follow writes at "
+            f"most {MAX_SAMPLES:,}: choose a larger dt",
+            field="dt",
+            value=dt,
+            allowed=f"at most {MAX_SAMPLES:,} samples",
+        )
+    return times
+
+
 def follow(
     source: Source,
     path: Mapping[str, object] | None = None,
@@ -109,7 +136,7 @@ def follow(
     reverse: bool = False,
     initial: Mapping[str, float] | None = None,
     feedback: bool | Tracker = False,
-    hitch_limit: float | None = None,
+    hitch_limit: float = HITCH_LIMIT,
     wheel_limit: float | None = None,
     slow_down: bool = False,
     t_end: float | None = None,
@@ -136,15 +163,21 @@ def follow(
         train is simulated from there, with or without feedback.
     feedback
         ``True`` (default weights) or a :class:`Tracker`: closed loop; ``False``: the plan,
-        or open loop on its inputs from ``initial``.
-    hitch_limit, wheel_limit
-        :math:`\alpha_{max}` [rad] for every hitch and :math:`\dot\varphi_{max}` [rad/s] for
-        the lead body's wheels; a reference beyond them is refused with the first time.
+        or open loop on its inputs from ``initial``. Nothing else is accepted.
+    hitch_limit
+        :math:`\alpha_{max}` [rad] for every hitch, default
+        :data:`~mecatrail.motion.limits.HITCH_LIMIT` (1.4 rad), ``math.inf`` for none. The
+        plan and every simulated run are held to it: the first sample beyond is refused
+        with its time and value.
+    wheel_limit
+        :math:`\dot\varphi_{max}` [rad/s] for the lead body's wheels: a plan beyond it is
+        refused (or retimed, ``slow_down``); in closed loop the tracker's correction is
+        scaled so that every lead wheel keeps it; every run is checked.
     slow_down
         Retime the reference (same path, slower) so that ``wheel_limit`` holds.
     t_end, dt
         Duration (default: the waypoints' length over the speed, else the scenario's) and
-        sampling interval [s].
+        sampling interval [s]; at most :data:`MAX_SAMPLES` samples.
     parameters
         Parameter values to change.
 
@@ -152,7 +185,9 @@ def follow(
     -------
     Trajectory
         ``t``, every coordinate, every rate; ``info["reference"]`` the followed point's
-        reference at the sample times.
+        reference at the sample times, ``info["mode"]`` (``"plan"``, ``"closed loop"``,
+        ``"open loop"``), ``info["flatness"]``, the limits, and (closed loop)
+        ``info["riccati_failures"]``.
 
     Examples
     --------
@@ -160,6 +195,7 @@ def follow(
     >>> round(float(traj["x_S"][-1]), 9), round(float(traj["alpha"][-1]), 9)
     (0.2, 0.0)
     """
+    tracker = _feedback(feedback)
     scenario = as_scenario(source, "follow")
     base = scenario.train
     train = base.with_parameters(dict(parameters)) if parameters else base
@@ -167,39 +203,60 @@ def follow(
     reference_path = _path(st, path, waypoints, speed)
     horizon = t_end if t_end is not None else reference_path.t_end or scenario.t_end
     horizon = float(horizon)
-    times = sample_times(horizon, dt)
+    times = _samples(horizon, dt)
     if slow_down and wheel_limit is None:
         raise MecatrailError("slow_down: needs a wheel limit", field="slow_down")
-    for name, limit in (("hitch_limit", hitch_limit), ("wheel_limit", wheel_limit)):
-        if limit is not None and not (math.isfinite(limit) and limit > 0):
-            raise MecatrailError(
-                f"{name}: {limit!r} must be positive", field=name, value=limit, allowed="> 0"
-            )
+    hitch_limit = check_limit("hitch_limit", hitch_limit)
+    if wheel_limit is not None:
+        wheel_limit = check_limit("wheel_limit", wheel_limit)
     reference = Reference(st, reference_path, horizon, reverse)
     independent = independent_of(base, scenario.drives)
     info: dict[str, Any] = {"path": reference_path.text, "reverse": reverse, "flatness": st.why}
+    info["hitch_limit"] = hitch_limit
+    if wheel_limit is not None:
+        info["wheel_limit"] = wheel_limit
+    info["horizon"] = horizon
+    if reference_path.t_end is not None:
+        info["path_t_end"] = reference_path.t_end
+        info["speed"] = float(speed) if speed is not None else None
+    headings = reference.headings
+    conflicts = headings.conflicts if headings is not None else ()
+    if headings is not None:
+        info["hitch_ode"] = "; ".join(
+            f"{'forwards' if r.forward else 'reversing'} {r.t0:.4g}-{r.t1:.4g} s"
+            for r in headings.runs
+        )
     if slow_down and wheel_limit is not None:
         timing = retime(reference, train, wheel_limit, dt, horizon, base)
-        states = reference.at(timing.tau)
-        plan = trajectory(train, states, independent, info, timing.rate, timing.t, base)
+        if timing.t.size > MAX_SAMPLES:
+            _samples(float(timing.t[-1]), dt)
+        plan = trajectory(train, reference, timing.tau, independent, info, timing.rate,
+                          timing.t, base)  # fmt: skip
         info["retimed"] = f"{horizon:g} s -> {timing.t[-1]:g} s"
     else:
-        plan = trajectory(train, reference.at(times), independent, info, base=base)
-    check_hitch(plan, hitch_limit)
+        plan = trajectory(train, reference, times, independent, info, base=base)
+    why = advice("plan")
+    if conflicts:
+        t_c, gap = conflicts[0]
+        why += (
+            f" (at t = {t_c:.4g} s the path turns from reversing to driving forwards, where "
+            f"the lead's heading would have to jump by {gap:.3g} rad: a train that is not flat "
+            "cannot follow it exactly there)"
+        )
+    check_hitch(plan, hitch_limit, why)
     check_wheels(plan, wheel_limit)
     followed = np.column_stack([plan[n] for n in st.followed])
-    if feedback is False and not initial:
+    if tracker is None and not initial:
         result = plan
+        result.info["mode"] = "plan"
     else:
-        tracker = (
-            None
-            if feedback is False
-            else (feedback if isinstance(feedback, Tracker) else Tracker())
-        )
         result = track(plan, dict(initial or {}), tracker, wheel_limit=wheel_limit, base=base)
+        kind = "closed loop" if tracker is not None else "open loop"
         result.info.update(info)
-        if tracker is not None:
-            check_hitch(result, hitch_limit)
+        result.info["mode"] = kind
+        most = max(float(np.abs(plan[h.angle]).max()) for h in train.hitches)
+        check_hitch(result, hitch_limit, advice(kind, reverse=reverse, reference=most))
+        check_wheels(result, wheel_limit, "the run's corrections go beyond it")
     if not (np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.qdot))):
         raise MecatrailError("follow: the motion is not finite")  # pragma: no cover
     result.info["reference"] = followed

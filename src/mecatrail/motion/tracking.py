@@ -129,13 +129,15 @@ def track(
 
     ``tracker=None`` drives open loop (the reference's inputs only). ``initial``: coordinates
     that differ from the reference's start (trailer positions follow from the hitches).
-    ``wheel_limit`` saturates independent wheel rates at that value [rad/s]. ``base``: the
+    ``wheel_limit`` [rad/s]: the input is projected (:func:`_saturate`) so that every wheel
+    of the lead body, dependent ones too, keeps it. ``base``: the
     geometry whose derivation to reuse (the train with other parameter values).
     """
     train = reference.train
     names = reference.independent
     kinematics, nk, p, _coords, zi, angles, ui = _setup(reference, base)
-    clip = np.array([wheel_limit is not None and n[:-4] in _wheels(train) for n in names])
+    coords = list(train.coordinates)
+    lead_wheels = [coords.index(w.name) for w in train.bodies[0].wheels]
 
     t_ref = reference.t
     z_ref = make_interp_spline(t_ref, reference.q[:, zi], k=3)
@@ -149,20 +151,20 @@ def track(
     constraints = dataclasses.replace(kinematics.constraints, train=train)
     q0 = initial_state(constraints, start)
     position = _position_function(kinematics.constraints, train)
-    gains = _schedule(reference, tracker, nk, p, zi, ui, position) if tracker else None
+    schedule = _schedule(reference, tracker, nk, p, zi, ui, position) if tracker else None
     nz = len(zi)
 
     def control(t: float, q: np.ndarray) -> np.ndarray:
-        u = u_ref(t)
-        if gains is not None:
-            times, table = gains
-            zr = z_ref(t)
-            e = q[zi] - zr
-            e[angles] = _wrap(e[angles])
-            u = u - _interp(times, table, t) @ (_frame(float(zr[2]), nz) @ e)
+        u = np.asarray(u_ref(t), dtype=float)
+        if schedule is None:
+            return u
+        zr = z_ref(t)
+        e = q[zi] - zr
+        e[angles] = _wrap(e[angles])
+        du = -_interp(schedule.times, schedule.gains, t) @ (_frame(float(zr[2]), nz) @ e)
         if wheel_limit is not None:
-            u = np.where(clip, np.clip(u, -wheel_limit, wheel_limit), u)
-        return np.asarray(u, dtype=float)
+            return _saturate(nk.G(q, p)[lead_wheels], u, du, wheel_limit)
+        return np.asarray(u + du, dtype=float)
 
     calls = [0]
 
@@ -187,11 +189,48 @@ def track(
     qdot = np.array([rhs(t, x) for t, x in zip(result.t, q, strict=True)])
     info: dict[str, Any] = {"method": "DOP853", "rtol": rtol, "atol": atol}
     info["feedback"] = "LQR" if tracker else "none"
+    if schedule is not None:
+        info["riccati_solves"] = schedule.solves
+        info["riccati_failures"] = schedule.failures
+        info["gain_points"] = int(schedule.times.size)
     return Trajectory(train, result.t, q, qdot, names, info)
 
 
-def _wheels(train: Train) -> set[str]:
-    return {w.name for w in train.wheels}
+def _saturate(rows: np.ndarray, u: np.ndarray, du: np.ndarray, limit: float) -> np.ndarray:
+    r"""The input nearest :math:`x = u + \delta u` with every lead wheel within the limit:
+    :math:`\min_v |v - x|` subject to :math:`|r_i\cdot v| \le L` for each lead wheel's row
+    :math:`r_i` of :math:`G(q)` (dependent wheels too). The Euclidean projection onto a
+    polytope that holds 0, so it exists and is Lipschitz in the state (the integrator sees a
+    continuous law). Primal active set, started from the feasible :math:`x` scaled into the
+    polytope: step towards :math:`x` within the active wheels' planes, stop at the first
+    blocking wheel, release a wheel whose multiplier is negative."""
+    x = u + du
+    planes = np.vstack([rows, -rows])
+    if float((planes @ x).max()) <= limit:
+        return np.asarray(x)
+    v = x * (limit / float((planes @ x).max()))
+    active = [int(np.argmax(planes @ v))]
+    for _ in range(8 * len(planes)):
+        a = planes[active]
+        inverse = np.linalg.pinv(a @ a.T)
+        step = (x - v) - a.T @ (inverse @ (a @ (x - v)))
+        if np.abs(step).max() <= 1e-14 * (1.0 + np.abs(x).max()):
+            multipliers = inverse @ (a @ (x - v))
+            if multipliers.min() >= -1e-14 * (1.0 + np.abs(multipliers).max()):
+                break
+            active.pop(int(np.argmin(multipliers)))
+            continue
+        rise = planes @ step
+        up = rise > 1e-300
+        room = np.where(up, (limit - planes @ v) / np.where(up, rise, 1.0), np.inf)
+        room[active] = np.inf
+        blocking = int(np.argmin(room))
+        if room[blocking] >= 1.0:
+            v = v + step
+        else:
+            v = v + max(room[blocking], 0.0) * step
+            active.append(blocking)
+    return np.asarray(v)
 
 
 def _interp(times: np.ndarray, table: np.ndarray, t: float) -> np.ndarray:
@@ -218,6 +257,17 @@ def _frame(psi: float, nz: int) -> np.ndarray:
     return t
 
 
+@dataclass(frozen=True, eq=False)
+class Schedule:
+    """Gains ``(points, inputs, states)`` at ``times``; ``solves`` Riccati solves tried,
+    ``failures`` of them without a stabilizing solution (the last gain held there)."""
+
+    times: np.ndarray
+    gains: np.ndarray
+    solves: int
+    failures: int
+
+
 def _schedule(
     reference: Trajectory,
     tracker: Tracker,
@@ -226,11 +276,13 @@ def _schedule(
     zi: list[int],
     ui: list[int],
     position: Any,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> Schedule:
     r"""Gains :math:`K_b` on the errors in the reference's frame, :math:`e_b = T e`, whose
     linearization :math:`A_b = TAT^T + \operatorname{diag}(-\omega J, 0)`, :math:`B_b = TB`
     is constant along lines and circles; a gain is reused while :math:`(A_b, B_b)` changes by
-    less than 1e-3 (relative), so those cost one Riccati solve."""
+    less than 1e-3 (relative), so those cost one Riccati solve. Where a solve fails (the
+    reference stands: :math:`(A, B)` is not stabilizable) the last gain is held, zero before
+    the first; the failures are counted, and a schedule without any gain is refused."""
     t_end = float(reference.t[-1])
     times = np.linspace(0.0, t_end, max(2, math.ceil(t_end / tracker.update) + 1))
     q_of = make_interp_spline(reference.t, reference.q, k=3)
@@ -239,6 +291,7 @@ def _schedule(
     table = np.zeros((times.size, m, nz))
     last = np.zeros((m, nz))
     solved: tuple[np.ndarray, np.ndarray] | None = None
+    solves = failures = 0
     h = 1e-6
     spin = np.zeros((nz, nz))
     for k, t in enumerate(times):
@@ -263,14 +316,24 @@ def _schedule(
             jac_b = jac @ frame.T
             w = tracker.followed * jac_b.T @ jac_b + tracker.state * np.eye(nz)
             r = tracker.effort * np.eye(m)
+            solves += 1
             try:
                 x = scipy.linalg.solve_continuous_are(a_b, b_b, w, r)
                 last = np.linalg.solve(r, b_b.T @ x)
                 solved = (a_b, b_b)
             except (np.linalg.LinAlgError, ValueError):
-                pass  # not stabilizable here (the reference stops): hold the last gain
+                failures += 1  # not stabilizable here (the reference stops): hold the last
         table[k] = last
-    return times, table
+    if solved is None:
+        raise MecatrailError(
+            f"tracking: no stabilizing gain anywhere along the reference (the Riccati "
+            f"equation failed at all {solves} points tried; does the reference move?); "
+            "drive without feedback or change the path",
+            field="feedback",
+            value=solves,
+            allowed="a reference along which the linearized train is stabilizable",
+        )
+    return Schedule(times, table, solves, failures)
 
 
 def correction(
@@ -289,7 +352,8 @@ def correction(
     reduced = _reduced(train)
     kinematics, nk, p, coords, zi, angles, ui = _setup(reference, base)
     position = _position_function(kinematics.constraints, train)
-    times, table = _schedule(reference, tracker or Tracker(), nk, p, zi, ui, position)
+    schedule = _schedule(reference, tracker or Tracker(), nk, p, zi, ui, position)
+    times, table = schedule.times, schedule.gains
     q_of = make_interp_spline(reference.t, reference.q, k=3)
     rates = [f"{n}_dot" for n in coords]
 
