@@ -28,8 +28,11 @@ def test_follow_writes_the_simulate_columns_then_the_reference(tmp_path: Path) -
     train = preset("four-mecanum-trailer").train
     assert header == ["t", *train.coordinates, *train.rates, "x_ref", "y_ref"]
     assert values.shape == (41, len(header)) and np.all(np.isfinite(values))
-    np.testing.assert_allclose(values[:, header.index("x_S")], values[:, header.index("x_ref")])
-    np.testing.assert_allclose(values[:, header.index("x_S")], 0.3 * values[:, 0], atol=1e-12)
+    t = values[:, 0]  # the columns against the path's expressions, evaluated here
+    path = np.column_stack([0.3 * t, 0.5 * np.sin(0.4 * t)])
+    for x, y in (("x_S", "y_S"), ("x_ref", "y_ref")):
+        xy = values[:, [header.index(x), header.index(y)]]
+        np.testing.assert_allclose(xy, path, atol=1e-12)
 
 
 def test_follow_from_a_waypoint_file_in_reverse(tmp_path: Path) -> None:

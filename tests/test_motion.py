@@ -68,9 +68,11 @@ def test_plan_satisfies_every_constraint(source: str, reverse: bool) -> None:
     plan = follow(source, LANE, reverse=reverse, t_end=10.0, dt=0.01)
     rates, closure = residuals(plan)
     assert rates <= 1e-8 and closure <= 1e-8
+    # the reference and the followed point against the path's expressions, evaluated here
     reference = plan.info["reference"]
-    np.testing.assert_allclose(plan["x_S"], reference[:, 0], atol=1e-12)
-    np.testing.assert_allclose(plan["x_S"], 0.3 * plan.t, atol=1e-12)
+    lane = np.column_stack([0.3 * plan.t, 0.5 * np.tanh(plan.t - 5)])
+    np.testing.assert_allclose(reference, lane, atol=1e-12)
+    np.testing.assert_allclose(np.column_stack([plan["x_S"], plan["y_S"]]), lane, atol=1e-12)
     chi = plan["chi"]
     direction = np.stack([np.cos(chi), np.sin(chi)], axis=-1)
     velocity = np.stack([plan["x_S_dot"], plan["y_S_dot"]], axis=-1)
@@ -108,7 +110,7 @@ def test_waypoints_follow_a_spline_at_the_speed() -> None:
     points = np.column_stack([2 * s, np.sin(s)])
     plan = follow(FOUR, waypoints=points, speed=0.4, dt=0.01)
     speed = np.hypot(plan["x_S_dot"], plan["y_S_dot"])[5:-5]
-    np.testing.assert_allclose(speed, 0.4, rtol=1e-4)
+    np.testing.assert_allclose(speed, 0.4, rtol=1e-6)  # path.py: "to about 1e-6 relative"
     assert max(residuals(plan)) <= 1e-8
     np.testing.assert_allclose(plan.at(0)["x_S"], 0.0, atol=1e-12)
 

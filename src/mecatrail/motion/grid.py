@@ -116,16 +116,16 @@ class Spline:
             k = 5 if chosen.sum() > 5 else 1
             self.parts.append(make_interp_spline(grid[chosen], values[chosen], k=k))
 
-    def __call__(self, t: np.ndarray | float) -> np.ndarray:
+    def __call__(self, t: np.ndarray | float, nu: int = 0) -> np.ndarray:
+        """The values (``nu = 0``) or the ``nu``-th derivative at the times ``t``."""
         if len(self.parts) == 1:
-            return np.asarray(self.parts[0](t))
+            return np.asarray(self.parts[0](t, nu))
         times = np.asarray(t, dtype=float)
-        index = np.clip(
-            np.searchsorted(self.edges, times, side="right") - 1, 0, len(self.parts) - 1
-        )
+        last = len(self.parts) - 1
+        index = np.clip(np.searchsorted(self.edges, times, side="right") - 1, 0, last)
         if times.ndim == 0:
-            return np.asarray(self.parts[int(index)](times))
+            return np.asarray(self.parts[int(index)](times, nu))
         out = np.empty((times.size, *self.parts[0].c.shape[1:]))
         for k in np.unique(index):
-            out[index == k] = self.parts[k](times[index == k])
+            out[index == k] = self.parts[k](times[index == k], nu)
         return out

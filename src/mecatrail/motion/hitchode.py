@@ -22,9 +22,13 @@ the heading the reversing left, its unstable direction: a lead that has backed i
 cannot drive forwards along an arbitrary path exactly, and over a few hitch lengths that run
 folds (the hitch limit refuses it, naming the time; ``conflicts`` lists where).
 
-Solver: DOP853 (rtol 1e-10) unless the ODE is stiff (:math:`\max|\dot Q|/b` times the run's
-length above :data:`STIFF`, a joint close to the axle), then Radau; at most :data:`MAX_CALLS`
-right-hand-side evaluations in all, else refused with the reason.
+Solver: DOP853 (rtol 1e-10) unless the ODE is stiff (the body turns towards its joint faster
+than the joint's motion changes: :math:`|\dot Q|/b` times the grid's spacing above
+:data:`STIFF`, a joint close to the axle), then Radau. A stiff single hitch is integrated as
+its deviation :math:`\delta = \theta - \arg(\pm\dot Q)` (:math:`\dot\delta = \pm|\dot Q|
+\sin\delta / b - \dot\varphi_Q`), whose rate :math:`\pm|\dot Q|\sin\delta/b` stays exact
+however small :math:`b` (the heading itself would lose :math:`1/b` of its accuracy there).
+At most :data:`MAX_CALLS` right-hand-side evaluations in all, else refused with the reason.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import pairwise
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -39,8 +44,9 @@ from scipy.optimize import brentq
 
 from mecatrail.core.errors import MecatrailError
 
-#: Above this :math:`\max|\dot Q| T / b` a run is integrated by the implicit Radau method.
-STIFF = 2000.0
+#: Above this :math:`\max|\dot Q|\,h / b` (``h`` the grid's spacing, the time scale of the
+#: joint's motion) a run is stiff and integrated by the implicit Radau method.
+STIFF = 0.5
 #: Right-hand-side evaluations allowed for all runs together.
 MAX_CALLS = 400_000
 #: Largest heading mismatch [rad] accepted where a reverse run meets a forward one.
@@ -61,12 +67,43 @@ class Run:
 
 
 @dataclass(frozen=True, eq=False)
-class Headings:
-    """The integrated headings: ``pieces`` ``(t0, t1, dense solution)`` in time order,
-    ``runs``, and ``conflicts``: ``(time, mismatch [rad])`` where a reverse run met a forward
-    one and the forward run was integrated in its unstable direction."""
+class Piece:
+    r"""The headings on ``[t0, t1]``: ``sol`` the dense output of the headings, or, where
+    ``lead`` is not 0 (a stiff single hitch), of the deviation :math:`\delta = \theta -
+    \arg(\text{lead}\,\dot Q)` from its joint's velocity (``joint`` the spline of
+    :math:`\dot Q`, ``table`` the continued headings on the grid, for the branch; ``sol``
+    holds :math:`\delta` over ``scale``, the hitch's :math:`b`)."""
 
-    pieces: tuple[tuple[float, float, object], ...]
+    t0: float
+    t1: float
+    sol: Any
+    lead: float = 0.0
+    joint: Any = None
+    table: tuple[np.ndarray, np.ndarray] | None = None
+    scale: float = 1.0
+
+    def theta(self, t: np.ndarray) -> np.ndarray:
+        """Headings ``(links, N)``."""
+        if not self.lead:
+            return np.atleast_2d(self.sol(t))
+        assert self.table is not None
+        q = np.atleast_2d(self.joint(t))
+        raw = np.arctan2(self.lead * q[:, 1], self.lead * q[:, 0]) + self.scale * self.sol(t)[0]
+        near = np.interp(t, *self.table)
+        return np.atleast_2d(near + _wrap(raw - near))
+
+    def deviation(self, t: np.ndarray) -> np.ndarray | None:
+        """The deviation (a stiff single hitch), else ``None``."""
+        return np.asarray(self.scale * self.sol(t)[0]) if self.lead else None
+
+
+@dataclass(frozen=True, eq=False)
+class Headings:
+    """The integrated headings: ``pieces`` in time order, ``runs``, and ``conflicts``:
+    ``(time, mismatch [rad])`` where a reverse run met a forward one and the forward run
+    was integrated in its unstable direction."""
+
+    pieces: tuple[Piece, ...]
     runs: tuple[Run, ...]
     conflicts: tuple[tuple[float, float], ...] = field(default=())
 
@@ -74,16 +111,29 @@ class Headings:
         """Headings ``(links, N)`` at the times ``t``, rearmost link first."""
         t = np.asarray(t, dtype=float)
         out: np.ndarray | None = None
-        for t0, t1, sol in self.pieces:
-            inside = (t >= t0) & (t <= t1)
+        for piece in self.pieces:
+            inside = (t >= piece.t0) & (t <= piece.t1)
             if not inside.any():
                 continue
-            values = np.atleast_2d(sol(t[inside]))  # type: ignore[operator]
+            values = piece.theta(t[inside])
             if out is None:
                 out = np.full((values.shape[0], t.size), np.nan)
             out[:, inside] = values
         assert out is not None and not np.isnan(out).any(), "a time outside the horizon"
         return out
+
+    def deviation(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r"""Where a stiff single hitch was integrated as the deviation :math:`\delta`:
+        ``(delta, lead)`` (NaN and 0 elsewhere). Its rate is then
+        :math:`\dot\theta = \text{lead}\,|\dot Q|\sin\delta/b`, exact however small b."""
+        t = np.asarray(t, dtype=float)
+        delta, lead = np.full(t.size, np.nan), np.zeros(t.size)
+        for piece in self.pieces:
+            inside = (t >= piece.t0) & (t <= piece.t1)
+            if piece.lead and inside.any():
+                delta[inside] = piece.deviation(t[inside])
+                lead[inside] = piece.lead
+        return delta, lead
 
 
 def runs_of(
@@ -129,6 +179,7 @@ def integrate(
     calls = [0]
     speed = np.hypot(qdot[:, 0], qdot[:, 1])
     top = float(speed.max(initial=0.0))
+    step = float(np.diff(grid).max())
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         calls[0] += 1
@@ -156,26 +207,64 @@ def integrate(
         return np.full(n, float(np.interp(t, grid, rear)))
 
     def aligned(t: float, sign: float) -> np.ndarray:
-        q = spline(t)
+        """Along sign * Q' and on its slow manifold: theta' = phi' to first order in b,
+        sin(theta - phi) = sign b phi' / |Q'|, so no transient at the horizon's end."""
+        q, dq = spline(t), spline(t, 1)
+        speed2 = float(q @ q)
         base = float(np.interp(t, grid, rear))
         off = float(_wrap(np.arctan2(sign * q[1], sign * q[0]) - base))
-        if np.hypot(*q) <= 1e-9 * max(top, 1e-300) or abs(off) > np.pi / 4:
+        if np.sqrt(speed2) <= 1e-9 * max(top, 1e-300) or abs(off) > np.pi / 4:
             return straight(t)  # the joint stands or moves across its body (a cusp)
-        return np.full(n, base + off)
+        turn = (q[0] * dq[1] - q[1] * dq[0]) / speed2
+        lag = np.arcsin(np.clip(sign * np.array(b_front) * turn / np.sqrt(speed2), -0.5, 0.5))
+        return np.asarray(base + off + lag)
 
-    def solve(t0: float, t1: float, y0: np.ndarray) -> object:
+    b = b_front[0]
+
+    def deviation(t: float, y: np.ndarray, lead: float) -> np.ndarray:
+        """The rate of y = delta / b (of order 1 however small b is)."""
+        calls[0] += 1
+        if calls[0] > MAX_CALLS:
+            rhs(t, y)  # raises
+        q, dq = spline(t), spline(t, 1)
+        speed2 = float(q @ q)
+        turn = (q[0] * dq[1] - q[1] * dq[0]) / speed2
+        return np.array([(lead * np.sqrt(speed2) * np.sin(b * y[0]) / b - turn) / b])
+
+    def slope(t: float, y: np.ndarray, lead: float) -> np.ndarray:
+        q = spline(t)
+        return np.array([[lead * np.sqrt(float(q @ q)) * np.cos(b * y[0]) / b]])
+
+    def solve(t0: float, t1: float, y0: np.ndarray, stable: bool) -> Piece:
         inside = (grid >= min(t0, t1)) & (grid <= max(t0, t1))
         rate = float(speed[inside].max(initial=0.0)) / min(b_front)
-        method = "Radau" if rate * abs(t1 - t0) > STIFF else "DOP853"
-        solution = solve_ivp(
-            rhs, (t0, t1), y0, method=method, rtol=1e-10, atol=1e-12, dense_output=True
-        )
-        if solution.status != 0:  # pragma: no cover - smooth right-hand side
-            raise MecatrailError(f"reference: the hitch ODE failed: {solution.message}")
-        return solution.sol
+        spacing = float(np.median(np.diff(grid[inside]))) if inside.sum() > 1 else abs(t1 - t0)
+        stiff = rate * spacing > STIFF
+        slow = float(speed[inside].min(initial=np.inf)) < 1e-3 * max(top, 1e-300)
+        if not stiff:
+            solution = solve_ivp(rhs, (t0, t1), y0, method="DOP853", rtol=1e-10, atol=1e-12,
+                                 dense_output=True)  # fmt: skip
+            return Piece(min(t0, t1), max(t0, t1), solution.sol)
+        if n > 1 or slow or not stable:  # the headings themselves, Radau
+            solution = solve_ivp(rhs, (t0, t1), y0, method="Radau", rtol=1e-10, atol=1e-12,
+                                 max_step=4 * step, dense_output=True)  # fmt: skip
+            return Piece(min(t0, t1), max(t0, t1), solution.sol)
+        # stiff single hitch: its deviation from the joint's velocity, whose rate
+        # lead |Q'| sin(delta) / b stays exact however small b is
+        lead = 1.0 if t1 < t0 else -1.0  # integrated backwards: the body leads its joint
+        q0 = spline(t0)
+        start = float(_wrap(y0[0] - np.arctan2(lead * q0[1], lead * q0[0]))) / b
+        solution = solve_ivp(deviation, (t0, t1), [start], method="Radau", rtol=1e-10,
+                             atol=1e-10, dense_output=True, args=(lead,), jac=slope)  # fmt: skip
+        times = np.unique(np.concatenate([grid[inside], [t0, t1]]))
+        q = spline(times)
+        raw = np.unwrap(np.arctan2(lead * q[:, 1], lead * q[:, 0]) + b * solution.sol(times)[0])
+        at = 0 if t1 > t0 else -1
+        raw = raw + 2 * np.pi * np.round((y0[0] - raw[at]) / (2 * np.pi))
+        return Piece(min(t0, t1), max(t0, t1), solution.sol, lead, spline, (times, raw), b)
 
     t_end = float(grid[-1])
-    pieces: list[tuple[float, float, object]] = []
+    pieces: list[Piece] = []
     conflicts: list[tuple[float, float]] = []
     carry: np.ndarray | None = None  # the headings a reverse run left at its end
     for run in runs:
@@ -185,16 +274,15 @@ def integrate(
             y0 = carry if carry is not None else (
                 aligned(0.0, -1.0) if run.t0 == 0.0 else straight(run.t0)
             )  # fmt: skip
-            sol = solve(run.t0, run.t1, y0)
-            carry = np.asarray(sol(run.t1))  # type: ignore[operator]
+            piece = solve(run.t0, run.t1, y0, True)
         else:
             y1 = aligned(t_end, 1.0) if run.t1 == t_end else straight(run.t1)
-            sol = solve(run.t1, run.t0, y1)
+            piece = solve(run.t1, run.t0, y1, True)
             if carry is not None:
-                mismatch = float(np.abs(np.asarray(sol(run.t0)) - carry).max())  # type: ignore[operator]
+                mismatch = float(np.abs(piece.theta(np.array([run.t0]))[:, 0] - carry).max())
                 if mismatch > MATCH:
                     conflicts.append((run.t0, mismatch))
-                    sol = solve(run.t0, run.t1, carry)
-            carry = np.asarray(sol(run.t1))  # type: ignore[operator]
-        pieces.append((run.t0, run.t1, sol))
+                    piece = solve(run.t0, run.t1, carry, False)
+        carry = piece.theta(np.array([run.t1]))[:, 0]
+        pieces.append(piece)
     return Headings(tuple(pieces), runs, tuple(conflicts))

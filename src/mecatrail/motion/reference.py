@@ -80,6 +80,10 @@ def _continue(raw: np.ndarray) -> np.ndarray:
     return np.asarray(np.unwrap(raw[last], period=np.pi))
 
 
+def _wrap(x: np.ndarray) -> np.ndarray:
+    return np.asarray((x + np.pi) % (2 * np.pi) - np.pi)
+
+
 def _perp(theta: np.ndarray) -> np.ndarray:
     return np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
 
@@ -332,6 +336,8 @@ class Reference:
         if self._ode is not None:
             headings, ode_links = self._ode
             values = headings(t)
+            delta, lead = headings.deviation(t)
+            stiff = ~np.isnan(delta)
             for i, link in enumerate(reversed(ode_links)):
                 rear, front = link.index + 1, link.index
                 q = P[rear] + link.b_rear * _unit(theta[rear])
@@ -339,6 +345,13 @@ class Reference:
                 th = values[i]
                 e = _perp(th)
                 w = -np.sum(e * qdot, axis=-1) / link.b_front
+                if i == 0 and stiff.any():  # from the exact joint velocity: no 1/b loss
+                    s, d = lead[stiff], delta[stiff]
+                    exact = np.arctan2(s * qdot[stiff, 1], s * qdot[stiff, 0]) + d
+                    th[stiff] = th[stiff] + _wrap(exact - th[stiff])
+                    speed = np.hypot(qdot[stiff, 0], qdot[stiff, 1])
+                    w[stiff] = s * speed * np.sin(d) / link.b_front
+                    e = _perp(th)
                 P[front] = q + link.b_front * _unit(th)
                 V[front] = qdot + link.b_front * w[:, None] * e
                 theta[front], omega[front] = th, w
