@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.motion.flatness import Structure, structure
+from mecatrail.motion.grid import check_samples
 from mecatrail.motion.limits import HITCH_LIMIT, advice, check_hitch, check_limit, check_wheels
 from mecatrail.motion.path import Path, expression_path, read_waypoints, waypoint_path
 from mecatrail.motion.plan import independent_of, retime, trajectory
@@ -30,9 +31,6 @@ from mecatrail.motion.reference import Reference
 from mecatrail.motion.tracking import Tracker, track
 from mecatrail.simulation.times import sample_times
 from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
-
-#: Most samples a follow result has.
-MAX_SAMPLES = 1_000_000
 
 
 def _path(
@@ -116,14 +114,7 @@ def _feedback(feedback: object) -> Tracker | None:
 
 def _samples(horizon: float, dt: float) -> np.ndarray:
     times = sample_times(horizon, dt)
-    if times.size > MAX_SAMPLES:
-        raise MecatrailError(
-            f"dt: {dt:g} s gives {times.size:,} samples over {horizon:g} s; follow writes at "
-            f"most {MAX_SAMPLES:,}: choose a larger dt",
-            field="dt",
-            value=dt,
-            allowed=f"at most {MAX_SAMPLES:,} samples",
-        )
+    check_samples(times.size, horizon, dt)
     return times
 
 
@@ -177,7 +168,8 @@ def follow(
         Retime the reference (same path, slower) so that ``wheel_limit`` holds.
     t_end, dt
         Duration (default: the waypoints' length over the speed, else the scenario's) and
-        sampling interval [s]; at most :data:`MAX_SAMPLES` samples.
+        sampling interval [s]; at most :data:`~mecatrail.motion.grid.MAX_SAMPLES`
+        (1,000,000) samples.
     parameters
         Parameter values to change.
 
@@ -228,8 +220,6 @@ def follow(
         )
     if slow_down and wheel_limit is not None:
         timing = retime(reference, train, wheel_limit, dt, horizon, base)
-        if timing.t.size > MAX_SAMPLES:
-            _samples(float(timing.t[-1]), dt)
         plan = trajectory(train, reference, timing.tau, independent, info, timing.rate,
                           timing.t, base)  # fmt: skip
         info["retimed"] = f"{horizon:g} s -> {timing.t[-1]:g} s"
@@ -256,7 +246,12 @@ def follow(
         result.info["mode"] = kind
         most = max(float(np.abs(plan[h.angle]).max()) for h in train.hitches)
         check_hitch(result, hitch_limit, advice(kind, reverse=reverse, reference=most))
-        check_wheels(result, wheel_limit, "the run's corrections go beyond it")
+        slower = (
+            "the tracker's corrections go beyond it"
+            if tracker is not None
+            else "open loop: start closer to the reference or use --feedback"
+        )
+        check_wheels(result, wheel_limit, slower)
     if not (np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.qdot))):
         raise MecatrailError("follow: the motion is not finite")  # pragma: no cover
     result.info["reference"] = followed

@@ -25,9 +25,23 @@ from mecatrail.core.errors import MecatrailError
 
 #: Largest number of intervals of the internal grid.
 MAX_GRID = 200_000
+#: Most samples a ``follow`` result has.
+MAX_SAMPLES = 1_000_000
 #: Largest heading change [rad] (and relative velocity change) per interval.
 TURN = 0.5
 _PASSES = 12
+
+
+def check_samples(count: int, t_end: float, dt: float) -> None:
+    """Refuse ``count`` output samples over ``t_end`` beyond :data:`MAX_SAMPLES`."""
+    if count > MAX_SAMPLES:
+        raise MecatrailError(
+            f"dt: {dt:g} s gives {count:,} samples over {t_end:g} s; follow writes at most "
+            f"{MAX_SAMPLES:,}: choose a larger dt",
+            field="dt",
+            value=dt,
+            allowed=f"at most {MAX_SAMPLES:,} samples",
+        )
 
 
 def base_grid(t_end: float, marks: tuple[float, ...] = ()) -> np.ndarray:

@@ -2,10 +2,11 @@ r"""The limits a followed motion is held to, and their messages.
 
 * Hitch angles: :math:`|\alpha_k| \le \alpha_{max}` for every hitch, default
   :data:`HITCH_LIMIT` = 1.4 rad (80 deg). At :math:`\pi/2` the rod stands across the body in
-  front of it: the joint's velocity then has no component along that body, so no motion of
-  the lead straightens the hitch any more, and past it the train folds. 1.4 rad keeps 0.17 rad
-  of margin below that, for a tracker's transient; every plan of the tests and the examples
-  stays below 1.0 rad. ``math.inf`` switches the check off.
+  front of it -- a folded train for any real hitch -- and in reverse the pushed trailer folds
+  fastest there (driving the lead at :math:`v` turns the hitch at
+  :math:`|v|\sin\alpha/b_S`). 1.4 rad keeps 0.17 rad of margin below that for a tracker's
+  transient; the tests' plans that are not meant to fold stay below 1.0 rad. ``math.inf``
+  switches the check off.
 * Wheel rates: :math:`|\dot\varphi_i| \le \dot\varphi_{max}` for the lead body's (driven)
   wheels, no default.
 

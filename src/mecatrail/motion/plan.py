@@ -33,7 +33,7 @@ from mecatrail.analysis.body import body_map
 from mecatrail.analysis.kinematics import default_independent, solve
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.geometry import Train
-from mecatrail.motion.grid import split
+from mecatrail.motion.grid import check_samples, split
 from mecatrail.motion.reference import Reference, States
 from mecatrail.simulation.trajectory import Trajectory
 
@@ -186,6 +186,7 @@ def retime(
     elapsed = np.concatenate([[0.0], np.cumsum(0.5 * h * (slow[1:] + slow[:-1]))])
     end = float(elapsed[-1])
     n = math.floor(end / dt + 1e-9)
+    check_samples(n + 2, end, dt)
     t = dt * np.arange(n + 1)
     if end - t[-1] > 1e-9 * dt:
         t = np.append(t, end)
