@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.estimation.table import Problem, RawTable
+from mecatrail.estimation.table import BadCell, RawTable
 from mecatrail.model.geometry import Train
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -96,11 +96,11 @@ def read_bag(path: Path, train: Train, options: LogOptions) -> RawTable:
     t0 = joint_t[0]
     columns: dict[str, np.ndarray] = {"t": np.array(joint_t) - t0}
     joints = sorted({name for row in joint_rows for name in row})
-    problems: list[Problem] = []
+    problems: list[BadCell] = []
     for joint in joints:
         values = np.array([row.get(joint, math.nan) for row in joint_rows])
         for i in np.flatnonzero(~np.isfinite(values))[:100]:
-            problems.append(Problem(int(i) + 1, joint, "has no position in this message"))
+            problems.append(BadCell(int(i) + 1, joint, "has no position in this message"))
         columns[joint] = values
     if options.imu_topic is not None:
         columns[imu_column(options.imu_topic)] = _yaw_at(
@@ -135,7 +135,7 @@ def _yaw_at(
     t: np.ndarray,
     options: LogOptions,
     source: str,
-    problems: list[Problem],
+    problems: list[BadCell],
 ) -> np.ndarray:
     """The unwrapped IMU yaw at the times ``t``, linear between IMU samples."""
     column = imu_column(str(options.imu_topic))
@@ -156,5 +156,5 @@ def _yaw_at(
     outside = np.flatnonzero((t < t_imu[0]) | (t > t_imu[-1]))
     values[outside] = math.nan
     for i in outside[:100]:
-        problems.append(Problem(int(i) + 1, column, "has no IMU sample around its stamp"))
+        problems.append(BadCell(int(i) + 1, column, "has no IMU sample around its stamp"))
     return values

@@ -29,7 +29,7 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.estimation.checks import check_gaps, check_steps, plain
-from mecatrail.estimation.table import Problem, RawTable, read_csv, read_parquet
+from mecatrail.estimation.table import BadCell, RawTable, read_csv, read_parquet
 from mecatrail.estimation.ticks import counts_to_angles
 from mecatrail.model.geometry import Train
 
@@ -187,7 +187,7 @@ def from_table(
     problems = []
     for name, v in arrays.items():
         for i in np.flatnonzero(~np.isfinite(v))[:100]:
-            problems.append(Problem(int(i) + 1, name, "is not finite"))
+            problems.append(BadCell(int(i) + 1, name, "is not finite"))
     problems.sort(key=lambda p: p.row)
     return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
 

@@ -29,7 +29,7 @@ MAX_BYTES = 2**31
 
 
 @dataclass(frozen=True, eq=False)
-class Problem:
+class BadCell:
     """A bad cell: data row (1-based, header not counted), column name, what is wrong."""
 
     row: int
@@ -56,7 +56,7 @@ class RawTable:
 
     source: str
     columns: dict[str, np.ndarray]
-    problems: tuple[Problem, ...] = ()
+    problems: tuple[BadCell, ...] = ()
     line_offset: int = 0
     info: dict[str, object] = field(default_factory=dict)
 
@@ -217,11 +217,11 @@ def _careful_csv(data: bytes, source: str) -> RawTable:
     names = _header(rows[0], source)
     values = np.full((len(rows) - 1, len(names)), math.nan)
     whole: list[list[int] | None] = [[] for _ in names]  # exact values while all are whole
-    problems: list[Problem] = []
+    problems: list[BadCell] = []
     for i, row in enumerate(rows[1:], start=1):
         if len(row) != len(names):
             if not row or all(not c.strip() for c in row):
-                problems.append(Problem(i, names[0], "is an empty line"))
+                problems.append(BadCell(i, names[0], "is an empty line"))
                 for exact in whole:
                     if exact is not None:
                         exact.append(0)
@@ -235,7 +235,7 @@ def _careful_csv(data: bytes, source: str) -> RawTable:
             value, what = _cell(cell)
             values[i - 1, j] = value
             if what:
-                problems.append(Problem(i, names[j], what))
+                problems.append(BadCell(i, names[j], what))
             exact = whole[j]
             if exact is not None:
                 stripped = cell.strip()
@@ -277,7 +277,7 @@ def read_parquet(path: str | Path) -> RawTable:
         raise _error(source, f"is not a readable Parquet file ({exc})") from None
     names = _header(list(table.column_names), source)
     columns: dict[str, np.ndarray] = {}
-    problems: list[Problem] = []
+    problems: list[BadCell] = []
     for name in names:
         column = table.column(name)
         if not (pa.types.is_integer(column.type) or pa.types.is_floating(column.type)):
@@ -294,14 +294,14 @@ def read_parquet(path: str | Path) -> RawTable:
             nulls = np.asarray(column.is_null().to_numpy(zero_copy_only=False), dtype=bool)
             filled = column.fill_null(0).cast(target).to_numpy(zero_copy_only=False)
             for i in np.flatnonzero(nulls)[:100]:
-                problems.append(Problem(int(i) + 1, name, "is empty"))
+                problems.append(BadCell(int(i) + 1, name, "is empty"))
             columns[name] = np.array(filled, dtype=np.uint64 if wide else np.int64)
             continue
         values = column.cast(pa.float64()).to_numpy(zero_copy_only=False)
         values = np.array(values, dtype=float)
         for i in np.flatnonzero(~np.isfinite(values))[:100]:
             what = "is empty" if column[int(i)].as_py() is None else "is not finite"
-            problems.append(Problem(int(i) + 1, name, what))
+            problems.append(BadCell(int(i) + 1, name, what))
         columns[name] = values
     problems.sort(key=lambda p: p.row)
     return RawTable(source, columns, tuple(problems), 0)
