@@ -18,11 +18,11 @@ from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.csvformat import Engine, csv_bytes
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.simulation.sweep import Plan, sweep
+from mecatrail.simulation.sweep import SweepPlan, sweep
 
 
 def write_csv_sweep(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     handle: IO[Any],
     *,
     chunk: int,
@@ -41,7 +41,7 @@ def write_csv_sweep(
 
 
 def csv_file(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     path: Path,
     chunk: int,
     resume: bool,

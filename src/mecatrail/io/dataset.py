@@ -36,7 +36,7 @@ from mecatrail.io.csvformat import Engine
 from mecatrail.io.csvsweep import csv_file, write_csv_sweep
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
 from mecatrail.io.table import is_parquet, require_pyarrow
-from mecatrail.simulation.sweep import Chunk, Plan, overlapped, run_chunk
+from mecatrail.simulation.sweep import Chunk, SweepPlan, overlapped, run_chunk
 
 __all__ = ["Interrupted", "Written", "read_table", "write_csv_sweep", "write_part", "write_sweep"]
 
@@ -65,7 +65,7 @@ def write_part(directory: Path, chunk: Chunk) -> None:
         raise
 
 
-def _task(the_plan: Plan, a: int, b: int, directory: str) -> tuple[int, int, int, int]:
+def _task(the_plan: SweepPlan, a: int, b: int, directory: str) -> tuple[int, int, int, int]:
     """One Dask task: integrate rows ``[a, b)`` on one thread, write their part."""
     part = run_chunk(the_plan, a, b, threads=1)
     write_part(Path(directory), part)
@@ -107,7 +107,7 @@ def _prepare_directory(directory: Path, spec: dict[str, Any], resume: bool) -> s
 
 
 def _parquet_dataset(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     directory: Path,
     chunk: int,
     resume: bool,
@@ -146,7 +146,7 @@ def _parquet_dataset(
 
 
 def _run_on_dask(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     todo: list[tuple[int, int]],
     directory: Path,
     address: str,
@@ -193,7 +193,7 @@ def _run_on_dask(
 
 
 def write_sweep(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     output: str | Path,
     *,
     chunk: int,

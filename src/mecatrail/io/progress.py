@@ -11,7 +11,7 @@ from typing import Any
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.textfile import read_text
 from mecatrail.model.catalogue import train_file
-from mecatrail.simulation.sweep import Chunk, Plan
+from mecatrail.simulation.sweep import Chunk, SweepPlan
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ def train_record(source: str | os.PathLike[str]) -> dict[str, str]:
 
 
 def describe(
-    the_plan: Plan, chunk: int, train: dict[str, str] | None = None
+    the_plan: SweepPlan, chunk: int, train: dict[str, str] | None = None
 ) -> dict[str, Any]:
     """What identifies a sweep, for resuming: everything that decides its rows, the train
     and its motion as a digest (``identity``) of what the compiled path was built from;

@@ -100,7 +100,7 @@ def check_range(name: str, low: float, high: float) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class Plan:
+class SweepPlan:
     """A checked sweep: what to vary and how, ready to run chunk by chunk anywhere (it
     pickles, so Dask workers get it whole).
 
@@ -154,7 +154,7 @@ def plan(
     seed: int = 0,
     t_end: float | None = None,
     reduce: bool | None = None,
-) -> Plan:
+) -> SweepPlan:
     """Check a sweep before anything is integrated (see :func:`sweep`); ``source`` may be
     a :class:`~mecatrail.simulation.compiled.problem.Problem` (then ``reduce``, if given,
     must be its own)."""
@@ -177,13 +177,13 @@ def plan(
         the_problem, kernel = problem(as_scenario(source, "sweep"), reduce=reduce is not False)
     limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
     roles = _roles(kernel, list(limits))
-    return Plan(
+    return SweepPlan(
         the_problem, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end,
         kernel.hitch_angles, kernel.path.read_text(encoding="utf-8"), kernel_sources(),
     )  # fmt: skip
 
 
-def draw(the_plan: Plan, a: int, b: int) -> dict[str, np.ndarray]:
+def draw(the_plan: SweepPlan, a: int, b: int) -> dict[str, np.ndarray]:
     """The drawn values of rows ``[a, b)``, by name (see the module docstring)."""
     names = [name for name, _ in the_plan.ranges]
     parts: dict[str, list[np.ndarray]] = {name: [] for name in names}
@@ -196,7 +196,7 @@ def draw(the_plan: Plan, a: int, b: int) -> dict[str, np.ndarray]:
 
 
 def run_chunk(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     a: int,
     b: int,
     progress: Callable[[int], None] | None = None,
@@ -239,7 +239,7 @@ def run_chunk(
 
 
 def sweep(
-    source: Source | Problem | Plan,
+    source: Source | Problem | SweepPlan,
     samples: int | None = None,
     ranges: Mapping[str, tuple[float, float]] | None = None,
     *,
@@ -252,7 +252,7 @@ def sweep(
 ) -> Iterator[Chunk]:
     """Integrate ``samples`` trajectories of ``source`` with the values of ``ranges`` drawn
     uniformly, yielding the table in chunks of ``chunk`` rows from row ``start`` on (see the
-    module docstring). ``source`` may be a :class:`Plan` instead (then ``samples``,
+    module docstring). ``source`` may be a :class:`SweepPlan` instead (then ``samples``,
     ``ranges``, ``seed``, ``t_end`` and ``reduce`` are its own). ``reduce=False``: the full
     integration instead of the reduced one.
 
@@ -270,11 +270,11 @@ def sweep(
     """
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise MecatrailError(f"chunk: {chunk!r} must be at least 1", field="chunk", value=chunk)
-    if isinstance(source, Plan):
+    if isinstance(source, SweepPlan):
         the_plan = source
     else:
         if samples is None or ranges is None:
-            raise MecatrailError("sweep: give samples and ranges, or a Plan", field="samples")
+            raise MecatrailError("sweep: give samples and ranges, or a SweepPlan", field="samples")
         the_plan = plan(source, samples, ranges, seed=seed, t_end=t_end, reduce=reduce)
     bounds = [(a, b) for a, b in the_plan.bounds(chunk) if b > start]
     if bounds and bounds[0][0] < start:
@@ -283,7 +283,7 @@ def sweep(
 
 
 def overlapped(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     bounds: list[tuple[int, int]],
     progress: Callable[[int], None] | None = None,
 ) -> Iterator[Chunk]:
