@@ -31,7 +31,7 @@ from mecatrail.simulation.simulator import sample_times, simulate
 from mecatrail.simulation.trajectory import Trajectory
 from mecatrail.validation.engine import ContactRun, compile_model, run
 from mecatrail.validation.following import along
-from mecatrail.validation.motions import STANDARD, Plan, plan
+from mecatrail.validation.motions import STANDARD, MotionPlan, plan
 from mecatrail.validation.options import PhysicsOptions
 
 
@@ -86,7 +86,7 @@ class Comparison:
         The physics options.
     """
 
-    motion: Plan
+    motion: MotionPlan
     ideal: Trajectory
     contact: ContactRun
     deviations: tuple[Deviation, ...]
@@ -163,7 +163,7 @@ def _initial(scenario: Scenario) -> dict[str, float]:
 
 def compare(
     scenario: Scenario,
-    motion: str | Plan = "paper",
+    motion: str | MotionPlan = "paper",
     options: PhysicsOptions | None = None,
     *,
     speed: float = 0.2,
@@ -192,7 +192,9 @@ def compare(
     """
     options = options or PhysicsOptions()
     chosen = (
-        motion if isinstance(motion, Plan) else plan(scenario, motion, speed=speed, t_end=t_end)
+        motion
+        if isinstance(motion, MotionPlan)
+        else plan(scenario, motion, speed=speed, t_end=t_end)
     )
     times = sample_times(chosen.t_end, dt)
     initial = _initial(scenario)

@@ -39,7 +39,7 @@ from mecatrail.simulation.times import sample_times
 from mecatrail.validation.compare import Comparison, Deviation, _distance, slip_summary
 from mecatrail.validation.engine import compile_model, run
 from mecatrail.validation.inertial import split_masses
-from mecatrail.validation.motions import Plan
+from mecatrail.validation.motions import MotionPlan
 from mecatrail.validation.options import PhysicsOptions
 
 PLANS = ("equal", "constant", "varying")
@@ -175,7 +175,7 @@ def compare_dynamics(
         "varying": "tau_k = tau0 cos(2 pi t/T + 2 pi k/n)",
     }[plan]
     description = f"torques {what}, tau0 = {level:g} N m, from rest"
-    motion = Plan(f"dynamics-{plan}", inputs, t_end, 1.0, description)
+    motion = MotionPlan(f"dynamics-{plan}", inputs, t_end, 1.0, description)
     return Comparison(motion, ideal, contact, tuple(deviations), distance, slip, options, errors)
 
 

@@ -32,7 +32,7 @@ from mecatrail.model.presets import Scenario
 from mecatrail.motion.follow import follow
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
-from mecatrail.validation.motions import RAMP, Plan, ramp, wheel_speed
+from mecatrail.validation.motions import RAMP, MotionPlan, ramp, wheel_speed
 
 FOLLOW = ("follow", "reverse-follow", "reverse-track")
 
@@ -72,7 +72,7 @@ def _waypoints(scenario: Scenario, reverse: bool) -> np.ndarray:
 
 def follow_plan(
     scenario: Scenario, motion: str, *, speed: float = 0.2, t_end: float | None = None
-) -> Plan:
+) -> MotionPlan:
     """The plan of a ``follow`` motion (:data:`FOLLOW`) for a train with a trailer.
 
     ``t_end`` cuts the path short (default: all of it, plus half the ramp).
@@ -100,7 +100,8 @@ def follow_plan(
     what = "backed along" if reverse else "along"
     description = (f"trailer {what} 1 m, a 1 m quarter circle and 0.5 m at {trailer:.3g} m/s "
                    f"(wheel centres {speed:g} m/s), {how}")  # fmt: skip
-    return Plan(motion, (), duration, trailer / speed, description, path, motion == "reverse-track")
+    feedback = motion == "reverse-track"
+    return MotionPlan(motion, (), duration, trailer / speed, description, path, feedback)
 
 
 def along(plan: Trajectory, times: np.ndarray) -> Trajectory:

@@ -49,7 +49,7 @@ def ramp(t: float) -> float:
 
 
 @dataclass(frozen=True)
-class Plan:
+class MotionPlan:
     """A motion ready to run.
 
     Attributes
@@ -135,7 +135,7 @@ def _reach(scenario: Scenario) -> float:
 
 def plan(
     scenario: Scenario, motion: str = "paper", *, speed: float = 0.2, t_end: float | None = None
-) -> Plan:
+) -> MotionPlan:
     """The plan of ``motion`` for ``scenario`` at the lead body's wheel-centre speed ``speed``.
 
     Parameters
@@ -178,7 +178,7 @@ def plan(
         scale = speed / fastest if fastest > 0 else 1.0
         inputs = tuple((n, v * scale) for n, v in scenario.inputs)
         duration = t_end if t_end is not None else scenario.t_end / scale
-        return Plan(motion, inputs, duration, scale, f"{scenario.description}, x{scale:.3g}")
+        return MotionPlan(motion, inputs, duration, scale, f"{scenario.description}, x{scale:.3g}")
     v_xi, v_eta, turn = STRESS[motion]
     norm = math.hypot(v_xi, v_eta)
     if norm:
@@ -205,5 +205,5 @@ def plan(
     inputs = tuple((n, float(probe[n][0])) for n in names)
     what = {"forward": "along xi", "sideways": "along eta", "diagonal": "at 45 deg",
             "rotation": "on the spot"}[motion]  # fmt: skip
-    return Plan(motion, inputs, 5.0 if t_end is None else t_end, 1.0,
+    return MotionPlan(motion, inputs, 5.0 if t_end is None else t_end, 1.0,
                 f"lead body {what} at {speed:g} m/s")  # fmt: skip
