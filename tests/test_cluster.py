@@ -23,7 +23,7 @@ import pytest
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.dataset import read_table, write_sweep
-from mecatrail.simulation.sweep import plan, sweep
+from mecatrail.simulation.sweep import plan, run_chunks
 
 RANGES = {"b_S": (0.08, 0.16), "alpha": (1.0, 2.0)}
 SOURCE = "four-mecanum-trailer"
@@ -34,7 +34,7 @@ def _plan(samples: int = 600, seed: int = 5):  # type: ignore[no-untyped-def]
 
 
 def _in_process(samples: int = 600, chunk: int = 600) -> dict[str, np.ndarray]:
-    parts = list(sweep(_plan(samples), chunk=chunk))
+    parts = list(run_chunks(_plan(samples), chunk=chunk))
     return {k: np.concatenate([p.columns[k] for p in parts]) for k in parts[0].columns}
 
 
@@ -51,7 +51,7 @@ def test_rows_do_not_depend_on_the_chunks(tmp_path: Path) -> None:
     longer = _in_process(samples=900, chunk=450)
     _same(whole, {k: v[:600] for k, v in longer.items()})
     # and another seed draws other values
-    other = next(iter(sweep(_plan(seed=6), chunk=600))).columns
+    other = next(iter(run_chunks(_plan(seed=6), chunk=600))).columns
     assert not np.array_equal(other["b_S"], whole["b_S"])
     write_sweep(_plan(), tmp_path / "s.csv", chunk=250)
     write_sweep(_plan(), tmp_path / "s.parquet", chunk=250)

@@ -25,7 +25,7 @@ from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
 from mecatrail.simulation.compiled.twist import se2_position
 from mecatrail.simulation.simulator import simulate
-from mecatrail.simulation.sweep import sweep
+from mecatrail.simulation.sweep import run_chunks
 
 TOL = 1e-9
 
@@ -73,7 +73,8 @@ def test_thirty_degree_rollers_and_the_compiled_single_run() -> None:
 def test_reduced_sweep_equals_the_full_one() -> None:
     ranges = {"b_S": (0.08, 0.16), "phi1_dot": (2.0, 8.0), "alpha": (1.0, 2.0)}
     chunks = [
-        list(sweep("four-mecanum-trailer", 60, ranges, seed=5, reduce=r)) for r in (True, False)
+        list(run_chunks("four-mecanum-trailer", 60, ranges, seed=5, reduce=r))
+        for r in (True, False)
     ]
     for one, other in zip(*chunks, strict=True):
         for name, column in one.columns.items():

@@ -21,7 +21,7 @@ from mecatrail.model.presets import preset
 from mecatrail.simulation.compiled.batch import SINGULAR_PARAMETERS, simulate_batch, status_message
 from mecatrail.simulation.compiled.dop853 import NOT_FINITE
 from mecatrail.simulation.simulator import simulate
-from mecatrail.simulation.sweep import sweep
+from mecatrail.simulation.sweep import run_chunks
 
 TRAILER_DRIVEN = {"y_S_dot": 0.1, "theta1_dot": 2.0}
 
@@ -109,7 +109,9 @@ def test_reduce_must_be_a_switch(value: object) -> None:
     for call in (
         lambda: simulate("differential", reduce=value, t_end=0.1),  # type: ignore[arg-type]
         lambda: simulate_batch("differential", reduce=value, t_end=0.1),  # type: ignore[arg-type]
-        lambda: sweep("differential", 2, {"R_C": (0.1, 0.2)}, reduce=value),  # type: ignore[arg-type]
+        lambda: run_chunks(
+            "differential", 2, {"R_C": (0.1, 0.2)}, reduce=value  # type: ignore[arg-type]
+        ),
     ):
         with pytest.raises(MecatrailError) as info:
             list(call() or ())  # type: ignore[call-overload]

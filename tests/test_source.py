@@ -25,6 +25,9 @@ from mecatrail.core.errors import MecatrailError
 NAME = "differential-trailer"
 INPUTS = {"phi1_dot": 1.0, "phi2_dot": 2.0}
 INITIAL = {"psi": 0.3, "alpha": 0.2}
+#: What a sweep draws: every input and the initial angles (a Train has no example motion).
+SWEEP = {"b_S": (0.1, 0.2), "phi1_dot": (1.0, 2.0), "phi2_dot": (2.0, 3.0), "psi": (0.3, 0.3),
+         "alpha": (0.2, 0.3)}  # fmt: skip
 #: The preset's masses: a Train carries none (they are the scenario's), so they are given.
 MASSES = dict(mt.preset(NAME).masses)
 
@@ -73,6 +76,7 @@ VERBS: dict[str, Callable[[Any, Path], Any]] = {
         s, {"tau1": 0.01}, initial=INITIAL, t_end=0.2, dt=0.05, parameters=MASSES
     )["x_C"],
     "solve": lambda s, _: [len(mt.solve(s).independent)],
+    "sweep": lambda s, _: mt.sweep(s, 3, SWEEP, t_end=0.2).to_arrays()["x_S"],
     "twist": lambda s, _: mt.twist(s, [1.0, 2.0]).twist,
     # a stress motion: a train has no example motion for "paper"
     "validate": lambda s, _: mt.validate(s, "forward", mt.PhysicsOptions(rollers=4), t_end=0.1)[

@@ -25,7 +25,7 @@ from hypothesis.extra.numpy import arrays
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.csvformat import ENGINES, csv_bytes
 from mecatrail.io.dataset import read_table, write_csv_sweep, write_sweep
-from mecatrail.simulation.sweep import overlapped, plan, sweep
+from mecatrail.simulation.sweep import overlapped, plan, run_chunks
 
 RANGES = {"b_S": (0.08, 0.16), "alpha": (1.0, 2.0), "phi1_dot": (4.0, 6.0)}
 
@@ -36,7 +36,7 @@ def _plan(samples: int = 400):  # type: ignore[no-untyped-def]
 
 @pytest.fixture(scope="module")
 def reference() -> dict[str, np.ndarray]:
-    parts = list(sweep(_plan(), chunk=400))
+    parts = list(run_chunks(_plan(), chunk=400))
     return {k: np.concatenate([p.columns[k] for p in parts]) for k in parts[0].columns}
 
 

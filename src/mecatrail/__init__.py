@@ -10,6 +10,7 @@ The main jobs, as lowercase verbs::
     dyn = mt.simulate_dynamics(scenario, {"tau1": 0.05})  # forward dynamics, T and P columns
     torques = mt.inverse_dynamics(scenario, traj)     # the torques a motion takes
     batch = mt.simulate_batch(scenario, 1000, parameters={"b_S": ...})
+    table = mt.sweep(scenario, 100_000, {"b_S": (0.1, 0.2)})  # iterate, .to_arrays(), .write()
 
 Trains are composed from :mod:`mecatrail.parts` (:mod:`mecatrail.model.parts`) or from
 :mod:`mecatrail.model.geometry` directly. The sub-packages are the layers, each importing only
@@ -36,6 +37,7 @@ if TYPE_CHECKING:
     from mecatrail.dynamics.equations import Dynamics, derive_dynamics
     from mecatrail.estimation import LogOptions, Odometry, SlipReport, odometry
     from mecatrail.io.readback import read_table
+    from mecatrail.io.sweepresult import Sweep, sweep
     from mecatrail.io.trainfile import read, write
     from mecatrail.model import parts
     from mecatrail.model.geometry import (
@@ -79,6 +81,7 @@ __all__ = [
     "PhysicsOptions",
     "Scenario",
     "SlipReport",
+    "Sweep",
     "Tracker",
     "Train",
     "Trajectory",
@@ -101,6 +104,7 @@ __all__ = [
     "simulate_batch",
     "simulate_dynamics",
     "solve",
+    "sweep",
     "twist",
     "validate",
     "view",
@@ -146,6 +150,8 @@ _LAZY = {
     "validate": "mecatrail.validation.compare",
     **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
     "read_table": "mecatrail.io.readback",
+    "Sweep": "mecatrail.io.sweepresult",
+    "sweep": "mecatrail.io.sweepresult",
     "view": "mecatrail.present.viewer",
 }  # fmt: skip
 

@@ -18,7 +18,7 @@ from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.csvformat import Engine, csv_bytes
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.simulation.sweep import SweepPlan, sweep
+from mecatrail.simulation.sweep import SweepPlan, run_chunks
 
 
 def write_csv_sweep(
@@ -33,7 +33,7 @@ def write_csv_sweep(
     text: not resumable. ``engine``: see :func:`~mecatrail.io.csvformat.csv_bytes`."""
     failed, first = 0, None
     text = isinstance(handle, io.TextIOBase)
-    for k, part in enumerate(sweep(the_plan, chunk=chunk, progress=progress)):
+    for k, part in enumerate(run_chunks(the_plan, chunk=chunk, progress=progress)):
         data = csv_bytes(part.columns, with_header=k == 0, engine=engine)
         handle.write(data.decode() if text else data)
         failed, first = count(part, failed, first)
@@ -67,7 +67,7 @@ def csv_file(
             handle.seek(offset)
             handle.truncate()
         try:
-            for part in sweep(the_plan, chunk=chunk, start=done, progress=progress):
+            for part in run_chunks(the_plan, chunk=chunk, start=done, progress=progress):
                 handle.write(csv_bytes(part.columns, with_header=part.start == 0, engine=engine))
                 handle.flush()
                 os.fsync(handle.fileno())

@@ -1,4 +1,5 @@
-"""Sweeps: many trajectories with values drawn at random, one row each (:func:`sweep`).
+"""Sweeps: many trajectories with values drawn at random, one row each (:func:`run_chunks`;
+the public verb is :func:`mecatrail.sweep`, :mod:`mecatrail.io.sweepresult`).
 
 Each varied name is a parameter (``b_S``), an independent velocity (``phi1_dot``) or a
 coordinate (its initial value, ``alpha``); values are drawn uniformly from ``[low, high]``.
@@ -9,7 +10,7 @@ processes or cluster workers, and no more than a chunk's values are ever in memo
 
 The rows are integrated in chunks (:func:`run_chunk`, a :class:`Chunk` each) on the compiled
 fast path (:func:`~mecatrail.simulation.compiled.batch.simulate_batch`, rtol 1e-10, atol 1e-12);
-:func:`sweep` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
+:func:`run_chunks` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
 writes chunk ``k``. :mod:`mecatrail.io.dataset` runs the same chunks on Dask workers.
 
 Columns: ``sample``; the drawn values (parameters and inputs by name, initial values as
@@ -155,7 +156,7 @@ def plan(
     t_end: float | None = None,
     reduce: bool | None = None,
 ) -> SweepPlan:
-    """Check a sweep before anything is integrated (see :func:`sweep`); ``source`` may be
+    """Check a sweep before anything is integrated (see :func:`run_chunks`); ``source`` may be
     a :class:`~mecatrail.simulation.compiled.problem.Problem` (then ``reduce``, if given,
     must be its own)."""
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
@@ -238,7 +239,17 @@ def run_chunk(
     return Chunk(a, columns, a + failed, result.status[failed].copy())
 
 
-def sweep(
+def check_chunk(chunk: int) -> int:
+    """``chunk``, the rows per chunk, checked: an integer of at least 1."""
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise MecatrailError(
+            f"chunk: {chunk!r} must be at least 1", field="chunk", value=chunk,
+            allowed="an integer >= 1",
+        )  # fmt: skip
+    return chunk
+
+
+def run_chunks(
     source: Source | Problem | SweepPlan,
     samples: int | None = None,
     ranges: Mapping[str, tuple[float, float]] | None = None,
@@ -264,12 +275,11 @@ def sweep(
 
     Examples
     --------
-    >>> rows = list(sweep("four-mecanum-trailer", 4, {"b_S": (0.1, 0.2)}, t_end=1.0))
+    >>> rows = list(run_chunks("four-mecanum-trailer", 4, {"b_S": (0.1, 0.2)}, t_end=1.0))
     >>> rows[0].columns["b_S"].shape, "max_abs_alpha" in rows[0].columns
     ((4,), True)
     """
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise MecatrailError(f"chunk: {chunk!r} must be at least 1", field="chunk", value=chunk)
+    check_chunk(chunk)
     if isinstance(source, SweepPlan):
         the_plan = source
     else:
