@@ -3,7 +3,8 @@
 Every ``import`` and ``from ... import`` in ``src/mecatrail`` -- at module level or inside a
 function, ``TYPE_CHECKING`` blocks aside -- is parsed; one that reaches a layer above the
 importing module's own fails the test. The one sanctioned exception is a result object's
-convenience method that hands itself to the presentation layer (``Trajectory.plot``), listed
+convenience method that hands itself to the presentation layer (``Trajectory.plot``,
+``Validation.plot``), listed
 in ``CONVENIENCE`` with the function it sits in.
 """
 
@@ -29,6 +30,7 @@ CONVENIENCE = {
     ("simulation/trajectory.py", "plot"),
     ("simulation/trajectory.py", "view"),
     ("simulation/trajectory.py", "_repr_html_"),
+    ("validation/report.py", "plot"),
 }
 
 

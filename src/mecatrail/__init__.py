@@ -62,6 +62,7 @@ if TYPE_CHECKING:
     from mecatrail.simulation.trajectory import Trajectory
     from mecatrail.validation.compare import validate
     from mecatrail.validation.options import PhysicsOptions
+    from mecatrail.validation.report import Validation
 
 __all__ = [
     "PRESETS",
@@ -85,6 +86,7 @@ __all__ = [
     "Tracker",
     "Train",
     "Trajectory",
+    "Validation",
     "Wheel",
     "WheelKind",
     "analyze",
@@ -148,6 +150,7 @@ _LAZY = {
     "inverse_dynamics": "mecatrail.simulation.dynamic.inverse",
     "PhysicsOptions": "mecatrail.validation.options",
     "validate": "mecatrail.validation.compare",
+    "Validation": "mecatrail.validation.report",
     **dict.fromkeys(("LogOptions", "Odometry", "SlipReport", "odometry"), "mecatrail.estimation"),
     "read_table": "mecatrail.io.readback",
     "Sweep": "mecatrail.io.sweepresult",

@@ -78,9 +78,10 @@ def _finite(value: float | None, option: str) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``validate``."""
-    from mecatrail.validation.compare import compare, standard, write_report
+    from mecatrail.validation.compare import validate
     from mecatrail.validation.engine import compile_model
     from mecatrail.validation.options import PhysicsOptions
+    from mecatrail.validation.report import Validation
 
     for option in ("friction", "timestep", "speed", "t_end", "torque"):
         _finite(getattr(args, option), f"--{option.replace('_', '-')}")
@@ -126,26 +127,20 @@ def handler(args: argparse.Namespace) -> int:
         changes.setdefault("mesh_around", DYNAMIC_OPTIONS.mesh_around)
         changes.setdefault("mesh_stations", DYNAMIC_OPTIONS.mesh_stations)
         changes.setdefault("roller_shape", DYNAMIC_OPTIONS.roller_shape)
-        results = [
+        results = Validation((
             compare_dynamics(
                 scenario, args.dynamics, PhysicsOptions(**changes), level=args.torque,
                 t_end=args.t_end if args.t_end is not None else 1.0,
-            )
-        ]  # fmt: skip
-    elif args.motion:
-        results = [compare(scenario, args.motion, options, speed=args.speed, t_end=args.t_end)]
-    else:
-        results = standard(scenario, options, speed=args.speed, t_end=args.t_end)
-    for result in results:
-        print(result.table())
-        print()
+            ),
+        ))  # fmt: skip
+    else:  # one motion, or the standard set without --motion
+        results = validate(scenario, args.motion, options, speed=args.speed, t_end=args.t_end)
+    print(results.table())
+    print()
     if args.output:
-        write_report(results, args.output)
+        results.to_json(args.output)
         print(f"wrote {args.output}")
     if args.plot:
-        from mecatrail.validation.figures import overlay
-
-        for result in results:
-            for path in overlay(result, args.plot):
-                print(f"wrote {path}")
+        for name in results.plot(args.plot):
+            print(f"wrote {Path(args.plot) / name}")
     return 0

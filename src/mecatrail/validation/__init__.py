@@ -7,6 +7,9 @@ Needs the optional extra ``physics`` (``pip install mecatrail[physics]``), which
 generated model), :mod:`~mecatrail.validation.engine` (the model compiled, placed, driven),
 :mod:`~mecatrail.validation.inspect` (rolling radius and roller angles read back),
 :mod:`~mecatrail.validation.motions` (the motions compared),
-:mod:`~mecatrail.validation.compare` (the comparison, its report and :func:`validate`),
-:mod:`~mecatrail.validation.figures` (overlay figures and a top view).
+:mod:`~mecatrail.validation.compare` (the comparison and :func:`validate`),
+:mod:`~mecatrail.validation.report` (:class:`Validation`, what ``validate`` returns: the
+comparisons, their table, JSON and figures), :mod:`~mecatrail.validation.figures` (a top view
+of the generated model). The comparison's figures are drawn by
+:mod:`mecatrail.present.comparison`.
 """

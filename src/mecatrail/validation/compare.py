@@ -15,9 +15,7 @@ percentage of the mean wheel-centre speed.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,6 +31,7 @@ from mecatrail.validation.engine import ContactRun, compile_model, run
 from mecatrail.validation.following import along
 from mecatrail.validation.motions import STANDARD, MotionPlan, plan
 from mecatrail.validation.options import PhysicsOptions
+from mecatrail.validation.report import Validation
 
 
 @dataclass(frozen=True)
@@ -289,17 +288,40 @@ def validate(
     *,
     speed: float = 0.2,
     t_end: float | None = None,
-) -> list[Comparison]:
-    """Compare the ideal and the contact model of ``source`` (a preset name, a train file,
-    a scenario or a train) along ``motion``, or along the standard set (:func:`standard`)
-    without one."""
+) -> Validation:
+    """Compare the ideal and the contact model of ``source`` along ``motion``, or along the
+    standard set (:func:`standard`) without one.
+
+    Parameters
+    ----------
+    source
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`.
+    motion
+        A name from :data:`~mecatrail.validation.motions.MOTIONS`; ``None``: the standard
+        set, every motion of :data:`~mecatrail.validation.motions.STANDARD` the train can
+        make.
+    options
+        Physics options (default :class:`~mecatrail.validation.options.PhysicsOptions`).
+    speed
+        Largest wheel-centre speed of the lead body [m/s] (see
+        :func:`~mecatrail.validation.motions.plan`).
+    t_end
+        Duration of each motion [s] (``None``: the motion's own).
+
+    Returns
+    -------
+    Validation
+        One comparison per motion (a sequence of them), with ``.table()``, ``.to_json()``
+        and ``.plot()``.
+
+    Raises
+    ------
+    MecatrailError
+        For a source that is none of the four kinds, an unknown motion, or a motion the
+        train cannot make (``sideways`` without a lead body that moves sideways).
+    """
     scenario = as_scenario(source, "validate")
     if motion is None:
-        return standard(scenario, options, speed=speed, t_end=t_end)
-    return [compare(scenario, motion, options, speed=speed, t_end=t_end)]
-
-
-def write_report(comparisons: list[Comparison], path: str | Path) -> None:
-    """Write ``{"comparisons": [...]}`` as JSON to ``path``."""
-    data = {"comparisons": [c.to_dict() for c in comparisons]}
-    Path(path).write_text(json.dumps(data, indent=1, allow_nan=False))
+        return Validation(tuple(standard(scenario, options, speed=speed, t_end=t_end)))
+    return Validation((compare(scenario, motion, options, speed=speed, t_end=t_end),))

@@ -1,6 +1,5 @@
-"""Figures of a comparison (ideal against contact model) and a top view of the generated model.
-
-Drawn with Matplotlib from the runs and from the compiled model's geoms (no OpenGL needed).
+"""A top view of the generated MuJoCo model, drawn with Matplotlib from the compiled model's
+geoms (no OpenGL needed). The figures of a comparison are :mod:`mecatrail.present.comparison`'s.
 """
 
 from __future__ import annotations
@@ -9,55 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mecatrail.validation.compare import Comparison
 from mecatrail.validation.engine import PhysicsModel, _mujoco
 from mecatrail.validation.inspect import geom_points
-
-
-def overlay(comparison: Comparison, directory: str | Path) -> list[Path]:
-    """Write ``<train>-<motion>-path.png`` (top view of both runs) and ``...-time.png`` (the
-    compared quantities and their deviations against time) into ``directory``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
-    train = comparison.ideal.train
-    stem = f"{train.name or 'train'}-{comparison.motion.name}"
-    ideal, contact = comparison.ideal, comparison.contact
-    fig, ax = plt.subplots(figsize=(5, 5))
-    for body in train.bodies:
-        x, y = body.position
-        ax.plot(ideal[x], ideal[y], "-", label=f"{body.name} ideal")
-        ax.plot(contact[x], contact[y], "--", label=f"{body.name} contact")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{stem}: paths", fontsize=9)
-    path_png = out / f"{stem}-path.png"
-    fig.savefig(path_png, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    angles = [train.bodies[0].heading, *(h.angle for h in train.hitches)]
-    fig, axes = plt.subplots(len(angles) + 1, 1, figsize=(6, 2.2 * (len(angles) + 1)), sharex=True)
-    axes = np.atleast_1d(axes)
-    for ax, name in zip(axes, angles, strict=False):
-        ax.plot(ideal.t, ideal[name], "-", label=f"{name} ideal")
-        ax.plot(contact.t, contact[name], "--", label=f"{name} contact")
-        ax.set_ylabel(f"{name} [rad]")
-        ax.legend(fontsize=8)
-    last = axes[-1]
-    for quantity, err in comparison.errors.items():
-        last.plot(contact.t, err, label=quantity)
-    last.set_ylabel("deviation [m, rad]")
-    last.set_xlabel("t [s]")
-    last.legend(fontsize=8)
-    time_png = out / f"{stem}-time.png"
-    fig.savefig(time_png, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return [path_png, time_png]
 
 
 def top_view(pm: PhysicsModel, path: str | Path) -> Path:
