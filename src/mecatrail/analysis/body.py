@@ -277,7 +277,31 @@ def _body_map(train: Train, body: int, parameters: tuple[tuple[str, float], ...]
 
 
 def wheel_rates(train: Source, twist: ArrayLike, body: int = 0) -> np.ndarray:
-    r"""Wheel rates [rad/s] that give body ``body`` the twist ``(V_xi, V_eta, Omega)``.
+    r"""Wheel rates [rad/s] that give body ``body`` the twist ``(V_xi, V_eta, Omega)``:
+    :math:`\dot\varphi_i = -a_i\cdot\nu / c_i` from each wheel's derived rolling row
+    :math:`a_i\cdot\nu + c_i\dot\varphi_i = 0` (:func:`body_map`).
+
+    Parameters
+    ----------
+    train
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`.
+    twist
+        ``(V_xi, V_eta, Omega)`` in the body's own frame [m/s, m/s, rad/s]; shape
+        ``(..., 3)`` for many.
+    body
+        Index of the body (0: the lead body; ``k``: the ``k``-th trailer).
+
+    Returns
+    -------
+    numpy.ndarray
+        One rate per wheel of the body, in the body's wheel order [rad/s]: shape
+        ``(..., n_wheels)``.
+
+    Raises
+    ------
+    MecatrailError
+        For a twist a conventional axle cannot have (sideways at the axle).
 
     Examples
     --------
@@ -293,5 +317,32 @@ def twist(
     train: Source, rates: ArrayLike, body: int = 0, omega: ArrayLike | None = None
 ) -> TwistFit:
     """Twist of body ``body`` from its wheel rates, least squares, with the residual
-    (:meth:`BodyMap.twist`)."""
+    (:meth:`BodyMap.twist`).
+
+    Parameters
+    ----------
+    train
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`.
+    rates
+        One rate per wheel of the body, in its wheel order [rad/s]; shape
+        ``(..., n_wheels)`` for many samples.
+    body
+        Index of the body (0: the lead body; ``k``: the ``k``-th trailer).
+    omega
+        The body's yaw rate [rad/s] where it is known (a gyro): it fixes ``Omega`` and only
+        ``(V_xi, V_eta)`` are fitted (a body of rank < 3, two Mecanum wheels, needs it);
+        ``None``: fitted with the rest.
+
+    Returns
+    -------
+    TwistFit
+        ``(V_xi, V_eta, Omega)`` and the residual of the fit.
+
+    Raises
+    ------
+    MecatrailError
+        For a shape that does not fit, a value that is not finite, or rates that do not
+        determine the twist (the message names the motion left free).
+    """
     return body_map(train, body).twist(rates, omega)

@@ -33,6 +33,9 @@ class Integral:
         ``solved_for`` as a function of the others, with the constant ``c<k>``.
     origin
         Where it comes from: ``"hitch"`` or ``"wheels"``.
+    note
+        For a trailer's heading from its wheels, the heading as the hitch gives it
+        (``"chi = alpha + psi"``); else empty.
     """
 
     expr: sp.Expr

@@ -130,11 +130,30 @@ def solve(
     source: Source | Constraints,
     independent: Sequence[str] | None = None,
 ) -> Kinematics:
-    """Solve the constraints for ``q_dot = G(q) u`` (memoized per train and choice).
+    """Solve the constraints for ``q_dot = G(q) u`` (memoized per train and choice, in the
+    process and on disk; see :func:`solve_uncached`).
 
-    ``source`` is a train, its derived constraints, a scenario, a preset name or a train
-    file; a scenario's independent velocities (:attr:`Scenario.drives`) are the default. See
-    :func:`solve_uncached` for the rest.
+    Parameters
+    ----------
+    source
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario`, a
+        :class:`~mecatrail.Train`, or the train's derived constraints.
+    independent
+        Names of the independent velocities ``u`` (``["phi1_dot", "phi2_dot",
+        "phi3_dot"]``, or ``["x_C_dot", "y_C_dot", "psi_dot"]`` to prescribe the robot's
+        path); default: the scenario's (:attr:`Scenario.drives`), else
+        :func:`default_independent`.
+
+    Returns
+    -------
+    Kinematics
+        ``G``, the independent and dependent velocities and the constraints.
+
+    Raises
+    ------
+    MecatrailError
+        If a name is unknown, the count differs from the degrees of freedom, or the chosen
+        velocities do not determine the others.
     """
     if isinstance(source, Constraints | Train):
         train = source.train if isinstance(source, Constraints) else source

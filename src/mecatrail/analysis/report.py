@@ -47,6 +47,8 @@ class Analysis:
 
     Attributes
     ----------
+    train
+        The train analysed.
     coordinates
         Names of the generalized coordinates.
     independent
@@ -124,13 +126,26 @@ def analyze(
     *,
     max_order: int | None = None,
 ) -> Analysis:
-    """Count, classify and test the constraints of a train, a scenario, a preset or a train
-    file.
+    """Count, classify and test the constraints of a train: equations, degrees of freedom,
+    the rank of the Lie-bracket closure (holonomic = coordinates - closure rank), the
+    integrals in closed form, the Chaplygin test and the singularities.
 
-    ``independent`` (default: the scenario's, else the train's default choice) names the
-    velocities ``G`` is solved for; the counts do not depend on it, the Chaplygin test does.
-    ``max_order`` caps the jet order of the Lie closure (default
-    :data:`~mecatrail.analysis.liealgebra.MAX_ORDER`).
+    Parameters
+    ----------
+    source
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`.
+    independent
+        The velocities ``G`` is solved for (default: the scenario's, else the train's
+        default choice); the counts do not depend on it, the Chaplygin test does.
+    max_order
+        Cap on the jet order of the Lie closure (default
+        :data:`~mecatrail.analysis.liealgebra.MAX_ORDER`).
+
+    Returns
+    -------
+    Analysis
+        The counts and verdicts (``to_dict()`` for JSON).
 
     Warns
     -----

@@ -175,8 +175,20 @@ _HitchArgs = tuple[sp.Matrix, str, tuple[sp.Expr, ...], tuple[sp.Symbol, ...], i
 
 
 def derive(source: Source) -> Constraints:
-    """Derive the constraints of ``source`` (a train, a scenario, a preset name or a train
-    file) from its geometry.
+    """Derive the constraints of ``source`` from its geometry: each wheel's rolling law
+    (eq. 9; eq. 15 for a conventional wheel), the frame relations (eqs. 1-2) and each
+    hitch's closure (eq. 23), as rows linear in the rates.
+
+    Parameters
+    ----------
+    source
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`.
+
+    Returns
+    -------
+    Constraints
+        The rows, the coordinates and the train.
 
     Examples
     --------

@@ -13,6 +13,11 @@ class MecatrailError(ValueError):
     is the one line the CLI prints; the keyword fields carry the same facts for programs
     (``None`` where they do not apply).
 
+    Parameters
+    ----------
+    message
+        The one line that says what is wrong (``str(err)``).
+
     Attributes
     ----------
     field

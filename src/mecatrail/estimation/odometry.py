@@ -56,7 +56,14 @@ LogLike = Log | str | Path | Mapping[str, object]
 @dataclass(frozen=True, eq=False)
 class Odometry(Trajectory):
     """A :class:`~mecatrail.simulation.trajectory.Trajectory` estimated from a log, with its
-    slip and consistency :attr:`report`."""
+    slip and consistency :attr:`report`.
+
+    Attributes
+    ----------
+    report
+        The residuals of the over-determined constraints along the log
+        (:class:`~mecatrail.estimation.slip.SlipReport`).
+    """
 
     report: SlipReport | None = None
 

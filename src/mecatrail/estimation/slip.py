@@ -79,6 +79,9 @@ class SlipReport:
         Rows of the log dropped by ``skip_bad_rows``.
     method
         The integration scheme (``exact`` or ``euler``).
+    info
+        How the thresholds were chosen (``lead_threshold``, ``trailer_threshold``: "given"
+        or the rule that set them) and the median sample interval [s].
     """
 
     t: np.ndarray

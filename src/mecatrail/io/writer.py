@@ -133,8 +133,17 @@ def _one_line(match: re.Match[str]) -> str:
 
 
 def write(source: Source, path: str | Path) -> None:
-    """Write the train file of ``source`` (a scenario, a train, a preset name or a train
-    file) to ``path``."""
+    """Write the train file of ``source`` to ``path`` (TOML; :func:`mecatrail.read` reads
+    it back to the same scenario).
+
+    Parameters
+    ----------
+    source
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`.
+    path
+        Where to write it (an existing file is replaced).
+    """
     text = dumps(as_scenario(source, "write"))
     try:
         Path(path).write_text(text, encoding="utf-8")

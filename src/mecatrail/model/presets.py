@@ -162,7 +162,24 @@ PRESETS: Mapping[str, Scenario] = _Presets(PRESET_NAMES, _scenario)
 
 
 def preset(name: str) -> Scenario:
-    """The preset called ``name`` (see :data:`PRESETS`)."""
+    """The preset called ``name``: a train, its parameter values, example inputs and initial
+    state (see :data:`PRESETS`).
+
+    Parameters
+    ----------
+    name
+        A preset's name (``"four-mecanum-trailer"``; every name: ``list(PRESETS)``).
+
+    Returns
+    -------
+    Scenario
+        The preset (the same object on every call).
+
+    Raises
+    ------
+    MecatrailError
+        For a name that is no preset (the message suggests a near one).
+    """
     try:
         return PRESETS[name]
     except KeyError:

@@ -45,7 +45,17 @@ _MAX_TEXT = 1_000_000
 
 
 def read(path: str | Path) -> Scenario:
-    """Read the train file at ``path``.
+    """Read the train file at ``path`` (TOML, ``docs/trainfile.md``).
+
+    Parameters
+    ----------
+    path
+        The train file.
+
+    Returns
+    -------
+    Scenario
+        The train and what the file says of its motion (inputs, initial state, end time).
 
     Raises
     ------

@@ -113,19 +113,83 @@ def mecanum(
     roller_angle: ExprLike,
     heading: ExprLike = 0,
 ) -> Wheel:
-    """A Mecanum wheel with signed roller angle ``roller_angle``."""
+    """A Mecanum wheel: rollers at the signed angle ``roller_angle`` to the wheel plane; it
+    rolls without slip along the roller axis (eq. 9).
+
+    Parameters
+    ----------
+    name
+        Name of the wheel's rotation angle, a generalized coordinate (``"phi1"``).
+    position
+        ``(xi, eta)`` of the wheel centre in the body frame [m]: numbers, parameter names
+        (``"rho"``) or expressions of them (``"-l_C"``).
+    radius
+        Wheel radius [m] (a number, a parameter name or an expression).
+    roller_angle
+        Signed angle ``delta`` from the wheel plane to the roller axis [rad],
+        counter-clockwise seen from above, in (-pi/2, pi/2) (a number, a parameter name
+        such as ``"delta"`` or an expression, ``"-delta"``).
+    heading
+        Angle of the wheel plane from the body's xi axis [rad]; 0 for a wheel rolling
+        forward.
+
+    Returns
+    -------
+    Wheel
+        The wheel, checked (:class:`Wheel`).
+    """
     return Wheel(name, WheelKind.MECANUM, position, radius, roller_angle, heading)
 
 
 def omni(
     name: str, position: tuple[ExprLike, ExprLike], radius: ExprLike, heading: ExprLike = 0
 ) -> Wheel:
-    """An omni wheel (rollers with axes in the wheel plane, roller angle 0)."""
+    """An omni wheel: rollers with their axes in the wheel plane (roller angle 0), free
+    sideways, rolling along its plane (eq. 9 with ``delta = 0``).
+
+    Parameters
+    ----------
+    name
+        Name of the wheel's rotation angle, a generalized coordinate (``"phi1"``).
+    position
+        ``(xi, eta)`` of the wheel centre in the body frame [m]: numbers, parameter names
+        (``"rho"``) or expressions of them (``"-l_C"``).
+    radius
+        Wheel radius [m] (a number, a parameter name or an expression).
+    heading
+        Angle of the wheel plane from the body's xi axis [rad]; 0 for a wheel rolling
+        forward.
+
+    Returns
+    -------
+    Wheel
+        The wheel, checked (:class:`Wheel`).
+    """
     return Wheel(name, WheelKind.OMNI, position, radius, 0, heading)
 
 
 def conventional(
     name: str, position: tuple[ExprLike, ExprLike], radius: ExprLike, heading: ExprLike = 0
 ) -> Wheel:
-    """A conventional fixed wheel."""
+    """A conventional fixed wheel: it rolls without slip and does not slip sideways
+    (eq. 15).
+
+    Parameters
+    ----------
+    name
+        Name of the wheel's rotation angle, a generalized coordinate (``"phi1"``).
+    position
+        ``(xi, eta)`` of the wheel centre in the body frame [m]: numbers, parameter names
+        (``"rho"``) or expressions of them (``"-l_C"``).
+    radius
+        Wheel radius [m] (a number, a parameter name or an expression).
+    heading
+        Angle of the wheel plane from the body's xi axis [rad]; 0 for a wheel rolling
+        forward.
+
+    Returns
+    -------
+    Wheel
+        The wheel, checked (:class:`Wheel`).
+    """
     return Wheel(name, WheelKind.CONVENTIONAL, position, radius, 0, heading)

@@ -214,6 +214,22 @@ class Page:
 
 
 def view(trajectory: Trajectory, *, height: int = 900, **options: object) -> Page:
-    """The viewer of ``trajectory`` as a :class:`Page`; ``options`` are those of
-    :func:`render`."""
+    """The viewer of ``trajectory`` as a :class:`Page` (shown inline in Jupyter;
+    ``.save(path)`` writes the HTML file).
+
+    Parameters
+    ----------
+    trajectory
+        The motion to show.
+    height
+        Height of the inline frame in a notebook [px].
+    **options
+        Those of :func:`render` (``columns``, ``extras``, ``reference``, ``hitch_limit``,
+        ``title``).
+
+    Returns
+    -------
+    Page
+        The self-contained page.
+    """
     return Page(render(trajectory, **options), height)  # type: ignore[arg-type]

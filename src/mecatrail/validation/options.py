@@ -57,8 +57,9 @@ class PhysicsOptions:
     mass_lead, mass_trailer
         Chassis masses without wheels [kg] (defaults 10.0 and 3.0).
     mass_wheel
-        Mass of each hub or conventional wheel [kg] (default 0.3); each roller weighs
-        ``mass_roller`` [kg] (default 0.02).
+        Mass of each hub or conventional wheel [kg] (default 0.3).
+    mass_roller
+        Mass of each roller [kg] (default 0.02).
     roller_shape
         ``"barrel"`` (default): the exact barrel, meshed
         (:func:`~mecatrail.validation.rollers.profile`); ``"ellipsoid"``: a smooth

@@ -48,7 +48,13 @@ _MAX_STEPS = 10_000_000
 @dataclass(frozen=True, eq=False)
 class DynamicTrajectory(Trajectory):
     """A :class:`Trajectory` with extra columns after the rates (``T``, ``P``, ``tau1`` ...,
-    ``phi1_ddot`` ...), by name."""
+    ``phi1_ddot`` ...), by name.
+
+    Attributes
+    ----------
+    extras
+        The extra columns by name, one value per sample each.
+    """
 
     extras: dict[str, np.ndarray] = field(default_factory=dict)
 
