@@ -158,7 +158,8 @@ _LAZY = {
     "view": "mecatrail.present.viewer",
 }  # fmt: skip
 
-#: Modules, reachable as attributes of the package.
+#: Modules, reachable as attributes of the package (``mecatrail.parts`` is also the module
+#: ``src/mecatrail/parts.py``, which hands out the same module object).
 _MODULES = {"parts": "mecatrail.model.parts"}
 
 
@@ -171,19 +172,23 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(__all__) | set(globals()))
+    """The public names (``__all__``), not the modules this file imports."""
+    return sorted(__all__)
 
 
 # --- import paths of mecatrail 0.1 ------------------------------------------------------------
 
+#: The release that removes the 0.1 module paths (named in their deprecation warning).
+_REMOVED_IN = "0.3"
+
 #: Modules of the flat 0.1 layout and where they live now. ``None``: the name is a verb of the
 #: package now (``mecatrail.simulate`` is the function), so the old module path cannot be kept.
+#: (``mecatrail.parts`` is no old path: it is the short name of ``mecatrail.model.parts``.)
 _MOVED: dict[str, str | None] = {
     "errors": "mecatrail.core.errors",
     "symbols": "mecatrail.core.symbols",
     "expressions": "mecatrail.core.expressions",
     "geometry": "mecatrail.model.geometry",
-    "parts": "mecatrail.model.parts",
     "presets": "mecatrail.model.presets",
     "laws": "mecatrail.constraints.laws",
     "kinematics": "mecatrail.analysis.kinematics",
@@ -205,7 +210,8 @@ _MOVED: dict[str, str | None] = {
 
 class _OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     """Finds the 0.1 module paths: a thin alias of the new module, with a deprecation
-    warning naming the new path, or an error naming it where the name is a verb now."""
+    warning naming the new path and the release that removes the old one
+    (:data:`_REMOVED_IN`), or an error naming the new path where the name is a verb now."""
 
     def find_spec(
         self, fullname: str, path: Sequence[str] | None, target: types.ModuleType | None = None
@@ -223,7 +229,12 @@ class _OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
                 "'from mecatrail import simulate' (module: mecatrail.simulation.simulator)",
                 name=spec.name,
             )
-        warnings.warn(f"{spec.name} moved to {new}", DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            f"{spec.name} moved to {new}; the old path will be removed in mecatrail "
+            f"{_REMOVED_IN}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         target = importlib.import_module(new)
         alias = types.ModuleType(spec.name, f"Moved to :mod:`{new}`.")
         alias.__dict__["__getattr__"] = lambda name: getattr(target, name)
