@@ -26,8 +26,8 @@ from collections.abc import Callable, Iterator
 
 from mecatrail.cli.common import add_source, load_problem
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.dataset import Interrupted, write_csv_sweep, write_sweep
-from mecatrail.io.progress import train_record
+from mecatrail.io.progress import Interrupted, train_record
+from mecatrail.io.sweepresult import Sweep
 from mecatrail.simulation.compiled.batch import status_message
 from mecatrail.simulation.sweep import CHUNK, plan
 
@@ -114,7 +114,7 @@ def _terminate(signum: int, frame: object) -> None:
 
 
 def handler(args: argparse.Namespace) -> int:
-    """Run the sweep (:mod:`mecatrail.simulation.sweep`, :mod:`mecatrail.io.dataset`) and
+    """Run the sweep (:class:`mecatrail.io.sweepresult.Sweep`, what ``mt.sweep`` returns) and
     write the table; exit status 128 + the signal when interrupted (130 for Ctrl-C, 143 for
     SIGTERM; the finished chunks are kept)."""
     if args.samples < 1:
@@ -131,19 +131,19 @@ def handler(args: argparse.Namespace) -> int:
     if args.output is None and (args.resume or args.dask):
         raise MecatrailError("--resume and --dask need --output (a .csv file or DIR.parquet)")
     the_plan = plan(the_problem, args.samples, ranges, seed=args.seed, t_end=args.t_end)
+    table = Sweep(the_plan, args.chunk, train_record(args.source))  # what mt.sweep returns
     signal.signal(signal.SIGTERM, _terminate)
     with _progress(args.samples) as update:
         try:
             if args.output is None:
                 sys.stdout.flush()
                 out = getattr(sys.stdout, "buffer", sys.stdout)  # bytes where it can
-                written = write_csv_sweep(the_plan, out, chunk=args.chunk, progress=update)
+                written = table.write(out, progress=update)
                 out.flush()
             else:
-                written = write_sweep(
-                    the_plan, args.output, chunk=args.chunk, resume=args.resume, dask=args.dask,
-                    progress=update, train=train_record(args.source),
-                )  # fmt: skip
+                written = table.write(
+                    args.output, resume=args.resume, dask=args.dask, progress=update
+                )
         except Interrupted as stop:
             print(f"mecatrail sweep: {stop}", file=sys.stderr)
             return 128 + (_RECEIVED[-1] if _RECEIVED else signal.SIGINT)  # 143, 130

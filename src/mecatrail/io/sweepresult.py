@@ -25,14 +25,16 @@ import os
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.progress import Written, train_record
-from mecatrail.model.source import Source
 from mecatrail.simulation.sweep import CHUNK, Chunk, SweepPlan, check_chunk, plan, run_chunks
+
+if TYPE_CHECKING:  # not at run time: a warm sweep does not import the geometry
+    from mecatrail.model.source import Source
 
 
 @dataclass(frozen=True, eq=False)
