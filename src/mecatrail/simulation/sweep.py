@@ -1,4 +1,5 @@
-"""Sweeps: many trajectories with values drawn at random, one row each (:func:`sweep`).
+"""Sweeps: many trajectories with values drawn at random, one row each (:func:`run_chunks`;
+the public verb is :func:`mecatrail.sweep`, :mod:`mecatrail.io.sweepresult`).
 
 Each varied name is a parameter (``b_S``), an independent velocity (``phi1_dot``) or a
 coordinate (its initial value, ``alpha``); values are drawn uniformly from ``[low, high]``.
@@ -9,7 +10,7 @@ processes or cluster workers, and no more than a chunk's values are ever in memo
 
 The rows are integrated in chunks (:func:`run_chunk`, a :class:`Chunk` each) on the compiled
 fast path (:func:`~mecatrail.simulation.compiled.batch.simulate_batch`, rtol 1e-10, atol 1e-12);
-:func:`sweep` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
+:func:`run_chunks` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
 writes chunk ``k``. :mod:`mecatrail.io.dataset` runs the same chunks on Dask workers.
 
 Columns: ``sample``; the drawn values (parameters and inputs by name, initial values as
@@ -100,7 +101,7 @@ def check_range(name: str, low: float, high: float) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class Plan:
+class SweepPlan:
     """A checked sweep: what to vary and how, ready to run chunk by chunk anywhere (it
     pickles, so Dask workers get it whole).
 
@@ -154,8 +155,8 @@ def plan(
     seed: int = 0,
     t_end: float | None = None,
     reduce: bool | None = None,
-) -> Plan:
-    """Check a sweep before anything is integrated (see :func:`sweep`); ``source`` may be
+) -> SweepPlan:
+    """Check a sweep before anything is integrated (see :func:`run_chunks`); ``source`` may be
     a :class:`~mecatrail.simulation.compiled.problem.Problem` (then ``reduce``, if given,
     must be its own)."""
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
@@ -177,13 +178,13 @@ def plan(
         the_problem, kernel = problem(as_scenario(source, "sweep"), reduce=reduce is not False)
     limits = {name: check_range(name, *bounds) for name, bounds in ranges.items()}
     roles = _roles(kernel, list(limits))
-    return Plan(
+    return SweepPlan(
         the_problem, samples, tuple(limits.items()), tuple(roles.items()), int(seed), t_end,
         kernel.hitch_angles, kernel.path.read_text(encoding="utf-8"), kernel_sources(),
     )  # fmt: skip
 
 
-def draw(the_plan: Plan, a: int, b: int) -> dict[str, np.ndarray]:
+def draw(the_plan: SweepPlan, a: int, b: int) -> dict[str, np.ndarray]:
     """The drawn values of rows ``[a, b)``, by name (see the module docstring)."""
     names = [name for name, _ in the_plan.ranges]
     parts: dict[str, list[np.ndarray]] = {name: [] for name in names}
@@ -196,7 +197,7 @@ def draw(the_plan: Plan, a: int, b: int) -> dict[str, np.ndarray]:
 
 
 def run_chunk(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     a: int,
     b: int,
     progress: Callable[[int], None] | None = None,
@@ -238,8 +239,18 @@ def run_chunk(
     return Chunk(a, columns, a + failed, result.status[failed].copy())
 
 
-def sweep(
-    source: Source | Problem | Plan,
+def check_chunk(chunk: int) -> int:
+    """``chunk``, the rows per chunk, checked: an integer of at least 1."""
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise MecatrailError(
+            f"chunk: {chunk!r} must be at least 1", field="chunk", value=chunk,
+            allowed="an integer >= 1",
+        )  # fmt: skip
+    return chunk
+
+
+def run_chunks(
+    source: Source | Problem | SweepPlan,
     samples: int | None = None,
     ranges: Mapping[str, tuple[float, float]] | None = None,
     *,
@@ -252,7 +263,7 @@ def sweep(
 ) -> Iterator[Chunk]:
     """Integrate ``samples`` trajectories of ``source`` with the values of ``ranges`` drawn
     uniformly, yielding the table in chunks of ``chunk`` rows from row ``start`` on (see the
-    module docstring). ``source`` may be a :class:`Plan` instead (then ``samples``,
+    module docstring). ``source`` may be a :class:`SweepPlan` instead (then ``samples``,
     ``ranges``, ``seed``, ``t_end`` and ``reduce`` are its own). ``reduce=False``: the full
     integration instead of the reduced one.
 
@@ -264,17 +275,16 @@ def sweep(
 
     Examples
     --------
-    >>> rows = list(sweep("four-mecanum-trailer", 4, {"b_S": (0.1, 0.2)}, t_end=1.0))
+    >>> rows = list(run_chunks("four-mecanum-trailer", 4, {"b_S": (0.1, 0.2)}, t_end=1.0))
     >>> rows[0].columns["b_S"].shape, "max_abs_alpha" in rows[0].columns
     ((4,), True)
     """
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise MecatrailError(f"chunk: {chunk!r} must be at least 1", field="chunk", value=chunk)
-    if isinstance(source, Plan):
+    check_chunk(chunk)
+    if isinstance(source, SweepPlan):
         the_plan = source
     else:
         if samples is None or ranges is None:
-            raise MecatrailError("sweep: give samples and ranges, or a Plan", field="samples")
+            raise MecatrailError("sweep: give samples and ranges, or a SweepPlan", field="samples")
         the_plan = plan(source, samples, ranges, seed=seed, t_end=t_end, reduce=reduce)
     bounds = [(a, b) for a, b in the_plan.bounds(chunk) if b > start]
     if bounds and bounds[0][0] < start:
@@ -283,7 +293,7 @@ def sweep(
 
 
 def overlapped(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     bounds: list[tuple[int, int]],
     progress: Callable[[int], None] | None = None,
 ) -> Iterator[Chunk]:
