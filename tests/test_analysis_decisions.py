@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import re
 import warnings
 
 import numpy as np
@@ -26,6 +28,7 @@ from mecatrail.analysis.kinematics import check_solution, solve, solve_uncached
 from mecatrail.analysis.liealgebra import RankUncertainWarning
 from mecatrail.analysis.rank import generic_rank, numeric_rank
 from mecatrail.analysis.report import analyze
+from mecatrail.analysis.residual import value_and_size
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
@@ -232,3 +235,104 @@ def test_cli_analyze_takes_any_independent_set(capsys: pytest.CaptureFixture[str
     assert main(["analyze", "four-mecanum", "--independent", "phi1_dot,phi2_dot"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "3 degrees of freedom" in err[0]
+
+
+# --- same-hand rollers at exactly 45 degrees, body velocities independent (issue 20.8) ----
+
+
+@pytest.mark.parametrize("symbolic", [False, True], ids=["float-pi/4", "exact-pi/4"])
+def test_same_hand_rollers_at_45_degrees_with_body_velocities_give_a_right_G(
+    symbolic: bool,
+) -> None:
+    # four +delta rollers at (+-a, +-a): at delta = pi/4 in floats, a*sin(delta) -
+    # a*cos(delta) is rounding noise (1e-17), and the old check compared it with terms of
+    # the same noise and refused a right G ("A G has relative size 0.172")
+    a, big_r = 0.15, 0.05
+    spots = [("a", "a"), ("a", "-a"), ("-a", "a"), ("-a", "-a")]
+    hand = "pi/4" if symbolic else "delta"
+    wheels = tuple(mecanum(f"phi{i}", c, "R", hand) for i, c in enumerate(spots, 1))
+    values = {"R": big_r, "a": a} | ({} if symbolic else {"delta": math.pi / 4})
+    train = parts.train(Body("C", "psi", wheels), [], values, "same-hand-45")
+    kin = solve_uncached(train, ["x_C_dot", "y_C_dot", "psi_dot"])
+    # the rolling law written by hand (not derived by the code): wheel i at (xi, eta),
+    # V_K . e(psi + delta) = R phi_dot cos(delta), in world rates
+    delta = sp.pi / 4 if symbolic else sp.Float(math.pi / 4, 60)  # the float, exactly
+    psi = symbol("psi")
+    rows = []
+    for i, (xi, eta) in enumerate([(a, a), (a, -a), (-a, a), (-a, -a)]):
+        phi = [0] * 4
+        phi[i] = -big_r * sp.cos(delta)
+        xi_, eta_ = sp.Float(xi, 60), sp.Float(eta, 60)
+        lever = xi_ * sp.sin(delta) - eta_ * sp.cos(delta)
+        rows.append([sp.cos(psi + delta), sp.sin(psi + delta), lever, *phi])
+    hand_a = sp.Matrix(rows)
+    names = ["x_C", "y_C", "psi", "phi1", "phi2", "phi3", "phi4"]
+    assert [str(q) for q in kin.coordinates] == names
+    point = {s: sp.Float(v, 60) for s, v in {symbol("R"): big_r, symbol("a"): a}.items()}
+    point[symbol("delta")] = delta
+    for value in (0.3, -2.1):
+        point[psi] = sp.Float(value, 60)
+        g = kin.G.subs(point).evalf(60)
+        residual = (hand_a.subs(psi, point[psi]) * g).evalf(60)
+        assert max(abs(float(x)) for x in residual) < 1e-40
+        # and the closed form phi_i_dot = (lever_i psi_dot) / (R cos delta) for u = psi_dot
+        # (two wheels turn the same way at 45 degrees: lever 0 for wheels 1 and 4)
+        turn = [float(g[3 + i, 2]) for i in range(4)]
+        assert turn == pytest.approx([0, 2 * a / big_r, -2 * a / big_r, 0], abs=1e-12)
+    check_solution(kin)
+    wrong = kin.G.copy()
+    wrong[4, 2] = 2 * wrong[4, 2]  # phi2_dot's share of psi_dot doubled: still refused
+    with pytest.raises(MecatrailError, match="violates the constraints"):
+        check_solution(dataclasses.replace(kin, G=wrong))
+
+
+def test_term_size_bounds_the_rounding_of_a_cancelling_entry() -> None:
+    a, d = symbol("a"), symbol("delta")
+    point = {a: 0.15, d: math.pi / 4}
+    value, size = value_and_size(a * sp.sin(d) - a * sp.cos(d), point)
+    assert abs(value) < 1e-16  # rounding noise: sin and cos of the float pi/4 differ
+    assert size == pytest.approx(2 * 0.15 * math.sqrt(0.5), rel=1e-15)
+    value, size = value_and_size(-a * (1 - sp.tan(d)) / symbol("R"), point | {symbol("R"): 0.05})
+    assert size == pytest.approx(0.15 * 2 / 0.05, rel=1e-15)
+    assert math.isnan(value_and_size((a - sp.Rational(3, 20)) ** -1, point)[0])  # 1/0
+
+
+# --- chosen velocities tied to each other (issue 20, item 15) ------------------------------
+
+
+def test_a_cart_that_cannot_move_sideways_is_named_and_follow_suggested() -> None:
+    with pytest.raises(MecatrailError) as err:
+        solve("four-mecanum-trailer", ["x_S_dot", "y_S_dot", "psi_dot"])
+    message = str(err.value)
+    assert "they are tied to each other: body S cannot move sideways" in message
+    assert "x_S_dot and y_S_dot always give a velocity along its heading (chi = alpha + psi)" in (
+        message
+    )
+    assert "use mecatrail follow (e.g. --path x_S=... --path y_S=..." in message
+    # the suggestion still works
+    suggestion = message.split("choose another set, e.g. ")[1].split(";")[0].split(",")
+    solve("four-mecanum-trailer", suggestion)
+
+
+def test_a_relation_among_chosen_wheel_rates_is_written_out_and_holds() -> None:
+    body = Body(
+        "C", "psi", tuple(mecanum(f"phi{i}", c, "R_C", "delta") for i, c in enumerate(CORNERS, 1))
+    )
+    train = parts.train(body, [], VALUES | {"delta": 0.6}, "same-hand")
+    with pytest.raises(MecatrailError) as err:
+        solve(train, ["phi1_dot", "phi2_dot", "phi3_dot"])
+    found = re.search(
+        r"every admissible motion has phi1_dot - ([0-9.]+)\*phi2_dot - ([0-9.]+)\*phi3_dot = 0",
+        str(err.value),
+    )
+    assert found is not None, str(err.value)
+    # the same relation from the rolling law written by hand: R cos(d) phi_i_dot = V_xi cos d
+    # + V_eta sin d + Omega (xi_i sin d - eta_i cos d), rows 1-3 of that map have a left null
+    # vector (1, -a, -b)
+    d, rho, l_c = 0.6, VALUES["rho"], VALUES["l_C"]
+    rows = np.array(
+        [[math.cos(d), math.sin(d), xi * math.sin(d) - eta * math.cos(d)]
+         for xi, eta in [(rho, l_c), (rho, -l_c), (-rho, l_c)]]
+    )  # fmt: skip
+    w = np.array([1.0, -float(found.group(1)), -float(found.group(2))])
+    assert np.abs(w @ rows).max() < 2e-3  # three digits printed
