@@ -76,3 +76,25 @@ def test_a_hitch_limit_above_pi_over_2_is_the_users_choice_and_none_is_inf() -> 
     assert plan.info["hitch_limit"] == math.inf and max(residuals(plan)) <= 1e-8
     with pytest.raises(MecatrailError, match=r"hitch_limit: None is not a number"):
         follow(DIFF, CYCLOID, t_end=1.0, hitch_limit=None)  # type: ignore[arg-type]
+
+
+def test_two_carts_back_along_waypoints_of_lines_and_an_arc() -> None:
+    """A two-cart train (not flat) reverses along waypoints of a line, a quarter circle and
+    a line into a bay: the joint velocity's spline stalls near 1e-8 there (the refinement
+    used to run out of passes and refuse the path); the plan is admissible and ends in the
+    bay. The tutorial's manoeuvre."""
+    from mecatrail.model import parts
+
+    values = {"R_C": 0.05, "rho": 0.18, "l_C": 0.25, "delta": math.pi / 4, "b_C": 0.2,
+              "b_S1": 0.4, "l_S1": 0.22, "R_S1": 0.04, "b_T2": 0.15, "b_S2": 0.3,
+              "l_S2": 0.2, "R_S2": 0.04}  # fmt: skip
+    train = parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(2), values)
+    s = np.linspace(0.0, 1.0, 16)
+    straight = np.column_stack([-1.5 * s, 0.0 * s])
+    arc = np.column_stack([-1.5 - 1.5 * np.sin(s * np.pi / 2), -1.5 + 1.5 * np.cos(s * np.pi / 2)])
+    bay = np.column_stack([-3.0 + 0.0 * s, -1.5 - 1.5 * s])
+    points = np.vstack([straight, arc[1:], bay[1:]])
+    plan = follow(train, waypoints=points, speed=0.2, reverse=True, dt=0.05)
+    assert max(residuals(plan)) <= 1e-8
+    np.testing.assert_allclose([plan["x_S2"][-1], plan["y_S2"][-1]], [-3.0, -3.0], atol=1e-6)
+    assert np.abs(plan["alpha2"]).max() < 0.5

@@ -95,9 +95,12 @@ def refine(
                 allowed=f"a horizon the path covers in at most {MAX_GRID:,} grid intervals",
             )
         grid = split(grid, parts)
-    raise MecatrailError(  # pragma: no cover - each pass at least doubles the resolution
-        "follow: the internal grid does not settle; the path has a feature too fine to resolve",
+    raise MecatrailError(
+        f"follow: the internal grid does not settle after {_PASSES} refinements; the path "
+        "has a feature too fine to resolve (a kink or a jump in its derivatives)",
         field="path",
+        value=t_end,
+        allowed="a path whose headings and velocity the grid can resolve",
     )
 
 

@@ -259,7 +259,13 @@ class Reference:
                 spline = grids.Spline(points[0::2], qdot[0::2], marks)
                 error = np.abs(spline(points[1::2]) - qdot[1::2]).max(axis=1) / scale
                 more = np.ceil((error / _SPLINE) ** (1 / 6)).astype(int)
-                parts = np.maximum(parts, np.minimum(more, 16))
+                # once halving the intervals no longer halves the spline's error it has
+                # reached the floor of the joint velocity's own evaluation (a two-cart
+                # train reversing along 46 waypoints stalls at 1-3e-8): accept it there
+                history = last.setdefault("spline", [])
+                history.append(float(error.max(initial=0.0)))
+                if not (len(history) >= 3 and history[-1] > 0.5 * history[-3]):
+                    parts = np.maximum(parts, np.minimum(more, 16))
                 last["qdot"] = qdot
             last["record"], last["bodies"] = record, bodies
             return parts, float(np.max(rate))
