@@ -254,10 +254,24 @@ def test_holonomic_integrals_stay_constant() -> None:
 def test_compiled_and_scipy_paths_agree() -> None:
     scenario = preset("four-mecanum-trailer")
     kwargs = {"initial": {"phi2_dot": 3.0}, "t_end": 3.0, "dt": 0.5}
-    fast = simulate_dynamics(scenario, {"tau1": 0.03, "tau4": -0.02}, compiled=True, **kwargs)  # type: ignore[arg-type]
+    fast = simulate_dynamics(scenario, {"tau1": 0.03, "tau4": -0.02}, backend="compiled", **kwargs)  # type: ignore[arg-type]
     slow = simulate_dynamics(scenario, {"tau1": 0.03, "tau4": -0.02}, **kwargs)  # type: ignore[arg-type]
     assert fast.info["method"] != slow.info["method"]
     assert np.max(np.abs(fast.q - slow.q)) < 1e-8
+
+
+def test_backend_is_checked() -> None:
+    """``backend`` is ``"scipy"`` or ``"compiled"``; the compiled one refuses torques that vary
+    in time and methods other than DOP853, naming the backend."""
+    with pytest.raises(MecatrailError) as error:
+        simulate_dynamics("four-mecanum", {"tau1": 0.01}, t_end=0.1, backend="numba")
+    assert error.value.field == "backend" and error.value.value == "numba"
+    for torques, method in (({"tau1": "0.01*sin(t)"}, "DOP853"), ({"tau1": 0.01}, "RK45")):
+        with pytest.raises(MecatrailError) as error:
+            simulate_dynamics(
+                "four-mecanum", torques, t_end=0.1, method=method, backend="compiled"
+            )
+        assert error.value.field == "backend" and "constant torques" in str(error.value)
 
 
 def _body_rates(traj):  # type: ignore[no-untyped-def]

@@ -17,6 +17,7 @@ from mecatrail.model.presets import preset
 from mecatrail.numeric.evaluate import compile_kinematics
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
+from mecatrail.simulation.compiled.options import Compiled
 from mecatrail.simulation.initial import initial_state
 
 FOUR = preset("four-mecanum-trailer")
@@ -111,8 +112,8 @@ def _draws(n: int, seed: int) -> dict[str, dict[str, np.ndarray]]:
 
 def test_batch_equals_single_runs_and_thread_count_does_not_matter() -> None:
     draws = _draws(64, 1)
-    two = simulate_batch(FOUR, **draws, threads=2)  # type: ignore[arg-type]
-    one = simulate_batch(FOUR, **draws, threads=1)  # type: ignore[arg-type]
+    two = simulate_batch(FOUR, **draws, options=Compiled(threads=2))  # type: ignore[arg-type]
+    one = simulate_batch(FOUR, **draws, options=Compiled(threads=1))  # type: ignore[arg-type]
     np.testing.assert_array_equal(two.q_end, one.q_end)
     for i in (0, 17, 63):
         single = simulate_batch(
@@ -129,7 +130,8 @@ def test_random_batch_accuracy_against_tight_reference() -> None:
     """Worst mixed error (abs below 1, rel above) over a random batch at rtol 1e-10 < 1e-9."""
     draws = _draws(400, 2)
     result = simulate_batch(FOUR, **draws)  # type: ignore[arg-type]
-    ref = simulate_batch(FOUR, **draws, rtol=1e-13, atol=1e-15, guard=0.05)  # type: ignore[arg-type]
+    tight = Compiled(guard=0.05)
+    ref = simulate_batch(FOUR, **draws, rtol=1e-13, atol=1e-15, options=tight)  # type: ignore[arg-type]
     assert result.ok.all() and ref.ok.all()
     errors = np.max(np.abs(result.q_end - ref.q_end) / np.maximum(1, np.abs(ref.q_end)), axis=1)
     assert errors.max() < 1e-9
@@ -159,9 +161,10 @@ def test_guard_is_needed_once_the_hitch_settles() -> None:
     full integration: the reduced one leaves the coordinates that suffered, the lead's pose,
     to the closed form, see tests/test_reduce.py)."""
     draws = _draws(400, 2)
-    tight = {"rtol": 1e-13, "atol": 1e-15, "guard": 0.05}
+    tight = {"rtol": 1e-13, "atol": 1e-15, "options": Compiled(guard=0.05)}
     ref = simulate_batch(FOUR, **draws, **tight, reduce=False)  # type: ignore[arg-type]
-    loose = simulate_batch(FOUR, **draws, guard=0.0, reduce=False)  # type: ignore[arg-type]
+    unguarded = Compiled(guard=0.0)
+    loose = simulate_batch(FOUR, **draws, options=unguarded, reduce=False)  # type: ignore[arg-type]
     guarded = simulate_batch(FOUR, **draws, reduce=False)  # type: ignore[arg-type]
 
     def worst(r):  # type: ignore[no-untyped-def]

@@ -23,6 +23,8 @@ from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
+from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.settings import outputs, settings
 
 TOL = 1e-9
 
@@ -36,7 +38,7 @@ def _three_ways(scenario: Scenario, n: int, seed: int, samples: int) -> None:
     t = np.linspace(0.0, scenario.t_end, samples)
     runs = [
         simulate_batch(scenario, **draws, t_eval=t, **options)  # type: ignore[arg-type]
-        for options in ({}, {"lift": False}, {"reduce": False})
+        for options in ({}, {"options": Compiled(lift=False)}, {"reduce": False})
     ]
     for run in runs:
         assert run.ok.all()
@@ -137,7 +139,7 @@ def test_a_wrong_initial_cosine_and_sine_break_the_agreement() -> None:
     wheel's instead of the hitch angle's): far off the unlifted run; right: within 1e-9."""
     scenario = preset("four-mecanum-trailer")
     kernel = load_kernel(scenario.train, scenario.drives)
-    plain = simulate_batch(scenario, lift=False)
+    plain = simulate_batch(scenario, options=Compiled(lift=False))
     p = np.array([scenario.train.parameter_values[n] for n in kernel.parameters])
     u = np.array([dict(scenario.inputs)[n] for n in kernel.independent])
     start = {n: 0.0 for n in kernel.coordinates} | dict(scenario.initial)
@@ -152,8 +154,9 @@ def test_a_wrong_initial_cosine_and_sine_break_the_agreement() -> None:
         kernel.module.anchor(q, p, c)
         out, q_max = np.empty((0, q.size)), np.empty(q.size)
         status, _, _ = kernel.module.integrate(
-            lay, q, p, c, scenario.t_end, np.zeros(0), 1e-10, 1e-12, 2.0, 100_000, out, q_max
-        )
+            lay, q, p, c, np.zeros(0), settings(scenario.t_end, 1e-10, 1e-12, 2.0, 100_000),
+            out, q_max,
+        )  # fmt: skip
         assert status == 0
         errors.append(mixed_error(q, plain.q_end[0]))
     assert errors[0] <= TOL
@@ -189,12 +192,10 @@ def test_unrolled_stages_equal_the_loops_bit_for_bit(tmp_path: Path) -> None:
     ends = []
     for module in (kernel.module, loops):
         q = batch.q_end.copy()
-        n = q.shape[1]
-        info = np.zeros((5, 3), dtype=np.int64)
-        module.simulate_rows(
-            kernel.layout, q, p, u, scenario.t_end, np.zeros(0), 1e-10, 1e-12, 0.0, 100_000,
-            np.empty((5, 0, n)), np.empty((5, n)), info, 0, 5,
-        )  # fmt: skip
+        out = outputs(5, 0, q.shape[1])
+        unguarded = settings(scenario.t_end, 1e-10, 1e-12, 0.0, 100_000)
+        module.simulate_rows(kernel.layout, q, p, u, np.zeros(0), unguarded, out, 0, 5)
+        info = out[2]
         assert (info[:, 0] == 0).all()
         ends.append((q, info.copy()))
     np.testing.assert_array_equal(ends[0][0], ends[1][0])

@@ -18,7 +18,7 @@ def _entry(root: Path, kind: str, key: str, size: int, age_days: float) -> list[
     """A generated module, a marker and numba's file for ``key``, used ``age_days`` ago."""
     files = [
         root / kind / f"mecatrail_kernel_{key}.py",
-        root / kind / f"mecatrail_kernel_{key}.compiled",
+        root / kind / f"mecatrail_kernel_{key}.linked",
         root / kind / "__pycache__" / f"mecatrail_kernel_{key}.rhs-10.py311.nbc",
     ]
     when = time.time() - age_days * 86400.0

@@ -23,6 +23,7 @@ from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
+from mecatrail.simulation.compiled.settings import settings
 from mecatrail.simulation.compiled.twist import se2_position
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.sweep import sweep
@@ -175,8 +176,8 @@ def test_a_wrong_integral_constant_breaks_the_agreement() -> None:
         c[n_const - 1] += offset  # the constant of the last recovered coordinate
         out, q_max = np.empty((0, q.size)), np.empty(q.size)
         status, _, _ = m.integrate(
-            kernel.layout, q, p, c, scenario.t_end, np.zeros(0), 1e-10, 1e-12, 2.0,
-            100_000, out, q_max,
+            kernel.layout, q, p, c, np.zeros(0),
+            settings(scenario.t_end, 1e-10, 1e-12, 2.0, 100_000), out, q_max,
         )  # fmt: skip
         assert status == 0
         errors.append(mixed_error(q, full.q_end[0]))

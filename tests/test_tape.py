@@ -24,9 +24,12 @@ from mecatrail.numeric.tape import TapeError, tape
 from mecatrail.simulation.compiled import batch as batch_module
 from mecatrail.simulation.compiled import dop853, dop853_taped, tapevm
 from mecatrail.simulation.compiled import loader as kernel_module
+from mecatrail.simulation.compiled import paths as paths_module
 from mecatrail.simulation.compiled import taped as taped_module
 from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
-from mecatrail.simulation.compiled.loader import TAPE_ROWS, choose_tape, load_kernel
+from mecatrail.simulation.compiled.loader import load_kernel
+from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.paths import LINKED_ROWS, choose_path
 from mecatrail.simulation.compiled.taped import kernel_tape, taped_calls
 from mecatrail.simulation.compiled.tapevm import run
 
@@ -156,13 +159,17 @@ def test_the_taped_integrator_is_its_template_rendered() -> None:
     assert Path(dop853_taped.__file__).read_text(encoding="utf-8") == taped_calls(template)
 
 
-def _batch(source: object, n: int, **options: object) -> BatchResult:
+def _batch(
+    source: object, n: int, path: str = "auto", threads: int | None = None,
+    lift: bool | None = None, **options: object,
+) -> BatchResult:  # fmt: skip
     rng = np.random.default_rng(21)
     return simulate_batch(
         source,  # type: ignore[arg-type]
         n,
         initial={"psi": rng.uniform(-3.0, 3.0, n)},
         t_eval=np.linspace(0.0, 4.0, 5),
+        options=Compiled(path=path, threads=threads, lift=lift),
         **options,  # type: ignore[arg-type]
     )
 
@@ -172,14 +179,14 @@ def _same(a: BatchResult, b: BatchResult) -> None:
         assert np.array_equal(getattr(a, field), getattr(b, field)), field
 
 
-def _taped_kernel(monkeypatch: pytest.MonkeyPatch) -> list[tuple[object, bool]]:
-    """The kernels the runs take and whether taped (to check that they tape)."""
-    seen: list[tuple[object, bool]] = []
-    rows_function = kernel_module.rows_function
+def _taped_kernel(monkeypatch: pytest.MonkeyPatch) -> list[tuple[object, str]]:
+    """The kernels the runs take and the path asked for (to check that they tape)."""
+    seen: list[tuple[object, str]] = []
+    rows_function = paths_module.rows_function
 
-    def spy(kernel: object, inline: bool, taped: bool = False) -> object:
-        seen.append((kernel, taped))
-        return rows_function(kernel, inline, taped)  # type: ignore[arg-type]
+    def spy(kernel: object, path: str) -> object:
+        seen.append((kernel, path))
+        return rows_function(kernel, path)  # type: ignore[arg-type]
 
     monkeypatch.setattr(batch_module, "rows_function", spy)
     return seen
@@ -204,27 +211,27 @@ def _taped_kernel(monkeypatch: pytest.MonkeyPatch) -> list[tuple[object, bool]]:
         ("warehouse-tug.toml", {}),
     ],
 )
-def test_taped_and_compiled_batches_agree_bit_for_bit(
+def test_taped_and_linked_batches_agree_bit_for_bit(
     source: str, options: dict[str, bool], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Every preset and example, the full and the unlifted integration too: the taped run
-    (on two threads, several chunks) equals the compiled one bit for bit."""
+    (on two threads, several chunks) equals the linked one bit for bit."""
     scenario = read(EXAMPLES / source) if source.endswith(".toml") else source
     seen = _taped_kernel(monkeypatch)
-    taped = _batch(scenario, 80, inline=False, taped=True, threads=2, **options)
-    # the kernel tapes (else the "taped" run silently took the compiled functions)
-    assert seen[0][1] and kernel_tape(seen[0][0]) is not None  # type: ignore[arg-type]
-    compiled = _batch(scenario, 80, inline=False, taped=False, threads=1, **options)
+    taped = _batch(scenario, 80, "taped", threads=2, **options)
+    # the kernel tapes (else the "taped" run silently took the linked functions)
+    assert seen[0][1] == "taped" and kernel_tape(seen[0][0]) is not None  # type: ignore[arg-type]
+    linked = _batch(scenario, 80, "linked", threads=1, **options)
     assert taped.ok.all()
-    _same(taped, compiled)
+    _same(taped, linked)
 
 
 @pytest.mark.slow
 def test_taped_runs_equal_the_inlined_module() -> None:
-    taped = _batch("four-mecanum-trailer", 40, inline=False, taped=True)
-    _same(taped, _batch("four-mecanum-trailer", 40, inline=True))
+    taped = _batch("four-mecanum-trailer", 40, "taped")
+    _same(taped, _batch("four-mecanum-trailer", 40, "inlined"))
     # the check is sharp: a slightly different integration is not equal
-    different = _batch("four-mecanum-trailer", 40, inline=False, taped=True, rtol=1.1e-10)
+    different = _batch("four-mecanum-trailer", 40, "taped", rtol=1.1e-10)
     assert not np.array_equal(taped.q_end, different.q_end)
 
 
@@ -248,8 +255,8 @@ def test_random_expressions_round_as_numba_compiles_them(exprs: list[str], seed:
 
 def _fresh(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
-    for memo in ("_LOADED", "_POINTERS"):
-        monkeypatch.setattr(kernel_module, memo, {})
+    monkeypatch.setattr(kernel_module, "_LOADED", {})
+    monkeypatch.setattr(paths_module, "_POINTERS", {})
     monkeypatch.setattr(taped_module, "_TAPES", {})
 
 
@@ -260,9 +267,10 @@ def test_a_new_train_runs_taped_until_its_functions_are_compiled(
     _fresh(tmp_path, monkeypatch)
     kernel = load_kernel(read(EXAMPLES / "four-mecanum-trailer.toml").train)
     assert kernel_tape(kernel) is not None
-    assert choose_tape(kernel, TAPE_ROWS - 1) and not choose_tape(kernel, TAPE_ROWS)
-    kernel_module.kernel_pointers(kernel)  # compiled now: later runs take the functions
-    assert not choose_tape(kernel, 1)
+    assert choose_path(kernel, LINKED_ROWS - 1) == "taped"
+    assert choose_path(kernel, LINKED_ROWS) == "linked"
+    paths_module.kernel_pointers(kernel)  # compiled now: later runs take the functions
+    assert choose_path(kernel, 1) == "linked"
 
 
 @pytest.mark.slow
@@ -285,8 +293,8 @@ def test_a_kernel_that_does_not_tape_is_compiled(
     kernel.path.write_text(text.replace(old, new, 1), encoding="utf-8")
     assert kernel_tape(kernel) is None
     seen = _taped_kernel(monkeypatch)
-    result = _batch(read(EXAMPLES / "four-mecanum-trailer.toml"), 4, inline=False)
-    assert seen[0][1] and result.ok.all()  # asked for the tape, ran the compiled functions
+    result = _batch(read(EXAMPLES / "four-mecanum-trailer.toml"), 4)
+    assert seen[0][1] == "taped" and result.ok.all()  # asked for the tape, ran linked
 
 
 def test_packed_programs_run_from_their_own_rows_and_constants() -> None:

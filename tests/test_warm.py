@@ -35,6 +35,7 @@ from mecatrail.model.presets import preset
 from mecatrail.simulation.compiled import loader as kernel_module
 from mecatrail.simulation.compiled import problem as problem_module
 from mecatrail.simulation.compiled.batch import simulate_batch
+from mecatrail.simulation.compiled.options import Compiled
 from mecatrail.simulation.compiled.problem import Problem, problem, recall, remember
 from mecatrail.simulation.compiled.rows import compile_checks
 from mecatrail.simulation.sweep import plan, run_chunk
@@ -119,7 +120,8 @@ def test_a_problem_keeps_its_own_options(option: str) -> None:
     """A problem of the full or the unlifted kernel runs as such by default, in a batch and
     in a sweep, and gives the scenario's numbers."""
     found, _ = problem(SCENARIO, **{option: False})  # type: ignore[arg-type]
-    a = simulate_batch(SCENARIO, 5, t_end=2.0, **{option: False})  # type: ignore[arg-type]
+    given = {"options": Compiled(lift=False)} if option == "lift" else {"reduce": False}
+    a = simulate_batch(SCENARIO, 5, t_end=2.0, **given)  # type: ignore[arg-type]
     b = simulate_batch(found, 5, t_end=2.0)
     assert np.array_equal(a.q_end, b.q_end)
     the_plan = plan(found, 10, {"b_S": (0.1, 0.2)}, t_end=2.0)

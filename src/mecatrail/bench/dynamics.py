@@ -7,7 +7,7 @@ velocities, constant torques ``tau1..`` = 0.05, 0.02, -0.03, 0.01, ... N m, at r
 atol 1e-12. Baseline: ``sympy.physics.mechanics.KanesMethod`` built from the same geometry
 (:mod:`mecatrail.dynamics.kane`), its mass matrix and forcing and mecatrail's symbolic
 ``G(q)`` by ``sympy.lambdify``, integrated by ``scipy.integrate.solve_ivp(method="DOP853")``.
-mecatrail: the compiled kernel (one call) and ``simulate_dynamics(..., compiled=True)``.
+mecatrail: the compiled kernel (one call) and ``simulate_dynamics(..., backend="compiled")``.
 Error: ``max_i |y_i - y_ref_i| / max(1, |y_ref_i|)`` at 1 s against mecatrail's SciPy path
 at rtol 1e-13, atol 1e-15.
 """
@@ -21,6 +21,7 @@ import numpy as np
 
 from mecatrail.bench.timing import best
 from mecatrail.model.presets import Scenario
+from mecatrail.simulation.compiled.settings import outputs, settings
 
 
 @dataclass(frozen=True)
@@ -88,24 +89,23 @@ def run_dynamics(scenario: Scenario) -> DynamicsReport:
     t_base = best(baseline, 3)
     kernel = model.kernel()  # generated and compiled on a cold cache
     times = np.array([0.0, t_end])
-    out = np.empty((1, 2, y0.size))
-    q_max = np.empty((1, y0.size))
-    info = np.zeros((1, 3), dtype=np.int64)
+    out = outputs(1, 2, y0.size)
+    options = settings(t_end, 1e-10, 1e-12, 2.0, 10_000_000)
 
     def compiled() -> np.ndarray:
         state = y0[None, :].copy()
         kernel.module.simulate_rows(
-            kernel.layout, state, p[None, :], tau[None, :], t_end, times, 1e-10, 1e-12, 2.0,
-            10_000_000, out, q_max, info, 0, 1,
-        )  # fmt: skip
-        return out[0, -1].copy()
+            kernel.layout, state, p[None, :], tau[None, :], times, options, out, 0, 1
+        )
+        return out[0][0, -1].copy()
 
     err_fast = error(compiled())
     t_fast = best(compiled, 200)
 
     def api() -> object:
         return simulate_dynamics(
-            scenario, torques, initial=initial, t_end=t_end, t_eval=[0.0, t_end], compiled=True
+            scenario, torques, initial=initial, t_end=t_end, t_eval=[0.0, t_end],
+            backend="compiled",
         )
 
     api()
@@ -113,6 +113,6 @@ def run_dynamics(scenario: Scenario) -> DynamicsReport:
     lines = (
         ("baseline (KanesMethod + lambdify + solve_ivp)", t_base, err_base),
         ("mecatrail compiled kernel, one call", t_fast, err_fast),
-        ("mecatrail simulate_dynamics(compiled=True)", t_api, err_fast),
+        ('mecatrail simulate_dynamics(backend="compiled")', t_api, err_fast),
     )
     return DynamicsReport(train.name, t_setup, lines)

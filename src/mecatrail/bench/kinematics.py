@@ -33,8 +33,14 @@ from mecatrail.model import parts
 from mecatrail.model.presets import Scenario, preset
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
+from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.settings import outputs, settings
 
-TIGHT = {"rtol": 1e-13, "atol": 1e-15, "guard": 0.05}
+#: The reference's tolerances and its step guard [rad].
+TIGHT = {"rtol": 1e-13, "atol": 1e-15}
+TIGHT_GUARD = 0.05
+#: The fastest path, whatever the cache holds: the train's inlined module.
+INLINED = Compiled(path="inlined")
 
 
 @dataclass(frozen=True)
@@ -99,7 +105,7 @@ class _Problem:
         self.rhs, names, p_names, u_names = lambdified(train, scenario.drives or None)
         self.names = (names, p_names, u_names)
         self.kernel: FastKernel = load_kernel(train, scenario.drives or None)
-        start = simulate_batch(scenario, t_end=0.0, inline=True)  # compiles the inlined module
+        start = simulate_batch(scenario, t_end=0.0, options=INLINED)  # compiles the module
         q0 = dict(zip(start.coordinates, start.q_end[0], strict=True))
         self.q0 = values(names, q0)
         self.p = values(p_names, train.parameter_values)
@@ -108,6 +114,7 @@ class _Problem:
         self.ku = values(self.kernel.independent, dict(scenario.inputs))
         self.kq0 = values(self.kernel.coordinates, q0)
         self.order = [names.index(n) for n in self.kernel.coordinates]
+        self.settings = settings(scenario.t_end, 1e-10, 1e-12, self.kernel.guard, 100_000)
 
     def baseline(self, rtol: float = 1e-10, atol: float = 1e-12) -> np.ndarray:
         sol = solve_ivp(
@@ -121,9 +128,8 @@ class _Problem:
         n = self.kq0.size
         state = self.kq0[None, :].copy()
         self.kernel.module.simulate_rows(
-            self.kernel.layout, state, self.kp[None, :], self.ku[None, :],
-            self.scenario.t_end, np.zeros(0), 1e-10, 1e-12, self.kernel.guard, 100_000,
-            np.empty((1, 0, n)), np.empty((1, n)), np.zeros((1, 3), dtype=np.int64), 0, 1,
+            self.kernel.layout, state, self.kp[None, :], self.ku[None, :], np.zeros(0),
+            self.settings, outputs(1, 0, n), 0, 1,
         )  # fmt: skip
         return state[0]
 
@@ -136,10 +142,10 @@ def _batch(
 ) -> tuple[float, float, np.ndarray, dict[str, dict[str, np.ndarray]]]:
     draws = draw(problem.scenario, n, seed)
     start = time.perf_counter()
-    # the fastest path, whatever the cache holds (the train's inlined module)
-    result = simulate_batch(problem.scenario, n, inline=True, **draws)  # type: ignore[arg-type]
+    result = simulate_batch(problem.scenario, n, options=INLINED, **draws)  # type: ignore[arg-type]
     seconds = (time.perf_counter() - start) / n
-    ref = simulate_batch(problem.scenario, n, inline=True, **draws, **TIGHT)  # type: ignore[arg-type]
+    tight = Compiled(path="inlined", guard=TIGHT_GUARD)
+    ref = simulate_batch(problem.scenario, n, options=tight, **draws, **TIGHT)  # type: ignore[arg-type]
     return seconds, float(error(result.q_end, ref.q_end).max()), ref.q_end, draws
 
 
@@ -152,8 +158,8 @@ def run_bench(
     t_base = best(problem.baseline, 5)
     problem.single()
     t_single = best(problem.single, 200)
-    t_api = best(lambda: simulate_batch(scenario, inline=True), 50)
-    single_end = simulate_batch(scenario, inline=True).q_end[0]
+    t_api = best(lambda: simulate_batch(scenario, options=INLINED), 50)
+    single_end = simulate_batch(scenario, options=INLINED).q_end[0]
     ref_single = problem.baseline(1e-13, 1e-15)
     e_single = float(error(single_end, ref_single))
     lines = [

@@ -29,7 +29,9 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.simulation.compiled.batch import simulate_batch
-from mecatrail.simulation.compiled.loader import INLINE_ROWS, TAPE_ROWS, FastKernel, kernel_sources
+from mecatrail.simulation.compiled.loader import FastKernel, kernel_sources
+from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.paths import choose_path
 from mecatrail.simulation.compiled.problem import Problem, problem
 from mecatrail.simulation.flags import check_reduce
 
@@ -210,7 +212,9 @@ def run_chunk(
     for name, values in drawn.items():
         groups[roles[name]][name] = values
     # a worker whose cache lacks the kernel writes it first
-    the_plan.problem.kernel(the_plan.kernel_text, the_plan.kernel_sources)
+    kernel = the_plan.problem.kernel(the_plan.kernel_text, the_plan.kernel_sources)
+    # the path by the sweep's size, not the chunk's
+    path = choose_path(kernel, the_plan.samples)
     result = simulate_batch(
         the_plan.problem,
         b - a,
@@ -219,12 +223,8 @@ def run_chunk(
         initial=groups["initial"],
         t_end=the_plan.t_end,
         progress=progress,
-        threads=threads,
         reduce=the_plan.problem.reduce,
-        lift=the_plan.problem.lift,
-        # the path by the sweep's size, not the chunk's
-        inline=True if the_plan.samples >= INLINE_ROWS else None,
-        taped=False if the_plan.samples >= TAPE_ROWS else None,
+        options=Compiled(path=path, lift=the_plan.problem.lift, threads=threads),
     )
     failed = np.flatnonzero(~result.ok)
     result.q_end[failed] = np.nan

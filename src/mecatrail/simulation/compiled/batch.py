@@ -1,9 +1,11 @@
 """Batches of trajectories on the compiled fast path: :func:`simulate_batch`.
 
 Each trajectory has its own parameters, constant inputs and initial state, and its own
-adaptive DOP853 steps (:mod:`mecatrail.simulation.compiled.dop853`). Chunks of the batch run in
-threads, as many as numba's thread count (all cores by default), on a compiled function that
-releases the GIL; chunks are handed out as threads finish, so uneven trajectories balance.
+adaptive DOP853 steps (:mod:`mecatrail.simulation.compiled.dop853`). Chunks of the batch run
+in threads, as many as numba's thread count (all cores by default), on a compiled function
+that releases the GIL, on the path :class:`~mecatrail.simulation.compiled.options.Compiled`
+names or ``"auto"`` chooses (:mod:`mecatrail.simulation.compiled.paths`); chunks are handed
+out as threads finish, so uneven trajectories balance.
 """
 
 from __future__ import annotations
@@ -23,12 +25,11 @@ from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.simulation.compiled.loader import (
     DEFAULT_GUARD,  # noqa: F401 - importable from here as before
     FastKernel,
-    choose_inline,
-    choose_tape,
-    mark_inlined,
-    rows_function,
 )
+from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.paths import choose_path, mark, rows_function
 from mecatrail.simulation.compiled.problem import Problem, problem
+from mecatrail.simulation.compiled.settings import outputs, settings
 from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.times import check_end, check_eval
 
@@ -166,33 +167,29 @@ def run_rows(
     max_steps: int,
     threads: int | None = None,
     progress: Callable[[int], None] | None = None,
-    inline: bool | None = None,
-    taped: bool | None = None,
+    path: str = "auto",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Integrate the rows of ``q0`` (overwritten by the final states) in chunks on threads.
 
     Returns ``(q_end, q_out, q_abs_max, info)``; ``progress`` is called with the number of
-    rows each finished chunk held. ``inline``, ``taped``: the path
-    (:func:`~mecatrail.simulation.compiled.loader.choose_inline`,
-    :func:`~mecatrail.simulation.compiled.loader.choose_tape`; the results do not depend on it).
+    rows each finished chunk held. ``path``: ``"taped"``, ``"linked"``, ``"inlined"`` or
+    ``"auto"`` (:func:`~mecatrail.simulation.compiled.paths.choose_path`; the results do not
+    depend on it).
     """
     n_rows, n = q0.shape
-    q_out = np.empty((n_rows, t_eval.shape[0], n))
-    q_max = np.empty((n_rows, n))
-    info = np.zeros((n_rows, 3), dtype=np.int64)
+    t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+    out = outputs(n_rows, t_eval.shape[0], n)
     workers = max(1, threads if threads is not None else numba.get_num_threads())
     chunk = max(32, min(2048, math.ceil(n_rows / (8 * workers))))
     bounds = [(a, min(a + chunk, n_rows)) for a in range(0, n_rows, chunk)]
-    inlined = choose_inline(kernel, n_rows, inline)
-    tape = not inlined and (choose_tape(kernel, n_rows) if taped is None else taped)
-    run = rows_function(kernel, inlined, tape)
-    t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
-    # scalars coerced: one set of argument types, hence one compiled generic integrator
-    scalars = (float(rtol), float(atol), float(guard), int(max_steps))
-    args = (kernel.layout, q0, p, u, float(t_end), t_eval, *scalars)
+    chosen = choose_path(kernel, n_rows, path)
+    run = rows_function(kernel, chosen)
+    # one record of fixed types: one compiled signature of each shared integrator
+    run_settings = settings(t_end, rtol, atol, guard, max_steps)
+    lay = kernel.layout
 
     def work(a: int, b: int) -> int:
-        run(*args, q_out, q_max, info, a, b)
+        run(lay, q0, p, u, t_eval, run_settings, out, a, b)
         return b - a
 
     if workers == 1 or len(bounds) == 1:
@@ -207,9 +204,9 @@ def run_rows(
                 done = future.result()
                 if progress is not None:
                     progress(done)
-    if inlined:
-        mark_inlined(kernel)
-    return q0, q_out, q_max, info
+    if chosen == "inlined":
+        mark(kernel, "inlined")
+    return q0, *out
 
 
 def simulate_batch(
@@ -224,14 +221,9 @@ def simulate_batch(
     t_eval: ArrayLike | None = None,
     rtol: float = 1e-10,
     atol: float = 1e-12,
-    guard: float | None = None,
-    max_steps: int = 100_000,
-    threads: int | None = None,
-    progress: Callable[[int], None] | None = None,
     reduce: bool | None = None,
-    inline: bool | None = None,
-    lift: bool | None = None,
-    taped: bool | None = None,
+    options: Compiled | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> BatchResult:
     """Integrate ``N`` trajectories of ``q_dot = G(q; p) u`` with constant inputs ``u``.
 
@@ -241,7 +233,7 @@ def simulate_batch(
         A scenario (its train, independent velocities, inputs, initial values and ``t_end``
         are the defaults), a preset name, a train (``t_end`` 10 s unless given), or a
         :class:`~mecatrail.simulation.compiled.problem.Problem` (no SymPy: its kernel, independent
-        velocities, ``reduce`` and ``lift`` are fixed; giving others is an error).
+        velocities, ``reduce`` and ``options.lift`` are fixed; giving others is an error).
     n
         Number of trajectories; default: the length of the arrays given, else 1.
     parameters, inputs, initial
@@ -253,44 +245,37 @@ def simulate_batch(
         default choice).
     t_end, t_eval
         End time [s] (default: the scenario's) and output times in ``[0, t_end]``.
-    rtol, atol, guard, max_steps
-        Tolerances of DOP853, the step guard [rad] (0 for none; default: the kernel's,
-        :attr:`~mecatrail.simulation.compiled.loader.FastKernel.guard`) and the step limit.
-    threads
-        Threads to run on (default: numba's thread count, all cores).
-    progress
-        Called with the number of trajectories each finished chunk held.
+    rtol, atol
+        Tolerances of DOP853.
     reduce
         Integrate only the coordinates the holonomic integrals leave free and recover the
         rest (:mod:`mecatrail.analysis.reduction`; ``None``: a problem's own, else this);
         ``False``: the full integration.
-    inline
-        ``True``: the train's inlined integrator (compiled per train, fastest per step);
-        ``False``: the generic one (compiled once per installation; a new train starts in
-        about a second); ``None`` (default): inlined when already compiled or for large
-        batches (:func:`~mecatrail.simulation.compiled.loader.choose_inline`). Same numbers
-        either way.
-    taped
-        On the generic path: ``True`` runs the train's kernel functions as programs of one
-        interpreter (nothing compiled for the train, slower per step), ``False`` their
-        compiled form (compiled once per train and machine); ``None`` (default): taped
-        while they are not compiled and the batch has fewer than
-        :data:`~mecatrail.simulation.compiled.loader.TAPE_ROWS` rows
-        (:func:`~mecatrail.simulation.compiled.loader.choose_tape`). Same numbers either way.
-    lift
-        Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
-        :mod:`mecatrail.numeric.kernel`; ``None``: a problem's own, else this); ``False``:
-        evaluate them per stage.
+    options
+        The compiled path's options
+        (:class:`~mecatrail.simulation.compiled.options.Compiled`): the run path
+        (``"auto"``, ``"taped"``, ``"linked"``, ``"inlined"``; the same numbers on each),
+        the lift, the step guard, the step limit and the threads. Default:
+        ``Compiled()``.
+    progress
+        Called with the number of trajectories each finished chunk held.
 
     Raises
     ------
     MecatrailError
         For an unknown name, a value that is not finite, a length that is not positive,
-        arrays of unequal lengths, or a trailer position given as initial value.
+        arrays of unequal lengths, a trailer position given as initial value, or
+        ``options`` that are not a ``Compiled``.
     """
-    the_problem, kernel = _problem(
-        source, independent, check_reduce(reduce), check_reduce(lift, field="lift")
-    )
+    if options is None:
+        options = Compiled()
+    elif not isinstance(options, Compiled):
+        raise MecatrailError(
+            f"options: {type(options).__name__} is not the compiled path's options",
+            field="options", value=type(options).__name__,
+            allowed="mecatrail.simulation.compiled.options.Compiled(...) or None",
+        )  # fmt: skip
+    the_problem, kernel = _problem(source, independent, check_reduce(reduce), options.lift)
     end = check_end(the_problem.t_end if t_end is None else t_end)
     times = np.zeros(0) if t_eval is None else check_eval(t_eval, end)
     size = _size(n, parameters, inputs, initial)
@@ -309,10 +294,10 @@ def simulate_batch(
     start = {name: 0.0 for name in kernel.coordinates} | dict(the_problem.initial)
     q0 = _columns("initial value", kernel.coordinates, initial or {}, start, size)
     keep = np.flatnonzero(~singular)
-    step_guard = kernel.guard if guard is None else guard
+    step_guard = kernel.guard if options.guard is None else options.guard
     run = partial(run_rows, kernel, t_end=end, t_eval=times, rtol=rtol, atol=atol, guard=step_guard,
-                  max_steps=max_steps, threads=threads, progress=progress,
-                  inline=inline, taped=taped)  # fmt: skip
+                  max_steps=options.max_steps, threads=options.threads, progress=progress,
+                  path=options.path)  # fmt: skip
     if keep.size == size:
         q_end, q_out, q_max, info = run(q0, p, u)
     else:

@@ -1,6 +1,6 @@
 # generated from dop853.py by mecatrail.simulation.compiled.taped.taped_calls; do not edit
 # (python -m mecatrail.simulation.compiled.taped writes it again)
-# made with tapevm.py 83c79586d6689052
+# made with tapevm.py b1540a784ee48969
 """Compiled DOP853 for ``y_dot = f(y)`` with a step-size guard, one trajectory or a batch.
 
 The *taped* rendering of the template below: ``kern`` is a
@@ -8,36 +8,38 @@ The *taped* rendering of the template below: ``kern`` is a
 goes to the interpreter (``kernel_rhs(kern, ...)``); the rest of the text is the
 template's.
 
-This module is a *template* rendered two ways from the same text, so that both run the
-same arithmetic in the same order (no ``fastmath``) and agree bit for bit:
+This module is the *template* of every compiled integrator. Its text is rendered three ways,
+one per run path, and all three do the same arithmetic in the same order (no ``fastmath``),
+so they agree bit for bit:
 
-- **generic** (this module as it is): the integrator takes the train's kernel functions
-  as its first argument ``kern``, a :class:`~mecatrail.simulation.compiled.pointers.KernelFunctions`
-  of numba first-class function pointers, and calls them as its attributes. Its types do
-  not depend on the train, so numba compiles it once per installation and caches it like any package
-  function; a new train compiles only its five small functions. Each call through a
-  pointer costs some 40 ns.
-- **inlined**: :func:`mecatrail.numeric.kernel.insert_block` copies this text into the
-  module it generates for a train, with the block between the ``kernel`` markers replaced
-  by the train's kernel (``prepare``, ``rhs``, ``stages`` and ``finish`` unrolled, ``close``,
-  ``anchor``, ``complete``) and the
-  ``kern`` argument and prefix removed, so that the calls name the block's functions and
-  numba inlines the kinematics into the stages: faster per step, but compiled per train
-  (seconds).
+- **linked** (the text as it is): the
+  integrator takes the train's kernel functions as its first argument ``kern``, a
+  :class:`~mecatrail.simulation.compiled.pointers.KernelFunctions` of numba first-class
+  function pointers, and calls them as its attributes. Its types do not depend on the
+  train: it is compiled once and shared by every train, which compiles only its five small
+  functions.
+- **taped** (:func:`mecatrail.simulation.compiled.taped.taped_calls`): every call of a
+  kernel function handed to the interpreter's entry point of that name, with ``kern``
+  first (:mod:`mecatrail.simulation.compiled.tapevm`); ``kern`` is the train's
+  :class:`~mecatrail.simulation.compiled.tapevm.Tape`. Also shared: nothing is compiled for
+  the train.
+- **inlined** (:func:`mecatrail.numeric.render.insert_block`): the block between the
+  ``kernel`` markers replaced by the train's kernel (``prepare``, ``rhs``, ``close``,
+  ``anchor``, ``complete``, and ``stages`` and ``finish`` unrolled with the tableau as
+  literals) and ``kern`` removed, so that numba inlines the kinematics into the stages:
+  the fastest per step, compiled per train.
 
-Here the block's functions are stand-ins (a body at rest) so that the template imports,
-lints and type-checks as ordinary code. The state integrated is the *active* part ``y`` of
-``q`` (see :func:`layout`): coordinates whose rate is a per-trajectory constant and on which
-``G`` does not depend (wheel angles driven at constant rates) are advanced exactly,
-``q_i(t) = q_i(0) + c_k t``.
-After the active coordinates ``y`` holds ``cos, sin`` of each lifted angle (the kernel
-integrates them instead of evaluating sines per stage; see :mod:`mecatrail.numeric.kernel`):
-set from the angle at the start, part of the error norm, not written to ``q``.
+Every function that calls the kernel takes ``kern`` as its first argument and calls the
+kernel's functions as attributes of it, so that the renderings change exactly ``kern``
+followed by a comma or a dot. Here the block's functions are stand-ins (a body at rest), so
+that the template imports, lints and type-checks as ordinary code; its ``stages`` and
+``finish`` are the loops over the tableau the linked and taped paths run.
 
-The block's ``stages`` and ``finish`` here are the generic path's own (loops over the
-tableau calling ``kern.rhs``); an inlined block brings its own, unrolled with the tableau as
-literals (the same operations in the same order, so the same numbers), or gets these loops
-with the ``kern`` removed when it has none.
+The state integrated is the *active* part ``y`` of ``q``
+(:func:`mecatrail.simulation.compiled.layout.layout`), followed by ``cos, sin`` of each
+lifted angle (set from the angle at the start, part of the error norm, not written to
+``q``); coordinates advanced exactly, ``q_i(t) = q_i(0) + c_k t``, and those the kernel's
+``complete`` sets are filled in at the output times.
 
 Method
 ------
@@ -54,11 +56,10 @@ step acceptance for ``err < 1``, the next step ``h min(10, max(0.2, 0.9 err^(-1/
 growth right after a rejection) and Hairer's initial step: the choices of SciPy's
 ``DOP853``.
 
-Guard: once the hitch angle settles on its equilibrium the solution looks smooth to the
-estimate and the steps grow until ``h`` times the rate of decay towards it nears the edge of
-the method's stability region, where the embedded estimate under-reads the true error
-(measured at rtol 1e-10: worst error 5e-8 where 1e-10 is due). The guard caps the step on
-the coordinates ``g`` that ``G(q)`` depends on (headings, hitch angles):
+Guard: once a hitch angle settles on its equilibrium the steps grow until ``h`` times the
+rate of decay towards it nears the edge of the method's stability region, where the
+embedded estimate under-reads the true error. The guard caps the step on the coordinates
+``g`` that ``G(q)`` depends on (headings, hitch angles):
 
 .. math::
 
@@ -67,15 +68,7 @@ the coordinates ``g`` that ``G(q)`` depends on (headings, hitch angles):
 
 so that no such angle turns by more than ``guard`` radians per step and ``h L`` stays below
 ``guard``, with ``L`` a secant estimate over the last step of the rate of decay towards the
-equilibrium (taken where the change exceeds rounding). With ``guard = 2`` the worst error
-over a random batch drops from 5e-8 to 1e-10 for 16 % more steps.
-
-This module is longer than 300 lines on purpose: it is the template a train's kernel is
-inserted into, and numba inlines the kernel into the stages only when the stages, the step
-control and the batch loop are compiled in one module. Every function that calls the
-kernel takes ``kern`` as its first argument and calls the kernel's functions as attributes
-of it: the inlined rendering removes exactly ``kern`` followed by a comma and ``kern``
-followed by a dot (:func:`mecatrail.numeric.kernel.inline_calls`).
+equilibrium (taken where the change exceeds rounding).
 
 Every trajectory keeps its own adaptive steps. :func:`simulate_rows` releases the GIL, so
 threads run chunks of a batch on all cores at once.
@@ -172,29 +165,6 @@ _EXPONENT = -1.0 / 8.0  # error estimator of order 7
 _EPS = np.finfo(np.float64).eps
 
 
-def layout(
-    n_const: int,
-    active: list[int],
-    linear: list[int],
-    linear_const: list[int],
-    guarded: list[int],
-    lifted: list[int] | None = None,
-) -> np.ndarray:
-    """Pack a kernel's layout into one int64 vector for the compiled functions.
-
-    ``[n_const, n_active, n_linear, n_guard, *active, *linear, *linear_const, *guarded,
-    *lifted, n_lifted]``: ``active`` are the indices in ``q`` of the integrated coordinates
-    (in ``y`` order), ``linear`` those advanced exactly with rates ``c[linear_const]``,
-    ``guarded`` the indices in ``y`` of the coordinates the step guard watches, ``lifted``
-    the indices in ``y`` of the angles lifted onto the unit circle: ``y`` holds
-    ``cos, sin`` of the ``m``-th at ``n_active + 2 m`` and ``n_active + 2 m + 1``, set from
-    the angle at the start and integrated with it (see :mod:`mecatrail.numeric.kernel`).
-    """
-    head = [n_const, len(active), len(linear), len(guarded)]
-    tail = [*(lifted or []), len(lifted or [])]
-    return np.array(head + active + linear + linear_const + guarded + tail, dtype=np.int64)
-
-
 @njit(cache=True, error_model="numpy")
 def _rms_scaled(v, scale):
     total = 0.0
@@ -265,20 +235,21 @@ def _record(kern, q_out, y, q0, p, c, t, lay, q_max):
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(kern, lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q_out, q_max):
-    """Integrate from ``t = 0`` to ``t_end``; ``q`` is overwritten by the final state.
+def integrate(kern, lay, q, p, c, t_eval, settings, q_out, q_max):
+    """Integrate from ``t = 0`` to ``settings.t_end``; ``q`` is overwritten by the final state.
 
     Parameters
     ----------
     lay
-        The kernel's layout (:func:`layout`).
+        The kernel's layout (:func:`mecatrail.simulation.compiled.layout.layout`).
     q, p, c
         Initial full state, parameters and the trajectory's constants (from ``prepare`` and
         ``anchor``).
     t_eval
         Increasing output times in ``[0, t_end]``; the steps land on each exactly.
-    guard
-        Largest turn [rad] of a guarded coordinate in one step; ``<= 0`` for none.
+    settings
+        ``(t_end, rtol, atol, guard, max_steps)``: end time, tolerances, step guard and step
+        limit (:data:`~mecatrail.simulation.compiled.settings.Settings`).
     q_out
         ``(len(t_eval), n)``, filled with the states at ``t_eval``.
     q_max
@@ -290,6 +261,7 @@ def integrate(kern, lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q
     -------
     (status, accepted steps, rejected steps)
     """
+    t_end, rtol, atol, guard, max_steps = settings
     n_a = lay[1]
     n_l = lay[2]
     n_g = lay[3]
@@ -406,50 +378,23 @@ def integrate(kern, lay, q, p, c, t_end, t_eval, rtol, atol, guard, max_steps, q
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def simulate_rows(
-    kern,
-    lay,
-    q0,
-    p,
-    u,
-    t_end,
-    t_eval,
-    rtol,
-    atol,
-    guard,
-    max_steps,
-    q_out,
-    q_max,
-    info,
-    start,
-    stop,
-):
+def simulate_rows(kern, lay, q0, p, u, t_eval, settings, out, start, stop):
     """Rows ``start:stop`` of a batch: per row, constants from ``p[i]`` and ``u[i]``, the hitch
     closure on ``q0[i]``, then :func:`integrate`. Releases the GIL.
 
-    ``q0`` (C-contiguous, ``(N, n)``) is overwritten by the final states; ``q_out`` is
-    ``(N, len(t_eval), n)``, ``q_max`` ``(N, n)``; ``info[i]`` receives (status, accepted,
-    rejected).
+    ``q0`` (C-contiguous, ``(N, n)``) is overwritten by the final states; ``out`` holds the
+    batch's :data:`~mecatrail.simulation.compiled.settings.Outputs` ``(q_out, q_max,
+    info)``: ``q_out[i]`` receives the states at ``t_eval``, ``q_max[i]`` the largest
+    ``|q|``, ``info[i]`` (status, accepted, rejected).
     """
+    q_out, q_max, info = out
     c = np.empty(lay[0])
     for i in range(start, stop):
         kernel_prepare(kern, p[i], u[i], c)
         kernel_close(kern, q0[i], p[i])
         kernel_anchor(kern, q0[i], p[i], c)
         status, accepted, rejected = integrate(
-            kern,
-            lay,
-            q0[i],
-            p[i],
-            c,
-            t_end,
-            t_eval,
-            rtol,
-            atol,
-            guard,
-            max_steps,
-            q_out[i],
-            q_max[i],
+            kern, lay, q0[i], p[i], c, t_eval, settings, q_out[i], q_max[i]
         )
         info[i, 0] = status
         info[i, 1] = accepted

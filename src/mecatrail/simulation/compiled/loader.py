@@ -8,31 +8,18 @@ the key of :mod:`mecatrail.numeric.cache` (the train's structure, the source of 
 module that produced the kernel, SymPy's, NumPy's and numba's versions) and skip both SymPy
 and compilation. Parameter values do not enter the key: the kernel takes them as an array.
 
-Three paths run a batch (:func:`rows_function`), from the one template of
-:mod:`mecatrail.simulation.compiled.dop853`, and give the same numbers bit for bit:
-
-- *taped*: the integrator (:mod:`mecatrail.simulation.compiled.dop853_taped`, the template calling
-  the interpreter), compiled once per installation, running the train's five kernel
-  functions as programs (:mod:`mecatrail.simulation.compiled.tapevm`): nothing is compiled for the
-  train, each step costs more;
-- *compiled*: the same integrator calling the train's five small functions, compiled
-  for it (a second or more, once per train and machine), through pointers;
-- *inlined*: the per-train module (several seconds of compilation per train, some 40 ns
-  less per kernel call).
-
-A run takes the inlined module when it is already compiled on this machine (a marker beside
-the generated module says so), when it has at least :data:`INLINE_ROWS` rows, or when
-asked; otherwise the compiled functions when they are compiled already (a marker too) or
-the run has at least :data:`TAPE_ROWS` rows, else the tape.
+The kernel runs on one of three paths (:mod:`mecatrail.simulation.compiled.paths`): taped
+(its functions as programs of a shared interpreter), linked (its functions compiled and
+called through pointers by a shared integrator) or inlined (the generated module's own
+integrator, the train's kinematics inlined into it).
 """
 
 from __future__ import annotations
 
-import os
 import re
 import sys
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -44,11 +31,8 @@ import numpy as np
 from mecatrail.core import cache, store
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation.compiled import dop853
-from mecatrail.simulation.compiled.dop853 import layout as integrator_layout
-from mecatrail.simulation.compiled.pointers import KernelFunctions, kernel_functions
+from mecatrail.simulation.compiled.layout import layout as integrator_layout
 from mecatrail.simulation.compiled.rows import check_rows, compile_checks, singular_rows
-from mecatrail.simulation.compiled.startup import start_numba
 from mecatrail.simulation.compiled.tableau import E3, E5, A, B
 
 if TYPE_CHECKING:
@@ -57,21 +41,9 @@ if TYPE_CHECKING:
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
     *DERIVATION, "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
-    "simulation/compiled/twist.py", "simulation/compiled/loader.py",
+    "simulation/compiled/twist.py", "simulation/compiled/settings.py",
+    "simulation/compiled/loader.py",
 )  # fmt: skip
-#: From this many rows a run compiles the inlined module of a train (once per train and
-#: machine): about 6 s CPU of compilation, against more time per trajectory on the generic
-#: path -- 0-20 % for the unlifted kernels (0.5-4 us of 13-40 us), 2.2x for the reduced,
-#: lifted kernel of the Figs. 8-10 problem (13-14 us against 6 us), whose right-hand side is
-#: so small that the calls through pointers weigh as much as the arithmetic; large sweeps,
-#: and their warm targets, then run on the fastest path.
-INLINE_ROWS = 50_000
-#: From this many rows a run of a train whose five kernel functions are not compiled yet
-#: compiles them (a second or more) instead of running them taped (see
-#: ``docs/performance.md`` for the cost of each).
-TAPE_ROWS = 5_000
-#: Environment variable forcing the path: ``1`` inlined, ``0`` generic, unset: by size.
-INLINE_ENV = "MECATRAIL_INLINE"
 #: The kind of the generated kernel modules (:mod:`mecatrail.core.store`).
 KIND = "kernel"
 _META = (
@@ -114,7 +86,7 @@ class FastKernel:
     guarded
         Coordinates ``G(q)`` depends on; the step guard watches their rates.
     layout
-        The layout vector of :func:`mecatrail.simulation.compiled.dop853.layout`.
+        The layout vector of :func:`mecatrail.simulation.compiled.layout.layout`.
     path
         The generated module on disk.
     origin
@@ -135,9 +107,10 @@ class FastKernel:
         parameters (:func:`mecatrail.numeric.kernel.checks_source`), so that a batch checks
         its rows without SymPy (:meth:`check_rows`).
     module
-        The compiled module: ``simulate_rows`` and the rest of
-        :mod:`mecatrail.simulation.compiled.dop853`, with the train's ``prepare``, ``rhs``,
-        ``close``.
+        The generated module: the integrator template
+        (:mod:`mecatrail.simulation.compiled.dop853`) with the train's kernel inlined, its
+        ``simulate_rows`` the inlined path, its kernel functions those the linked path
+        compiles.
     guard
         The kernel's default step guard [rad]: :data:`DEFAULT_GUARD`, or 0 (none) for the
         reduced, lifted kernel (why: :mod:`mecatrail.numeric.kernel`).
@@ -375,119 +348,3 @@ def _from_file(path: Path, origin: str) -> FastKernel | None:
         hitch_angles=tuple(meta["hitch_angles"]),
         checks=meta["checks"],
     )
-
-
-def _marker(kernel: FastKernel) -> Path:
-    return kernel.path.with_suffix(".inlined")
-
-
-def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
-    """The kernel functions of ``kernel`` as first-class function pointers (compiled or
-    loaded from numba's cache once per process)."""
-    found = _POINTERS.get(kernel.path)
-    if found is None:
-        found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
-        _mark(_compiled_marker(kernel))
-    return found
-
-
-_POINTERS: dict[Path, KernelFunctions] = {}
-
-
-def _compiled_marker(kernel: FastKernel) -> Path:
-    return kernel.path.with_suffix(".compiled")
-
-
-def choose_tape(kernel: FastKernel, rows: int) -> bool:
-    """Whether a run of ``rows`` rows that does not take the inlined module runs the kernel
-    taped: when its functions are not compiled on this machine yet and ``rows <
-    TAPE_ROWS`` (see the module docstring)."""
-    return rows < TAPE_ROWS and not _compiled_marker(kernel).exists()
-
-
-def choose_inline(kernel: FastKernel, rows: int, inline: bool | None = None) -> bool:
-    """Whether a run of ``rows`` rows takes the inlined module (see the module docstring).
-
-    ``inline`` ``True``/``False`` decides; ``None``: the environment variable
-    :data:`INLINE_ENV` if set, else inlined when compiled already or ``rows >= INLINE_ROWS``.
-    """
-    if inline is not None:
-        return inline
-    forced = os.environ.get(INLINE_ENV, "").strip()
-    if forced:
-        if forced not in ("0", "1"):
-            raise MecatrailError(
-                f"{INLINE_ENV}={forced!r}: set it to 1 (inlined integrator), 0 (generic) "
-                "or leave it unset (chosen by size)",
-                field=INLINE_ENV,
-                value=forced,
-                allowed="1 (inlined), 0 (generic) or unset (by size)",
-            )
-        return forced == "1"
-    return rows >= INLINE_ROWS or _marker(kernel).exists()
-
-
-def rows_function(kernel: FastKernel, inline: bool, taped: bool = False) -> Callable[..., None]:
-    """``simulate_rows(lay, q0, p, u, ...)`` of the chosen path (the generic one with the
-    train's function pointers or, ``taped``, its tape bound; see the module docstring).
-    The taped function gives each call a register file of its own (one call per thread)."""
-    start_numba()
-    if inline:
-        run: Callable[..., None] = kernel.module.simulate_rows
-        return run
-    if taped:  # imported here: a warm run of a compiled kernel never needs them
-        from mecatrail.simulation.compiled import dop853_taped
-        from mecatrail.simulation.compiled.taped import kernel_tape
-
-        programs = kernel_tape(kernel)
-        if programs is not None:  # else (a kernel that does not tape) the compiled functions
-            found = programs
-
-            def taped_rows(*args: object) -> None:
-                dop853_taped.simulate_rows(found.for_thread(), *args)
-
-            return taped_rows
-    functions = kernel_pointers(kernel)
-
-    def generic(*args: object) -> None:
-        dop853.simulate_rows(functions, *args)
-
-    return generic
-
-
-def mark_inlined(kernel: FastKernel) -> None:
-    """Record that the inlined module of ``kernel`` is compiled (numba cached it)."""
-    _mark(_marker(kernel))
-
-
-def _mark(marker: Path) -> None:
-    """Write the marker file ``marker`` beside a generated module, once."""
-    if not marker.exists():
-        cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
-
-
-def precompile() -> None:
-    """Compile the generic and the taped integrator now (or load them from numba's cache),
-    e.g. once after installing, so that even the first train on a machine starts in seconds.
-
-    Runs a body at rest through :func:`mecatrail.simulation.compiled.dop853.simulate_rows` (the
-    template's stand-in kernel) and :func:`mecatrail.simulation.compiled.dop853_taped.simulate_rows`
-    (the same as programs) with the argument types of every run.
-    """
-    from mecatrail.numeric.tape import STORE, Program
-    from mecatrail.simulation.compiled import dop853_taped
-    from mecatrail.simulation.compiled.tapevm import NAMES, Tape
-
-    at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
-    nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)
-    taped = Tape.of({name: at_rest if name == "rhs" else nothing for name in NAMES})
-    for module, kern in ((dop853, kernel_functions(dop853)), (dop853_taped, taped)):
-        lay = integrator_layout(1, [0], [], [], [])
-        rows = np.zeros((1, 1))
-        info = np.zeros((1, 3), dtype=np.int64)
-        module.simulate_rows(
-            kern, lay, rows.copy(), rows.copy(), rows.copy(), 1.0, np.zeros(0), 1e-10, 1e-12,
-            2.0, 100, np.empty((1, 0, 1)), np.empty((1, 1)), info, 0, 1,
-        )  # fmt: skip
-        if info[0, 0] != 0:  # pragma: no cover - a body at rest cannot fail
-            raise RuntimeError(f"precompile: {module.__name__} returned status {info[0, 0]}")

@@ -1,11 +1,11 @@
-"""A train's kernel functions as numba first-class function pointers, for the generic path.
+"""A train's kernel functions as numba first-class function pointers, for the linked path.
 
-The generic integrator (:mod:`mecatrail.simulation.compiled.dop853` as it is) takes a
-:class:`KernelFunctions` as its first argument. Its numba type is the same for every train:
-five ``FunctionType`` pointers with the fixed signatures below (all arrays ``float64``,
-one-dimensional, C-contiguous), so the integrator is compiled once per installation and
-loaded from numba's cache afterwards; a new train compiles only its own five small
-functions, for exactly these signatures.
+The linked integrator (the template as it is, :mod:`mecatrail.simulation.compiled.dop853`)
+takes a :class:`KernelFunctions` as its first argument. Its numba type is the same for every
+train: five ``FunctionType`` pointers with the fixed signatures below (all arrays
+``float64``, one-dimensional, C-contiguous), so the integrator is compiled once and loaded
+from numba's cache afterwards; a new train compiles only its own five small functions, for
+exactly these signatures.
 
 .. math::
 
@@ -36,7 +36,7 @@ SIGNATURES = {
     "complete": types.void(_VEC, _VEC, _VEC, _VEC, types.float64),
 }
 
-# numba marks first-class functions experimental; they are what the generic path is.
+# numba marks first-class functions experimental; they are what the linked path is.
 warnings.filterwarnings(
     "ignore", message="First-class function type", category=NumbaExperimentalFeatureWarning
 )

@@ -1,7 +1,7 @@
 """A train's kernel as a tape: its five functions read from the generated module as programs
-(:mod:`mecatrail.numeric.tape`) for the interpreter of :mod:`mecatrail.simulation.compiled.tapevm`,
-and the taped integrator's source, :mod:`mecatrail.simulation.compiled.dop853_taped`, rendered from
-the template.
+(:mod:`mecatrail.numeric.tape`) for the interpreter of
+:mod:`mecatrail.simulation.compiled.tapevm`, which the shared taped integrator
+(:mod:`mecatrail.simulation.compiled.shared`) runs.
 
 The programs are made from the generated module's text on disk, the text the compiled
 module was imported from: a module is written once per cache key, atomically, and its text
@@ -65,7 +65,7 @@ _TAPES: dict[Path, Tape | None] = {}
 
 def _sizes(kernel: FastKernel) -> dict[str, int]:
     """The length of each array a kernel function takes
-    (:func:`mecatrail.simulation.compiled.dop853.layout`: ``c`` has ``lay[0]`` entries, ``y`` the
+    (:func:`mecatrail.simulation.compiled.layout.layout`: ``c`` has ``lay[0]`` entries, ``y`` the
     active coordinates and a cosine and a sine per lifted angle)."""
     lay = kernel.layout
     n_q = len(kernel.coordinates)
@@ -92,7 +92,7 @@ def taped_calls(template: str) -> str:
     """The integrator template's text calling a :class:`~mecatrail.simulation.compiled.tapevm.Tape`
     ``kern``: ``kern.rhs(...)`` becomes ``kernel_rhs(kern, ...)`` (and so for the other four
     functions), the interpreter's entry points, and the docstring says so. Nothing else
-    changes, so the taped integrator does the generic one's arithmetic
+    changes, so the taped integrator does the linked one's arithmetic
     (:mod:`mecatrail.simulation.compiled.dop853_taped` is this text, checked by a test).
 
     The header holds a digest of the interpreter's source: numba's cache of the taped

@@ -7,12 +7,12 @@ programs (:mod:`mecatrail.numeric.tape`, made from the same generated source), a
 source's order, so a taped run gives the compiled run's numbers bit for bit (tested on every
 preset). :mod:`mecatrail.simulation.compiled.dop853_taped` is the integrator template with its
 calls ``kern.rhs(...)`` written ``kernel_rhs(kern, ...)``, the entry points here: like the
-generic integrator, its types do not depend on the train, so numba compiles it once per
+linked integrator, its types do not depend on the train, so numba compiles it once per
 installation and caches it like any package function.
 
 A taped step costs more than a compiled one (each row is a dispatch), so a train's runs
 take the tape only until it is worth compiling its functions
-(:func:`mecatrail.simulation.compiled.loader.rows_function`).
+(:mod:`mecatrail.simulation.compiled.paths`).
 """
 
 from __future__ import annotations

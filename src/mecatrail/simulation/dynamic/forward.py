@@ -2,14 +2,14 @@ r"""Forward dynamics: integrate :math:`\dot q = G(q)\,u`, :math:`M(q)\,\dot u = 
 h(q, u)` from :math:`q(0)`, :math:`u(0)` under wheel torques.
 
 The state is :math:`y = (q, u)`. Torques are numbers, expressions in ``t`` or callables (the
-input machinery of :func:`~mecatrail.simulation.simulator.simulate`). Two paths, the same
+input machinery of :func:`~mecatrail.simulation.simulator.simulate`). Two backends, the same
 equations (:mod:`mecatrail.numeric.dynamics`):
 
-* **compiled** (constant torques, ``method="DOP853"``): the equations inserted into the
-  compiled DOP853 template (:mod:`mecatrail.simulation.compiled.dop853`), cached on disk like the
-  kinematic kernels (:mod:`mecatrail.simulation.dynamic.model`);
-* **SciPy**: :func:`scipy.integrate.solve_ivp` on the generated Python functions, for
-  torques that vary in time or another method.
+* ``"scipy"`` (default): :func:`scipy.integrate.solve_ivp` on the generated Python
+  functions, for any torques and method;
+* ``"compiled"`` (constant torques, ``method="DOP853"``): the equations inserted into the
+  compiled DOP853 template (:mod:`mecatrail.simulation.compiled.dop853`), cached on disk like
+  the kinematic kernels (:mod:`mecatrail.simulation.dynamic.model`).
 
 The result is a :class:`DynamicTrajectory`: the usual columns, then the kinetic energy
 ``T`` :math:`= \tfrac12 u^T M u`, the power of the torques ``P`` :math:`= \sum_i \tau_i
@@ -30,6 +30,7 @@ from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
+from mecatrail.simulation.compiled.settings import outputs, settings
 from mecatrail.simulation.dynamic.model import DynamicModel, load_model
 from mecatrail.simulation.dynamic.start import (
     initial_coordinates,
@@ -44,6 +45,8 @@ from mecatrail.simulation.trajectory import Trajectory
 _VELOCITY_TOL = 1e-9
 _GUARD = 2.0
 _MAX_STEPS = 10_000_000
+#: The backends of :func:`simulate_dynamics`.
+BACKENDS = ("scipy", "compiled")
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,7 +96,7 @@ def simulate_dynamics(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     max_step: float = math.inf,
-    compiled: bool = False,
+    backend: str = "scipy",
 ) -> DynamicTrajectory:
     r"""Integrate the equations of motion from :math:`q(0)`, :math:`u(0)` under torques.
 
@@ -117,11 +120,12 @@ def simulate_dynamics(
     independent
         The independent velocities ``u`` (default: the scenario's).
     method, rtol, atol, max_step
-        The integrator and its tolerances.
-    compiled
-        Use the compiled path (constant torques and DOP853 only). Its first use for a train
-        generates and compiles a kernel (tens of seconds, then cached on disk); each run is
-        then about a thousand times faster than the SciPy path.
+        The integrator and its tolerances (``max_step``: SciPy only).
+    backend
+        ``"scipy"`` (default) or ``"compiled"``: the compiled DOP853 (constant torques and
+        ``method="DOP853"`` only). Its first use for a train generates and compiles a kernel
+        (tens of seconds, then cached on disk); each run is then about a thousand times
+        faster than on SciPy.
 
     Returns
     -------
@@ -132,7 +136,8 @@ def simulate_dynamics(
     ------
     MecatrailError
         For bad names or values (masses that are not positive, a torque on a missing or
-        trailer wheel, inconsistent initial rates) and integrator failures.
+        trailer wheel, inconsistent initial rates), an unknown backend, torques or a method
+        the compiled backend does not take, and integrator failures.
 
     Examples
     --------
@@ -140,6 +145,11 @@ def simulate_dynamics(
     >>> traj.columns[-3:], bool(traj["T"][-1] > 0)
     (('phi1_ddot', 'phi2_ddot', 'phi3_ddot'), True)
     """
+    if backend not in BACKENDS:
+        raise MecatrailError(
+            f"backend: {backend!r} is not one of {', '.join(BACKENDS)}", field="backend",
+            value=backend, allowed=", ".join(BACKENDS),
+        )  # fmt: skip
     scenario = as_scenario(source)
     train, masses = split_parameters(scenario, parameters)
     chosen = tuple(independent) if independent is not None else (scenario.independent or None)
@@ -159,11 +169,14 @@ def simulate_dynamics(
     t_end = float(scenario.t_end if t_end is None else t_end)
     times = sample_times(t_end, dt, t_eval)
     constant = all(s.constant is not None for s in signals)
+    compiled = backend == "compiled"
     if compiled and not (constant and method == "DOP853"):
         raise MecatrailError(
-            "compiled: the compiled path needs constant torques and method DOP853",
-            field="compiled",
-            allowed="False, or constant torques with DOP853",
+            "backend 'compiled': takes constant torques and method DOP853; use backend "
+            "'scipy' for torques that vary in time or another method",
+            field="backend",
+            value=backend,
+            allowed="'scipy', or 'compiled' with constant torques and DOP853",
         )
     y0 = np.concatenate([q0, u0])
     if compiled:
@@ -188,23 +201,22 @@ def _integrate_compiled(
     atol: float,
 ) -> tuple[np.ndarray, dict[str, object]]:
     kernel = model.kernel()
-    n = y0.size
     q0 = np.ascontiguousarray(y0[None, :])
-    out = np.empty((1, times.size, n))
-    q_max = np.empty((1, n))
-    info = np.zeros((1, 3), dtype=np.int64)
+    out = outputs(1, times.size, y0.size)
+    times = np.ascontiguousarray(times, dtype=np.float64)
     kernel.module.simulate_rows(
-        kernel.layout, q0, p[None, :], tau[None, :], t_end, times, rtol, atol, _GUARD,
-        _MAX_STEPS, out, q_max, info, 0, 1,
+        kernel.layout, q0, p[None, :], tau[None, :], times,
+        settings(t_end, rtol, atol, _GUARD, _MAX_STEPS), out, 0, 1,
     )  # fmt: skip
+    q_out, _, info = out
     status = int(info[0, 0])
-    if status != 0 or not np.all(np.isfinite(out)):
+    if status != 0 or not np.all(np.isfinite(q_out)):
         reasons = {1: "too many steps", 2: "step size too small", 3: "state not finite"}
         raise MecatrailError(
             f"simulate_dynamics: the compiled integrator failed ({reasons.get(status, status)}); "
             "the mass matrix may have become singular or the state left the domain of G"
         )
-    return out[0], {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
+    return q_out[0], {"method": "DOP853 (compiled)", "steps": int(info[0, 1])}
 
 
 def _integrate_scipy(

@@ -1,0 +1,154 @@
+"""Which of the three compiled paths runs a batch, and the function that runs it.
+
+All three run the one integrator template (:mod:`mecatrail.simulation.compiled.dop853`)
+and give the same numbers bit for bit:
+
+- **taped**: the shared taped integrator (:mod:`mecatrail.simulation.compiled.shared`)
+  runs the train's five kernel functions as programs of the interpreter
+  (:mod:`mecatrail.simulation.compiled.tapevm`): nothing is compiled for the train, each
+  step costs more;
+- **linked**: the shared linked integrator calls the train's five functions, compiled for
+  it (a second or more, once per train and machine), through pointers
+  (:mod:`mecatrail.simulation.compiled.pointers`);
+- **inlined**: the train's own module (:attr:`~mecatrail.simulation.compiled.loader.
+  FastKernel.module`), its kinematics inlined into the integrator (several seconds of
+  compilation per train, the least time per step).
+
+``"auto"`` (:func:`choose_path`) takes the inlined module when it is compiled on this
+machine already (a marker beside the generated module says so) or the run has at least
+:data:`INLINED_ROWS` rows; else the linked functions when they are compiled already (a
+marker too) or the run has at least :data:`LINKED_ROWS` rows; else the tape.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from mecatrail.core import cache
+from mecatrail.core.errors import MecatrailError
+from mecatrail.simulation.compiled.layout import layout
+from mecatrail.simulation.compiled.loader import FastKernel
+from mecatrail.simulation.compiled.options import PATHS
+from mecatrail.simulation.compiled.pointers import KernelFunctions, kernel_functions
+from mecatrail.simulation.compiled.settings import Outputs, Settings, outputs, settings
+from mecatrail.simulation.compiled.startup import start_numba
+
+#: From this many rows ``"auto"`` compiles the train's inlined module (once per train and
+#: machine; about 6 s CPU): large sweeps, and the runs after them, take the fastest path.
+INLINED_ROWS = 50_000
+#: From this many rows ``"auto"`` compiles a train's five kernel functions (a second or
+#: more) instead of running them taped.
+LINKED_ROWS = 5_000
+
+#: ``simulate_rows(lay, q0, p, u, t_eval, settings, out, start, stop)`` of one path.
+RowsFunction = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Settings,
+                         Outputs, int, int], None]  # fmt: skip
+
+
+def _marker(kernel: FastKernel, path: str) -> Path:
+    """The file beside the generated module saying that ``path`` is compiled for it."""
+    return kernel.path.with_suffix("." + path)
+
+
+def choose_path(kernel: FastKernel, rows: int, path: str = "auto") -> str:
+    """The path (``"taped"``, ``"linked"`` or ``"inlined"``) a run of ``rows`` rows takes:
+    ``path`` itself unless ``"auto"``, else chosen as the module docstring says."""
+    if path != "auto":
+        if path not in PATHS:
+            raise MecatrailError(
+                f"path: {path!r} is not one of {', '.join(PATHS)}", field="path", value=path,
+                allowed=", ".join(PATHS),
+            )  # fmt: skip
+        return path
+    if rows >= INLINED_ROWS or _marker(kernel, "inlined").exists():
+        return "inlined"
+    if rows >= LINKED_ROWS or _marker(kernel, "linked").exists():
+        return "linked"
+    return "taped"
+
+
+def kernel_pointers(kernel: FastKernel) -> KernelFunctions:
+    """The kernel functions of ``kernel`` as first-class function pointers (compiled or
+    loaded from numba's cache once per process), for the linked path."""
+    found = _POINTERS.get(kernel.path)
+    if found is None:
+        found = _POINTERS[kernel.path] = kernel_functions(kernel.module)
+        mark(kernel, "linked")
+    return found
+
+
+_POINTERS: dict[Path, KernelFunctions] = {}
+
+
+def rows_function(kernel: FastKernel, path: str) -> RowsFunction:
+    """``simulate_rows(lay, q0, p, u, t_eval, settings, out, start, stop)`` of ``path``
+    (``"taped"``, ``"linked"`` or ``"inlined"``; a kernel that cannot be taped runs
+    linked). The taped function gives each call a register file of its own (one call per
+    thread)."""
+    start_numba()
+    if path == "inlined":
+        run: RowsFunction = kernel.module.simulate_rows
+        return run
+    if path == "taped":  # imported here: a warm run of a compiled kernel never needs it
+        from mecatrail.simulation.compiled.taped import kernel_tape
+
+        programs = kernel_tape(kernel)
+        if programs is not None:  # else (a kernel that does not tape) the linked functions
+            from mecatrail.simulation.compiled import dop853_taped
+
+            found = programs
+            taped = dop853_taped.simulate_rows
+
+            def taped_rows(*args: object) -> None:
+                taped(found.for_thread(), *args)
+
+            return taped_rows
+    from mecatrail.simulation.compiled import dop853
+
+    functions = kernel_pointers(kernel)
+    linked = dop853.simulate_rows
+
+    def linked_rows(*args: object) -> None:
+        linked(functions, *args)
+
+    return linked_rows
+
+
+def mark(kernel: FastKernel, path: str) -> None:
+    """Record beside the generated module of ``kernel`` that ``path`` is compiled for it
+    (numba cached it), once."""
+    marker = _marker(kernel, path)
+    if not marker.exists():
+        cache.write_atomic(marker, b"compiled by numba; numba's cache is beside this file\n")
+
+
+def precompile() -> None:
+    """Compile the linked and the taped integrator now (or load them from numba's cache),
+    e.g. once after installing, so that even the first train on a machine starts in seconds.
+
+    Runs a body at rest through each, with the argument types of every run: the linked one
+    (:mod:`mecatrail.simulation.compiled.dop853`) with the template's stand-in kernel, the
+    taped one (:mod:`mecatrail.simulation.compiled.dop853_taped`) with the same as programs.
+    """
+    from mecatrail.numeric.tape import STORE, Program
+    from mecatrail.simulation.compiled import dop853, dop853_taped
+    from mecatrail.simulation.compiled.tapevm import NAMES, Tape
+
+    start_numba()
+    at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
+    nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)
+    tape = Tape.of({name: at_rest if name == "rhs" else nothing for name in NAMES})
+    linked = dop853
+    at_one = settings(1.0, 1e-10, 1e-12, 2.0, 100)
+    for module, kern in ((linked, kernel_functions(linked)), (dop853_taped, tape)):
+        rows = np.zeros((1, 1))
+        out = outputs(1, 0, 1)
+        lay = layout(1, [0], [], [], [])
+        module.simulate_rows(
+            kern, lay, rows.copy(), rows.copy(), rows.copy(), np.zeros(0), at_one, out, 0, 1
+        )
+        if out[2][0, 0] != 0:  # pragma: no cover - a body at rest cannot fail
+            raise RuntimeError(f"precompile: {module.__name__} returned status {out[2][0, 0]}")
