@@ -20,13 +20,14 @@ import pytest
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.trainfile import read
 from mecatrail.numeric.render import insert_block
-from mecatrail.simulation.compiled import dop853, dop853_taped, paths
+from mecatrail.simulation.compiled import dop853, paths
 from mecatrail.simulation.compiled import loader as kernel_module
 from mecatrail.simulation.compiled import taped as taped_module
 from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
 from mecatrail.simulation.compiled.options import Compiled
 from mecatrail.simulation.compiled.paths import INLINED_ROWS, LINKED_ROWS, choose_path, precompile
+from mecatrail.simulation.compiled.shared import integrator
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FIELDS = ("q", "q_end", "q_abs_max", "status", "steps", "rejected")
@@ -79,7 +80,7 @@ def test_new_train_runs_taped_and_agrees_bit_for_bit_with_inlined(fresh: Path) -
 
 @pytest.mark.slow
 def test_one_shared_integrator_serves_every_train(fresh: Path) -> None:
-    taped = dop853_taped
+    taped = integrator("taped")
     before = len(taped.simulate_rows.signatures)
     cart = read(EXAMPLES / "omni-cart.toml")
     result = simulate_batch(cart, 8, t_eval=np.linspace(0.0, 5.0, 6))
@@ -95,7 +96,7 @@ def test_one_shared_integrator_serves_every_train(fresh: Path) -> None:
 
 def test_precompile_uses_the_types_of_every_run(fresh: Path) -> None:
     precompile()
-    linked, taped = dop853, dop853_taped
+    linked, taped = integrator("linked"), integrator("taped")
     assert len(linked.simulate_rows.signatures) == 1
     assert len(taped.simulate_rows.signatures) == 1
     precompile()  # nothing new

@@ -22,7 +22,7 @@ from mecatrail.io.trainfile import read
 from mecatrail.numeric import tape as tape_module
 from mecatrail.numeric.tape import TapeError, tape
 from mecatrail.simulation.compiled import batch as batch_module
-from mecatrail.simulation.compiled import dop853, dop853_taped, tapevm
+from mecatrail.simulation.compiled import dop853, tapevm
 from mecatrail.simulation.compiled import loader as kernel_module
 from mecatrail.simulation.compiled import paths as paths_module
 from mecatrail.simulation.compiled import taped as taped_module
@@ -30,7 +30,8 @@ from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
 from mecatrail.simulation.compiled.options import Compiled
 from mecatrail.simulation.compiled.paths import LINKED_ROWS, choose_path
-from mecatrail.simulation.compiled.taped import kernel_tape, taped_calls
+from mecatrail.simulation.compiled.shared import taped_calls
+from mecatrail.simulation.compiled.taped import kernel_tape
 from mecatrail.simulation.compiled.tapevm import run
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -67,7 +68,8 @@ def test_the_order_of_evaluation_is_kept() -> None:
 
 
 def test_the_interpreter_knows_the_codes_the_tape_writes() -> None:
-    """The interpreter spells the codes out (numba's cache watches only its own file)."""
+    """The interpreter spells the codes out (numba freezes them into the machine code, and
+    the taped integrator's key covers ``tapevm.py``, not ``numeric/tape.py``)."""
     names = ("MUL", "ADD", "LOAD", "STORE", "SUB", "DIV", "NEG", "COPY", "CALL1", "CALL2", "SE2")
     assert [getattr(tapevm, n) for n in names] == [getattr(tape_module, n) for n in names]
     assert tapevm.FUNCTIONS1 == tape_module.FUNCTIONS1
@@ -152,11 +154,20 @@ def test_what_is_not_straight_line_arithmetic_is_refused(source: str) -> None:
         tape(source, "f", ("a", "b", "out"))
 
 
-def test_the_taped_integrator_is_its_template_rendered() -> None:
-    """``dop853_taped.py`` is generated; a change of the template must be written again
-    (``python -m mecatrail.simulation.compiled.taped``)."""
+def test_the_taped_integrator_changes_only_the_kernel_calls() -> None:
+    """The taped rendering hands every call of a kernel function to the interpreter and
+    changes nothing else: undoing the calls and the import gives the template back."""
     template = Path(dop853.__file__).read_text(encoding="utf-8")
-    assert Path(dop853_taped.__file__).read_text(encoding="utf-8") == taped_calls(template)
+    taped = taped_calls(template)
+    assert "kern." not in taped  # no kernel function is called as an attribute any more
+    called = {name for name in tapevm.NAMES if f"kernel_{name}(kern, " in taped}
+    assert called == set(tapevm.NAMES)
+    undone = taped
+    for name in tapevm.NAMES:
+        undone = undone.replace(f"kernel_{name}(kern, ", f"kern.{name}(")
+    start = undone.index("\nfrom mecatrail.simulation.compiled.tapevm import (")
+    undone = undone[:start] + undone[undone.index(")", start) + 1 :]
+    assert undone == template
 
 
 def _batch(

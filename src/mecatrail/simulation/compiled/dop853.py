@@ -4,13 +4,13 @@ This module is the *template* of every compiled integrator. Its text is rendered
 one per run path, and all three do the same arithmetic in the same order (no ``fastmath``),
 so they agree bit for bit:
 
-- **linked** (the text as it is): the
+- **linked** (the text as it is, :mod:`mecatrail.simulation.compiled.shared`): the
   integrator takes the train's kernel functions as its first argument ``kern``, a
   :class:`~mecatrail.simulation.compiled.pointers.KernelFunctions` of numba first-class
   function pointers, and calls them as its attributes. Its types do not depend on the
   train: it is compiled once and shared by every train, which compiles only its five small
   functions.
-- **taped** (:func:`mecatrail.simulation.compiled.taped.taped_calls`): every call of a
+- **taped** (:func:`mecatrail.simulation.compiled.shared.taped_calls`): every call of a
   kernel function handed to the interpreter's entry point of that name, with ``kern``
   first (:mod:`mecatrail.simulation.compiled.tapevm`); ``kern`` is the train's
   :class:`~mecatrail.simulation.compiled.tapevm.Tape`. Also shared: nothing is compiled for

@@ -34,6 +34,7 @@ from mecatrail.simulation.compiled.loader import FastKernel
 from mecatrail.simulation.compiled.options import PATHS
 from mecatrail.simulation.compiled.pointers import KernelFunctions, kernel_functions
 from mecatrail.simulation.compiled.settings import Outputs, Settings, outputs, settings
+from mecatrail.simulation.compiled.shared import integrator
 from mecatrail.simulation.compiled.startup import start_numba
 
 #: From this many rows ``"auto"`` compiles the train's inlined module (once per train and
@@ -97,19 +98,15 @@ def rows_function(kernel: FastKernel, path: str) -> RowsFunction:
 
         programs = kernel_tape(kernel)
         if programs is not None:  # else (a kernel that does not tape) the linked functions
-            from mecatrail.simulation.compiled import dop853_taped
-
             found = programs
-            taped = dop853_taped.simulate_rows
+            taped = integrator("taped").simulate_rows
 
             def taped_rows(*args: object) -> None:
                 taped(found.for_thread(), *args)
 
             return taped_rows
-    from mecatrail.simulation.compiled import dop853
-
     functions = kernel_pointers(kernel)
-    linked = dop853.simulate_rows
+    linked = integrator("linked").simulate_rows
 
     def linked_rows(*args: object) -> None:
         linked(functions, *args)
@@ -129,21 +126,21 @@ def precompile() -> None:
     """Compile the linked and the taped integrator now (or load them from numba's cache),
     e.g. once after installing, so that even the first train on a machine starts in seconds.
 
-    Runs a body at rest through each, with the argument types of every run: the linked one
-    (:mod:`mecatrail.simulation.compiled.dop853`) with the template's stand-in kernel, the
-    taped one (:mod:`mecatrail.simulation.compiled.dop853_taped`) with the same as programs.
+    Renders both into the cache directory (:func:`mecatrail.simulation.compiled.shared.
+    integrator`) and runs a body at rest through each, with the argument types of every run:
+    the linked one with the template's stand-in kernel, the taped one with the same as
+    programs.
     """
     from mecatrail.numeric.tape import STORE, Program
-    from mecatrail.simulation.compiled import dop853, dop853_taped
     from mecatrail.simulation.compiled.tapevm import NAMES, Tape
 
     start_numba()
     at_rest = Program("rhs", np.array([[STORE, 2, 0, 0]], dtype=np.int64), np.zeros(1), 1)
     nothing = Program("", np.zeros((0, 4), dtype=np.int64), np.zeros(0), 0)
     tape = Tape.of({name: at_rest if name == "rhs" else nothing for name in NAMES})
-    linked = dop853
+    linked = integrator("linked")
     at_one = settings(1.0, 1e-10, 1e-12, 2.0, 100)
-    for module, kern in ((linked, kernel_functions(linked)), (dop853_taped, tape)):
+    for module, kern in ((linked, kernel_functions(linked)), (integrator("taped"), tape)):
         rows = np.zeros((1, 1))
         out = outputs(1, 0, 1)
         lay = layout(1, [0], [], [], [])

@@ -1,6 +1,6 @@
 """A train's kernel functions as numba first-class function pointers, for the linked path.
 
-The linked integrator (the template as it is, :mod:`mecatrail.simulation.compiled.dop853`)
+The linked integrator (the template as it is, :mod:`mecatrail.simulation.compiled.shared`)
 takes a :class:`KernelFunctions` as its first argument. Its numba type is the same for every
 train: five ``FunctionType`` pointers with the fixed signatures below (all arrays
 ``float64``, one-dimensional, C-contiguous), so the integrator is compiled once and loaded

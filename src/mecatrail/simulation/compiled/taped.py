@@ -14,8 +14,6 @@ compiled code, does not check).
 from __future__ import annotations
 
 import ast
-import hashlib
-import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -86,46 +84,3 @@ def _in_bounds(program: Program, arrays: Sequence[str], sizes: dict[str, int]) -
             if at.size and (at.min() < 0 or at.max() >= sizes[name]):
                 return False
     return True
-
-
-def taped_calls(template: str) -> str:
-    """The integrator template's text calling a :class:`~mecatrail.simulation.compiled.tapevm.Tape`
-    ``kern``: ``kern.rhs(...)`` becomes ``kernel_rhs(kern, ...)`` (and so for the other four
-    functions), the interpreter's entry points, and the docstring says so. Nothing else
-    changes, so the taped integrator does the linked one's arithmetic
-    (:mod:`mecatrail.simulation.compiled.dop853_taped` is this text, checked by a test).
-
-    The header holds a digest of the interpreter's source: numba's cache of the taped
-    integrator watches only its own file, so a changed interpreter must change this one
-    (the test fails until it is written again, which renews the cache)."""
-    calls = _CALL.sub(r"kernel_\1(kern, ", template)
-    first = calls.index("\n\n", calls.index('"""')) + 2  # after the docstring's summary
-    calls = calls[:first] + _NOTE + calls[first:]
-    head = calls.index("\nfrom mecatrail.simulation.compiled.twist import")
-    interpreter = hashlib.sha256((Path(__file__).parent / "tapevm.py").read_bytes())
-    stamp = f"# made with tapevm.py {interpreter.hexdigest()[:16]}\n"
-    return _HEADER + stamp + calls[:head] + _IMPORT + calls[head:]
-
-
-_CALL = re.compile(r"\bkern\.(prepare|rhs|close|anchor|complete)\(")
-_HEADER = (
-    "# generated from dop853.py by mecatrail.simulation.compiled.taped.taped_calls; do not edit\n"
-    "# (python -m mecatrail.simulation.compiled.taped writes it again)\n"
-)
-_NOTE = (
-    "The *taped* rendering of the template below: ``kern`` is a\n"
-    ":class:`~mecatrail.simulation.compiled.tapevm.Tape` and every call of a kernel function\n"
-    "goes to the interpreter (``kernel_rhs(kern, ...)``); the rest of the text is the\n"
-    "template's.\n\n"
-)
-_IMPORT = (
-    "\nfrom mecatrail.simulation.compiled.tapevm import (\n"
-    "    kernel_anchor,\n    kernel_close,\n    kernel_complete,\n    kernel_prepare,\n"
-    "    kernel_rhs,\n)"
-)
-
-
-if __name__ == "__main__":  # pragma: no cover - writes the taped integrator from its template
-    _here = Path(__file__).parent
-    _text = taped_calls((_here / "dop853.py").read_text(encoding="utf-8"))
-    (_here / "dop853_taped.py").write_text(_text, encoding="utf-8")

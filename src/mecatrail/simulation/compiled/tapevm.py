@@ -1,17 +1,17 @@
-"""The train as data: one interpreter, compiled once per installation, runs a train's kernel.
+"""The train as data: one interpreter, shared by every train, runs a train's kernel.
 
-A new train's first run used to compile its five kernel functions with numba (a second or
-more; three seconds for a train with three trailers). :class:`Tape` holds them instead as
-programs (:mod:`mecatrail.numeric.tape`, made from the same generated source), and
-:func:`run` executes a program row by row, one floating-point operation per row in the
-source's order, so a taped run gives the compiled run's numbers bit for bit (tested on every
-preset). :mod:`mecatrail.simulation.compiled.dop853_taped` is the integrator template with its
-calls ``kern.rhs(...)`` written ``kernel_rhs(kern, ...)``, the entry points here: like the
-linked integrator, its types do not depend on the train, so numba compiles it once per
-installation and caches it like any package function.
+:class:`Tape` holds a train's five kernel functions as programs (:mod:`mecatrail.numeric.tape`,
+made from the generated source), and :func:`run` executes a program row by row, one
+floating-point operation per row in the source's order, so a taped run gives the compiled
+run's numbers bit for bit (tested on every preset). The taped integrator
+(:mod:`mecatrail.simulation.compiled.shared`) is the integrator template with its calls
+``kern.rhs(...)`` written ``kernel_rhs(kern, ...)``, the entry points here: its types do not
+depend on the train, so numba compiles it once and every train runs on it.
 
-A taped step costs more than a compiled one (each row is a dispatch), so a train's runs
-take the tape only until it is worth compiling its functions
+These functions are compiled into the taped integrator and cached with it in the user
+cache (whose key covers this file), not on their own, so nothing is written beside the
+package's source. A taped step costs more than a compiled one (each row is a dispatch), so
+a train's runs take the tape only until it is worth compiling its functions
 (:mod:`mecatrail.simulation.compiled.paths`).
 """
 
@@ -27,7 +27,7 @@ from mecatrail.numeric.tape import Program
 from mecatrail.simulation.compiled.twist import se2_position
 
 # The operation codes of mecatrail.numeric.tape, written out here: numba freezes globals
-# into the cached machine code and its cache watches only this file, so a code changed
+# into the machine code and the taped integrator's key covers this file, so a code changed
 # there alone must not leave a stale interpreter (a test checks that the two agree).
 MUL, ADD, LOAD, STORE, SUB, DIV, NEG, COPY, CALL1, CALL2, SE2 = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10
 #: ``FUNCTIONS1`` and ``FUNCTIONS2`` of mecatrail.numeric.tape, in their order (as above).
@@ -75,7 +75,7 @@ class Tape(NamedTuple):
 NAMES = ("prepare", "rhs", "close", "anchor", "complete")
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def run(
     code: np.ndarray,
     consts: np.ndarray,
@@ -141,7 +141,7 @@ def run(
             r[d + 1] = y
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(error_model="numpy", inline="always")
 def _call1(f: int, x: float) -> float:
     """``FUNCTIONS1[f](x)`` (:mod:`mecatrail.numeric.tape`)."""
     if f == 0:
@@ -171,7 +171,7 @@ def _call1(f: int, x: float) -> float:
     return abs(x)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(error_model="numpy", inline="always")
 def _call2(f: int, x: float, y: float) -> float:
     """``FUNCTIONS2[f](x, y)``."""
     if f == 0:
@@ -179,31 +179,31 @@ def _call2(f: int, x: float, y: float) -> float:
     return math.nan  # no other code is made (mecatrail.numeric.tape)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def kernel_prepare(kern: Tape, p: np.ndarray, u: np.ndarray, c: np.ndarray) -> None:
     """``prepare(p, u, c)`` of the taped kernel ``kern``."""
     run(kern.code, kern.consts, kern.spans[0], kern.registers, p, u, c, kern.empty, 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def kernel_rhs(kern: Tape, y: np.ndarray, c: np.ndarray, out: np.ndarray) -> None:
     """``rhs(y, c, out)`` of the taped kernel ``kern``."""
     run(kern.code, kern.consts, kern.spans[1], kern.registers, y, c, out, kern.empty, 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def kernel_close(kern: Tape, q: np.ndarray, p: np.ndarray) -> None:
     """``close(q, p)`` of the taped kernel ``kern``."""
     run(kern.code, kern.consts, kern.spans[2], kern.registers, q, p, kern.empty, kern.empty, 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def kernel_anchor(kern: Tape, q: np.ndarray, p: np.ndarray, c: np.ndarray) -> None:
     """``anchor(q, p, c)`` of the taped kernel ``kern``."""
     run(kern.code, kern.consts, kern.spans[3], kern.registers, q, p, c, kern.empty, 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def kernel_complete(
     kern: Tape, q: np.ndarray, q0: np.ndarray, p: np.ndarray, c: np.ndarray, t: float
 ) -> None:

@@ -13,6 +13,10 @@ with, for :math:`|\omega t| < 0.1`, the series :math:`S = t\,(1 - \theta^2/6 + \
 - \dots)` and :math:`C = t\,\theta\,(1/2 - \theta^2/24 + \dots)` (:math:`\theta = \omega t`,
 terms up to :math:`\theta^8`, truncation below :math:`10^{-17}` relative), so that
 :math:`\omega \to 0` needs no division by zero.
+
+Compiled into the kernels and integrators that call it and cached with them in the user
+cache (their keys cover this file), not on its own, so nothing is written beside the
+package's source.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from numba import njit
 SERIES = 0.1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def se2_position(
     x0: float, y0: float, h0: float, v_xi: float, v_eta: float, omega: float, t: float
 ) -> tuple[float, float]:
