@@ -2,11 +2,12 @@ r"""The generated kernel inserted into the integrator template: the template's k
 replaced by a train's functions, and the Runge-Kutta stages unrolled for its state size.
 
 The template (:mod:`mecatrail.simulation.compiled.dop853`) holds a block between the markers
-``# >>> kernel`` and ``# <<< kernel`` with stand-in kernel functions; its generic form takes
-the kernel functions as its first argument ``kern`` (``kern.rhs(...)``), which
-:func:`inline_calls` turns into direct calls of module globals (numba inlines them). The
-unrolled stages and step end (:func:`stages_source`, :func:`finish_source`) do the loops'
-operations in the loops' order, so every rendering gives the same numbers bit for bit.
+``# >>> kernel`` and ``# <<< kernel`` with stand-in kernel functions; as it is (the linked
+rendering) it takes the kernel functions as its first argument ``kern`` (``kern.rhs(...)``),
+which :func:`inline_calls` turns into direct calls of module globals (numba inlines them):
+the inlined rendering, a train's own module. The unrolled stages and step end
+(:func:`stages_source`, :func:`finish_source`) do the loops' operations in the loops' order,
+so every rendering gives the same numbers bit for bit.
 """
 
 from __future__ import annotations
@@ -72,8 +73,7 @@ def finish_source(n: int, tableau: Tableau) -> str:
         y_{new} = y + h \sum_j b_j k_j, \qquad k_{S+1} = f(y_{new}), \qquad
         e_5 = \sum_j e_{5,j} k_j, \qquad e_3 = \sum_j e_{3,j} k_j,
 
-    unrolled as :func:`stages_source` (bit for bit the loops' result; Figs. 8-10 single run
-    12.2 -> 8.9 us in the same process).
+    unrolled as :func:`stages_source` (bit for bit the loops' result).
     """
     s = len(tableau.b)
     lines = [f"@njit({OPTIONS})", "def finish(y, step, k, c, y_new, f, e5, e3):"]
@@ -95,8 +95,7 @@ def stages_source(n: int, a: Sequence[Sequence[float]]) -> str:
 
     written out with the coefficients as literals and the zeros left out. Same operations
     in the same order as the loops (bit for bit the same result, adding a zero term is exact)
-    but no loop counters, no reads of ``a`` and short chains the processor overlaps: the
-    Figs. 8-10 single run 15.0 -> 11.9 us in the same process.
+    but no loop counters, no reads of ``a`` and short chains the processor overlaps.
     """
     lines = [f"@njit({OPTIONS})", "def stages(y, step, k, c, stage, f):"]
     for s in range(1, len(a)):
@@ -115,7 +114,7 @@ def insert_block(block: str, template: str, header: str = "") -> str:
     for name, stub in _STUBS.items():  # a kernel that recovers nothing may leave them out
         if f"def {name}(" not in block:
             block += f"\n\n@njit({OPTIONS})\n{stub}    return\n"
-    for name in ("stages", "finish"):  # the generic path's loops, called directly
+    for name in ("stages", "finish"):  # the template's loops, called directly
         if f"def {name}(" not in block:
             block += "\n\n" + inline_calls(_block_function(template, name))
     imports = "from math import " + ", ".join(MATH_NAMES) + "\n\nAbs = abs\n\n\n"
@@ -133,9 +132,10 @@ def _block_function(template: str, name: str) -> str:
 def inline_calls(template: str) -> str:
     """The integrator text with its kernel functions called directly, as module globals.
 
-    The template's generic form takes the kernel functions as its first argument ``kern``
-    and calls ``kern.rhs(...)``; dropping ``kern, `` and ``kern.`` leaves ``rhs(...)``, a
-    global numba inlines. Nothing else changes, so both forms do the same arithmetic.
+    The template as it is (the linked rendering) takes the kernel functions as its first
+    argument ``kern`` and calls ``kern.rhs(...)``; dropping ``kern, `` and ``kern.`` leaves
+    ``rhs(...)``, a global numba inlines. Nothing else changes, so both renderings do the
+    same arithmetic.
     """
     return _KERN_CALL.sub("", _KERN_ARG.sub("", template))
 

@@ -38,7 +38,7 @@ from mecatrail.simulation.compiled.shared import integrator
 from mecatrail.simulation.compiled.startup import start_numba
 
 #: From this many rows ``"auto"`` compiles the train's inlined module (once per train and
-#: machine; about 6 s CPU): large sweeps, and the runs after them, take the fastest path.
+#: machine, several seconds): large sweeps, and the runs after them, take the fastest path.
 INLINED_ROWS = 50_000
 #: From this many rows ``"auto"`` compiles a train's five kernel functions (a second or
 #: more) instead of running them taped.
