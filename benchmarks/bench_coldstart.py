@@ -41,7 +41,7 @@ def _scenario(source: str):  # type: ignore[no-untyped-def]
     return read(source) if source.endswith(".toml") else as_scenario(source, "bench")
 
 
-#: The paths of :class:`mecatrail.simulation.compiled.options.Compiled`.
+#: The paths of :class:`mecatrail.simulation.compiled.paths.Compiled`.
 PATHS = ("taped", "linked", "inlined")
 
 
@@ -56,8 +56,7 @@ def _child(source: str, path: str) -> None:
     from mecatrail.analysis.kinematics import solve
     from mecatrail.simulation.compiled.batch import simulate_batch
     from mecatrail.simulation.compiled.loader import load_kernel
-    from mecatrail.simulation.compiled.options import Compiled
-    from mecatrail.simulation.compiled.paths import kernel_pointers
+    from mecatrail.simulation.compiled.paths import Compiled, kernel_pointers
 
     lap("imports")
     scenario = _scenario(source)
@@ -106,7 +105,7 @@ def _warm(source: str) -> dict[str, float]:
     import numpy as np
 
     from mecatrail.simulation.compiled.batch import simulate_batch
-    from mecatrail.simulation.compiled.options import Compiled
+    from mecatrail.simulation.compiled.paths import Compiled
 
     scenario = _scenario(source)
     best = {path: np.inf for path in PATHS}

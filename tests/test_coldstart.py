@@ -25,8 +25,13 @@ from mecatrail.simulation.compiled import loader as kernel_module
 from mecatrail.simulation.compiled import taped as taped_module
 from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
-from mecatrail.simulation.compiled.options import Compiled
-from mecatrail.simulation.compiled.paths import INLINED_ROWS, LINKED_ROWS, choose_path, precompile
+from mecatrail.simulation.compiled.paths import (
+    INLINED_ROWS,
+    LINKED_ROWS,
+    Compiled,
+    choose_path,
+    precompile,
+)
 from mecatrail.simulation.compiled.shared import integrator
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -167,7 +172,11 @@ def test_options_are_checked_and_kept() -> None:
     options = Compiled(path="linked", lift=np.bool_(False), guard=np.float64(0.5),
                        max_steps=np.int64(7), threads=2)  # fmt: skip
     assert (options.path, options.lift, options.guard, options.max_steps, options.threads) == (
-        "linked", False, 0.5, 7, 2
+        "linked",
+        False,
+        0.5,
+        7,
+        2,
     )
     assert type(options.lift) is bool and type(options.guard) is float
     assert type(options.max_steps) is int

@@ -17,7 +17,7 @@ from mecatrail.model.presets import preset
 from mecatrail.numeric.evaluate import compile_kinematics
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
-from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.paths import Compiled
 from mecatrail.simulation.initial import initial_state
 
 FOUR = preset("four-mecanum-trailer")

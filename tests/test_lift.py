@@ -21,10 +21,10 @@ from scipy.integrate import solve_ivp
 from batch_draws import mixed_error, random_draws
 from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
+from mecatrail.simulation.compiled.arguments import outputs, settings
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
-from mecatrail.simulation.compiled.options import Compiled
-from mecatrail.simulation.compiled.settings import outputs, settings
+from mecatrail.simulation.compiled.paths import Compiled
 
 TOL = 1e-9
 

@@ -21,9 +21,9 @@ from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.reduction import reduce_kinematics
 from mecatrail.model import parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
+from mecatrail.simulation.compiled.arguments import settings
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
-from mecatrail.simulation.compiled.settings import settings
 from mecatrail.simulation.compiled.twist import se2_position
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.sweep import sweep

@@ -131,15 +131,13 @@ def test_a_damaged_integrator_is_rendered_again(name: str, fresh: Path) -> None:
 
 
 def _numba_files(root: Path) -> dict[Path, int]:
-    return {
-        p: p.stat().st_mtime_ns for p in root.rglob("*") if p.suffix in (".nbi", ".nbc")
-    }
+    return {p: p.stat().st_mtime_ns for p in root.rglob("*") if p.suffix in (".nbi", ".nbc")}
 
 
 _RUN = """
 import numpy as np
 from mecatrail.simulation.compiled.batch import simulate_batch
-from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.paths import Compiled
 from mecatrail.simulation.compiled.paths import precompile
 
 precompile()

@@ -28,8 +28,7 @@ from mecatrail.simulation.compiled import paths as paths_module
 from mecatrail.simulation.compiled import taped as taped_module
 from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
 from mecatrail.simulation.compiled.loader import load_kernel
-from mecatrail.simulation.compiled.options import Compiled
-from mecatrail.simulation.compiled.paths import LINKED_ROWS, choose_path
+from mecatrail.simulation.compiled.paths import LINKED_ROWS, Compiled, choose_path
 from mecatrail.simulation.compiled.shared import taped_calls
 from mecatrail.simulation.compiled.taped import kernel_tape
 from mecatrail.simulation.compiled.tapevm import run

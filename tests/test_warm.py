@@ -35,7 +35,7 @@ from mecatrail.model.presets import preset
 from mecatrail.simulation.compiled import loader as kernel_module
 from mecatrail.simulation.compiled import problem as problem_module
 from mecatrail.simulation.compiled.batch import simulate_batch
-from mecatrail.simulation.compiled.options import Compiled
+from mecatrail.simulation.compiled.paths import Compiled
 from mecatrail.simulation.compiled.problem import Problem, problem, recall, remember
 from mecatrail.simulation.compiled.rows import compile_checks
 from mecatrail.simulation.sweep import plan, run_chunk

@@ -21,7 +21,7 @@ import numpy as np
 
 from mecatrail.bench.timing import best
 from mecatrail.model.presets import Scenario
-from mecatrail.simulation.compiled.settings import outputs, settings
+from mecatrail.simulation.compiled.arguments import outputs, settings
 
 
 @dataclass(frozen=True)
@@ -104,7 +104,11 @@ def run_dynamics(scenario: Scenario) -> DynamicsReport:
 
     def api() -> object:
         return simulate_dynamics(
-            scenario, torques, initial=initial, t_end=t_end, t_eval=[0.0, t_end],
+            scenario,
+            torques,
+            initial=initial,
+            t_end=t_end,
+            t_eval=[0.0, t_end],
             backend="compiled",
         )
 

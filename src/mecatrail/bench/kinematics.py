@@ -31,10 +31,10 @@ from mecatrail.bench.baseline import Rhs, lambdified, values
 from mecatrail.bench.timing import best, error
 from mecatrail.model import parts
 from mecatrail.model.presets import Scenario, preset
+from mecatrail.simulation.compiled.arguments import outputs, settings
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, load_kernel
-from mecatrail.simulation.compiled.options import Compiled
-from mecatrail.simulation.compiled.settings import outputs, settings
+from mecatrail.simulation.compiled.paths import Compiled
 
 #: The reference's tolerances and its step guard [rad].
 TIGHT = {"rtol": 1e-13, "atol": 1e-15}

@@ -35,11 +35,12 @@ sine or cosine appears in the monomials is integrated together with
 with :math:`\dot\theta = f_\theta(y)` the angle's own component, itself written in the
 ``c`` and ``s``: the right-hand side is then a polynomial in the state, no stage evaluates
 a sine or cosine (about 900 per trajectory of the Figs. 8-10 problem before). ``y`` holds
-the active coordinates, then ``(c, s)`` per lifted angle (:func:`~mecatrail.simulation.
-compiled.layout.layout`); the integrator starts them from the angle, the error norm includes them,
-and the output angle is still the integrated :math:`\theta` (continuous, no ``atan2``).
-The circle :math:`c^2 + s^2 = 1` is not enforced: it drifts as any integral of the
-integrator does, at the tolerance's level (checked in ``tests/test_lift.py``).
+the active coordinates, then ``(c, s)`` per lifted angle
+(:func:`~mecatrail.simulation.compiled.arguments.layout`); the integrator starts them from
+the angle, the error norm includes them, and the output angle is still the integrated
+:math:`\theta` (continuous, no ``atan2``). The circle :math:`c^2 + s^2 = 1` is not
+enforced: it drifts as any integral of the integrator does, at the tolerance's level
+(checked in ``tests/test_lift.py``).
 Sines of sums were already expanded by the addition theorems, so the full kernel
 (``reduce=False``) is lifted the same way.
 

@@ -9,7 +9,7 @@ __getattr__, __dir__ = exports(
         "simulate": "mecatrail.simulation.simulator",
         "simulate_batch": "mecatrail.simulation.compiled.batch",
         "BatchResult": "mecatrail.simulation.compiled.batch",
-        "Compiled": "mecatrail.simulation.compiled.options",
+        "Compiled": "mecatrail.simulation.compiled.paths",
         "Trajectory": "mecatrail.simulation.trajectory",
         "initial_state": "mecatrail.simulation.initial",
         "DEFAULT_GUARD": "mecatrail.simulation.compiled.loader",

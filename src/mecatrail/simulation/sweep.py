@@ -30,8 +30,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.loader import FastKernel, kernel_sources
-from mecatrail.simulation.compiled.options import Compiled
-from mecatrail.simulation.compiled.paths import choose_path
+from mecatrail.simulation.compiled.paths import Compiled, choose_path
 from mecatrail.simulation.compiled.problem import Problem, problem
 from mecatrail.simulation.flags import check_reduce
 

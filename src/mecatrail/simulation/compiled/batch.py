@@ -3,7 +3,7 @@
 Each trajectory has its own parameters, constant inputs and initial state, and its own
 adaptive DOP853 steps (:mod:`mecatrail.simulation.compiled.dop853`). Chunks of the batch run
 in threads, as many as numba's thread count (all cores by default), on a compiled function
-that releases the GIL, on the path :class:`~mecatrail.simulation.compiled.options.Compiled`
+that releases the GIL, on the path :class:`~mecatrail.simulation.compiled.paths.Compiled`
 names or ``"auto"`` chooses (:mod:`mecatrail.simulation.compiled.paths`); chunks are handed
 out as threads finish, so uneven trajectories balance.
 """
@@ -22,14 +22,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.simulation.compiled.arguments import outputs, settings
 from mecatrail.simulation.compiled.loader import (
     DEFAULT_GUARD,  # noqa: F401 - importable from here as before
     FastKernel,
 )
-from mecatrail.simulation.compiled.options import Compiled
-from mecatrail.simulation.compiled.paths import choose_path, mark, rows_function
+from mecatrail.simulation.compiled.paths import Compiled, choose_path, mark, rows_function
 from mecatrail.simulation.compiled.problem import Problem, problem
-from mecatrail.simulation.compiled.settings import outputs, settings
 from mecatrail.simulation.flags import check_reduce
 from mecatrail.simulation.times import check_end, check_eval
 
@@ -253,7 +252,7 @@ def simulate_batch(
         ``False``: the full integration.
     options
         The compiled path's options
-        (:class:`~mecatrail.simulation.compiled.options.Compiled`): the run path
+        (:class:`~mecatrail.simulation.compiled.paths.Compiled`): the run path
         (``"auto"``, ``"taped"``, ``"linked"``, ``"inlined"``; the same numbers on each),
         the lift, the step guard, the step limit and the threads. Default:
         ``Compiled()``.
@@ -273,7 +272,7 @@ def simulate_batch(
         raise MecatrailError(
             f"options: {type(options).__name__} is not the compiled path's options",
             field="options", value=type(options).__name__,
-            allowed="mecatrail.simulation.compiled.options.Compiled(...) or None",
+            allowed="mecatrail.simulation.compiled.paths.Compiled(...) or None",
         )  # fmt: skip
     the_problem, kernel = _problem(source, independent, check_reduce(reduce), options.lift)
     end = check_end(the_problem.t_end if t_end is None else t_end)

@@ -28,7 +28,7 @@ that the template imports, lints and type-checks as ordinary code; its ``stages`
 ``finish`` are the loops over the tableau the linked and taped paths run.
 
 The state integrated is the *active* part ``y`` of ``q``
-(:func:`mecatrail.simulation.compiled.layout.layout`), followed by ``cos, sin`` of each
+(:func:`mecatrail.simulation.compiled.arguments.layout`), followed by ``cos, sin`` of each
 lifted angle (set from the angle at the start, part of the error norm, not written to
 ``q``); coordinates advanced exactly, ``q_i(t) = q_i(0) + c_k t``, and those the kernel's
 ``complete`` sets are filled in at the output times.
@@ -226,7 +226,7 @@ def integrate(kern, lay, q, p, c, t_eval, settings, q_out, q_max):
     Parameters
     ----------
     lay
-        The kernel's layout (:func:`mecatrail.simulation.compiled.layout.layout`).
+        The kernel's layout (:func:`mecatrail.simulation.compiled.arguments.layout`).
     q, p, c
         Initial full state, parameters and the trajectory's constants (from ``prepare`` and
         ``anchor``).
@@ -234,7 +234,7 @@ def integrate(kern, lay, q, p, c, t_eval, settings, q_out, q_max):
         Increasing output times in ``[0, t_end]``; the steps land on each exactly.
     settings
         ``(t_end, rtol, atol, guard, max_steps)``: end time, tolerances, step guard and step
-        limit (:data:`~mecatrail.simulation.compiled.settings.Settings`).
+        limit (:data:`~mecatrail.simulation.compiled.arguments.Settings`).
     q_out
         ``(len(t_eval), n)``, filled with the states at ``t_eval``.
     q_max
@@ -368,7 +368,7 @@ def simulate_rows(kern, lay, q0, p, u, t_eval, settings, out, start, stop):
     closure on ``q0[i]``, then :func:`integrate`. Releases the GIL.
 
     ``q0`` (C-contiguous, ``(N, n)``) is overwritten by the final states; ``out`` holds the
-    batch's :data:`~mecatrail.simulation.compiled.settings.Outputs` ``(q_out, q_max,
+    batch's :data:`~mecatrail.simulation.compiled.arguments.Outputs` ``(q_out, q_max,
     info)``: ``q_out[i]`` receives the states at ``t_eval``, ``q_max[i]`` the largest
     ``|q|``, ``info[i]`` (status, accepted, rejected).
     """

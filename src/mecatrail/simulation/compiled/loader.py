@@ -31,7 +31,7 @@ import numpy as np
 from mecatrail.core import cache, store
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation.compiled.layout import layout as integrator_layout
+from mecatrail.simulation.compiled.arguments import layout as integrator_layout
 from mecatrail.simulation.compiled.rows import check_rows, compile_checks, singular_rows
 from mecatrail.simulation.compiled.tableau import E3, E5, A, B
 
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
 _SOURCES = (
     *DERIVATION, "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
-    "simulation/compiled/twist.py", "simulation/compiled/settings.py",
+    "simulation/compiled/twist.py", "simulation/compiled/arguments.py",
     "simulation/compiled/loader.py",
 )  # fmt: skip
 #: The kind of the generated kernel modules (:mod:`mecatrail.core.store`).
@@ -86,7 +86,7 @@ class FastKernel:
     guarded
         Coordinates ``G(q)`` depends on; the step guard watches their rates.
     layout
-        The layout vector of :func:`mecatrail.simulation.compiled.layout.layout`.
+        The layout vector of :func:`mecatrail.simulation.compiled.arguments.layout`.
     path
         The generated module on disk.
     origin

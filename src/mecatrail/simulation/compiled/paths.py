@@ -1,16 +1,17 @@
-"""Which of the three compiled paths runs a batch, and the function that runs it.
+"""The three compiled run paths: the options that name one (:class:`Compiled`), the choice
+``"auto"`` makes, and the function that runs a batch on it.
 
 All three run the one integrator template (:mod:`mecatrail.simulation.compiled.dop853`)
 and give the same numbers bit for bit:
 
-- **taped**: the shared taped integrator (:mod:`mecatrail.simulation.compiled.shared`)
+- ``"taped"``: the shared taped integrator (:mod:`mecatrail.simulation.compiled.shared`)
   runs the train's five kernel functions as programs of the interpreter
   (:mod:`mecatrail.simulation.compiled.tapevm`): nothing is compiled for the train, each
   step costs more;
-- **linked**: the shared linked integrator calls the train's five functions, compiled for
+- ``"linked"``: the shared linked integrator calls the train's five functions, compiled for
   it (a second or more, once per train and machine), through pointers
   (:mod:`mecatrail.simulation.compiled.pointers`);
-- **inlined**: the train's own module (:attr:`~mecatrail.simulation.compiled.loader.
+- ``"inlined"``: the train's own module (:attr:`~mecatrail.simulation.compiled.loader.
   FastKernel.module`), its kinematics inlined into the integrator (several seconds of
   compilation per train, the least time per step).
 
@@ -22,20 +23,24 @@ marker too) or the run has at least :data:`LINKED_ROWS` rows; else the tape.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from mecatrail.core import cache
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation.compiled.layout import layout
+from mecatrail.simulation.compiled.arguments import Outputs, Settings, layout, outputs, settings
 from mecatrail.simulation.compiled.loader import FastKernel
-from mecatrail.simulation.compiled.options import PATHS
 from mecatrail.simulation.compiled.pointers import KernelFunctions, kernel_functions
-from mecatrail.simulation.compiled.settings import Outputs, Settings, outputs, settings
 from mecatrail.simulation.compiled.shared import integrator
 from mecatrail.simulation.compiled.startup import start_numba
+from mecatrail.simulation.flags import check_reduce
+
+#: The run paths: ``"auto"`` and the three it chooses from.
+PATHS = ("auto", "taped", "linked", "inlined")
 
 #: From this many rows ``"auto"`` compiles the train's inlined module (once per train and
 #: machine, several seconds): large sweeps, and the runs after them, take the fastest path.
@@ -43,6 +48,93 @@ INLINED_ROWS = 50_000
 #: From this many rows ``"auto"`` compiles a train's five kernel functions (a second or
 #: more) instead of running them taped.
 LINKED_ROWS = 5_000
+
+
+def _plain(value: object) -> object:
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _count(name: str, value: object, allowed: str) -> int:
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise MecatrailError(
+            f"{name}: {_plain(value)!r} is not {allowed}", field=name, value=_plain(value),
+            allowed=allowed,
+        )  # fmt: skip
+    if value < 1:
+        raise MecatrailError(
+            f"{name}: {int(value)} is not {allowed}", field=name, value=int(value),
+            allowed=allowed,
+        )  # fmt: skip
+    return int(value)
+
+
+@dataclass(frozen=True)
+class Compiled:
+    """Options of the compiled path: which run path (see the module docstring), the lift, the
+    step guard, the step limit and the threads.
+
+    Attributes
+    ----------
+    path
+        ``"auto"`` (default): inlined when the train's module is compiled already or for
+        batches of :data:`INLINED_ROWS` rows or more; else linked when its functions are
+        compiled already or from :data:`LINKED_ROWS` rows; else taped.
+        ``"taped"``, ``"linked"``, ``"inlined"``: that path (a kernel that cannot be taped
+        runs linked).
+    lift
+        Integrate the cosines and sines of the angles beside them (no trigonometry per stage,
+        :mod:`mecatrail.numeric.kernel`); ``False``: evaluate them per stage; ``None``
+        (default): a :class:`~mecatrail.simulation.compiled.problem.Problem`'s own, else
+        ``True``.
+    guard
+        Largest turn [rad] of a guarded coordinate in one step, 0 for none; ``None``
+        (default): the kernel's
+        (:attr:`~mecatrail.simulation.compiled.loader.FastKernel.guard`).
+    max_steps
+        Largest number of steps (accepted and rejected) of one trajectory.
+    threads
+        Threads to run on; ``None`` (default): numba's thread count, all cores.
+
+    Raises
+    ------
+    MecatrailError
+        For a path that is not one of :data:`PATHS`, a ``lift`` that is not ``True``,
+        ``False`` or ``None``, a guard that is not a finite number >= 0, or a step limit or
+        thread count that is not a whole number >= 1.
+    """
+
+    path: str = "auto"
+    lift: bool | None = None
+    guard: float | None = None
+    max_steps: int = 100_000
+    threads: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.path, str) or self.path not in PATHS:
+            allowed = ", ".join(PATHS)
+            raise MecatrailError(
+                f"path: {_plain(self.path)!r} is not one of {allowed}", field="path",
+                value=_plain(self.path), allowed=allowed,
+            )  # fmt: skip
+        object.__setattr__(self, "lift", check_reduce(self.lift, field="lift"))
+        if self.guard is not None:
+            guard = _plain(self.guard)
+            if isinstance(guard, bool) or not isinstance(guard, int | float):
+                guard = math.nan  # refused below, named as given
+            if not (math.isfinite(guard) and guard >= 0):
+                shown = _plain(self.guard)
+                raise MecatrailError(
+                    f"guard: {shown!r} is not a finite angle >= 0 [rad] (0: no guard)",
+                    field="guard", value=shown, allowed="a finite number >= 0, or None",
+                )  # fmt: skip
+            object.__setattr__(self, "guard", float(guard))
+        object.__setattr__(
+            self, "max_steps", _count("max_steps", self.max_steps, "a whole number >= 1")
+        )
+        if self.threads is not None:
+            threads = _count("threads", self.threads, "a whole number >= 1, or None")
+            object.__setattr__(self, "threads", threads)
+
 
 #: ``simulate_rows(lay, q0, p, u, t_eval, settings, out, start, stop)`` of one path.
 RowsFunction = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Settings,

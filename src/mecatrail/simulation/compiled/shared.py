@@ -34,7 +34,7 @@ from mecatrail.core import cache, store
 NAMES = ("linked", "taped")
 _COMMON = (
     "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
-    "simulation/compiled/twist.py", "simulation/compiled/settings.py",
+    "simulation/compiled/twist.py", "simulation/compiled/arguments.py",
     "simulation/compiled/shared.py",
 )  # fmt: skip
 #: What each integrator is produced from or imports (its key's sources): the template, the

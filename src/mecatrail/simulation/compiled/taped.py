@@ -63,7 +63,7 @@ _TAPES: dict[Path, Tape | None] = {}
 
 def _sizes(kernel: FastKernel) -> dict[str, int]:
     """The length of each array a kernel function takes
-    (:func:`mecatrail.simulation.compiled.layout.layout`: ``c`` has ``lay[0]`` entries, ``y`` the
+    (:func:`mecatrail.simulation.compiled.arguments.layout`: ``c`` has ``lay[0]`` entries, ``y`` the
     active coordinates and a cosine and a sine per lifted angle)."""
     lay = kernel.layout
     n_q = len(kernel.coordinates)

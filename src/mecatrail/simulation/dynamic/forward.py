@@ -30,7 +30,7 @@ from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
-from mecatrail.simulation.compiled.settings import outputs, settings
+from mecatrail.simulation.compiled.arguments import outputs, settings
 from mecatrail.simulation.dynamic.model import DynamicModel, load_model
 from mecatrail.simulation.dynamic.start import (
     initial_coordinates,

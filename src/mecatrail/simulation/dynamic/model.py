@@ -27,7 +27,7 @@ from mecatrail.numeric.cache import DERIVATION
 from mecatrail.numeric.dynamics import NumericDynamics
 from mecatrail.numeric.evaluate import NumericKinematics
 from mecatrail.numeric.printer import NAMESPACE
-from mecatrail.simulation.compiled.layout import layout as integrator_layout
+from mecatrail.simulation.compiled.arguments import layout as integrator_layout
 from mecatrail.simulation.compiled.loader import FastKernel
 
 _SOURCES = (
