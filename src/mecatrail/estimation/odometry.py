@@ -13,7 +13,8 @@ semi-implicit Euler (``euler``, as ros2_controllers integrates) -- :mod:`~mecatr
 estimation.se2`. Trailers follow from the logged hitch angles or from integrating the
 train's kinematics (:mod:`~mecatrail.estimation.trailers`); the residuals of what the log
 over-determines form the :class:`~mecatrail.estimation.slip.SlipReport`. Rates are central
-finite differences of the poses (``numpy.gradient``, second order).
+finite differences of the poses (:func:`~mecatrail.numeric.difference.gradient`,
+second order on the log's time grid).
 """
 
 from __future__ import annotations
@@ -41,8 +42,9 @@ from mecatrail.estimation.thresholds import (
     lead_bounds,
     trailer_bounds,
 )
-from mecatrail.estimation.trailers import gradient, integrate_train, rolling_rates
+from mecatrail.estimation.trailers import integrate_train, rolling_rates
 from mecatrail.model.source import Source, as_scenario
+from mecatrail.numeric.difference import gradient
 from mecatrail.simulation.trajectory import Trajectory
 
 #: Default threshold of the slip report's gyro row [rad/s] (the wheel rows' defaults follow

@@ -20,7 +20,7 @@ first order),
           - \\frac{h_k}{h_{k-1} (h_{k-1} + h_k)} q_{k-1},
           \\quad h_k = t_{k+1} - t_k
 
-(:func:`mecatrail.estimation.trailers.gradient`). The file is hostile until checked (cells by
+(:func:`mecatrail.numeric.difference.gradient`). The file is hostile until checked (cells by
 :mod:`mecatrail.io.columns`, meaning here): a missing ``t``, a coordinate or rate missing, a
 column that is a coordinate or rate of another train, a cell that is not a finite number,
 times that do not increase, each raises :class:`~mecatrail.core.errors.MecatrailError`
@@ -226,7 +226,7 @@ def _assemble(
             allowed="at least 2 rows, or every rate",
         )
     else:
-        from mecatrail.estimation.trailers import gradient  # lazy: compiles on first use
+        from mecatrail.numeric.difference import gradient  # lazy: numba on first use
 
         qdot = gradient(q, t)
     own = {"t", *train.coordinates, *train.rates}
