@@ -18,8 +18,8 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "mecatrail"
 
 #: Bottom to top. A layer may import itself and any layer before it.
 LAYERS = (
-    "core", "model", "constraints", "analysis", "dynamics", "numeric", "simulation", "motion",
-    "estimation", "validation", "present", "io", "bench", "cli",
+    "core", "formats", "model", "constraints", "analysis", "dynamics", "numeric", "simulation",
+    "motion", "estimation", "validation", "present", "io", "bench", "cli",
 )  # fmt: skip
 
 #: (module, function) pairs allowed to import the presentation layer: convenience methods
