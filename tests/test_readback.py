@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.columns import read_columns
+from mecatrail.formats.reader import read_columns
 from mecatrail.io.readback import read_reference, read_table, read_trajectory
 from mecatrail.model import parts
 from mecatrail.model.presets import preset
@@ -161,7 +161,7 @@ def _hostile(tmp_path: Path, traj: Trajectory) -> dict[str, tuple[str, str, dict
         "ragged.csv": (csv(header, [cells[0], cells[1][:5]]), "line 3 has 5 cells for 25",
                        {"field": "row", "value": 5, "line": 3}),
         "word.csv": (csv(header, [cells[0], ["x", *cells[1][1:]]]),
-                     "line 3, column 't': 'x' is not a number",
+                     "line 3, row 2, column 't': 'x' is not a number",
                      {"field": "t", "value": "x", "line": 3, "column": 1}),
         "nan.json": (json.dumps({"train": TRAIN, "columns": {
             n: [0.0, float("nan")] if n == "y_C" else [0.0, 1.0] for n in header}}),

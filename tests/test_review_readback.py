@@ -15,7 +15,8 @@ import pytest
 
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.columns import csv_columns, read_columns
+from mecatrail.formats.csvreader import csv_columns
+from mecatrail.formats.reader import read_columns
 from mecatrail.io.readback import read_table
 from mecatrail.model.presets import preset
 from mecatrail.simulation.simulator import simulate

@@ -234,7 +234,7 @@ def _bad_tables(tmp_path: Path, trajectory) -> dict[str, tuple[list[str], str]]:
         "empty.csv": (t, "is empty"),
         "header.csv": (t, "is empty (a header and no rows)"),
         "nan.csv": (t, "row 2, column 'psi': nan is not a finite number"),
-        "word.csv": (t, "line 3, column 'x_C': 'x' is not a number"),
+        "word.csv": (t, "line 3, row 2, column 'x_C': 'x' is not a number"),
         "ragged.csv": (t, "line 3 has 2 cells for 25 columns"),
         "back.csv": (t, "row 2: t = 0 s does not increase"),
         "broken.json": ([], "line 1, column 25"),

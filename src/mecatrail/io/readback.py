@@ -20,11 +20,12 @@ first order),
           - \\frac{h_k}{h_{k-1} (h_{k-1} + h_k)} q_{k-1},
           \\quad h_k = t_{k+1} - t_k
 
-(:func:`mecatrail.numeric.difference.gradient`). The file is hostile until checked (cells by
-:mod:`mecatrail.io.columns`, meaning here): a missing ``t``, a coordinate or rate missing, a
-column that is a coordinate or rate of another train, a cell that is not a finite number,
-times that do not increase, each raises :class:`~mecatrail.core.errors.MecatrailError`
-naming the file, the column, the value, what is allowed and, in a CSV file, the line.
+(:func:`mecatrail.numeric.difference.gradient`). The file is hostile until checked (every
+cell by :func:`mecatrail.formats.reader.read_columns`, the meaning here): a cell that is not
+a finite number, a missing ``t``, a coordinate or rate missing, a column that is a
+coordinate or rate of another train, times that do not increase, each raises
+:class:`~mecatrail.core.errors.MecatrailError` naming the file, the column, the value, what
+is allowed and, in a CSV file, the line.
 """
 
 from __future__ import annotations
@@ -37,13 +38,8 @@ from typing import cast
 import numpy as np
 
 from mecatrail.core.symbols import DOT
-from mecatrail.io.columns import (
-    SUFFIXES,
-    Columns,
-    check_finite,
-    read_columns,
-    table_error,
-)
+from mecatrail.formats.cells import Columns, table_error
+from mecatrail.formats.reader import SUFFIXES, read_columns
 from mecatrail.io.tablemeta import Meta, read_meta, read_reference
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source
@@ -200,7 +196,6 @@ def _assemble(
     values = columns.values
     names = list(values)
     _check_names(file, train, names, estimate_rates)
-    check_finite(file, columns)
     t = values["t"]
     steps = np.diff(t)
     if (steps <= 0).any():

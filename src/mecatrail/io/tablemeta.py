@@ -16,8 +16,9 @@ Every command that writes a table writes its sidecar (:mod:`mecatrail.io.sidecar
 table and its sidecar that name the train differently (a train's own name, its file) agree
 when the file's train has that name.
 
-Both are hostile until checked, like the table (:mod:`mecatrail.io.columns`), and so is a
-reference path given as its own file (:func:`read_reference`, ``view --reference``).
+Both are hostile until checked, like the table (:mod:`mecatrail.formats`), and so is a
+reference path given as its own file (:func:`read_reference`, ``view --reference``: CSV,
+JSON or Parquet, read by :func:`mecatrail.formats.reader.read_columns`).
 """
 
 from __future__ import annotations
@@ -30,13 +31,8 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.columns import (
-    check_finite,
-    checked_columns,
-    csv_columns,
-    parse_json,
-    table_error,
-)
+from mecatrail.formats.cells import checked_columns, table_error
+from mecatrail.formats.reader import parse_json, read_columns
 from mecatrail.model.geometry import Train
 from mecatrail.model.presets import PRESETS, preset
 from mecatrail.model.source import Source, as_train
@@ -268,11 +264,7 @@ def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     file = Path(path)
     if not file.is_file():
         raise table_error(file, "is not a file", field="reference", value=str(file))
-    try:
-        table = csv_columns(file, file.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise table_error(file, "is not UTF-8 text", field="reference") from None
-    columns = table.values
+    columns = read_columns(file, suffixes=None).values  # a .txt of x, y is CSV too
     if "x" not in columns or "y" not in columns:
         raise table_error(
             file,
@@ -281,5 +273,4 @@ def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             allowed="x, y",
             line=1,
         )
-    check_finite(file, table, ("x", "y"))
     return columns["x"], columns["y"]
