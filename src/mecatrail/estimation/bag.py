@@ -107,7 +107,7 @@ def read_bag(path: Path, train: Train, options: LogOptions) -> RawTable:
             np.array(imu_t) - t0, np.array(imu_yaw), columns["t"], options, source, problems
         )
     problems.sort(key=lambda p: p.row)
-    return RawTable(source, columns, tuple(problems), 0, {"t0": t0})
+    return RawTable(source, columns, tuple(problems), None, {"t0": t0})
 
 
 def _require_topic(source: str, topic: str, topics: dict[str, str], types: tuple[str, ...]) -> None:

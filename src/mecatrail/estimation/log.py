@@ -29,7 +29,7 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.estimation.checks import check_gaps, check_steps, plain
-from mecatrail.estimation.table import Problem, RawTable, read_csv, read_parquet
+from mecatrail.estimation.table import Problem, RawTable, read_file
 from mecatrail.estimation.ticks import counts_to_angles
 from mecatrail.model.geometry import Train
 
@@ -150,7 +150,8 @@ def log_columns(train: Train) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 def read_log(path: str | Path, train: Train, options: LogOptions | None = None) -> Log:
     """Read and check the log at ``path`` for ``train``: CSV (``.csv``, or any text file),
-    Parquet (``.parquet``), or a ROS 1 / ROS 2 bag (``.bag``, ``.mcap``, a bag directory)."""
+    JSON, Parquet (``.parquet``), or a ROS 1 / ROS 2 bag (``.bag``, ``.mcap``, a bag
+    directory)."""
     options = options or LogOptions()
     p = Path(path)
     suffix = p.suffix.lower()
@@ -162,10 +163,8 @@ def read_log(path: str | Path, train: Train, options: LogOptions | None = None) 
         if options.imu_topic is not None:
             mapped.setdefault(train.bodies[0].heading, imu_column(options.imu_topic))
         options = replace(options, columns=mapped)
-    elif suffix in (".parquet", ".pq"):
-        raw = read_parquet(p)
     else:
-        raw = read_csv(p)
+        raw = read_file(p)
     return check_log(raw, train, options)
 
 
@@ -189,7 +188,7 @@ def from_table(
         for i in np.flatnonzero(~np.isfinite(v))[:100]:
             problems.append(Problem(int(i) + 1, name, "is not finite"))
     problems.sort(key=lambda p: p.row)
-    return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
+    return check_log(RawTable("log", arrays, tuple(problems)), train, options or LogOptions())
 
 
 def _looks_like_time(column: str) -> bool:
@@ -288,7 +287,7 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
                 f"{source}: {raw.where(problem.row)}, column {label(coordinate)} {problem.what}",
                 field=problem.column,
                 source=source,
-                line=problem.row + raw.line_offset - 1 if raw.line_offset else None,
+                line=raw.line(problem.row),
             )
         bad[problem.row - 1] = True
     keep = np.flatnonzero(~bad)
