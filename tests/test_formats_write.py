@@ -124,3 +124,21 @@ def test_bad_tables_and_suffixes_are_refused(tmp_path: Path) -> None:
     with pytest.raises(MecatrailError, match=r"must end in \.csv, \.json, \.parquet"):
         write_table(tmp_path / "t.txt", {"x": np.zeros(2)})
     assert csv_bytes({"x": np.array([0.1], dtype=np.float32)}) == b"x\n0.10000000149011612\n"
+
+
+def test_a_trajectory_and_every_command_write_the_one_spelling(tmp_path: Path) -> None:
+    """``Trajectory.to_csv``, ``to_json`` and the tables commands write (``io/sidecar``) are
+    the writer's: the same bytes as ``csv_bytes`` of the same columns, read back exactly."""
+    from mecatrail.io.sidecar import write_table as write_with_sidecar
+    from mecatrail.simulation.simulator import simulate
+
+    traj = simulate("four-mecanum", t_end=0.5, dt=0.125)
+    columns = {name: traj[name] for name in traj.columns}
+    assert traj.to_csv() == csv_bytes(columns).decode()
+    assert traj.to_csv().splitlines()[1].startswith("0,0,0,")  # not 0.0 (repr's spelling)
+    write_with_sidecar(tmp_path / "run.csv", traj, source="four-mecanum", command="test")
+    assert (tmp_path / "run.csv").read_text() == traj.to_csv()
+    for suffix in (".csv", ".json"):
+        path = tmp_path / f"own{suffix}"
+        path.write_text(traj.to_csv() if suffix == ".csv" else traj.to_json())
+        _same_bits(read_columns(path).values, columns)

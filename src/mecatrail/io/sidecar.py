@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.formats import writer as formats
 from mecatrail.model.catalogue import train_file
 from mecatrail.simulation.trajectory import Trajectory
 
@@ -103,8 +104,9 @@ def write_table(
     sidecar's path.
 
     ``columns`` and ``values`` replace the trajectory's own (a ``follow`` table adds
-    ``x_ref``, ``y_ref``). The CSV and the JSON columns are those of
-    :meth:`Trajectory.to_csv` and :meth:`Trajectory.to_json`: shortest round-trip decimals.
+    ``x_ref``, ``y_ref``). The table is written by :func:`mecatrail.formats.writer.write_table`,
+    as :meth:`Trajectory.to_csv` and :meth:`Trajectory.to_json` write theirs (the same
+    spelling), the JSON table with the sidecar's keys at its top.
     The other arguments are those of :func:`table_meta`.
 
     Raises
@@ -125,24 +127,19 @@ def write_table(
         trajectory, file, source=source, command=command, hitch_limit=hitch_limit,
         masses=masses, inputs=inputs,
     )  # fmt: skip
-    if suffix == ".json":
-        data = {
-            **meta,
-            "independent": list(trajectory.independent),
-            "info": {k: v for k, v in trajectory.info.items() if isinstance(v, str | int | float)},
-            "columns": {name: rows[:, j].tolist() for j, name in enumerate(names)},
-        }
-        text = json.dumps(data, indent=1)
-    else:
-        lines = [",".join(names)] + [",".join(map(repr, row)) for row in rows.tolist()]
-        text = "\n".join(lines) + "\n"
+    top = {
+        **meta,
+        "independent": list(trajectory.independent),
+        "info": {k: v for k, v in trajectory.info.items() if isinstance(v, str | int | float)},
+    }
+    write = {name: rows[:, j] for j, name in enumerate(names)}
+    formats.write_table(file, write, top)
     sidecar = meta_path(file)
-    for target, content in ((file, text), (sidecar, json.dumps(meta, indent=1) + "\n")):
-        try:
-            target.write_text(content, encoding="utf-8")
-        except OSError as exc:
-            raise MecatrailError(
-                f"{str(target)!r}: cannot write it: {exc}", field="output", value=str(target)
-            ) from None
+    try:
+        sidecar.write_text(json.dumps(meta, indent=1) + "\n", encoding="utf-8")
+    except OSError as exc:
+        raise MecatrailError(
+            f"{str(sidecar)!r}: cannot write it: {exc}", field="output", value=str(sidecar)
+        ) from None
     return sidecar
 

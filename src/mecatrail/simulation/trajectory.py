@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -11,6 +10,8 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
+from mecatrail.formats.csvwriter import csv_text
+from mecatrail.formats.writer import json_text
 from mecatrail.model.geometry import Train
 
 #: Extra columns of a table ``mecatrail follow`` writes, after the rates: the reference path
@@ -132,32 +133,31 @@ class Trajectory:
 
     # -- export ------------------------------------------------------------------------
     def to_csv(self, path: str | Path | None = None) -> str:
-        """The samples as CSV (header: :attr:`columns`; shortest round-trip decimals, lossless).
+        """The samples as CSV (header: :attr:`columns`; shortest round-trip decimals, lossless:
+        the one spelling of :mod:`mecatrail.formats.csvwriter`).
 
         Written to ``path`` when given; the text is returned either way.
         """
-        lines = [",".join(self.columns)]
-        lines += [",".join(map(repr, row)) for row in self.table().tolist()]
-        text = "\n".join(lines) + "\n"
+        text = csv_text({name: self[name] for name in self.columns})
         if path is not None:
-            Path(path).write_text(text)
+            Path(path).write_text(text, encoding="utf-8")
         return text
 
     def to_json(self, path: str | Path | None = None) -> str:
-        """The samples as JSON: ``{"train", "independent", "info", "columns": {name: [...]}}``.
+        """The samples as JSON: ``{"train", "independent", "info", "columns": {name: [...]}}``
+        (:func:`mecatrail.formats.writer.json_text`).
 
         Written to ``path`` when given; the text is returned either way.
         """
-        data = {
+        top = {
             "train": self.train.name,
             "parameters": self.train.parameter_values,
             "independent": list(self.independent),
             "info": {k: v for k, v in self.info.items() if isinstance(v, str | int | float)},
-            "columns": {name: self[name].tolist() for name in self.columns},
         }
-        text = json.dumps(data, indent=1)
+        text = json_text({name: self[name] for name in self.columns}, top)
         if path is not None:
-            Path(path).write_text(text)
+            Path(path).write_text(text, encoding="utf-8")
         return text
 
     def to_pandas(self) -> Any:
