@@ -35,7 +35,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from mecatrail.bench.timing import best
-    from mecatrail.io.csvformat import csv_bytes
+    from mecatrail.formats.csvwriter import csv_bytes
     from mecatrail.io.dataset import write_part, write_sweep
     from mecatrail.simulation.sweep import plan, run_chunk
 

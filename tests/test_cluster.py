@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.dataset import read_table, write_sweep
+from mecatrail.io.dataset import read_sweep, write_sweep
 from mecatrail.simulation.sweep import plan, sweep
 
 RANGES = {"b_S": (0.08, 0.16), "alpha": (1.0, 2.0)}
@@ -55,8 +55,8 @@ def test_rows_do_not_depend_on_the_chunks(tmp_path: Path) -> None:
     assert not np.array_equal(other["b_S"], whole["b_S"])
     write_sweep(_plan(), tmp_path / "s.csv", chunk=250)
     write_sweep(_plan(), tmp_path / "s.parquet", chunk=250)
-    _same(whole, read_table(tmp_path / "s.csv"))
-    _same(whole, read_table(tmp_path / "s.parquet"))
+    _same(whole, read_sweep(tmp_path / "s.csv"))
+    _same(whole, read_sweep(tmp_path / "s.parquet"))
 
 
 @pytest.mark.slow
@@ -66,13 +66,13 @@ def test_dask_local_cluster_and_scheduler_address_give_the_same_table(tmp_path: 
     whole = _in_process()
     written = write_sweep(_plan(), tmp_path / "local.parquet", chunk=150, dask="local")
     assert written.rows == 600 and written.failed == 0
-    _same(whole, read_table(tmp_path / "local.parquet"))
+    _same(whole, read_sweep(tmp_path / "local.parquet"))
     assert len(list((tmp_path / "local.parquet").glob("part-*.parquet"))) == 4
     with LocalCluster(
         n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
     ) as cluster:
         write_sweep(_plan(), tmp_path / "remote.parquet", chunk=200, dask=cluster.scheduler_address)
-    _same(whole, read_table(tmp_path / "remote.parquet"))
+    _same(whole, read_sweep(tmp_path / "remote.parquet"))
 
 
 #: The interrupted sweep: many small chunks, so that much work is left when the first is on
@@ -135,19 +135,19 @@ def test_sigterm_keeps_finished_chunks_and_resume_completes(tmp_path: Path, name
     assert frozen <= done <= frozen + 2 * CHUNK < SAMPLES
     # what is on disk is readable and is the reference's first rows
     if out.suffix == ".csv":
-        partial = read_table(out.with_name(out.name + ".partial"))
+        partial = read_sweep(out.with_name(out.name + ".partial"))
         assert len(partial["sample"]) >= done
     else:
-        partial = read_table(out)
+        partial = read_sweep(out)
         assert len(partial["sample"]) == done
-    ref = read_table(reference)
+    ref = read_sweep(reference)
     n = len(partial["sample"])
     _same({k: v[:n] for k, v in ref.items()}, partial)
     resumed = subprocess.run(_cli("--output", str(out), "--resume"), env=env,
                              capture_output=True, text=True)  # fmt: skip
     assert resumed.returncode == 0, resumed.stderr
     assert "resumed:" in resumed.stderr
-    _same(ref, read_table(out))
+    _same(ref, read_sweep(out))
     if out.suffix == ".csv":
         assert out.read_text() == reference.read_text()
 
@@ -166,7 +166,10 @@ def test_refusals(tmp_path: Path) -> None:
 
 
 def test_unreachable_scheduler(tmp_path: Path) -> None:
-    from mecatrail.io import dataset
+    from mecatrail.simulation.cluster import run_chunks
 
+    written: list[object] = []
+    chunks = run_chunks(_plan(), [(0, 10)], written.append, dask="tcp://127.0.0.1:9", timeout=1.0)
     with pytest.raises(MecatrailError, match="cannot reach the scheduler"):
-        list(dataset._run_on_dask(_plan(), [(0, 10)], tmp_path, "tcp://127.0.0.1:9", 1.0))
+        list(chunks)
+    assert written == []

@@ -1,7 +1,8 @@
 """A sweep's table on disk reads back to exactly the doubles of the in-process result.
 
-* both CSV engines (pyarrow's C++ writer, ``%.17g``), chunked and not, to a file and to a
-  stream; Parquet datasets, chunked and not: every double bit for bit;
+* both CSV engines (pyarrow's C++ writer, Python's shortest ``repr``: the same bytes),
+  chunked and not, to a file and to a stream; Parquet datasets, chunked and not: every
+  double bit for bit, ``sample`` an exact integer column read back as one;
 * any double (NaN, infinities, -0, subnormals, the extremes) survives either engine
   (Hypothesis);
 * the check can fail: a writer with 15 significant digits is caught;
@@ -23,8 +24,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.csvformat import ENGINES, csv_bytes
-from mecatrail.io.dataset import read_table, write_csv_sweep, write_sweep
+from mecatrail.formats.csvwriter import ENGINES, csv_bytes
+from mecatrail.io.dataset import read_sweep, write_csv_sweep, write_sweep
 from mecatrail.simulation.sweep import overlapped, plan, sweep
 
 RANGES = {"b_S": (0.08, 0.16), "alpha": (1.0, 2.0), "phi1_dot": (4.0, 6.0)}
@@ -77,7 +78,7 @@ def test_csv_file_reads_back_to_the_same_doubles(
     written = write_sweep(_plan(), out, chunk=chunk, engine=engine)  # type: ignore[arg-type]
     assert written.rows == 400 and written.failed == 0
     _assert_exact(_parse(out.read_bytes()), reference)
-    _assert_exact(read_table(out) | {"sample": read_table(out)["sample"].astype(int)}, reference)
+    _assert_exact(read_sweep(out), reference)
     stream = io.BytesIO()
     write_csv_sweep(_plan(), stream, chunk=chunk, engine=engine)  # type: ignore[arg-type]
     assert stream.getvalue() == out.read_bytes()
@@ -86,11 +87,11 @@ def test_csv_file_reads_back_to_the_same_doubles(
     assert text.getvalue().encode() == out.read_bytes()
 
 
-def test_the_engines_spell_differently_and_agree(reference: dict[str, np.ndarray]) -> None:
+def test_the_engines_write_the_same_bytes(reference: dict[str, np.ndarray]) -> None:
+    """One spelling: pyarrow's writer and the Python engine (shortest round trip both)."""
     arrow, python = (csv_bytes(reference, engine=e) for e in ("arrow", "python"))
-    assert arrow != python  # shortest round-trip against 17 digits: not the same text
-    assert len(arrow) < len(python)
-    _assert_exact(_parse(arrow), _parse(python))
+    assert arrow == python
+    _assert_exact(_parse(arrow), reference)
 
 
 @pytest.mark.parametrize("chunk", [400, 130])
@@ -100,7 +101,7 @@ def test_parquet_dataset_reads_back_to_the_same_doubles(
     out = tmp_path / "s.parquet"
     write_sweep(_plan(), out, chunk=chunk)
     assert len(list(out.glob("part-*.parquet"))) == -(-400 // chunk)
-    _assert_exact(read_table(out), reference)
+    _assert_exact(read_sweep(out), reference)
 
 
 _SPECIAL = [0.0, -0.0, np.nan, np.inf, -np.inf, 5e-324, -5e-324, 2.2250738585072014e-308,
@@ -150,3 +151,23 @@ def test_at_most_two_chunks_are_alive_while_writing() -> None:
         gc.collect()
         assert sum(r() is not None for r in alive) <= 1, k
     assert len(alive) == 6
+
+
+def test_a_malformed_sweep_table_is_refused_with_its_line(tmp_path: Path) -> None:
+    """A sweep is read by the one checked reader: a word, or a row cut short (a copy that
+    stopped half-way), is named by line, row and column, never read as NaN."""
+    out = tmp_path / "s.csv"
+    write_sweep(_plan(20), out, chunk=20)
+    lines = out.read_text().splitlines()
+    cells = lines[5].split(",")
+    cells[2] = "oops"
+    out.write_text("\n".join([*lines[:5], ",".join(cells), *lines[6:]]) + "\n")
+    with pytest.raises(MecatrailError, match="line 6, row 5, column 'alpha_0': 'oops' is not"):
+        read_sweep(out)
+    short = ",".join(lines[-1].split(",")[:3])
+    out.write_text("\n".join([*lines[:-1], short]) + "\n")
+    with pytest.raises(MecatrailError, match=f"line {len(lines)} has 3 cells for 17") as info:
+        read_sweep(out)
+    assert info.value.line == len(lines) and str(info.value).startswith("sweep ")
+    out.write_text("\n".join(lines) + "\n")
+    assert read_sweep(out)["sample"].dtype == np.int64

@@ -1,9 +1,10 @@
 """A sweep written as CSV: to standard output, or to a file chunk by chunk with a progress
 record, so that an interrupted sweep can be resumed (see :mod:`mecatrail.io.dataset`).
 
-Each chunk is formatted by :func:`mecatrail.io.csvformat.csv_bytes` (pyarrow's C++ writer
-when installed, exact ``%.17g`` otherwise; both read back to the same doubles) while the next
-chunk integrates, and written as bytes: the progress record holds exact byte offsets."""
+Each chunk is integrated by :func:`mecatrail.simulation.cluster.run_chunks` (the next one
+while this one is written) and written as the bytes of
+:func:`mecatrail.formats.csvwriter.csv_bytes` (one spelling that reads back to the same
+doubles), so that the progress record holds exact byte offsets."""
 
 from __future__ import annotations
 
@@ -16,9 +17,10 @@ from typing import IO, Any
 
 from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.csvformat import Engine, csv_bytes
+from mecatrail.formats.csvwriter import Engine, csv_bytes
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.simulation.sweep import Plan, sweep
+from mecatrail.simulation.cluster import bounds_from, run_chunks
+from mecatrail.simulation.sweep import Chunk, Plan
 
 
 def write_csv_sweep(
@@ -30,13 +32,16 @@ def write_csv_sweep(
     engine: Engine | None = None,
 ) -> Written:
     """Write the sweep as CSV to an open ``handle``, binary (standard output's buffer) or
-    text: not resumable. ``engine``: see :func:`~mecatrail.io.csvformat.csv_bytes`."""
-    failed, first = 0, None
+    text: not resumable. ``engine``: see :func:`~mecatrail.formats.csvwriter.csv_bytes`."""
     text = isinstance(handle, io.TextIOBase)
-    for k, part in enumerate(sweep(the_plan, chunk=chunk, progress=progress)):
-        data = csv_bytes(part.columns, with_header=k == 0, engine=engine)
+
+    def write(part: Chunk) -> None:
+        data = csv_bytes(part.columns, with_header=part.start == 0, engine=engine)
         handle.write(data.decode() if text else data)
-        failed, first = count(part, failed, first)
+
+    failed, first = 0, None
+    for ran in run_chunks(the_plan, the_plan.bounds(chunk), write, progress=progress):
+        failed, first = count(ran, failed, first)
     return Written(the_plan.samples, 0, failed, first, "<stdout>")
 
 
@@ -49,6 +54,8 @@ def csv_file(
     engine: Engine | None = None,
     train: dict[str, str] | None = None,
 ) -> Written:
+    """Write the sweep to the CSV file ``path`` through its partial file and progress
+    record, resuming from them if ``resume`` (see :mod:`mecatrail.io.dataset`)."""
     partial = path.with_name(path.name + ".partial")
     state_path = path.with_name(path.name + ".partial.json")
     spec = describe(the_plan, chunk, train)
@@ -61,20 +68,25 @@ def csv_file(
         raise MecatrailError(f"resume: {path} is already complete", field="resume", value=str(path))
     failed, first = 0, None
     resumed = done
-    mode = "r+b" if done else "wb"
-    with open(partial, mode) as handle:
+    with open(partial, "r+b" if done else "wb") as handle:
         if done:
             handle.seek(offset)
             handle.truncate()
+
+        def write(part: Chunk) -> None:
+            """Append the chunk, on disk before its rows are recorded as done."""
+            nonlocal done
+            handle.write(csv_bytes(part.columns, with_header=part.start == 0, engine=engine))
+            handle.flush()
+            os.fsync(handle.fileno())
+            done = part.start + len(part.columns["sample"])
+            state = {"sweep": spec, "rows": done, "bytes": handle.tell()}
+            write_atomic(state_path, json.dumps(state).encode())
+
         try:
-            for part in sweep(the_plan, chunk=chunk, start=done, progress=progress):
-                handle.write(csv_bytes(part.columns, with_header=part.start == 0, engine=engine))
-                handle.flush()
-                os.fsync(handle.fileno())
-                done = part.start + len(part.columns["sample"])
-                state = {"sweep": spec, "rows": done, "bytes": handle.tell()}
-                write_atomic(state_path, json.dumps(state).encode())
-                failed, first = count(part, failed, first)
+            for ran in run_chunks(the_plan, bounds_from(the_plan, chunk, done), write,
+                                  progress=progress):  # fmt: skip
+                failed, first = count(ran, failed, first)
         except MecatrailError:
             raise
         except BaseException:

@@ -1,29 +1,30 @@
 """Sweep results on disk, written chunk by chunk so that an interrupted sweep loses nothing:
 a CSV file, or a partitioned Parquet dataset filled in-process or by Dask workers.
 
-* **CSV** (``FILE.csv``): the rows go to ``FILE.csv.partial``; after each chunk the byte
-  offset and row count are recorded in ``FILE.csv.partial.json`` (written atomically). A
-  finished sweep renames the partial file to ``FILE.csv``. ``resume=True`` truncates the
-  partial file to the last recorded chunk and goes on from there.
+* **CSV** (``FILE.csv``, :mod:`mecatrail.io.csvsweep`): the rows go to ``FILE.csv.partial``;
+  after each chunk the byte offset and row count are recorded in
+  ``FILE.csv.partial.json`` (written atomically). A finished sweep renames the partial file
+  to ``FILE.csv``. ``resume=True`` truncates the partial file to the last recorded chunk and
+  goes on from there.
 * **Parquet** (a directory ``DIR.parquet``): one file ``part-<first row>.parquet`` per
   chunk, each written to a temporary name and renamed, and ``_sweep.json`` with the sweep's
   description (samples, ranges, seed, end time, chunk, a digest of the train and motion, and
   the train: its preset name or its train file's text). ``resume=True`` runs only the
-  chunks whose part is missing. ``dask`` (an address ``tcp://HOST:PORT`` of a running
-  scheduler, or ``"local"`` for a :class:`distributed.LocalCluster` of two worker processes
-  on 127.0.0.1) runs the chunks as Dask tasks; each worker loads the train's compiled kernel
-  from its cache and writes its parts itself. The table is the same, row for row, however
-  it was run (:mod:`mecatrail.simulation.sweep` draws each row's values from the seed and
-  its index).
+  chunks whose part is missing. ``dask`` (``"local"`` or ``tcp://HOST:PORT``) runs the
+  chunks as Dask tasks (:mod:`mecatrail.simulation.cluster`), each worker writing its parts
+  itself (:func:`write_part`). The table is the same, row for row, however it was run.
 
-Resuming checks that the sweep is the same one (samples, ranges, seed, end time, chunk size,
-the train's structure and parameters); a different one is refused.
+The chunks are integrated by :func:`mecatrail.simulation.cluster.run_chunks`, which hands
+each to the writer here; the tables are written (and read back, :func:`read_sweep`) by
+:mod:`mecatrail.formats`. Resuming checks that the sweep is the same one (samples, ranges,
+seed, end time, chunk size, the train's structure and parameters); a different one is
+refused.
 """
 
 from __future__ import annotations
 
+import functools
 import json
-import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -32,13 +33,15 @@ import numpy as np
 
 from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
-from mecatrail.io.csvformat import Engine
+from mecatrail.formats.csvwriter import Engine
+from mecatrail.formats.reader import read_columns
+from mecatrail.formats.writer import is_parquet, require_pyarrow, write_parquet
 from mecatrail.io.csvsweep import csv_file, write_csv_sweep
 from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.io.table import is_parquet, require_pyarrow
-from mecatrail.simulation.sweep import Chunk, Plan, overlapped, run_chunk
+from mecatrail.simulation.cluster import run_chunks
+from mecatrail.simulation.sweep import Chunk, Plan
 
-__all__ = ["Interrupted", "Written", "read_table", "write_csv_sweep", "write_part", "write_sweep"]
+__all__ = ["Interrupted", "Written", "read_sweep", "write_csv_sweep", "write_part", "write_sweep"]
 
 _MANIFEST = "_sweep.json"
 
@@ -48,30 +51,8 @@ def _part_name(a: int) -> str:
 
 
 def write_part(directory: Path, chunk: Chunk) -> None:
-    """Write one chunk as a Parquet file of the dataset, atomically."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    final = directory / _part_name(chunk.start)
-    tmp = directory / f".tmp-{os.getpid()}-{final.name}"
-    try:
-        # no dictionary encoding: a sweep's drawn and final values are all distinct, so
-        # pyarrow's attempt costs 2.4x the time of the write (13.7 against 5.7 ms for a
-        # chunk of 20,000 rows) for a larger file (1.70 against 1.42 MB)
-        pq.write_table(pa.table(chunk.columns), tmp, use_dictionary=False)
-        os.replace(tmp, final)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-def _task(the_plan: Plan, a: int, b: int, directory: str) -> tuple[int, int, int, int]:
-    """One Dask task: integrate rows ``[a, b)`` on one thread, write their part."""
-    part = run_chunk(the_plan, a, b, threads=1)
-    write_part(Path(directory), part)
-    status = int(part.status[0]) if part.status.size else 0
-    first = int(part.failed[0]) if part.failed.size else -1
-    return b - a, int(part.failed.size), first, status
+    """Write one chunk as a Parquet file of the dataset, atomically (on a Dask worker too)."""
+    write_parquet(Path(directory) / _part_name(chunk.start), chunk.columns)
 
 
 def _prepare_directory(directory: Path, spec: dict[str, Any], resume: bool) -> set[int]:
@@ -120,21 +101,11 @@ def _parquet_dataset(
     present = _prepare_directory(directory, spec, resume)
     todo = [(a, b) for a, b in the_plan.bounds(chunk) if a not in present]
     resumed = the_plan.samples - sum(b - a for a, b in todo)
-    done, failed, first = resumed, 0, None
+    failed, first = 0, None
+    write = functools.partial(write_part, directory)  # pickles: Dask workers write it
     try:
-        if dask is None:
-            for part in overlapped(the_plan, todo, progress):
-                write_part(directory, part)
-                done += len(part.columns["sample"])
-                failed, first = count(part, failed, first)
-        else:
-            for rows, n_failed, row, status in _run_on_dask(the_plan, todo, directory, dask):
-                done += rows
-                failed += n_failed
-                if n_failed and first is None:
-                    first = (row, status)
-                if progress is not None:
-                    progress(rows)
+        for ran in run_chunks(the_plan, todo, write, dask=dask, progress=progress):
+            failed, first = count(ran, failed, first)
     except MecatrailError:
         raise
     except BaseException:
@@ -143,53 +114,6 @@ def _parquet_dataset(
         done = sum(b - a for a, b in the_plan.bounds(chunk) if a in finished)
         raise Interrupted(done, the_plan.samples, str(directory)) from None
     return Written(the_plan.samples, resumed, failed, first, str(directory))
-
-
-def _run_on_dask(
-    the_plan: Plan,
-    todo: list[tuple[int, int]],
-    directory: Path,
-    address: str,
-    timeout: float = 10.0,
-) -> Any:
-    """Yield each task's ``(rows, failed, first failed row, status)`` as it finishes."""
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError:
-        raise MecatrailError(
-            "dask: needs dask[distributed] (pip install 'mecatrail[cluster]')",
-            field="dask",
-            value=address,
-            allowed="dask[distributed] installed",
-        ) from None
-    cluster = None
-    if address == "local":
-        import logging
-
-        cluster = LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None, silence_logs=logging.ERROR,
-        )  # fmt: skip
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(address, timeout=timeout)
-        except (OSError, TimeoutError) as exc:
-            raise MecatrailError(
-                f"dask: cannot reach the scheduler at {address} ({exc})",
-                field="dask",
-                value=address,
-                allowed="'local' or tcp://HOST:PORT of a running scheduler",
-            ) from None
-    try:
-        futures = [client.submit(_task, the_plan, a, b, str(directory), pure=False)
-                   for a, b in todo]  # fmt: skip
-        for future in as_completed(futures):
-            yield future.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def write_sweep(
@@ -204,9 +128,9 @@ def write_sweep(
     train: dict[str, str] | None = None,
 ) -> Written:
     """Run ``the_plan`` and write it to ``output`` (see the module docstring); ``engine``
-    formats a CSV output (:func:`~mecatrail.io.csvformat.csv_bytes`); ``train``
-    (:func:`~mecatrail.io.progress.train_record`: a preset name or a train file's text) goes
-    into the sweep's description.
+    writes a CSV output (:func:`~mecatrail.formats.csvwriter.csv_bytes`: the same bytes
+    either way); ``train`` (:func:`~mecatrail.io.progress.train_record`: a preset name or a
+    train file's text) goes into the sweep's description.
 
     Raises
     ------
@@ -229,13 +153,23 @@ def write_sweep(
     return csv_file(the_plan, path, chunk, resume, progress, engine, train)
 
 
-def read_table(output: str | Path) -> dict[str, np.ndarray]:
-    """A sweep's table read back (CSV file or Parquet dataset), rows in order."""
-    path = Path(output)
-    if is_parquet(path):
-        import pyarrow.parquet as pq
+def read_sweep(output: str | Path) -> dict[str, np.ndarray]:
+    """A sweep's table read back (a CSV file, its ``.partial`` file, or a Parquet dataset),
+    rows in order of ``sample`` (an exact integer column), every cell checked by
+    :func:`mecatrail.formats.reader.read_columns` (NaN is a failed row's value, not an
+    error).
 
-        table = pq.read_table(path).sort_by("sample")
-        return {name: table.column(name).to_numpy() for name in table.column_names}
-    data = np.genfromtxt(path, delimiter=",", names=True)
-    return {name: np.asarray(data[name]) for name in data.dtype.names or ()}
+    Raises
+    ------
+    MecatrailError
+        For a missing or malformed table, naming the line, row and column.
+    """
+    path = Path(output)
+    columns = read_columns(
+        path, suffixes=None, integers=("sample",), finite=False, kind="sweep"
+    ).values
+    sample = columns.get("sample")
+    if sample is not None and sample.size > 1 and (np.diff(sample) < 0).any():
+        order = np.argsort(sample, kind="stable")  # a dataset's parts in any order
+        columns = {name: values[order] for name, values in columns.items()}
+    return columns

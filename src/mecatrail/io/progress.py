@@ -11,7 +11,8 @@ from typing import Any
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.textfile import read_text
 from mecatrail.model.catalogue import train_file
-from mecatrail.simulation.sweep import Chunk, Plan
+from mecatrail.simulation.cluster import Ran
+from mecatrail.simulation.sweep import Plan
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,8 @@ _NOT_COMPARED = ("train",)
 
 
 def check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> None:
+    """Refuse to resume ``where``, which holds the sweep ``found``, as the sweep ``expected``
+    unless the two decide the same rows."""
     keys = [k for k in expected if k not in _NOT_COMPARED and found.get(k) != expected[k]]
     keys += [k for k in found if k not in expected and k not in _NOT_COMPARED]
     if keys:
@@ -87,7 +90,10 @@ def check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> 
         )
 
 
-def count(chunk: Chunk, failed: int, first: tuple[int, int] | None) -> tuple[int, Any]:
-    if chunk.failed.size and first is None:
-        first = (int(chunk.failed[0]), int(chunk.status[0]))
-    return failed + int(chunk.failed.size), first
+def count(
+    ran: Ran, failed: int, first: tuple[int, int] | None
+) -> tuple[int, tuple[int, int] | None]:
+    """The failures counted so far and the first (row, status), after the chunk ``ran``."""
+    if ran.failed.size and first is None:
+        first = (int(ran.failed[0]), int(ran.status[0]))
+    return failed + int(ran.failed.size), first

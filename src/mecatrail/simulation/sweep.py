@@ -10,7 +10,8 @@ processes or cluster workers, and no more than a chunk's values are ever in memo
 The rows are integrated in chunks (:func:`run_chunk`, a :class:`Chunk` each) on the compiled
 fast path (:func:`~mecatrail.simulation.compiled.batch.simulate_batch`, rtol 1e-10, atol 1e-12);
 :func:`sweep` integrates chunk ``k + 1`` (numba threads, GIL released) while the caller
-writes chunk ``k``. :mod:`mecatrail.io.dataset` runs the same chunks on Dask workers.
+writes chunk ``k``. :mod:`mecatrail.simulation.cluster` runs the same chunks in process or
+on Dask workers, handing each to a writer (:mod:`mecatrail.io.dataset`).
 
 Columns: ``sample``; the drawn values (parameters and inputs by name, initial values as
 ``<name>_0``); the final value of every coordinate; ``max_abs_<angle>``, the largest
