@@ -190,8 +190,9 @@ def _parquet(
                 path, f"column {name!r} holds {kind_of}, not numbers", kind, field=name,
                 value=str(kind_of), allowed="integer or floating-point columns",
             )  # fmt: skip
-        nulls = np.flatnonzero(column.is_null().to_numpy(zero_copy_only=False))
-        bad += [BadCell(int(row), name, "empty") for row in nulls.tolist()]
+        if column.null_count:
+            nulls = np.flatnonzero(column.is_null().to_numpy(zero_copy_only=False))
+            bad += [BadCell(int(row), name, "empty") for row in nulls.tolist()]
         if integer and wants_integers(integers, name):
             wide = pa.types.is_unsigned_integer(kind_of) and kind_of.bit_width == 64
             target = pa.uint64() if wide else pa.int64()
