@@ -59,6 +59,21 @@ def test_rows_do_not_depend_on_the_chunks(tmp_path: Path) -> None:
     _same(whole, read_sweep(tmp_path / "s.parquet"))
 
 
+def test_the_chunks_are_handed_to_the_writer_in_order() -> None:
+    """In process, every chunk goes to the writer once, in order, from the row given on."""
+    from mecatrail.simulation.cluster import bounds_from, count, run_chunks
+
+    whole = _in_process()
+    written: list[object] = []
+    bounds = bounds_from(_plan(), 250, start=100)
+    assert bounds == [(100, 250), (250, 500), (500, 600)]
+    ran = list(run_chunks(_plan(), bounds, written.append))
+    assert [r.start for r in ran] == [100, 250, 500] and sum(r.rows for r in ran) == 500
+    columns = {k: np.concatenate([p.columns[k] for p in written]) for k in whole}  # type: ignore[attr-defined]
+    _same({k: v[100:] for k, v in whole.items()}, columns)
+    assert count(ran[0], 0, None) == (0, None)
+
+
 @pytest.mark.slow
 def test_dask_local_cluster_and_scheduler_address_give_the_same_table(tmp_path: Path) -> None:
     from distributed import LocalCluster

@@ -18,8 +18,8 @@ from typing import IO, Any
 from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.formats.csvwriter import Engine, csv_bytes
-from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.simulation.cluster import bounds_from, run_chunks
+from mecatrail.io.progress import Interrupted, Written, check_same, describe
+from mecatrail.simulation.cluster import bounds_from, count, run_chunks
 from mecatrail.simulation.sweep import Chunk, Plan
 
 

@@ -37,8 +37,8 @@ from mecatrail.formats.csvwriter import Engine
 from mecatrail.formats.reader import read_columns
 from mecatrail.formats.writer import is_parquet, require_pyarrow, write_parquet
 from mecatrail.io.csvsweep import csv_file, write_csv_sweep
-from mecatrail.io.progress import Interrupted, Written, check_same, count, describe
-from mecatrail.simulation.cluster import run_chunks
+from mecatrail.io.progress import Interrupted, Written, check_same, describe
+from mecatrail.simulation.cluster import count, run_chunks
 from mecatrail.simulation.sweep import Chunk, Plan
 
 __all__ = ["Interrupted", "Written", "read_sweep", "write_csv_sweep", "write_part", "write_sweep"]

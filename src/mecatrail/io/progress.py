@@ -11,7 +11,6 @@ from typing import Any
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.textfile import read_text
 from mecatrail.model.catalogue import train_file
-from mecatrail.simulation.cluster import Ran
 from mecatrail.simulation.sweep import Plan
 
 
@@ -89,11 +88,3 @@ def check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> 
             allowed="the same sweep",
         )
 
-
-def count(
-    ran: Ran, failed: int, first: tuple[int, int] | None
-) -> tuple[int, tuple[int, int] | None]:
-    """The failures counted so far and the first (row, status), after the chunk ``ran``."""
-    if ran.failed.size and first is None:
-        first = (int(ran.failed[0]), int(ran.status[0]))
-    return failed + int(ran.failed.size), first

@@ -4,7 +4,8 @@
 (:func:`~mecatrail.simulation.sweep.run_chunk`) and hands each :class:`~mecatrail.simulation.
 sweep.Chunk` to ``write`` -- a function of the layer that owns the output (the writers of
 :mod:`mecatrail.io.dataset` and :mod:`mecatrail.io.csvsweep`) -- then yields what the chunk
-did (:class:`Ran`), so that the caller counts rows and failures without holding the table.
+did (:class:`Ran`), so that the caller counts rows and failures (:func:`count`) without
+holding the table.
 
 * In this process (``dask=None``) the chunks run in order, chunk ``k + 1`` integrating on
   numba's threads while chunk ``k`` is written
@@ -45,6 +46,15 @@ class Ran:
     rows: int
     failed: np.ndarray
     status: np.ndarray
+
+
+def count(
+    ran: Ran, failed: int, first: tuple[int, int] | None
+) -> tuple[int, tuple[int, int] | None]:
+    """The failures counted so far and the first ``(row, status)``, after the chunk ``ran``."""
+    if ran.failed.size and first is None:
+        first = (int(ran.failed[0]), int(ran.status[0]))
+    return failed + int(ran.failed.size), first
 
 
 def _ran(part: Chunk) -> Ran:
