@@ -23,7 +23,7 @@ import pytest
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.io.dataset import read_sweep, write_sweep
-from mecatrail.simulation.sweep import plan, sweep
+from mecatrail.simulation.sweep import plan, run_chunks
 
 RANGES = {"b_S": (0.08, 0.16), "alpha": (1.0, 2.0)}
 SOURCE = "four-mecanum-trailer"
@@ -34,7 +34,7 @@ def _plan(samples: int = 600, seed: int = 5):  # type: ignore[no-untyped-def]
 
 
 def _in_process(samples: int = 600, chunk: int = 600) -> dict[str, np.ndarray]:
-    parts = list(sweep(_plan(samples), chunk=chunk))
+    parts = list(run_chunks(_plan(samples), chunk=chunk))
     return {k: np.concatenate([p.columns[k] for p in parts]) for k in parts[0].columns}
 
 
@@ -51,7 +51,7 @@ def test_rows_do_not_depend_on_the_chunks(tmp_path: Path) -> None:
     longer = _in_process(samples=900, chunk=450)
     _same(whole, {k: v[:600] for k, v in longer.items()})
     # and another seed draws other values
-    other = next(iter(sweep(_plan(seed=6), chunk=600))).columns
+    other = next(iter(run_chunks(_plan(seed=6), chunk=600))).columns
     assert not np.array_equal(other["b_S"], whole["b_S"])
     write_sweep(_plan(), tmp_path / "s.csv", chunk=250)
     write_sweep(_plan(), tmp_path / "s.parquet", chunk=250)
@@ -61,13 +61,13 @@ def test_rows_do_not_depend_on_the_chunks(tmp_path: Path) -> None:
 
 def test_the_chunks_are_handed_to_the_writer_in_order() -> None:
     """In process, every chunk goes to the writer once, in order, from the row given on."""
-    from mecatrail.simulation.cluster import bounds_from, count, run_chunks
+    from mecatrail.simulation.cluster import bounds_from, count, run_and_write
 
     whole = _in_process()
     written: list[object] = []
     bounds = bounds_from(_plan(), 250, start=100)
     assert bounds == [(100, 250), (250, 500), (500, 600)]
-    ran = list(run_chunks(_plan(), bounds, written.append))
+    ran = list(run_and_write(_plan(), bounds, written.append))
     assert [r.start for r in ran] == [100, 250, 500] and sum(r.rows for r in ran) == 500
     columns = {k: np.concatenate([p.columns[k] for p in written]) for k in whole}  # type: ignore[attr-defined]
     _same({k: v[100:] for k, v in whole.items()}, columns)
@@ -181,10 +181,12 @@ def test_refusals(tmp_path: Path) -> None:
 
 
 def test_unreachable_scheduler(tmp_path: Path) -> None:
-    from mecatrail.simulation.cluster import run_chunks
+    from mecatrail.simulation.cluster import run_and_write
 
     written: list[object] = []
-    chunks = run_chunks(_plan(), [(0, 10)], written.append, dask="tcp://127.0.0.1:9", timeout=1.0)
+    chunks = run_and_write(
+        _plan(), [(0, 10)], written.append, dask="tcp://127.0.0.1:9", timeout=1.0
+    )
     with pytest.raises(MecatrailError, match="cannot reach the scheduler"):
         list(chunks)
     assert written == []

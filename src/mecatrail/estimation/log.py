@@ -29,8 +29,9 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.estimation.checks import check_gaps, check_steps, plain
-from mecatrail.estimation.table import Problem, RawTable, read_file
+from mecatrail.estimation.table import RawTable, read_file
 from mecatrail.estimation.ticks import counts_to_angles
+from mecatrail.formats.cells import BadCell
 from mecatrail.model.geometry import Train
 
 
@@ -185,8 +186,8 @@ def from_table(
         raise MecatrailError(f"log: columns have different lengths {sorted(lengths)}")
     problems = []
     for name, v in arrays.items():
-        for i in np.flatnonzero(~np.isfinite(v))[:100]:
-            problems.append(Problem(int(i) + 1, name, "is not finite"))
+        for i in np.flatnonzero(~np.isfinite(v))[:100].tolist():
+            problems.append(BadCell(i, name, "nan" if np.isnan(v[i]) else "inf"))
     problems.sort(key=lambda p: p.row)
     return check_log(RawTable("log", arrays, tuple(problems)), train, options or LogOptions())
 
@@ -284,12 +285,13 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
         if not options.skip_bad_rows:
             coordinate = next(n for n in names if column_of[n] == problem.column)
             raise MecatrailError(
-                f"{source}: {raw.where(problem.row)}, column {label(coordinate)} {problem.what}",
+                f"{source}: {raw.where(problem.row + 1)}, column {label(coordinate)} "
+                f"{problem.what}",
                 field=problem.column,
                 source=source,
-                line=raw.line(problem.row),
+                line=raw.line(problem.row + 1),
             )
-        bad[problem.row - 1] = True
+        bad[problem.row] = True
     keep = np.flatnonzero(~bad)
     rows = keep + 1  # 1-based data rows, for messages
     if bad.any():

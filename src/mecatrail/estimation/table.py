@@ -2,7 +2,7 @@
 
 A :class:`RawTable` holds one array per column -- ``int64`` (or ``uint64`` above
 :math:`2^{63}`) where every cell is a whole number written as one (encoder counters, read
-exactly), else ``float64`` -- and the problems found while reading (a cell that is empty,
+exactly), else ``float64`` -- and the bad cells found while reading (a cell that is empty,
 not a number, NaN or infinite), each with its row and line, so that the checks of
 :mod:`mecatrail.estimation.log` can name them or, with ``skip_bad_rows``, drop their rows.
 A CSV, JSON or Parquet log is read by the one table reader
@@ -19,19 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
+from mecatrail.formats.cells import BadCell
 from mecatrail.formats.reader import read_columns
 
 #: Files larger than this are refused (a log of a day at 1 kHz is far smaller).
 MAX_BYTES = 2**31
-
-
-@dataclass(frozen=True, eq=False)
-class Problem:
-    """A bad cell: data row (1-based, header not counted), column name, what is wrong."""
-
-    row: int
-    column: str
-    what: str
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +38,7 @@ class RawTable:
         Column name -> values, all of one length: ``int64`` or ``uint64`` for a column of
         whole numbers (0 where a cell is bad), else ``float64`` (NaN where a cell is bad).
     problems
-        Bad cells in row order.
+        Bad cells in row order (:class:`~mecatrail.formats.cells.BadCell`: rows from 0).
     lines
         The file line of each data row (CSV), or ``None`` where lines do not apply.
     info
@@ -55,7 +47,7 @@ class RawTable:
 
     source: str
     columns: dict[str, np.ndarray]
-    problems: tuple[Problem, ...] = ()
+    problems: tuple[BadCell, ...] = ()
     lines: Sequence[int] | None = None
     info: dict[str, object] = field(default_factory=dict)
 
@@ -76,10 +68,8 @@ class RawTable:
 
 def read_file(path: str | Path) -> RawTable:
     """Read a log file: CSV (``.csv`` or any text file), JSON or Parquet (``.parquet``,
-    ``.pq``), every column of whole numbers kept exact, every bad cell kept as a
-    :class:`Problem`."""
+    ``.pq``), every column of whole numbers kept exact, every bad cell kept."""
     columns = read_columns(
         path, suffixes=None, integers=True, keep_bad=True, max_bytes=MAX_BYTES, kind="log"
     )
-    problems = tuple(Problem(cell.row + 1, cell.column, cell.what) for cell in columns.bad)
-    return RawTable(str(path), columns.values, problems, columns.lines)
+    return RawTable(str(path), columns.values, columns.bad, columns.lines)

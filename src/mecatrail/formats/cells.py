@@ -46,14 +46,16 @@ class BadCell:
     column
         The column's name.
     kind
-        ``"empty"``, ``"text"`` (not a number), ``"nan"`` or ``"inf"``.
+        ``"empty"``, ``"text"`` (not a number), ``"nan"``, ``"inf"``, or ``"missing"`` (a
+        reader of another source found no value: a ROS bag's message without the joint).
     text
-        The cell as written, stripped (``""`` for an empty cell).
+        The cell as written, stripped (``""`` for an empty cell); for a missing one, what
+        is missing, as :attr:`what` says it (``has no position in this message``).
     """
 
     row: int
     column: str
-    kind: Literal["empty", "text", "nan", "inf"]
+    kind: Literal["empty", "text", "nan", "inf", "missing"]
     text: str = ""
 
     @property
@@ -66,6 +68,8 @@ class BadCell:
             return "is NaN"
         if self.kind == "inf":
             return "is infinite"
+        if self.kind == "missing":
+            return self.text
         shown = self.text if len(self.text) <= 20 else self.text[:20] + "..."
         return f"is not a number ({shown!r})"
 
@@ -244,7 +248,7 @@ def cell_error(columns: Columns, cell: BadCell, column: int) -> MecatrailError:
     if cell.kind in ("nan", "inf"):
         value = float(columns.values[cell.column][cell.row])
         message, allowed = f"{at}: {value} is not a finite number", "a finite number"
-    elif cell.kind == "empty":
+    elif cell.kind in ("empty", "missing"):
         value, message, allowed = "", f"{at}: the cell is empty", "a number"
     else:
         value, message, allowed = cell.text, f"{at}: {cell.text!r} is not a number", "a number"

@@ -1,7 +1,7 @@
 """A sweep written as CSV: to standard output, or to a file chunk by chunk with a progress
 record, so that an interrupted sweep can be resumed (see :mod:`mecatrail.io.dataset`).
 
-Each chunk is integrated by :func:`mecatrail.simulation.cluster.run_chunks` (the next one
+Each chunk is integrated by :func:`mecatrail.simulation.cluster.run_and_write` (the next one
 while this one is written) and written as the bytes of
 :func:`mecatrail.formats.csvwriter.csv_bytes` (one spelling that reads back to the same
 doubles), so that the progress record holds exact byte offsets."""
@@ -19,12 +19,12 @@ from mecatrail.core.cache import write_atomic
 from mecatrail.core.errors import MecatrailError
 from mecatrail.formats.csvwriter import Engine, csv_bytes
 from mecatrail.io.progress import Interrupted, Written, check_same, describe
-from mecatrail.simulation.cluster import bounds_from, count, run_chunks
-from mecatrail.simulation.sweep import Chunk, Plan
+from mecatrail.simulation.cluster import bounds_from, count, run_and_write
+from mecatrail.simulation.sweep import Chunk, SweepPlan
 
 
 def write_csv_sweep(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     handle: IO[Any],
     *,
     chunk: int,
@@ -40,13 +40,13 @@ def write_csv_sweep(
         handle.write(data.decode() if text else data)
 
     failed, first = 0, None
-    for ran in run_chunks(the_plan, the_plan.bounds(chunk), write, progress=progress):
+    for ran in run_and_write(the_plan, the_plan.bounds(chunk), write, progress=progress):
         failed, first = count(ran, failed, first)
     return Written(the_plan.samples, 0, failed, first, "<stdout>")
 
 
 def csv_file(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     path: Path,
     chunk: int,
     resume: bool,
@@ -84,7 +84,7 @@ def csv_file(
             write_atomic(state_path, json.dumps(state).encode())
 
         try:
-            for ran in run_chunks(the_plan, bounds_from(the_plan, chunk, done), write,
+            for ran in run_and_write(the_plan, bounds_from(the_plan, chunk, done), write,
                                   progress=progress):  # fmt: skip
                 failed, first = count(ran, failed, first)
         except MecatrailError:

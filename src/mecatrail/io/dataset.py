@@ -14,7 +14,7 @@ a CSV file, or a partitioned Parquet dataset filled in-process or by Dask worker
   chunks as Dask tasks (:mod:`mecatrail.simulation.cluster`), each worker writing its parts
   itself (:func:`write_part`). The table is the same, row for row, however it was run.
 
-The chunks are integrated by :func:`mecatrail.simulation.cluster.run_chunks`, which hands
+The chunks are integrated by :func:`mecatrail.simulation.cluster.run_and_write`, which hands
 each to the writer here; the tables are written (and read back, :func:`read_sweep`) by
 :mod:`mecatrail.formats`. Resuming checks that the sweep is the same one (samples, ranges,
 seed, end time, chunk size, the train's structure and parameters); a different one is
@@ -38,8 +38,8 @@ from mecatrail.formats.reader import read_columns
 from mecatrail.formats.writer import is_parquet, require_pyarrow, write_parquet
 from mecatrail.io.csvsweep import csv_file, write_csv_sweep
 from mecatrail.io.progress import Interrupted, Written, check_same, describe
-from mecatrail.simulation.cluster import count, run_chunks
-from mecatrail.simulation.sweep import Chunk, Plan
+from mecatrail.simulation.cluster import count, run_and_write
+from mecatrail.simulation.sweep import Chunk, SweepPlan
 
 __all__ = ["Interrupted", "Written", "read_sweep", "write_csv_sweep", "write_part", "write_sweep"]
 
@@ -88,7 +88,7 @@ def _prepare_directory(directory: Path, spec: dict[str, Any], resume: bool) -> s
 
 
 def _parquet_dataset(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     directory: Path,
     chunk: int,
     resume: bool,
@@ -104,7 +104,7 @@ def _parquet_dataset(
     failed, first = 0, None
     write = functools.partial(write_part, directory)  # pickles: Dask workers write it
     try:
-        for ran in run_chunks(the_plan, todo, write, dask=dask, progress=progress):
+        for ran in run_and_write(the_plan, todo, write, dask=dask, progress=progress):
             failed, first = count(ran, failed, first)
     except MecatrailError:
         raise
@@ -117,7 +117,7 @@ def _parquet_dataset(
 
 
 def write_sweep(
-    the_plan: Plan,
+    the_plan: SweepPlan,
     output: str | Path,
     *,
     chunk: int,

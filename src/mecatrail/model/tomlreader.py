@@ -45,7 +45,17 @@ _MAX_TEXT = 1_000_000
 
 
 def read(path: str | Path) -> Scenario:
-    """Read the train file at ``path``.
+    """Read the train file at ``path`` (TOML, ``docs/trainfile.md``).
+
+    Parameters
+    ----------
+    path
+        The train file.
+
+    Returns
+    -------
+    Scenario
+        The train and what the file says of its motion (inputs, initial state, end time).
 
     Raises
     ------
@@ -202,7 +212,7 @@ class Reader:
                 result.append(Parameter(pname, value, unit, text))
             except MecatrailError as exc:
                 key = "unit" if "unit" in str(exc) else "value"
-                raise self.error(where, str(exc), at=(*where, key)) from None
+                raise self.error(where, str(exc), at=(*where, key), cause=exc) from None
         return result
 
     def body(self, raw: object, path: Path_, lead: bool) -> tuple[Body, Hitch | None]:

@@ -1,6 +1,6 @@
 """Running a sweep's chunks, in this process or as Dask tasks, each chunk handed to a writer.
 
-:func:`run_chunks` integrates the rows ``[a, b)`` of each of a plan's chunks
+:func:`run_and_write` integrates the rows ``[a, b)`` of each of a plan's chunks
 (:func:`~mecatrail.simulation.sweep.run_chunk`) and hands each :class:`~mecatrail.simulation.
 sweep.Chunk` to ``write`` -- a function of the layer that owns the output (the writers of
 :mod:`mecatrail.io.dataset` and :mod:`mecatrail.io.csvsweep`) -- then yields what the chunk
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.simulation.sweep import Chunk, Plan, overlapped, run_chunk
+from mecatrail.simulation.sweep import Chunk, SweepPlan, overlapped, run_chunk
 
 #: A writer of chunks: called once per chunk, in this process or on a worker.
 Write = Callable[[Chunk], None]
@@ -61,7 +61,7 @@ def _ran(part: Chunk) -> Ran:
     return Ran(part.start, len(part.columns["sample"]), part.failed, part.status)
 
 
-def bounds_from(the_plan: Plan, chunk: int, start: int = 0) -> list[tuple[int, int]]:
+def bounds_from(the_plan: SweepPlan, chunk: int, start: int = 0) -> list[tuple[int, int]]:
     """The chunks of ``chunk`` rows from row ``start`` on (the first one cut at ``start``)."""
     bounds = [(a, b) for a, b in the_plan.bounds(chunk) if b > start]
     if bounds and bounds[0][0] < start:
@@ -69,8 +69,8 @@ def bounds_from(the_plan: Plan, chunk: int, start: int = 0) -> list[tuple[int, i
     return bounds
 
 
-def run_chunks(
-    the_plan: Plan,
+def run_and_write(
+    the_plan: SweepPlan,
     bounds: list[tuple[int, int]],
     write: Write,
     *,
@@ -110,7 +110,7 @@ def run_chunks(
             cluster.close()
 
 
-def _task(the_plan: Plan, a: int, b: int, write: Write) -> Ran:
+def _task(the_plan: SweepPlan, a: int, b: int, write: Write) -> Ran:
     """One Dask task: integrate rows ``[a, b)`` on one thread, write them."""
     part = run_chunk(the_plan, a, b, threads=1)
     write(part)
