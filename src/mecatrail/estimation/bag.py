@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
-from mecatrail.estimation.table import BadCell, RawTable
+from mecatrail.estimation.table import RawTable
+from mecatrail.formats.cells import BadCell
 from mecatrail.model.geometry import Train
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -100,14 +101,14 @@ def read_bag(path: Path, train: Train, options: LogOptions) -> RawTable:
     for joint in joints:
         values = np.array([row.get(joint, math.nan) for row in joint_rows])
         for i in np.flatnonzero(~np.isfinite(values))[:100]:
-            problems.append(BadCell(int(i) + 1, joint, "has no position in this message"))
+            problems.append(BadCell(int(i), joint, "missing", "has no position in this message"))
         columns[joint] = values
     if options.imu_topic is not None:
         columns[imu_column(options.imu_topic)] = _yaw_at(
             np.array(imu_t) - t0, np.array(imu_yaw), columns["t"], options, source, problems
         )
     problems.sort(key=lambda p: p.row)
-    return RawTable(source, columns, tuple(problems), 0, {"t0": t0})
+    return RawTable(source, columns, tuple(problems), None, {"t0": t0})
 
 
 def _require_topic(source: str, topic: str, topics: dict[str, str], types: tuple[str, ...]) -> None:
@@ -156,5 +157,5 @@ def _yaw_at(
     outside = np.flatnonzero((t < t_imu[0]) | (t > t_imu[-1]))
     values[outside] = math.nan
     for i in outside[:100]:
-        problems.append(BadCell(int(i) + 1, column, "has no IMU sample around its stamp"))
+        problems.append(BadCell(int(i), column, "missing", "has no IMU sample around its stamp"))
     return values

@@ -29,8 +29,9 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.estimation.checks import check_gaps, check_steps, plain
-from mecatrail.estimation.table import BadCell, RawTable, read_csv, read_parquet
+from mecatrail.estimation.table import RawTable, read_file
 from mecatrail.estimation.ticks import counts_to_angles
+from mecatrail.formats.cells import BadCell
 from mecatrail.model.geometry import Train
 
 
@@ -150,7 +151,8 @@ def log_columns(train: Train) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 def read_log(path: str | Path, train: Train, options: LogOptions | None = None) -> Log:
     """Read and check the log at ``path`` for ``train``: CSV (``.csv``, or any text file),
-    Parquet (``.parquet``), or a ROS 1 / ROS 2 bag (``.bag``, ``.mcap``, a bag directory)."""
+    JSON, Parquet (``.parquet``), or a ROS 1 / ROS 2 bag (``.bag``, ``.mcap``, a bag
+    directory)."""
     options = options or LogOptions()
     p = Path(path)
     suffix = p.suffix.lower()
@@ -162,10 +164,8 @@ def read_log(path: str | Path, train: Train, options: LogOptions | None = None) 
         if options.imu_topic is not None:
             mapped.setdefault(train.bodies[0].heading, imu_column(options.imu_topic))
         options = replace(options, columns=mapped)
-    elif suffix in (".parquet", ".pq"):
-        raw = read_parquet(p)
     else:
-        raw = read_csv(p)
+        raw = read_file(p)
     return check_log(raw, train, options)
 
 
@@ -186,10 +186,10 @@ def from_table(
         raise MecatrailError(f"log: columns have different lengths {sorted(lengths)}")
     problems = []
     for name, v in arrays.items():
-        for i in np.flatnonzero(~np.isfinite(v))[:100]:
-            problems.append(BadCell(int(i) + 1, name, "is not finite"))
+        for i in np.flatnonzero(~np.isfinite(v))[:100].tolist():
+            problems.append(BadCell(i, name, "nan" if np.isnan(v[i]) else "inf"))
     problems.sort(key=lambda p: p.row)
-    return check_log(RawTable("log", arrays, tuple(problems), 0), train, options or LogOptions())
+    return check_log(RawTable("log", arrays, tuple(problems)), train, options or LogOptions())
 
 
 def _looks_like_time(column: str) -> bool:
@@ -285,12 +285,13 @@ def check_log(raw: RawTable, train: Train, options: LogOptions) -> Log:
         if not options.skip_bad_rows:
             coordinate = next(n for n in names if column_of[n] == problem.column)
             raise MecatrailError(
-                f"{source}: {raw.where(problem.row)}, column {label(coordinate)} {problem.what}",
+                f"{source}: {raw.where(problem.row + 1)}, column {label(coordinate)} "
+                f"{problem.what}",
                 field=problem.column,
                 source=source,
-                line=problem.row + raw.line_offset - 1 if raw.line_offset else None,
+                line=raw.line(problem.row + 1),
             )
-        bad[problem.row - 1] = True
+        bad[problem.row] = True
     keep = np.flatnonzero(~bad)
     rows = keep + 1  # 1-based data rows, for messages
     if bad.any():

@@ -11,7 +11,7 @@ from typing import Any
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.textfile import read_text
 from mecatrail.model.catalogue import train_file
-from mecatrail.simulation.sweep import Chunk, SweepPlan
+from mecatrail.simulation.sweep import SweepPlan
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,8 @@ _NOT_COMPARED = ("train",)
 
 
 def check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> None:
+    """Refuse to resume ``where``, which holds the sweep ``found``, as the sweep ``expected``
+    unless the two decide the same rows."""
     keys = [k for k in expected if k not in _NOT_COMPARED and found.get(k) != expected[k]]
     keys += [k for k in found if k not in expected and k not in _NOT_COMPARED]
     if keys:
@@ -86,8 +88,3 @@ def check_same(found: dict[str, Any], expected: dict[str, Any], where: Path) -> 
             allowed="the same sweep",
         )
 
-
-def count(chunk: Chunk, failed: int, first: tuple[int, int] | None) -> tuple[int, Any]:
-    if chunk.failed.size and first is None:
-        first = (int(chunk.failed[0]), int(chunk.status[0]))
-    return failed + int(chunk.failed.size), first
