@@ -56,6 +56,7 @@ if TYPE_CHECKING:
     from mecatrail.motion.tracking import Tracker
     from mecatrail.present.viewer import view
     from mecatrail.simulation.compiled.batch import BatchResult, simulate_batch
+    from mecatrail.simulation.compiled.paths import Compiled
     from mecatrail.simulation.dynamic.forward import DynamicTrajectory, simulate_dynamics
     from mecatrail.simulation.dynamic.inverse import inverse_dynamics
     from mecatrail.simulation.simulator import simulate
@@ -69,6 +70,7 @@ __all__ = [
     "Analysis",
     "BatchResult",
     "Body",
+    "Compiled",
     "Constraints",
     "DynamicTrajectory",
     "Dynamics",
@@ -124,6 +126,7 @@ _LAZY = {
     "derive": "mecatrail.constraints.derive",
     "MecatrailError": "mecatrail.core.errors",
     "BatchResult": "mecatrail.simulation.compiled.batch",
+    "Compiled": "mecatrail.simulation.compiled.paths",
     "simulate_batch": "mecatrail.simulation.compiled.batch",
     **dict.fromkeys(
         ("Body", "Hitch", "Parameter", "Train", "Wheel", "WheelKind", "conventional",

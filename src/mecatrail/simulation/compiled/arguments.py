@@ -24,6 +24,12 @@ from __future__ import annotations
 
 import numpy as np
 
+#: What every module rendered from the integrator template is produced by and imports (part
+#: of the cache key of each: kernels, dynamics kernels, shared integrators).
+TEMPLATE_SOURCES = (
+    "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
+    "simulation/compiled/twist.py", "simulation/compiled/arguments.py",
+)  # fmt: skip
 #: ``(t_end, rtol, atol, guard, max_steps)``: the end time [s] (every trajectory starts at
 #: ``t = 0``), the tolerances of the error estimate, the largest turn [rad] of a guarded
 #: coordinate in one step (``<= 0``: none) and the largest number of steps (accepted and

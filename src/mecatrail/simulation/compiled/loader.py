@@ -31,6 +31,7 @@ import numpy as np
 from mecatrail.core import cache, store
 from mecatrail.core.cache import DERIVATION
 from mecatrail.core.errors import MecatrailError
+from mecatrail.simulation.compiled.arguments import TEMPLATE_SOURCES
 from mecatrail.simulation.compiled.arguments import layout as integrator_layout
 from mecatrail.simulation.compiled.rows import check_rows, compile_checks, singular_rows
 from mecatrail.simulation.compiled.tableau import E3, E5, A, B
@@ -39,11 +40,7 @@ if TYPE_CHECKING:
     from mecatrail.model.geometry import Train
 
 #: What a compiled kernel is produced by: the derivation, the generator, the integrator.
-_SOURCES = (
-    *DERIVATION, "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
-    "simulation/compiled/twist.py", "simulation/compiled/arguments.py",
-    "simulation/compiled/loader.py",
-)  # fmt: skip
+_SOURCES = (*DERIVATION, *TEMPLATE_SOURCES, "simulation/compiled/loader.py")
 #: The kind of the generated kernel modules (:mod:`mecatrail.core.store`).
 KIND = "kernel"
 _META = (

@@ -29,14 +29,11 @@ from pathlib import Path
 from types import ModuleType
 
 from mecatrail.core import cache, store
+from mecatrail.simulation.compiled.arguments import TEMPLATE_SOURCES
 
 #: The shared integrators, by the path they run.
 NAMES = ("linked", "taped")
-_COMMON = (
-    "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
-    "simulation/compiled/twist.py", "simulation/compiled/arguments.py",
-    "simulation/compiled/shared.py",
-)  # fmt: skip
+_COMMON = (*TEMPLATE_SOURCES, "simulation/compiled/shared.py")
 #: What each integrator is produced from or imports (its key's sources): the template, the
 #: tableau and the SE(2) exponential it imports, the types of its arguments, this renderer,
 #: and the kernel's own type (the pointers) or the interpreter.

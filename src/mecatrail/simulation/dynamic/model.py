@@ -27,13 +27,11 @@ from mecatrail.numeric.cache import DERIVATION
 from mecatrail.numeric.dynamics import NumericDynamics
 from mecatrail.numeric.evaluate import NumericKinematics
 from mecatrail.numeric.printer import NAMESPACE
+from mecatrail.simulation.compiled.arguments import TEMPLATE_SOURCES
 from mecatrail.simulation.compiled.arguments import layout as integrator_layout
 from mecatrail.simulation.compiled.loader import FastKernel
 
-_SOURCES = (
-    *DERIVATION, "dynamics", "simulation/compiled/dop853.py", "simulation/compiled/tableau.py",
-    "simulation/dynamic/model.py",
-)  # fmt: skip
+_SOURCES = (*DERIVATION, "dynamics", *TEMPLATE_SOURCES, "simulation/dynamic/model.py")
 #: The kinds of the generated modules (:mod:`mecatrail.core.store`): the equations of motion
 #: as Python, and their compiled kernel.
 KIND, KERNEL_KIND = "dynamics", "dynamics_kernel"
