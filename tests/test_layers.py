@@ -131,3 +131,83 @@ def test_the_check_can_fail(tmp_path: Path) -> None:
     found = upward_imports(bad, fake_root)
     assert len(found) == 2
     assert "simulation is above model" in found[0] and "present is above model" in found[1]
+
+
+#: Inside ``simulation/``, bottom to top: the shared pieces of every run, the compiled path,
+#: the dynamics runs, the front end (requests, the two backends of ``simulate``, sweeps). A
+#: module may import its own group and any group before it.
+SIMULATION = (
+    ("times", "flags", "inputs", "initial", "trajectory"),
+    ("compiled",),
+    ("dynamic",),
+    ("request", "events", "single", "simulator", "sweep", "cluster"),
+)
+
+
+def _simulation_group(parts: tuple[str, ...]) -> int | None:
+    """The group of ``simulation`` module ``parts`` (path parts below ``simulation``)."""
+    if not parts or parts[0] == "__init__":
+        return None
+    for k, group in enumerate(SIMULATION):
+        if parts[0] in group:
+            return k
+    raise AssertionError(f"simulation/{'/'.join(parts)} is in no group of SIMULATION")
+
+
+def simulation_upward(path: Path, root: Path = SRC) -> list[str]:
+    """Each import of a ``simulation`` module that reaches a later group than its own."""
+    relative = path.relative_to(root)
+    own = _simulation_group(relative.with_suffix("").parts[1:])
+    if own is None:
+        return []
+    package = "mecatrail." + ".".join(relative.with_suffix("").parts[:-1])
+    visitor = _Imports(package)
+    visitor.visit(ast.parse(path.read_text(encoding="utf-8")))
+    bad = []
+    for line, module, _ in visitor.found:
+        parts = module.split(".")
+        if parts[:2] != ["mecatrail", "simulation"] or len(parts) < 3:
+            continue
+        group = _simulation_group(tuple(parts[2:]))
+        if group is not None and group > own:
+            bad.append(f"{relative}:{line} imports {module} (a later group of simulation/)")
+    return bad
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted((SRC / "simulation").rglob("*.py")),
+    ids=lambda p: str(p.relative_to(SRC)),
+)
+def test_simulation_groups_import_downwards(path: Path) -> None:
+    assert simulation_upward(path) == []
+
+
+def test_the_simulation_check_can_fail(tmp_path: Path) -> None:
+    fake = tmp_path / "mecatrail" / "simulation" / "compiled"
+    fake.mkdir(parents=True)
+    bad = fake / "oops.py"
+    bad.write_text("from mecatrail.simulation.simulator import simulate\n")
+    found = simulation_upward(bad, tmp_path / "mecatrail")
+    assert len(found) == 1 and "later group" in found[0]
+
+
+#: Generated modules may be longer; their first line says so.
+MAX_LINES = 400
+#: Modules per sub-package (``__init__.py`` not counted); ``cli/`` holds one per command.
+MAX_MODULES = 15
+
+
+@pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
+def test_no_module_is_over_400_lines(path: Path) -> None:
+    text = path.read_text(encoding="utf-8")
+    if text.startswith("# generated"):
+        return
+    assert text.count("\n") <= MAX_LINES, f"{path.relative_to(SRC)}: split it"
+
+
+def test_no_subpackage_has_more_than_15_modules() -> None:
+    folders = {p.parent for p in _modules()} - {SRC / "cli"}
+    for folder in folders:
+        modules = [p for p in folder.glob("*.py") if p.name != "__init__.py"]
+        assert len(modules) <= MAX_MODULES, f"{folder.relative_to(SRC)}: {len(modules)} modules"
