@@ -69,7 +69,7 @@ def test_plan_satisfies_every_constraint(source: str, reverse: bool) -> None:
     rates, closure = residuals(plan)
     assert rates <= 1e-8 and closure <= 1e-8
     # the reference and the followed point against the path's expressions, evaluated here
-    reference = plan.info["reference"]
+    reference = plan.reference
     lane = np.column_stack([0.3 * plan.t, 0.5 * np.tanh(plan.t - 5)])
     np.testing.assert_allclose(reference, lane, atol=1e-12)
     np.testing.assert_allclose(np.column_stack([plan["x_S"], plan["y_S"]]), lane, atol=1e-12)

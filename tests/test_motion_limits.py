@@ -76,7 +76,7 @@ def test_with_room_to_spare_the_saturated_tracker_still_converges() -> None:
     run = follow(FOUR, LINE, t_end=20.0, dt=0.05, initial=start, feedback=True,
                  wheel_limit=limit)  # fmt: skip
     assert np.abs(_lead_rates(run)).max() <= limit * (1 + 1e-9)
-    reference = run.info["reference"]
+    reference = run.reference
     assert math.hypot(run["x_S"][-1] - reference[-1, 0], run["y_S"][-1] - reference[-1, 1]) < 1e-3
 
 
@@ -114,7 +114,7 @@ def test_failed_riccati_solves_are_counted_where_the_reference_starts_at_rest() 
     run = follow(DIFF, path, t_end=5.0, dt=0.05, initial={"y_C": 0.1}, feedback=True)
     assert run.info["mode"] == "closed loop" and run.info["feedback"] == "LQR"
     assert 1 <= run.info["riccati_failures"] < run.info["riccati_solves"]
-    reference = run.info["reference"]
+    reference = run.reference
     assert math.hypot(run["x_S"][-1] - reference[-1, 0], run["y_S"][-1] - reference[-1, 1]) < 0.01
 
 

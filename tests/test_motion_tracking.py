@@ -33,7 +33,7 @@ T_END = 60.0  # 12 m of reversing at 0.2 m/s
 
 
 def _errors(run: Trajectory, followed: tuple[str, str]) -> tuple[np.ndarray, np.ndarray]:
-    reference = run.info["reference"]
+    reference = run.reference
     error = np.hypot(run[followed[0]] - reference[:, 0], run[followed[1]] - reference[:, 1])
     travel = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(reference, axis=0).T))])
     return error, travel

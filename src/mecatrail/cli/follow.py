@@ -87,7 +87,7 @@ def _hitch_limit(text: str | None) -> float:
 def handler(args: argparse.Namespace) -> int:
     """Run ``follow``."""
     from mecatrail.io.sidecar import write_table
-    from mecatrail.motion.follow import follow, table  # lazy: keeps the CLI's start-up light
+    from mecatrail.motion.follow import follow  # lazy: keeps the CLI's start-up light
     from mecatrail.motion.summary import notice, summary
 
     suffix = Path(args.output).suffix.lower()
@@ -112,12 +112,11 @@ def handler(args: argparse.Namespace) -> int:
         t_end=_optional(args.t_end, "--t-end"),
         dt=float(number(args.dt, "--dt")),
     )
-    columns, values = table(traj)
     used = traj.info.get("hitch_limit")
     limit = float(used) if isinstance(used, float) and math.isfinite(used) else None
     inputs = {} if args.waypoints is None else {"waypoints": args.waypoints}
     write_table(args.output, traj, source=args.source, command="follow", hitch_limit=limit,
-                inputs=inputs, columns=columns, values=values)  # fmt: skip
+                inputs=inputs)  # fmt: skip
     cut = notice(traj)
     if cut:
         print(cut, file=sys.stderr)

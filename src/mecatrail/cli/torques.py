@@ -17,6 +17,7 @@ least-norm torques ``tau1`` ..., the accelerations used, the constraint forces
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 from typing import Any
@@ -51,9 +52,8 @@ def register(subparsers: Any) -> None:
 
 def handler(args: argparse.Namespace) -> int:
     """Run ``torques``."""
-    from mecatrail.io.readback import REFERENCE_COLUMNS, read_table
+    from mecatrail.io.readback import read_table
     from mecatrail.io.sidecar import write_table
-    from mecatrail.simulation.dynamic.forward import DynamicTrajectory
     from mecatrail.simulation.dynamic.inverse import inverse_dynamics
 
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
@@ -66,11 +66,8 @@ def handler(args: argparse.Namespace) -> int:
     if given is None and table.masses:
         parameters = table.masses | parameters
     result = inverse_dynamics(scenario, table.trajectory, parameters=parameters)
-    if all(n in table.extras for n in REFERENCE_COLUMNS):  # a follow table's reference
-        result = DynamicTrajectory(
-            result.train, result.t, result.q, result.qdot, result.independent, result.info,
-            result.extras | {n: table.extras[n] for n in REFERENCE_COLUMNS},
-        )  # fmt: skip
+    if table.trajectory.reference is not None:  # a follow table's reference, kept
+        result = dataclasses.replace(result, reference=table.trajectory.reference)
     if args.output is None:
         sys.stdout.write(result.to_csv())
     else:

@@ -226,16 +226,20 @@ def _assemble(
         qdot = gradient(q, t)
     own = {"t", *train.coordinates, *train.rates}
     extras = {n: v for n, v in values.items() if n not in own}
+    followed = None  # a follow table's reference columns: the trajectory's reference
+    if all(n in extras for n in REFERENCE_COLUMNS):
+        followed = np.column_stack([extras[n] for n in REFERENCE_COLUMNS])
     reference = meta.reference
-    if reference is None and all(n in extras for n in REFERENCE_COLUMNS):
-        reference = (extras["x_ref"], extras["y_ref"])
+    if reference is None and followed is not None:
+        reference = (followed[:, 0], followed[:, 1])
     info: dict[str, object] = {"source": str(file)}
     if not read_rates:
         info["rates"] = "estimated by finite differences"
+    others = {n: v for n, v in extras.items() if followed is None or n not in REFERENCE_COLUMNS}
     trajectory = (
-        DynamicTrajectory(train, t, q, qdot, (), info, extras)  # built once, not twice
+        DynamicTrajectory(train, t, q, qdot, (), info, others, reference=followed)
         if with_extras
-        else Trajectory(train, t, q, qdot, info=info)
+        else Trajectory(train, t, q, qdot, info=info, reference=followed)
     )
     return Table(trajectory, extras, reference, meta.hitch_limit, file, meta.source, meta.masses)
 

@@ -103,10 +103,11 @@ def write_table(
     """Write ``trajectory`` to ``path`` (``.csv`` or ``.json``) and its sidecar; returns the
     sidecar's path.
 
-    ``columns`` and ``values`` replace the trajectory's own (a ``follow`` table adds
-    ``x_ref``, ``y_ref``). The table is written by :func:`mecatrail.formats.writer.write_table`,
-    as :meth:`Trajectory.to_csv` and :meth:`Trajectory.to_json` write theirs (the same
-    spelling), the JSON table with the sidecar's keys at its top.
+    ``columns`` and ``values`` replace the trajectory's own (:attr:`Trajectory.table_columns`,
+    which end in ``x_ref``, ``y_ref`` when it has a reference). The table is written by
+    :func:`mecatrail.formats.writer.write_table`, as :meth:`Trajectory.to_csv` and
+    :meth:`Trajectory.to_json` write theirs (the same spelling), the JSON table with the
+    sidecar's keys at its top.
     The other arguments are those of :func:`table_meta`.
 
     Raises
@@ -121,7 +122,7 @@ def write_table(
             f"--output: {str(path)!r} must end in .csv or .json", field="output",
             value=str(path), allowed=".csv, .json",
         )  # fmt: skip
-    names = tuple(trajectory.columns if columns is None else columns)
+    names = tuple(trajectory.table_columns if columns is None else columns)
     rows = trajectory.table() if values is None else values
     meta = table_meta(
         trajectory, file, source=source, command=command, hitch_limit=hitch_limit,

@@ -7,12 +7,13 @@ derivatives, others from the hitch ODEs integrated in their stable direction. Wi
 (:mod:`mecatrail.motion.tracking`) or, with ``feedback=False``, open loop on the plan's
 inputs -- which, in reverse, shows the instability the tracker removes.
 
-The reference of the followed point is kept in ``trajectory.info["reference"]`` (``(N, 2)``
+The reference of the followed point is :attr:`Trajectory.reference` (``(N, 2)``
 array, the columns ``x_ref``, ``y_ref`` of ``mecatrail follow``'s table).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from pathlib import Path as FilePath
 from typing import Any
@@ -30,7 +31,7 @@ from mecatrail.motion.plan import independent_of, retime, trajectory
 from mecatrail.motion.reference import Reference
 from mecatrail.motion.tracking import Tracker, track
 from mecatrail.simulation.times import sample_times
-from mecatrail.simulation.trajectory import REFERENCE_COLUMNS, Trajectory
+from mecatrail.simulation.trajectory import Trajectory
 
 
 def _path(
@@ -176,7 +177,7 @@ def follow(
     Returns
     -------
     Trajectory
-        ``t``, every coordinate, every rate; ``info["reference"]`` the followed point's
+        ``t``, every coordinate, every rate; :attr:`~Trajectory.reference` the followed point's
         reference at the sample times, ``info["mode"]`` (``"plan"``, ``"closed loop"``,
         ``"open loop"``), ``info["flatness"]``, the limits, and (closed loop)
         ``info["riccati_failures"]``.
@@ -254,14 +255,5 @@ def follow(
         check_wheels(result, wheel_limit, slower)
     if not (np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.qdot))):
         raise MecatrailError("follow: the motion is not finite")  # pragma: no cover
-    result.info["reference"] = followed
-    return result
+    return dataclasses.replace(result, reference=followed)
 
-
-def table(traj: Trajectory) -> tuple[tuple[str, ...], np.ndarray]:
-    """Columns and values of a follow table: :attr:`Trajectory.columns`, then ``x_ref``,
-    ``y_ref`` (the followed point's reference) when the trajectory has one."""
-    reference = traj.info.get("reference")
-    if reference is None:
-        return traj.columns, traj.table()
-    return (*traj.columns, *REFERENCE_COLUMNS), np.column_stack([traj.table(), reference])

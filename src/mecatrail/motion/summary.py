@@ -38,7 +38,7 @@ def summary(traj: Trajectory) -> str:
     wheels = f"largest |{wheel}| {rate:.4g} rad/s"
     if info.get("wheel_limit") is not None:
         wheels += f" (limit {info['wheel_limit']:g} rad/s)"
-    reference = info.get("reference")
+    reference = traj.reference
     if reference is not None:
         x, y = traj.train.bodies[-1].position
         end = float(np.hypot(traj[x][-1] - reference[-1, 0], traj[y][-1] - reference[-1, 1]))

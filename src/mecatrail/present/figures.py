@@ -149,7 +149,8 @@ def _draw_parking(trajectory: Trajectory) -> tuple[object, object]:
     fig, (top, hitch) = plt.subplots(
         2, 1, figsize=(6.0, 8.0), gridspec_kw={"height_ratios": [2.2, 1.0]}
     )
-    reference = trajectory.info["reference"]
+    reference = trajectory.reference
+    assert reference is not None  # a follow run
     plot_top_view(trajectory, top, snapshots=5, reference=(reference[:, 0], reference[:, 1]))
     plot_trajectory(trajectory, ["alpha"], hitch)
     for sign in (1, -1):

@@ -48,6 +48,10 @@ class Trajectory:
         Names of the velocities that drove the motion (inputs or prescribed rates).
     info
         How it was computed: integrator, tolerances, number of right-hand-side calls.
+    reference
+        The reference of the followed point at the sample times, shape ``(N, 2)`` [m] (the
+        columns ``x_ref``, ``y_ref`` of every table written), or ``None``: a trajectory of
+        :func:`~mecatrail.motion.follow.follow` has one.
 
     Examples
     --------
@@ -63,6 +67,7 @@ class Trajectory:
     qdot: np.ndarray
     independent: tuple[str, ...] = ()
     info: dict[str, Any] = field(default_factory=dict)
+    reference: np.ndarray | None = field(default=None, kw_only=True)
 
     def __post_init__(self) -> None:
         t, q, qdot = _frozen(self.t), _frozen(self.q), _frozen(self.qdot)
@@ -75,6 +80,17 @@ class Trajectory:
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "q", q)
         object.__setattr__(self, "qdot", qdot)
+        if self.reference is not None:
+            reference = _frozen(self.reference)
+            if reference.shape != (t.size, 2) or not np.all(np.isfinite(reference)):
+                raise MecatrailError(
+                    f"trajectory: the reference has shape {reference.shape}, not "
+                    f"({t.size}, 2) finite values (x_ref, y_ref at each sample)",
+                    field="reference",
+                    value=reference.shape,
+                    allowed=f"({t.size}, 2) finite values",
+                )
+            object.__setattr__(self, "reference", reference)
 
     # -- access ------------------------------------------------------------------------
     @property
@@ -89,8 +105,15 @@ class Trajectory:
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """``t``, then every coordinate, then every rate: the CSV header."""
+        """``t``, then every coordinate, then every rate."""
         return ("t", *self.coordinates, *self.rates)
+
+    @property
+    def table_columns(self) -> tuple[str, ...]:
+        """The columns of a table written (:meth:`to_csv`, :meth:`to_json`):
+        :attr:`columns`, then ``x_ref``, ``y_ref`` when there is a :attr:`reference`."""
+        extra = REFERENCE_COLUMNS if self.reference is not None else ()
+        return (*self.columns, *extra)
 
     @property
     def headings(self) -> dict[str, np.ndarray]:
@@ -116,11 +139,14 @@ class Trajectory:
             return self.qdot[:, self.rates.index(name)]
         if name in self.train.derived_angles:
             return self.headings[name]
-        raise unknown_name("trajectory column", name, [*self.columns, *self.train.derived_angles])
+        if name in REFERENCE_COLUMNS and self.reference is not None:
+            return self.reference[:, REFERENCE_COLUMNS.index(name)]
+        known = [*self.table_columns, *self.train.derived_angles]
+        raise unknown_name("trajectory column", name, known)
 
     def table(self) -> np.ndarray:
-        """All columns side by side, shape ``(N, 1 + 2n)``, in :attr:`columns` order."""
-        return np.column_stack([self.t, self.q, self.qdot])
+        """Every column of :attr:`table_columns` side by side, shape ``(N, columns)``."""
+        return np.column_stack([self[name] for name in self.table_columns])
 
     def at(self, k: int) -> dict[str, float]:
         """Coordinates at sample ``k`` by name (``-1``: the end state)."""
@@ -133,12 +159,12 @@ class Trajectory:
 
     # -- export ------------------------------------------------------------------------
     def to_csv(self, path: str | Path | None = None) -> str:
-        """The samples as CSV (header: :attr:`columns`; shortest round-trip decimals, lossless:
-        the one spelling of :mod:`mecatrail.formats.csvwriter`).
+        """The samples as CSV (header: :attr:`table_columns`; shortest round-trip decimals,
+        lossless: the one spelling of :mod:`mecatrail.formats.csvwriter`).
 
         Written to ``path`` when given; the text is returned either way.
         """
-        text = csv_text({name: self[name] for name in self.columns})
+        text = csv_text({name: self[name] for name in self.table_columns})
         if path is not None:
             Path(path).write_text(text, encoding="utf-8")
         return text
@@ -155,7 +181,7 @@ class Trajectory:
             "independent": list(self.independent),
             "info": {k: v for k, v in self.info.items() if isinstance(v, str | int | float)},
         }
-        text = json_text({name: self[name] for name in self.columns}, top)
+        text = json_text({name: self[name] for name in self.table_columns}, top)
         if path is not None:
             Path(path).write_text(text, encoding="utf-8")
         return text
@@ -169,7 +195,7 @@ class Trajectory:
                 "to_pandas needs pandas, which is not installed (pip install pandas); "
                 "to_csv() and to_json() work without it"
             ) from None
-        frame = pd.DataFrame(self.table()[:, 1:], columns=self.columns[1:], index=self.t)
+        frame = pd.DataFrame(self.table()[:, 1:], columns=self.table_columns[1:], index=self.t)
         frame.index.name = "t"
         return frame
 

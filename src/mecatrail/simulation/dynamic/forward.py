@@ -82,9 +82,6 @@ class DynamicTrajectory(Trajectory):
             return self.extras[name]
         return super().__getitem__(name)
 
-    def table(self) -> np.ndarray:
-        """All columns side by side, in :attr:`columns` order."""
-        return np.column_stack([super().table(), *self.extras.values()])
 
 
 def simulate_dynamics(
