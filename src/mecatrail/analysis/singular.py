@@ -1,7 +1,7 @@
 r"""Singular configurations: where the admissible velocities :math:`\dot q = G(q)\,u` are
 undefined, and wheel layouts whose constraints lose rank.
 
-:func:`~mecatrail.kinematics.solve` solves the constraints at a *generic* configuration; the
+:func:`~mecatrail.analysis.kinematics.solve` solves the constraints at a *generic* configuration; the
 entries of :math:`G` it returns are rational in the coordinates' sines and cosines and in the
 parameters. Where a factor of a denominator vanishes, :math:`G` is undefined (the chosen
 independent velocities stop determining the motion there, or some velocity grows without
@@ -13,7 +13,7 @@ this module brings them together and answers questions about them:
 * :func:`singularities` -- the same as :class:`Factor` objects, split into configuration
   factors (depend on coordinates: singular *configurations*) and parameter factors (vanish
   for some parameter values: singular *geometries*), plus :func:`layout_issues`;
-* :func:`check` -- raises :class:`~mecatrail.errors.MecatrailError` if :math:`G` is undefined
+* :func:`check` -- raises :class:`~mecatrail.core.errors.MecatrailError` if :math:`G` is undefined
   everywhere for the train's parameter values or a wheel layout loses rank everywhere;
 * :func:`singular_at` -- the configuration factors that vanish at a given state, to explain
   where a simulation stopped; :func:`distance` -- a compiled scalar that is zero on the

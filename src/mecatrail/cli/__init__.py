@@ -2,7 +2,7 @@
 
 Each subcommand lives in its own module of this package with two functions:
 ``register(subparsers)`` adds its parser (and sets ``handler``), ``handler(args)`` runs it and
-returns the exit status. Bad input raises :class:`~mecatrail.errors.MecatrailError`, which
+returns the exit status. Bad input raises :class:`~mecatrail.core.errors.MecatrailError`, which
 :func:`main` turns into one line on standard error and exit status 2.
 """
 

@@ -21,7 +21,7 @@ from mecatrail.model.tomlreader import FORMAT
 
 
 class _Printer(StrPrinter):
-    """Prints expressions in the syntax :func:`~mecatrail.expressions.parse_expression` reads,
+    """Prints expressions in the syntax :func:`~mecatrail.core.expressions.parse_expression` reads,
     floats exactly."""
 
     def _print_Float(self, expr: sp.Float) -> str:

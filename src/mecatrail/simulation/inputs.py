@@ -2,7 +2,7 @@
 :math:`q_i(t)` with their rates :math:`\\dot q_i(t)`.
 
 A value is a number (constant), an expression in ``t`` (a string such as ``"0.3*sin(t)"``,
-parsed safely by :func:`~mecatrail.expressions.parse_expression`, or a SymPy expression), or
+parsed safely by :func:`~mecatrail.core.expressions.parse_expression`, or a SymPy expression), or
 a Python callable of ``t``. Expressions are differentiated by SymPy once and compiled to plain
 ``math`` code; nothing symbolic is evaluated while integrating.
 """

@@ -201,7 +201,7 @@ class Trajectory:
 
     def plot(self, names: list[str] | None = None, ax: Axes | None = None) -> Axes:
         """Plot ``names`` against time (default: the coordinates); see
-        :func:`mecatrail.plotting.plot_trajectory`."""
+        :func:`mecatrail.present.plotting.plot_trajectory`."""
         from mecatrail.present.plotting import plot_trajectory
 
         return plot_trajectory(self, names, ax)
