@@ -1,12 +1,13 @@
 r"""Singular configurations: where the admissible velocities :math:`\dot q = G(q)\,u` are
 undefined, and wheel layouts whose constraints lose rank.
 
-:func:`~mecatrail.analysis.kinematics.solve` solves the constraints at a *generic* configuration; the
-entries of :math:`G` it returns are rational in the coordinates' sines and cosines and in the
-parameters. Where a factor of a denominator vanishes, :math:`G` is undefined (the chosen
-independent velocities stop determining the motion there, or some velocity grows without
-bound). The factors are found by :mod:`.factors` and the layouts checked by :mod:`.layout`;
-this module brings them together and answers questions about them:
+:func:`~mecatrail.analysis.kinematics.solve` solves the constraints at a *generic*
+configuration; the entries of :math:`G` it returns are rational in the coordinates' sines
+and cosines and in the parameters. Where a factor of a denominator vanishes, :math:`G` is
+undefined (the chosen independent velocities stop determining the motion there, or some
+velocity grows without bound). The factors are found by :mod:`.factors` and the layouts
+checked by :mod:`.layout`; this module brings them together and answers questions about
+them:
 
 * :func:`singular_factors` -- every factor of a denominator of :math:`G` that can vanish, as
   text (``"cos(psi)"``, ``"b_C + b_S*cos(alpha)"``, ``"sin(delta)"``);
