@@ -2,9 +2,9 @@
 
 These build :class:`~mecatrail.model.geometry.Body` and
 :class:`~mecatrail.model.geometry.Hitch` values from parameter *names*; they hold no
-equations. The wheel patterns follow the paper (Figs. 1-2): wheel 1 front-left, 2 front-
-right, 3 rear-left, 4 rear-right at ``(+-rho, +-l_C)``; for two wheels, 1 left and 2 right
-at ``(0, +-l_C)``.
+equations. The wheel patterns follow the paper (Figs. 1-2): wheel 1 front-left, 2
+front-right, 3 rear-left, 4 rear-right at ``(+-rho, +-l_C)``; for two wheels, 1 left and 2
+right at ``(0, +-l_C)``.
 """
 
 from __future__ import annotations
