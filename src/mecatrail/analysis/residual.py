@@ -10,7 +10,7 @@ where :math:`\|f\|` is the size of an entry's own terms (:func:`value_and_size`)
 :math:`\|a \sin\delta - a\cos\delta\| = |a \sin\delta| + |a\cos\delta|`. With the plain
 :math:`|A_{ik}|` instead, an entry that cancels to rounding noise at the train's values
 (:math:`a(\sin\delta - \cos\delta)` at ``delta = pi/4`` in floats, 1e-17) made noise
-relative to noise, and a right :math:`G` was refused (issue 20, item 8).
+relative to noise, and a right :math:`G` was refused.
 """
 
 from __future__ import annotations

@@ -68,7 +68,7 @@ _TWO_INITIAL = _FOUR_INITIAL
 
 def _scenario(name: str) -> Scenario:
     """Build the preset ``name`` (each on first use: a command needs one, and building all
-    six runs the geometry checks of all six, issue 14)."""
+    six would run the geometry checks of all six)."""
     trailer = parts.trailers(1)
     if name == "four-mecanum-trailer":
         return Scenario(

@@ -9,10 +9,8 @@ material point there,
 .. math:: \mathbf v_{slip} = (I - \mathbf n\mathbf n^T)\,(\mathbf v_g + \boldsymbol\omega_g
           \times (\mathbf p - \mathbf x_g)),
 
-zero for ideal rolling; per wheel the largest over its contacts is kept.
-
-(Just over 300 lines: the model, its placing and its run loop are one concept, the
-engine; the loop's optional correction closes a controller around it.)
+zero for ideal rolling; per wheel the largest over its contacts is kept. The loop's
+optional correction closes a controller around the model.
 """
 
 from __future__ import annotations

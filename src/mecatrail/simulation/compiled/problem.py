@@ -6,7 +6,7 @@ inputs, initial values, end time. :func:`problem` makes that from a scenario (de
 compiling the kernel on first use); :func:`remember` stores it under the identity of where
 the scenario came from (a preset's name, a train file's bytes) and :func:`recall` finds it
 again, so that a later process runs a sweep of the same source without SymPy and without
-building the train (no ``model.geometry``): about 0.3 s less per command (issue 14).
+building the train (no ``model.geometry``).
 
 The index key covers the identity and every source file of the package (path, size and
 modification time, as Python's bytecode cache checks them) with the versions of SymPy,

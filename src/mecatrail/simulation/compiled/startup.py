@@ -3,7 +3,7 @@
 The first call of any compiled function, cached or not, initialises numba's CPU target: it
 imports numba's implementations of NumPy (``numba.np.arraymath`` and others). One of them
 probes for a BLAS by importing ``scipy.linalg.cython_blas``, which imports most of
-``scipy.linalg``: about 0.17 s of a warm sweep's 1-2 s (issue 14), for a module flag
+``scipy.linalg`` (a sizeable part of a warm sweep's start), for a module flag
 (``numba.np.arraymath._HAVE_BLAS``) that only picks the implementation of ``np.correlate``
 and ``np.convolve`` when such code is compiled. The kernels use neither, nor any linear
 algebra.
