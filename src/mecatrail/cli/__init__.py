@@ -27,6 +27,7 @@ COMMANDS: tuple[str, ...] = (
     "follow",
     "bench_derivation",
     "cache",
+    "export",
 )  # fmt: skip
 
 
