@@ -80,7 +80,9 @@ def main() -> None:
             commands[f"before {name}"] = (command, before_env)
         (out / "before").mkdir()
     if args.v01 is not None:
-        old_env = {**env, "MECATRAIL_CACHE_DIR": env.get("MECATRAIL_CACHE_DIR", "") + "-v01"}
+        # the 0.1 code keeps its own cache, beside this one's (never a relative path)
+        cache = env.get("MECATRAIL_CACHE_DIR") or str(Path.home() / ".cache" / "mecatrail")
+        old_env = {**env, "MECATRAIL_CACHE_DIR": cache + "-v01"}
         old = [str(args.v01 / ".venv/bin/mecatrail"), "sweep", "four-mecanum-trailer"]
         commands["0.1 csv"] = ([*old, "--samples", str(args.samples), *VARY, "--output",
                                 str(out / "v01.csv")], old_env)  # fmt: skip
