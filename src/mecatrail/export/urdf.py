@@ -16,7 +16,7 @@ The tree is the train's, built by one loop over its bodies, wheels and hitches:
 * one link per wheel, ``wheel_<name>``, under a **continuous** joint named after the wheel's
   angle (``phi1``, ``theta1_1``: mecatrail's coordinate names, so a ``JointState`` with those
   names moves the model). The joint frame is at the wheel centre ``(xi, eta, R)`` in the body
-  frame, turned by the wheel's heading :math:`\beta` about z; its axis is ``0 1 0``, the
+  frame, turned by the wheel's heading :math:`\beta` about z; its axis is y (``0.0 1.0 0.0``), the
   axle, which is :math:`e(\beta + \pi/2) = (-\sin\beta, \cos\beta, 0)` in the body frame, so
   a positive angle rolls the wheel forward along its plane (the sign of mecatrail's wheel
   rates).
@@ -174,7 +174,7 @@ def _document(train: Train, masses: dict[str, float] | None) -> ET.Element:
         return float(expr.subs(values))  # type: ignore[attr-defined]
 
     robot = ET.Element("robot", name=train.name or "train")
-    robot.append(ET.Comment(" written by mecatrail export --urdf; frames: docs/export.md "))
+    robot.append(ET.Comment(" written by mecatrail (export, URDF); the frames: docs/export.md "))
     outlines = shapes(train)
     for k in range(len(train.bodies)):
         rgba = " ".join(_num(round(c, 6)) for c in to_rgba(body_color(k)))
@@ -204,7 +204,7 @@ def _document(train: Train, masses: dict[str, float] | None) -> ET.Element:
                 robot, wheel.name, "continuous", body.name, f"wheel_{wheel.name}",
                 (num(wheel.position[0]), num(wheel.position[1]), radius), (0, 0, heading),
             )  # fmt: skip
-            ET.SubElement(joint, "axis", xyz="0 1 0")
+            ET.SubElement(joint, "axis", xyz=_vec((0, 1, 0)))
             wheel_link = ET.SubElement(robot, "link", name=f"wheel_{wheel.name}")
             if masses is not None:
                 ET.SubElement(
@@ -234,7 +234,7 @@ def _hitch(robot: ET.Element, front_link: ET.Element, train: Train, k: int, heig
         )  # fmt: skip
     rod_link = f"hitch_{hitch.angle}"
     joint = _joint(robot, hitch.angle, "revolute", train.bodies[k].name, rod_link, (-front, 0, 0))
-    ET.SubElement(joint, "axis", xyz="0 0 1")
+    ET.SubElement(joint, "axis", xyz=_vec((0, 0, 1)))
     ET.SubElement(
         joint, "limit", lower=_num(-HITCH_LIMIT), upper=_num(HITCH_LIMIT), effort="0.0",
         velocity="0.0",
