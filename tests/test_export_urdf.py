@@ -313,6 +313,9 @@ def test_an_unwritable_path(tmp_path: Path) -> None:
         error = info.value
         assert error.field == "urdf" and error.value == str(path) and error.allowed
         assert words in str(error) and str(path) in str(error)
+    with pytest.raises(MecatrailError) as info:
+        write_urdf("four-mecanum", 42)  # type: ignore[arg-type]
+    assert info.value.field == "urdf" and "not a file path" in str(info.value)
 
 
 @pytest.mark.parametrize(

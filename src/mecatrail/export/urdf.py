@@ -296,6 +296,11 @@ def write_urdf(source: Source, path: str | os.PathLike[str]) -> Path:
         If ``source`` is no train, or ``path`` is a directory or cannot be written (field
         ``urdf``).
     """
+    if not isinstance(path, str | os.PathLike):
+        raise MecatrailError(
+            f"--urdf: {path!r} is not a file path", field="urdf", value=repr(path),
+            allowed="a file path (str or Path)",
+        )  # fmt: skip
     text = urdf(source)
     file = Path(path)
     if file.is_dir():
