@@ -139,3 +139,26 @@ def note_estimated(trajectory: Any, path: str) -> None:
             "differences",
             file=sys.stderr,
         )
+
+
+def add_mcap_option(parser: argparse.ArgumentParser) -> None:
+    """``--mcap FILE.mcap``: the run as MCAP for Foxglove (:mod:`mecatrail.export.mcap`)."""
+    parser.add_argument(
+        "--mcap", metavar="FILE.mcap", help="also write the run as MCAP for Foxglove"
+    )
+
+
+def check_mcap(args: argparse.Namespace) -> None:
+    """Refuse a ``--mcap`` path that cannot be written before the run starts."""
+    if args.mcap is not None:
+        from mecatrail.export.mcap import mcap_path
+
+        mcap_path(args.mcap)
+
+
+def write_mcap_option(args: argparse.Namespace, run: Any, command: str) -> None:
+    """Write ``run`` (a trajectory) to ``--mcap`` where it is given."""
+    if args.mcap is not None:
+        from mecatrail.export.mcap import write_mcap
+
+        write_mcap(run, args.mcap, metadata={"command": command, "source": str(args.source)})

@@ -5,13 +5,14 @@
     mecatrail follow PRESET_OR_FILE (--path NAME=EXPR ... | --waypoints FILE.csv --speed V)
         [--path alpha=EXPR | --path psi=EXPR] [--reverse] [--initial NAME=VALUE ...]
         [--feedback] [--hitch-limit RAD] [--wheel-limit RAD_PER_S] [--slow-down]
-        [--t-end T] [--dt DT] --output FILE.csv
+        [--t-end T] [--dt DT] (--output FILE.csv | --mcap FILE.mcap | both)
 
 The table has the columns of ``mecatrail simulate`` (``t``, every coordinate, every rate),
 then ``x_ref``, ``y_ref``: the reference of the followed point (the last trailer's axle
 centre) at that time. One line on stdout says what was done (exact plan, closed or open
 loop; flat or not and why; the largest hitch angle against its limit, the largest wheel rate,
 where the followed point ends); a note on stderr when ``--t-end`` ends a waypoint path early.
+``--mcap`` writes the run as MCAP for Foxglove, the reference path drawn (docs/export.md).
 """
 
 from __future__ import annotations
@@ -22,7 +23,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from mecatrail.cli.common import add_source, load_source
+from mecatrail.cli.common import (
+    add_mcap_option,
+    add_source,
+    check_mcap,
+    load_source,
+    write_mcap_option,
+)
 from mecatrail.cli.simulate import number, pairs
 from mecatrail.core.errors import MecatrailError
 
@@ -65,8 +72,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--t-end", metavar="T", help="duration [s]")
     parser.add_argument("--dt", default="0.01", metavar="DT", help="sampling interval [s]")
     parser.add_argument(
-        "--output", "-o", required=True, metavar="FILE", help="table to write (.csv or .json)"
+        "--output", "-o", metavar="FILE", help="table to write (.csv or .json)"
     )
+    add_mcap_option(parser)
     parser.set_defaults(handler=handler)
 
 
@@ -90,9 +98,12 @@ def handler(args: argparse.Namespace) -> int:
     from mecatrail.motion.follow import follow  # lazy: keeps the CLI's start-up light
     from mecatrail.motion.summary import notice, summary
 
-    suffix = Path(args.output).suffix.lower()
-    if suffix not in (".csv", ".json"):
+    if args.output is None and args.mcap is None:
+        raise MecatrailError("follow: give --output FILE.csv, --mcap FILE.mcap or both",
+                             field="--output", allowed="--output, --mcap")  # fmt: skip
+    if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
+    check_mcap(args)
     if args.waypoints is None and not args.path:
         raise MecatrailError("follow: give --path NAME=EXPR (x and y) or --waypoints FILE.csv")
     if args.speed is not None and args.waypoints is None:
@@ -115,8 +126,10 @@ def handler(args: argparse.Namespace) -> int:
     used = traj.info.get("hitch_limit")
     limit = float(used) if isinstance(used, float) and math.isfinite(used) else None
     inputs = {} if args.waypoints is None else {"waypoints": args.waypoints}
-    write_table(args.output, traj, source=args.source, command="follow", hitch_limit=limit,
-                inputs=inputs)  # fmt: skip
+    if args.output is not None:
+        write_table(args.output, traj, source=args.source, command="follow", hitch_limit=limit,
+                    inputs=inputs)  # fmt: skip
+    write_mcap_option(args, traj, "follow")
     cut = notice(traj)
     if cut:
         print(cut, file=sys.stderr)

@@ -8,14 +8,16 @@ poses of every body.
         [--flip NAME]... [--max-gap S] [--max-wheel-rate W] [--skip-bad-rows]
         [--topic TOPIC] [--imu-topic TOPIC] [--joint NAME=JOINT]...
         [--slip-threshold V] [--trailer-threshold V] [--hitch-resolution RAD]
-        [--gyro-threshold W] --output POSES.csv [--report REPORT.json]
+        [--gyro-threshold W] (--output POSES.csv | --mcap POSES.mcap | both)
+        [--report REPORT.json]
 
 The poses are written with the columns of ``simulate`` (``t``, every coordinate, every
 rate), so ``animate`` and ``figures`` read them back; the slip report's summary goes to
 standard output (the first ten flagged stretches, and how many more), and as JSON, every
 stretch, to ``--report``. The lead body's wheel rows and the trailers' rows have thresholds
 of their own, by default from the sensors' resolution (``--ticks-per-rev``,
-``--hitch-resolution``; docs/odometry.md).
+``--hitch-resolution``; docs/odometry.md). ``--mcap`` writes the poses as MCAP for Foxglove
+(docs/export.md).
 """
 
 from __future__ import annotations
@@ -24,7 +26,13 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from mecatrail.cli.common import add_source, load_source
+from mecatrail.cli.common import (
+    add_mcap_option,
+    add_source,
+    check_mcap,
+    load_source,
+    write_mcap_option,
+)
 from mecatrail.cli.simulate import number, pairs
 from mecatrail.core.errors import MecatrailError
 
@@ -115,8 +123,9 @@ def register(subparsers: Any) -> None:
         "--substeps", type=int, default=1, help="RK4 steps per interval for unlogged trailers"
     )
     parser.add_argument(
-        "--output", "-o", required=True, metavar="FILE", help="poses (.csv or .json)"
+        "--output", "-o", metavar="FILE", help="poses (.csv or .json)"
     )
+    add_mcap_option(parser)
     parser.add_argument("--report", metavar="FILE", help="write the slip report as JSON")
     parser.set_defaults(handler=handler)
 
@@ -125,8 +134,12 @@ def handler(args: argparse.Namespace) -> int:
     """Run ``odometry``."""
     from mecatrail.estimation import LogOptions, odometry  # lazy: light CLI start-up
 
-    if Path(args.output).suffix.lower() not in _OUTPUTS:
+    if args.output is None and args.mcap is None:
+        raise MecatrailError("odometry: give --output FILE.csv, --mcap FILE.mcap or both",
+                             field="--output", allowed="--output, --mcap")  # fmt: skip
+    if args.output is not None and Path(args.output).suffix.lower() not in _OUTPUTS:
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
+    check_mcap(args)
     scenario = load_source(args.source)
     initial = {k: number(v, f"--initial {k}") for k, v in pairs(args.initial, "--initial").items()}
     options = LogOptions(
@@ -158,7 +171,10 @@ def handler(args: argparse.Namespace) -> int:
     )
     from mecatrail.io.sidecar import write_table  # the table and its sidecar (train, log)
 
-    write_table(args.output, result, source=args.source, command="odometry", inputs={"log": log})
+    if args.output is not None:
+        write_table(args.output, result, source=args.source, command="odometry",
+                    inputs={"log": log})  # fmt: skip
+    write_mcap_option(args, result, "odometry")
     assert result.report is not None
     if args.report:
         result.report.to_json(args.report)

@@ -4,12 +4,13 @@
 
     mecatrail simulate PRESET [--param NAME=VALUE]... [--input NAME=VALUE]...
         [--initial NAME=VALUE]... [--prescribe NAME=EXPR]... [--t-end T] [--dt DT]
-        [--output FILE]
+        [--output FILE] [--mcap FILE.mcap]
 
 The trajectory, sampled every ``DT`` from 0 to ``T``, is written as CSV (header ``t``, every
 coordinate, every rate) or JSON by the file's extension, to standard output without a file.
 A file gets its sidecar ``<stem>.meta.json`` (the train, :mod:`mecatrail.io.sidecar`), so
-``view``, ``animate`` and ``figures`` read it back without ``--train``.
+``view``, ``animate`` and ``figures`` read it back without ``--train``. ``--mcap`` writes the
+run as MCAP for Foxglove too (instead of standard output without ``--output``; docs/export.md).
 """
 
 from __future__ import annotations
@@ -20,7 +21,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from mecatrail.cli.common import add_source, load_source
+from mecatrail.cli.common import (
+    add_mcap_option,
+    add_source,
+    check_mcap,
+    load_source,
+    write_mcap_option,
+)
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.expressions import parse_expression
 
@@ -134,8 +141,9 @@ def register(subparsers: Any) -> None:
         "--output",
         "-o",
         metavar="FILE",
-        help="write to FILE (.csv or .json); standard output (CSV) when absent",
+        help="write to FILE (.csv or .json); standard output (CSV) when absent and no --mcap",
     )
+    add_mcap_option(parser)
     parser.set_defaults(handler=handler)
 
 
@@ -143,10 +151,12 @@ def handler(args: argparse.Namespace) -> int:
     """Run ``simulate``."""
     if args.output is not None and Path(args.output).suffix.lower() not in _OUTPUTS:
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
+    check_mcap(args)
     trajectory = run_simulation(args)
-    if args.output is None:
+    write_mcap_option(args, trajectory, "simulate")
+    if args.output is None and args.mcap is None:
         sys.stdout.write(trajectory.to_csv())
-    else:
+    elif args.output is not None:
         from mecatrail.io.sidecar import write_table
 
         write_table(args.output, trajectory, source=args.source, command="simulate")
