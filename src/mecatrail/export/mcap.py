@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -56,14 +57,14 @@ def mcap_path(path: str | Path, field: str = "--mcap") -> Path:
             value=str(path),
             allowed="a file name ending in .mcap",
         )
-    if not file.parent.is_dir():
+    if not os.path.isdir(file.parent):  # os.path: False, never an OSError
         raise MecatrailError(
             f"{field}: cannot write {str(path)!r}: folder {str(file.parent)!r} does not exist",
             field=field,
             value=str(path),
             allowed="a file in an existing folder",
         )
-    if file.is_dir():
+    if os.path.isdir(file):
         raise MecatrailError(
             f"{field}: cannot write {str(path)!r}: it is a folder",
             field=field,
