@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -355,3 +356,13 @@ def test_bad_input_to_the_api_names_field_value_allowed(run: Trajectory, tmp_pat
     with pytest.raises(MecatrailError, match="cannot write") as err:
         write_mcap(run, long)
     assert (err.value.field, err.value.allowed) == ("path", "a writable file")
+
+
+def test_without_the_export_extra_the_cli_says_what_to_install(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "mcap_protobuf.schema", None)  # as if not installed
+    out = tmp_path / "s.mcap"
+    argv = ["simulate", "four-mecanum", "--t-end", "1", "--mcap", str(out)]
+    _one_line(capfd, argv, "mcap_protobuf.schema is not installed", "mecatrail[export]")
+    assert not out.exists()

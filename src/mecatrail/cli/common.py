@@ -149,11 +149,13 @@ def add_mcap_option(parser: argparse.ArgumentParser) -> None:
 
 
 def check_mcap(args: argparse.Namespace) -> None:
-    """Refuse a ``--mcap`` path that cannot be written before the run starts."""
+    """Refuse a ``--mcap`` path that cannot be written, or a missing ``[export]`` extra,
+    before the run starts."""
     if args.mcap is not None:
-        from mecatrail.export.mcap import mcap_path
+        from mecatrail.export.mcap import mcap_path, require_libraries
 
         mcap_path(args.mcap)
+        require_libraries()
 
 
 def write_mcap_option(args: argparse.Namespace, run: Any, command: str) -> None:

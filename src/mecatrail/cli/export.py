@@ -97,10 +97,11 @@ def handler(args: argparse.Namespace) -> int:
 
         print(f"wrote {write_urdf(args.source, args.urdf)}")
     if args.mcap is not None:
-        from mecatrail.export.mcap import mcap_path, write_mcap
+        from mecatrail.export.mcap import mcap_path, require_libraries, write_mcap
         from mecatrail.io.readback import read_table
 
         mcap_path(args.mcap)
+        require_libraries()
         table = read_table(args.source, args.train)
         meta = {"command": "export", "source": str(args.source)}
         print(f"wrote {write_mcap(table, args.mcap, metadata=meta)}")

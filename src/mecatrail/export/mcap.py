@@ -74,6 +74,23 @@ def mcap_path(path: str | Path, field: str = "--mcap") -> Path:
     return file
 
 
+def require_libraries() -> None:
+    """Refuse to go on without the ``[export]`` extra (``mcap``, ``mcap-protobuf-support``,
+    ``foxglove-schemas-protobuf``), naming the missing library."""
+    try:
+        import foxglove_schemas_protobuf.FrameTransforms_pb2
+        import foxglove_schemas_protobuf.SceneUpdate_pb2  # noqa: F401
+        import mcap.writer  # noqa: F401
+        import mcap_protobuf.schema  # noqa: F401
+    except ImportError as err:
+        raise MecatrailError(
+            f"mcap: {err.name or 'a library'} is not installed; pip install 'mecatrail[export]'",
+            field="mcap",
+            value=err.name,
+            allowed="the [export] extra installed",
+        ) from None
+
+
 def _run(
     run: Table | Trajectory, reference: np.ndarray | None
 ) -> tuple[Trajectory, dict[str, np.ndarray], np.ndarray | None]:
@@ -229,19 +246,13 @@ def write_mcap(
         raise MecatrailError("mcap: the run has no samples", field="t", value=0, allowed=">= 1")
     columns = _state_columns(trajectory, extras)
     stamps = log_times(trajectory.t, start)
-    try:
-        from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
-        from mcap.writer import Writer
-        from mcap_protobuf.schema import register_schema
+    require_libraries()
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from mcap.writer import Writer
+    from mcap_protobuf.schema import register_schema
 
-        from mecatrail.export.frames import frame_messages, frame_rows, scene_message
-    except ImportError as err:
-        raise MecatrailError(
-            f"mcap: {err.name or 'a library'} is not installed; pip install 'mecatrail[export]'",
-            field="mcap",
-            value=err.name,
-            allowed="the [export] extra installed",
-        ) from None
+    from mecatrail.export.frames import frame_messages, frame_rows, scene_message
+
     rows = frame_rows(trajectory, wheels)
     scene = scene_message(trajectory, reference, int(stamps[0]))
     names = list(columns)
