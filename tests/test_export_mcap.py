@@ -287,6 +287,11 @@ def test_simulate_mcap_instead_of_stdout(tmp_path: Path, capfd: pytest.CaptureFi
     assert capfd.readouterr().err == ""
     back = read_table(table).trajectory
     assert pose_error(out, back) <= TOL and pose_error(tmp_path / "both.mcap", back) <= TOL
+    json_table, again = tmp_path / "s.json", tmp_path / "again.mcap"
+    assert main([*argv, "-o", str(json_table)]) == 0
+    assert main(["export", str(json_table), "--mcap", str(again)]) == 0
+    assert capfd.readouterr().out == f"wrote {again}\n"
+    assert pose_error(again, read_table(json_table).trajectory) <= TOL
 
 
 def test_odometry_mcap(run: Trajectory, tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:

@@ -92,6 +92,13 @@ def frame_rows(
     the bodies in ``world``, then (``wheels``) each wheel in its body (module docstring)."""
     train = trajectory.train
     n = trajectory.t.size
+    if any(body.name == WORLD for body in train.bodies):
+        raise MecatrailError(
+            f"mcap: a body is named {WORLD!r}, the name of the fixed frame",
+            field="bodies",
+            value=WORLD,
+            allowed=f"body names other than {WORLD!r}",
+        )
     rows = []
     for name, (x, y, heading) in poses(trajectory).items():
         translation = np.column_stack([x, y, np.zeros(n)])
