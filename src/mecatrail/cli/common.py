@@ -144,7 +144,9 @@ def note_estimated(trajectory: Any, path: str) -> None:
 def add_mcap_option(parser: argparse.ArgumentParser) -> None:
     """``--mcap FILE.mcap``: the run as MCAP for Foxglove (:mod:`mecatrail.export.mcap`)."""
     parser.add_argument(
-        "--mcap", metavar="FILE.mcap", help="also write the run as MCAP for Foxglove"
+        "--mcap",
+        metavar="FILE.mcap",
+        help="write the run as MCAP for Foxglove (beside --output, or instead of it)",
     )
 
 
