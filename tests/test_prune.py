@@ -84,3 +84,24 @@ def test_the_cli_shows_and_prunes(
     assert "removed 1 entries, 1.5 MB" in capsys.readouterr().out
     assert main(["cache", "prune", "--older-than", "-1"]) == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+@pytest.mark.parametrize("value", ["inf", "1e400", "nan", "1e9"])
+def test_a_bound_too_large_for_the_cli_is_one_line(
+    value: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--max-mb inf`` overflowed ``int`` into a traceback; now exit 2 and one line."""
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
+    assert main(["cache", "prune", "--max-mb", value]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--max-mb" in err and "Traceback" not in err
+
+
+def test_a_bad_bound_stops_info_before_it_prints(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv(prune.MAX_ENV, "-1")
+    assert main(["cache", "info"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "< 1e9" in err

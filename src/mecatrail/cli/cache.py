@@ -23,7 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "cache",
         help="show or prune the cache of derived and compiled trains",
-        description=__doc__.split("\n\n")[2].replace("\n", " ") if __doc__ else None,
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("action", choices=("info", "prune"), help="what to do")
     parser.add_argument(
@@ -44,19 +45,20 @@ def handler(args: argparse.Namespace) -> int:
 
     for name in ("older_than", "max_mb"):
         value = getattr(args, name)
-        if value is not None and not value >= 0:
+        if value is not None and not 0 <= value < 1e9:
             raise MecatrailError(
-                f"--{name.replace('_', '-')}: {value!r} must be a number >= 0",
+                f"--{name.replace('_', '-')}: {value:g} must be a number >= 0 and < 1e9",
                 field=f"--{name.replace('_', '-')}",
                 value=value,
-                allowed=">= 0",
+                allowed=">= 0 and < 1e9",
             )
     if args.action == "info":
+        bound = max_bytes()  # a bad bound is refused before anything is printed
         found = summary()
         print(f"cache: {found.root}")
         for kind, (n, size) in found.by_kind().items():
             print(f"  {kind or '.':<16} {n:>6} entries {_mb(size):>12}")
-        print(f"total: {len(found.entries)} entries, {_mb(found.size)} (bound {_mb(max_bytes())})")
+        print(f"total: {len(found.entries)} entries, {_mb(found.size)} (bound {_mb(bound)})")
         return 0
     if args.action == "prune" and args.older_than is None and args.max_mb is None:
         limit: int | None = max_bytes() if not args.all else None

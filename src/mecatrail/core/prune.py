@@ -113,10 +113,11 @@ def max_bytes() -> int:
         value = -1.0
     if not (value > 0 and value < 1e9):
         raise MecatrailError(
-            f"{MAX_ENV}={text!r}: the cache's size bound must be a positive number of MB",
+            f"{MAX_ENV}={text!r}: the cache's size bound must be a number of MB, > 0 and "
+            "< 1e9",
             field=MAX_ENV,
             value=text,
-            allowed="a number of megabytes > 0",
+            allowed="a number of megabytes > 0 and < 1e9",
         )
     return int(value * 1e6)
 
