@@ -260,8 +260,8 @@ def test_pan_and_zoom(opened):
     origin = page.evaluate("window.mecatrail.project(0, 0)")
     page.mouse.move(box["x"] + 200, box["y"] + 150)
     page.mouse.wheel(0, -300)  # zoom in about the pointer
-    page.wait_for_timeout(100)
-    assert page.evaluate("window.mecatrail.scale()") > 1.3 * scale
+    # wait for the wheel event to be handled (a condition, not a time: 5 s at most)
+    page.wait_for_function(f"window.mecatrail.scale() > {1.3 * scale!r}", timeout=5000)
     zoomed = page.evaluate("window.mecatrail.scale()")
     before = page.evaluate("window.mecatrail.project(0, 0)")
     page.mouse.move(box["x"] + 300, box["y"] + 300)
