@@ -29,7 +29,7 @@ C_KEYWORDS = frozenset(
     if inline int long register restrict return short signed sizeof static struct switch
     typedef union unsigned void volatile while _Bool _Complex _Imaginary _Alignas _Alignof
     _Atomic _Generic _Noreturn _Static_assert _Thread_local bool true false NULL NAN INFINITY
-    HUGE_VAL errno assert""".split()
+    HUGE_VAL errno assert""".split()  # noqa: SIM905
 )
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -58,7 +58,7 @@ def c_identifier(name: str) -> str:
     return text
 
 
-class CPrinter(C99CodePrinter):  # type: ignore[misc]
+class CPrinter(C99CodePrinter):
     """SymPy's C99 printer with ``x*x`` for squares, ``1.0/x`` for reciprocals and floats
     printed to 17 significant digits (they read back to the same double)."""
 
@@ -81,6 +81,12 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
         if exponent == sp.Rational(-1, 2):
             return f"(1.0/sqrt({self._print(base)}))"
         return str(super()._print_Pow(expr))
+
+    def _print_Pi(self, expr: sp.Expr) -> str:  # M_PI is POSIX, not C99
+        return repr(float(expr))
+
+    def _print_Exp1(self, expr: sp.Expr) -> str:
+        return repr(float(expr))
 
     def _print_Float(self, expr: sp.Float) -> str:
         return repr(float(expr))

@@ -1,0 +1,420 @@
+"""The generated C of ``mecatrail export --c`` against the Python it stands for.
+
+Every preset and example train is written, compiled with ``cc -std=c99 -Wall -Wextra
+-Werror -O2`` into one shared library with a small batch harness, and called through
+ctypes. On 10,000 random samples (100 parameter sets of 100 states, twists or rates each;
+every sample of ``qdot`` its own parameter set) the C agrees with ``mt.wheel_rates``,
+``mt.twist`` (via ``body_map`` at the sample's parameters) and ``simulate``'s right-hand
+side ``G(q) u`` to 1e-12 (relative where values exceed 1); a replay of a log by a loop of
+``NAME_odometry_step`` gives ``mecatrail odometry``'s poses to 1e-12. A wrong wheel order
+in the harness fails the same comparison.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import shutil
+import subprocess
+import sys
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mecatrail as mt
+from mecatrail.analysis.body import body_map
+from mecatrail.analysis.kinematics import solve
+from mecatrail.analysis.rank import numeric_rank
+from mecatrail.core.errors import MecatrailError
+from mecatrail.estimation.odometry import odometry
+from mecatrail.export.c import c_code, write_c
+from mecatrail.model.catalogue import PRESET_NAMES
+from mecatrail.model.source import as_scenario
+from mecatrail.numeric.evaluate import compiled
+from mecatrail.simulation.compiled.rows import NUMPY_NAMES
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted(str(Path(p).relative_to(ROOT)) for p in glob.glob(str(ROOT / "examples/*.toml")))
+TRAINS = [*PRESET_NAMES, *EXAMPLES]
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-shared", "-fPIC"]
+TOL = 1e-12
+N_SETS, PER_SET = 100, 100
+# return codes (the order of mecatrail.export.cheader.ERRORS)
+OK, ERR_INPUT, ERR_PARAMS, ERR_TWIST, ERR_RANK, ERR_SINGULAR, ERR_DT = range(7)
+
+HARNESS = """
+#include <string.h>
+#include "@P@.h"
+static void load(@P@_params *p, const double *row) { @LOAD@ }
+void batch_wheel_rates(int n, const double *params, const double *twist, double *rates,
+                       int *codes)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        @P@_params p; load(&p, params + i * @P@_N_PARAMS);
+        codes[i] = @P@_wheel_rates(&p, twist + 3 * i, rates + @P@_N_WHEELS * i);
+    }
+}
+void batch_twist(int n, const double *params, const double *rates, double *twist,
+                 double *residual, int *codes)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        @P@_params p; load(&p, params + i * @P@_N_PARAMS);
+        codes[i] = @P@_twist(&p, rates + @P@_N_WHEELS * i, twist + 3 * i,
+                             residual + @P@_N_ROWS * i);
+    }
+}
+void batch_qdot(int n, const double *params, const double *q, const double *u, double *qdot,
+                int *codes)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        @P@_params p; load(&p, params + i * @P@_N_PARAMS);
+        codes[i] = @P@_qdot(&p, q + @P@_N_COORDS * i, u + @P@_N_INPUTS * i,
+                            qdot + @P@_N_COORDS * i);
+    }
+}
+/* a log replayed: q[0] given, q[k + 1] = step(q[k], dphi[k], dt[k], gyro[k] (NaN: none)) */
+int replay(int n, const double *q, const double *dphi, const double *dt, const double *gyro,
+           const double *hitch, double *out)
+{
+    @P@_params p;
+    int k, code;
+    (void)hitch;
+    @P@_default_params(&p);
+    memcpy(out, q, sizeof(double) * @P@_N_COORDS);
+    for (k = 0; k < n; ++k) {
+        const double *now = out + @P@_N_COORDS * k;
+        double *next = out + @P@_N_COORDS * (k + 1);
+        @HITCHED@
+        if (code) return code;
+    }
+    return 0;
+}
+"""
+
+
+@cache
+def library(source: str) -> tuple[ctypes.CDLL, str]:
+    """The generated C of ``source`` and the harness, compiled once per train."""
+    directory = Path(_tmp()) / source.replace("/", "_")
+    prefix, _, _ = c_code(source)
+    write_c(source, directory)
+    train = as_scenario(source).train
+    load = " ".join(f"p->{x.name} = row[{k}];" for k, x in enumerate(train.parameters))
+    step = "code = {P}_odometry_step(&p, now, dphi + {P}_N_WHEELS * k, dt[k], gyro[k], next);"
+    if train.hitches:
+        step = (
+            "code = hitch ? {P}_odometry_step_hitched(&p, now, dphi + {P}_N_WHEELS * k, "
+            "dt[k], gyro[k], hitch + {P}_N_HITCHES * k, next) : " + step[len("code = ") :]
+        )
+    text = HARNESS.replace("@LOAD@", load).replace("@HITCHED@", step.replace("{P}", prefix))
+    (directory / "harness.c").write_text(text.replace("@P@", prefix))
+    lib = directory / f"lib{prefix}.so"
+    subprocess.run(
+        ["cc", *CFLAGS, "-o", str(lib), str(directory / f"{prefix}.c"),
+         str(directory / "harness.c"), "-lm"],
+        check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    return ctypes.CDLL(str(lib)), prefix
+
+
+@cache
+def _tmp() -> str:
+    import tempfile
+
+    return tempfile.mkdtemp(prefix="mecatrail-c-")
+
+
+def _ptr(a: np.ndarray) -> ctypes.c_void_p:
+    return a.ctypes.data_as(ctypes.c_void_p)
+
+
+def _call(lib: ctypes.CDLL, name: str, n: int, *arrays: np.ndarray) -> None:
+    getattr(lib, name)(ctypes.c_int(n), *(_ptr(a) for a in arrays))
+
+
+def _close(c: np.ndarray, py: np.ndarray) -> float:
+    """The largest error of ``c`` relative to ``max(1, |py|)``."""
+    return float(np.max(np.abs(c - py) / np.maximum(1.0, np.abs(py)), initial=0.0))
+
+
+def _parameter_sets(source: str, rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` parameter sets: the train's values, then each scaled by a factor in [0.8, 1.2]."""
+    train = as_scenario(source).train
+    base = np.array([p.value for p in train.parameters])
+    sets = base * rng.uniform(0.8, 1.2, (n, base.size))
+    sets[0] = base
+    return sets
+
+
+def _admissible(A: np.ndarray, c: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """The twists projected onto those the no-lateral-slip rows admit."""
+    lateral = A[c == 0]
+    if not lateral.size:
+        return nu
+    basis = np.linalg.svd(lateral)[2][numeric_rank(lateral) :]
+    return nu @ basis.T @ basis
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("source", TRAINS)
+def test_wheel_rates_and_twist_agree_with_python(source: str) -> None:
+    lib, _ = library(source)
+    rng = np.random.default_rng(25)
+    sets = _parameter_sets(source, rng, N_SETS)
+    train = as_scenario(source).train
+    names = [p.name for p in train.parameters]
+    n = N_SETS * PER_SET
+    params = np.ascontiguousarray(np.repeat(sets, PER_SET, axis=0))
+    twists, rates_py, fit_py, residual_py, rank = [], [], [], [], []
+    rates_in = rng.uniform(-20.0, 20.0, (n, len(train.bodies[0].wheels)))
+    for k, values in enumerate(sets):
+        bmap = body_map(train, 0, dict(zip(names, values, strict=True)))
+        nu = _admissible(bmap.A, bmap.c, rng.uniform(-1.0, 1.0, (PER_SET, 3)))
+        twists.append(nu)
+        rates_py.append(mt.wheel_rates(train, nu) if k == 0 else bmap.wheel_rates(nu))
+        block = rates_in[k * PER_SET : (k + 1) * PER_SET]
+        rank.append(numeric_rank(bmap.A))
+        if rank[-1] == 3:
+            fit = mt.twist(train, block) if k == 0 else bmap.twist(block)
+            fit_py.append(fit.twist)
+            residual_py.append(fit.residual)
+        else:
+            with pytest.raises(MecatrailError, match="rank"):
+                bmap.twist(block)
+    nu_all = np.ascontiguousarray(np.concatenate(twists))
+    rates_c = np.zeros_like(rates_in)
+    codes = np.zeros(n, dtype=np.intc)
+    _call(lib, "batch_wheel_rates", n, params, nu_all, rates_c, codes)
+    assert (codes == OK).all()
+    assert _close(rates_c, np.concatenate(rates_py)) < TOL
+    twist_c, codes = np.zeros((n, 3)), np.zeros(n, dtype=np.intc)
+    residual_c = np.zeros((n, len(residual_py[0][0]) if residual_py else 8))
+    _call(lib, "batch_twist", n, params, rates_in, twist_c, residual_c, codes)
+    if set(rank) == {3}:
+        assert (codes == OK).all()
+        assert _close(twist_c, np.concatenate(fit_py)) < TOL
+        assert _close(residual_c, np.concatenate(residual_py)) < TOL
+    else:  # two Mecanum wheels: the wheels do not determine the twist, in C as in Python
+        assert set(rank) == {2} and (codes == ERR_RANK).all()
+
+
+def _random_states(source: str, rng: np.random.Generator, n: int) -> np.ndarray:
+    train = as_scenario(source).train
+    q = rng.uniform(-np.pi, np.pi, (n, len(train.coordinates)))
+    for k, name in enumerate(train.coordinates):
+        if any(name in b.position for b in train.bodies):
+            q[:, k] = rng.uniform(-5.0, 5.0, n)
+        if name in [h.angle for h in train.hitches]:
+            q[:, k] = rng.uniform(-1.2, 1.2, n)
+    return q
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("source", TRAINS)
+def test_qdot_agrees_with_simulates_right_hand_side(source: str) -> None:
+    lib, _ = library(source)
+    rng = np.random.default_rng(7)
+    n = N_SETS * PER_SET
+    kinematics = solve(as_scenario(source))
+    numeric = compiled(kinematics)
+    q = _random_states(source, rng, n)
+    u = rng.uniform(-10.0, 10.0, (n, len(numeric.independent)))
+    params = _parameter_sets(source, rng, n)  # one set per sample
+    # simulate's rhs, the generated Python, over all samples at once (NumPy's functions)
+    namespace = dict(NUMPY_NAMES)
+    exec(compile(numeric.source, "<rhs>", "exec"), namespace)
+    expected = np.zeros((len(numeric.coordinates), n))
+    namespace["rhs"](q.T, u.T, params.T, expected)
+    expected = np.broadcast_to(expected, (len(numeric.coordinates), n)).T
+    for k in range(3):  # the vectorized run is the scalar function of the library
+        np.testing.assert_allclose(numeric.qdot(q[k], u[k], params[k]), expected[k], rtol=0)
+    qdot_c, codes = np.zeros_like(q), np.zeros(n, dtype=np.intc)
+    _call(lib, "batch_qdot", n, np.ascontiguousarray(params), q, u, qdot_c, codes)
+    assert (codes == OK).all()
+    assert _close(qdot_c, expected) < TOL
+
+
+def _log(source: str, gyro: bool, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """A log of 300 samples at uneven intervals: wheel angles of a smooth twist, with noise
+    so that the least-squares fit leaves a residual."""
+    train = as_scenario(source).train
+    dt = rng.uniform(0.01, 0.03, 300)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    mid = t[:-1] + dt / 2
+    nu = np.column_stack(
+        [0.4 + 0.2 * np.sin(mid), 0.2 * np.cos(0.7 * mid), 0.5 * np.sin(0.3 * mid)]
+    )
+    bmap = body_map(train, 0)
+    nu = _admissible(bmap.A, bmap.c, nu)
+    steps = bmap.wheel_rates(nu) * dt[:, None] + rng.normal(0.0, 1e-3, (dt.size, len(bmap.wheels)))
+    log = {"t": t}
+    for j, w in enumerate(bmap.wheels):
+        log[w] = np.concatenate([[0.0], np.cumsum(steps[:, j])])
+    if gyro:
+        log[train.bodies[0].heading] = 0.3 + np.concatenate([[0.0], np.cumsum(nu[:, 2] * dt)])
+    return log
+
+
+def _replay(
+    lib: ctypes.CDLL,
+    est: mt.Trajectory,
+    log: dict[str, np.ndarray],
+    heading: str | None,
+    wheels: list[str],
+    hitches: list[str] | None = None,
+) -> tuple[int, np.ndarray]:
+    t = np.asarray(est.t)
+    n = t.size - 1
+    dphi = np.ascontiguousarray(np.column_stack([np.diff(log[w]) for w in wheels]))
+    gyro = np.diff(log[heading]) if heading else np.full(n, np.nan)
+    hitch = (
+        np.ascontiguousarray(np.column_stack([log[a][1:] for a in hitches]))
+        if hitches else None
+    )  # fmt: skip
+    out = np.zeros_like(np.asarray(est.q))
+    q0 = np.ascontiguousarray(np.asarray(est.q)[0])
+    code = lib.replay(
+        ctypes.c_int(n), _ptr(q0), _ptr(dphi), _ptr(np.ascontiguousarray(np.diff(t))),
+        _ptr(np.ascontiguousarray(gyro)), None if hitch is None else _ptr(hitch), _ptr(out),
+    )  # fmt: skip
+    return int(code), out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("source", TRAINS)
+def test_odometry_replay_in_c_equals_mecatrail_odometry(source: str) -> None:
+    lib, _ = library(source)
+    train = as_scenario(source).train
+    wheels = [w.name for w in train.bodies[0].wheels]
+    needs_gyro = numeric_rank(body_map(train, 0).A) < 3
+    for gyro in (True,) if needs_gyro else (False, True):
+        log = _log(source, gyro, np.random.default_rng(3))
+        est = odometry(source, log)
+        heading = train.bodies[0].heading if gyro else None
+        code, out = _replay(lib, est, log, heading, wheels)
+        assert code == OK
+        assert _close(out, np.asarray(est.q)) < TOL, (source, gyro)
+    if needs_gyro:  # without a gyro neither can replay
+        log = _log(source, False, np.random.default_rng(3))
+        with pytest.raises(MecatrailError):
+            odometry(source, log)
+        code, _ = _replay(lib, est, log, None, wheels)
+        assert code == ERR_RANK
+
+
+def test_example_log_replay_with_hitch_angles() -> None:
+    """examples/odometry-log.csv logs the hitch angle: NAME_odometry_step_hitched."""
+    source = "four-mecanum-trailer"
+    lib, _ = library(source)
+    path = ROOT / "examples/odometry-log.csv"
+    est = odometry(source, path)
+    table = np.genfromtxt(path, delimiter=",", names=True)
+    log = {name: table[name] for name in table.dtype.names}
+    wheels = ["phi1", "phi2", "phi3", "phi4"]
+    code, out = _replay(lib, est, log, None, wheels, ["alpha"])
+    assert code == OK
+    assert _close(out, np.asarray(est.q)) < TOL
+
+
+def test_a_wrong_wheel_order_fails_the_comparison() -> None:
+    source = "four-mecanum-trailer"
+    lib, _ = library(source)
+    train = as_scenario(source).train
+    rng = np.random.default_rng(1)
+    rates = rng.uniform(-20.0, 20.0, (1000, 4))
+    params = np.ascontiguousarray(np.tile([p.value for p in train.parameters], (1000, 1)))
+    expected = mt.twist(source, rates).twist
+    for order, agrees in (([0, 1, 2, 3], True), ([1, 0, 2, 3], False), ([0, 1, 3, 2], False)):
+        got, codes = np.zeros((1000, 3)), np.zeros(1000, dtype=np.intc)
+        residual = np.zeros((1000, 4))
+        _call(lib, "batch_twist", 1000, params, np.ascontiguousarray(rates[:, order]), got,
+              residual, codes)  # fmt: skip
+        assert (_close(got, expected) < TOL) is agrees
+        if not agrees:
+            assert _close(got, expected) > 1e-3
+    log = _log(source, False, np.random.default_rng(3))
+    est = odometry(source, log)
+    _, swapped = _replay(lib, est, log, None, ["phi2", "phi1", "phi3", "phi4"])
+    assert _close(swapped, np.asarray(est.q)) > 1e-3
+
+
+def test_error_codes() -> None:
+    lib, _ = library("differential")
+    params = np.ascontiguousarray([[0.05, 0.2]])  # R_C, l_C
+    rates, codes = np.zeros((1, 2)), np.zeros(1, dtype=np.intc)
+    _call(lib, "batch_wheel_rates", 1, params, np.array([[0.1, 0.2, 0.0]]), rates, codes)
+    assert codes[0] == ERR_TWIST  # sideways on a conventional axle, as in Python:
+    with pytest.raises(MecatrailError, match="violates"):
+        mt.wheel_rates("differential", [0.1, 0.2, 0.0])
+    _call(lib, "batch_wheel_rates", 1, params, np.array([[np.nan, 0.0, 0.0]]), rates, codes)
+    assert codes[0] == ERR_INPUT
+    _call(lib, "batch_wheel_rates", 1, np.array([[np.inf, 0.2]]), np.zeros((1, 3)), rates, codes)
+    assert codes[0] == ERR_PARAMS
+    _call(lib, "batch_wheel_rates", 1, np.array([[0.0, 0.2]]), np.zeros((1, 3)), rates, codes)
+    assert codes[0] == ERR_PARAMS  # R_C = 0: no wheel rolls
+    q, out = np.zeros(5), np.zeros((2, 5))
+    code = lib.replay(ctypes.c_int(1), _ptr(q), _ptr(np.zeros(2)), _ptr(np.zeros(1)),
+                      _ptr(np.full(1, np.nan)), None, _ptr(out))  # fmt: skip
+    assert code == ERR_DT
+
+
+def test_generated_text_holds_the_interface() -> None:
+    prefix, h, c = c_code("four-mecanum-trailer")
+    assert prefix == "four_mecanum_trailer"
+    for name in ("R_C", "R_S", "rho", "l_C", "l_S", "b_C", "b_S", "delta"):
+        assert f"double {name};" in h
+    for text in ("N_WHEELS = 4", "N_COORDS = 12", "N_INPUTS = 3", "_default_params(",
+                 "_wheel_rates(", "_twist(", "_qdot(", "_odometry_step("):  # fmt: skip
+        assert text in h
+    assert "malloc" not in c and "static double" not in c  # no allocation, no mutable globals
+    assert c_code("four-mecanum", prefix="robot")[0] == "robot"
+
+
+@pytest.mark.parametrize("bad", ["1abc", "int", "a-b", "__x", "_X", "", "static", "x y"])
+def test_a_bad_prefix_is_refused(bad: str, tmp_path: Path) -> None:
+    with pytest.raises(MecatrailError) as info:
+        write_c("four-mecanum", tmp_path, prefix=bad)
+    assert info.value.field == "prefix" and info.value.value == bad
+    assert "C identifier" in str(info.value)
+    assert not list(tmp_path.iterdir())
+
+
+def test_an_unwritable_directory_is_refused(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(MecatrailError) as info:
+        write_c("four-mecanum", blocker / "sub")
+    assert info.value.field == "--c" and "cannot write" in str(info.value)
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "mecatrail.cli", *args], capture_output=True,
+                          text=True)  # fmt: skip
+
+
+def test_cli_writes_both_files_and_they_compile(tmp_path: Path) -> None:
+    done = _cli("export", "four-mecanum-trailer", "--c", str(tmp_path / "out"))
+    assert done.returncode == 0, done.stderr
+    files = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert files == ["four_mecanum_trailer.c", "four_mecanum_trailer.h"]
+    assert done.stdout.count("wrote") == 2
+    if shutil.which("c++"):  # the header is valid C++ too (extern "C")
+        probe = tmp_path / "probe.cpp"
+        probe.write_text('#include "four_mecanum_trailer.h"\nint main() { return 0; }\n')
+        subprocess.run(["c++", "-fsyntax-only", "-I", str(tmp_path / "out"), str(probe)],
+                       check=True)  # fmt: skip
+
+
+def test_cli_bad_prefix_and_directory_exit_2(tmp_path: Path) -> None:
+    done = _cli("export", "four-mecanum", "--c", str(tmp_path), "--prefix", "int")
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1 and "keyword" in done.stderr
+    (tmp_path / "file").write_text("")
+    done = _cli("export", "four-mecanum", "--c", str(tmp_path / "file" / "sub"))
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1 and "cannot write" in done.stderr
