@@ -57,6 +57,7 @@ nav:
       - Tables: tables.md
       - Viewer: viewer.md
       - Validation (MuJoCo): validation.md
+      - Export (C, URDF, MCAP): export.md
   - Background:
       - Derivation: derivation.md
       - Errata of the paper: errata.md

@@ -28,6 +28,7 @@ from mecatrail.analysis.body import body_map
 from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.rank import numeric_rank
 from mecatrail.core.errors import MecatrailError
+from mecatrail.estimation.compiled import odometry_code
 from mecatrail.estimation.odometry import odometry
 from mecatrail.export.c import c_code, write_c
 from mecatrail.model.catalogue import PRESET_NAMES
@@ -45,6 +46,7 @@ N_SETS, PER_SET = 100, 100
 OK, ERR_INPUT, ERR_PARAMS, ERR_TWIST, ERR_RANK, ERR_SINGULAR, ERR_DT = range(7)
 
 HARNESS = """
+#include <math.h>
 #include <string.h>
 #include "@P@.h"
 static void load(@P@_params *p, const double *row) { @LOAD@ }
@@ -76,6 +78,11 @@ void batch_qdot(int n, const double *params, const double *q, const double *u, d
         codes[i] = @P@_qdot(&p, q + @P@_N_COORDS * i, u + @P@_N_INPUTS * i,
                             qdot + @P@_N_COORDS * i);
     }
+}
+void close_one(const double *row, double *q)
+{
+    @P@_params p; load(&p, row);
+    if (@P@_close(&p, q)) q[0] = NAN;
 }
 /* a log replayed: q[0] given, q[k + 1] = step(q[k], dphi[k], dt[k], gyro[k] (NaN: none)) */
 int replay(int n, const double *q, const double *dphi, const double *dt, const double *gyro,
@@ -307,6 +314,21 @@ def test_odometry_replay_in_c_equals_mecatrail_odometry(source: str) -> None:
         assert code == ERR_RANK
 
 
+@pytest.mark.parametrize("source", ["four-mecanum-trailer", "examples/three-trailer.toml"])
+def test_close_gives_the_trailer_positions_of_the_hitch_closure(source: str) -> None:
+    lib, _ = library(source)
+    train = as_scenario(source).train
+    code = odometry_code(train)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        values = dict(zip(train.coordinates, _random_states(source, rng, 1)[0], strict=True))
+        free = {n: v for n, v in values.items() if n not in code.hitched}
+        expected = code.initial_state(free)
+        q = np.ascontiguousarray([values[n] for n in train.coordinates])
+        lib.close_one(_ptr(np.array(code.p)), _ptr(q))
+        assert _close(q, expected) < TOL
+
+
 def test_example_log_replay_with_hitch_angles() -> None:
     """examples/odometry-log.csv logs the hitch angle: NAME_odometry_step_hitched."""
     source = "four-mecanum-trailer"
@@ -418,3 +440,16 @@ def test_cli_bad_prefix_and_directory_exit_2(tmp_path: Path) -> None:
     done = _cli("export", "four-mecanum", "--c", str(tmp_path / "file" / "sub"))
     assert done.returncode == 2
     assert len(done.stderr.strip().splitlines()) == 1 and "cannot write" in done.stderr
+
+
+def test_the_microcontroller_example_of_the_docs_compiles(tmp_path: Path) -> None:
+    text = (ROOT / "docs/export.md").read_text()
+    section = text.split("### A microcontroller loop", 1)[1]
+    example = section.split("```c\n", 1)[1].split("```", 1)[0]
+    write_c("four-mecanum-trailer", tmp_path)
+    (tmp_path / "main.c").write_text(example)
+    subprocess.run(
+        ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-c", "-I", str(tmp_path),
+         "-o", str(tmp_path / "main.o"), str(tmp_path / "main.c")],
+        check=True,
+    )  # fmt: skip

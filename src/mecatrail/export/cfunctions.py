@@ -82,13 +82,13 @@ static int fit_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], doub
     if (err) return err;
     for (j = 0; j < {n}; ++j) b[j] = -(rates[lead_wheel[j]] * c[j]);
     if (isnan(omega)) {{
-        err = lstsq({n}, 3, a, b, x);
+        err = lstsq(3, a, b, x);
         if (err) return err;
         nu[0] = x[0]; nu[1] = x[1]; nu[2] = x[2];
     }} else {{
         double bw[{n}];
         for (j = 0; j < {n}; ++j) bw[j] = b[j] - omega * a[j][2];
-        err = lstsq({n}, 2, a, bw, x);
+        err = lstsq(2, a, bw, x);
         if (err) return err;
         nu[0] = x[0]; nu[1] = x[1]; nu[2] = omega;
     }}
@@ -110,6 +110,19 @@ int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twis
     twist[0] = nu[0]; twist[1] = nu[1]; twist[2] = nu[2];
     if (residual)
         for (j = 0; j < {n}; ++j) residual[j] = r[j];
+    return {P}_OK;
+}}
+
+int {P}_close(const {P}_params *p, double q[{P}_N_COORDS])
+{{
+    double qn[{P}_N_COORDS];
+    int k;
+    if (!p || !q || !all_finite(q, {P}_N_COORDS)) return {P}_ERR_INPUT;
+    if (!params_ok(p)) return {P}_ERR_PARAMS;
+    for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
+    close_q(p, qn);
+    if (!all_finite(qn, {P}_N_COORDS)) return {P}_ERR_SINGULAR;
+    for (k = 0; k < {P}_N_COORDS; ++k) q[k] = qn[k];
     return {P}_OK;
 }}
 
@@ -194,7 +207,7 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
                          const double *hitch, double q_out[{P}_N_COORDS])
 {{
     double a[{len(lead.labels)}][3], c[{len(lead.labels)}], rates[{P}_N_WHEELS], nu[3], d[3];
-    double qn[{P}_N_COORDS], va, vb, lx, ly;
+    double qn[{P}_N_COORDS], va, vb, lx, ly, ct, st;
     const double theta0 = q[{lead.angle}];
     int k, err;
     if (!p || !q || !dphi || !q_out || !all_finite(q, {P}_N_COORDS)
@@ -212,8 +225,10 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     v_entries(d[2], &va, &vb);
     lx = va * d[0] - vb * d[1];
     ly = vb * d[0] + va * d[1];
-    qn[{lead.position[0]}] = q[{lead.position[0]}] + (cos(theta0) * lx - sin(theta0) * ly);
-    qn[{lead.position[1]}] = q[{lead.position[1]}] + (sin(theta0) * lx + cos(theta0) * ly);
+    ct = cos(theta0);
+    st = sin(theta0);
+    qn[{lead.position[0]}] = q[{lead.position[0]}] + (ct * lx - st * ly);
+    qn[{lead.position[1]}] = q[{lead.position[1]}] + (st * lx + ct * ly);
     qn[{lead.angle}] = theta0 + (isnan(gyro_dpsi) ? d[2] : gyro_dpsi);
     for (k = 0; k < {P}_N_WHEELS; ++k) qn[lead_wheels_q[k]] = q[lead_wheels_q[k]] + dphi[k];
     if (hitch) {{

@@ -2,9 +2,12 @@ r"""The C that is the same for every train: written once here, mirroring the Pyt
 for operation by operation.
 
 * ``lstsq``: the least-squares solution of :math:`A x = b` (the twist fit of
-  :meth:`~mecatrail.analysis.body.BodyMap.twist`), by Householder QR of :math:`A` with its
-  columns scaled to unit length; a scaled diagonal entry of :math:`R` below ``1e-9`` of the
-  largest is rank < n (the tolerance of :func:`~mecatrail.analysis.rank.numeric_rank`).
+  :meth:`~mecatrail.analysis.body.BodyMap.twist`, which takes the pseudo-inverse), by the
+  normal equations of :math:`A` with its columns scaled to unit length, the 3 x 3 inverse
+  by its adjugate (no loop over pivots: about 100 flops). Rank < n where the scaled Gram
+  determinant is at most ``1e-12``; :func:`~mecatrail.analysis.rank.numeric_rank` counts
+  singular values above ``1e-9`` of the largest, so a geometry within about ``1e-6`` of
+  singular is refused in C and fitted in Python (no preset or example comes near).
 * ``v_entries``, ``se2_relative``: the SE(2) exponential's :math:`a = \sin\theta/\theta`,
   :math:`b = (1-\cos\theta)/\theta` (their Taylor series below ``1e-4``) and its inverse,
   the constant-twist increment between two poses (:mod:`mecatrail.estimation.se2`).
@@ -26,56 +29,55 @@ static int all_finite(const double *v, int n)
     return 1;
 }
 
-/* Least squares: x minimizing |A x - b| over the first n columns of the m x 3 matrix a,
-   by Householder QR with the columns scaled to unit length. @P@_ERR_RANK where a scaled
-   diagonal entry of R is below 1e-9 of the largest (rank < n). */
-static int lstsq(int m, int n, const double a[][3], const double b[], double x[])
+/* Least squares: x minimizing |A x - b| over the first n (2 or 3) columns of the @R@ x 3
+   matrix a, by the normal equations of A with its columns scaled to unit length
+   (As = A S, S = diag(1/|a_j|)): x = S (As^T As)^-1 As^T b, the 3 x 3 inverse by its
+   adjugate. @P@_ERR_RANK where det(As^T As) <= 1e-12 (rank < n; the columns' Gram
+   determinant, 1 for orthogonal columns). */
+static int lstsq(int n, const double a[@R@][3], const double b[@R@], double x[3])
 {
-    double r[@R@][3], y[@R@], norm[3], diag[3], big = 0.0;
+    double s[3] = {0.0, 0.0, 0.0}, g[3][3] = {{0.0}}, h[3] = {0.0, 0.0, 0.0};
+    double inv[3][3] = {{0.0}}, det;
     int i, j, k;
-    if (m < n) return @P@_ERR_RANK;
     for (j = 0; j < n; ++j) {
-        double s = 0.0;
-        for (i = 0; i < m; ++i) s += a[i][j] * a[i][j];
-        norm[j] = sqrt(s);
-        if (!(norm[j] > 0.0)) return @P@_ERR_RANK;
+        double sum = 0.0;
+        for (i = 0; i < @R@; ++i) sum += a[i][j] * a[i][j];
+        if (!(sum > 0.0)) return @P@_ERR_RANK;
+        s[j] = 1.0 / sqrt(sum);
     }
-    for (i = 0; i < m; ++i) {
-        y[i] = b[i];
-        for (j = 0; j < n; ++j) r[i][j] = a[i][j] / norm[j];
-    }
-    for (k = 0; k < n; ++k) {
-        double s = 0.0, alpha, vv;
-        for (i = k; i < m; ++i) s += r[i][k] * r[i][k];
-        alpha = r[k][k] > 0.0 ? -sqrt(s) : sqrt(s);
-        r[k][k] -= alpha; /* v = column - alpha e_k, kept in column k */
-        vv = 0.0;
-        for (i = k; i < m; ++i) vv += r[i][k] * r[i][k];
-        diag[k] = alpha;
-        if (vv > 0.0) {
-            for (j = k + 1; j < n; ++j) { /* H = I - 2 v v^T / (v^T v) on the other columns */
-                double f = 0.0;
-                for (i = k; i < m; ++i) f += r[i][k] * r[i][j];
-                f = 2.0 * f / vv;
-                for (i = k; i < m; ++i) r[i][j] -= f * r[i][k];
-            }
-            {
-                double f = 0.0;
-                for (i = k; i < m; ++i) f += r[i][k] * y[i];
-                f = 2.0 * f / vv;
-                for (i = k; i < m; ++i) y[i] -= f * r[i][k];
-            }
+    for (j = 0; j < n; ++j) {
+        double hb = 0.0;
+        for (i = 0; i < @R@; ++i) hb += a[i][j] * b[i];
+        h[j] = s[j] * hb;
+        for (k = 0; k <= j; ++k) {
+            double sum = 0.0;
+            for (i = 0; i < @R@; ++i) sum += a[i][j] * a[i][k];
+            g[j][k] = g[k][j] = s[j] * s[k] * sum;
         }
-        big = fmax(big, fabs(alpha));
     }
-    for (k = 0; k < n; ++k)
-        if (!(fabs(diag[k]) > 1e-9 * big)) return @P@_ERR_RANK;
-    for (k = n - 1; k >= 0; --k) { /* R x' = Q^T b, then x = x' / norm */
-        double s = y[k];
-        for (j = k + 1; j < n; ++j) s -= r[k][j] * x[j];
-        x[k] = s / diag[k];
+    if (n == 3) {
+        inv[0][0] = g[1][1] * g[2][2] - g[1][2] * g[1][2];
+        inv[0][1] = g[0][2] * g[1][2] - g[0][1] * g[2][2];
+        inv[0][2] = g[0][1] * g[1][2] - g[0][2] * g[1][1];
+        inv[1][1] = g[0][0] * g[2][2] - g[0][2] * g[0][2];
+        inv[1][2] = g[0][1] * g[0][2] - g[0][0] * g[1][2];
+        inv[2][2] = g[0][0] * g[1][1] - g[0][1] * g[0][1];
+        det = g[0][0] * inv[0][0] + g[0][1] * inv[0][1] + g[0][2] * inv[0][2];
+    } else {
+        inv[0][0] = g[1][1];
+        inv[0][1] = -g[0][1];
+        inv[1][1] = g[0][0];
+        det = g[0][0] * g[1][1] - g[0][1] * g[0][1];
     }
-    for (j = 0; j < n; ++j) x[j] /= norm[j];
+    if (!(det > 1e-12)) return @P@_ERR_RANK;
+    inv[1][0] = inv[0][1];
+    inv[2][0] = inv[0][2];
+    inv[2][1] = inv[1][2];
+    for (j = 0; j < n; ++j) {
+        double sum = 0.0;
+        for (k = 0; k < n; ++k) sum += inv[j][k] * h[k];
+        x[j] = s[j] * (sum / det);
+    }
     return @P@_OK;
 }
 
@@ -119,15 +121,16 @@ ODOMETRY = r"""
    z <- z + h/6 (k1 + 2 k2 + 2 k3 + k4) (mecatrail.estimation.compiled). 0 if not finite. */
 static int rk4_step(const @P@_params *p, double z[@K@], const double u[@M@], double h)
 {
-    double k1[@K@], k2[@K@], k3[@K@], k4[@K@], y[@K@];
+    double c[odo_rhs_nc], k1[@K@], k2[@K@], k3[@K@], k4[@K@], y[@K@];
     int j;
-    odo_rhs(p, z, u, k1);
+    odo_rhs_prep(p, c);
+    odo_rhs(p, c, z, u, k1);
     for (j = 0; j < @K@; ++j) y[j] = z[j] + 0.5 * h * k1[j];
-    odo_rhs(p, y, u, k2);
+    odo_rhs(p, c, y, u, k2);
     for (j = 0; j < @K@; ++j) y[j] = z[j] + 0.5 * h * k2[j];
-    odo_rhs(p, y, u, k3);
+    odo_rhs(p, c, y, u, k3);
     for (j = 0; j < @K@; ++j) y[j] = z[j] + h * k3[j];
-    odo_rhs(p, y, u, k4);
+    odo_rhs(p, c, y, u, k4);
     for (j = 0; j < @K@; ++j) z[j] += (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     return all_finite(z, @K@);
 }

@@ -142,6 +142,11 @@ int {P}_wheel_rates(const {P}_params *p, const double twist[3], double rates[{P}
 int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twist[3],
               double *residual);
 
+/* The trailers' positions in q from the other coordinates, by the hitch closure (eq. 23):
+   OS = OC - b_C e(psi) - b_S e(chi) [m], front to back. Call it on an initial state
+   before the first odometry step; the steps keep q closed. */
+int {P}_close(const {P}_params *p, double q[{P}_N_COORDS]);
+
 /* q_dot = G(q) u: the admissible velocities for the independent velocities u
    [rad/s or m/s, see the U_ enum], as mecatrail simulate integrates them. */
 int {P}_qdot(const {P}_params *p, const double q[{P}_N_COORDS], const double *u,

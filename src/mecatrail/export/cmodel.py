@@ -10,7 +10,8 @@ r"""What the C code of a train is generated from: the one derivation every verb 
 * For the odometry of trailers without logged hitch angles, :math:`G` with the lead body's
   velocities as inputs (:func:`~mecatrail.estimation.trailers.lead_inputs`, the choice
   ``mecatrail odometry`` makes), restricted to the hitch angles and the coordinates their
-  rows depend on: the only part of the Runge-Kutta step whose result is kept.
+  rows depend on: the only part of the Runge-Kutta step whose result is kept; sines and
+  cosines of sums expanded (the same values to rounding, fewer calls per stage).
 """
 
 from __future__ import annotations
@@ -197,8 +198,16 @@ def _odometry_rows(
             break
         chosen = grown
     state = tuple(sorted(chosen))
-    rates = tuple(tuple(G[i, j] for j in range(G.cols)) for i in state)
+    rates = tuple(tuple(_expand(G[i, j]) for j in range(G.cols)) for i in state)
     return state, rates
+
+
+def _expand(entry: sp.Expr) -> sp.Expr:
+    """``entry`` with sines and cosines of sums expanded (``cos(delta - alpha)`` as
+    ``cos(delta) cos(alpha) + sin(delta) sin(alpha)``) where that does not double its size:
+    the parameters' sines are computed once per step and the state's once per stage."""
+    expanded = sp.expand_trig(entry)
+    return expanded if sp.count_ops(expanded) <= 2 * sp.count_ops(entry) else entry
 
 
 def input_kind(name: sp.Symbol, model: CModel) -> tuple[str, int]:

@@ -135,6 +135,46 @@ def c_block(
     return lines, printed
 
 
+def c_block_split(
+    exprs: Sequence[sp.Expr],
+    names: Mapping[sp.Symbol, str],
+    prefix: str,
+    constant: set[sp.Symbol],
+) -> tuple[list[tuple[str, str]], list[str], list[str], set[str], set[str]]:
+    """:func:`c_block` with the subexpressions that depend only on ``constant`` symbols (the
+    parameters) split off, to be computed once rather than at every evaluation.
+
+    Returns ``(constants, lines, printed, needed, names)``: each constant subexpression as
+    ``(name, C text)``, the other lines, the printed expressions, the names of the constant
+    subexpressions the other lines and the expressions use, and every name they use.
+    """
+    renamed = {s: sp.Symbol(n) for s, n in names.items()}
+    given = [sp.sympify(e).xreplace(renamed) for e in exprs]
+    allowed = set(renamed.values())
+    fixed = {renamed[s] for s in constant if s in renamed}
+    replacements, reduced = sp.cse(
+        given, symbols=sp.numbered_symbols(prefix), optimizations="basic"
+    )
+    allowed |= {s for s, _ in replacements}
+    printer = CPrinter()
+    constants, lines, used = [], [], set()
+    for s, e in replacements:
+        _check(e, allowed)
+        if e.free_symbols <= fixed:
+            fixed.add(s)
+            constants.append((str(s), _print(printer, e)))
+        else:
+            used |= e.free_symbols
+            lines.append(f"    const double {s} = {_print(printer, e)};")
+    printed = []
+    for e in reduced:
+        _check(e, allowed)
+        used |= e.free_symbols
+        printed.append(_print(printer, e))
+    needed = {name for name, _ in constants if sp.Symbol(name) in used}
+    return constants, lines, printed, needed, {str(x) for x in used}
+
+
 def _check(expr: sp.Expr, allowed: set[sp.Symbol]) -> None:
     unknown = sp.sympify(expr).free_symbols - allowed
     if unknown:

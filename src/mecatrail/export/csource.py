@@ -12,6 +12,7 @@ operation (``mt.wheel_rates``, ``mt.twist``, the ``rhs`` of ``simulate``, one in
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 import sympy as sp
@@ -20,7 +21,7 @@ from mecatrail.export.cfunctions import odometry_functions, public_functions
 from mecatrail.export.cgeneric import GENERIC, RELATIVE
 from mecatrail.export.cheader import ERRORS
 from mecatrail.export.cmodel import CModel
-from mecatrail.export.cprint import c_block, c_identifier, c_number
+from mecatrail.export.cprint import c_block, c_block_split, c_identifier, c_number
 
 
 def _local(prefix: str, name: object) -> str:
@@ -89,25 +90,60 @@ def _rows_function(model: CModel, k: int, P: str) -> str:
 
 def _rates_function(
     model: CModel, name: str, state: Sequence[int], G: Sequence[Sequence[sp.Expr]],
-    inputs: Sequence[sp.Symbol], P: str, comment: str,
+    inputs: Sequence[sp.Symbol], P: str, comment: str, prepared: bool = False,
 ) -> str:  # fmt: skip
     """``name(p, z, u, out)``: ``out_i = sum_j G_ij(z) u_j`` over the coordinates ``state``
-    (each row printed as ``simulate``'s ``rhs`` prints it: ``(G_i0)*u0 + (G_i1)*u1``)."""
+    (each row printed as ``simulate``'s ``rhs`` prints it: ``(G_i0)*u0 + (G_i1)*u1``).
+
+    ``prepared``: the subexpressions of the parameters alone are computed once by
+    ``name_prep(p, c)`` and read from ``c`` by ``name(c, z, u, out)`` (the Runge-Kutta step
+    evaluates the rates four times at the same parameters)."""
     q = model.coordinates
     entries = [(i, j, e) for i, row in enumerate(G) for j, e in enumerate(row) if e != 0]
     exprs = [e for _, _, e in entries]
     used = _free(exprs) | {inputs[j] for _, j, _ in entries}
     names = _names(model)
     names.update({u: _local("u", u) for u in inputs})
-    lines, printed = c_block(exprs, names, "g")
     zs = [q[k] for k in state]
     units = [model.units[k] for k in state]
+    prep: list[str] = []
+    if prepared:
+        parameters = {s for s, _, _ in model.parameters}
+        constants, lines, printed, needed, named = c_block_split(exprs, names, "g", parameters)
+        n_c = max(1, len(needed))
+        slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
+        text = " ".join(t for _, t in constants)
+        const_used = {s for s in parameters if re.search(rf"\b{_local('p', s)}\b", text)}
+        prep = [
+            f"/* The parameters' part of {name}, computed once per step. */",
+            f"enum {{ {name}_nc = {n_c} }};",
+            f"static void {name}_prep(const {P}_params *p, double c[{n_c}])",
+            "{",
+            *_params(model, const_used),
+            *(f"    const double {x} = {t};" for x, t in constants),
+            *(f"    c[{k}] = {x};" for x, k in slots.items()),
+            *([] if slots else ["    c[0] = 0.0;"]),
+            "}",
+            "",
+        ]
+        head = (
+            f"static void {name}(const {P}_params *p, const double c[{n_c}], "
+            f"const double z[{len(state)}], "
+        )
+        reads = _params(model, {s for s in parameters if _local("p", s) in named})
+        reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
+        if not slots:
+            reads.append("    (void)c;")
+    else:
+        lines, printed = c_block(exprs, names, "g")
+        head = f"static void {name}(const {P}_params *p, const double z[{len(state)}], "
+        reads = _params(model, used)
     body = [
+        *prep,
         f"/* {comment} */",
-        f"static void {name}(const {P}_params *p, const double z[{len(state)}], "
-        f"const double u[{len(inputs)}], double out[{len(state)}])",
+        head + f"const double u[{len(inputs)}], double out[{len(state)}])",
         "{",
-        *_params(model, used),
+        *reads,
         *_unpack(zs, "z", "q", used, units),
         *(
             f"    const double {_local('u', s)} = u[{k}]; /* {s} */"
@@ -182,7 +218,7 @@ def source(model: CModel, prefix: str, version: str) -> str:
                 model, "odo_rhs", model.odometry_state, model.odometry_G,
                 model.odometry_inputs, P,
                 "G(q) u of the hitch angles and what their rows depend on, u the lead "
-                "body's velocities (mecatrail odometry)",
+                "body's velocities (mecatrail odometry)", prepared=True,
             )
         )  # fmt: skip
     parts.append(public_functions(model, P))
