@@ -184,6 +184,8 @@ def python_figures(source: str) -> dict[str, float]:
 
 
 def main() -> None:
+    from mecatrail.model.source import as_scenario
+
     source = sys.argv[1] if len(sys.argv) > 1 else "four-mecanum-trailer"
     print(f"train {source}; load average {os.getloadavg()[0]:.2f} (2 cores shared)")
     c = dict(zip(NAMES, c_figures(source), strict=True))
@@ -198,8 +200,9 @@ def main() -> None:
         print(f"{name:<28}{c[name]:>12.1f}{py[other]:>14.0f}{py[other] / c[name]:>10.0f}x"
               f"   (Python: {other})")  # fmt: skip
     print(f"{'odometry_step (gyro)':<28}{c['odometry_step (gyro)']:>12.1f}")
-    print(f"{'odometry_step_hitched':<28}{c['odometry_step_hitched']:>12.1f}"
-          "   (hitch angles measured, no Runge-Kutta step)")  # fmt: skip
+    if as_scenario(source).train.hitches:
+        print(f"{'odometry_step_hitched':<28}{c['odometry_step_hitched']:>12.1f}"
+              "   (hitch angles measured, no Runge-Kutta step)")  # fmt: skip
     worst = max(c["wheel_rates"], c["odometry_step (no gyro)"], c["odometry_step (gyro)"])
     verdict = "met" if worst <= TARGET_NS else "NOT met"
     print(f"target <= {TARGET_NS:.0f} ns for wheel_rates and odometry_step: {verdict}")

@@ -383,6 +383,13 @@ def test_error_codes() -> None:
     code = lib.replay(ctypes.c_int(1), _ptr(q), _ptr(np.zeros(2)), _ptr(np.zeros(1)),
                       _ptr(np.full(1, np.nan)), None, _ptr(out))  # fmt: skip
     assert code == ERR_DT
+    lib, _ = library("four-mecanum-trailer")  # delta = 0: G has 1/sin(delta)
+    train = as_scenario("four-mecanum-trailer").train
+    values = {p.name: p.value for p in train.parameters} | {"delta": 0.0}
+    params = np.ascontiguousarray([[values[p.name] for p in train.parameters]])
+    qdot, codes = np.zeros((1, 12)), np.zeros(1, dtype=np.intc)
+    _call(lib, "batch_qdot", 1, params, np.zeros((1, 12)), np.ones((1, 3)), qdot, codes)
+    assert codes[0] == ERR_SINGULAR
 
 
 def test_generated_text_holds_the_interface() -> None:
@@ -395,6 +402,9 @@ def test_generated_text_holds_the_interface() -> None:
         assert text in h
     assert "malloc" not in c and "static double" not in c  # no allocation, no mutable globals
     assert c_code("four-mecanum", prefix="robot")[0] == "robot"
+    scenario = as_scenario("four-mecanum-trailer")  # every kind of source, the same code
+    assert c_code(scenario) == c_code(scenario.train) == (prefix, h, c)
+    assert c_code(ROOT / "examples/four-mecanum-trailer.toml")[1:] == (h, c)
 
 
 @pytest.mark.parametrize("bad", ["1abc", "int", "a-b", "__x", "_X", "", "static", "x y"])

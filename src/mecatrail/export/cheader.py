@@ -45,23 +45,19 @@ def header(model: CModel, prefix: str, version: str) -> str:
         for s, value, unit in model.parameters
     )
     enum = names(model)
-    coord_lines = ",\n".join(
-        f"    {P}_{e} = {k}{' ' * max(1, 18 - len(e))}/* {n} [{u}] */"
-        for k, (e, n, u) in enumerate(zip(enum["Q"], q, model.units, strict=True))
+    coord_lines = _enum_lines(
+        [(f"{P}_{e}", f"{n} [{u}]") for e, n, u in zip(enum["Q"], q, model.units, strict=True)]
     )
-    input_lines = ",\n".join(
-        f"    {P}_{e} = {k}{' ' * max(1, 18 - len(e))}/* {u} [{_rate_unit(model, u)}] */"
-        for k, (e, u) in enumerate(zip(enum["U"], model.inputs, strict=True))
+    input_lines = _enum_lines(
+        [
+            (f"{P}_{e}", f"{u} [{_rate_unit(model, u)}]")
+            for e, u in zip(enum["U"], model.inputs, strict=True)
+        ]
     )
-    wheel_lines = ",\n".join(
-        f"    {P}_{e} = {k}{' ' * max(1, 18 - len(e))}/* {q[w]} [rad] */"
-        for k, (e, w) in enumerate(zip(enum["W"], lead.wheels, strict=True))
+    wheel_lines = _enum_lines(
+        [(f"{P}_{e}", f"{q[w]} [rad]") for e, w in zip(enum["W"], lead.wheels, strict=True)]
     )
-    error_lines = ",\n".join(
-        f"    {P}_{name} = {k}{' ' * max(1, 16 - len(name))}/* "
-        f"{text.replace('NAME', P)} */"
-        for k, (name, text) in enumerate(ERRORS)
-    )
+    error_lines = _enum_lines([(f"{P}_{n}", t.replace("NAME", P)) for n, t in ERRORS])
     rows = ", ".join(lead.labels)
     hitched = ""
     if model.hitches:
@@ -167,6 +163,15 @@ int {P}_odometry_step(const {P}_params *p, const double q[{P}_N_COORDS],
 
 #endif /* {guard} */
 """
+
+
+def _enum_lines(items: list[tuple[str, str]]) -> str:
+    """``    NAME = k, /* comment */`` per item, numbered from 0, the last without a comma."""
+    lines = []
+    for k, (name, comment) in enumerate(items):
+        entry = f"{name} = {k}{',' if k < len(items) - 1 else ''}"
+        lines.append(f"    {entry:<40} /* {comment} */")
+    return "\n".join(lines)
 
 
 def _rate_unit(model: CModel, rate: object) -> str:
