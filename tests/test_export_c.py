@@ -463,3 +463,12 @@ def test_the_microcontroller_example_of_the_docs_compiles(tmp_path: Path) -> Non
          "-o", str(tmp_path / "main.o"), str(tmp_path / "main.c")],
         check=True,
     )  # fmt: skip
+
+
+def test_a_parameter_named_as_a_c_keyword_is_refused(tmp_path: Path) -> None:
+    text = (ROOT / "examples/kiwi-mecanum.toml").read_text().replace("r_C", "static")
+    (tmp_path / "kiwi.toml").write_text(text)
+    with pytest.raises(MecatrailError) as info:
+        write_c(str(tmp_path / "kiwi.toml"), tmp_path / "out")
+    assert info.value.field == "parameters" and info.value.value == "static"
+    assert "C keyword" in str(info.value)

@@ -61,6 +61,16 @@ def c_code(source: Source, prefix: str | None = None) -> tuple[str, str, str]:
     """
     scenario = as_scenario(source, "export")
     name = check_prefix(prefix) if prefix is not None else c_identifier(scenario.train.name)
+    for parameter in scenario.train.parameters:  # each is a member of NAME_params
+        problem = identifier_problem(parameter.name)
+        if problem is not None:
+            raise MecatrailError(
+                f"C export: parameter {parameter.name!r} {problem}, so it cannot be a member "
+                "of the parameters struct; rename it in the train file",
+                field="parameters",
+                value=parameter.name,
+                allowed="parameter names that are C identifiers and not keywords",
+            )
     model = c_model(scenario)
     version = _version()
     return name, header(model, name, version), c_source(model, name, version)
@@ -100,8 +110,8 @@ def write_c(
     Raises
     ------
     MecatrailError
-        For a prefix that is not a C identifier or is a keyword, or a directory that cannot
-        be made or written.
+        For a prefix that is not a C identifier or is a keyword, a parameter whose name is
+        a C keyword, or a directory that cannot be made or written.
     """
     if prefix is not None:
         check_prefix(prefix)
