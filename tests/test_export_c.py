@@ -32,6 +32,7 @@ from mecatrail.estimation.compiled import odometry_code
 from mecatrail.estimation.odometry import odometry
 from mecatrail.export.c import c_code, write_c
 from mecatrail.model.catalogue import PRESET_NAMES
+from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.numeric.evaluate import compiled
 from mecatrail.simulation.compiled.rows import NUMPY_NAMES
@@ -104,13 +105,23 @@ int replay(int n, const double *q, const double *dphi, const double *dt, const d
 """
 
 
+def _world(source: str) -> Scenario:
+    """``source`` driven by the lead's world velocities (``x_C_dot, y_C_dot, psi_dot``)."""
+    scenario = as_scenario(source)
+    lead = scenario.train.bodies[0]
+    names = (*(n + "_dot" for n in lead.position), lead.heading + "_dot")
+    return Scenario(scenario.train, independent=names, initial=scenario.initial)
+
+
 @cache
-def library(source: str) -> tuple[ctypes.CDLL, str]:
-    """The generated C of ``source`` and the harness, compiled once per train."""
-    directory = Path(_tmp()) / source.replace("/", "_")
-    prefix, _, _ = c_code(source)
-    write_c(source, directory)
-    train = as_scenario(source).train
+def library(source: str, world: bool = False) -> tuple[ctypes.CDLL, str]:
+    """The generated C of ``source`` (driven by the lead's world velocities if ``world``)
+    and the harness, compiled once per train."""
+    directory = Path(_tmp()) / (source.replace("/", "_") + ("-world" if world else ""))
+    given: str | Scenario = _world(source) if world else source
+    prefix, _, _ = c_code(given)
+    write_c(given, directory)
+    train = as_scenario(given).train
     load = " ".join(f"p->{x.name} = row[{k}];" for k, x in enumerate(train.parameters))
     step = "code = {P}_odometry_step(&p, now, dphi + {P}_N_WHEELS * k, dt[k], gyro[k], next);"
     if train.hitches:
@@ -327,6 +338,27 @@ def test_close_gives_the_trailer_positions_of_the_hitch_closure(source: str) -> 
         q = np.ascontiguousarray([values[n] for n in train.coordinates])
         lib.close_one(_ptr(np.array(code.p)), _ptr(q))
         assert _close(q, expected) < TOL
+
+
+def test_world_velocities_as_inputs() -> None:
+    """A scenario driven by x_C_dot, y_C_dot, psi_dot: qdot takes them, and the odometry
+    integrates the hitch with the lead's world velocity at the interval's middle heading."""
+    source = "four-mecanum-trailer"
+    lib, _ = library(source, world=True)
+    scenario = _world(source)
+    numeric = compiled(solve(scenario))
+    assert numeric.independent == ("x_C_dot", "y_C_dot", "psi_dot")
+    rng = np.random.default_rng(11)
+    q, u = _random_states(source, rng, 200), rng.uniform(-1.0, 1.0, (200, 3))
+    params = np.ascontiguousarray(_parameter_sets(source, rng, 200))
+    expected = np.array([numeric.qdot(a, b, c) for a, b, c in zip(q, u, params, strict=True)])
+    qdot_c, codes = np.zeros_like(q), np.zeros(200, dtype=np.intc)
+    _call(lib, "batch_qdot", 200, params, q, u, qdot_c, codes)
+    assert (codes == OK).all() and _close(qdot_c, expected) < TOL
+    log = _log(source, False, np.random.default_rng(3))
+    est = odometry(scenario, log)
+    code, out = _replay(lib, est, log, None, ["phi1", "phi2", "phi3", "phi4"])
+    assert code == OK and _close(out, np.asarray(est.q)) < TOL
 
 
 def test_example_log_replay_with_hitch_angles() -> None:

@@ -25,7 +25,7 @@ def _inputs_code(model: CModel) -> list[str]:
             "x": "cm * nu[0] - sm * nu[1]",
             "y": "sm * nu[0] + cm * nu[1]",
         }[kind]
-        lines.append(f"    u[{k}] = {value}; /* {u} */")
+        lines.append(f"        u[{k}] = {value}; /* {u} */")
     return lines
 
 
@@ -155,11 +155,16 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
             for i, s in enumerate(state)
             if s in model.hitches
         )
+        world = any(input_kind(u, model)[0] in ("x", "y") for u in model.odometry_inputs)
+        middle = (  # the lead's velocity in the world at the interval's middle heading
+            "        const double cm = cos(theta0 + 0.5 * nu[2] * dt), "
+            "sm = sin(theta0 + 0.5 * nu[2] * dt);\n"
+            if world
+            else ""
+        )
         hitch_block = f"""        double z[{k}], u[{m}], wr[{P}_N_WHEELS];
-        const double cm = cos(theta0 + 0.5 * nu[2] * dt), sm = sin(theta0 + 0.5 * nu[2] * dt);
-        rolling_rates(a, c, nu, wr);
+{middle}        rolling_rates(a, c, nu, wr);
 {chr(10).join(_inputs_code(model))}
-        (void)cm; (void)sm; (void)wr;
 {load}
         if (!rk4_step(p, z, u, dt)) return {P}_ERR_SINGULAR;
 {keep}"""
