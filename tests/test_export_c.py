@@ -142,9 +142,13 @@ def library(source: str, world: bool = False) -> tuple[ctypes.CDLL, str]:
 
 @cache
 def _tmp() -> str:
+    """One directory for the test run's libraries, removed at exit."""
+    import atexit
     import tempfile
 
-    return tempfile.mkdtemp(prefix="mecatrail-c-")
+    directory = tempfile.mkdtemp(prefix="mecatrail-c-")
+    atexit.register(shutil.rmtree, directory, ignore_errors=True)
+    return directory
 
 
 def _ptr(a: np.ndarray) -> ctypes.c_void_p:
