@@ -17,13 +17,24 @@ import glob
 import shutil
 import subprocess
 import sys
-from functools import cache
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import mecatrail as mt
+from c_harness import (
+    admissible,
+    call,
+    library,
+    parameter_sets,
+    ptr,
+    random_log,
+    random_states,
+    replay_in_c,
+    world_scenario,
+    worst_error,
+)
 from mecatrail.analysis.body import body_map
 from mecatrail.analysis.kinematics import solve
 from mecatrail.analysis.rank import numeric_rank
@@ -32,7 +43,6 @@ from mecatrail.estimation.compiled import odometry_code
 from mecatrail.estimation.odometry import odometry
 from mecatrail.export.c import c_code, write_c
 from mecatrail.model.catalogue import PRESET_NAMES
-from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.numeric.evaluate import compiled
 from mecatrail.simulation.compiled.rows import NUMPY_NAMES
@@ -40,146 +50,10 @@ from mecatrail.simulation.compiled.rows import NUMPY_NAMES
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted(str(Path(p).relative_to(ROOT)) for p in glob.glob(str(ROOT / "examples/*.toml")))
 TRAINS = [*PRESET_NAMES, *EXAMPLES]
-CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-shared", "-fPIC"]
 TOL = 1e-12
 N_SETS, PER_SET = 100, 100
 # return codes (the order of mecatrail.export.cheader.ERRORS)
 OK, ERR_INPUT, ERR_PARAMS, ERR_TWIST, ERR_RANK, ERR_SINGULAR, ERR_DT = range(7)
-
-HARNESS = """
-#include <math.h>
-#include <string.h>
-#include "@P@.h"
-static void load(@P@_params *p, const double *row) { @LOAD@ }
-void batch_wheel_rates(int n, const double *params, const double *twist, double *rates,
-                       int *codes)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        @P@_params p; load(&p, params + i * @P@_N_PARAMS);
-        codes[i] = @P@_wheel_rates(&p, twist + 3 * i, rates + @P@_N_WHEELS * i);
-    }
-}
-void batch_twist(int n, const double *params, const double *rates, double *twist,
-                 double *residual, int *codes)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        @P@_params p; load(&p, params + i * @P@_N_PARAMS);
-        codes[i] = @P@_twist(&p, rates + @P@_N_WHEELS * i, twist + 3 * i,
-                             residual + @P@_N_ROWS * i);
-    }
-}
-void batch_qdot(int n, const double *params, const double *q, const double *u, double *qdot,
-                int *codes)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        @P@_params p; load(&p, params + i * @P@_N_PARAMS);
-        codes[i] = @P@_qdot(&p, q + @P@_N_COORDS * i, u + @P@_N_INPUTS * i,
-                            qdot + @P@_N_COORDS * i);
-    }
-}
-void close_one(const double *row, double *q)
-{
-    @P@_params p; load(&p, row);
-    if (@P@_close(&p, q)) q[0] = NAN;
-}
-/* a log replayed: q[0] given, q[k + 1] = step(q[k], dphi[k], dt[k], gyro[k] (NaN: none)) */
-int replay(int n, const double *q, const double *dphi, const double *dt, const double *gyro,
-           const double *hitch, double *out)
-{
-    @P@_params p;
-    int k, code;
-    (void)hitch;
-    @P@_default_params(&p);
-    memcpy(out, q, sizeof(double) * @P@_N_COORDS);
-    for (k = 0; k < n; ++k) {
-        const double *now = out + @P@_N_COORDS * k;
-        double *next = out + @P@_N_COORDS * (k + 1);
-        @HITCHED@
-        if (code) return code;
-    }
-    return 0;
-}
-"""
-
-
-def _world(source: str) -> Scenario:
-    """``source`` driven by the lead's world velocities (``x_C_dot, y_C_dot, psi_dot``)."""
-    scenario = as_scenario(source)
-    lead = scenario.train.bodies[0]
-    names = (*(n + "_dot" for n in lead.position), lead.heading + "_dot")
-    return Scenario(scenario.train, independent=names, initial=scenario.initial)
-
-
-@cache
-def library(source: str, world: bool = False) -> tuple[ctypes.CDLL, str]:
-    """The generated C of ``source`` (driven by the lead's world velocities if ``world``)
-    and the harness, compiled once per train."""
-    directory = Path(_tmp()) / (source.replace("/", "_") + ("-world" if world else ""))
-    given: str | Scenario = _world(source) if world else source
-    prefix, _, _ = c_code(given)
-    write_c(given, directory)
-    train = as_scenario(given).train
-    load = " ".join(f"p->{x.name} = row[{k}];" for k, x in enumerate(train.parameters))
-    step = "code = {P}_odometry_step(&p, now, dphi + {P}_N_WHEELS * k, dt[k], gyro[k], next);"
-    if train.hitches:
-        step = (
-            "code = hitch ? {P}_odometry_step_hitched(&p, now, dphi + {P}_N_WHEELS * k, "
-            "dt[k], gyro[k], hitch + {P}_N_HITCHES * k, next) : " + step[len("code = ") :]
-        )
-    text = HARNESS.replace("@LOAD@", load).replace("@HITCHED@", step.replace("{P}", prefix))
-    (directory / "harness.c").write_text(text.replace("@P@", prefix))
-    lib = directory / f"lib{prefix}.so"
-    subprocess.run(
-        ["cc", *CFLAGS, "-o", str(lib), str(directory / f"{prefix}.c"),
-         str(directory / "harness.c"), "-lm"],
-        check=True, capture_output=True, text=True,
-    )  # fmt: skip
-    return ctypes.CDLL(str(lib)), prefix
-
-
-@cache
-def _tmp() -> str:
-    """One directory for the test run's libraries, removed at exit."""
-    import atexit
-    import tempfile
-
-    directory = tempfile.mkdtemp(prefix="mecatrail-c-")
-    atexit.register(shutil.rmtree, directory, ignore_errors=True)
-    return directory
-
-
-def _ptr(a: np.ndarray) -> ctypes.c_void_p:
-    return a.ctypes.data_as(ctypes.c_void_p)
-
-
-def _call(lib: ctypes.CDLL, name: str, n: int, *arrays: np.ndarray) -> None:
-    getattr(lib, name)(ctypes.c_int(n), *(_ptr(a) for a in arrays))
-
-
-def _close(c: np.ndarray, py: np.ndarray) -> float:
-    """The largest error of ``c`` relative to ``max(1, |py|)``."""
-    return float(np.max(np.abs(c - py) / np.maximum(1.0, np.abs(py)), initial=0.0))
-
-
-def _parameter_sets(source: str, rng: np.random.Generator, n: int) -> np.ndarray:
-    """``n`` parameter sets: the train's values, then each scaled by a factor in [0.8, 1.2]."""
-    train = as_scenario(source).train
-    base = np.array([p.value for p in train.parameters])
-    sets = base * rng.uniform(0.8, 1.2, (n, base.size))
-    sets[0] = base
-    return sets
-
-
-def _admissible(A: np.ndarray, c: np.ndarray, nu: np.ndarray) -> np.ndarray:
-    """The twists projected onto those the no-lateral-slip rows admit."""
-    lateral = A[c == 0]
-    if not lateral.size:
-        return nu
-    basis = np.linalg.svd(lateral)[2][numeric_rank(lateral) :]
-    return nu @ basis.T @ basis
 
 
 @pytest.mark.slow
@@ -187,7 +61,7 @@ def _admissible(A: np.ndarray, c: np.ndarray, nu: np.ndarray) -> np.ndarray:
 def test_wheel_rates_and_twist_agree_with_python(source: str) -> None:
     lib, _ = library(source)
     rng = np.random.default_rng(25)
-    sets = _parameter_sets(source, rng, N_SETS)
+    sets = parameter_sets(source, rng, N_SETS)
     train = as_scenario(source).train
     names = [p.name for p in train.parameters]
     n = N_SETS * PER_SET
@@ -196,7 +70,7 @@ def test_wheel_rates_and_twist_agree_with_python(source: str) -> None:
     rates_in = rng.uniform(-20.0, 20.0, (n, len(train.bodies[0].wheels)))
     for k, values in enumerate(sets):
         bmap = body_map(train, 0, dict(zip(names, values, strict=True)))
-        nu = _admissible(bmap.A, bmap.c, rng.uniform(-1.0, 1.0, (PER_SET, 3)))
+        nu = admissible(bmap.A, bmap.c, rng.uniform(-1.0, 1.0, (PER_SET, 3)))
         twists.append(nu)
         rates_py.append(mt.wheel_rates(train, nu) if k == 0 else bmap.wheel_rates(nu))
         block = rates_in[k * PER_SET : (k + 1) * PER_SET]
@@ -211,29 +85,18 @@ def test_wheel_rates_and_twist_agree_with_python(source: str) -> None:
     nu_all = np.ascontiguousarray(np.concatenate(twists))
     rates_c = np.zeros_like(rates_in)
     codes = np.zeros(n, dtype=np.intc)
-    _call(lib, "batch_wheel_rates", n, params, nu_all, rates_c, codes)
+    call(lib, "batch_wheel_rates", n, params, nu_all, rates_c, codes)
     assert (codes == OK).all()
-    assert _close(rates_c, np.concatenate(rates_py)) < TOL
+    assert worst_error(rates_c, np.concatenate(rates_py)) < TOL
     twist_c, codes = np.zeros((n, 3)), np.zeros(n, dtype=np.intc)
     residual_c = np.zeros((n, len(residual_py[0][0]) if residual_py else 8))
-    _call(lib, "batch_twist", n, params, rates_in, twist_c, residual_c, codes)
+    call(lib, "batch_twist", n, params, rates_in, twist_c, residual_c, codes)
     if set(rank) == {3}:
         assert (codes == OK).all()
-        assert _close(twist_c, np.concatenate(fit_py)) < TOL
-        assert _close(residual_c, np.concatenate(residual_py)) < TOL
+        assert worst_error(twist_c, np.concatenate(fit_py)) < TOL
+        assert worst_error(residual_c, np.concatenate(residual_py)) < TOL
     else:  # two Mecanum wheels: the wheels do not determine the twist, in C as in Python
         assert set(rank) == {2} and (codes == ERR_RANK).all()
-
-
-def _random_states(source: str, rng: np.random.Generator, n: int) -> np.ndarray:
-    train = as_scenario(source).train
-    q = rng.uniform(-np.pi, np.pi, (n, len(train.coordinates)))
-    for k, name in enumerate(train.coordinates):
-        if any(name in b.position for b in train.bodies):
-            q[:, k] = rng.uniform(-5.0, 5.0, n)
-        if name in [h.angle for h in train.hitches]:
-            q[:, k] = rng.uniform(-1.2, 1.2, n)
-    return q
 
 
 @pytest.mark.slow
@@ -244,9 +107,9 @@ def test_qdot_agrees_with_simulates_right_hand_side(source: str) -> None:
     n = N_SETS * PER_SET
     kinematics = solve(as_scenario(source))
     numeric = compiled(kinematics)
-    q = _random_states(source, rng, n)
+    q = random_states(source, rng, n)
     u = rng.uniform(-10.0, 10.0, (n, len(numeric.independent)))
-    params = _parameter_sets(source, rng, n)  # one set per sample
+    params = parameter_sets(source, rng, n)  # one set per sample
     # simulate's rhs, the generated Python, over all samples at once (NumPy's functions)
     namespace = dict(NUMPY_NAMES)
     exec(compile(numeric.source, "<rhs>", "exec"), namespace)
@@ -256,55 +119,9 @@ def test_qdot_agrees_with_simulates_right_hand_side(source: str) -> None:
     for k in range(3):  # the vectorized run is the scalar function of the library
         np.testing.assert_allclose(numeric.qdot(q[k], u[k], params[k]), expected[k], rtol=0)
     qdot_c, codes = np.zeros_like(q), np.zeros(n, dtype=np.intc)
-    _call(lib, "batch_qdot", n, np.ascontiguousarray(params), q, u, qdot_c, codes)
+    call(lib, "batch_qdot", n, np.ascontiguousarray(params), q, u, qdot_c, codes)
     assert (codes == OK).all()
-    assert _close(qdot_c, expected) < TOL
-
-
-def _log(source: str, gyro: bool, rng: np.random.Generator) -> dict[str, np.ndarray]:
-    """A log of 300 samples at uneven intervals: wheel angles of a smooth twist, with noise
-    so that the least-squares fit leaves a residual."""
-    train = as_scenario(source).train
-    dt = rng.uniform(0.01, 0.03, 300)
-    t = np.concatenate([[0.0], np.cumsum(dt)])
-    mid = t[:-1] + dt / 2
-    nu = np.column_stack(
-        [0.4 + 0.2 * np.sin(mid), 0.2 * np.cos(0.7 * mid), 0.5 * np.sin(0.3 * mid)]
-    )
-    bmap = body_map(train, 0)
-    nu = _admissible(bmap.A, bmap.c, nu)
-    steps = bmap.wheel_rates(nu) * dt[:, None] + rng.normal(0.0, 1e-3, (dt.size, len(bmap.wheels)))
-    log = {"t": t}
-    for j, w in enumerate(bmap.wheels):
-        log[w] = np.concatenate([[0.0], np.cumsum(steps[:, j])])
-    if gyro:
-        log[train.bodies[0].heading] = 0.3 + np.concatenate([[0.0], np.cumsum(nu[:, 2] * dt)])
-    return log
-
-
-def _replay(
-    lib: ctypes.CDLL,
-    est: mt.Trajectory,
-    log: dict[str, np.ndarray],
-    heading: str | None,
-    wheels: list[str],
-    hitches: list[str] | None = None,
-) -> tuple[int, np.ndarray]:
-    t = np.asarray(est.t)
-    n = t.size - 1
-    dphi = np.ascontiguousarray(np.column_stack([np.diff(log[w]) for w in wheels]))
-    gyro = np.diff(log[heading]) if heading else np.full(n, np.nan)
-    hitch = (
-        np.ascontiguousarray(np.column_stack([log[a][1:] for a in hitches]))
-        if hitches else None
-    )  # fmt: skip
-    out = np.zeros_like(np.asarray(est.q))
-    q0 = np.ascontiguousarray(np.asarray(est.q)[0])
-    code = lib.replay(
-        ctypes.c_int(n), _ptr(q0), _ptr(dphi), _ptr(np.ascontiguousarray(np.diff(t))),
-        _ptr(np.ascontiguousarray(gyro)), None if hitch is None else _ptr(hitch), _ptr(out),
-    )  # fmt: skip
-    return int(code), out
+    assert worst_error(qdot_c, expected) < TOL
 
 
 @pytest.mark.slow
@@ -315,17 +132,17 @@ def test_odometry_replay_in_c_equals_mecatrail_odometry(source: str) -> None:
     wheels = [w.name for w in train.bodies[0].wheels]
     needs_gyro = numeric_rank(body_map(train, 0).A) < 3
     for gyro in (True,) if needs_gyro else (False, True):
-        log = _log(source, gyro, np.random.default_rng(3))
+        log = random_log(source, gyro, np.random.default_rng(3))
         est = odometry(source, log)
         heading = train.bodies[0].heading if gyro else None
-        code, out = _replay(lib, est, log, heading, wheels)
+        code, out = replay_in_c(lib, est, log, heading, wheels)
         assert code == OK
-        assert _close(out, np.asarray(est.q)) < TOL, (source, gyro)
+        assert worst_error(out, np.asarray(est.q)) < TOL, (source, gyro)
     if needs_gyro:  # without a gyro neither can replay
-        log = _log(source, False, np.random.default_rng(3))
+        log = random_log(source, False, np.random.default_rng(3))
         with pytest.raises(MecatrailError):
             odometry(source, log)
-        code, _ = _replay(lib, est, log, None, wheels)
+        code, _ = replay_in_c(lib, est, log, None, wheels)
         assert code == ERR_RANK
 
 
@@ -336,12 +153,12 @@ def test_close_gives_the_trailer_positions_of_the_hitch_closure(source: str) -> 
     code = odometry_code(train)
     rng = np.random.default_rng(5)
     for _ in range(20):
-        values = dict(zip(train.coordinates, _random_states(source, rng, 1)[0], strict=True))
+        values = dict(zip(train.coordinates, random_states(source, rng, 1)[0], strict=True))
         free = {n: v for n, v in values.items() if n not in code.hitched}
         expected = code.initial_state(free)
         q = np.ascontiguousarray([values[n] for n in train.coordinates])
-        lib.close_one(_ptr(np.array(code.p)), _ptr(q))
-        assert _close(q, expected) < TOL
+        lib.close_one(ptr(np.array(code.p)), ptr(q))
+        assert worst_error(q, expected) < TOL
 
 
 def test_world_velocities_as_inputs() -> None:
@@ -349,20 +166,20 @@ def test_world_velocities_as_inputs() -> None:
     integrates the hitch with the lead's world velocity at the interval's middle heading."""
     source = "four-mecanum-trailer"
     lib, _ = library(source, world=True)
-    scenario = _world(source)
+    scenario = world_scenario(source)
     numeric = compiled(solve(scenario))
     assert numeric.independent == ("x_C_dot", "y_C_dot", "psi_dot")
     rng = np.random.default_rng(11)
-    q, u = _random_states(source, rng, 200), rng.uniform(-1.0, 1.0, (200, 3))
-    params = np.ascontiguousarray(_parameter_sets(source, rng, 200))
+    q, u = random_states(source, rng, 200), rng.uniform(-1.0, 1.0, (200, 3))
+    params = np.ascontiguousarray(parameter_sets(source, rng, 200))
     expected = np.array([numeric.qdot(a, b, c) for a, b, c in zip(q, u, params, strict=True)])
     qdot_c, codes = np.zeros_like(q), np.zeros(200, dtype=np.intc)
-    _call(lib, "batch_qdot", 200, params, q, u, qdot_c, codes)
-    assert (codes == OK).all() and _close(qdot_c, expected) < TOL
-    log = _log(source, False, np.random.default_rng(3))
+    call(lib, "batch_qdot", 200, params, q, u, qdot_c, codes)
+    assert (codes == OK).all() and worst_error(qdot_c, expected) < TOL
+    log = random_log(source, False, np.random.default_rng(3))
     est = odometry(scenario, log)
-    code, out = _replay(lib, est, log, None, ["phi1", "phi2", "phi3", "phi4"])
-    assert code == OK and _close(out, np.asarray(est.q)) < TOL
+    code, out = replay_in_c(lib, est, log, None, ["phi1", "phi2", "phi3", "phi4"])
+    assert code == OK and worst_error(out, np.asarray(est.q)) < TOL
 
 
 def test_example_log_replay_with_hitch_angles() -> None:
@@ -374,9 +191,9 @@ def test_example_log_replay_with_hitch_angles() -> None:
     table = np.genfromtxt(path, delimiter=",", names=True)
     log = {name: table[name] for name in table.dtype.names}
     wheels = ["phi1", "phi2", "phi3", "phi4"]
-    code, out = _replay(lib, est, log, None, wheels, ["alpha"])
+    code, out = replay_in_c(lib, est, log, None, wheels, ["alpha"])
     assert code == OK
-    assert _close(out, np.asarray(est.q)) < TOL
+    assert worst_error(out, np.asarray(est.q)) < TOL
 
 
 def test_a_wrong_wheel_order_fails_the_comparison() -> None:
@@ -390,41 +207,41 @@ def test_a_wrong_wheel_order_fails_the_comparison() -> None:
     for order, agrees in (([0, 1, 2, 3], True), ([1, 0, 2, 3], False), ([0, 1, 3, 2], False)):
         got, codes = np.zeros((1000, 3)), np.zeros(1000, dtype=np.intc)
         residual = np.zeros((1000, 4))
-        _call(lib, "batch_twist", 1000, params, np.ascontiguousarray(rates[:, order]), got,
+        call(lib, "batch_twist", 1000, params, np.ascontiguousarray(rates[:, order]), got,
               residual, codes)  # fmt: skip
-        assert (_close(got, expected) < TOL) is agrees
+        assert (worst_error(got, expected) < TOL) is agrees
         if not agrees:
-            assert _close(got, expected) > 1e-3
-    log = _log(source, False, np.random.default_rng(3))
+            assert worst_error(got, expected) > 1e-3
+    log = random_log(source, False, np.random.default_rng(3))
     est = odometry(source, log)
-    _, swapped = _replay(lib, est, log, None, ["phi2", "phi1", "phi3", "phi4"])
-    assert _close(swapped, np.asarray(est.q)) > 1e-3
+    _, swapped = replay_in_c(lib, est, log, None, ["phi2", "phi1", "phi3", "phi4"])
+    assert worst_error(swapped, np.asarray(est.q)) > 1e-3
 
 
 def test_error_codes() -> None:
     lib, _ = library("differential")
     params = np.ascontiguousarray([[0.05, 0.2]])  # R_C, l_C
     rates, codes = np.zeros((1, 2)), np.zeros(1, dtype=np.intc)
-    _call(lib, "batch_wheel_rates", 1, params, np.array([[0.1, 0.2, 0.0]]), rates, codes)
+    call(lib, "batch_wheel_rates", 1, params, np.array([[0.1, 0.2, 0.0]]), rates, codes)
     assert codes[0] == ERR_TWIST  # sideways on a conventional axle, as in Python:
     with pytest.raises(MecatrailError, match="violates"):
         mt.wheel_rates("differential", [0.1, 0.2, 0.0])
-    _call(lib, "batch_wheel_rates", 1, params, np.array([[np.nan, 0.0, 0.0]]), rates, codes)
+    call(lib, "batch_wheel_rates", 1, params, np.array([[np.nan, 0.0, 0.0]]), rates, codes)
     assert codes[0] == ERR_INPUT
-    _call(lib, "batch_wheel_rates", 1, np.array([[np.inf, 0.2]]), np.zeros((1, 3)), rates, codes)
+    call(lib, "batch_wheel_rates", 1, np.array([[np.inf, 0.2]]), np.zeros((1, 3)), rates, codes)
     assert codes[0] == ERR_PARAMS
-    _call(lib, "batch_wheel_rates", 1, np.array([[0.0, 0.2]]), np.zeros((1, 3)), rates, codes)
+    call(lib, "batch_wheel_rates", 1, np.array([[0.0, 0.2]]), np.zeros((1, 3)), rates, codes)
     assert codes[0] == ERR_PARAMS  # R_C = 0: no wheel rolls
     q, out = np.zeros(5), np.zeros((2, 5))
-    code = lib.replay(ctypes.c_int(1), _ptr(q), _ptr(np.zeros(2)), _ptr(np.zeros(1)),
-                      _ptr(np.full(1, np.nan)), None, _ptr(out))  # fmt: skip
+    code = lib.replay(ctypes.c_int(1), ptr(q), ptr(np.zeros(2)), ptr(np.zeros(1)),
+                      ptr(np.full(1, np.nan)), None, ptr(out))  # fmt: skip
     assert code == ERR_DT
     lib, _ = library("four-mecanum-trailer")  # delta = 0: G has 1/sin(delta)
     train = as_scenario("four-mecanum-trailer").train
     values = {p.name: p.value for p in train.parameters} | {"delta": 0.0}
     params = np.ascontiguousarray([[values[p.name] for p in train.parameters]])
     qdot, codes = np.zeros((1, 12)), np.zeros(1, dtype=np.intc)
-    _call(lib, "batch_qdot", 1, params, np.zeros((1, 12)), np.ones((1, 3)), qdot, codes)
+    call(lib, "batch_qdot", 1, params, np.zeros((1, 12)), np.ones((1, 3)), qdot, codes)
     assert codes[0] == ERR_SINGULAR
 
 
