@@ -1,0 +1,247 @@
+r"""The source ``NAME.c`` of a train's C code: the functions of ``NAME.h``.
+
+The train's own mathematics -- the wheel rows' coefficients, ``G(q)``, the hitch closure --
+is printed by SymPy's C printer from the derivation (:mod:`mecatrail.export.cmodel`,
+:mod:`mecatrail.export.cprint`); the public functions around it are in
+:mod:`mecatrail.export.cfunctions`; the rest is the same for every train and written once in
+:mod:`mecatrail.export.cgeneric`: the least-squares fit, the SE(2) exponential and its
+inverse, the Runge-Kutta step. Each function mirrors the Python it stands for operation by
+operation (``mt.wheel_rates``, ``mt.twist``, the ``rhs`` of ``simulate``, one interval of
+``mecatrail odometry``), so both give the same doubles up to rounding.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+
+import sympy as sp
+
+from mecatrail.export.cfunctions import odometry_functions, public_functions
+from mecatrail.export.cgeneric import GENERIC, RELATIVE
+from mecatrail.export.cheader import ERRORS
+from mecatrail.export.cmodel import CModel
+from mecatrail.export.cprint import c_block, c_block_split, c_identifier, c_number
+
+
+def _local(prefix: str, name: object) -> str:
+    return f"{prefix}_{c_identifier(str(name))}"
+
+
+def _unpack(
+    symbols: Sequence[sp.Symbol],
+    array: str,
+    prefix: str,
+    used: set[sp.Symbol],
+    units: Sequence[str],
+) -> list[str]:
+    return [
+        f"    const double {_local(prefix, s)} = {array}[{k}]; /* {s} [{units[k]}] */"
+        for k, s in enumerate(symbols)
+        if s in used
+    ]
+
+
+def _params(model: CModel, used: set[sp.Symbol]) -> list[str]:
+    lines = [
+        f"    const double {_local('p', s)} = p->{s}; /* [{unit}] */"
+        for s, _, unit in model.parameters
+        if s in used
+    ]
+    return lines or ["    (void)p;"]
+
+
+def _names(model: CModel) -> dict[sp.Symbol, str]:
+    names = {s: _local("p", s) for s, _, _ in model.parameters}
+    names.update({s: _local("q", s) for s in model.coordinates})
+    return names
+
+
+def _free(exprs: Sequence[sp.Expr]) -> set[sp.Symbol]:
+    return set().union(*(sp.sympify(e).free_symbols for e in exprs)) if exprs else set()
+
+
+def _rows_function(model: CModel, k: int, P: str) -> str:
+    """``rows_k(p, a, c)``: body ``k``'s row coefficients from the parameters."""
+    body = model.bodies[k]
+    n = len(body.labels)
+    exprs = [e for row in body.A for e in row] + list(body.c)
+    lines, printed = c_block(exprs, _names(model), "t")
+    out = [
+        f"/* Wheel rows of body {body.name}: a_i . (V_xi, V_eta, Omega) + c_i phi_i_dot = 0",
+        "   (eq. 9 rolling along the roller axis; eq. 15 no lateral slip, c_i = 0), their",
+        "   coefficients from the parameters [a: 1, 1, m; c: m]. Rows: "
+        + ", ".join(body.labels) + ". */",
+        f"static int rows_{k}(const {P}_params *p, double a[{n}][3], double c[{n}])",
+        "{",
+        *_params(model, _free(exprs)),
+        *lines,
+    ]
+    for j in range(n):
+        out += [f"    a[{j}][{i}] = {printed[3 * j + i]};" for i in range(3)]
+    out += [f"    c[{j}] = {printed[3 * n + j]};" for j in range(n)]
+    checks = [f"!isfinite(a[{j}][{i}])" for j in range(n) for i in range(3)]
+    checks += [f"!isfinite(c[{j}])" for j in range(n)]
+    checks += [f"c[{j}] == 0.0" for j in body.rolling]
+    out.append(f"    if ({' || '.join(checks)}) return {P}_ERR_PARAMS;")
+    out += [f"    return {P}_OK;", "}"]
+    return "\n".join(out)
+
+
+def _rates_function(
+    model: CModel, name: str, state: Sequence[int], G: Sequence[Sequence[sp.Expr]],
+    inputs: Sequence[sp.Symbol], P: str, comment: str, prepared: bool = False,
+) -> str:  # fmt: skip
+    """``name(p, z, u, out)``: ``out_i = sum_j G_ij(z) u_j`` over the coordinates ``state``
+    (each row printed as ``simulate``'s ``rhs`` prints it: ``(G_i0)*u0 + (G_i1)*u1``).
+
+    ``prepared``: the subexpressions of the parameters alone are computed once by
+    ``name_prep(p, c)`` and read from ``c`` by ``name(c, z, u, out)`` (the Runge-Kutta step
+    evaluates the rates four times at the same parameters)."""
+    q = model.coordinates
+    entries = [(i, j, e) for i, row in enumerate(G) for j, e in enumerate(row) if e != 0]
+    exprs = [e for _, _, e in entries]
+    used = _free(exprs) | {inputs[j] for _, j, _ in entries}
+    names = _names(model)
+    names.update({u: _local("u", u) for u in inputs})
+    zs = [q[k] for k in state]
+    units = [model.units[k] for k in state]
+    prep: list[str] = []
+    if prepared:
+        parameters = {s for s, _, _ in model.parameters}
+        constants, lines, printed, needed, named = c_block_split(exprs, names, "g", parameters)
+        n_c = max(1, len(needed))
+        slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
+        text = " ".join(t for _, t in constants)
+        const_used = {s for s in parameters if re.search(rf"\b{_local('p', s)}\b", text)}
+        prep = [
+            f"/* The parameters' part of {name}, computed once per step. */",
+            f"enum {{ {name}_nc = {n_c} }};",
+            f"static void {name}_prep(const {P}_params *p, double c[{n_c}])",
+            "{",
+            *_params(model, const_used),
+            *(f"    const double {x} = {t};" for x, t in constants),
+            *(f"    c[{k}] = {x};" for x, k in slots.items()),
+            *([] if slots else ["    c[0] = 0.0;"]),
+            "}",
+            "",
+        ]
+        head = (
+            f"static void {name}(const {P}_params *p, const double c[{n_c}], "
+            f"const double z[{len(state)}], "
+        )
+        reads = _params(model, {s for s in parameters if _local("p", s) in named})
+        reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
+        if not slots:
+            reads.append("    (void)c;")
+    else:
+        lines, printed = c_block(exprs, names, "g")
+        head = f"static void {name}(const {P}_params *p, const double z[{len(state)}], "
+        reads = _params(model, used)
+    body = [
+        *prep,
+        f"/* {comment} */",
+        head + f"const double u[{len(inputs)}], double out[{len(state)}])",
+        "{",
+        *reads,
+        *_unpack(zs, "z", "q", used, units),
+        *(
+            f"    const double {_local('u', s)} = u[{k}]; /* {s} */"
+            for k, s in enumerate(inputs)
+            if s in used
+        ),
+        *lines,
+    ]
+    if not set(zs) & used:
+        body.append("    (void)z;")
+    if not set(inputs) & used:
+        body.append("    (void)u;")
+    terms: dict[int, list[str]] = {i: [] for i in range(len(state))}
+    for (i, j, _), e in zip(entries, printed, strict=True):
+        terms[i].append(f"({e})*{_local('u', inputs[j])}")
+    body += [f"    out[{i}] = {' + '.join(t) if t else '0.0'};" for i, t in terms.items()]
+    return "\n".join([*body, "}"])
+
+
+def _closure_function(model: CModel, P: str) -> str:
+    """``close(p, q)``: the trailers' positions in ``q`` from the hitch closure."""
+    exprs = [e for _, e in model.closure]
+    used = _free(exprs)
+    lines, printed = c_block(exprs, _names(model), "h")
+    q = model.coordinates
+    body = [
+        "/* The trailers' positions from the hitch closure (eq. 23):",
+        "   OS = OC - b_C e(psi) - b_S e(chi), front to back [m]. */",
+        f"static void close_q(const {P}_params *p, double q[{P}_N_COORDS])",
+        "{",
+        *_params(model, used),
+        *_unpack(q, "q", "q", used, model.units),
+        *lines,
+        *(
+            f"    q[{k}] = {e}; /* {q[k]} [m] */"
+            for (k, _), e in zip(model.closure, printed, strict=True)
+        ),
+    ]
+    if not model.closure:
+        body.append("    (void)q;")
+    return "\n".join([*body, "}"])
+
+
+def source(model: CModel, prefix: str, version: str) -> str:
+    """The text of ``NAME.c``."""
+    P = prefix
+    lead = model.lead
+    q = model.coordinates
+    n_rows = len(lead.labels)
+    parts = [
+        f"/* {P}.c -- the kinematics of train '{model.name}', generated by mecatrail "
+        f"{version}\n   from its derivation (do not edit). See {P}.h. */",
+        f'#include "{P}.h"\n\n#include <math.h>\n#include <stddef.h>',
+        _defaults(model, P),
+        _errors(P),
+        GENERIC.replace("@P@", P).replace("@R@", str(n_rows)),
+    ]
+    if len(model.bodies) > 1:
+        parts.append(RELATIVE)
+    parts += [_rows_function(model, k, P) for k in range(len(model.bodies))]
+    parts.append(
+        _rates_function(
+            model, "rhs", range(len(q)), [list(model.G.row(i)) for i in range(len(q))],
+            model.inputs, P, "q_dot = G(q) u for simulate's independent velocities",
+        )
+    )  # fmt: skip
+    parts.append(_closure_function(model, P))
+    integrate = bool(model.odometry_state)
+    if integrate:
+        parts.append(
+            _rates_function(
+                model, "odo_rhs", model.odometry_state, model.odometry_G,
+                model.odometry_inputs, P,
+                "G(q) u of the hitch angles and what their rows depend on, u the lead "
+                "body's velocities (mecatrail odometry)", prepared=True,
+            )
+        )  # fmt: skip
+    parts.append(public_functions(model, P))
+    parts.append(odometry_functions(model, P, integrate))
+    return "\n\n".join(parts) + "\n"
+
+
+def _defaults(model: CModel, P: str) -> str:
+    lines = [f"    p->{s} = {c_number(v)}; /* [{unit}] */" for s, v, unit in model.parameters]
+    checks = " || ".join(f"!isfinite(p->{s})" for s, _, _ in model.parameters) or "0"
+    return (
+        f"void {P}_default_params({P}_params *p)\n{{\n    if (!p) return;\n"
+        + "\n".join(lines)
+        + "\n}\n\n/* Whether every parameter is finite. */\n"
+        + f"static int params_ok(const {P}_params *p)\n{{\n    return !({checks});\n}}"
+    )
+
+
+def _errors(P: str) -> str:
+    cases = "\n".join(
+        f'    case {P}_{name}: return "{text.replace("NAME", P)}";' for name, text in ERRORS
+    )
+    return (
+        f"const char *{P}_error_text(int code)\n{{\n    switch (code) {{\n{cases}\n"
+        '    default: return "unknown error code";\n    }\n}'
+    )
