@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike
 
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.source import Source, as_scenario
+from mecatrail.motion.dense import dense, largest_info
 from mecatrail.motion.flatness import Structure, structure
 from mecatrail.motion.grid import check_samples
 from mecatrail.motion.limits import HITCH_LIMIT, advice, check_hitch, check_limit, check_wheels
@@ -219,6 +220,7 @@ def follow(
             f"{'forwards' if r.forward else 'reversing'} {r.t0:.4g}-{r.t1:.4g} s"
             for r in headings.runs
         )
+    timing = None
     if slow_down and wheel_limit is not None:
         timing = retime(reference, train, wheel_limit, dt, horizon, base)
         plan = trajectory(train, reference, timing.tau, independent, info, timing.rate,
@@ -226,6 +228,7 @@ def follow(
         info["retimed"] = f"{horizon:g} s -> {timing.t[-1]:g} s"
     else:
         plan = trajectory(train, reference, times, independent, info, base=base)
+    fine = dense(train, reference, independent, timing, base)
     why = advice("plan")
     if conflicts:
         t_c, gap = conflicts[0]
@@ -234,25 +237,31 @@ def follow(
             f"the lead's heading would have to jump by {gap:.3g} rad: a train that is not flat "
             "cannot follow it exactly there)"
         )
-    check_hitch(plan, hitch_limit, why)
-    check_wheels(plan, wheel_limit)
+    # the limits hold on the plan's fine grid, whatever the samples (issue 20, F2)
+    check_hitch(fine.fine, hitch_limit, why)
+    check_wheels(fine.fine, wheel_limit)
     followed = np.column_stack([plan[n] for n in st.followed])
     if tracker is None and not initial:
         result = plan
         result.info["mode"] = "plan"
+        result.info.update(fine.largest())
     else:
-        result = track(plan, dict(initial or {}), tracker, wheel_limit=wheel_limit, base=base)
+        run = track(fine, plan.t, dict(initial or {}), tracker, wheel_limit=wheel_limit,
+                    base=base)  # fmt: skip
+        result = run.samples
         kind = "closed loop" if tracker is not None else "open loop"
         result.info.update(info)
         result.info["mode"] = kind
-        most = max(float(np.abs(plan[h.angle]).max()) for h in train.hitches)
-        check_hitch(result, hitch_limit, advice(kind, reverse=reverse, reference=most))
+        most = float(fine.largest()["largest_alpha"])
+        check_hitch(run.fine, hitch_limit, advice(kind, reverse=reverse, reference=most))
         slower = (
             "the tracker's corrections go beyond it"
             if tracker is not None
             else "open loop: start closer to the reference or use --feedback"
         )
-        check_wheels(result, wheel_limit, slower)
+        check_wheels(run.fine, wheel_limit, slower)
+        result.info.update(largest_info(run.fine))
+    result.info["plan_spline_error"] = fine.error
     if not (np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.qdot))):
         raise MecatrailError("follow: the motion is not finite")  # pragma: no cover
     return dataclasses.replace(result, reference=followed)

@@ -155,14 +155,48 @@ def trajectory(
     return Trajectory(train, t, q, qdot, independent, dict(info or {}))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Timing:
     """A retiming :math:`\\tau(t)`: original times ``tau`` and :math:`d\\tau/dt` at the new
-    sample times ``t``."""
+    sample times ``t``; the slow-down :math:`s` ``slow`` on the original times ``grid`` and
+    the new times ``elapsed`` there (:func:`tau_of` and :func:`t_of` evaluate the map in
+    closed form at any time)."""
 
     t: np.ndarray
     tau: np.ndarray
     rate: np.ndarray
+    grid: np.ndarray
+    slow: np.ndarray
+    elapsed: np.ndarray
+
+    def tau_of(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`\\tau(t)` and :math:`d\\tau/dt` at the new times ``t``."""
+        return _tau_of(np.asarray(t, dtype=float), self.grid, self.slow, self.elapsed)
+
+    def t_of(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`t(\\tau) = \\int_0^\\tau s` and :math:`d\\tau/dt` at the original times."""
+        grid, slow, elapsed = self.grid, self.slow, self.elapsed
+        tau = np.asarray(tau, dtype=float)
+        h = np.diff(grid)
+        i = np.clip(np.searchsorted(grid, tau, side="right") - 1, 0, h.size - 1)
+        x = tau - grid[i]
+        slope = (slow[i + 1] - slow[i]) / h[i]
+        return elapsed[i] + slow[i] * x + 0.5 * slope * x**2, 1.0 / (slow[i] + slope * x)
+
+
+def _tau_of(
+    t: np.ndarray, grid: np.ndarray, slow: np.ndarray, elapsed: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The piecewise quadratic :math:`t(\\tau)` inverted in closed form (see module doc)."""
+    h = np.diff(grid)
+    t = np.minimum(t, elapsed[-1])
+    i = np.clip(np.searchsorted(elapsed, t, side="right") - 1, 0, h.size - 1)
+    d = t - elapsed[i]  # t - t_i = s_i x + (s_{i+1} - s_i) x^2 / (2 h), solved for x >= 0
+    slope = (slow[i + 1] - slow[i]) / h[i]
+    x = 2.0 * d / (slow[i] + np.sqrt(np.maximum(slow[i] ** 2 + 2.0 * slope * d, 0.0)))
+    tau = np.minimum(grid[i] + np.minimum(x, h[i]), grid[-1])
+    rate = 1.0 / (slow[i] + slope * (tau - grid[i]))
+    return tau, np.asarray(rate, dtype=float)
 
 
 def retime(
@@ -191,10 +225,5 @@ def retime(
     if end - t[-1] > 1e-9 * dt:
         t = np.append(t, end)
     t = np.minimum(t, end)
-    i = np.clip(np.searchsorted(elapsed, t, side="right") - 1, 0, h.size - 1)
-    d = t - elapsed[i]  # t - t_i = s_i x + (s_{i+1} - s_i) x^2 / (2 h), solved for x >= 0
-    slope = (slow[i + 1] - slow[i]) / h[i]
-    x = 2.0 * d / (slow[i] + np.sqrt(np.maximum(slow[i] ** 2 + 2.0 * slope * d, 0.0)))
-    tau = np.minimum(grid[i] + np.minimum(x, h[i]), t_end)
-    rate = 1.0 / (slow[i] + slope * (tau - grid[i]))
-    return Timing(t, tau, np.asarray(rate, dtype=float))
+    tau, rate = _tau_of(t, grid, slow, elapsed)
+    return Timing(t, tau, rate, grid, slow, elapsed)

@@ -3,7 +3,10 @@
 The line names the kind of motion (the exact plan, a closed-loop or open-loop run), whether
 the train is flat and why, the largest hitch angle against its limit, the largest lead wheel
 rate (against its limit where one was given), and how far the followed point ends from its
-reference at the last sample. The numbers are read off the trajectory, nothing is recomputed.
+reference at the last sample. The largest hitch angle and wheel rate are those ``follow``
+found on its fine grid (``info["largest_alpha"]``, ``info["largest_wheel_rate"]``: the
+plan's grid, or a simulated run's own steps and that grid), so they do not depend on the
+output samples; a trajectory without them is read at its samples.
 """
 
 from __future__ import annotations
@@ -32,7 +35,11 @@ def summary(traj: Trajectory) -> str:
         what = f"closed loop (LQR{held})"
     else:
         what = "open loop on the plan's inputs"
-    hitch, alpha, wheel, rate = largest(traj)
+    if "largest_alpha" in info:
+        hitch, alpha = str(info["largest_hitch"]), float(info["largest_alpha"])
+        wheel, rate = str(info["largest_wheel"]), float(info["largest_wheel_rate"])
+    else:
+        hitch, alpha, wheel, rate = largest(traj)
     limit = info.get("hitch_limit")
     bound = "no limit" if limit is None or limit == math.inf else f"limit {limit:g} rad"
     wheels = f"largest |{wheel}| {rate:.4g} rad/s"

@@ -48,6 +48,7 @@ from mecatrail.constraints.derive import Constraints
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
+from mecatrail.motion.dense import Dense
 from mecatrail.numeric.evaluate import compiled as numeric
 from mecatrail.simulation.initial import initial_state
 from mecatrail.simulation.trajectory import Trajectory
@@ -115,8 +116,18 @@ def _setup(reference: Trajectory, base: Train | None) -> tuple[Any, ...]:
     return kinematics, nk, p, coords, zi, angles, ui
 
 
+@dataclass(frozen=True, eq=False)
+class Run:
+    """A simulated run: ``samples`` at the output times, ``fine`` at the integrator's own
+    steps and the plan's fine grid (where its limits are checked, whatever the samples)."""
+
+    samples: Trajectory
+    fine: Trajectory
+
+
 def track(
-    reference: Trajectory,
+    plan: Dense,
+    times: np.ndarray,
     initial: dict[str, float],
     tracker: Tracker | None,
     *,
@@ -124,24 +135,27 @@ def track(
     base: Train | None = None,
     rtol: float = 1e-9,
     atol: float = 1e-11,
-) -> Trajectory:
-    """Drive ``reference.train`` from ``initial`` along ``reference`` (a feasible plan).
+) -> Run:
+    """Drive ``plan.fine.train`` from ``initial`` along ``plan`` (a feasible plan), sampled
+    at ``times`` (ending at the plan's end).
 
+    The reference :math:`z_{ref}(t)`, :math:`u_{ref}(t)` is the plan's own
+    (:class:`~mecatrail.motion.dense.Dense`, from its fine grid), never an interpolation
+    of the output samples, and the integrator (DOP853) steps the same whatever ``times``
+    are: the run at a time is the same for every ``dt`` (to the dense output's rounding).
     ``tracker=None`` drives open loop (the reference's inputs only). ``initial``: coordinates
     that differ from the reference's start (trailer positions follow from the hitches).
     ``wheel_limit`` [rad/s]: the input is projected (:func:`_saturate`) so that every wheel
     of the lead body, dependent ones too, keeps it. ``base``: the
     geometry whose derivation to reuse (the train with other parameter values).
     """
+    reference = plan.fine
     train = reference.train
     names = reference.independent
     kinematics, nk, p, _coords, zi, angles, ui = _setup(reference, base)
     coords = list(train.coordinates)
     lead_wheels = [coords.index(w.name) for w in train.bodies[0].wheels]
 
-    t_ref = reference.t
-    z_ref = make_interp_spline(t_ref, reference.q[:, zi], k=3)
-    u_ref = make_interp_spline(t_ref, reference.qdot[:, ui], k=3)
     start = reference.at(0)
     start.update(initial)
     trailers = {n for body in train.bodies[1:] for n in body.position}
@@ -151,14 +165,15 @@ def track(
     constraints = dataclasses.replace(kinematics.constraints, train=train)
     q0 = initial_state(constraints, start)
     position = _position_function(kinematics.constraints, train)
-    schedule = _schedule(reference, tracker, nk, p, zi, ui, position) if tracker else None
+    schedule = None if tracker is None else _schedule(
+        plan.t_end, plan.q, plan.qdot, tracker, nk, p, zi, ui, position)  # fmt: skip
     nz = len(zi)
 
     def control(t: float, q: np.ndarray) -> np.ndarray:
-        u = np.asarray(u_ref(t), dtype=float)
+        u = np.asarray(plan.qdot(t)[ui], dtype=float)
         if schedule is None:
             return u
-        zr = z_ref(t)
+        zr = plan.q(t)[zi]
         e = q[zi] - zr
         e[angles] = _wrap(e[angles])
         du = -_interp(schedule.times, schedule.gains, t) @ (_frame(float(zr[2]), nz) @ e)
@@ -166,34 +181,50 @@ def track(
             return _saturate(nk.G(q, p)[lead_wheels], u, du, wheel_limit)
         return np.asarray(u + du, dtype=float)
 
+    def rates(t: float, q: np.ndarray) -> np.ndarray:
+        return np.asarray(nk.qdot(q, control(t, q), p))
+
     calls = [0]
 
     def rhs(t: float, q: np.ndarray) -> np.ndarray:
         calls[0] += 1
         if calls[0] > _MAX_CALLS:
             raise MecatrailError(
-                f"tracking: the closed loop needs ever smaller steps at t = {t:.6g} s (gains "
-                "too high for this offset?); raise the tracker's effort weight",
+                f"tracking: the closed loop needs ever smaller steps at t = {t:.6g} s (its "
+                "gains are too high for this offset); start closer to the reference (a "
+                "smaller --initial offset) or give the path more time; in Python, soften the "
+                "gains with a larger effort weight, feedback=Tracker(effort=10)",
                 field="feedback",
                 value=t,
                 allowed="a tracker whose closed loop is not stiff",
             )
-        return nk.qdot(q, control(t, q), p)
+        return rates(t, q)
 
     result = solve_ivp(
-        rhs, (0.0, float(t_ref[-1])), q0, method="DOP853", t_eval=t_ref, rtol=rtol, atol=atol
+        rhs, (0.0, plan.t_end), q0, method="DOP853", dense_output=True, rtol=rtol, atol=atol
     )
-    if result.status != 0 or result.y.shape[1] != t_ref.size:
+    if result.status != 0 or result.sol is None:
         raise MecatrailError(f"tracking: the integrator stopped: {result.message}")
-    q = result.y.T
-    qdot = np.array([rhs(t, x) for t, x in zip(result.t, q, strict=True)])
     info: dict[str, Any] = {"method": "DOP853", "rtol": rtol, "atol": atol}
     info["feedback"] = "LQR" if tracker else "none"
     if schedule is not None:
         info["riccati_solves"] = schedule.solves
         info["riccati_failures"] = schedule.failures
         info["gain_points"] = int(schedule.times.size)
-    return Trajectory(train, result.t, q, qdot, names, info)
+    info["steps"] = int(result.t.size - 1)
+    check = np.union1d(result.t, reference.t)
+    return Run(_sampled(train, times, result.sol, rates, names, info),
+               _sampled(train, check, result.sol, rates, names, dict(info)))  # fmt: skip
+
+
+def _sampled(
+    train: Train, times: np.ndarray, sol: Any, rates: Any, names: tuple[str, ...],
+    info: dict[str, Any],
+) -> Trajectory:  # fmt: skip
+    """The run at ``times`` from the integrator's dense output, its rates from the law."""
+    q = np.asarray(sol(times)).T
+    qdot = np.array([rates(t, x) for t, x in zip(times, q, strict=True)])
+    return Trajectory(train, np.asarray(times, dtype=float), q, qdot, names, info)
 
 
 def _saturate(rows: np.ndarray, u: np.ndarray, du: np.ndarray, limit: float) -> np.ndarray:
@@ -269,7 +300,9 @@ class Schedule:
 
 
 def _schedule(
-    reference: Trajectory,
+    t_end: float,
+    q_of: Any,
+    qdot_of: Any,
     tracker: Tracker,
     nk: Any,
     p: np.ndarray,
@@ -283,10 +316,7 @@ def _schedule(
     less than 1e-3 (relative), so those cost one Riccati solve. Where a solve fails (the
     reference stands: :math:`(A, B)` is not stabilizable) the last gain is held, zero before
     the first; the failures are counted, and a schedule without any gain is refused."""
-    t_end = float(reference.t[-1])
     times = np.linspace(0.0, t_end, max(2, math.ceil(t_end / tracker.update) + 1))
-    q_of = make_interp_spline(reference.t, reference.q, k=3)
-    qdot_of = make_interp_spline(reference.t, reference.qdot, k=3)
     nz, m = len(zi), len(ui)
     table = np.zeros((times.size, m, nz))
     last = np.zeros((m, nz))
@@ -352,9 +382,11 @@ def correction(
     reduced = _reduced(train)
     kinematics, nk, p, coords, zi, angles, ui = _setup(reference, base)
     position = _position_function(kinematics.constraints, train)
-    schedule = _schedule(reference, tracker or Tracker(), nk, p, zi, ui, position)
-    times, table = schedule.times, schedule.gains
     q_of = make_interp_spline(reference.t, reference.q, k=3)
+    qdot_of = make_interp_spline(reference.t, reference.qdot, k=3)
+    t_end = float(reference.t[-1])
+    schedule = _schedule(t_end, q_of, qdot_of, tracker or Tracker(), nk, p, zi, ui, position)
+    times, table = schedule.times, schedule.gains
     rates = [f"{n}_dot" for n in coords]
 
     def law(t: float, measured: Any) -> dict[str, float]:
