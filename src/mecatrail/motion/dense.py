@@ -8,7 +8,7 @@ split in two, :math:`\tau_0 < \tau_1 < \dots < \tau_M`:
 
 * :attr:`Dense.fine` is the exact plan (:func:`mecatrail.motion.plan.trajectory`) at those
   times; its limits are checked there and its largest hitch angle and wheel rate read there.
-* :meth:`Dense.q` and :meth:`Dense.qdot` are quintic interpolating splines
+* :meth:`Dense.state` (:meth:`Dense.q`, :meth:`Dense.qdot`) are quintic interpolating splines
   (:class:`~mecatrail.motion.grid.Spline`, one per span between the path's kinks) of every
   coordinate and rate through the fine plan, against the reference's own time :math:`\tau`.
   For a retimed reference (:func:`mecatrail.motion.plan.retime`) the map is applied in
@@ -17,8 +17,9 @@ split in two, :math:`\tau_0 < \tau_1 < \dots < \tau_M`:
 
 The splines' error is measured, not assumed: the splines through every other point are
 compared with the exact plan at the points between; their largest error relative to each
-column's range, :attr:`Dense.error`, bounds that of the splines through all points (a quintic
-spline's error falls as :math:`h^6`, so those are about 64 times better).
+column's largest magnitude (absolute below 1 m, rad, m/s, rad/s), :attr:`Dense.error`,
+bounds that of the splines through all points (a quintic spline's error falls as
+:math:`h^6`, so those are about 64 times better).
 """
 
 from __future__ import annotations
@@ -52,33 +53,31 @@ class Dense:
     fine: Trajectory
     timing: Timing | None
     error: float
-    _q: Spline
-    _qdot: Spline
+    _both: Spline
 
     @property
     def t_end(self) -> float:
         """The plan's last time [s]."""
         return float(self.fine.t[-1])
 
-    def _tau(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray | float]:
-        if self.timing is None:
-            return np.asarray(t, dtype=float), 1.0
-        return self.timing.tau_of(t)
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Every coordinate and every rate at the time ``t`` (what an integrator asks)."""
+        rate = 1.0
+        tau = float(t)
+        if self.timing is not None:
+            at, rates = self.timing.tau_of(tau)
+            tau, rate = float(at), float(rates)
+        both = self._both(min(max(tau, 0.0), float(self._both.edges[-1])))
+        n = both.size // 2
+        return both[:n], both[n:] * rate
 
-    def q(self, t: np.ndarray | float) -> np.ndarray:
-        """Every coordinate at the times ``t`` (a scalar gives ``(n,)``)."""
-        tau, _ = self._tau(t)
-        return self._q(np.clip(tau, 0.0, self._end))
+    def q(self, t: float) -> np.ndarray:
+        """Every coordinate at the time ``t``."""
+        return self.state(t)[0]
 
-    def qdot(self, t: np.ndarray | float) -> np.ndarray:
-        """Every rate at the times ``t`` (a scalar gives ``(n,)``)."""
-        tau, rate = self._tau(t)
-        values = self._qdot(np.clip(tau, 0.0, self._end))
-        return values if self.timing is None else values * np.asarray(rate)[..., None]
-
-    @property
-    def _end(self) -> float:
-        return float(self._q.edges[-1])
+    def qdot(self, t: float) -> np.ndarray:
+        """Every rate at the time ``t``."""
+        return self.state(t)[1]
 
     def largest(self) -> dict[str, float | str | int]:
         """The fine plan's largest |hitch angle| and |lead wheel rate| (for ``info``)."""
@@ -107,16 +106,15 @@ def dense(
         tau = tau[tau <= float(timing.grid[-1])]
     plan = trajectory(train, reference, tau, independent, base=base)
     kinks = (reference.path.t_end,) if reference.path.t_end else ()
-    q, qdot = Spline(tau, plan.q, kinks), Spline(tau, plan.qdot, kinks)
+    values = np.hstack([plan.q, plan.qdot])
+    both = Spline(tau, values, kinks)
     error = 0.0
-    for values in (plan.q, plan.qdot):
+    if tau.size > 2:
         half = Spline(tau[0::2], values[0::2], kinks)
-        scale = np.maximum(np.ptp(values, axis=0), 1e-300)
-        if tau.size > 2:
-            gap = np.abs(half(tau[1::2]) - values[1::2]) / scale
-            error = max(error, float(gap.max()))
+        scale = np.maximum(np.abs(values).max(axis=0), 1.0)
+        error = float((np.abs(half(tau[1::2]) - values[1::2]) / scale).max())
     fine = plan
     if timing is not None:
         t, rate = timing.t_of(tau)
         fine = Trajectory(train, t, plan.q, plan.qdot * rate[:, None], independent)
-    return Dense(fine, timing, error, q, qdot)
+    return Dense(fine, timing, error, both)

@@ -170,10 +170,11 @@ def track(
     nz = len(zi)
 
     def control(t: float, q: np.ndarray) -> np.ndarray:
-        u = np.asarray(plan.qdot(t)[ui], dtype=float)
+        q_ref, qdot_ref = plan.state(t)
+        u = qdot_ref[ui]
         if schedule is None:
             return u
-        zr = plan.q(t)[zi]
+        zr = q_ref[zi]
         e = q[zi] - zr
         e[angles] = _wrap(e[angles])
         du = -_interp(schedule.times, schedule.gains, t) @ (_frame(float(zr[2]), nz) @ e)
@@ -212,7 +213,7 @@ def track(
         info["riccati_failures"] = schedule.failures
         info["gain_points"] = int(schedule.times.size)
     info["steps"] = int(result.t.size - 1)
-    check = np.union1d(result.t, reference.t)
+    check = np.union1d(result.t, reference.t[0::2])  # the steps and the plan's own grid
     return Run(_sampled(train, times, result.sol, rates, names, info),
                _sampled(train, check, result.sol, rates, names, dict(info)))  # fmt: skip
 
@@ -265,7 +266,7 @@ def _saturate(rows: np.ndarray, u: np.ndarray, du: np.ndarray, limit: float) -> 
 
 
 def _interp(times: np.ndarray, table: np.ndarray, t: float) -> np.ndarray:
-    k = int(np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2))
+    k = min(max(int(np.searchsorted(times, t)) - 1, 0), len(times) - 2)
     w = min(max((t - times[k]) / (times[k + 1] - times[k]), 0.0), 1.0)
     return np.asarray((1 - w) * table[k] + w * table[k + 1])
 
