@@ -88,7 +88,8 @@ def odometry(
     Parameters
     ----------
     source
-        A train, a scenario or a preset name; a scenario supplies the initial pose.
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`; a scenario supplies the initial pose.
     log
         A :class:`~mecatrail.estimation.log.Log`, a file (CSV, Parquet, ROS bag) or arrays
         by column name (``t``, ``phi1`` ..., optionally ``psi``, ``alpha`` ..., ``theta1``

@@ -14,6 +14,7 @@ array, the columns ``x_ref``, ``y_ref`` of ``mecatrail follow``'s table).
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from pathlib import Path as FilePath
 from typing import Any
@@ -22,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.limits import MAX_T_END
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.motion.dense import dense, largest_info
 from mecatrail.motion.flatness import Structure, structure
@@ -97,9 +99,48 @@ def _path(
     return expression_path({n: items[n] for n in (*followed, *given_extra)})
 
 
+def _plain(value: object) -> str:
+    """``value`` for a message: a NumPy scalar as the Python number it holds."""
+    return repr(value.item() if isinstance(value, np.generic) else value)
+
+
+def _seconds(value: float) -> str:
+    """A time for a message: ``1e+06``, ``-2``, or all the digits where ``g`` would round."""
+    return f"{value:g}" if float(f"{value:g}") == value or not math.isfinite(value) else repr(value)
+
+
+def _horizon(value: object) -> float:
+    """The horizon of a ``follow``: a number of seconds in ``(0, MAX_T_END]``."""
+    allowed = f"a time in (0, {_seconds(MAX_T_END)}] s"
+    if isinstance(value, bool | np.bool_) or not isinstance(
+        value, int | float | np.integer | np.floating
+    ):
+        raise MecatrailError(f"t_end: {_plain(value)} is not a number", field="t_end",
+                             value=value, allowed=allowed)  # fmt: skip
+    try:
+        end = float(value)
+    except OverflowError:  # an int beyond the doubles
+        end = math.inf
+    if math.isfinite(end) and end > MAX_T_END:
+        raise MecatrailError(
+            f"t_end: {_seconds(end)} s is longer than the longest run, {_seconds(MAX_T_END)} s "
+            "(11.6 days); follow a shorter horizon",
+            field="t_end",
+            value=end,
+            allowed=allowed,
+        )
+    if not (end > 0 and math.isfinite(end)):
+        raise MecatrailError(f"t_end: {_seconds(end)} s must be {allowed}", field="t_end",
+                             value=end, allowed=allowed)  # fmt: skip
+    return end
+
+
 def _feedback(feedback: object) -> Tracker | None:
-    """The tracker ``feedback`` asks for: ``True`` the default one, a :class:`Tracker`
-    itself, ``False`` none; anything else is refused (``None`` and ``0`` are not switches)."""
+    """The tracker ``feedback`` asks for: ``True`` (or ``numpy.True_``) the default one, a
+    :class:`Tracker` itself, ``False`` none; anything else is refused (``None`` and ``0`` are
+    not switches)."""
+    if isinstance(feedback, np.bool_):
+        feedback = bool(feedback)
     if feedback is True:
         return Tracker()
     if isinstance(feedback, Tracker):
@@ -107,7 +148,7 @@ def _feedback(feedback: object) -> Tracker | None:
     if feedback is False:
         return None
     raise MecatrailError(
-        f"feedback: {feedback!r} is not True, False or a Tracker",
+        f"feedback: {_plain(feedback)} is not True, False or a Tracker",
         field="feedback",
         value=feedback,
         allowed="True (the default tracker), a Tracker(...), or False (no feedback)",
@@ -141,7 +182,8 @@ def follow(
     Parameters
     ----------
     source
-        A preset name, a scenario or a train with at least one trailer.
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`, with at least one trailer.
     path
         ``{"x_S": "0.3*t", "y_S": "0.5*sin(0.4*t)"}``: the followed point (the last
         trailer's ``x_S<k>``, ``y_S<k>``) as expressions in ``t``; optionally ``psi`` or the
@@ -160,18 +202,22 @@ def follow(
     hitch_limit
         :math:`\alpha_{max}` [rad] for every hitch, default
         :data:`~mecatrail.motion.limits.HITCH_LIMIT` (1.4 rad), ``math.inf`` for none. The
-        plan and every simulated run are held to it: the first sample beyond is refused
-        with its time and value.
+        plan and every simulated run are held to it, on the plan's fine grid and the run's
+        own steps (never the output samples): the first point beyond is refused with its
+        time and value, the same at every ``dt``.
     wheel_limit
         :math:`\dot\varphi_{max}` [rad/s] for the lead body's wheels: a plan beyond it is
-        refused (or retimed, ``slow_down``); in closed loop the tracker's correction is
-        scaled so that every lead wheel keeps it; every run is checked.
+        refused (or retimed, ``slow_down``); in closed loop the tracker's input is projected
+        onto the nearest admissible one (every lead wheel, dependent ones too, within the
+        limit; :func:`~mecatrail.motion.tracking._saturate`); every run is checked, on the
+        same grids as the hitch.
     slow_down
         Retime the reference (same path, slower) so that ``wheel_limit`` holds.
     t_end, dt
-        Duration (default: the waypoints' length over the speed, else the scenario's) and
-        sampling interval [s]; at most :data:`~mecatrail.motion.grid.MAX_SAMPLES`
-        (1,000,000) samples.
+        Duration in (0, 1e6] s (default: the waypoints' length over the speed, else the
+        scenario's) and sampling interval [s]; the plan, what is simulated and the limits do
+        not depend on ``dt``, only where the result is sampled; at most
+        :data:`~mecatrail.motion.grid.MAX_SAMPLES` (1,000,000) samples.
     parameters
         Parameter values to change.
 
@@ -180,8 +226,9 @@ def follow(
     Trajectory
         ``t``, every coordinate, every rate; :attr:`~Trajectory.reference` the followed point's
         reference at the sample times, ``info["mode"]`` (``"plan"``, ``"closed loop"``,
-        ``"open loop"``), ``info["flatness"]``, the limits, and (closed loop)
-        ``info["riccati_failures"]``.
+        ``"open loop"``), ``info["flatness"]``, the limits, the largest |hitch angle| and
+        |lead wheel rate| found on the fine grid (``info["largest_alpha"]``,
+        ``info["largest_wheel_rate"]``), and (closed loop) ``info["riccati_failures"]``.
 
     Examples
     --------
@@ -195,8 +242,7 @@ def follow(
     train = base.with_parameters(dict(parameters)) if parameters else base
     st = structure(train, base)
     reference_path = _path(st, path, waypoints, speed)
-    horizon = t_end if t_end is not None else reference_path.t_end or scenario.t_end
-    horizon = float(horizon)
+    horizon = _horizon(t_end if t_end is not None else reference_path.t_end or scenario.t_end)
     times = _samples(horizon, dt)
     if slow_down and wheel_limit is None:
         raise MecatrailError("slow_down: needs a wheel limit", field="slow_down")

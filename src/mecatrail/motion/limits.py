@@ -10,9 +10,12 @@ r"""The limits a followed motion is held to, and their messages.
 * Wheel rates: :math:`|\dot\varphi_i| \le \dot\varphi_{max}` for the lead body's (driven)
   wheels, no default.
 
-Every check names the first sample beyond the limit, its time and value, with enough digits
+Every check names the first point beyond the limit, its time and value, with enough digits
 that value and limit differ, and advice that fits what was checked (:func:`advice`): a plan
 (the reference itself), a closed-loop run (the tracker's transient) or an open-loop run.
+``follow`` checks a plan on its fine grid (:mod:`mecatrail.motion.dense`) and a simulated
+run at its integrator's steps and the plan's grid, never at the output samples, so a coarse
+``dt`` cannot step over a fold and the refusal is the same at every ``dt``.
 """
 
 from __future__ import annotations
@@ -60,7 +63,8 @@ def advice(kind: str, *, reverse: bool = False, reference: float | None = None) 
     if kind == "closed loop":
         return (
             f"the tracker's transient goes beyond it{within}; start closer to the reference "
-            "(a smaller --initial offset) or soften the gains (a larger Tracker effort)"
+            "(a smaller --initial offset), or give the path more time or make it gentler; "
+            "in Python, a larger effort weight softens the gains: feedback=Tracker(effort=10)"
         )
     if reverse:
         return (

@@ -88,8 +88,9 @@ def simulate(
     Parameters
     ----------
     source
-        A train, a scenario, or a preset name; a scenario (preset) supplies the defaults for
-        ``inputs``, ``initial`` and ``t_end`` -- the paper's example for that system.
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`; a scenario (a preset, a train file) supplies the defaults
+        for ``inputs``, ``initial`` and ``t_end`` -- the paper's example for that system.
     inputs
         Independent velocities by name (``{"phi1_dot": 10.0}``), each a number, an
         expression in ``t`` (``"10*cos(t)"``) or a callable of ``t`` [rad/s, m/s]. Names that

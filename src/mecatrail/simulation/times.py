@@ -36,8 +36,8 @@ def check_end(t_end: object, field: str = "t_end") -> float:
         )
     if end > MAX_T_END:
         raise MecatrailError(
-            f"{field}: {_plain(t_end)} s is longer than the longest run, {MAX_T_END:g} s "
-            f"(11.6 days); simulate a shorter horizon",
+            f"{field}: {_plain(end)} s is longer than the longest run, "
+            f"{_plain(float(MAX_T_END))} s (11.6 days); simulate a shorter horizon",
             field=field,
             value=end,
             allowed=f"a time in [0, {MAX_T_END:g}] s",

@@ -228,10 +228,13 @@ def simulate_batch(
     Parameters
     ----------
     source
-        A scenario (its train, independent velocities, inputs, initial values and ``t_end``
-        are the defaults), a preset name, a train (``t_end`` 10 s unless given), or a
-        :class:`~mecatrail.simulation.compiled.problem.Problem` (no SymPy: its kernel, independent
-        velocities, ``reduce`` and ``options.lift`` are fixed; giving others is an error).
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` (its
+        train, independent velocities, inputs, initial values and ``t_end`` are the
+        defaults, as are a preset's and a train file's), a :class:`~mecatrail.Train`
+        (``t_end`` 10 s unless given), or a
+        :class:`~mecatrail.simulation.compiled.problem.Problem` (no SymPy: its kernel,
+        independent velocities, ``reduce`` and ``options.lift`` are fixed; giving others is
+        an error).
     n
         Number of trajectories; default: the length of the arrays given, else 1.
     parameters, inputs, initial

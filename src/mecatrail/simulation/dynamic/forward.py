@@ -105,8 +105,9 @@ def simulate_dynamics(
     Parameters
     ----------
     source
-        A train, a scenario or a preset name; a scenario supplies the initial pose, the
-        mass parameters and ``t_end``.
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`; a scenario supplies the initial pose, the mass
+        parameters and ``t_end``.
     torques
         Wheel torques by name [N m] (``{"tau1": 0.1, "tau2": "0.1*sin(t)"}``), each a number,
         an expression in ``t`` or a callable; those not given are 0.

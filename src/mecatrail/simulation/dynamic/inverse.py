@@ -81,8 +81,9 @@ def inverse_dynamics(
     Parameters
     ----------
     source
-        The train with its mass parameters (a scenario or preset name); its geometry must be
-        the trajectory's.
+        A preset name, a train file (``str`` or path), a :class:`~mecatrail.Scenario` or a
+        :class:`~mecatrail.Train`, with its mass parameters; its geometry must be the
+        trajectory's.
     trajectory
         Samples of every coordinate and rate (from ``simulate``, ``follow`` or
         ``simulate_dynamics``).
