@@ -59,6 +59,17 @@ def test_a_simulated_run_is_the_same_at_every_dt(
 
 
 @pytest.mark.parametrize("feedback", [False, True], ids=["open loop", "closed loop"])
+def test_a_retimed_simulated_run_is_the_same_at_every_dt(feedback: bool) -> None:
+    options = {"t_end": 10.0, "wheel_limit": 15.0, "slow_down": True, "initial": {"y_C": 0.1}}
+    coarse, fine = (follow(FOUR, WAVE, dt=dt, feedback=feedback, **options)  # type: ignore[arg-type]
+                    for dt in (1.0, 0.05))  # fmt: skip
+    assert "retimed" in coarse.info
+    index = _shared(coarse, fine)
+    assert np.abs(coarse.q - fine.q[index]).max() <= SAME
+    assert np.abs(coarse.qdot - fine.qdot[index]).max() <= SAME
+
+
+@pytest.mark.parametrize("feedback", [False, True], ids=["open loop", "closed loop"])
 def test_a_run_started_on_the_plan_is_the_plan_at_a_coarse_dt(feedback: bool) -> None:
     # The plan is algebraic (flat) or the hitch ODE integrated on its own grid: a run from
     # its exact start, open loop on its inputs or closed loop, must reproduce it, which it

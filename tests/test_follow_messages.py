@@ -30,7 +30,7 @@ def _offset() -> dict[str, float]:
 def test_a_closed_loop_transient_names_remedies_the_cli_and_python_offer() -> None:
     options = {"reverse": True, "t_end": 10.0, "dt": 0.5, "initial": _offset()}
     free = follow(DIFF, BACK, **options, feedback=True, hitch_limit=math.inf)  # type: ignore[arg-type]
-    limit = 0.9 * float(free.info["largest_alpha"])
+    limit = 0.9 * float(np.abs(free["alpha"]).max())
     with pytest.raises(MecatrailError) as caught:
         follow(DIFF, BACK, **options, feedback=True, hitch_limit=limit)  # type: ignore[arg-type]
     message = str(caught.value)
@@ -38,7 +38,7 @@ def test_a_closed_loop_transient_names_remedies_the_cli_and_python_offer() -> No
     assert "Tracker(effort=10)" in message and "Tracker effort)" not in message
     # and the advice is true: a larger effort weight keeps that limit
     soft = follow(DIFF, BACK, **options, feedback=Tracker(effort=10), hitch_limit=limit)  # type: ignore[arg-type]
-    assert float(soft.info["largest_alpha"]) <= limit
+    assert float(np.abs(soft["alpha"]).max()) <= limit
 
 
 def test_a_stiff_closed_loop_names_remedies_the_cli_and_python_offer(
