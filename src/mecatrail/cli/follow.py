@@ -63,7 +63,13 @@ def register(subparsers: Any) -> None:
         "--slow-down", action="store_true", help="retime the path to keep the wheel limit"
     )
     parser.add_argument("--t-end", metavar="T", help="duration [s]")
-    parser.add_argument("--dt", default="0.01", metavar="DT", help="sampling interval [s]")
+    parser.add_argument(
+        "--dt",
+        default="0.01",
+        metavar="DT",
+        help="sampling interval of the table [s] (the plan, the run and the limits' checks do "
+        "not depend on it)",
+    )
     parser.add_argument(
         "--output", "-o", required=True, metavar="FILE", help="table to write (.csv or .json)"
     )
