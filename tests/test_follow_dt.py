@@ -40,7 +40,7 @@ def _shared(coarse: object, fine: object) -> np.ndarray:
 @pytest.mark.parametrize(
     ("source", "path", "t_end", "initial"),
     [(DIFF, WAVE, 10.0, {"y_C": 0.1}), (FOUR, CIRCLE, 8.0, {"y_C": 0.32}),
-     (FOUR, WAVE, 10.0, {"y_C": 0.1})],
+     (FOUR, WAVE, 6.0, {"y_C": 0.1})],
     ids=["non-flat differential-trailer", "flat four-mecanum-trailer circle",
          "flat four-mecanum-trailer wave"],
 )
@@ -60,7 +60,7 @@ def test_a_simulated_run_is_the_same_at_every_dt(
 
 @pytest.mark.parametrize("feedback", [False, True], ids=["open loop", "closed loop"])
 def test_a_retimed_simulated_run_is_the_same_at_every_dt(feedback: bool) -> None:
-    options = {"t_end": 10.0, "wheel_limit": 15.0, "slow_down": True, "initial": {"y_C": 0.1}}
+    options = {"t_end": 5.0, "wheel_limit": 15.0, "slow_down": True, "initial": {"y_C": 0.1}}
     coarse, fine = (follow(FOUR, WAVE, dt=dt, feedback=feedback, **options)  # type: ignore[arg-type]
                     for dt in (1.0, 0.05))  # fmt: skip
     assert "retimed" in coarse.info

@@ -177,10 +177,9 @@ class Timing:
         """:math:`t(\\tau) = \\int_0^\\tau s` and :math:`d\\tau/dt` at the original times."""
         grid, slow, elapsed = self.grid, self.slow, self.elapsed
         tau = np.asarray(tau, dtype=float)
-        h = np.diff(grid)
-        i = np.clip(np.searchsorted(grid, tau, side="right") - 1, 0, h.size - 1)
+        i = np.clip(np.searchsorted(grid, tau, side="right") - 1, 0, grid.size - 2)
         x = tau - grid[i]
-        slope = (slow[i + 1] - slow[i]) / h[i]
+        slope = (slow[i + 1] - slow[i]) / (grid[i + 1] - grid[i])
         return elapsed[i] + slow[i] * x + 0.5 * slope * x**2, 1.0 / (slow[i] + slope * x)
 
 
@@ -188,13 +187,13 @@ def _tau_of(
     t: np.ndarray, grid: np.ndarray, slow: np.ndarray, elapsed: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The piecewise quadratic :math:`t(\\tau)` inverted in closed form (see module doc)."""
-    h = np.diff(grid)
     t = np.minimum(t, elapsed[-1])
-    i = np.clip(np.searchsorted(elapsed, t, side="right") - 1, 0, h.size - 1)
+    i = np.clip(np.searchsorted(elapsed, t, side="right") - 1, 0, grid.size - 2)
+    h = grid[i + 1] - grid[i]
     d = t - elapsed[i]  # t - t_i = s_i x + (s_{i+1} - s_i) x^2 / (2 h), solved for x >= 0
-    slope = (slow[i + 1] - slow[i]) / h[i]
+    slope = (slow[i + 1] - slow[i]) / h
     x = 2.0 * d / (slow[i] + np.sqrt(np.maximum(slow[i] ** 2 + 2.0 * slope * d, 0.0)))
-    tau = np.minimum(grid[i] + np.minimum(x, h[i]), grid[-1])
+    tau = np.minimum(grid[i] + np.minimum(x, h), grid[-1])
     rate = 1.0 / (slow[i] + slope * (tau - grid[i]))
     return tau, np.asarray(rate, dtype=float)
 
