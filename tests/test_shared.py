@@ -142,7 +142,7 @@ from mecatrail.simulation.compiled.paths import precompile
 
 precompile()
 runs = [simulate_batch("differential-trailer", 3, options=Compiled(path=path))
-        for path in ("taped", "linked", "inlined")]
+        for path in ("taped", "linked")]
 assert all(r.ok.all() for r in runs)
 assert all(np.array_equal(r.q_end, runs[0].q_end) for r in runs)
 """
@@ -151,8 +151,10 @@ assert all(np.array_equal(r.q_end, runs[0].q_end) for r in runs)
 @pytest.mark.slow
 def test_a_run_writes_no_numba_cache_into_the_source_tree(tmp_path: Path) -> None:
     """A fresh cache, numba's cache beside the modules (no ``NUMBA_CACHE_DIR``): precompile
-    and a batch on each path leave the package's source tree as it was, and numba's files
-    lie beside the generated modules in the cache directory."""
+    and a batch on the taped and the linked path leave the package's source tree as it was,
+    and numba's files lie beside the generated modules in the cache directory (the
+    integrators' and the train's compiled functions'; the inlined module is one more module
+    of the same cache, and ``tests/test_coldstart.py`` compiles it)."""
     before = _numba_files(PACKAGE)
     env = dict(os.environ, MECATRAIL_CACHE_DIR=str(tmp_path / "cache"))
     env.pop("NUMBA_CACHE_DIR", None)
