@@ -203,9 +203,13 @@ def depends_on(expr: sp.Expr, variable: sp.Symbol) -> bool:
         return True
     for _ in range(_DEPENDENCE_POINTS):
         point = {s: sp.Float(rng.uniform(0.2, 1.3), _DEPENDENCE_DIGITS) for s in symbols}
-        slope = complex(derivative.evalf(_DEPENDENCE_DIGITS, subs=point))
-        size = complex(expr.evalf(_DEPENDENCE_DIGITS, subs=point))
-        if abs(slope) > _DEPENDENCE_TOL * max(1.0, abs(size)):
+        # compared as multiprecision numbers: a coefficient beyond double range (an integer
+        # of thousands of digits) would overflow to inf as a complex and compare false
+        slope = sp.Abs(derivative.evalf(_DEPENDENCE_DIGITS, subs=point)).evalf(_DEPENDENCE_DIGITS)
+        size = sp.Abs(expr.evalf(_DEPENDENCE_DIGITS, subs=point)).evalf(_DEPENDENCE_DIGITS)
+        if not (isinstance(slope, sp.Float) and isinstance(size, sp.Float)):
+            continue  # not a finite number here (a singular point): the other points decide
+        if slope > _DEPENDENCE_TOL * max(sp.Float(1), size):
             return True
     return False
 
@@ -218,7 +222,9 @@ def _clearly_depends(expr: sp.Expr, derivative: sp.Expr, symbols: list[sp.Symbol
     dependence is plain, as it is for most coefficients."""
     try:
         function = sp.lambdify(symbols, (derivative, expr), modules="math")
-    except (SyntaxError, TypeError, NameError):  # pragma: no cover - lambdify's own limits
+    except (SyntaxError, TypeError, NameError, ValueError):
+        # lambdify's own limits: an integer of more digits than Python prints
+        # (sys.get_int_max_str_digits) raises ValueError; the 40-digit test decides then
         return False
     rng = np.random.default_rng(7)
     for _ in range(_DEPENDENCE_POINTS):
