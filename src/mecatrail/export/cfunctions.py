@@ -29,6 +29,22 @@ def _inputs_code(model: CModel) -> list[str]:
     return lines
 
 
+def _heading_texts(model: CModel, q: str) -> list[str]:
+    """C text of each body's heading in the array ``q``, summed front to back."""
+    texts = [f"{q}[{model.lead.angle}]"]
+    for body in model.bodies[1:]:
+        texts.append(f"({texts[-1]} + {q}[{body.angle}])")
+    return texts
+
+
+def _heading_trig(model: CModel, q: str) -> str:
+    """``hs[k] = sin(heading_k); hc[k] = cos(heading_k);`` for every body, by libm."""
+    return "\n".join(
+        f"    hs[{k}] = sin({h}); hc[{k}] = cos({h});"
+        for k, h in enumerate(_heading_texts(model, q))
+    )
+
+
 def public_functions(model: CModel, P: str) -> str:
     lead = model.lead
     n = len(lead.labels)
@@ -119,8 +135,10 @@ int {P}_close(const {P}_params *p, double q[{P}_N_COORDS])
     int k;
     if (!p || !q || !all_finite(q, {P}_N_COORDS)) return {P}_ERR_INPUT;
     if (!params_ok(p)) return {P}_ERR_PARAMS;
+    double hs[{len(model.bodies)}], hc[{len(model.bodies)}];
     for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
-    close_q(p, qn);
+{_heading_trig(model, "qn")}
+    close_q(p, qn, hs, hc);
     if (!all_finite(qn, {P}_N_COORDS)) return {P}_ERR_SINGULAR;
     for (k = 0; k < {P}_N_COORDS; ++k) q[k] = qn[k];
     return {P}_OK;
@@ -142,18 +160,34 @@ int {P}_qdot(const {P}_params *p, const double q[{P}_N_COORDS], const double *u,
 
 
 def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
-    """``odometry_core`` and the public steps (:data:`~mecatrail.export.cgeneric.ODOMETRY`)."""
+    """``odometry_core`` and the public steps (:data:`~mecatrail.export.cgeneric.ODOMETRY`).
+
+    The sines and cosines of the coordinates are computed by libm once per step where they
+    are new (the lead's heading and each hitch angle at the start of the interval, a
+    measured hitch angle at its end) and otherwise from those by the angle addition
+    (``sincos_near``: the Runge-Kutta stages, the lead's heading at the end of the interval;
+    ``sincos_sum``: each trailer's heading, the one in front plus its hitch angle)."""
     lead = model.lead
     q = model.coordinates
     state = model.odometry_state
+    hitches = model.hitches
+    nb, nh = len(model.bodies), max(1, len(hitches))
     m = len(model.odometry_inputs)
     if integrate:
         k = len(state)
-        load = "\n".join(f"        z[{i}] = q[{s}]; /* {q[s]} */" for i, s in enumerate(state))
+        load = []
+        for i, s_ in enumerate(state):
+            if s_ in hitches:
+                h = hitches.index(s_)
+                trig = f"sz[{i}] = sa0[{h}]; cz[{i}] = ca0[{h}];"
+            else:
+                trig = f"sz[{i}] = sin(z[{i}]); cz[{i}] = cos(z[{i}]);"
+            load.append(f"        z[{i}] = q[{s_}]; {trig} /* {q[s_]} */")
         keep = "\n".join(
-            f"        qn[{s}] = z[{i}]; /* {q[s]} */"
-            for i, s in enumerate(state)
-            if s in model.hitches
+            f"        qn[{s_}] = z[{i}]; sa1[{hitches.index(s_)}] = sz[{i}]; "
+            f"ca1[{hitches.index(s_)}] = cz[{i}]; /* {q[s_]} */"
+            for i, s_ in enumerate(state)
+            if s_ in hitches
         )
         world = any(input_kind(u, model)[0] in ("x", "y") for u in model.odometry_inputs)
         middle = (  # the lead's velocity in the world at the interval's middle heading
@@ -162,30 +196,42 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
             if world
             else ""
         )
-        hitch_block = f"""        double z[{k}], u[{m}], wr[{P}_N_WHEELS];
+        hitch_block = f"""        double z[{k}], sz[{k}], cz[{k}], u[{m}], wr[{P}_N_WHEELS];
+        double g[odo_rhs_nc];
 {middle}        rolling_rates(a, c, nu, wr);
 {chr(10).join(_inputs_code(model))}
-{load}
-        if (!rk4_step(p, z, u, dt)) return {P}_ERR_SINGULAR;
+{chr(10).join(load)}
+        odo_rhs_prep(p, g);
+        if (!rk4_step(p, g, z, sz, cz, u, dt)) return {P}_ERR_SINGULAR;
 {keep}"""
         rk4 = (
             ODOMETRY.replace("@P@", P).replace("@K@", str(k)).replace("@M@", str(m))
         )
-    elif model.hitches:
+    elif hitches:
         hitch_block = f"        return {P}_ERR_TRAILERS;"
         rk4 = ""
     else:
         hitch_block = "        (void)0;"
         rk4 = ""
     given = "\n".join(
-        f"        qn[{s}] = hitch[{i}]; /* {q[s]} */" for i, s in enumerate(model.hitches)
+        f"        qn[{s_}] = hitch[{i}]; sa1[{i}] = sin(hitch[{i}]); ca1[{i}] = cos(hitch[{i}]);"
+        f" /* {q[s_]} */"
+        for i, s_ in enumerate(hitches)
     )
+    old_hitch = "\n".join(
+        f"    sa0[{i}] = sin(q[{s_}]); ca0[{i}] = cos(q[{s_}]); /* {q[s_]} */"
+        for i, s_ in enumerate(hitches)
+    )
+    chain = []
     trailers = []
-    heading = f"q[{lead.angle}]"
-    heading_new = f"qn[{lead.angle}]"
     for k, body in enumerate(model.bodies[1:], 1):
-        heading = f"({heading} + q[{body.angle}])"
-        heading_new = f"({heading_new} + qn[{body.angle}])"
+        h = hitches.index(body.angle)
+        for t, z in (("0", "q"), ("1", "qn")):
+            chain.append(
+                f"    h{t}[{k}] = h{t}[{k - 1}] + {z}[{body.angle}];\n"
+                f"    sincos_sum(h{t}[{k - 1}], hs{t}[{k - 1}], hc{t}[{k - 1}], {z}[{body.angle}], "
+                f"sa{t}[{h}], ca{t}[{h}], &hs{t}[{k}], &hc{t}[{k}]);"
+            )
         n = len(body.labels)
         x, y = body.position
         owner = [body.wheels[body.wheel_of_row[j]] for j in range(n)]
@@ -199,9 +245,24 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
         double a[{n}][3], c[{n}], d[3];
         int err = rows_{k}(p, a, c);
         if (err) return err;
-        se2_relative(q[{x}], q[{y}], {heading}, qn[{x}], qn[{y}], {heading_new}, d);
+        se2_relative(q[{x}], q[{y}], h0[{k}], hs0[{k}], hc0[{k}], qn[{x}], qn[{y}], h1[{k}], d);
 {rolling}
     }}""")
+    if nb > 1:
+        headings = f"""    /* the bodies' headings, their sines and cosines, at both ends */
+    h0[0] = theta0; hs0[0] = st; hc0[0] = ct;
+    h1[0] = qn[{lead.angle}];
+    sincos_near(theta0, st, ct, qn[{lead.angle}], &hs1[0], &hc1[0]);
+{chr(10).join(chain)}
+    close_q(p, qn, hs1, hc1);"""
+        trig_decl = (
+            f"    double h0[{nb}], hs0[{nb}], hc0[{nb}], h1[{nb}], hs1[{nb}], hc1[{nb}];\n"
+            f"    double sa0[{nh}], ca0[{nh}], sa1[{nh}], ca1[{nh}];\n"
+        )
+    else:
+        headings = "    /* no trailer: nothing to close */"
+        trig_decl = ""
+        old_hitch = ""
     hitched_arg = f", const double hitch[{P}_N_HITCHES]" if model.hitches else ""
     hitched_use = "hitch" if model.hitches else "NULL"
     core = f"""{rk4}
@@ -213,7 +274,7 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
 {{
     double a[{len(lead.labels)}][3], c[{len(lead.labels)}], rates[{P}_N_WHEELS], nu[3], d[3];
     double qn[{P}_N_COORDS], va, vb, lx, ly, ct, st;
-    const double theta0 = q[{lead.angle}];
+{trig_decl}    const double theta0 = q[{lead.angle}];
     int k, err;
     if (!p || !q || !dphi || !q_out || !all_finite(q, {P}_N_COORDS)
         || !all_finite(dphi, {P}_N_WHEELS) || isinf(gyro_dpsi)) return {P}_ERR_INPUT;
@@ -236,12 +297,13 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     qn[{lead.position[1]}] = q[{lead.position[1]}] + (st * lx + ct * ly);
     qn[{lead.angle}] = theta0 + (isnan(gyro_dpsi) ? d[2] : gyro_dpsi);
     for (k = 0; k < {P}_N_WHEELS; ++k) qn[lead_wheels_q[k]] = q[lead_wheels_q[k]] + dphi[k];
+{old_hitch}
     if (hitch) {{
 {given or "        (void)0;"}
     }} else {{
 {hitch_block}
     }}
-    close_q(p, qn);
+{headings}
 {chr(10).join(trailers)}
     if (!all_finite(qn, {P}_N_COORDS)) return {P}_ERR_SINGULAR;
     for (k = 0; k < {P}_N_COORDS; ++k) q_out[k] = qn[k];

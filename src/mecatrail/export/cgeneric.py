@@ -98,14 +98,14 @@ static void v_entries(double t, double *a, double *b)
 
 RELATIVE = r"""
 /* The constant-twist increment d = (d_xi, d_eta, d_theta) of the body frame that carries the
-   pose (x0, y0, h0) into (x1, y1, h1) [m, m, rad]: d_theta = h1 - h0,
-   (d_xi, d_eta) = V(d_theta)^-1 R(h0)^T (dx, dy) (mecatrail.estimation.se2.relative). */
-static void se2_relative(double x0, double y0, double h0, double x1, double y1, double h1,
-                         double d[3])
+   pose (x0, y0, h0) into (x1, y1, h1) [m, m, rad], given s0 = sin(h0), c0 = cos(h0):
+   d_theta = h1 - h0, (d_xi, d_eta) = V(d_theta)^-1 R(h0)^T (dx, dy)
+   (mecatrail.estimation.se2.relative). */
+static void se2_relative(double x0, double y0, double h0, double s0, double c0, double x1,
+                         double y1, double h1, double d[3])
 {
     const double dx = x1 - x0, dy = y1 - y0, dtheta = h1 - h0;
-    const double c = cos(h0), s = sin(h0);
-    const double bx = c * dx + s * dy, by = -s * dx + c * dy;
+    const double bx = c0 * dx + s0 * dy, by = -s0 * dx + c0 * dy;
     double a, b, det;
     v_entries(dtheta, &a, &b);
     det = a * a + b * b;
@@ -113,25 +113,74 @@ static void se2_relative(double x0, double y0, double h0, double x1, double y1, 
     d[1] = (-b * bx + a * by) / det;
     d[2] = dtheta;
 }
+
+/* sin and cos of t1 from those (s0, c0) of a nearby t0, by the angle addition
+   sin(t0 + e) = s0 cos(e) + c0 sin(e), cos(t0 + e) = c0 cos(e) - s0 sin(e), e = t1 - t0
+   (its rounding is below ulp(e)), sin(e) and cos(e) from their Taylor series to e^11 and
+   e^12 where |e| <= 1/16 (the remainders below 1e-20); else libm at t1. */
+static void sincos_near(double t0, double s0, double c0, double t1, double *s1, double *c1)
+{
+    const double e = t1 - t0, e2 = e * e;
+    double se, ce;
+    if (!(fabs(e) <= 0.0625)) {
+        *s1 = sin(t1);
+        *c1 = cos(t1);
+        return;
+    }
+    se = e + e * e2 * (-1.0 / 6.0 + e2 * (1.0 / 120.0 + e2 * (-1.0 / 5040.0
+         + e2 * (1.0 / 362880.0 + e2 * (-1.0 / 39916800.0)))));
+    ce = 1.0 + e2 * (-0.5 + e2 * (1.0 / 24.0 + e2 * (-1.0 / 720.0 + e2 * (1.0 / 40320.0
+         + e2 * (-1.0 / 3628800.0 + e2 * (1.0 / 479001600.0))))));
+    *s1 = s0 * ce + c0 * se;
+    *c1 = c0 * ce - s0 * se;
+}
+
+/* sin and cos of t = a + b (rounded) from those of a and b: the angle addition gives them at
+   the exact sum a + b = t + r (r its rounding error, by Knuth's TwoSum), then
+   sin(t) = sin(a + b) - r cos(a + b), cos(t) = cos(a + b) + r sin(a + b) (|r| <= ulp(t)). */
+static void sincos_sum(double a, double sa, double ca, double b, double sb, double cb,
+                       double *s, double *c)
+{
+    const double t = a + b, bb = t - a, r = (a - (t - bb)) + (b - bb);
+    const double sab = sa * cb + ca * sb, cab = ca * cb - sa * sb;
+    *s = sab - r * cab;
+    *c = cab + r * sab;
+}
 """
 
 ODOMETRY = r"""
 /* One classical Runge-Kutta step of z_dot = G(z) u over h, u held:
    k1 = f(z), k2 = f(z + h/2 k1), k3 = f(z + h/2 k2), k4 = f(z + h k3),
-   z <- z + h/6 (k1 + 2 k2 + 2 k3 + k4) (mecatrail.estimation.compiled). 0 if not finite. */
-static int rk4_step(const @P@_params *p, double z[@K@], const double u[@M@], double h)
+   z <- z + h/6 (k1 + 2 k2 + 2 k3 + k4) (mecatrail.estimation.compiled); f reads the sines
+   and cosines of z (sz, cz on entry), those of each stage from them by sincos_near; on
+   return sz, cz are those of the new z. g: the parameters' part (odo_rhs_prep). 0 if not
+   finite. */
+static int rk4_step(const @P@_params *p, const double g[odo_rhs_nc], double z[@K@],
+                    double sz[@K@], double cz[@K@], const double u[@M@], double h)
 {
-    double c[odo_rhs_nc], k1[@K@], k2[@K@], k3[@K@], k4[@K@], y[@K@];
+    double k1[@K@], k2[@K@], k3[@K@], k4[@K@], y[@K@], sy[@K@], cy[@K@];
     int j;
-    odo_rhs_prep(p, c);
-    odo_rhs(p, c, z, u, k1);
-    for (j = 0; j < @K@; ++j) y[j] = z[j] + 0.5 * h * k1[j];
-    odo_rhs(p, c, y, u, k2);
-    for (j = 0; j < @K@; ++j) y[j] = z[j] + 0.5 * h * k2[j];
-    odo_rhs(p, c, y, u, k3);
-    for (j = 0; j < @K@; ++j) y[j] = z[j] + h * k3[j];
-    odo_rhs(p, c, y, u, k4);
-    for (j = 0; j < @K@; ++j) z[j] += (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    odo_rhs(p, g, z, sz, cz, u, k1);
+    for (j = 0; j < @K@; ++j) {
+        y[j] = z[j] + 0.5 * h * k1[j];
+        sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
+    }
+    odo_rhs(p, g, y, sy, cy, u, k2);
+    for (j = 0; j < @K@; ++j) {
+        y[j] = z[j] + 0.5 * h * k2[j];
+        sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
+    }
+    odo_rhs(p, g, y, sy, cy, u, k3);
+    for (j = 0; j < @K@; ++j) {
+        y[j] = z[j] + h * k3[j];
+        sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
+    }
+    odo_rhs(p, g, y, sy, cy, u, k4);
+    for (j = 0; j < @K@; ++j) {
+        y[j] = z[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        sincos_near(z[j], sz[j], cz[j], y[j], &sz[j], &cz[j]);
+        z[j] = y[j];
+    }
     return all_finite(z, @K@);
 }
 """

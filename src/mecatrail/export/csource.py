@@ -99,12 +99,19 @@ def _rates_function(
     ``name_prep(p, c)`` and read from ``c`` by ``name(c, z, u, out)`` (the Runge-Kutta step
     evaluates the rates four times at the same parameters)."""
     q = model.coordinates
-    entries = [(i, j, e) for i, row in enumerate(G) for j, e in enumerate(row) if e != 0]
+    zs = [q[k] for k in state]
+    trig = _state_trig(zs) if prepared else {}
+    entries = [
+        (i, j, sp.sympify(e).xreplace(trig))
+        for i, row in enumerate(G)
+        for j, e in enumerate(row)
+        if e != 0
+    ]
     exprs = [e for _, _, e in entries]
     used = _free(exprs) | {inputs[j] for _, j, _ in entries}
     names = _names(model)
     names.update({u: _local("u", u) for u in inputs})
-    zs = [q[k] for k in state]
+    names.update({t: str(t) for t in trig.values()})
     units = [model.units[k] for k in state]
     prep: list[str] = []
     if prepared:
@@ -128,7 +135,8 @@ def _rates_function(
         ]
         head = (
             f"static void {name}(const {P}_params *p, const double c[{n_c}], "
-            f"const double z[{len(state)}], "
+            f"const double z[{len(state)}], const double sz[{len(state)}], "
+            f"const double cz[{len(state)}], "
         )
         reads = _params(model, {s for s in parameters if _local("p", s) in named})
         reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
@@ -145,6 +153,7 @@ def _rates_function(
         "{",
         *reads,
         *_unpack(zs, "z", "q", used, units),
+        *_trig_unpack(zs, trig, used),
         *(
             f"    const double {_local('u', s)} = u[{k}]; /* {s} */"
             for k, s in enumerate(inputs)
@@ -154,6 +163,10 @@ def _rates_function(
     ]
     if not set(zs) & used:
         body.append("    (void)z;")
+    if prepared:
+        for array, f in (("sz", sp.sin), ("cz", sp.cos)):
+            if not {trig[f(z)] for z in zs} & used:
+                body.append(f"    (void){array};")
     if not set(inputs) & used:
         body.append("    (void)u;")
     terms: dict[int, list[str]] = {i: [] for i in range(len(state))}
@@ -163,19 +176,69 @@ def _rates_function(
     return "\n".join([*body, "}"])
 
 
-def _closure_function(model: CModel, P: str) -> str:
-    """``close(p, q)``: the trailers' positions in ``q`` from the hitch closure."""
-    exprs = [e for _, e in model.closure]
-    used = _free(exprs)
-    lines, printed = c_block(exprs, _names(model), "h")
+def _state_trig(zs: Sequence[sp.Symbol]) -> dict[sp.Expr, sp.Symbol]:
+    """``sin(z_k)``, ``cos(z_k)`` of each integrated coordinate as the symbols ``s_k``,
+    ``c_k``: the Runge-Kutta stages pass them in (``sz``, ``cz``), each computed from the
+    step's first by the angle addition rather than by libm."""
+    trig: dict[sp.Expr, sp.Symbol] = {}
+    for k, z in enumerate(zs):
+        trig[sp.sin(z)] = sp.Symbol(f"zsin_{k}")
+        trig[sp.cos(z)] = sp.Symbol(f"zcos_{k}")
+    return trig
+
+
+def _trig_unpack(
+    zs: Sequence[sp.Symbol], trig: dict[sp.Expr, sp.Symbol], used: set[sp.Symbol]
+) -> list[str]:
+    return [
+        f"    const double {trig[f(z)]} = {array}[{k}]; /* {f.__name__}({z}) */"
+        for k, z in enumerate(zs)
+        for array, f in (("sz", sp.sin), ("cz", sp.cos))
+        if f(z) in trig and trig[f(z)] in used
+    ]
+
+
+def headings(model: CModel) -> list[sp.Expr]:
+    """Each body's heading: the lead's angle, then each trailer's, the one in front plus the
+    hitch angle (``psi``, ``psi + alpha``, ...)."""
     q = model.coordinates
+    out = [q[model.lead.angle]]
+    for body in model.bodies[1:]:
+        out.append(out[-1] + q[body.angle])
+    return out
+
+
+def _closure_function(model: CModel, P: str) -> str:
+    """``close_q(p, q, hs, hc)``: the trailers' positions in ``q`` from the hitch closure,
+    ``hs``, ``hc`` the sines and cosines of the bodies' headings (any other sine is computed
+    here)."""
+    trig: dict[sp.Expr, sp.Symbol] = {}
+    for k, h in enumerate(headings(model)):
+        trig[sp.sin(h)] = sp.Symbol(f"hsin_{k}")
+        trig[sp.cos(h)] = sp.Symbol(f"hcos_{k}")
+    exprs = [sp.sympify(e).xreplace(trig) for _, e in model.closure]
+    used = _free(exprs)
+    names = _names(model)
+    names.update({t: str(t) for t in trig.values()})
+    lines, printed = c_block(exprs, names, "h")
+    q = model.coordinates
+    nb = len(model.bodies)
+    reads = [
+        f"    const double {t} = {'hs' if str(t).startswith('hsin') else 'hc'}"
+        f"[{str(t).rsplit('_', 1)[1]}]; /* {f} */"
+        for f, t in trig.items()
+        if t in used
+    ]
     body = [
         "/* The trailers' positions from the hitch closure (eq. 23):",
-        "   OS = OC - b_C e(psi) - b_S e(chi), front to back [m]. */",
-        f"static void close_q(const {P}_params *p, double q[{P}_N_COORDS])",
+        "   OS = OC - b_C e(psi) - b_S e(chi), front to back [m]; hs, hc: the sines and",
+        "   cosines of the bodies' headings (psi, chi = psi + alpha, ...). */",
+        f"static void close_q(const {P}_params *p, double q[{P}_N_COORDS], "
+        f"const double hs[{nb}], const double hc[{nb}])",
         "{",
         *_params(model, used),
         *_unpack(q, "q", "q", used, model.units),
+        *reads,
         *lines,
         *(
             f"    q[{k}] = {e}; /* {q[k]} [m] */"
@@ -184,6 +247,10 @@ def _closure_function(model: CModel, P: str) -> str:
     ]
     if not model.closure:
         body.append("    (void)q;")
+    if not any(str(t).startswith("hsin") for t in used):
+        body.append("    (void)hs;")
+    if not any(str(t).startswith("hcos") for t in used):
+        body.append("    (void)hc;")
     return "\n".join([*body, "}"])
 
 
