@@ -116,21 +116,20 @@ static void se2_relative(double x0, double y0, double h0, double s0, double c0, 
 
 /* sin and cos of t1 from those (s0, c0) of a nearby t0, by the angle addition
    sin(t0 + e) = s0 cos(e) + c0 sin(e), cos(t0 + e) = c0 cos(e) - s0 sin(e), e = t1 - t0
-   (its rounding is below ulp(e)), sin(e) and cos(e) from their Taylor series to e^11 and
-   e^12 where |e| <= 1/16 (the remainders below 1e-20); else libm at t1. */
+   (its rounding is below ulp(e)), sin(e) and cos(e) from their Taylor series to e^7 and
+   e^8 where |e| <= 1/32 (the remainders below 1e-19), evaluated in pairs (Estrin's
+   scheme, a short chain of dependent operations); else libm at t1. */
 static void sincos_near(double t0, double s0, double c0, double t1, double *s1, double *c1)
 {
-    const double e = t1 - t0, e2 = e * e;
+    const double e = t1 - t0, e2 = e * e, e3 = e * e2, e4 = e2 * e2;
     double se, ce;
-    if (!(fabs(e) <= 0.0625)) {
+    if (!(fabs(e) <= 0.03125)) {
         *s1 = sin(t1);
         *c1 = cos(t1);
         return;
     }
-    se = e + e * e2 * (-1.0 / 6.0 + e2 * (1.0 / 120.0 + e2 * (-1.0 / 5040.0
-         + e2 * (1.0 / 362880.0 + e2 * (-1.0 / 39916800.0)))));
-    ce = 1.0 + e2 * (-0.5 + e2 * (1.0 / 24.0 + e2 * (-1.0 / 720.0 + e2 * (1.0 / 40320.0
-         + e2 * (-1.0 / 3628800.0 + e2 * (1.0 / 479001600.0))))));
+    se = e + e3 * ((-1.0 / 6.0 + e2 * (1.0 / 120.0)) + e4 * (-1.0 / 5040.0));
+    ce = (1.0 - 0.5 * e2) + e4 * ((1.0 / 24.0 - e2 * (1.0 / 720.0)) + e4 * (1.0 / 40320.0));
     *s1 = s0 * ce + c0 * se;
     *c1 = c0 * ce - s0 * se;
 }
@@ -158,24 +157,25 @@ ODOMETRY = r"""
 static int rk4_step(const @P@_params *p, const double g[odo_rhs_nc], double z[@K@],
                     double sz[@K@], double cz[@K@], const double u[@M@], double h)
 {
-    double k1[@K@], k2[@K@], k3[@K@], k4[@K@], y[@K@], sy[@K@], cy[@K@];
+    double k1[@K@], k2[@K@], k3[@K@], k4[@K@], y[@K@], sy[@K@], cy[@K@], k[odo_rhs_nk];
     int j;
-    odo_rhs(p, g, z, sz, cz, u, k1);
+    odo_coef(p, g, u, k);
+    odo_rhs(p, g, z, sz, cz, k, k1);
     for (j = 0; j < @K@; ++j) {
         y[j] = z[j] + 0.5 * h * k1[j];
         sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
     }
-    odo_rhs(p, g, y, sy, cy, u, k2);
+    odo_rhs(p, g, y, sy, cy, k, k2);
     for (j = 0; j < @K@; ++j) {
         y[j] = z[j] + 0.5 * h * k2[j];
         sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
     }
-    odo_rhs(p, g, y, sy, cy, u, k3);
+    odo_rhs(p, g, y, sy, cy, k, k3);
     for (j = 0; j < @K@; ++j) {
         y[j] = z[j] + h * k3[j];
         sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
     }
-    odo_rhs(p, g, y, sy, cy, u, k4);
+    odo_rhs(p, g, y, sy, cy, k, k4);
     for (j = 0; j < @K@; ++j) {
         y[j] = z[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         sincos_near(z[j], sz[j], cz[j], y[j], &sz[j], &cz[j]);

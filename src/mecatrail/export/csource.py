@@ -115,33 +115,12 @@ def _rates_function(
     units = [model.units[k] for k in state]
     prep: list[str] = []
     if prepared:
-        parameters = {s for s, _, _ in model.parameters}
-        constants, lines, printed, needed, named = c_block_split(exprs, names, "g", parameters)
-        n_c = max(1, len(needed))
-        slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
-        text = " ".join(t for _, t in constants)
-        const_used = {s for s in parameters if re.search(rf"\b{_local('p', s)}\b", text)}
-        prep = [
-            f"/* The parameters' part of {name}, computed once per step. */",
-            f"enum {{ {name}_nc = {n_c} }};",
-            f"static void {name}_prep(const {P}_params *p, double c[{n_c}])",
-            "{",
-            *_params(model, const_used),
-            *(f"    const double {x} = {t};" for x, t in constants),
-            *(f"    c[{k}] = {x};" for x, k in slots.items()),
-            *([] if slots else ["    c[0] = 0.0;"]),
-            "}",
-            "",
-        ]
+        prep, reads, lines, printed, n_c = _prepared(model, name, exprs, names, P)
         head = (
             f"static void {name}(const {P}_params *p, const double c[{n_c}], "
             f"const double z[{len(state)}], const double sz[{len(state)}], "
             f"const double cz[{len(state)}], "
         )
-        reads = _params(model, {s for s in parameters if _local("p", s) in named})
-        reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
-        if not slots:
-            reads.append("    (void)c;")
     else:
         lines, printed = c_block(exprs, names, "g")
         head = f"static void {name}(const {P}_params *p, const double z[{len(state)}], "
@@ -174,6 +153,121 @@ def _rates_function(
         terms[i].append(f"({e})*{_local('u', inputs[j])}")
     body += [f"    out[{i}] = {' + '.join(t) if t else '0.0'};" for i, t in terms.items()]
     return "\n".join([*body, "}"])
+
+
+def _prepared(
+    model: CModel, name: str, exprs: Sequence[sp.Expr], names: dict[sp.Symbol, str], P: str
+) -> tuple[list[str], list[str], list[str], list[str], int]:
+    """``exprs`` printed with their subexpressions of the parameters alone split off into
+    ``name_prep(p, c)``: ``(prep function, reads of p and c, lines, printed, size of c)``."""
+    parameters = {s for s, _, _ in model.parameters}
+    constants, lines, printed, needed, named = c_block_split(exprs, names, "g", parameters)
+    n_c = max(1, len(needed))
+    slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
+    text = " ".join(t for _, t in constants)
+    const_used = {s for s in parameters if re.search(rf"\b{_local('p', s)}\b", text)}
+    prep = [
+        f"/* The parameters' part of {name}, computed once per step. */",
+        f"enum {{ {name}_nc = {n_c} }};",
+        f"static void {name}_prep(const {P}_params *p, double c[{n_c}])",
+        "{",
+        *_params(model, const_used),
+        *(f"    const double {x} = {t};" for x, t in constants),
+        *(f"    c[{k}] = {x};" for x, k in slots.items()),
+        *([] if slots else ["    c[0] = 0.0;"]),
+        "}",
+        "",
+    ]
+    reads = _params(model, {s for s in parameters if _local("p", s) in named})
+    reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
+    if not slots:
+        reads.append("    (void)c;")
+    return prep, reads, lines, printed, n_c
+
+
+def _polynomial_rates(model: CModel, P: str, comment: str) -> str | None:
+    """The odometry's rates as polynomials in the sines and cosines of the integrated
+    coordinates, ``out_i = sum_m k_m prod sin(z)^a cos(z)^b``, their coefficients ``k_m``
+    (functions of the parameters and the inputs alone) computed once per step by
+    ``odo_coef(p, c, u, k)``, so that each Runge-Kutta stage (``odo_rhs``) evaluates only
+    the polynomial. ``None`` where a row is no such polynomial (a coefficient depends on a
+    coordinate): then ``odo_rhs`` evaluates ``G(z) u`` whole."""
+    q = model.coordinates
+    state, inputs = model.odometry_state, model.odometry_inputs
+    zs = [q[k] for k in state]
+    trig = _state_trig(zs)
+    gens = list(trig.values())
+    allowed = {s for s, _, _ in model.parameters} | set(inputs)
+    rows = []
+    for row in model.odometry_G:
+        products = zip(row, inputs, strict=True)
+        total = sp.Add(*(sp.sympify(e).xreplace(trig) * u for e, u in products))
+        try:
+            poly = sp.Poly(total, *gens)
+        except sp.PolynomialError:
+            return None
+        terms = poly.terms()
+        if any(not sp.sympify(c).free_symbols <= allowed for _, c in terms):
+            return None
+        rows.append(terms)
+    coefficients = [c for terms in rows for _, c in terms]
+    names = _names(model)
+    names.update({u: _local("u", u) for u in inputs})
+    prep, reads, lines, printed, n_c = _prepared(model, "odo_rhs", coefficients, names, P)
+    n_k = max(1, len(coefficients))
+    used = _free(coefficients)
+    coef = [
+        "/* The coefficients k of the rates' polynomials below, from the parameters and the",
+        "   inputs u (once per step). */",
+        f"enum {{ odo_rhs_nk = {n_k} }};",
+        f"static void odo_coef(const {P}_params *p, const double c[{n_c}], "
+        f"const double u[{len(inputs)}], double k[{n_k}])",
+        "{",
+        *reads,
+        *(
+            f"    const double {_local('u', s)} = u[{j}]; /* {s} */"
+            for j, s in enumerate(inputs)
+            if s in used
+        ),
+        *lines,
+        *(f"    k[{m}] = {e};" for m, e in enumerate(printed)),
+        *([] if coefficients else ["    k[0] = 0.0;"]),
+        *([] if set(inputs) & used else ["    (void)u;"]),
+        "}",
+        "",
+    ]
+    out, m, powers = [], 0, set()
+    for i, terms in enumerate(rows):
+        parts = []
+        for monomial, _ in terms:
+            factors = [f"k[{m}]"]
+            for g, n in zip(gens, monomial, strict=True):
+                factors += [str(g)] * n
+                if n:
+                    powers.add(g)
+            parts.append("*".join(factors))
+            m += 1
+        out.append(f"    out[{i}] = {' + '.join(parts) or '0.0'};")
+    unpack = [
+        f"    const double {trig[f(z)]} = {array}[{k}]; /* {f.__name__}({z}) */"
+        for k, z in enumerate(zs)
+        for array, f in (("sz", sp.sin), ("cz", sp.cos))
+        if trig[f(z)] in powers
+    ]
+    K = len(zs)
+    rhs = [
+        f"/* {comment}: sum_m k_m sin(z)^a cos(z)^b. */",
+        f"static void odo_rhs(const {P}_params *p, const double c[{n_c}], const double z[{K}], "
+        f"const double sz[{K}], const double cz[{K}], const double k[{n_k}], double out[{K}])",
+        "{",
+        *unpack,
+        "    (void)p; (void)c; (void)z;",
+        *([] if any(str(g).startswith("zsin") for g in powers) else ["    (void)sz;"]),
+        *([] if any(str(g).startswith("zcos") for g in powers) else ["    (void)cz;"]),
+        *out,
+        "}",
+    ]
+    return "\n".join([*prep, *coef, *rhs])
 
 
 def _state_trig(zs: Sequence[sp.Symbol]) -> dict[sp.Expr, sp.Symbol]:
@@ -280,13 +374,27 @@ def source(model: CModel, prefix: str, version: str) -> str:
     parts.append(_closure_function(model, P))
     integrate = bool(model.odometry_state)
     if integrate:
+        comment = (
+            "G(q) u of the hitch angles and what their rows depend on, u the lead "
+            "body's velocities (mecatrail odometry)"
+        )
+        m = len(model.odometry_inputs)
         parts.append(
-            _rates_function(
+            _polynomial_rates(model, P, comment)
+            or _rates_function(
                 model, "odo_rhs", model.odometry_state, model.odometry_G,
-                model.odometry_inputs, P,
-                "G(q) u of the hitch angles and what their rows depend on, u the lead "
-                "body's velocities (mecatrail odometry)", prepared=True,
-            )
+                model.odometry_inputs, P, comment, prepared=True,
+            ) + f"""
+
+/* The inputs u as odo_rhs reads them. */
+enum {{ odo_rhs_nk = {m} }};
+static void odo_coef(const {P}_params *p, const double c[odo_rhs_nc], const double u[{m}],
+                     double k[{m}])
+{{
+    int j;
+    (void)p; (void)c;
+    for (j = 0; j < {m}; ++j) k[j] = u[j];
+}}"""
         )  # fmt: skip
     parts.append(public_functions(model, P))
     parts.append(odometry_functions(model, P, integrate))
