@@ -90,12 +90,12 @@ int {P}_wheel_rates(const {P}_params *p, const double twist[3], double rates[{P}
 
 /* The lead's twist nu from its wheel rates, least squares; omega (rad/s) fixes Omega unless
    NaN. residual (or NULL): A nu - b per row. */
-static int fit_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double omega,
-                     double nu[3], double a[{n}][3], double c[{n}], double *residual)
+static int fit_twist(const double a[{n}][3], const double c[{n}],
+                     const double rates[{P}_N_WHEELS], double omega, double nu[3],
+                     double *residual)
 {{
     double b[{n}], x[3] = {{0.0, 0.0, 0.0}};
-    int j, err = rows_0(p, a, c);
-    if (err) return err;
+    int j, err;
     for (j = 0; j < {n}; ++j) b[j] = -(rates[lead_wheel[j]] * c[j]);
     if (isnan(omega)) {{
         err = lstsq(3, a, b, x);
@@ -121,7 +121,9 @@ int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twis
     int j, err;
     if (!p || !rates || !twist || !all_finite(rates, {P}_N_WHEELS)) return {P}_ERR_INPUT;
     if (!params_ok(p)) return {P}_ERR_PARAMS;
-    err = fit_twist(p, rates, NAN, nu, a, c, r);
+    err = rows_0(p, a, c);
+    if (err) return err;
+    err = fit_twist(a, c, rates, NAN, nu, r);
     if (err) return err;
     twist[0] = nu[0]; twist[1] = nu[1]; twist[2] = nu[2];
     if (residual)
@@ -197,11 +199,9 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
             else ""
         )
         hitch_block = f"""        double z[{k}], sz[{k}], cz[{k}], u[{m}], wr[{P}_N_WHEELS];
-        double g[odo_rhs_nc];
 {middle}        rolling_rates(a, c, nu, wr);
 {chr(10).join(_inputs_code(model))}
 {chr(10).join(load)}
-        odo_rhs_prep(p, g);
         if (!rk4_step(p, g, z, sz, cz, u, dt)) return {P}_ERR_SINGULAR;
 {keep}"""
         rk4 = (
@@ -252,7 +252,7 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
         headings = f"""    /* the bodies' headings, their sines and cosines, at both ends */
     h0[0] = theta0; hs0[0] = st; hc0[0] = ct;
     h1[0] = qn[{lead.angle}];
-    sincos_near(theta0, st, ct, qn[{lead.angle}], &hs1[0], &hc1[0]);
+    sincos_near(qn[{lead.angle}] - theta0, st, ct, qn[{lead.angle}], &hs1[0], &hc1[0]);
 {chr(10).join(chain)}
     close_q(p, qn, hs1, hc1);"""
         trig_decl = (
@@ -263,6 +263,7 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
         headings = "    /* no trailer: nothing to close */"
         trig_decl = ""
         old_hitch = ""
+    g_decl = "    double g[odo_rhs_nc];\n" if integrate else ""
     hitched_arg = f", const double hitch[{P}_N_HITCHES]" if model.hitches else ""
     hitched_use = "hitch" if model.hitches else "NULL"
     core = f"""{rk4}
@@ -274,7 +275,7 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
 {{
     double a[{len(lead.labels)}][3], c[{len(lead.labels)}], rates[{P}_N_WHEELS], nu[3], d[3];
     double qn[{P}_N_COORDS], va, vb, lx, ly, ct, st;
-{trig_decl}    const double theta0 = q[{lead.angle}];
+{trig_decl}{g_decl}    const double theta0 = q[{lead.angle}];
     int k, err;
     if (!p || !q || !dphi || !q_out || !all_finite(q, {P}_N_COORDS)
         || !all_finite(dphi, {P}_N_WHEELS) || isinf(gyro_dpsi)) return {P}_ERR_INPUT;
@@ -283,7 +284,9 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     if (hitch && !all_finite(hitch, {max(1, len(model.hitches))})) return {P}_ERR_INPUT;
     for (k = 0; k < {P}_N_WHEELS; ++k) rates[k] = dphi[k] / dt;
     /* the lead body's twist: A nu = -c * dphi/dt, least squares; Omega = gyro_dpsi/dt */
-    err = fit_twist(p, rates, isnan(gyro_dpsi) ? NAN : gyro_dpsi / dt, nu, a, c, NULL);
+    err = {"odo_rhs_prep(p, a, c, g)" if integrate else "rows_0(p, a, c)"};
+    if (err) return err;
+    err = fit_twist(a, c, rates, isnan(gyro_dpsi) ? NAN : gyro_dpsi / dt, nu, NULL);
     if (err) return err;
     for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
     for (k = 0; k < 3; ++k) d[k] = nu[k] * dt;

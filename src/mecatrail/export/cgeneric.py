@@ -3,84 +3,83 @@ for operation by operation.
 
 * ``lstsq``: the least-squares solution of :math:`A x = b` (the twist fit of
   :meth:`~mecatrail.analysis.body.BodyMap.twist`, which takes the pseudo-inverse), by the
-  normal equations of :math:`A` with its columns scaled to unit length, the 3 x 3 inverse
-  by its adjugate (no loop over pivots: about 100 flops). Rank < n where the scaled Gram
-  determinant is at most ``1e-12``; :func:`~mecatrail.analysis.rank.numeric_rank` counts
+  normal equations :math:`x = (A^T A)^{-1} A^T b`, the 3 x 3 inverse by its adjugate (no
+  loop over pivots, no square root, one division: about 80 flops). Rank < n where the Gram
+  determinant of the columns scaled to unit length, :math:`\det(A^T A)/\prod_j |a_j|^2`, is
+  at most ``1e-12``; :func:`~mecatrail.analysis.rank.numeric_rank` counts
   singular values above ``1e-9`` of the largest, so a geometry within about ``1e-6`` of
   singular is refused in C and fitted in Python (no preset or example comes near).
 * ``v_entries``, ``se2_relative``: the SE(2) exponential's :math:`a = \sin\theta/\theta`,
   :math:`b = (1-\cos\theta)/\theta` (their Taylor series below ``1e-4``) and its inverse,
   the constant-twist increment between two poses (:mod:`mecatrail.estimation.se2`).
+* ``sincos_near``, ``sincos_sum``: sines and cosines from known ones by the angle addition
+  (of a small increment, its sine and cosine by their Taylor series; of a sum, corrected by
+  its rounding error), within rounding of libm's at the rounded angle.
 * ``rk4_step``: one classical Runge-Kutta step of :math:`\dot z = G(z)\,u` with ``u`` held
-  (:mod:`mecatrail.estimation.compiled`).
+  (:mod:`mecatrail.estimation.compiled`), the stages' sines by ``sincos_near``.
 
 Placeholders: ``@P@`` the prefix, ``@R@`` the lead body's row count, ``@K@`` the integrated
-coordinates, ``@M@`` the inputs.
+coordinates, ``@M@`` the inputs, ``@LSTSQ@`` :func:`lstsq` of the row count.
 """
 
 from __future__ import annotations
 
-GENERIC = r"""/* Whether the n values are finite. */
+
+def lstsq(rows: int) -> str:
+    """The C of ``lstsq`` for ``rows`` rows, its sums written out (no loop)."""
+
+    def dot(i: int, j: int) -> str:
+        return " + ".join(f"a[{k}][{i}] * a[{k}][{j}]" for k in range(rows))
+
+    def times_b(i: int) -> str:
+        return " + ".join(f"a[{k}][{i}] * b[{k}]" for k in range(rows))
+
+    gram = "\n".join(
+        f"    const double g{i}{j} = {dot(i, j)};" for i in range(3) for j in range(i, 3)
+    )
+    h = "\n".join(f"    const double h{i} = {times_b(i)};" for i in range(3))
+    return f"""/* Least squares: x minimizing |A x - b| over the first n (2 or 3) columns of the
+   {rows} x 3 matrix a, by the normal equations: x = G^-1 A^T b, G = A^T A, the inverse by
+   its adjugate. @P@_ERR_RANK where det(G) <= 1e-12 prod_j G_jj (rank < n; the Gram
+   determinant of the columns scaled to unit length, 1 for orthogonal columns). */
+static int lstsq(int n, const double a[{rows}][3], const double b[{rows}], double x[3])
+{{
+{gram}
+{h}
+    double det, r;
+    if (n == 3) {{
+        const double i00 = g11 * g22 - g12 * g12, i01 = g02 * g12 - g01 * g22;
+        const double i02 = g01 * g12 - g02 * g11, i11 = g00 * g22 - g02 * g02;
+        const double i12 = g01 * g02 - g00 * g12, i22 = g00 * g11 - g01 * g01;
+        det = g00 * i00 + g01 * i01 + g02 * i02;
+        if (!(g00 > 0.0 && g11 > 0.0 && g22 > 0.0) || !(det > 1e-12 * (g00 * g11 * g22)))
+            return @P@_ERR_RANK;
+        r = 1.0 / det;
+        x[0] = (i00 * h0 + i01 * h1 + i02 * h2) * r;
+        x[1] = (i01 * h0 + i11 * h1 + i12 * h2) * r;
+        x[2] = (i02 * h0 + i12 * h1 + i22 * h2) * r;
+    }} else {{
+        det = g00 * g11 - g01 * g01;
+        if (!(g00 > 0.0 && g11 > 0.0) || !(det > 1e-12 * (g00 * g11))) return @P@_ERR_RANK;
+        r = 1.0 / det;
+        x[0] = (g11 * h0 - g01 * h1) * r;
+        x[1] = (g00 * h1 - g01 * h0) * r;
+    }}
+    return @P@_OK;
+}}
+"""
+
+GENERIC = r"""/* Whether the n values are finite: the sum of 0 * v_k is 0, or NaN where a value is
+   infinite or NaN (one test, no branch per value). */
 static int all_finite(const double *v, int n)
 {
+    double zero = 0.0;
     int k;
-    for (k = 0; k < n; ++k)
-        if (!isfinite(v[k])) return 0;
-    return 1;
+    for (k = 0; k < n; ++k) zero += 0.0 * v[k];
+    return zero == 0.0;
 }
 
-/* Least squares: x minimizing |A x - b| over the first n (2 or 3) columns of the @R@ x 3
-   matrix a, by the normal equations of A with its columns scaled to unit length
-   (As = A S, S = diag(1/|a_j|)): x = S (As^T As)^-1 As^T b, the 3 x 3 inverse by its
-   adjugate. @P@_ERR_RANK where det(As^T As) <= 1e-12 (rank < n; the columns' Gram
-   determinant, 1 for orthogonal columns). */
-static int lstsq(int n, const double a[@R@][3], const double b[@R@], double x[3])
-{
-    double s[3] = {0.0, 0.0, 0.0}, g[3][3] = {{0.0}}, h[3] = {0.0, 0.0, 0.0};
-    double inv[3][3] = {{0.0}}, det;
-    int i, j, k;
-    for (j = 0; j < n; ++j) {
-        double sum = 0.0;
-        for (i = 0; i < @R@; ++i) sum += a[i][j] * a[i][j];
-        if (!(sum > 0.0)) return @P@_ERR_RANK;
-        s[j] = 1.0 / sqrt(sum);
-    }
-    for (j = 0; j < n; ++j) {
-        double hb = 0.0;
-        for (i = 0; i < @R@; ++i) hb += a[i][j] * b[i];
-        h[j] = s[j] * hb;
-        for (k = 0; k <= j; ++k) {
-            double sum = 0.0;
-            for (i = 0; i < @R@; ++i) sum += a[i][j] * a[i][k];
-            g[j][k] = g[k][j] = s[j] * s[k] * sum;
-        }
-    }
-    if (n == 3) {
-        inv[0][0] = g[1][1] * g[2][2] - g[1][2] * g[1][2];
-        inv[0][1] = g[0][2] * g[1][2] - g[0][1] * g[2][2];
-        inv[0][2] = g[0][1] * g[1][2] - g[0][2] * g[1][1];
-        inv[1][1] = g[0][0] * g[2][2] - g[0][2] * g[0][2];
-        inv[1][2] = g[0][1] * g[0][2] - g[0][0] * g[1][2];
-        inv[2][2] = g[0][0] * g[1][1] - g[0][1] * g[0][1];
-        det = g[0][0] * inv[0][0] + g[0][1] * inv[0][1] + g[0][2] * inv[0][2];
-    } else {
-        inv[0][0] = g[1][1];
-        inv[0][1] = -g[0][1];
-        inv[1][1] = g[0][0];
-        det = g[0][0] * g[1][1] - g[0][1] * g[0][1];
-    }
-    if (!(det > 1e-12)) return @P@_ERR_RANK;
-    inv[1][0] = inv[0][1];
-    inv[2][0] = inv[0][2];
-    inv[2][1] = inv[1][2];
-    for (j = 0; j < n; ++j) {
-        double sum = 0.0;
-        for (k = 0; k < n; ++k) sum += inv[j][k] * h[k];
-        x[j] = s[j] * (sum / det);
-    }
-    return @P@_OK;
-}
-
+@LSTSQ@
 /* The SE(2) exponential's a = sin(t)/t and b = (1 - cos(t))/t, from their Taylor series
    below |t| = 1e-4 (mecatrail.estimation.se2.v_entries). */
 static void v_entries(double t, double *a, double *b)
@@ -114,14 +113,15 @@ static void se2_relative(double x0, double y0, double h0, double s0, double c0, 
     d[2] = dtheta;
 }
 
-/* sin and cos of t1 from those (s0, c0) of a nearby t0, by the angle addition
-   sin(t0 + e) = s0 cos(e) + c0 sin(e), cos(t0 + e) = c0 cos(e) - s0 sin(e), e = t1 - t0
-   (its rounding is below ulp(e)), sin(e) and cos(e) from their Taylor series to e^7 and
-   e^8 where |e| <= 1/32 (the remainders below 1e-19), evaluated in pairs (Estrin's
-   scheme, a short chain of dependent operations); else libm at t1. */
-static void sincos_near(double t0, double s0, double c0, double t1, double *s1, double *c1)
+/* sin and cos of t1 = t0 + e from those (s0, c0) of a nearby t0, by the angle addition
+   sin(t0 + e) = s0 cos(e) + c0 sin(e), cos(t0 + e) = c0 cos(e) - s0 sin(e) (e = t1 - t0
+   computed is within ulp(e) of the exact difference: the sines of the rounded t1);
+   sin(e), cos(e) from their Taylor series to e^7 and e^8 where |e| <= 1/32 (remainders
+   below 1e-19), evaluated in pairs (Estrin's scheme: a short chain of dependent
+   operations); else libm at t1. */
+static void sincos_near(double e, double s0, double c0, double t1, double *s1, double *c1)
 {
-    const double e = t1 - t0, e2 = e * e, e3 = e * e2, e4 = e2 * e2;
+    const double e2 = e * e, e3 = e * e2, e4 = e2 * e2;
     double se, ce;
     if (!(fabs(e) <= 0.03125)) {
         *s1 = sin(t1);
@@ -151,7 +151,8 @@ ODOMETRY = r"""
 /* One classical Runge-Kutta step of z_dot = G(z) u over h, u held:
    k1 = f(z), k2 = f(z + h/2 k1), k3 = f(z + h/2 k2), k4 = f(z + h k3),
    z <- z + h/6 (k1 + 2 k2 + 2 k3 + k4) (mecatrail.estimation.compiled); f reads the sines
-   and cosines of z (sz, cz on entry), those of each stage from them by sincos_near; on
+   and cosines of z (sz, cz on entry), those of each stage from them by sincos_near (of
+   z + e, e the stage's increment: within rounding of those of the rounded sum); on
    return sz, cz are those of the new z. g: the parameters' part (odo_rhs_prep). 0 if not
    finite. */
 static int rk4_step(const @P@_params *p, const double g[odo_rhs_nc], double z[@K@],
@@ -162,23 +163,26 @@ static int rk4_step(const @P@_params *p, const double g[odo_rhs_nc], double z[@K
     odo_coef(p, g, u, k);
     odo_rhs(p, g, z, sz, cz, k, k1);
     for (j = 0; j < @K@; ++j) {
-        y[j] = z[j] + 0.5 * h * k1[j];
-        sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
+        const double e = 0.5 * h * k1[j];
+        y[j] = z[j] + e;
+        sincos_near(e, sz[j], cz[j], y[j], &sy[j], &cy[j]);
     }
     odo_rhs(p, g, y, sy, cy, k, k2);
     for (j = 0; j < @K@; ++j) {
-        y[j] = z[j] + 0.5 * h * k2[j];
-        sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
+        const double e = 0.5 * h * k2[j];
+        y[j] = z[j] + e;
+        sincos_near(e, sz[j], cz[j], y[j], &sy[j], &cy[j]);
     }
     odo_rhs(p, g, y, sy, cy, k, k3);
     for (j = 0; j < @K@; ++j) {
-        y[j] = z[j] + h * k3[j];
-        sincos_near(z[j], sz[j], cz[j], y[j], &sy[j], &cy[j]);
+        const double e = h * k3[j];
+        y[j] = z[j] + e;
+        sincos_near(e, sz[j], cz[j], y[j], &sy[j], &cy[j]);
     }
     odo_rhs(p, g, y, sy, cy, k, k4);
     for (j = 0; j < @K@; ++j) {
         y[j] = z[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-        sincos_near(z[j], sz[j], cz[j], y[j], &sz[j], &cz[j]);
+        sincos_near(y[j] - z[j], sz[j], cz[j], y[j], &sz[j], &cz[j]);
         z[j] = y[j];
     }
     return all_finite(z, @K@);

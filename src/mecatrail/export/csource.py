@@ -18,9 +18,9 @@ from collections.abc import Sequence
 import sympy as sp
 
 from mecatrail.export.cfunctions import odometry_functions, public_functions
-from mecatrail.export.cgeneric import GENERIC, RELATIVE
+from mecatrail.export.cgeneric import GENERIC, RELATIVE, lstsq
 from mecatrail.export.cheader import ERRORS
-from mecatrail.export.cmodel import CModel
+from mecatrail.export.cmodel import CBody, CModel
 from mecatrail.export.cprint import c_block, c_block_split, c_identifier, c_number
 
 
@@ -61,6 +61,12 @@ def _free(exprs: Sequence[sp.Expr]) -> set[sp.Symbol]:
     return set().union(*(sp.sympify(e).free_symbols for e in exprs)) if exprs else set()
 
 
+def _not_all_finite(values: Sequence[str]) -> str:
+    """C test that one of ``values`` is infinite or NaN: the sum of ``0.0 * v`` is 0 when all
+    are finite, NaN otherwise (one comparison, no branch per value)."""
+    return f"!({' + '.join(f'0.0 * {v}' for v in values)} == 0.0)" if values else "0"
+
+
 def _rows_function(model: CModel, k: int, P: str) -> str:
     """``rows_k(p, a, c)``: body ``k``'s row coefficients from the parameters."""
     body = model.bodies[k]
@@ -77,15 +83,23 @@ def _rows_function(model: CModel, k: int, P: str) -> str:
         *_params(model, _free(exprs)),
         *lines,
     ]
+    out += _rows_store(body, printed, P)
+    return "\n".join([*out, "}"])
+
+
+def _rows_store(body: CBody, printed: Sequence[str], P: str) -> list[str]:
+    """``a[j][i] = ...; c[j] = ...;`` of a body's rows printed (the ``A`` entries row by
+    row, then ``c``), their test and the return."""
+    n = len(body.labels)
+    out = []
     for j in range(n):
         out += [f"    a[{j}][{i}] = {printed[3 * j + i]};" for i in range(3)]
     out += [f"    c[{j}] = {printed[3 * n + j]};" for j in range(n)]
-    checks = [f"!isfinite(a[{j}][{i}])" for j in range(n) for i in range(3)]
-    checks += [f"!isfinite(c[{j}])" for j in range(n)]
-    checks += [f"c[{j}] == 0.0" for j in body.rolling]
+    values = [f"a[{j}][{i}]" for j in range(n) for i in range(3)] + [f"c[{j}]" for j in range(n)]
+    checks = [_not_all_finite(values)] + [f"c[{j}] == 0.0" for j in body.rolling]
     out.append(f"    if ({' || '.join(checks)}) return {P}_ERR_PARAMS;")
-    out += [f"    return {P}_OK;", "}"]
-    return "\n".join(out)
+    out.append(f"    return {P}_OK;")
+    return out
 
 
 def _rates_function(
@@ -159,26 +173,41 @@ def _prepared(
     model: CModel, name: str, exprs: Sequence[sp.Expr], names: dict[sp.Symbol, str], P: str
 ) -> tuple[list[str], list[str], list[str], list[str], int]:
     """``exprs`` printed with their subexpressions of the parameters alone split off into
-    ``name_prep(p, c)``: ``(prep function, reads of p and c, lines, printed, size of c)``."""
+    ``name_prep(p, a, c, g)``, which also writes the lead body's rows ``a``, ``c`` (as
+    ``rows_0``, from the same subexpressions: the parameters' sines once per step):
+    ``(prep function, reads of p and g, lines, printed, size of g)``."""
     parameters = {s for s, _, _ in model.parameters}
-    constants, lines, printed, needed, named = c_block_split(exprs, names, "g", parameters)
+    lead = model.lead
+    n = len(lead.labels)
+    rows = [e for row in lead.A for e in row] + list(lead.c)
+    constants, lines, printed, _, _ = c_block_split([*exprs, *rows], names, "g", parameters)
+    printed, rows_printed = printed[: len(exprs)], printed[len(exprs) :]
+    used_text = " ".join([*lines, *printed])  # what the rates read of the constants
+
+    def used(name: str) -> bool:
+        return re.search(rf"\b{name}\b", used_text) is not None
+
+    needed = {x for x, _ in constants if used(x)}
     n_c = max(1, len(needed))
     slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
-    text = " ".join(t for _, t in constants)
+    text = " ".join([*(t for _, t in constants), *rows_printed])
     const_used = {s for s in parameters if re.search(rf"\b{_local('p', s)}\b", text)}
     prep = [
-        f"/* The parameters' part of {name}, computed once per step. */",
+        f"/* The parameters' part of {name} (g) and the lead body's rows (a, c; as rows_0),",
+        "   computed once per step. */",
         f"enum {{ {name}_nc = {n_c} }};",
-        f"static void {name}_prep(const {P}_params *p, double c[{n_c}])",
+        f"static int {name}_prep(const {P}_params *p, double a[{n}][3], double c[{n}], "
+        f"double g[{n_c}])",
         "{",
         *_params(model, const_used),
         *(f"    const double {x} = {t};" for x, t in constants),
-        *(f"    c[{k}] = {x};" for x, k in slots.items()),
-        *([] if slots else ["    c[0] = 0.0;"]),
+        *(f"    g[{k}] = {x};" for x, k in slots.items()),
+        *([] if slots else ["    g[0] = 0.0;"]),
+        *_rows_store(lead, rows_printed, P),
         "}",
         "",
     ]
-    reads = _params(model, {s for s in parameters if _local("p", s) in named})
+    reads = _params(model, {s for s in parameters if used(_local("p", s))})
     reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
     if not slots:
         reads.append("    (void)c;")
@@ -360,7 +389,7 @@ def source(model: CModel, prefix: str, version: str) -> str:
         f'#include "{P}.h"\n\n#include <math.h>\n#include <stddef.h>',
         _defaults(model, P),
         _errors(P),
-        GENERIC.replace("@P@", P).replace("@R@", str(n_rows)),
+        GENERIC.replace("@LSTSQ@", lstsq(n_rows)).replace("@P@", P).replace("@R@", str(n_rows)),
     ]
     if len(model.bodies) > 1:
         parts.append(RELATIVE)
@@ -403,7 +432,7 @@ static void odo_coef(const {P}_params *p, const double c[odo_rhs_nc], const doub
 
 def _defaults(model: CModel, P: str) -> str:
     lines = [f"    p->{s} = {c_number(v)}; /* [{unit}] */" for s, v, unit in model.parameters]
-    checks = " || ".join(f"!isfinite(p->{s})" for s, _, _ in model.parameters) or "0"
+    checks = _not_all_finite([f"p->{s}" for s, _, _ in model.parameters])
     return (
         f"void {P}_default_params({P}_params *p)\n{{\n    if (!p) return;\n"
         + "\n".join(lines)
