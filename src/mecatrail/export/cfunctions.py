@@ -49,12 +49,16 @@ def public_functions(model: CModel, P: str) -> str:
     lead = model.lead
     n = len(lead.labels)
     lateral = ", ".join(str(j) for j in lead.lateral)
-    rolling = ", ".join(str(j) for j in lead.rolling)
     wheel = ", ".join(str(w) for w in lead.wheel_of_row)
-    return f"""/* The lead body's rows: no-lateral-slip ones, rolling ones, each row's wheel. */
+    driven = {lead.wheel_of_row[j]: j for j in lead.rolling}  # each wheel's rolling row
+    rolling_lines = "\n".join(
+        f"    rates[{w}] = -(a[{j}][0] * nu[0] + a[{j}][1] * nu[1] + a[{j}][2] * nu[2]) / c[{j}];"
+        if (j := driven.get(w)) is not None
+        else f"    rates[{w}] = 0.0;"
+        for w in range(len(lead.wheels))
+    )
+    return f"""/* The lead body's rows: each row's wheel, the no-lateral-slip rows. */
 static const int lead_wheel[{n}] = {{{wheel}}};
-static const int lead_rolling[] = {{{rolling or "-1"}}};
-static const int n_rolling = {len(lead.rolling)};
 static const int lead_lateral[] = {{{lateral or "-1"}}};
 static const int n_lateral = {len(lead.lateral)};
 
@@ -62,12 +66,7 @@ static const int n_lateral = {len(lead.lateral)};
 static void rolling_rates(const double a[{n}][3], const double c[{n}], const double nu[3],
                           double rates[{P}_N_WHEELS])
 {{
-    int k;
-    for (k = 0; k < {P}_N_WHEELS; ++k) rates[k] = 0.0;
-    for (k = 0; k < n_rolling; ++k) {{
-        const int j = lead_rolling[k];
-        rates[lead_wheel[j]] = -(a[j][0] * nu[0] + a[j][1] * nu[1] + a[j][2] * nu[2]) / c[j];
-    }}
+{rolling_lines}
 }}
 
 int {P}_wheel_rates(const {P}_params *p, const double twist[3], double rates[{P}_N_WHEELS])

@@ -82,7 +82,7 @@ static int all_finite(const double *v, int n)
 @LSTSQ@
 /* The SE(2) exponential's a = sin(t)/t and b = (1 - cos(t))/t, from their Taylor series
    below |t| = 1e-4 (mecatrail.estimation.se2.v_entries). */
-static void v_entries(double t, double *a, double *b)
+static inline void v_entries(double t, double *a, double *b)
 {
     if (fabs(t) < 1e-4) {
         const double t2 = t * t;
@@ -119,7 +119,8 @@ static void se2_relative(double x0, double y0, double h0, double s0, double c0, 
    sin(e), cos(e) from their Taylor series to e^7 and e^8 where |e| <= 1/32 (remainders
    below 1e-19), evaluated in pairs (Estrin's scheme: a short chain of dependent
    operations); else libm at t1. */
-static void sincos_near(double e, double s0, double c0, double t1, double *s1, double *c1)
+static inline void sincos_near(double e, double s0, double c0, double t1, double *s1,
+                               double *c1)
 {
     const double e2 = e * e, e3 = e * e2, e4 = e2 * e2;
     double se, ce;
@@ -137,8 +138,8 @@ static void sincos_near(double e, double s0, double c0, double t1, double *s1, d
 /* sin and cos of t = a + b (rounded) from those of a and b: the angle addition gives them at
    the exact sum a + b = t + r (r its rounding error, by Knuth's TwoSum), then
    sin(t) = sin(a + b) - r cos(a + b), cos(t) = cos(a + b) + r sin(a + b) (|r| <= ulp(t)). */
-static void sincos_sum(double a, double sa, double ca, double b, double sb, double cb,
-                       double *s, double *c)
+static inline void sincos_sum(double a, double sa, double ca, double b, double sb,
+                              double cb, double *s, double *c)
 {
     const double t = a + b, bb = t - a, r = (a - (t - bb)) + (b - bb);
     const double sab = sa * cb + ca * sb, cab = ca * cb - sa * sb;
