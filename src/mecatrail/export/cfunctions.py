@@ -52,7 +52,8 @@ def public_functions(model: CModel, P: str) -> str:
     wheel = ", ".join(str(w) for w in lead.wheel_of_row)
     driven = {lead.wheel_of_row[j]: j for j in lead.rolling}  # each wheel's rolling row
     rolling_lines = "\n".join(
-        f"    rates[{w}] = -(a[{j}][0] * nu[0] + a[{j}][1] * nu[1] + a[{j}][2] * nu[2]) / c[{j}];"
+        f"    rates[{w}] = (a[{j}][0] * nu[0] + a[{j}][1] * nu[1] + a[{j}][2] * nu[2])"
+        f" * (-1.0 / c[{j}]);"
         if (j := driven.get(w)) is not None
         else f"    rates[{w}] = 0.0;"
         for w in range(len(lead.wheels))
@@ -62,7 +63,8 @@ static const int lead_wheel[{n}] = {{{wheel}}};
 static const int lead_lateral[] = {{{lateral or "-1"}}};
 static const int n_lateral = {len(lead.lateral)};
 
-/* phi_dot of the lead's rolling rows for the twist nu: -a_i . nu / c_i [rad/s]. */
+/* phi_dot of the lead's rolling rows for the twist nu: -a_i . nu / c_i [rad/s] (1/c_i
+   depends on the parameters alone: computed beside, not after, a_i . nu). */
 static void rolling_rates(const double a[{n}][3], const double c[{n}], const double nu[3],
                           double rates[{P}_N_WHEELS])
 {{
@@ -236,7 +238,7 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
         owner = [body.wheels[body.wheel_of_row[j]] for j in range(n)]
         rolling = "\n".join(
             f"        qn[{owner[j]}] = q[{owner[j]}]"
-            f" + (-(a[{j}][0] * d[0] + a[{j}][1] * d[1] + a[{j}][2] * d[2]) / c[{j}]);"
+            f" + (a[{j}][0] * d[0] + a[{j}][1] * d[1] + a[{j}][2] * d[2]) * (-1.0 / c[{j}]);"
             for j in body.rolling
         )
         trailers.append(f"""    {{ /* trailer {body.name}: its constant-twist increment

@@ -89,8 +89,9 @@ static inline void v_entries(double t, double *a, double *b)
         *a = 1.0 - t2 / 6.0 + t2 * t2 / 120.0;
         *b = t / 2.0 - t * t2 / 24.0 + t * t2 * t2 / 720.0;
     } else {
-        *a = sin(t) / t;
-        *b = (1.0 - cos(t)) / t;
+        const double r = 1.0 / t;
+        *a = sin(t) * r;
+        *b = (1.0 - cos(t)) * r;
     }
 }
 """

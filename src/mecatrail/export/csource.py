@@ -2,7 +2,8 @@ r"""The source ``NAME.c`` of a train's C code: the functions of ``NAME.h``.
 
 The train's own mathematics -- the wheel rows' coefficients, ``G(q)``, the hitch closure --
 is printed by SymPy's C printer from the derivation (:mod:`mecatrail.export.cmodel`,
-:mod:`mecatrail.export.cprint`); the public functions around it are in
+:mod:`mecatrail.export.cprint`; the odometry's Runge-Kutta rates by
+:mod:`mecatrail.export.codometry`); the public functions around it are in
 :mod:`mecatrail.export.cfunctions`; the rest is the same for every train and written once in
 :mod:`mecatrail.export.cgeneric`: the least-squares fit, the SE(2) exponential and its
 inverse, the Runge-Kutta step. Each function mirrors the Python it stands for operation by
@@ -12,7 +13,6 @@ operation (``mt.wheel_rates``, ``mt.twist``, the ``rhs`` of ``simulate``, one in
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 
 import sympy as sp
@@ -20,51 +20,18 @@ import sympy as sp
 from mecatrail.export.cfunctions import odometry_functions, public_functions
 from mecatrail.export.cgeneric import GENERIC, RELATIVE, lstsq
 from mecatrail.export.cheader import ERRORS
-from mecatrail.export.cmodel import CBody, CModel
-from mecatrail.export.cprint import c_block, c_block_split, c_identifier, c_number
-
-
-def _local(prefix: str, name: object) -> str:
-    return f"{prefix}_{c_identifier(str(name))}"
-
-
-def _unpack(
-    symbols: Sequence[sp.Symbol],
-    array: str,
-    prefix: str,
-    used: set[sp.Symbol],
-    units: Sequence[str],
-) -> list[str]:
-    return [
-        f"    const double {_local(prefix, s)} = {array}[{k}]; /* {s} [{units[k]}] */"
-        for k, s in enumerate(symbols)
-        if s in used
-    ]
-
-
-def _params(model: CModel, used: set[sp.Symbol]) -> list[str]:
-    lines = [
-        f"    const double {_local('p', s)} = p->{s}; /* [{unit}] */"
-        for s, _, unit in model.parameters
-        if s in used
-    ]
-    return lines or ["    (void)p;"]
-
-
-def _names(model: CModel) -> dict[sp.Symbol, str]:
-    names = {s: _local("p", s) for s, _, _ in model.parameters}
-    names.update({s: _local("q", s) for s in model.coordinates})
-    return names
-
-
-def _free(exprs: Sequence[sp.Expr]) -> set[sp.Symbol]:
-    return set().union(*(sp.sympify(e).free_symbols for e in exprs)) if exprs else set()
-
-
-def _not_all_finite(values: Sequence[str]) -> str:
-    """C test that one of ``values`` is infinite or NaN: the sum of ``0.0 * v`` is 0 when all
-    are finite, NaN otherwise (one comparison, no branch per value)."""
-    return f"!({' + '.join(f'0.0 * {v}' for v in values)} == 0.0)" if values else "0"
+from mecatrail.export.cmodel import CModel
+from mecatrail.export.codometry import polynomial_rates, prep_split, state_trig, trig_unpack
+from mecatrail.export.cparts import (
+    c_names,
+    free,
+    local,
+    not_all_finite,
+    param_reads,
+    rows_store,
+    unpack,
+)
+from mecatrail.export.cprint import c_block, c_number
 
 
 def _rows_function(model: CModel, k: int, P: str) -> str:
@@ -72,7 +39,7 @@ def _rows_function(model: CModel, k: int, P: str) -> str:
     body = model.bodies[k]
     n = len(body.labels)
     exprs = [e for row in body.A for e in row] + list(body.c)
-    lines, printed = c_block(exprs, _names(model), "t")
+    lines, printed = c_block(exprs, c_names(model), "t")
     out = [
         f"/* Wheel rows of body {body.name}: a_i . (V_xi, V_eta, Omega) + c_i phi_i_dot = 0",
         "   (eq. 9 rolling along the roller axis; eq. 15 no lateral slip, c_i = 0), their",
@@ -80,26 +47,11 @@ def _rows_function(model: CModel, k: int, P: str) -> str:
         + ", ".join(body.labels) + ". */",
         f"static int rows_{k}(const {P}_params *p, double a[{n}][3], double c[{n}])",
         "{",
-        *_params(model, _free(exprs)),
+        *param_reads(model, free(exprs)),
         *lines,
     ]
-    out += _rows_store(body, printed, P)
+    out += rows_store(body, printed, P)
     return "\n".join([*out, "}"])
-
-
-def _rows_store(body: CBody, printed: Sequence[str], P: str) -> list[str]:
-    """``a[j][i] = ...; c[j] = ...;`` of a body's rows printed (the ``A`` entries row by
-    row, then ``c``), their test and the return."""
-    n = len(body.labels)
-    out = []
-    for j in range(n):
-        out += [f"    a[{j}][{i}] = {printed[3 * j + i]};" for i in range(3)]
-    out += [f"    c[{j}] = {printed[3 * n + j]};" for j in range(n)]
-    values = [f"a[{j}][{i}]" for j in range(n) for i in range(3)] + [f"c[{j}]" for j in range(n)]
-    checks = [_not_all_finite(values)] + [f"c[{j}] == 0.0" for j in body.rolling]
-    out.append(f"    if ({' || '.join(checks)}) return {P}_ERR_PARAMS;")
-    out.append(f"    return {P}_OK;")
-    return out
 
 
 def _rates_function(
@@ -114,7 +66,7 @@ def _rates_function(
     evaluates the rates four times at the same parameters)."""
     q = model.coordinates
     zs = [q[k] for k in state]
-    trig = _state_trig(zs) if prepared else {}
+    trig = state_trig(zs) if prepared else {}
     entries = [
         (i, j, sp.sympify(e).xreplace(trig))
         for i, row in enumerate(G)
@@ -122,14 +74,14 @@ def _rates_function(
         if e != 0
     ]
     exprs = [e for _, _, e in entries]
-    used = _free(exprs) | {inputs[j] for _, j, _ in entries}
-    names = _names(model)
-    names.update({u: _local("u", u) for u in inputs})
+    used = free(exprs) | {inputs[j] for _, j, _ in entries}
+    names = c_names(model)
+    names.update({u: local("u", u) for u in inputs})
     names.update({t: str(t) for t in trig.values()})
     units = [model.units[k] for k in state]
     prep: list[str] = []
     if prepared:
-        prep, reads, lines, printed, n_c = _prepared(model, name, exprs, names, P)
+        prep, reads, lines, printed, n_c = prep_split(model, name, exprs, names, P)
         head = (
             f"static void {name}(const {P}_params *p, const double c[{n_c}], "
             f"const double z[{len(state)}], const double sz[{len(state)}], "
@@ -138,17 +90,17 @@ def _rates_function(
     else:
         lines, printed = c_block(exprs, names, "g")
         head = f"static void {name}(const {P}_params *p, const double z[{len(state)}], "
-        reads = _params(model, used)
+        reads = param_reads(model, used)
     body = [
         *prep,
         f"/* {comment} */",
         head + f"const double u[{len(inputs)}], double out[{len(state)}])",
         "{",
         *reads,
-        *_unpack(zs, "z", "q", used, units),
-        *_trig_unpack(zs, trig, used),
+        *unpack(zs, "z", "q", used, units),
+        *trig_unpack(zs, trig, used),
         *(
-            f"    const double {_local('u', s)} = u[{k}]; /* {s} */"
+            f"    const double {local('u', s)} = u[{k}]; /* {s} */"
             for k, s in enumerate(inputs)
             if s in used
         ),
@@ -164,161 +116,9 @@ def _rates_function(
         body.append("    (void)u;")
     terms: dict[int, list[str]] = {i: [] for i in range(len(state))}
     for (i, j, _), e in zip(entries, printed, strict=True):
-        terms[i].append(f"({e})*{_local('u', inputs[j])}")
+        terms[i].append(f"({e})*{local('u', inputs[j])}")
     body += [f"    out[{i}] = {' + '.join(t) if t else '0.0'};" for i, t in terms.items()]
     return "\n".join([*body, "}"])
-
-
-def _prepared(
-    model: CModel, name: str, exprs: Sequence[sp.Expr], names: dict[sp.Symbol, str], P: str
-) -> tuple[list[str], list[str], list[str], list[str], int]:
-    """``exprs`` printed with their subexpressions of the parameters alone split off into
-    ``name_prep(p, a, c, g)``, which also writes the lead body's rows ``a``, ``c`` (as
-    ``rows_0``, from the same subexpressions: the parameters' sines once per step):
-    ``(prep function, reads of p and g, lines, printed, size of g)``."""
-    parameters = {s for s, _, _ in model.parameters}
-    lead = model.lead
-    n = len(lead.labels)
-    rows = [e for row in lead.A for e in row] + list(lead.c)
-    constants, lines, printed, _, _ = c_block_split([*exprs, *rows], names, "g", parameters)
-    printed, rows_printed = printed[: len(exprs)], printed[len(exprs) :]
-    used_text = " ".join([*lines, *printed])  # what the rates read of the constants
-
-    def used(name: str) -> bool:
-        return re.search(rf"\b{name}\b", used_text) is not None
-
-    needed = {x for x, _ in constants if used(x)}
-    n_c = max(1, len(needed))
-    slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
-    text = " ".join([*(t for _, t in constants), *rows_printed])
-    const_used = {s for s in parameters if re.search(rf"\b{_local('p', s)}\b", text)}
-    prep = [
-        f"/* The parameters' part of {name} (g) and the lead body's rows (a, c; as rows_0),",
-        "   computed once per step. */",
-        f"enum {{ {name}_nc = {n_c} }};",
-        f"static int {name}_prep(const {P}_params *p, double a[{n}][3], double c[{n}], "
-        f"double g[{n_c}])",
-        "{",
-        *_params(model, const_used),
-        *(f"    const double {x} = {t};" for x, t in constants),
-        *(f"    g[{k}] = {x};" for x, k in slots.items()),
-        *([] if slots else ["    g[0] = 0.0;"]),
-        *_rows_store(lead, rows_printed, P),
-        "}",
-        "",
-    ]
-    reads = _params(model, {s for s in parameters if used(_local("p", s))})
-    reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
-    if not slots:
-        reads.append("    (void)c;")
-    return prep, reads, lines, printed, n_c
-
-
-def _polynomial_rates(model: CModel, P: str, comment: str) -> str | None:
-    """The odometry's rates as polynomials in the sines and cosines of the integrated
-    coordinates, ``out_i = sum_m k_m prod sin(z)^a cos(z)^b``, their coefficients ``k_m``
-    (functions of the parameters and the inputs alone) computed once per step by
-    ``odo_coef(p, c, u, k)``, so that each Runge-Kutta stage (``odo_rhs``) evaluates only
-    the polynomial. ``None`` where a row is no such polynomial (a coefficient depends on a
-    coordinate): then ``odo_rhs`` evaluates ``G(z) u`` whole."""
-    q = model.coordinates
-    state, inputs = model.odometry_state, model.odometry_inputs
-    zs = [q[k] for k in state]
-    trig = _state_trig(zs)
-    gens = list(trig.values())
-    allowed = {s for s, _, _ in model.parameters} | set(inputs)
-    rows = []
-    for row in model.odometry_G:
-        products = zip(row, inputs, strict=True)
-        total = sp.Add(*(sp.sympify(e).xreplace(trig) * u for e, u in products))
-        try:
-            poly = sp.Poly(total, *gens)
-        except sp.PolynomialError:
-            return None
-        terms = poly.terms()
-        if any(not sp.sympify(c).free_symbols <= allowed for _, c in terms):
-            return None
-        rows.append(terms)
-    coefficients = [c for terms in rows for _, c in terms]
-    names = _names(model)
-    names.update({u: _local("u", u) for u in inputs})
-    prep, reads, lines, printed, n_c = _prepared(model, "odo_rhs", coefficients, names, P)
-    n_k = max(1, len(coefficients))
-    used = _free(coefficients)
-    coef = [
-        "/* The coefficients k of the rates' polynomials below, from the parameters and the",
-        "   inputs u (once per step). */",
-        f"enum {{ odo_rhs_nk = {n_k} }};",
-        f"static void odo_coef(const {P}_params *p, const double c[{n_c}], "
-        f"const double u[{len(inputs)}], double k[{n_k}])",
-        "{",
-        *reads,
-        *(
-            f"    const double {_local('u', s)} = u[{j}]; /* {s} */"
-            for j, s in enumerate(inputs)
-            if s in used
-        ),
-        *lines,
-        *(f"    k[{m}] = {e};" for m, e in enumerate(printed)),
-        *([] if coefficients else ["    k[0] = 0.0;"]),
-        *([] if set(inputs) & used else ["    (void)u;"]),
-        "}",
-        "",
-    ]
-    out, m, powers = [], 0, set()
-    for i, terms in enumerate(rows):
-        parts = []
-        for monomial, _ in terms:
-            factors = [f"k[{m}]"]
-            for g, n in zip(gens, monomial, strict=True):
-                factors += [str(g)] * n
-                if n:
-                    powers.add(g)
-            parts.append("*".join(factors))
-            m += 1
-        out.append(f"    out[{i}] = {' + '.join(parts) or '0.0'};")
-    unpack = [
-        f"    const double {trig[f(z)]} = {array}[{k}]; /* {f.__name__}({z}) */"
-        for k, z in enumerate(zs)
-        for array, f in (("sz", sp.sin), ("cz", sp.cos))
-        if trig[f(z)] in powers
-    ]
-    K = len(zs)
-    rhs = [
-        f"/* {comment}: sum_m k_m sin(z)^a cos(z)^b. */",
-        f"static void odo_rhs(const {P}_params *p, const double c[{n_c}], const double z[{K}], "
-        f"const double sz[{K}], const double cz[{K}], const double k[{n_k}], double out[{K}])",
-        "{",
-        *unpack,
-        "    (void)p; (void)c; (void)z;",
-        *([] if any(str(g).startswith("zsin") for g in powers) else ["    (void)sz;"]),
-        *([] if any(str(g).startswith("zcos") for g in powers) else ["    (void)cz;"]),
-        *out,
-        "}",
-    ]
-    return "\n".join([*prep, *coef, *rhs])
-
-
-def _state_trig(zs: Sequence[sp.Symbol]) -> dict[sp.Expr, sp.Symbol]:
-    """``sin(z_k)``, ``cos(z_k)`` of each integrated coordinate as the symbols ``s_k``,
-    ``c_k``: the Runge-Kutta stages pass them in (``sz``, ``cz``), each computed from the
-    step's first by the angle addition rather than by libm."""
-    trig: dict[sp.Expr, sp.Symbol] = {}
-    for k, z in enumerate(zs):
-        trig[sp.sin(z)] = sp.Symbol(f"zsin_{k}")
-        trig[sp.cos(z)] = sp.Symbol(f"zcos_{k}")
-    return trig
-
-
-def _trig_unpack(
-    zs: Sequence[sp.Symbol], trig: dict[sp.Expr, sp.Symbol], used: set[sp.Symbol]
-) -> list[str]:
-    return [
-        f"    const double {trig[f(z)]} = {array}[{k}]; /* {f.__name__}({z}) */"
-        for k, z in enumerate(zs)
-        for array, f in (("sz", sp.sin), ("cz", sp.cos))
-        if f(z) in trig and trig[f(z)] in used
-    ]
 
 
 def headings(model: CModel) -> list[sp.Expr]:
@@ -340,8 +140,8 @@ def _closure_function(model: CModel, P: str) -> str:
         trig[sp.sin(h)] = sp.Symbol(f"hsin_{k}")
         trig[sp.cos(h)] = sp.Symbol(f"hcos_{k}")
     exprs = [sp.sympify(e).xreplace(trig) for _, e in model.closure]
-    used = _free(exprs)
-    names = _names(model)
+    used = free(exprs)
+    names = c_names(model)
     names.update({t: str(t) for t in trig.values()})
     lines, printed = c_block(exprs, names, "h")
     q = model.coordinates
@@ -359,8 +159,8 @@ def _closure_function(model: CModel, P: str) -> str:
         f"static void close_q(const {P}_params *p, double q[{P}_N_COORDS], "
         f"const double hs[{nb}], const double hc[{nb}])",
         "{",
-        *_params(model, used),
-        *_unpack(q, "q", "q", used, model.units),
+        *param_reads(model, used),
+        *unpack(q, "q", "q", used, model.units),
         *reads,
         *lines,
         *(
@@ -409,7 +209,7 @@ def source(model: CModel, prefix: str, version: str) -> str:
         )
         m = len(model.odometry_inputs)
         parts.append(
-            _polynomial_rates(model, P, comment)
+            polynomial_rates(model, P, comment)
             or _rates_function(
                 model, "odo_rhs", model.odometry_state, model.odometry_G,
                 model.odometry_inputs, P, comment, prepared=True,
@@ -432,7 +232,7 @@ static void odo_coef(const {P}_params *p, const double c[odo_rhs_nc], const doub
 
 def _defaults(model: CModel, P: str) -> str:
     lines = [f"    p->{s} = {c_number(v)}; /* [{unit}] */" for s, v, unit in model.parameters]
-    checks = _not_all_finite([f"p->{s}" for s, _, _ in model.parameters])
+    checks = not_all_finite([f"p->{s}" for s, _, _ in model.parameters])
     return (
         f"void {P}_default_params({P}_params *p)\n{{\n    if (!p) return;\n"
         + "\n".join(lines)

@@ -1,0 +1,174 @@
+r"""The right-hand side of the odometry's Runge-Kutta step in C: the rates of the hitch
+angles (and what their rows depend on) for the lead body's velocities, printed from the
+derivation (:attr:`~mecatrail.export.cmodel.CModel.odometry_G`).
+
+* ``odo_rhs_prep(p, a, c, g)``: the subexpressions of the parameters alone, once per step,
+  with the lead body's rows (the parameters' sines computed once).
+* ``odo_coef(p, g, u, k)``: where each rate is a polynomial in the sines and cosines of the
+  integrated coordinates, its coefficients from the inputs ``u``, once per step.
+* ``odo_rhs(p, g, z, sz, cz, k, out)``: the rates at one stage, from the sines and cosines of
+  ``z`` (computed by the angle addition, :mod:`mecatrail.export.cgeneric`).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+
+import sympy as sp
+
+from mecatrail.export.cmodel import CModel
+from mecatrail.export.cparts import c_names, free, local, param_reads, rows_store
+from mecatrail.export.cprint import c_block_split
+
+
+def prep_split(
+    model: CModel, name: str, exprs: Sequence[sp.Expr], names: dict[sp.Symbol, str], P: str
+) -> tuple[list[str], list[str], list[str], list[str], int]:
+    """``exprs`` printed with their subexpressions of the parameters alone split off into
+    ``name_prep(p, a, c, g)``, which also writes the lead body's rows ``a``, ``c`` (as
+    ``rows_0``, from the same subexpressions: the parameters' sines once per step):
+    ``(prep function, reads of p and g, lines, printed, size of g)``."""
+    parameters = {s for s, _, _ in model.parameters}
+    lead = model.lead
+    n = len(lead.labels)
+    rows = [e for row in lead.A for e in row] + list(lead.c)
+    constants, lines, printed, _, _ = c_block_split([*exprs, *rows], names, "g", parameters)
+    printed, rows_printed = printed[: len(exprs)], printed[len(exprs) :]
+    used_text = " ".join([*lines, *printed])  # what the rates read of the constants
+
+    def used(name: str) -> bool:
+        return re.search(rf"\b{name}\b", used_text) is not None
+
+    needed = {x for x, _ in constants if used(x)}
+    n_c = max(1, len(needed))
+    slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
+    text = " ".join([*(t for _, t in constants), *rows_printed])
+    const_used = {s for s in parameters if re.search(rf"\b{local('p', s)}\b", text)}
+    prep = [
+        f"/* The parameters' part of {name} (g) and the lead body's rows (a, c; as rows_0),",
+        "   computed once per step. */",
+        f"enum {{ {name}_nc = {n_c} }};",
+        f"static int {name}_prep(const {P}_params *p, double a[{n}][3], double c[{n}], "
+        f"double g[{n_c}])",
+        "{",
+        *param_reads(model, const_used),
+        *(f"    const double {x} = {t};" for x, t in constants),
+        *(f"    g[{k}] = {x};" for x, k in slots.items()),
+        *([] if slots else ["    g[0] = 0.0;"]),
+        *rows_store(lead, rows_printed, P),
+        "}",
+        "",
+    ]
+    reads = param_reads(model, {s for s in parameters if used(local("p", s))})
+    reads += [f"    const double {x} = c[{k}];" for x, k in slots.items()]
+    if not slots:
+        reads.append("    (void)c;")
+    return prep, reads, lines, printed, n_c
+
+
+def polynomial_rates(model: CModel, P: str, comment: str) -> str | None:
+    """The odometry's rates as polynomials in the sines and cosines of the integrated
+    coordinates, ``out_i = sum_m k_m prod sin(z)^a cos(z)^b``, their coefficients ``k_m``
+    (functions of the parameters and the inputs alone) computed once per step by
+    ``odo_coef(p, c, u, k)``, so that each Runge-Kutta stage (``odo_rhs``) evaluates only
+    the polynomial. ``None`` where a row is no such polynomial (a coefficient depends on a
+    coordinate): then ``odo_rhs`` evaluates ``G(z) u`` whole."""
+    q = model.coordinates
+    state, inputs = model.odometry_state, model.odometry_inputs
+    zs = [q[k] for k in state]
+    trig = state_trig(zs)
+    gens = list(trig.values())
+    allowed = {s for s, _, _ in model.parameters} | set(inputs)
+    rows = []
+    for row in model.odometry_G:
+        products = zip(row, inputs, strict=True)
+        total = sp.Add(*(sp.sympify(e).xreplace(trig) * u for e, u in products))
+        try:
+            poly = sp.Poly(total, *gens)
+        except sp.PolynomialError:
+            return None
+        terms = poly.terms()
+        if any(not sp.sympify(c).free_symbols <= allowed for _, c in terms):
+            return None
+        rows.append(terms)
+    coefficients = [c for terms in rows for _, c in terms]
+    names = c_names(model)
+    names.update({u: local("u", u) for u in inputs})
+    prep, reads, lines, printed, n_c = prep_split(model, "odo_rhs", coefficients, names, P)
+    n_k = max(1, len(coefficients))
+    used = free(coefficients)
+    coef = [
+        "/* The coefficients k of the rates' polynomials below, from the parameters and the",
+        "   inputs u (once per step). */",
+        f"enum {{ odo_rhs_nk = {n_k} }};",
+        f"static void odo_coef(const {P}_params *p, const double c[{n_c}], "
+        f"const double u[{len(inputs)}], double k[{n_k}])",
+        "{",
+        *reads,
+        *(
+            f"    const double {local('u', s)} = u[{j}]; /* {s} */"
+            for j, s in enumerate(inputs)
+            if s in used
+        ),
+        *lines,
+        *(f"    k[{m}] = {e};" for m, e in enumerate(printed)),
+        *([] if coefficients else ["    k[0] = 0.0;"]),
+        *([] if set(inputs) & used else ["    (void)u;"]),
+        "}",
+        "",
+    ]
+    out, m, powers = [], 0, set()
+    for i, terms in enumerate(rows):
+        parts = []
+        for monomial, _ in terms:
+            factors = [f"k[{m}]"]
+            for g, n in zip(gens, monomial, strict=True):
+                factors += [str(g)] * n
+                if n:
+                    powers.add(g)
+            parts.append("*".join(factors))
+            m += 1
+        out.append(f"    out[{i}] = {' + '.join(parts) or '0.0'};")
+    unpack = [
+        f"    const double {trig[f(z)]} = {array}[{k}]; /* {f.__name__}({z}) */"
+        for k, z in enumerate(zs)
+        for array, f in (("sz", sp.sin), ("cz", sp.cos))
+        if trig[f(z)] in powers
+    ]
+    K = len(zs)
+    rhs = [
+        f"/* {comment}: sum_m k_m sin(z)^a cos(z)^b. */",
+        f"static void odo_rhs(const {P}_params *p, const double c[{n_c}], const double z[{K}], "
+        f"const double sz[{K}], const double cz[{K}], const double k[{n_k}], double out[{K}])",
+        "{",
+        *unpack,
+        "    (void)p; (void)c; (void)z;",
+        *([] if any(str(g).startswith("zsin") for g in powers) else ["    (void)sz;"]),
+        *([] if any(str(g).startswith("zcos") for g in powers) else ["    (void)cz;"]),
+        *out,
+        "}",
+    ]
+    return "\n".join([*prep, *coef, *rhs])
+
+
+def state_trig(zs: Sequence[sp.Symbol]) -> dict[sp.Expr, sp.Symbol]:
+    """``sin(z_k)``, ``cos(z_k)`` of each integrated coordinate as the symbols ``s_k``,
+    ``c_k``: the Runge-Kutta stages pass them in (``sz``, ``cz``), each computed from the
+    step's first by the angle addition rather than by libm."""
+    trig: dict[sp.Expr, sp.Symbol] = {}
+    for k, z in enumerate(zs):
+        trig[sp.sin(z)] = sp.Symbol(f"zsin_{k}")
+        trig[sp.cos(z)] = sp.Symbol(f"zcos_{k}")
+    return trig
+
+
+def trig_unpack(
+    zs: Sequence[sp.Symbol], trig: dict[sp.Expr, sp.Symbol], used: set[sp.Symbol]
+) -> list[str]:
+    return [
+        f"    const double {trig[f(z)]} = {array}[{k}]; /* {f.__name__}({z}) */"
+        for k, z in enumerate(zs)
+        for array, f in (("sz", sp.sin), ("cz", sp.cos))
+        if f(z) in trig and trig[f(z)] in used
+    ]
