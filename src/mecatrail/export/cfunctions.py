@@ -8,7 +8,7 @@ interval of :func:`~mecatrail.estimation.odometry.odometry` (method ``exact``).
 
 from __future__ import annotations
 
-from mecatrail.export.cgeneric import ODOMETRY
+from mecatrail.export.cgeneric import ODOMETRY, ODOMETRY_STAGES
 from mecatrail.export.cmodel import CModel, input_kind
 
 
@@ -134,11 +134,10 @@ int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twis
 
 int {P}_close(const {P}_params *p, double q[{P}_N_COORDS])
 {{
-    double qn[{P}_N_COORDS];
+    double qn[{P}_N_COORDS], hs[{len(model.bodies)}], hc[{len(model.bodies)}];
     int k;
     if (!p || !q || !all_finite(q, {P}_N_COORDS)) return {P}_ERR_INPUT;
     if (!params_ok(p)) return {P}_ERR_PARAMS;
-    double hs[{len(model.bodies)}], hc[{len(model.bodies)}];
     for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
 {_heading_trig(model, "qn")}
     close_q(p, qn, hs, hc);
@@ -162,7 +161,7 @@ int {P}_qdot(const {P}_params *p, const double q[{P}_N_COORDS], const double *u,
 }}"""
 
 
-def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
+def odometry_functions(model: CModel, P: str, integrate: bool, staged: bool = False) -> str:
     """``odometry_core`` and the public steps (:data:`~mecatrail.export.cgeneric.ODOMETRY`).
 
     The sines and cosines of the coordinates are computed by libm once per step where they
@@ -206,8 +205,9 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
         if (!rk4_step(p, g, z, sz, cz, u, dt)) return {P}_ERR_SINGULAR;
 {keep}"""
         rk4 = (
-            ODOMETRY.replace("@P@", P).replace("@K@", str(k)).replace("@M@", str(m))
-        )
+            (ODOMETRY_STAGES if staged else ODOMETRY)
+            .replace("@P@", P).replace("@K@", str(k)).replace("@M@", str(m))
+        )  # fmt: skip
     elif hitches:
         hitch_block = f"        return {P}_ERR_TRAILERS;"
         rk4 = ""

@@ -120,20 +120,36 @@ static void se2_relative(double x0, double y0, double h0, double s0, double c0, 
    sin(e), cos(e) from their Taylor series to e^7 and e^8 where |e| <= 1/32 (remainders
    below 1e-19), evaluated in pairs (Estrin's scheme: a short chain of dependent
    operations); else libm at t1. */
+static inline void sincos_taylor(double e, double *s, double *c)
+{
+    const double e2 = e * e, e3 = e * e2, e4 = e2 * e2;
+    *s = e + e3 * ((-1.0 / 6.0 + e2 * (1.0 / 120.0)) + e4 * (-1.0 / 5040.0));
+    *c = (1.0 - 0.5 * e2) + e4 * ((1.0 / 24.0 - e2 * (1.0 / 720.0)) + e4 * (1.0 / 40320.0));
+}
+
 static inline void sincos_near(double e, double s0, double c0, double t1, double *s1,
                                double *c1)
 {
-    const double e2 = e * e, e3 = e * e2, e4 = e2 * e2;
     double se, ce;
     if (!(fabs(e) <= 0.03125)) {
         *s1 = sin(t1);
         *c1 = cos(t1);
         return;
     }
-    se = e + e3 * ((-1.0 / 6.0 + e2 * (1.0 / 120.0)) + e4 * (-1.0 / 5040.0));
-    ce = (1.0 - 0.5 * e2) + e4 * ((1.0 / 24.0 - e2 * (1.0 / 720.0)) + e4 * (1.0 / 40320.0));
+    sincos_taylor(e, &se, &ce);
     *s1 = s0 * ce + c0 * se;
     *c1 = c0 * ce - s0 * se;
+}
+
+/* sin(e) and cos(e): by sincos_taylor where |e| <= 1/32, else libm. */
+static inline void sincos_small(double e, double *s, double *c)
+{
+    if (fabs(e) <= 0.03125) {
+        sincos_taylor(e, s, c);
+    } else {
+        *s = sin(e);
+        *c = cos(e);
+    }
 }
 
 /* sin and cos of t = a + b (rounded) from those of a and b: the angle addition gives them at
@@ -186,6 +202,41 @@ static int rk4_step(const @P@_params *p, const double g[odo_rhs_nc], double z[@K
         y[j] = z[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         sincos_near(y[j] - z[j], sz[j], cz[j], y[j], &sz[j], &cz[j]);
         z[j] = y[j];
+    }
+    return all_finite(z, @K@);
+}
+"""
+
+ODOMETRY_STAGES = r"""
+/* One classical Runge-Kutta step of z_dot = G(z) u over h, u held:
+   k1 = f(z), k2 = f(z + h/2 k1), k3 = f(z + h/2 k2), k4 = f(z + h k3),
+   z <- z + h/6 (k1 + 2 k2 + 2 k3 + k4) (mecatrail.estimation.compiled); each stage's rates
+   from the sines and cosines of its increment e (odo_stage: the angle addition done once,
+   in odo_stage_coef); sz, cz: those of z on entry, of the new z on return; g: the
+   parameters' part (odo_rhs_prep). 0 if not finite. */
+static int rk4_step(const @P@_params *p, const double g[odo_rhs_nc], double z[@K@],
+                    double sz[@K@], double cz[@K@], const double u[@M@], double h)
+{
+    double k1[@K@], k2[@K@], k3[@K@], k4[@K@], se[@K@], ce[@K@], k[odo_rhs_nk];
+    double w[odo_stage_nw];
+    int j;
+    odo_coef(p, g, u, k);
+    odo_stage_coef(k, sz, cz, w);
+    for (j = 0; j < @K@; ++j) {
+        se[j] = 0.0;
+        ce[j] = 1.0;
+    }
+    odo_stage(w, se, ce, k1);
+    for (j = 0; j < @K@; ++j) sincos_small(0.5 * h * k1[j], &se[j], &ce[j]);
+    odo_stage(w, se, ce, k2);
+    for (j = 0; j < @K@; ++j) sincos_small(0.5 * h * k2[j], &se[j], &ce[j]);
+    odo_stage(w, se, ce, k3);
+    for (j = 0; j < @K@; ++j) sincos_small(h * k3[j], &se[j], &ce[j]);
+    odo_stage(w, se, ce, k4);
+    for (j = 0; j < @K@; ++j) {
+        const double y = z[j] + (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        sincos_near(y - z[j], sz[j], cz[j], y, &sz[j], &cz[j]);
+        z[j] = y;
     }
     return all_finite(z, @K@);
 }

@@ -19,7 +19,7 @@ import sympy as sp
 
 from mecatrail.export.cmodel import CModel
 from mecatrail.export.cparts import c_names, free, local, param_reads, rows_store
-from mecatrail.export.cprint import c_block_split
+from mecatrail.export.cprint import c_block, c_block_split
 
 
 def prep_split(
@@ -67,13 +67,15 @@ def prep_split(
     return prep, reads, lines, printed, n_c
 
 
-def polynomial_rates(model: CModel, P: str, comment: str) -> str | None:
+def polynomial_rates(model: CModel, P: str, comment: str) -> tuple[str, bool] | None:
     """The odometry's rates as polynomials in the sines and cosines of the integrated
     coordinates, ``out_i = sum_m k_m prod sin(z)^a cos(z)^b``, their coefficients ``k_m``
     (functions of the parameters and the inputs alone) computed once per step by
     ``odo_coef(p, c, u, k)``, so that each Runge-Kutta stage (``odo_rhs``) evaluates only
     the polynomial. ``None`` where a row is no such polynomial (a coefficient depends on a
-    coordinate): then ``odo_rhs`` evaluates ``G(z) u`` whole."""
+    coordinate): then ``odo_rhs`` evaluates ``G(z) u`` whole.
+
+    With the text, whether the stages' form (:func:`_stages`) is written too."""
     q = model.coordinates
     state, inputs = model.odometry_state, model.odometry_inputs
     zs = [q[k] for k in state]
@@ -149,7 +151,97 @@ def polynomial_rates(model: CModel, P: str, comment: str) -> str | None:
         *out,
         "}",
     ]
-    return "\n".join([*prep, *coef, *rhs])
+    stages = _stages(rows, gens, K, n_k)
+    if stages:  # the stages replace odo_rhs
+        return "\n".join([*prep, *coef[:-1], *stages]), True
+    return "\n".join([*prep, *coef, *rhs]), False
+
+
+def _stages(
+    rows: list[list[tuple[tuple[int, ...], sp.Expr]]], gens: list[sp.Symbol], K: int, n_k: int
+) -> list[str]:
+    """The rates at ``z0 + e`` (a Runge-Kutta stage) as polynomials in ``sin(e)``, ``cos(e)``:
+    the angle addition ``sin(z0 + e) = sin(z0) cos(e) + cos(z0) sin(e)``,
+    ``cos(z0 + e) = cos(z0) cos(e) - sin(z0) sin(e)`` put into the rates' polynomials, their
+    coefficients ``w`` from ``k`` and the sines and cosines of ``z0`` once per step
+    (``odo_stage_coef``), so that a stage (``odo_stage``) needs neither libm nor the
+    addition. Empty where that would make the polynomials longer than the rates' by more
+    than one term per coordinate (several hitches: their products multiply the terms)."""
+    S = [sp.Symbol(f"zsin_{j}") for j in range(K)]
+    C = [sp.Symbol(f"zcos_{j}") for j in range(K)]
+    se = [sp.Symbol(f"se_{j}") for j in range(K)]
+    ce = [sp.Symbol(f"ce_{j}") for j in range(K)]
+    ks = [sp.Symbol(f"k_{m}") for m in range(n_k)]
+    added = {}
+    for j in range(K):
+        added[gens[2 * j]] = S[j] * ce[j] + C[j] * se[j]
+        added[gens[2 * j + 1]] = C[j] * ce[j] - S[j] * se[j]
+    stage_gens = [g for j in range(K) for g in (se[j], ce[j])]
+    polys, m = [], 0
+    for terms in rows:
+        total = sp.Integer(0)
+        for monomial, _ in terms:
+            term = ks[m]
+            for g, n in zip(gens, monomial, strict=True):
+                term *= added[g] ** n
+            total += term
+            m += 1
+        polys.append(sp.Poly(sp.expand(total), *stage_gens).terms())
+    if sum(map(len, polys)) > sum(map(len, rows)) + K:
+        return []
+    coefficients = [c for terms in polys for _, c in terms]
+    names = {x: str(x) for x in [*S, *C, *ks]}
+    lines, printed = c_block(coefficients, names, "w")
+    used = free(coefficients)
+    n_w = max(1, len(coefficients))
+    reads = [f"    const double {x} = k[{m}];" for m, x in enumerate(ks) if x in used]
+    reads += [f"    const double {x} = sz[{j}];" for j, x in enumerate(S) if x in used]
+    reads += [f"    const double {x} = cz[{j}];" for j, x in enumerate(C) if x in used]
+    coef = [
+        "",
+        "/* The rates at z0 + e (one Runge-Kutta stage) as polynomials in sin(e), cos(e):",
+        "   their coefficients w from k and the sines and cosines of z0, once per step. */",
+        f"enum {{ odo_stage_nw = {n_w} }};",
+        f"static void odo_stage_coef(const double k[{n_k}], const double sz[{K}], "
+        f"const double cz[{K}], double w[{n_w}])",
+        "{",
+        *reads,
+        *lines,
+        *(f"    w[{n}] = {e};" for n, e in enumerate(printed)),
+        *([] if coefficients else ["    w[0] = 0.0;"]),
+        "    (void)k; (void)sz; (void)cz;",
+        "}",
+    ]
+    out, n, powers = [], 0, set()
+    for i, terms in enumerate(polys):
+        parts = []
+        for monomial, _ in terms:
+            factors = [f"w[{n}]"]
+            for g, e in zip(stage_gens, monomial, strict=True):
+                factors += [str(g)] * e
+                if e:
+                    powers.add(g)
+            parts.append("*".join(factors))
+            n += 1
+        out.append(f"    out[{i}] = {' + '.join(parts) or '0.0'};")
+    unpack = [
+        f"    const double {x} = {array}[{j}];"
+        for j in range(K)
+        for array, x in (("se", se[j]), ("ce", ce[j]))
+        if x in powers
+    ]
+    stage = [
+        "",
+        "/* The rates at one stage, from the sines and cosines of its increments e. */",
+        f"static void odo_stage(const double w[{n_w}], const double se[{K}], "
+        f"const double ce[{K}], double out[{K}])",
+        "{",
+        *unpack,
+        "    (void)se; (void)ce;",
+        *out,
+        "}",
+    ]
+    return [*coef, *stage]
 
 
 def state_trig(zs: Sequence[sp.Symbol]) -> dict[sp.Expr, sp.Symbol]:

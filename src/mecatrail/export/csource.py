@@ -202,15 +202,18 @@ def source(model: CModel, prefix: str, version: str) -> str:
     )  # fmt: skip
     parts.append(_closure_function(model, P))
     integrate = bool(model.odometry_state)
+    staged = False
     if integrate:
         comment = (
             "G(q) u of the hitch angles and what their rows depend on, u the lead "
             "body's velocities (mecatrail odometry)"
         )
         m = len(model.odometry_inputs)
+        polynomial = polynomial_rates(model, P, comment)
+        staged = polynomial is not None and polynomial[1]
         parts.append(
-            polynomial_rates(model, P, comment)
-            or _rates_function(
+            polynomial[0] if polynomial is not None
+            else _rates_function(
                 model, "odo_rhs", model.odometry_state, model.odometry_G,
                 model.odometry_inputs, P, comment, prepared=True,
             ) + f"""
@@ -226,7 +229,7 @@ static void odo_coef(const {P}_params *p, const double c[odo_rhs_nc], const doub
 }}"""
         )  # fmt: skip
     parts.append(public_functions(model, P))
-    parts.append(odometry_functions(model, P, integrate))
+    parts.append(odometry_functions(model, P, integrate, staged))
     return "\n\n".join(parts) + "\n"
 
 
