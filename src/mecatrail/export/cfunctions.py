@@ -45,11 +45,52 @@ def _heading_trig(model: CModel, q: str) -> str:
     )
 
 
+def _fit_normal(model: CModel, P: str) -> str:
+    """``fit_normal``: ``fit_twist`` from the normal equations of ``odo_rhs_prep`` (``ls``:
+    ``M = adj(G) A^T``, ``det(G)``, ``prod G_jj`` for 3 columns, then for 2)."""
+    n = len(model.lead.labels)
+    b = "\n".join(
+        f"    b[{j}] = -(rates[{w}] * c[{j}]);" for j, w in enumerate(model.lead.wheel_of_row)
+    )
+    m3 = "\n".join(
+        f"        nu[{i}] = ({' + '.join(f'ls[{i * n + j}] * b[{j}]' for j in range(n))}) * r;"
+        for i in range(3)
+    )
+    o = 3 * n + 2
+    m2 = "\n".join(
+        f"        nu[{i}] = ({' + '.join(f'ls[{o + i * n + j}] * bw[{j}]' for j in range(n))}) * r;"
+        for i in range(2)
+    )
+    return f"""/* fit_twist by the normal equations ls of odo_rhs_prep: nu = M b / det(G). */
+static int fit_normal(const double ls[odo_ls_n], const double a[{n}][3], const double c[{n}],
+                      const double rates[{P}_N_WHEELS], double omega, double nu[3])
+{{
+    double b[{n}], r;
+{b}
+    if (isnan(omega)) {{
+        if (!(ls[{3 * n + 1}] > 0.0) || !(ls[{3 * n}] > 1e-12 * ls[{3 * n + 1}]))
+            return {P}_ERR_RANK;
+        r = 1.0 / ls[{3 * n}];
+{m3}
+    }} else {{
+        double bw[{n}];
+        int j;
+        for (j = 0; j < {n}; ++j) bw[j] = b[j] - omega * a[j][2];
+        if (!(ls[{o + 2 * n + 1}] > 0.0) || !(ls[{o + 2 * n}] > 1e-12 * ls[{o + 2 * n + 1}]))
+            return {P}_ERR_RANK;
+        r = 1.0 / ls[{o + 2 * n}];
+{m2}
+        nu[2] = omega;
+    }}
+    return {P}_OK;
+}}"""
+
+
 def public_functions(model: CModel, P: str) -> str:
     lead = model.lead
     n = len(lead.labels)
+    fit_normal = _fit_normal(model, P) if model.odometry_state else ""
     lateral = ", ".join(str(j) for j in lead.lateral)
-    wheel = ", ".join(str(w) for w in lead.wheel_of_row)
     driven = {lead.wheel_of_row[j]: j for j in lead.rolling}  # each wheel's rolling row
     rolling_lines = "\n".join(
         f"    rates[{w}] = (a[{j}][0] * nu[0] + a[{j}][1] * nu[1] + a[{j}][2] * nu[2])"
@@ -58,8 +99,7 @@ def public_functions(model: CModel, P: str) -> str:
         else f"    rates[{w}] = 0.0;"
         for w in range(len(lead.wheels))
     )
-    return f"""/* The lead body's rows: each row's wheel, the no-lateral-slip rows. */
-static const int lead_wheel[{n}] = {{{wheel}}};
+    return f"""/* The lead body's no-lateral-slip rows. */
 static const int lead_lateral[] = {{{lateral or "-1"}}};
 static const int n_lateral = {len(lead.lateral)};
 
@@ -97,7 +137,7 @@ static int fit_twist(const double a[{n}][3], const double c[{n}],
 {{
     double b[{n}], x[3] = {{0.0, 0.0, 0.0}};
     int j, err;
-    for (j = 0; j < {n}; ++j) b[j] = -(rates[lead_wheel[j]] * c[j]);
+{chr(10).join(f"    b[{j}] = -(rates[{w}] * c[{j}]);" for j, w in enumerate(lead.wheel_of_row))}
     if (isnan(omega)) {{
         err = lstsq(3, a, b, x);
         if (err) return err;
@@ -114,6 +154,8 @@ static int fit_twist(const double a[{n}][3], const double c[{n}],
             residual[j] = (a[j][0] * nu[0] + a[j][1] * nu[1] + a[j][2] * nu[2]) - b[j];
     return {P}_OK;
 }}
+
+{fit_normal}
 
 int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twist[3],
               double *residual)
@@ -264,7 +306,11 @@ def odometry_functions(model: CModel, P: str, integrate: bool, staged: bool = Fa
         headings = "    /* no trailer: nothing to close */"
         trig_decl = ""
         old_hitch = ""
-    g_decl = "    double g[odo_rhs_nc];\n" if integrate else ""
+    g_decl = "    double g[odo_rhs_nc], ls[odo_ls_n];\n" if integrate else ""
+    fit, fit_tail = ("fit_normal(ls, ", ")") if integrate else ("fit_twist(", ", NULL)")
+    wheel_angles = "\n".join(  # the lead's wheel angles
+        f"    qn[{w}] = q[{w}] + dphi[{k}]; /* {q[w]} */" for k, w in enumerate(lead.wheels)
+    )
     hitched_arg = f", const double hitch[{P}_N_HITCHES]" if model.hitches else ""
     hitched_use = "hitch" if model.hitches else "NULL"
     core = f"""{rk4}
@@ -285,9 +331,9 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     if (hitch && !all_finite(hitch, {max(1, len(model.hitches))})) return {P}_ERR_INPUT;
     for (k = 0; k < {P}_N_WHEELS; ++k) rates[k] = dphi[k] / dt;
     /* the lead body's twist: A nu = -c * dphi/dt, least squares; Omega = gyro_dpsi/dt */
-    err = {"odo_rhs_prep(p, a, c, g)" if integrate else "rows_0(p, a, c)"};
+    err = {"odo_rhs_prep(p, a, c, g, ls)" if integrate else "rows_0(p, a, c)"};
     if (err) return err;
-    err = fit_twist(a, c, rates, isnan(gyro_dpsi) ? NAN : gyro_dpsi / dt, nu, NULL);
+    err = {fit}a, c, rates, isnan(gyro_dpsi) ? NAN : gyro_dpsi / dt, nu{fit_tail};
     if (err) return err;
     for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
     for (k = 0; k < 3; ++k) d[k] = nu[k] * dt;
@@ -300,7 +346,7 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     qn[{lead.position[0]}] = q[{lead.position[0]}] + (ct * lx - st * ly);
     qn[{lead.position[1]}] = q[{lead.position[1]}] + (st * lx + ct * ly);
     qn[{lead.angle}] = theta0 + (isnan(gyro_dpsi) ? d[2] : gyro_dpsi);
-    for (k = 0; k < {P}_N_WHEELS; ++k) qn[lead_wheels_q[k]] = q[lead_wheels_q[k]] + dphi[k];
+{wheel_angles}
 {old_hitch}
     if (hitch) {{
 {given or "        (void)0;"}
@@ -320,11 +366,7 @@ int {P}_odometry_step(const {P}_params *p, const double q[{P}_N_COORDS],
 {{
     return odometry_core(p, q, dphi, dt, gyro_dpsi, NULL, q_out);
 }}"""
-    wheels_q = ", ".join(str(w) for w in lead.wheels)
-    table = (
-        "/* Index in q of each lead wheel. */\n"
-        f"static const int lead_wheels_q[{P}_N_WHEELS] = {{{wheels_q}}};\n"
-    )
+    table = ""
     if model.hitches:
         core += f"""
 

@@ -69,13 +69,13 @@ static int lstsq(int n, const double a[{rows}][3], const double b[{rows}], doubl
 }}
 """
 
-GENERIC = r"""/* Whether the n values are finite: the sum of 0 * v_k is 0, or NaN where a value is
-   infinite or NaN (one test, no branch per value). */
-static int all_finite(const double *v, int n)
+GENERIC = r"""/* Whether the n values are finite: 0 times each stays 0 (or -0), or becomes NaN at an
+   infinite or NaN value and stays NaN (one test, no branch per value). */
+static inline int all_finite(const double *v, int n)
 {
     double zero = 0.0;
     int k;
-    for (k = 0; k < n; ++k) zero += 0.0 * v[k];
+    for (k = 0; k < n; ++k) zero *= v[k];
     return zero == 0.0;
 }
 

@@ -33,8 +33,15 @@ def prep_split(
     lead = model.lead
     n = len(lead.labels)
     rows = [e for row in lead.A for e in row] + list(lead.c)
-    constants, lines, printed, _, _ = c_block_split([*exprs, *rows], names, "g", parameters)
-    printed, rows_printed = printed[: len(exprs)], printed[len(exprs) :]
+    normal = normal_equations(lead.A)
+    constants, lines, printed, _, _ = c_block_split(
+        [*exprs, *rows, *normal], names, "g", parameters
+    )
+    printed, rows_printed, normal_printed = (
+        printed[: len(exprs)],
+        printed[len(exprs) : len(exprs) + len(rows)],
+        printed[len(exprs) + len(rows) :],
+    )
     used_text = " ".join([*lines, *printed])  # what the rates read of the constants
 
     def used(name: str) -> bool:
@@ -43,19 +50,21 @@ def prep_split(
     needed = {x for x, _ in constants if used(x)}
     n_c = max(1, len(needed))
     slots = {n: k for k, n in enumerate(x for x, _ in constants if x in needed)}
-    text = " ".join([*(t for _, t in constants), *rows_printed])
+    text = " ".join([*(t for _, t in constants), *rows_printed, *normal_printed])
     const_used = {s for s in parameters if re.search(rf"\b{local('p', s)}\b", text)}
     prep = [
         f"/* The parameters' part of {name} (g) and the lead body's rows (a, c; as rows_0),",
-        "   computed once per step. */",
-        f"enum {{ {name}_nc = {n_c} }};",
+        "   computed once per step; ls: the normal equations of the lead's rows for",
+        "   fit_normal (their terms summed and cancelled in the derivation, not per step). */",
+        f"enum {{ {name}_nc = {n_c}, odo_ls_n = {len(normal)} }};",
         f"static int {name}_prep(const {P}_params *p, double a[{n}][3], double c[{n}], "
-        f"double g[{n_c}])",
+        f"double g[{n_c}], double ls[{len(normal)}])",
         "{",
         *param_reads(model, const_used),
         *(f"    const double {x} = {t};" for x, t in constants),
         *(f"    g[{k}] = {x};" for x, k in slots.items()),
         *([] if slots else ["    g[0] = 0.0;"]),
+        *(f"    ls[{k}] = {t};" for k, t in enumerate(normal_printed)),
         *rows_store(lead, rows_printed, P),
         "}",
         "",
@@ -65,6 +74,34 @@ def prep_split(
     if not slots:
         reads.append("    (void)c;")
     return prep, reads, lines, printed, n_c
+
+
+def normal_equations(A: Sequence[Sequence[sp.Expr]]) -> list[sp.Expr]:
+    """The least-squares solution's pieces for the lead's rows ``A`` (``R x 3``), for the first
+    3 and the first 2 columns: ``M = adj(G) A^T`` (``n x R``, row by row), ``det(G)`` and
+    ``prod_j G_jj``, ``G = A^T A`` (so that ``x = M b / det(G)``; rank < n where
+    ``det(G) <= 1e-12 prod_j G_jj``, as ``lstsq``). ``G``'s entries are summed here, so the
+    terms the rows' symmetry cancels are not computed in C."""
+    out: list[sp.Expr] = []
+    R = len(A)
+    for n in (3, 2):
+        g = [[sp.Add(*(A[k][i] * A[k][j] for k in range(R))) for j in range(n)] for i in range(n)]
+        if n == 3:
+            a00 = g[1][1] * g[2][2] - g[1][2] * g[1][2]
+            a01 = g[0][2] * g[1][2] - g[0][1] * g[2][2]
+            a02 = g[0][1] * g[1][2] - g[0][2] * g[1][1]
+            a11 = g[0][0] * g[2][2] - g[0][2] * g[0][2]
+            a12 = g[0][1] * g[0][2] - g[0][0] * g[1][2]
+            a22 = g[0][0] * g[1][1] - g[0][1] * g[0][1]
+            adj = [[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]]
+            det = g[0][0] * adj[0][0] + g[0][1] * adj[0][1] + g[0][2] * adj[0][2]
+        else:
+            adj = [[g[1][1], -g[0][1]], [-g[0][1], g[0][0]]]
+            det = g[0][0] * g[1][1] - g[0][1] * g[0][1]
+        for i in range(n):
+            out += [sp.Add(*(adj[i][j] * A[k][j] for j in range(n))) for k in range(R)]
+        out += [det, sp.Mul(*(g[j][j] for j in range(n)))]
+    return out
 
 
 def polynomial_rates(model: CModel, P: str, comment: str) -> tuple[str, bool] | None:

@@ -50,9 +50,9 @@ def free(exprs: Sequence[sp.Expr]) -> set[sp.Symbol]:
 
 
 def not_all_finite(values: Sequence[str]) -> str:
-    """C test that one of ``values`` is infinite or NaN: the sum of ``0.0 * v`` is 0 when all
-    are finite, NaN otherwise (one comparison, no branch per value)."""
-    return f"!({' + '.join(f'0.0 * {v}' for v in values)} == 0.0)" if values else "0"
+    """C test that one of ``values`` is infinite or NaN: ``0.0 * v_1 * v_2 ...`` is 0 (or -0)
+    when all are finite, NaN otherwise (one comparison, no branch per value)."""
+    return f"!({' * '.join(['0.0', *values])} == 0.0)" if values else "0"
 
 
 def rows_store(body: CBody, printed: Sequence[str], P: str) -> list[str]:
