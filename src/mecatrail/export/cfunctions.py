@@ -57,6 +57,7 @@ def _fit_normal(model: CModel, P: str) -> str:
         for i in range(3)
     )
     o = 3 * n + 2
+    bw = "\n".join(f"        bw[{j}] = b[{j}] - omega * a[{j}][2];" for j in range(n))
     m2 = "\n".join(
         f"        nu[{i}] = ({' + '.join(f'ls[{o + i * n + j}] * bw[{j}]' for j in range(n))}) * r;"
         for i in range(2)
@@ -74,8 +75,7 @@ static int fit_normal(const double ls[odo_ls_n], const double a[{n}][3], const d
 {m3}
     }} else {{
         double bw[{n}];
-        int j;
-        for (j = 0; j < {n}; ++j) bw[j] = b[j] - omega * a[j][2];
+{bw}
         if (!(ls[{o + 2 * n + 1}] > 0.0) || !(ls[{o + 2 * n}] > 1e-12 * ls[{o + 2 * n + 1}]))
             return {P}_ERR_RANK;
         r = 1.0 / ls[{o + 2 * n}];
