@@ -8,7 +8,7 @@ interval of :func:`~mecatrail.estimation.odometry.odometry` (method ``exact``).
 
 from __future__ import annotations
 
-from mecatrail.export.cgeneric import ODOMETRY
+from mecatrail.export.cgeneric import ODOMETRY, ODOMETRY_STAGES
 from mecatrail.export.cmodel import CModel, input_kind
 
 
@@ -29,29 +29,86 @@ def _inputs_code(model: CModel) -> list[str]:
     return lines
 
 
+def _heading_texts(model: CModel, q: str) -> list[str]:
+    """C text of each body's heading in the array ``q``, summed front to back."""
+    texts = [f"{q}[{model.lead.angle}]"]
+    for body in model.bodies[1:]:
+        texts.append(f"({texts[-1]} + {q}[{body.angle}])")
+    return texts
+
+
+def _heading_trig(model: CModel, q: str) -> str:
+    """``hs[k] = sin(heading_k); hc[k] = cos(heading_k);`` for every body, by libm."""
+    return "\n".join(
+        f"    hs[{k}] = sin({h}); hc[{k}] = cos({h});"
+        for k, h in enumerate(_heading_texts(model, q))
+    )
+
+
+def _fit_normal(model: CModel, P: str) -> str:
+    """``fit_normal``: ``fit_twist`` from the normal equations of ``odo_rhs_prep`` (``ls``:
+    ``M = adj(G) A^T``, ``det(G)``, ``prod G_jj`` for 3 columns, then for 2)."""
+    n = len(model.lead.labels)
+    b = "\n".join(
+        f"    b[{j}] = -(rates[{w}] * c[{j}]);" for j, w in enumerate(model.lead.wheel_of_row)
+    )
+    m3 = "\n".join(
+        f"        nu[{i}] = ({' + '.join(f'ls[{i * n + j}] * b[{j}]' for j in range(n))}) * r;"
+        for i in range(3)
+    )
+    o = 3 * n + 2
+    bw = "\n".join(f"        bw[{j}] = b[{j}] - omega * a[{j}][2];" for j in range(n))
+    m2 = "\n".join(
+        f"        nu[{i}] = ({' + '.join(f'ls[{o + i * n + j}] * bw[{j}]' for j in range(n))}) * r;"
+        for i in range(2)
+    )
+    return f"""/* fit_twist by the normal equations ls of odo_rhs_prep: nu = M b / det(G). */
+static int fit_normal(const double ls[odo_ls_n], const double a[{n}][3], const double c[{n}],
+                      const double rates[{P}_N_WHEELS], double omega, double nu[3])
+{{
+    double b[{n}], r;
+{b}
+    if (isnan(omega)) {{
+        if (!(ls[{3 * n + 1}] > 0.0) || !(ls[{3 * n}] > 1e-12 * ls[{3 * n + 1}]))
+            return {P}_ERR_RANK;
+        r = 1.0 / ls[{3 * n}];
+{m3}
+    }} else {{
+        double bw[{n}];
+{bw}
+        if (!(ls[{o + 2 * n + 1}] > 0.0) || !(ls[{o + 2 * n}] > 1e-12 * ls[{o + 2 * n + 1}]))
+            return {P}_ERR_RANK;
+        r = 1.0 / ls[{o + 2 * n}];
+{m2}
+        nu[2] = omega;
+    }}
+    return {P}_OK;
+}}"""
+
+
 def public_functions(model: CModel, P: str) -> str:
     lead = model.lead
     n = len(lead.labels)
+    fit_normal = _fit_normal(model, P) if model.odometry_state else ""
     lateral = ", ".join(str(j) for j in lead.lateral)
-    rolling = ", ".join(str(j) for j in lead.rolling)
-    wheel = ", ".join(str(w) for w in lead.wheel_of_row)
-    return f"""/* The lead body's rows: no-lateral-slip ones, rolling ones, each row's wheel. */
-static const int lead_wheel[{n}] = {{{wheel}}};
-static const int lead_rolling[] = {{{rolling or "-1"}}};
-static const int n_rolling = {len(lead.rolling)};
+    driven = {lead.wheel_of_row[j]: j for j in lead.rolling}  # each wheel's rolling row
+    rolling_lines = "\n".join(
+        f"    rates[{w}] = (a[{j}][0] * nu[0] + a[{j}][1] * nu[1] + a[{j}][2] * nu[2])"
+        f" * (-1.0 / c[{j}]);"
+        if (j := driven.get(w)) is not None
+        else f"    rates[{w}] = 0.0;"
+        for w in range(len(lead.wheels))
+    )
+    return f"""/* The lead body's no-lateral-slip rows. */
 static const int lead_lateral[] = {{{lateral or "-1"}}};
 static const int n_lateral = {len(lead.lateral)};
 
-/* phi_dot of the lead's rolling rows for the twist nu: -a_i . nu / c_i [rad/s]. */
+/* phi_dot of the lead's rolling rows for the twist nu: -a_i . nu / c_i [rad/s] (1/c_i
+   depends on the parameters alone: computed beside, not after, a_i . nu). */
 static void rolling_rates(const double a[{n}][3], const double c[{n}], const double nu[3],
                           double rates[{P}_N_WHEELS])
 {{
-    int k;
-    for (k = 0; k < {P}_N_WHEELS; ++k) rates[k] = 0.0;
-    for (k = 0; k < n_rolling; ++k) {{
-        const int j = lead_rolling[k];
-        rates[lead_wheel[j]] = -(a[j][0] * nu[0] + a[j][1] * nu[1] + a[j][2] * nu[2]) / c[j];
-    }}
+{rolling_lines}
 }}
 
 int {P}_wheel_rates(const {P}_params *p, const double twist[3], double rates[{P}_N_WHEELS])
@@ -74,13 +131,13 @@ int {P}_wheel_rates(const {P}_params *p, const double twist[3], double rates[{P}
 
 /* The lead's twist nu from its wheel rates, least squares; omega (rad/s) fixes Omega unless
    NaN. residual (or NULL): A nu - b per row. */
-static int fit_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double omega,
-                     double nu[3], double a[{n}][3], double c[{n}], double *residual)
+static int fit_twist(const double a[{n}][3], const double c[{n}],
+                     const double rates[{P}_N_WHEELS], double omega, double nu[3],
+                     double *residual)
 {{
     double b[{n}], x[3] = {{0.0, 0.0, 0.0}};
-    int j, err = rows_0(p, a, c);
-    if (err) return err;
-    for (j = 0; j < {n}; ++j) b[j] = -(rates[lead_wheel[j]] * c[j]);
+    int j, err;
+{chr(10).join(f"    b[{j}] = -(rates[{w}] * c[{j}]);" for j, w in enumerate(lead.wheel_of_row))}
     if (isnan(omega)) {{
         err = lstsq(3, a, b, x);
         if (err) return err;
@@ -98,6 +155,8 @@ static int fit_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], doub
     return {P}_OK;
 }}
 
+{fit_normal}
+
 int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twist[3],
               double *residual)
 {{
@@ -105,7 +164,9 @@ int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twis
     int j, err;
     if (!p || !rates || !twist || !all_finite(rates, {P}_N_WHEELS)) return {P}_ERR_INPUT;
     if (!params_ok(p)) return {P}_ERR_PARAMS;
-    err = fit_twist(p, rates, NAN, nu, a, c, r);
+    err = rows_0(p, a, c);
+    if (err) return err;
+    err = fit_twist(a, c, rates, NAN, nu, r);
     if (err) return err;
     twist[0] = nu[0]; twist[1] = nu[1]; twist[2] = nu[2];
     if (residual)
@@ -115,12 +176,13 @@ int {P}_twist(const {P}_params *p, const double rates[{P}_N_WHEELS], double twis
 
 int {P}_close(const {P}_params *p, double q[{P}_N_COORDS])
 {{
-    double qn[{P}_N_COORDS];
+    double qn[{P}_N_COORDS], hs[{len(model.bodies)}], hc[{len(model.bodies)}];
     int k;
     if (!p || !q || !all_finite(q, {P}_N_COORDS)) return {P}_ERR_INPUT;
     if (!params_ok(p)) return {P}_ERR_PARAMS;
     for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
-    close_q(p, qn);
+{_heading_trig(model, "qn")}
+    close_q(p, qn, hs, hc);
     if (!all_finite(qn, {P}_N_COORDS)) return {P}_ERR_SINGULAR;
     for (k = 0; k < {P}_N_COORDS; ++k) q[k] = qn[k];
     return {P}_OK;
@@ -141,19 +203,35 @@ int {P}_qdot(const {P}_params *p, const double q[{P}_N_COORDS], const double *u,
 }}"""
 
 
-def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
-    """``odometry_core`` and the public steps (:data:`~mecatrail.export.cgeneric.ODOMETRY`)."""
+def odometry_functions(model: CModel, P: str, integrate: bool, staged: bool = False) -> str:
+    """``odometry_core`` and the public steps (:data:`~mecatrail.export.cgeneric.ODOMETRY`).
+
+    The sines and cosines of the coordinates are computed by libm once per step where they
+    are new (the lead's heading and each hitch angle at the start of the interval, a
+    measured hitch angle at its end) and otherwise from those by the angle addition
+    (``sincos_near``: the Runge-Kutta stages, the lead's heading at the end of the interval;
+    ``sincos_sum``: each trailer's heading, the one in front plus its hitch angle)."""
     lead = model.lead
     q = model.coordinates
     state = model.odometry_state
+    hitches = model.hitches
+    nb, nh = len(model.bodies), max(1, len(hitches))
     m = len(model.odometry_inputs)
     if integrate:
         k = len(state)
-        load = "\n".join(f"        z[{i}] = q[{s}]; /* {q[s]} */" for i, s in enumerate(state))
+        load = []
+        for i, s_ in enumerate(state):
+            if s_ in hitches:
+                h = hitches.index(s_)
+                trig = f"sz[{i}] = sa0[{h}]; cz[{i}] = ca0[{h}];"
+            else:
+                trig = f"sz[{i}] = sin(z[{i}]); cz[{i}] = cos(z[{i}]);"
+            load.append(f"        z[{i}] = q[{s_}]; {trig} /* {q[s_]} */")
         keep = "\n".join(
-            f"        qn[{s}] = z[{i}]; /* {q[s]} */"
-            for i, s in enumerate(state)
-            if s in model.hitches
+            f"        qn[{s_}] = z[{i}]; sa1[{hitches.index(s_)}] = sz[{i}]; "
+            f"ca1[{hitches.index(s_)}] = cz[{i}]; /* {q[s_]} */"
+            for i, s_ in enumerate(state)
+            if s_ in hitches
         )
         world = any(input_kind(u, model)[0] in ("x", "y") for u in model.odometry_inputs)
         middle = (  # the lead's velocity in the world at the interval's middle heading
@@ -162,36 +240,47 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
             if world
             else ""
         )
-        hitch_block = f"""        double z[{k}], u[{m}], wr[{P}_N_WHEELS];
+        hitch_block = f"""        double z[{k}], sz[{k}], cz[{k}], u[{m}], wr[{P}_N_WHEELS];
 {middle}        rolling_rates(a, c, nu, wr);
 {chr(10).join(_inputs_code(model))}
-{load}
-        if (!rk4_step(p, z, u, dt)) return {P}_ERR_SINGULAR;
+{chr(10).join(load)}
+        if (!rk4_step(p, g, z, sz, cz, u, dt)) return {P}_ERR_SINGULAR;
 {keep}"""
         rk4 = (
-            ODOMETRY.replace("@P@", P).replace("@K@", str(k)).replace("@M@", str(m))
-        )
-    elif model.hitches:
+            (ODOMETRY_STAGES if staged else ODOMETRY)
+            .replace("@P@", P).replace("@K@", str(k)).replace("@M@", str(m))
+        )  # fmt: skip
+    elif hitches:
         hitch_block = f"        return {P}_ERR_TRAILERS;"
         rk4 = ""
     else:
         hitch_block = "        (void)0;"
         rk4 = ""
     given = "\n".join(
-        f"        qn[{s}] = hitch[{i}]; /* {q[s]} */" for i, s in enumerate(model.hitches)
+        f"        qn[{s_}] = hitch[{i}]; sa1[{i}] = sin(hitch[{i}]); ca1[{i}] = cos(hitch[{i}]);"
+        f" /* {q[s_]} */"
+        for i, s_ in enumerate(hitches)
     )
+    old_hitch = "\n".join(
+        f"    sa0[{i}] = sin(q[{s_}]); ca0[{i}] = cos(q[{s_}]); /* {q[s_]} */"
+        for i, s_ in enumerate(hitches)
+    )
+    chain = []
     trailers = []
-    heading = f"q[{lead.angle}]"
-    heading_new = f"qn[{lead.angle}]"
     for k, body in enumerate(model.bodies[1:], 1):
-        heading = f"({heading} + q[{body.angle}])"
-        heading_new = f"({heading_new} + qn[{body.angle}])"
+        h = hitches.index(body.angle)
+        for t, z in (("0", "q"), ("1", "qn")):
+            chain.append(
+                f"    h{t}[{k}] = h{t}[{k - 1}] + {z}[{body.angle}];\n"
+                f"    sincos_sum(h{t}[{k - 1}], hs{t}[{k - 1}], hc{t}[{k - 1}], {z}[{body.angle}], "
+                f"sa{t}[{h}], ca{t}[{h}], &hs{t}[{k}], &hc{t}[{k}]);"
+            )
         n = len(body.labels)
         x, y = body.position
         owner = [body.wheels[body.wheel_of_row[j]] for j in range(n)]
         rolling = "\n".join(
             f"        qn[{owner[j]}] = q[{owner[j]}]"
-            f" + (-(a[{j}][0] * d[0] + a[{j}][1] * d[1] + a[{j}][2] * d[2]) / c[{j}]);"
+            f" + (a[{j}][0] * d[0] + a[{j}][1] * d[1] + a[{j}][2] * d[2]) * (-1.0 / c[{j}]);"
             for j in body.rolling
         )
         trailers.append(f"""    {{ /* trailer {body.name}: its constant-twist increment
@@ -199,9 +288,29 @@ def odometry_functions(model: CModel, P: str, integrate: bool) -> str:
         double a[{n}][3], c[{n}], d[3];
         int err = rows_{k}(p, a, c);
         if (err) return err;
-        se2_relative(q[{x}], q[{y}], {heading}, qn[{x}], qn[{y}], {heading_new}, d);
+        se2_relative(q[{x}], q[{y}], h0[{k}], hs0[{k}], hc0[{k}], qn[{x}], qn[{y}], h1[{k}], d);
 {rolling}
     }}""")
+    if nb > 1:
+        headings = f"""    /* the bodies' headings, their sines and cosines, at both ends */
+    h0[0] = theta0; hs0[0] = st; hc0[0] = ct;
+    h1[0] = qn[{lead.angle}];
+    sincos_near(qn[{lead.angle}] - theta0, st, ct, qn[{lead.angle}], &hs1[0], &hc1[0]);
+{chr(10).join(chain)}
+    close_q(p, qn, hs1, hc1);"""
+        trig_decl = (
+            f"    double h0[{nb}], hs0[{nb}], hc0[{nb}], h1[{nb}], hs1[{nb}], hc1[{nb}];\n"
+            f"    double sa0[{nh}], ca0[{nh}], sa1[{nh}], ca1[{nh}];\n"
+        )
+    else:
+        headings = "    /* no trailer: nothing to close */"
+        trig_decl = ""
+        old_hitch = ""
+    g_decl = "    double g[odo_rhs_nc], ls[odo_ls_n];\n" if integrate else ""
+    fit, fit_tail = ("fit_normal(ls, ", ")") if integrate else ("fit_twist(", ", NULL)")
+    wheel_angles = "\n".join(  # the lead's wheel angles
+        f"    qn[{w}] = q[{w}] + dphi[{k}]; /* {q[w]} */" for k, w in enumerate(lead.wheels)
+    )
     hitched_arg = f", const double hitch[{P}_N_HITCHES]" if model.hitches else ""
     hitched_use = "hitch" if model.hitches else "NULL"
     core = f"""{rk4}
@@ -213,7 +322,7 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
 {{
     double a[{len(lead.labels)}][3], c[{len(lead.labels)}], rates[{P}_N_WHEELS], nu[3], d[3];
     double qn[{P}_N_COORDS], va, vb, lx, ly, ct, st;
-    const double theta0 = q[{lead.angle}];
+{trig_decl}{g_decl}    const double theta0 = q[{lead.angle}];
     int k, err;
     if (!p || !q || !dphi || !q_out || !all_finite(q, {P}_N_COORDS)
         || !all_finite(dphi, {P}_N_WHEELS) || isinf(gyro_dpsi)) return {P}_ERR_INPUT;
@@ -222,7 +331,9 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     if (hitch && !all_finite(hitch, {max(1, len(model.hitches))})) return {P}_ERR_INPUT;
     for (k = 0; k < {P}_N_WHEELS; ++k) rates[k] = dphi[k] / dt;
     /* the lead body's twist: A nu = -c * dphi/dt, least squares; Omega = gyro_dpsi/dt */
-    err = fit_twist(p, rates, isnan(gyro_dpsi) ? NAN : gyro_dpsi / dt, nu, a, c, NULL);
+    err = {"odo_rhs_prep(p, a, c, g, ls)" if integrate else "rows_0(p, a, c)"};
+    if (err) return err;
+    err = {fit}a, c, rates, isnan(gyro_dpsi) ? NAN : gyro_dpsi / dt, nu{fit_tail};
     if (err) return err;
     for (k = 0; k < {P}_N_COORDS; ++k) qn[k] = q[k];
     for (k = 0; k < 3; ++k) d[k] = nu[k] * dt;
@@ -235,13 +346,14 @@ static int odometry_core(const {P}_params *p, const double q[{P}_N_COORDS],
     qn[{lead.position[0]}] = q[{lead.position[0]}] + (ct * lx - st * ly);
     qn[{lead.position[1]}] = q[{lead.position[1]}] + (st * lx + ct * ly);
     qn[{lead.angle}] = theta0 + (isnan(gyro_dpsi) ? d[2] : gyro_dpsi);
-    for (k = 0; k < {P}_N_WHEELS; ++k) qn[lead_wheels_q[k]] = q[lead_wheels_q[k]] + dphi[k];
+{wheel_angles}
+{old_hitch}
     if (hitch) {{
 {given or "        (void)0;"}
     }} else {{
 {hitch_block}
     }}
-    close_q(p, qn);
+{headings}
 {chr(10).join(trailers)}
     if (!all_finite(qn, {P}_N_COORDS)) return {P}_ERR_SINGULAR;
     for (k = 0; k < {P}_N_COORDS; ++k) q_out[k] = qn[k];
@@ -254,11 +366,7 @@ int {P}_odometry_step(const {P}_params *p, const double q[{P}_N_COORDS],
 {{
     return odometry_core(p, q, dphi, dt, gyro_dpsi, NULL, q_out);
 }}"""
-    wheels_q = ", ".join(str(w) for w in lead.wheels)
-    table = (
-        "/* Index in q of each lead wheel. */\n"
-        f"static const int lead_wheels_q[{P}_N_WHEELS] = {{{wheels_q}}};\n"
-    )
+    table = ""
     if model.hitches:
         core += f"""
 
