@@ -253,6 +253,11 @@ def test_error_codes() -> None:
     assert codes[0] == ERR_PARAMS
     call(lib, "batch_wheel_rates", 1, np.array([[0.0, 0.2]]), np.zeros((1, 3)), rates, codes)
     assert codes[0] == ERR_PARAMS  # R_C = 0: no wheel rolls
+    for bad in ([[-0.05, 0.2]], [[0.05, -0.2]]):  # a negative length, refused as in Python
+        call(lib, "batch_wheel_rates", 1, np.array(bad), np.array([[0.1, 0.0, 0.0]]), rates, codes)
+        assert codes[0] == ERR_PARAMS
+    with pytest.raises(MecatrailError, match="must be positive"):
+        as_scenario("differential").train.with_parameters({"R_C": -0.05})
     q, out = np.zeros(5), np.zeros((2, 5))
     code = lib.replay(ctypes.c_int(1), ptr(q), ptr(np.zeros(2)), ptr(np.zeros(1)),
                       ptr(np.full(1, np.nan)), None, ptr(out))  # fmt: skip

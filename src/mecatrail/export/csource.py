@@ -236,11 +236,14 @@ static void odo_coef(const {P}_params *p, const double c[odo_rhs_nc], const doub
 def _defaults(model: CModel, P: str) -> str:
     lines = [f"    p->{s} = {c_number(v)}; /* [{unit}] */" for s, v, unit in model.parameters]
     checks = not_all_finite([f"p->{s}" for s, _, _ in model.parameters])
+    # every length positive, as the train's own check of its parameters (a negative wheel
+    # radius would flip the wheel rates' signs without a word)
+    lengths = "".join(f" && p->{s} > 0.0" for s, _, unit in model.parameters if unit == "m")
     return (
         f"void {P}_default_params({P}_params *p)\n{{\n    if (!p) return;\n"
         + "\n".join(lines)
-        + "\n}\n\n/* Whether every parameter is finite. */\n"
-        + f"static int params_ok(const {P}_params *p)\n{{\n    return !({checks});\n}}"
+        + "\n}\n\n/* Whether every parameter is finite and every length [m] positive. */\n"
+        + f"static int params_ok(const {P}_params *p)\n{{\n    return !({checks}){lengths};\n}}"
     )
 
 
