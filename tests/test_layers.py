@@ -20,7 +20,8 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "mecatrail"
 #: Bottom to top. A layer may import itself and any layer before it.
 LAYERS = (
     "core", "formats", "model", "constraints", "analysis", "dynamics", "numeric", "simulation",
-    "motion", "estimation", "validation", "present", "io", "export", "bench", "cli",
+    "world", "motion", "planning", "estimation", "validation", "present", "io", "export",
+    "bench", "cli",
 )  # fmt: skip
 
 #: (module, function) pairs allowed to import the presentation layer: convenience methods
