@@ -72,6 +72,7 @@ def test_parameter_values_do_not(sources: Path) -> None:
     assert kernel.train_key(other, None) == kernel.train_key(TRAIN, None)
 
 
+@pytest.mark.slow
 def test_a_stale_kernel_is_rebuilt(sources: Path) -> None:
     first = kernel.load_kernel(TRAIN)
     assert first.origin == "generated"

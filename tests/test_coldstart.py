@@ -99,6 +99,7 @@ def test_one_shared_integrator_serves_every_train(fresh: Path) -> None:
     assert not list((fresh / "kernels").glob("*.inlined"))
 
 
+@pytest.mark.slow
 def test_precompile_uses_the_types_of_every_run(fresh: Path) -> None:
     precompile()
     linked, taped = integrator("linked"), integrator("taped")

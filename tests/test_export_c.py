@@ -196,14 +196,15 @@ def test_example_log_replay_with_hitch_angles() -> None:
     assert worst_error(out, np.asarray(est.q)) < TOL
 
 
+@pytest.mark.slow
 def test_odometry_replay_with_an_asymmetric_lead(tmp_path: Path) -> None:
     """A lead whose rows' Gram matrix is not diagonal (one wheel moved off the symmetric
     place and turned): the normal equations' off-diagonal terms of the C odometry step."""
-    text = (ROOT / "examples/four-mecanum-trailer.toml").read_text()
+    text = (ROOT / "examples/four-mecanum.toml").read_text()  # the lead alone: its rows matter
     text = text.replace('position = ["rho", "l_C"]', "position = [0.19, 0.13]", 1)
     text = text.replace('roller_angle = "-delta"', "roller_angle = -0.6", 1)
     source = str(tmp_path / "asymmetric.toml")
-    Path(source).write_text(text.replace('name = "four-mecanum-trailer"', 'name = "asym"'))
+    Path(source).write_text(text.replace('name = "four-mecanum"', 'name = "asym"'))
     A = body_map(as_scenario(source).train, 0).A
     gram = A.T @ A
     assert np.abs(gram - np.diag(np.diag(gram))).max() > 1e-3  # not diagonal

@@ -163,6 +163,7 @@ def test_a_wrong_initial_cosine_and_sine_break_the_agreement() -> None:
     assert errors[1] > 1e-3
 
 
+@pytest.mark.slow
 def test_unrolled_stages_equal_the_loops_bit_for_bit(tmp_path: Path) -> None:
     """The generated module with the stages and the step's end unrolled and the same module
     with the template's loops (``tableau=None``) give identical results, step for step."""

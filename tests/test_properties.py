@@ -157,6 +157,7 @@ def layouts(draw: Any) -> Train:
     return Train((Body("C", "psi", tuple(wheels)),), (), (Parameter("R", 0.05),))
 
 
+@pytest.mark.slow
 @settings(PROPS, max_examples=3)
 @given(layouts(), st.integers(0, 10**6))
 def test_pfaffian_annihilates_G_for_random_wheel_layouts(train: Train, seed: int) -> None:

@@ -59,6 +59,7 @@ def test_a_kernel_whose_body_was_edited_is_made_again(
     assert again.origin == "generated" and again.path.read_text() == text
 
 
+@pytest.mark.slow
 def test_both_caches_write_the_same_header(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -66,6 +66,7 @@ def _sweep(source: str, output: Path, env: dict[str, str]) -> str:
     return done.stdout.strip()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", ["four-mecanum-trailer", "examples/omni-cart.toml"])
 def test_a_warm_sweep_skips_sympy_and_writes_the_same_bytes(
     tmp_path: Path, source: str, private_cache: dict[str, str]
@@ -296,6 +297,7 @@ def test_the_generated_checks_agree_with_sympy(name: str) -> None:
     assert len(got) == 2 * len(factors) + len(kern.roller_angles)
 
 
+@pytest.mark.slow
 def test_numba_started_without_the_blas_probe_still_compiles_dot(tmp_path: Path) -> None:
     """After :func:`start_numba` the target is initialised (numba's NumPy implementations
     loaded) without ``scipy.linalg``; then ``np.dot`` compiles and imports SciPy's BLAS,

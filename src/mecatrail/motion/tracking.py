@@ -42,6 +42,7 @@ import scipy.linalg
 import sympy as sp
 from scipy.integrate import solve_ivp
 from scipy.interpolate import make_interp_spline
+from threadpoolctl import threadpool_limits
 
 from mecatrail.analysis.kinematics import solve
 from mecatrail.constraints.derive import Constraints
@@ -300,6 +301,7 @@ class Schedule:
     failures: int
 
 
+@threadpool_limits.wrap(limits=1, user_api="blas")
 def _schedule(
     t_end: float,
     q_of: Any,
@@ -316,7 +318,11 @@ def _schedule(
     is constant along lines and circles; a gain is reused while :math:`(A_b, B_b)` changes by
     less than 1e-3 (relative), so those cost one Riccati solve. Where a solve fails (the
     reference stands: :math:`(A, B)` is not stabilizable) the last gain is held, zero before
-    the first; the failures are counted, and a schedule without any gain is refused."""
+    the first; the failures are counted, and a schedule without any gain is refused.
+
+    BLAS runs on one thread here: the matrices are a few rows wide, and threads cost ten
+    times the work (a 6x6 Riccati solve 49 ms on two threads of a loaded 2-core machine, 4.8
+    ms on one)."""
     times = np.linspace(0.0, t_end, max(2, math.ceil(t_end / tracker.update) + 1))
     nz, m = len(zi), len(ui)
     table = np.zeros((times.size, m, nz))

@@ -25,7 +25,7 @@ import numpy as np
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.geometry import Train
 from mecatrail.validation.inertial import ModelMasses
-from mecatrail.validation.mjcf import mjcf, wheel_specs
+from mecatrail.validation.mjcf import WheelSpec, mjcf, wheel_specs
 from mecatrail.validation.options import PhysicsOptions
 
 Correction = Callable[[float, Mapping[str, float]], Mapping[str, float]]
@@ -76,10 +76,14 @@ class PhysicsModel:
     yaw_servo: bool = False
     masses: ModelMasses | None = None
     _wheel_of_geom: np.ndarray = field(init=False, repr=False)
+    _specs: tuple[WheelSpec, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         mj = _mujoco()
-        names = [s.name for s in wheel_specs(self.train)]
+        # the wheels' numbers once: evaluating the geometry is SymPy work, and a run asks
+        # for the wheels at every recorded sample
+        object.__setattr__(self, "_specs", wheel_specs(self.train))
+        names = [s.name for s in self._specs]
         owner = np.full(self.model.ngeom, -1, dtype=int)
         for g in range(self.model.ngeom):
             name = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, g) or ""
@@ -91,12 +95,12 @@ class PhysicsModel:
     @property
     def wheels(self) -> tuple[str, ...]:
         """Every wheel's coordinate, in train order."""
-        return tuple(s.name for s in wheel_specs(self.train))
+        return tuple(s.name for s in self._specs)
 
     @property
     def driven(self) -> tuple[str, ...]:
         """The wheels with a velocity actuator (the lead body's)."""
-        return tuple(s.name for s in wheel_specs(self.train) if s.driven)
+        return tuple(s.name for s in self._specs if s.driven)
 
     def body_id(self, name: str) -> int:
         """Index of the model body of train body ``name``."""
