@@ -210,9 +210,8 @@ def track(
     info: dict[str, Any] = {"method": "DOP853", "rtol": rtol, "atol": atol}
     info["feedback"] = "LQR" if tracker else "none"
     if schedule is not None:
-        info["riccati_solves"] = schedule.solves
-        info["riccati_failures"] = schedule.failures
-        info["gain_points"] = int(schedule.times.size)
+        info.update(riccati_solves=schedule.solves, riccati_failures=schedule.failures,
+                    gain_points=int(schedule.times.size))  # fmt: skip
     info["steps"] = int(result.t.size - 1)
     check = np.union1d(result.t, reference.t[0::2])  # the steps and the plan's own grid
     return Run(_sampled(train, times, result.sol, rates, names, info),
@@ -284,8 +283,7 @@ def _position_function(constraints: Constraints, train: Train) -> Any:
 def _frame(psi: float, nz: int) -> np.ndarray:
     r""":math:`T = \operatorname{diag}(R(\psi)^T, I)`: lead position errors in the
     reference's frame, angle errors as they are."""
-    c, s = math.cos(psi), math.sin(psi)
-    t = np.eye(nz)
+    t, (c, s) = np.eye(nz), (math.cos(psi), math.sin(psi))
     t[:2, :2] = [[c, s], [-s, c]]
     return t
 
@@ -301,7 +299,7 @@ class Schedule:
     failures: int
 
 
-@threadpool_limits.wrap(limits=1, user_api="blas")
+@threadpool_limits.wrap(limits=1, user_api="blas")  # 6x6 Riccati: 4.8 ms; 2 threads: 49
 def _schedule(
     t_end: float,
     q_of: Any,
@@ -318,11 +316,7 @@ def _schedule(
     is constant along lines and circles; a gain is reused while :math:`(A_b, B_b)` changes by
     less than 1e-3 (relative), so those cost one Riccati solve. Where a solve fails (the
     reference stands: :math:`(A, B)` is not stabilizable) the last gain is held, zero before
-    the first; the failures are counted, and a schedule without any gain is refused.
-
-    BLAS runs on one thread here: the matrices are a few rows wide, and threads cost ten
-    times the work (a 6x6 Riccati solve 49 ms on two threads of a loaded 2-core machine, 4.8
-    ms on one)."""
+    the first; the failures are counted, and a schedule without any gain is refused."""
     times = np.linspace(0.0, t_end, max(2, math.ceil(t_end / tracker.update) + 1))
     nz, m = len(zi), len(ui)
     table = np.zeros((times.size, m, nz))

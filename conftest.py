@@ -1,4 +1,5 @@
-"""How the suite runs: one BLAS thread per worker, and the tests marked ``slow`` first.
+"""How the suite runs (``tests`` and the doctests of ``src``): one BLAS thread per
+worker, the tests marked ``slow`` first.
 
 ``pytest -n auto`` already runs one worker per core; BLAS threads on top of that
 oversubscribe the cores, and the suite's matrices are a few rows wide (a 6x6 Riccati solve
@@ -23,6 +24,11 @@ import pytest
 
 for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
+
+#: The doctest collection of ``src`` skips ``mecatrail/parts.py``: it hands out
+#: :mod:`mecatrail.model.parts` itself under its own name (whose doctests run from there), so
+#: collecting it as a file of its own would find another file behind the name.
+collect_ignore = ["src/mecatrail/parts.py"]
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
