@@ -77,7 +77,11 @@ def warehouse_tug() -> Scenario:
         "l_S2": 0.30,
         "R_S2": 0.05,
     }
-    train = parts.train(parts.four_mecanum(), parts.trailers(2), values, "warehouse-tug")
+    # outlines: the tug a 0.70 m x 0.60 m box about C, each cart a 1.0 m x 0.8 m platform
+    # about its axle (short of the hitch 0.60 m ahead and clear of the next cart)
+    tug = parts.four_mecanum(outline=parts.rectangle(0.70, 0.60))
+    carts = parts.trailers(2, parts.rectangle(1.0, 0.8))
+    train = parts.train(tug, carts, values, "warehouse-tug")
     return Scenario(
         train,
         ("phi1_dot", "phi2_dot", "phi3_dot"),
@@ -86,6 +90,17 @@ def warehouse_tug() -> Scenario:
         60.0,
         "warehouse tug: four Mecanum wheels with 30 deg rollers pulling two carts",
         tuple(TUG_MASSES.items()),
+    )
+
+
+def _hexagon(radius: float) -> parts.Outline:
+    """A regular hexagon of circumradius ``radius`` about the reference point, a vertex
+    ahead: the outline of a round base."""
+    return parts.polygon(
+        [
+            (round(radius * math.cos(k * math.pi / 3), 9), round(radius * math.sin(k * math.pi / 3), 9))
+            for k in range(6)
+        ]
     )
 
 
@@ -103,8 +118,9 @@ def omni_cart() -> Scenario:
             )
             for k, a in enumerate(("0", "2*pi/3", "4*pi/3"))
         ),
+        _hexagon(0.30),  # a round base over its wheels (0.20 m out, radius 0.05 m)
     )
-    ((hitch, cart),) = parts.trailers(1)
+    ((hitch, cart),) = parts.trailers(1, parts.rectangle(0.6, 0.6))  # a cart about its axle
     values = {"R_C": 0.05, "b_C": 0.30, "b_S": 0.50, "l_S": 0.25, "R_S": 0.06}
     params = (
         *parts.parameters(values),
@@ -133,6 +149,7 @@ def kiwi_mecanum() -> Scenario:
             mecanum(f"phi{k + 1}", corner, "R_C", "delta", heading=heading)
             for k, (corner, heading) in enumerate(zip(corners, headings, strict=True))
         ),
+        _hexagon(0.30),
     )
     params = (
         *parts.parameters({"R_C": 0.05, "delta": math.pi / 4}),
@@ -159,7 +176,8 @@ def six_mecanum() -> Scenario:
         wheels.append(mecanum(f"phi{2 * k + 1}", (x, "l_C"), "R_C", f"{sign}delta"))
         wheels.append(mecanum(f"phi{2 * k + 2}", (x, "-l_C"), "R_C", f"{other}delta"))
     values = {"R_C": 0.05, "rho": 0.3, "l_C": 0.25, "delta": math.pi / 4}
-    train = Train((Body("C", "psi", tuple(wheels)),), (), parts.parameters(values), "six-mecanum")
+    body = Body("C", "psi", tuple(wheels), parts.rectangle(0.74, 0.56))
+    train = Train((body,), (), parts.parameters(values), "six-mecanum")
     return Scenario(
         train,
         ("phi1_dot", "phi2_dot", "phi3_dot"),
@@ -177,7 +195,9 @@ def three_trailer() -> Scenario:
         values |= {f"b_S{k}": 0.5, f"l_S{k}": 0.25, f"R_S{k}": 0.06}
         if k > 1:
             values[f"b_T{k}"] = 0.35
-    train = parts.train(parts.four_mecanum(), parts.trailers(3), values, "three-trailer")
+    lead = parts.four_mecanum(outline=parts.rectangle(0.74, 0.56))
+    carts = parts.trailers(3, parts.rectangle(0.6, 0.6))
+    train = parts.train(lead, carts, values, "three-trailer")
     return Scenario(
         train,
         ("phi1_dot", "phi2_dot", "phi3_dot"),

@@ -138,7 +138,7 @@ def test_the_check_can_fail(tmp_path: Path) -> None:
 #: the dynamics runs, the front end (requests, the two backends of ``simulate``, sweeps). A
 #: module may import its own group and any group before it.
 SIMULATION = (
-    ("times", "flags", "inputs", "initial", "trajectory"),
+    ("times", "flags", "inputs", "initial", "trajectory", "poses"),
     ("compiled",),
     ("dynamic",),
     ("request", "events", "single", "simulator", "sweep", "cluster"),

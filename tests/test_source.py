@@ -98,6 +98,8 @@ NOT_SOURCES = {
     "preset": "looks a preset up by its name",
     "read": "reads a train file: its one argument is the path",
     "view": "shows a trajectory (which carries its train)",
+    "envelope": "sweeps a trajectory (which carries its train) over a map",
+    "read_map": "reads a map file: its one argument is the path",
 }
 
 

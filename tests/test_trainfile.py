@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -108,7 +109,10 @@ wheels = [
     scenario = trainfile.loads(text)
     assert scenario.train.coordinates == ("x_C", "y_C", "psi", "phi1", "phi2")
     assert scenario.independent == () and scenario.t_end == 10.0
-    assert scenario.train.bodies == preset("differential").train.bodies
+    # the same bodies, but for the outline the preset gives its robot
+    assert scenario.train.bodies == tuple(
+        replace(b, outline=None) for b in preset("differential").train.bodies
+    )
 
 
 def _text(name: str = "four-mecanum-trailer") -> str:

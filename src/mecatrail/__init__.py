@@ -7,6 +7,7 @@ The main jobs, as lowercase verbs::
     kin = mt.solve(scenario)                          # q_dot = G(q) u, derived
     result = mt.analyze(scenario)                     # counts, integrals, Chaplygin test
     traj = mt.simulate(scenario)                      # a Trajectory: to_csv(), plot(), ...
+    swept = mt.envelope(traj, mt.read_map("hall.yaml"))  # swept path, clearance on a map
     dyn = mt.simulate_dynamics(scenario, {"tau1": 0.05})  # forward dynamics, T and P columns
     torques = mt.inverse_dynamics(scenario, traj)     # the torques a motion takes
     batch = mt.simulate_batch(scenario, 1000, parameters={"b_S": ...})
@@ -74,6 +75,7 @@ __all__ = [
     "Constraints",
     "DynamicTrajectory",
     "Dynamics",
+    "Envelope",
     "Hitch",
     "Integral",
     "Kinematics",
@@ -91,10 +93,12 @@ __all__ = [
     "Validation",
     "Wheel",
     "WheelKind",
+    "WorldMap",
     "analyze",
     "conventional",
     "derive",
     "derive_dynamics",
+    "envelope",
     "follow",
     "inverse_dynamics",
     "mecanum",
@@ -103,6 +107,7 @@ __all__ = [
     "parts",
     "preset",
     "read",
+    "read_map",
     "read_table",
     "simulate",
     "simulate_batch",
@@ -159,6 +164,8 @@ _LAZY = {
     "Sweep": "mecatrail.io.sweepresult",
     "sweep": "mecatrail.io.sweepresult",
     "view": "mecatrail.present.viewer",
+    **dict.fromkeys(("Envelope", "envelope"), "mecatrail.world.envelope"),
+    **dict.fromkeys(("WorldMap", "read_map"), "mecatrail.world.maps"),
 }  # fmt: skip
 
 #: Modules, reachable as attributes of the package (``mecatrail.parts`` is also the module

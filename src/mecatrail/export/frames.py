@@ -33,7 +33,10 @@ import sympy as sp
 from mecatrail.core.errors import MecatrailError
 from mecatrail.present.style import body_color
 from mecatrail.present.topview import shapes
+from mecatrail.simulation.poses import poses
 from mecatrail.simulation.trajectory import Trajectory
+
+__all__ = ["WORLD", "frame_messages", "frame_rows", "poses", "scene_message", "wheel_frame"]
 
 #: The fixed frame every body's pose is given in.
 WORLD = "world"
@@ -42,20 +45,6 @@ WORLD = "world"
 def wheel_frame(body: str, wheel: str) -> str:
     """The frame id of ``wheel`` on ``body``: ``C/phi1``."""
     return f"{body}/{wheel}"
-
-
-def poses(trajectory: Trajectory) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    r"""Every body's pose ``(x, y, heading)`` at every sample, by body name [m, m, rad]; a
-    trailer's heading :math:`\chi = \psi + \sum_k \alpha_k` (eq. 24)."""
-    headings = trajectory.headings
-    return {
-        body.name: (
-            trajectory[body.position[0]],
-            trajectory[body.position[1]],
-            headings[body.heading],
-        )
-        for body in trajectory.train.bodies
-    }
 
 
 def _quaternion_z(angle: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ from sympy.printing.str import StrPrinter
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.expressions import parse_expression
 from mecatrail.model.geometry import Wheel, WheelKind
+from mecatrail.model.outline import Outline, rectangle
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.model.tomlreader import FORMAT
@@ -67,6 +68,8 @@ def document(scenario: Scenario) -> dict[str, Any]:
                 "angle": hitch.angle,
             }
         entry["wheels"] = [_wheel_entry(w) for w in body.wheels]
+        if body.outline is not None:
+            entry["outline"] = _outline_entry(body.outline)
         bodies.append(entry)
     result: dict[str, Any] = {
         "format": FORMAT,
@@ -90,6 +93,24 @@ def document(scenario: Scenario) -> dict[str, Any]:
     if scenario.masses:
         result["masses"] = dict(scenario.masses)
     return result
+
+
+def _outline_entry(outline: Outline) -> dict[str, Any]:
+    """A rectangle (length, width, center) where that reads back to the same corners, else
+    the polygon."""
+    xs = [p[0] for p in outline.points]
+    ys = [p[1] for p in outline.points]
+    if len(xs) == 4:
+        length, width = max(xs) - min(xs), max(ys) - min(ys)
+        center = [(max(xs) + min(xs)) / 2, (max(ys) + min(ys)) / 2]
+        try:
+            same = rectangle(length, width, center) == outline
+        except MecatrailError:
+            same = False
+        if same:
+            entry: dict[str, Any] = {"length": length, "width": width}
+            return entry | ({"center": center} if center != [0.0, 0.0] else {})
+    return {"polygon": [list(p) for p in outline.points]}
 
 
 def _wheel_entry(wheel: Wheel) -> dict[str, Any]:
@@ -119,11 +140,12 @@ def dumps(source: Source) -> str:
     )
     data = document(scenario)
     text = tomli_w.dumps(data)
-    compact = _ARRAY.sub(_one_line, text)
+    compact = _POINTS.sub(_one_line, _ARRAY.sub(_one_line, text))
     return header + (compact if tomllib.loads(compact) == data else text)
 
 
-_ARRAY = re.compile(r"\[\n((?:[ ]+[^\[\]\n]+,\n)+)\]")
+_ARRAY = re.compile(r"\[\n((?:[ ]+[^\[\]\n]+,\n)+)[ ]*\]")
+_POINTS = re.compile(r"\[\n((?:[ ]+\[[^\[\]\n]*\],\n)+)\]")  # an array of one-line arrays
 
 
 def _one_line(match: re.Match[str]) -> str:

@@ -19,12 +19,13 @@ import sympy as sp
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.model.checks import check_train
+from mecatrail.model.outline import Outline, derived
 from mecatrail.model.values import ExprLike, check_range, expr, identifier
 from mecatrail.model.wheel import Wheel, WheelKind, conventional, mecanum, omni
 
 __all__ = [
-    "Body", "ExprLike", "Hitch", "Parameter", "Train", "Wheel", "WheelKind", "conventional",
-    "mecanum", "omni",
+    "Body", "ExprLike", "Hitch", "Outline", "Parameter", "Train", "Wheel", "WheelKind",
+    "conventional", "mecanum", "omni",
 ]  # fmt: skip
 
 
@@ -81,11 +82,17 @@ class Body:
         Name of the body's heading angle from the world X axis (``"psi"``, ``"chi"``).
     wheels
         The body's wheels.
+    outline
+        What the body covers seen from above, in its frame
+        (:class:`~mecatrail.model.outline.Outline`); ``None``: derived from the wheels
+        (:meth:`Train.outline`). It takes no part in the kinematics, so it is left out of
+        the body's ``repr`` and of the train's cache fingerprint.
     """
 
     name: str
     heading: str
     wheels: tuple[Wheel, ...]
+    outline: Outline | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not (("x_" + self.name).isidentifier()):
@@ -96,6 +103,12 @@ class Body:
             if not isinstance(wheel, Wheel):
                 raise MecatrailError(f"body {self.name}: wheels: {wheel!r} is not a Wheel")
         object.__setattr__(self, "wheels", wheels)
+        if self.outline is not None and not isinstance(self.outline, Outline):
+            raise MecatrailError(
+                f"body {self.name}: outline: {self.outline!r} is not an Outline",
+                field="outline", value=repr(self.outline),
+                allowed="an Outline (mecatrail.model.outline.rectangle or polygon) or None",
+            )  # fmt: skip
 
     @property
     def position(self) -> tuple[str, str]:
@@ -257,6 +270,30 @@ class Train:
             for p in self.parameters
         )
         return Train(self.bodies, self.hitches, parameters, self.name)
+
+    def outline(self, k: int) -> Outline:
+        """Body ``k``'s outline: its own, else the one derived from its wheels at the
+        parameter values (:func:`~mecatrail.model.outline.derived`: the wheel centres'
+        bounding box grown by the largest wheel radius)."""
+        body = self.bodies[k]
+        if body.outline is not None:
+            return body.outline
+        values = self.parameter_symbols
+        return derived(
+            [
+                (
+                    float(w.position[0].subs(values)),
+                    float(w.position[1].subs(values)),
+                    float(w.radius.subs(values)),
+                )
+                for w in body.wheels
+            ]
+        )
+
+    @property
+    def outlines(self) -> tuple[Outline, ...]:
+        """Every body's outline (:meth:`outline`), in body order."""
+        return tuple(self.outline(k) for k in range(len(self.bodies)))
 
     @property
     def wheels(self) -> tuple[Wheel, ...]:

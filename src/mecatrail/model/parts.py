@@ -4,7 +4,9 @@ These build :class:`~mecatrail.model.geometry.Body` and
 :class:`~mecatrail.model.geometry.Hitch` values from parameter *names*; they hold no
 equations. The wheel patterns follow the paper (Figs. 1-2): wheel 1 front-left, 2
 front-right, 3 rear-left, 4 rear-right at ``(+-rho, +-l_C)``; for two wheels, 1 left and 2
-right at ``(0, +-l_C)``.
+right at ``(0, +-l_C)``. Each body takes an ``outline`` (:func:`rectangle` or
+:func:`polygon` of :mod:`mecatrail.model.outline`, in the body frame); without one it is
+derived from the wheels.
 """
 
 from __future__ import annotations
@@ -20,6 +22,20 @@ from mecatrail.model.geometry import (
     conventional,
     mecanum,
 )
+from mecatrail.model.outline import Outline, polygon, rectangle
+
+__all__ = [
+    "DESCRIPTIONS",
+    "Outline",
+    "axle",
+    "four_mecanum",
+    "parameters",
+    "polygon",
+    "rectangle",
+    "trailers",
+    "train",
+    "two_mecanum",
+]  # fmt: skip
 
 #: Descriptions of the paper's parameter names (Abbreviations, p. 11).
 DESCRIPTIONS: dict[str, tuple[str, str]] = {
@@ -55,8 +71,10 @@ def four_mecanum(
     half_track: ExprLike = "l_C",
     radius: ExprLike = "R_C",
     roller_angle: ExprLike = "delta",
+    outline: Outline | None = None,
 ) -> Body:
-    """A body on four Mecanum wheels at ``(+-half_base, +-half_track)``.
+    """A body on four Mecanum wheels at ``(+-half_base, +-half_track)``, with ``outline``
+    (``None``: derived from the wheels).
 
     The rollers follow the paper's pattern, fixed by eq. (10): front-left and rear-right
     at ``-roller_angle``, front-right and rear-left at ``+roller_angle``.
@@ -71,6 +89,7 @@ def four_mecanum(
             mecanum(rl, (f"-({half_base})", half_track), radius, roller_angle),
             mecanum(rr, (f"-({half_base})", f"-({half_track})"), radius, f"-({roller_angle})"),
         ),
+        outline,
     )
 
 
@@ -82,6 +101,7 @@ def two_mecanum(
     half_track: ExprLike = "l_C",
     radius: ExprLike = "R_C",
     roller_angle: ExprLike = "delta",
+    outline: Outline | None = None,
 ) -> Body:
     """A body on two Mecanum wheels at ``(0, +-half_track)``, rollers as in eq. (19):
     the left wheel at ``-roller_angle``, the right at ``+roller_angle``."""
@@ -93,6 +113,7 @@ def two_mecanum(
             mecanum(left, (0, half_track), radius, f"-({roller_angle})"),
             mecanum(right, (0, f"-({half_track})"), radius, roller_angle),
         ),
+        outline,
     )
 
 
@@ -103,8 +124,10 @@ def axle(
     wheels: Sequence[str],
     half_track: ExprLike,
     radius: ExprLike,
+    outline: Outline | None = None,
 ) -> Body:
-    """A body on two conventional wheels at ``(0, +-half_track)``: left first, then right."""
+    """A body on two conventional wheels at ``(0, +-half_track)``: left first, then right,
+    with ``outline`` (``None``: derived from the wheels)."""
     left, right = wheels
     return Body(
         name,
@@ -113,11 +136,13 @@ def axle(
             conventional(left, (0, half_track), radius),
             conventional(right, (0, f"-({half_track})"), radius),
         ),
+        outline,
     )
 
 
-def trailers(count: int) -> list[tuple[Hitch, Body]]:
-    """``count`` two-wheeled trailers with conventional wheels, each behind the one before.
+def trailers(count: int, outline: Outline | None = None) -> list[tuple[Hitch, Body]]:
+    """``count`` two-wheeled trailers with conventional wheels, each behind the one before,
+    each with ``outline`` in its frame (``None``: derived from its wheels).
 
     One trailer uses the paper's names (``x_S``, ``chi``, ``alpha``, ``theta1``, ``theta2``,
     ``l_S``, ``R_S``, ``b_C``, ``b_S``). With several, trailer ``k`` is named ``S<k>`` with
@@ -129,7 +154,14 @@ def trailers(count: int) -> list[tuple[Hitch, Body]]:
         return [
             (
                 Hitch("b_C", "b_S", "alpha"),
-                axle("S", "chi", wheels=("theta1", "theta2"), half_track="l_S", radius="R_S"),
+                axle(
+                    "S",
+                    "chi",
+                    wheels=("theta1", "theta2"),
+                    half_track="l_S",
+                    radius="R_S",
+                    outline=outline,
+                ),
             )
         ]
     result = []
@@ -144,6 +176,7 @@ def trailers(count: int) -> list[tuple[Hitch, Body]]:
                     wheels=(f"theta{k}_1", f"theta{k}_2"),
                     half_track=f"l_S{k}",
                     radius=f"R_S{k}",
+                    outline=outline,
                 ),
             )
         )

@@ -54,12 +54,27 @@ def _only(values: dict[str, float], *names: str) -> dict[str, float]:
     return {name: values[name] for name in names}
 
 
+#: Outlines (body frame, metres; the paper gives none, so these are estimates for its
+#: robot): the four-wheel robot a 0.44 m x 0.40 m plate about C, over its wheels (centres at
+#: +-0.15 m, radius 0.05 m); the two-wheel robots 0.22 m x 0.38 m about their axle; the
+#: trailer a 0.20 m x 0.26 m cart about its axle (wheels at +-0.10 m), short of the hitch
+#: joint 0.12 m ahead of it.
+OUTLINES = {
+    "four": parts.rectangle(0.44, 0.40),
+    "two": parts.rectangle(0.22, 0.38),
+    "trailer": parts.rectangle(0.20, 0.26),
+}
+
+
 def _lead(kind: str) -> Body:
     if kind == "four":
-        return parts.four_mecanum()
+        return parts.four_mecanum(outline=OUTLINES["four"])
     if kind == "two":
-        return parts.two_mecanum()
-    return parts.axle("C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C")
+        return parts.two_mecanum(outline=OUTLINES["two"])
+    return parts.axle(
+        "C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C",
+        outline=OUTLINES["two"],
+    )  # fmt: skip
 
 
 _FOUR_INITIAL = (("x_C", 0.0), ("y_C", 0.0), ("psi", math.pi / 4), ("alpha", math.pi / 2))
@@ -69,7 +84,7 @@ _TWO_INITIAL = _FOUR_INITIAL
 def _scenario(name: str) -> Scenario:
     """Build the preset ``name`` (each on first use: a command needs one, and building all
     six would run the geometry checks of all six)."""
-    trailer = parts.trailers(1)
+    trailer = parts.trailers(1, OUTLINES["trailer"])
     if name == "four-mecanum-trailer":
         return Scenario(
             parts.train(_lead("four"), trailer, _FOUR_WHEEL | _DELTA, "four-mecanum-trailer"),

@@ -27,6 +27,7 @@ from mecatrail.core.expressions import parse_expression
 from mecatrail.core.textfile import read_text
 from mecatrail.model.geometry import Body, Hitch, Parameter, Train, Wheel, WheelKind
 from mecatrail.model.keylines import Path_, key_lines
+from mecatrail.model.outline import Outline, polygon, rectangle
 from mecatrail.model.scenario import Scenario
 
 FORMAT = 1
@@ -34,7 +35,8 @@ FORMAT = 1
 
 _TOP = ("format", "name", "description", "parameters", "bodies", "motion", "masses")
 _PARAMETER = ("value", "unit", "description")
-_BODY = ("name", "heading", "hitch", "wheels")
+_BODY = ("name", "heading", "hitch", "wheels", "outline")
+_OUTLINE = ("length", "width", "center", "polygon")
 _HITCH = ("b_front", "b_rear", "angle")
 _WHEEL = ("name", "kind", "position", "radius", "roller_angle", "heading")
 _MOTION = ("independent", "inputs", "initial", "t_end")
@@ -231,7 +233,38 @@ class Reader:
             hitch = self.build(hpath, lambda: Hitch(b_front, b_rear, angle))
         raw_wheels = self.array(self.required(spec, "wheels", path), (*path, "wheels"))
         wheels = tuple(self.wheel(w, (*path, "wheels", j)) for j, w in enumerate(raw_wheels))
-        return self.build(path, lambda: Body(name, heading, wheels)), hitch
+        outline = None if "outline" not in spec else self.outline(spec["outline"], path)
+        return self.build(path, lambda: Body(name, heading, wheels, outline)), hitch
+
+    def outline(self, raw: object, body: Path_) -> Outline:
+        """``[bodies.outline]``: ``length``, ``width`` (and ``center``) of a rectangle, or
+        ``polygon = [[xi, eta], ...]``; the error's field is the key at fault."""
+        path = (*body, "outline")
+        spec = self.table(raw, path, _OUTLINE)
+        label = _label(path)
+        if "polygon" in spec:
+            extra = [key for key in ("length", "width", "center") if key in spec]
+            if extra:
+                raise self.error(
+                    (*path, extra[0]), "give either polygon or length and width, not both"
+                )
+            key: Path_ = (*path, "polygon")
+            make = lambda: polygon(spec["polygon"], field=f"{label}.polygon")  # noqa: E731
+        else:
+            for needed in ("length", "width"):
+                self.required(spec, needed, path)
+            key = (*path, "length")
+            center = spec.get("center", [0.0, 0.0])
+            if not isinstance(center, list):
+                raise self.error((*path, "center"), f"expected [xi, eta], got {_show(center)}")
+            make = lambda: rectangle(spec["length"], spec["width"], center, field=label)  # noqa: E731
+        try:
+            return make()
+        except MecatrailError as exc:
+            at = file_path(exc.field)
+            where = at if at[: len(path)] == path else key
+            message = str(exc).removeprefix(f"{exc.field}: ") if exc.field else str(exc)
+            raise self.error(where, message, cause=exc) from None
 
     def wheel(self, raw: object, path: Path_) -> Wheel:
         spec = self.table(raw, path, _WHEEL)

@@ -40,22 +40,20 @@ def _rectangle(cx: float, cy: float, half_l: float, half_w: float, angle: float)
 
 
 def shapes(train: Train) -> tuple[_Shape, ...]:
-    """Each body's outline, wheels and roller stripes in its frame, from the geometry."""
+    """Each body's outline (its own, else the one derived from its wheels:
+    :meth:`~mecatrail.model.geometry.Train.outline`), wheels and roller stripes in its frame,
+    from the geometry."""
     values = train.parameter_symbols
 
     def num(expr: sp.Expr) -> float:
         return float(expr.subs(values))
 
-    result = []
+    result: list[_Shape] = []
     for body in train.bodies:
         wheels, stripes = [], []
-        xis, etas, radii = [], [], []
         for wheel in body.wheels:
             xi, eta = num(wheel.position[0]), num(wheel.position[1])
             radius, heading = num(wheel.radius), num(wheel.heading)
-            xis.append(xi)
-            etas.append(eta)
-            radii.append(radius)
             wheels.append(_rectangle(xi, eta, radius, 0.35 * radius, heading))
             if wheel.kind is WheelKind.MECANUM:
                 angle = heading + num(wheel.roller_angle) + math.pi / 2
@@ -66,10 +64,7 @@ def shapes(train: Train) -> tuple[_Shape, ...]:
                     np.array([centre - d, centre + d]) + f * radius * along
                     for f in (-0.55, 0.0, 0.55)
                 ]
-        radius = max(radii)
-        front, back = max(xis) + 1.3 * radius, min(xis) - 1.3 * radius
-        half_w = max(max(abs(e) for e in etas) - 0.55 * radius, 0.6 * radius)
-        hull = _rectangle((front + back) / 2, 0.0, (front - back) / 2, half_w, 0.0)
+        hull = np.asarray(train.outline(len(result)).points, dtype=np.float64)
         result.append(_Shape(hull, tuple(wheels), tuple(stripes)))
     return tuple(result)
 

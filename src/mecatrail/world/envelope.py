@@ -1,0 +1,310 @@
+r"""The swept path of a run: the area the train's outlines cover, how far each body strays
+from the lead's path, the corridor the run needs, and its clearance on a map.
+
+**Swept area.** Each body's outline is cut into convex pieces (itself if convex, else
+Shapely's constrained Delaunay triangles). Between two samples :math:`t_k, t_{k+1}`
+(:math:`h = t_{k+1} - t_k`) a piece covers at most the convex hull of its two placed copies
+grown by :math:`\delta`: every vertex :math:`w(t)` stays within :math:`\delta` of its chord
+:math:`w_k \to w_{k+1}` (at the same fraction of the step), so each intermediate copy, the
+hull of its vertices, lies in the grown hull of both copies. For a vertex moving with
+constant acceleration the largest distance from the chord is :math:`h^2 |a| / 8 = h
+|\dot w_{k+1} - \dot w_k| / 8`; the bound used is twice that, the largest over every vertex
+and step,
+
+.. math:: \delta = 2 \max_{k, \text{vertex}} \tfrac{h}{8} |\dot w_{k+1} - \dot w_k|,
+   \qquad \dot w = (\dot x, \dot y) + \dot h\, J R(h) (\xi, \eta),
+
+from the table's rates (:func:`~mecatrail.simulation.poses.velocities`). The swept area is
+the union of every hull of every body, grown by :math:`\delta` (:attr:`Envelope.bound`).
+
+**Off-tracking** of a body: the largest distance of its reference point (``C``, ``S``...)
+from the lead point's path (the polyline through the lead body's reference point at every
+sample), :math:`\max_k d(P_k, \Gamma)`. The lead body's is 0. **Overhang**: the same for
+every point of the body's outline (boundary points at most :data:`SPACING` apart).
+
+**Corridor**: at each sample where the lead point moves, the swept area's extent along the
+normal to the lead's path through the lead point, within one train length :math:`L` of it
+(:math:`L` = the sum, over the bodies, of twice the outline's reach from the reference
+point, and of every hitch rod): the distance between
+the outermost points of the swept area on that normal segment. The corridor is the largest
+such width: the narrowest straight corridor, across the direction of travel, the run fits.
+Without any moving sample it is the shorter side of the swept area's smallest rotated
+rectangle.
+
+**Clearance** (with a map): the smallest :meth:`~mecatrail.world.maps.WorldMap.clearance`
+of any hull, less :math:`\delta` (0 when that is negative), with the time of the step, the
+body, the obstacle and the obstacle's nearest point.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import shapely
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.simulation.poses import poses, velocities
+from mecatrail.simulation.trajectory import Trajectory
+from mecatrail.world.maps import WorldMap
+from mecatrail.world.outlines import outlines
+from mecatrail.world.place import world_coordinates
+
+__all__ = ["SAFETY", "SPACING", "Envelope", "envelope"]
+
+#: The factor on the constant-acceleration chord deviation in :math:`\delta`.
+SAFETY = 2.0
+
+#: The largest spacing of outline boundary points for the overhang [m].
+SPACING = 0.005
+
+#: At most this many samples for the corridor's normals (evenly picked).
+_CORRIDOR_SAMPLES = 2000
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """The swept path of a run (module docstring).
+
+    Attributes
+    ----------
+    area
+        The area of :attr:`swept` [m^2].
+    swept
+        The union of every body's outline along the run, conservative between samples.
+    off_tracking
+        Body name -> largest distance of its reference point from the lead point's path [m].
+    overhang
+        Body name -> largest distance of any point of its outline from that path [m].
+    corridor
+        The narrowest corridor width the run needs [m].
+    bound
+        :math:`\\delta`, the growth that makes the swept area conservative between samples [m].
+    clearance
+        With a map: the smallest clearance of the swept area [m] (0: a collision); else None.
+    where
+        With a map: ``(t, (X, Y))``, the time [s] of the step with the smallest clearance and
+        the obstacle's point nearest to the train then.
+    body
+        With a map: the name of the body that comes closest.
+    obstacle
+        With a map: the name of the obstacle it comes closest to.
+    """
+
+    area: float
+    swept: shapely.Geometry = field(repr=False)
+    off_tracking: dict[str, float]
+    overhang: dict[str, float]
+    corridor: float
+    bound: float
+    clearance: float | None = None
+    where: tuple[float, tuple[float, float]] | None = None
+    body: str | None = None
+    obstacle: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The figures as plain JSON data (the swept area as WKT omitted)."""
+        result: dict[str, Any] = {
+            "area": self.area,
+            "corridor": self.corridor,
+            "off_tracking": dict(self.off_tracking),
+            "overhang": dict(self.overhang),
+            "bound": self.bound,
+        }
+        if self.clearance is not None:
+            result |= {
+                "clearance": self.clearance,
+                "collision": self.clearance == 0.0,
+                "t": None if self.where is None else self.where[0],
+                "point": None if self.where is None else list(self.where[1]),
+                "body": self.body,
+                "obstacle": self.obstacle,
+            }
+        return result
+
+
+def envelope(trajectory: Trajectory, map: WorldMap | None = None) -> Envelope:
+    """The swept path of ``trajectory`` (module docstring), with its clearance on ``map``.
+
+    Parameters
+    ----------
+    trajectory
+        A run (``simulate``, ``follow``, a table read back).
+    map
+        Obstacles (:func:`mecatrail.world.maps.read_map`), or ``None``.
+
+    Returns
+    -------
+    Envelope
+        Area, swept geometry, off-tracking, overhang, corridor, bound; with a map the
+        clearance, where, which body and which obstacle.
+
+    Raises
+    ------
+    MecatrailError
+        For a trajectory with a coordinate that is not finite, or a map that is no WorldMap.
+    """
+    if not isinstance(trajectory, Trajectory):
+        raise MecatrailError(
+            f"envelope: expected a Trajectory, got {type(trajectory).__name__}",
+            field="trajectory", value=type(trajectory).__name__, allowed="a Trajectory",
+        )  # fmt: skip
+    if map is not None and not isinstance(map, WorldMap):
+        raise MecatrailError(
+            f"envelope: map is a {type(map).__name__}, not a WorldMap",
+            field="map", value=type(map).__name__, allowed="a WorldMap (read_map) or None",
+        )  # fmt: skip
+    train = trajectory.train
+    shapes = outlines(train)
+    where_pose, where_rate = poses(trajectory), velocities(trajectory)
+    for name, (x, y, h) in where_pose.items():
+        if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(h).all()):
+            raise MecatrailError(
+                f"envelope: the pose of body {name} is not finite at some sample",
+                field=name, value="nan", allowed="finite coordinates",
+            )  # fmt: skip
+    t = np.asarray(trajectory.t, dtype=float)
+    hulls: dict[str, np.ndarray] = {}
+    delta = 0.0
+    for name, shape in shapes.items():
+        x, y, h = where_pose[name]
+        pieces = _convex_pieces(shape)
+        body_hulls = []
+        for piece in pieces:
+            ring = np.asarray(piece.exterior.coords)[:-1]
+            corners = world_coordinates(ring, x, y, h)  # (N, M, 2)
+            delta = max(delta, _deviation(ring, t, h, where_rate[name]))
+            if t.size == 1:
+                body_hulls.append(shapely.polygons(corners))
+            else:
+                pairs = np.concatenate([corners[:-1], corners[1:]], axis=1)
+                body_hulls.append(shapely.convex_hull(shapely.multipoints(pairs)))
+        hulls[name] = np.stack(body_hulls, axis=1)  # (steps, pieces)
+    bound = SAFETY * delta
+    everything = np.concatenate([h.ravel() for h in hulls.values()])
+    swept = shapely.union_all(everything)
+    if bound > 0:
+        swept = shapely.buffer(swept, bound, quad_segs=16)
+    lead = train.bodies[0].name
+    path = _path(where_pose[lead])
+    off_tracking, overhang = {}, {}
+    for name, shape in shapes.items():
+        x, y, h = where_pose[name]
+        off_tracking[name] = _farthest(np.column_stack([x, y]), path)
+        boundary = np.asarray(shapely.segmentize(shape, SPACING).exterior.coords)[:-1]
+        overhang[name] = _farthest(world_coordinates(boundary, x, y, h).reshape(-1, 2), path)
+    corridor = _corridor(swept, where_pose[lead], where_rate[lead], _length(train, shapes))
+    result = Envelope(float(swept.area), swept, off_tracking, overhang, corridor, float(bound))
+    if map is None:
+        return result
+    return _on_map(result, map, hulls, t, bound)
+
+
+def _convex_pieces(shape: shapely.Polygon) -> list[shapely.Polygon]:
+    """``shape`` itself if convex, else its constrained Delaunay triangles."""
+    if shape.convex_hull.area - shape.area <= 1e-12 * max(shape.area, 1e-30):
+        return [shapely.geometry.polygon.orient(shape.convex_hull)]
+    return list(shapely.get_parts(shapely.constrained_delaunay_triangles(shape)))
+
+
+def _deviation(ring: np.ndarray, t: np.ndarray, h: np.ndarray, rate: tuple) -> float:
+    """The largest ``h |w_dot(k+1) - w_dot(k)| / 8`` over the ``ring``'s vertices and the
+    steps (module docstring)."""
+    if t.size < 2:
+        return 0.0
+    x_dot, y_dot, h_dot = rate
+    c, s = np.cos(h)[:, None], np.sin(h)[:, None]
+    xi, eta = ring[:, 0][None, :], ring[:, 1][None, :]
+    rx, ry = xi * c - eta * s, xi * s + eta * c  # R(h) p
+    vx = x_dot[:, None] - h_dot[:, None] * ry
+    vy = y_dot[:, None] + h_dot[:, None] * rx
+    change = np.hypot(np.diff(vx, axis=0), np.diff(vy, axis=0))
+    steps = np.diff(t)[:, None]
+    value = float((steps * change).max()) / 8.0
+    if not math.isfinite(value):
+        raise MecatrailError(
+            "envelope: a rate of the table is not finite", field="rates", value="nan",
+            allowed="finite rates",
+        )  # fmt: skip
+    return value
+
+
+def _path(pose: tuple[np.ndarray, np.ndarray, np.ndarray]) -> shapely.Geometry:
+    """The lead point's path: a line through every sample (a point if it never moves)."""
+    xy = np.column_stack(pose[:2])
+    keep = np.concatenate([[True], np.any(np.diff(xy, axis=0) != 0, axis=1)])
+    xy = xy[keep]
+    return shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
+
+
+def _farthest(points: np.ndarray, path: shapely.Geometry) -> float:
+    """The largest distance of ``points`` (N, 2) from ``path``."""
+    return float(shapely.distance(shapely.points(points), path).max())
+
+
+def _length(train: Any, shapes: dict[str, shapely.Polygon]) -> float:
+    """One train length: every outline's diameter and every hitch rod, summed [m]."""
+    values = train.parameter_symbols
+    rods = sum(float(h.b_front.subs(values)) + float(h.b_rear.subs(values)) for h in train.hitches)
+    reach = sum(
+        2.0 * float(np.hypot(*np.asarray(s.exterior.coords).T).max()) for s in shapes.values()
+    )
+    return abs(rods) + reach
+
+
+def _corridor(swept: shapely.Geometry, pose: tuple, rate: tuple, length: float) -> float:
+    """The largest extent of ``swept`` along the lead path's normals (module docstring)."""
+    x, y, _ = pose
+    vx, vy, _ = rate
+    speed = np.hypot(vx, vy)
+    moving = np.flatnonzero(speed > 1e-9 * max(float(speed.max()), 1e-300))
+    if moving.size == 0:
+        box = np.asarray(swept.minimum_rotated_rectangle.exterior.coords)
+        sides = np.hypot(*np.diff(box[:3], axis=0).T)
+        return float(sides.min())
+    if moving.size > _CORRIDOR_SAMPLES:
+        moving = moving[np.linspace(0, moving.size - 1, _CORRIDOR_SAMPLES).round().astype(int)]
+    nx, ny = -vy[moving] / speed[moving], vx[moving] / speed[moving]
+    ends = np.stack(
+        [
+            np.column_stack([x[moving] - length * nx, y[moving] - length * ny]),
+            np.column_stack([x[moving] + length * nx, y[moving] + length * ny]),
+        ],
+        axis=1,
+    )
+    shapely.prepare(swept)
+    cuts = shapely.intersection(shapely.linestrings(ends), swept)
+    widest = 0.0
+    for k, cut in enumerate(cuts):
+        if cut.is_empty:
+            continue
+        coords = shapely.get_coordinates(cut)
+        along = (coords[:, 0] - x[moving[k]]) * nx[k] + (coords[:, 1] - y[moving[k]]) * ny[k]
+        widest = max(widest, float(along.max() - along.min()))
+    return widest
+
+
+def _on_map(
+    result: Envelope, world: WorldMap, hulls: dict[str, np.ndarray], t: np.ndarray, bound: float
+) -> Envelope:
+    """``result`` with the clearance of every hull on ``world`` (module docstring)."""
+    best = (math.inf, "", -1)
+    for name, table in hulls.items():
+        values = world.clearances(list(table.ravel())).reshape(table.shape).min(axis=1)
+        k = int(np.argmin(values))
+        if values[k] < best[0]:
+            best = (float(values[k]), name, k)
+    clearance, name, k = best
+    if name == "":
+        return result
+    step = shapely.union_all(hulls[name][k])
+    _, obstacle, point = world.nearest(step)
+    time = float(t[min(k, t.size - 1)]) if t.size < 2 else float(0.5 * (t[k] + t[k + 1]))
+    if math.isfinite(clearance):
+        clearance = max(clearance - bound, 0.0)
+    return Envelope(
+        result.area, result.swept, result.off_tracking, result.overhang, result.corridor,
+        result.bound, clearance, (time, point), name, obstacle,
+    )  # fmt: skip
