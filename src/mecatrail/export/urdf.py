@@ -29,8 +29,9 @@ The tree is the train's, built by one loop over its bodies, wheels and hitches:
   heading :math:`\psi + \alpha` (eqs. 23-24), for any angle; at angle 0 it lies
   ``b_front + b_rear`` behind the front body's.
 
-Geometry: each body's outline is the top view's (:func:`mecatrail.present.topview.shapes`),
-a rectangle in the body frame, written as a box of that rectangle, ``R`` thick and centred
+Geometry: each body's outline is the top view's (:func:`mecatrail.present.topview.shapes`:
+the body's own outline, else the one derived from its wheels), written as a box of its
+bounding rectangle in the body frame, ``R`` thick and centred
 at the axle height ``R`` (``R`` the body's largest wheel radius). A wheel is a cylinder of
 its radius and of the width the top view draws (0.7 R). The rods are thin cylinders
 (visual only) at the trailer's axle height. Visual and collision geometry are the same.

@@ -73,8 +73,9 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
     if chosen is not None:
         missing = [name for name in chosen if name not in known]
         if missing or not chosen:
-            raise fail("layers", f"no layer {missing[0]!r} in the file" if missing else "empty",
-                       chosen, "layers of the file: " + ", ".join(known))  # fmt: skip
+            have = "layers of the file: " + ", ".join(known)
+            what = f"no layer {missing[0]!r} in the file ({have})" if missing else "empty"
+            raise fail("layers", what, chosen, have)
     obstacles, names, open_count = [], [], 0
     for found in document.modelspace().query("LWPOLYLINE POLYLINE"):
         entity: Any = found  # an LWPolyline or a Polyline

@@ -171,8 +171,7 @@ def _pixels(picture: Path, fail: Any) -> np.ndarray:
 
 def _merge(blocked: np.ndarray) -> list[shapely.Polygon]:
     """The blocked cells as polygons in cell units (x to the right, y up, row 0 on top):
-    every row's runs of blocked cells as boxes, their union (a coverage union: the boxes
-    only share edges)."""
+    every row's runs of blocked cells as boxes, their union."""
     rows = blocked.shape[0]
     boxes = []
     padded = np.zeros((rows, blocked.shape[1] + 2), dtype=np.int8)
@@ -185,7 +184,7 @@ def _merge(blocked: np.ndarray) -> list[shapely.Polygon]:
         boxes += [shapely.box(a, top - 1, b, top) for a, b in zip(starts, ends, strict=True)]
     if not boxes:
         return []
-    merged = shapely.coverage_union_all(boxes)
+    merged = shapely.union_all(boxes, grid_size=1.0)  # exact: the corners are whole cells
     merged = shapely.simplify(merged, 0.0)  # drop the collinear vertices of the cell edges
     parts = list(shapely.get_parts(merged))
     return [p for p in parts if isinstance(p, shapely.Polygon) and not p.is_empty]
