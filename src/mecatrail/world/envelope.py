@@ -16,6 +16,10 @@ and step,
 
 from the table's rates (:func:`~mecatrail.simulation.poses.velocities`). The swept area is
 the union of every hull of every body, grown by :math:`\delta` (:attr:`Envelope.bound`).
+It is conservative, not tight: where a body turns by :math:`\Delta h` in a step, the hull
+of its two copies also covers the wedge between them, a sliver of the order of
+:math:`\ell |\Delta h| / 4` deep along an edge of length :math:`\ell` that slides along itself
+(the inner side of a turn); finer samples (a smaller ``dt``) shrink it in proportion.
 
 **Off-tracking** of a body: the largest distance of its reference point (``C``, ``S``...)
 from the lead point's path (the polyline through the lead body's reference point at every
@@ -57,11 +61,13 @@ __all__ = ["SAFETY", "SPACING", "Envelope", "envelope"]
 #: The factor on the constant-acceleration chord deviation in :math:`\delta`.
 SAFETY = 2.0
 
-#: The largest spacing of outline boundary points for the overhang [m].
-SPACING = 0.005
+#: The largest spacing of outline boundary points for the overhang [m]: where the distance to
+#: the path peaks inside an edge (an edge passing a bend's centre at radius r), the points miss
+#: the peak by at most SPACING^2 / (8 r).
+SPACING = 0.02
 
 #: At most this many samples for the corridor's normals (evenly picked).
-_CORRIDOR_SAMPLES = 2000
+_CORRIDOR_SAMPLES = 1000
 
 
 @dataclass(frozen=True)
@@ -183,8 +189,8 @@ def envelope(trajectory: Trajectory, map: WorldMap | None = None) -> Envelope:
                 body_hulls.append(shapely.convex_hull(shapely.multipoints(pairs)))
         hulls[name] = np.stack(body_hulls, axis=1)  # (steps, pieces)
     bound = SAFETY * delta
-    everything = np.concatenate([h.ravel() for h in hulls.values()])
-    swept = shapely.union_all(everything)
+    bodies = {name: shapely.union_all(table.ravel()) for name, table in hulls.items()}
+    swept = shapely.union_all(list(bodies.values()))
     if bound > 0:
         swept = shapely.buffer(swept, bound, quad_segs=16)
     lead = train.bodies[0].name
@@ -199,7 +205,7 @@ def envelope(trajectory: Trajectory, map: WorldMap | None = None) -> Envelope:
     result = Envelope(float(swept.area), swept, off_tracking, overhang, corridor, float(bound))
     if map is None:
         return result
-    return _on_map(result, map, hulls, t, bound)
+    return _on_map(result, map, hulls, bodies, t, bound)
 
 
 def _convex_pieces(shape: shapely.Polygon) -> list[shapely.Polygon]:
@@ -240,8 +246,23 @@ def _path(pose: tuple[np.ndarray, np.ndarray, np.ndarray]) -> shapely.Geometry:
 
 
 def _farthest(points: np.ndarray, path: shapely.Geometry) -> float:
-    """The largest distance of ``points`` (N, 2) from ``path``."""
-    return float(shapely.distance(shapely.points(points), path).max())
+    """The largest distance of ``points`` (N, 2) from ``path``: the path's vertices (at most
+    :data:`SPACING` apart) in a k-d tree, then the exact distance to the two segments at the
+    nearest vertex (exact unless the path comes back within a spacing of itself)."""
+    from scipy.spatial import cKDTree
+
+    coords = shapely.get_coordinates(shapely.segmentize(path, SPACING))
+    if len(coords) == 1:
+        return float(np.hypot(*(points - coords[0]).T).max())
+    _, nearest = cKDTree(coords).query(points)
+    best = np.full(len(points), np.inf)
+    for first in (nearest - 1, nearest):
+        j = np.clip(first, 0, len(coords) - 2)
+        a, b = coords[j], coords[j + 1]
+        ab = b - a
+        s = np.clip(((points - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
+        best = np.minimum(best, np.hypot(*(points - a - s[:, None] * ab).T))
+    return float(best.max())
 
 
 def _length(train: Any, shapes: dict[str, shapely.Polygon]) -> float:
@@ -274,34 +295,66 @@ def _corridor(swept: shapely.Geometry, pose: tuple, rate: tuple, length: float) 
         ],
         axis=1,
     )
-    shapely.prepare(swept)
-    cuts = shapely.intersection(shapely.linestrings(ends), swept)
-    widest = 0.0
-    for k, cut in enumerate(cuts):
-        if cut.is_empty:
-            continue
-        coords = shapely.get_coordinates(cut)
-        along = (coords[:, 0] - x[moving[k]]) * nx[k] + (coords[:, 1] - y[moving[k]]) * ny[k]
-        widest = max(widest, float(along.max() - along.min()))
-    return widest
+    return _extent(swept, ends)
+
+
+def _extent(swept: shapely.Geometry, ends: np.ndarray) -> float:
+    """The largest extent of ``swept`` along any of the segments ``ends`` (N, 2, 2), each
+    through a point of ``swept`` at its middle: where the segment crosses the boundary
+    (boundary edges in a tree, crossings solved in numpy), and its ends where inside."""
+    rings = [
+        shapely.get_coordinates(r)
+        for part in shapely.get_parts(swept)
+        for r in (part.exterior, *part.interiors)
+    ]
+    a = np.concatenate([r[:-1] for r in rings])
+    b = np.concatenate([r[1:] for r in rings])
+    tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
+    line, edge = tree.query(shapely.linestrings(ends), predicate="intersects")
+    p0, d = ends[line, 0], ends[line, 1] - ends[line, 0]
+    e = b[edge] - a[edge]
+    w = a[edge] - p0
+    cross = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
+    ok = np.abs(cross) > 1e-300
+    t = np.where(ok, (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / np.where(ok, cross, 1.0), 0.5)
+    t = np.clip(t, 0.0, 1.0)
+    count = len(ends)
+    low, high = np.full(count, 0.5), np.full(count, 0.5)  # the middle is in swept
+    np.minimum.at(low, line, t)
+    np.maximum.at(high, line, t)
+    for k, end in ((0, 0.0), (1, 1.0)):
+        inside = shapely.contains_xy(swept, ends[:, k, 0], ends[:, k, 1])
+        low = np.where(inside & (end < low), end, low)
+        high = np.where(inside & (end > high), end, high)
+    length = np.hypot(*(ends[:, 1] - ends[:, 0]).T)
+    return float(((high - low) * length).max())
 
 
 def _on_map(
-    result: Envelope, world: WorldMap, hulls: dict[str, np.ndarray], t: np.ndarray, bound: float
+    result: Envelope,
+    world: WorldMap,
+    hulls: dict[str, np.ndarray],
+    bodies: dict[str, shapely.Geometry],
+    t: np.ndarray,
+    bound: float,
 ) -> Envelope:
-    """``result`` with the clearance of every hull on ``world`` (module docstring)."""
-    best = (math.inf, "", -1)
-    for name, table in hulls.items():
-        values = world.clearances(list(table.ravel())).reshape(table.shape).min(axis=1)
-        k = int(np.argmin(values))
-        if values[k] < best[0]:
-            best = (float(values[k]), name, k)
-    clearance, name, k = best
-    if name == "":
+    """``result`` with the clearance on ``world`` (module docstring): each body's swept
+    union's clearance (the smallest of its hulls'), then the step whose hull is nearest the
+    obstacle's nearest point."""
+    best: tuple[float, str] = (math.inf, "")
+    for name, union in bodies.items():
+        value = world.clearance(union)
+        if value < best[0] or not best[1]:
+            best = (value, name)
+    clearance, name = best
+    _, obstacle, point = world.nearest(bodies[name])
+    if not obstacle:  # an empty map
         return result
-    step = shapely.union_all(hulls[name][k])
-    _, obstacle, point = world.nearest(step)
-    time = float(t[min(k, t.size - 1)]) if t.size < 2 else float(0.5 * (t[k] + t[k + 1]))
+    steps = hulls[name]
+    tree = shapely.STRtree(steps.ravel())
+    k = int(np.atleast_1d(tree.query_nearest(shapely.Point(point), all_matches=False))[0])
+    k //= steps.shape[1]
+    time = float(t[0]) if t.size < 2 else float(0.5 * (t[k] + t[k + 1]))
     if math.isfinite(clearance):
         clearance = max(clearance - bound, 0.0)
     return Envelope(
