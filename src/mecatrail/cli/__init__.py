@@ -25,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "odometry",
     "view",
     "follow",
+    "envelope",
     "bench_derivation",
     "cache",
     "export",

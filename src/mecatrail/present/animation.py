@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -14,6 +15,9 @@ from matplotlib.figure import Figure
 from mecatrail.core.errors import MecatrailError
 from mecatrail.present.plotting import COLORS, TrainDrawing, body_names, extent, set_limits, style
 from mecatrail.simulation.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mecatrail.world.maps import WorldMap
 
 _FORMATS = (".gif", ".mp4")
 
@@ -39,6 +43,7 @@ def animate(
     dpi: int = 100,
     width: float = 6.0,
     reference: tuple[np.ndarray, np.ndarray] | None = None,
+    map: WorldMap | None = None,
 ) -> Path:
     """Write a top-view animation of ``trajectory`` to ``output`` (``.gif`` or ``.mp4``).
 
@@ -58,6 +63,8 @@ def animate(
         Resolution and width [inches] of the frames.
     reference
         The reference path ``(x, y)`` [m] of a ``follow`` run, drawn dashed, or ``None``.
+    map
+        Obstacles and walls to draw beneath the train (:func:`mecatrail.world.read_map`).
 
     Returns
     -------
@@ -92,7 +99,7 @@ def animate(
 
     indices = frame_indices(trajectory, fps, speed, max_frames)
     with style():
-        fig, update = animation_figure(trajectory, width, reference)
+        fig, update = animation_figure(trajectory, width, reference, map)
         movie = mpl_animation.FuncAnimation(
             fig, update, frames=[int(i) for i in indices], blit=False
         )
@@ -106,6 +113,7 @@ def animation_figure(
     trajectory: Trajectory,
     width: float = 6.0,
     reference: tuple[np.ndarray, np.ndarray] | None = None,
+    map: WorldMap | None = None,
 ) -> tuple[Figure, Callable[[int], list[Artist]]]:
     """The figure of :func:`animate` and the function that moves it to a sample index.
 
@@ -117,6 +125,10 @@ def animation_figure(
     w, h = extent(trajectory, reference=reference)
     fig, ax = plt.subplots(figsize=(width + 2.2, width * min(h / w, 1.2) + 0.7))
     traces = []
+    if map is not None:
+        from mecatrail.present.mapview import draw_map
+
+        draw_map(ax, map)
     if reference is not None:
         ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
     for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):

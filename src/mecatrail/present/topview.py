@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sp
@@ -22,6 +23,9 @@ from mecatrail.model.geometry import Train, WheelKind
 from mecatrail.present.labels import TimeLabels
 from mecatrail.present.style import body_color
 from mecatrail.simulation.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mecatrail.world.maps import WorldMap
 
 
 @dataclass(frozen=True)
@@ -248,16 +252,22 @@ def plot_top_view(
     ax: Axes | None = None,
     snapshots: int = 4,
     reference: Reference | None = None,
+    map: WorldMap | None = None,
 ) -> Axes:
     """The paths of every body's reference point in the plane XOY, with the train drawn at
     ``snapshots`` instants (faint to solid from start to end), each with its time where the
-    label covers nothing (:class:`~mecatrail.present.labels.TimeLabels`), and the
-    ``reference`` path ``(x, y)`` [m] of a ``follow`` run (black dashes) when given."""
+    label covers nothing (:class:`~mecatrail.present.labels.TimeLabels`), the ``reference``
+    path ``(x, y)`` [m] of a ``follow`` run (black dashes) when given, and the ``map``'s
+    obstacles and walls beneath (:func:`mecatrail.present.mapview.draw_map`)."""
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots()
     train = trajectory.train
+    if map is not None:
+        from mecatrail.present.mapview import draw_map
+
+        draw_map(ax, map)
     if reference is not None:
         ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
     for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
