@@ -399,6 +399,38 @@ def test_reference_path_is_drawn(browser, trajectory, tmp_path):
     assert dark[0] < 0.05 and dark[1] > 0.4, dark
 
 
+def _colour(page: Page, shot: np.ndarray, dpr: float, x: float, y: float) -> np.ndarray:
+    """The screenshot's colour at the world point ``(x, y)``."""
+    px, py = page.evaluate("p => window.mecatrail.project(p[0], p[1])", [x, y])
+    return shot[int(py * dpr), int(px * dpr), :3]
+
+
+def test_map_is_drawn(browser, trajectory, tmp_path):
+    """A map's obstacle where nothing else is drawn fills its place grey (its hole stays
+    white), and the same place is white on a page without the map."""
+    import shapely
+
+    from mecatrail.world.maps import WorldMap
+
+    block = shapely.box(1.15, 0.0, 1.35, 0.5).difference(shapely.box(1.2, 0.35, 1.3, 0.45))
+    world = WorldMap((block,), ("block",), shapely.box(-2.0, -2.0, 3.0, 3.0))
+    found = []
+    for name, shown in (("plain", None), ("map", world)):
+        path = write_page(trajectory, tmp_path / f"{name}.html", map=shown)
+        opened = Opened(browser, path.as_uri())
+        opened.page.evaluate("window.mecatrail.seek(0)")
+        shot = _shot(opened.page).astype(int)
+        dpr = opened.page.evaluate("window.devicePixelRatio")
+
+        found.append(tuple(_colour(opened.page, shot, dpr, 1.25, y) for y in (0.15, 0.40)))
+        assert opened.errors == []
+        opened.close()
+    (plain_inside, _), (inside, hole) = found
+    assert plain_inside.min() > 230  # white without the map
+    assert 130 < inside.mean() < 190 and np.ptp(inside) < 8  # grey obstacle
+    assert hole.min() > 230  # the hole is open
+
+
 def test_screenshot_for_the_docs(browser, tmp_path):
     """The picture in docs/viewer.md: the paper's four-wheel robot with trailer."""
     traj = simulate("four-mecanum-trailer", t_end=10.0, dt=0.02)

@@ -35,6 +35,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--max-frames", type=int, default=400, help="at most this many frames")
     parser.add_argument("--dpi", type=int, default=100, help="resolution (default 100)")
     parser.add_argument(
+        "--map", metavar="MAP", help="obstacles to draw: .yaml (ROS map), .toml, .dxf"
+    )
+    parser.add_argument(
         "--trajectory",
         metavar="FILE",
         help="animate this table (from any command) instead of simulating",
@@ -63,6 +66,11 @@ def handler(args: argparse.Namespace) -> int:
         )  # fmt: skip
     else:
         trajectory = run_simulation(args)
+    world = None
+    if args.map is not None:
+        from mecatrail.world.maps import read_map
+
+        world = read_map(args.map)
     path = animate(
         trajectory,
         args.output,
@@ -71,6 +79,7 @@ def handler(args: argparse.Namespace) -> int:
         max_frames=args.max_frames,
         dpi=args.dpi,
         reference=reference,
+        map=world,
     )
     print(path)
     return 0

@@ -3,7 +3,7 @@
 ::
 
     mecatrail view SOURCE [--train PRESET_OR_FILE] [--columns NAME,...]
-        [--reference FILE.csv] [--hitch-limit RAD] [--every N] --output FILE.html
+        [--reference FILE.csv] [--hitch-limit RAD] [--every N] [--map MAP] --output FILE.html
 
 SOURCE is a preset or a train file (its scenario is simulated, with the options of
 ``mecatrail simulate``) or a table written by any mecatrail command (``.csv``, ``.json``,
@@ -78,6 +78,9 @@ def register(subparsers: Any) -> None:
         help="keep every N-th sample (and the last) to make a long run's page smaller",
     )
     parser.add_argument("--title", help="the page's title (default: the train's name)")
+    parser.add_argument(
+        "--map", metavar="MAP", help="obstacles to draw: .yaml (ROS map), .toml, .dxf"
+    )
     parser.add_argument("--output", "-o", required=True, metavar="FILE.html", help="the page")
     parser.set_defaults(handler=handler)
 
@@ -137,6 +140,11 @@ def handler(args: argparse.Namespace) -> int:
         )
     if args.every > 1:
         trajectory, extras = thin(trajectory, extras, args.every)
+    world = None
+    if args.map is not None:
+        from mecatrail.world.maps import read_map
+
+        world = read_map(args.map)
     path = write_page(
         trajectory,
         args.output,
@@ -145,6 +153,7 @@ def handler(args: argparse.Namespace) -> int:
         reference=reference,
         hitch_limit=limit,
         title=args.title,
+        map=world,
     )
     print(path)
     return 0

@@ -15,6 +15,7 @@ import base64
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from mecatrail.present.plotting import unit
 from mecatrail.present.style import COLORS
 from mecatrail.present.topview import body_names, shapes
 from mecatrail.simulation.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mecatrail.world.maps import WorldMap
 
 #: Colours of the time plots' curves, in order.
 PALETTE = ("#1f4e9c", "#d1495b", "#2a9d8f", "#e9a03b", "#6a4c93", "#3a86ff", "#8d6e63")
@@ -120,8 +124,10 @@ def spec(
     reference: tuple[Sequence[float], Sequence[float]] | None = None,
     hitch_limit: float | None = None,
     title: str | None = None,
+    map: WorldMap | None = None,
 ) -> dict[str, object]:
-    """The data the page reads (see :func:`render`), as a JSON-ready dictionary."""
+    """The data the page reads (see :func:`render`), as a JSON-ready dictionary; a ``map``
+    as its obstacles' rings and the walls' (:func:`mecatrail.present.mapview.map_rings`)."""
     t = trajectory.t
     if t.size == 0:
         raise MecatrailError("viewer: the trajectory has no samples", field="t", value=0)
@@ -207,4 +213,17 @@ def spec(
         "hitchLimit": hitch_limit,
         "reference": ref,
         "palette": list(PALETTE),
+        "map": None if map is None else _map(map),
+    }
+
+
+def _map(world: WorldMap) -> dict[str, object]:
+    """The map's rings as lists of points [m]: ``obstacles`` (each ``[exterior, *holes]``)
+    and ``walls`` (or ``None``)."""
+    from mecatrail.present.mapview import map_rings
+
+    obstacles, walls = map_rings(world)
+    return {
+        "obstacles": [[_points(r) for r in rings] for rings in obstacles],
+        "walls": None if walls is None else [_points(r) for r in walls],
     }

@@ -32,12 +32,16 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from string import Template
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.present.scene import spec, thin
 from mecatrail.simulation.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mecatrail.world.maps import WorldMap
 
 __all__ = ["NOTEBOOK_SAMPLES", "SPEEDS", "Page", "embed", "iframe", "render", "spec", "thin",
            "view", "write_page"]  # fmt: skip
@@ -58,6 +62,7 @@ def render(
     reference: tuple[Sequence[float], Sequence[float]] | None = None,
     hitch_limit: float | None = None,
     title: str | None = None,
+    map: WorldMap | None = None,
 ) -> str:
     """The viewer of ``trajectory`` as one self-contained HTML page.
 
@@ -78,6 +83,9 @@ def render(
         readout marks a hitch angle beyond it.
     title
         The page's title (default: the train's name).
+    map
+        Obstacles (filled grey) and walls (a dark line) to draw beneath the train
+        (:func:`mecatrail.world.read_map`).
 
     Returns
     -------
@@ -104,6 +112,7 @@ def render(
         reference=reference,
         hitch_limit=hitch_limit,
         title=title,
+        map=map,
     )
     t = trajectory.t
     note = f"{len(trajectory.train.bodies)} bodies, {t.size} samples, t = {t[0]:g} to {t[-1]:g} s"
@@ -144,6 +153,7 @@ def write_page(
     reference: tuple[Sequence[float], Sequence[float]] | None = None,
     hitch_limit: float | None = None,
     title: str | None = None,
+    map: WorldMap | None = None,
 ) -> Path:
     """Write the page of :func:`render` to ``output`` (``.html``); returns the path."""
     path = _html_path(output)
@@ -154,6 +164,7 @@ def write_page(
         reference=reference,
         hitch_limit=hitch_limit,
         title=title,
+        map=map,
     )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text, encoding="utf-8")
@@ -225,7 +236,7 @@ def view(trajectory: Trajectory, *, height: int = 900, **options: object) -> Pag
         Height of the inline frame in a notebook [px].
     **options
         Those of :func:`render` (``columns``, ``extras``, ``reference``, ``hitch_limit``,
-        ``title``).
+        ``title``, ``map``).
 
     Returns
     -------

@@ -221,6 +221,35 @@
     g.font = "11px sans-serif";
     g.fillText("grid " + Number(step.toPrecision(3)) + " m", 8, size.h - 8);
   }
+  function drawMap(g) {
+    // obstacles filled grey (holes open: even-odd), walls as a dark line
+    var m = spec.map;
+    if (!m) return;
+    function rings(list) {
+      list.forEach(function (ring) {
+        ring.forEach(function (p, k) {
+          if (k === 0) g.moveTo(sx(p[0]), sy(p[1])); else g.lineTo(sx(p[0]), sy(p[1]));
+        });
+        g.closePath();
+      });
+    }
+    g.save();
+    g.beginPath();
+    m.obstacles.forEach(rings);
+    g.fillStyle = "#9e9e9e";
+    g.fill("evenodd");
+    g.strokeStyle = "#595959";
+    g.lineWidth = 0.8;
+    g.stroke();
+    if (m.walls) {
+      g.beginPath();
+      rings(m.walls);
+      g.strokeStyle = "#262626";
+      g.lineWidth = 2;
+      g.stroke();
+    }
+    g.restore();
+  }
   function drawPath(g, X, Y, from, to, last) {
     g.beginPath();
     g.moveTo(sx(X[from]), sy(Y[from]));
@@ -235,6 +264,7 @@
     var P = poses();
     if (cam.follow) { cam.x = P[0][0]; cam.y = P[0][1]; }
     drawGrid(g);
+    drawMap(g);
     if (spec.reference) {
       g.save();
       g.strokeStyle = "#222";
