@@ -52,6 +52,7 @@ nav:
       - Analysis: analysis.md
       - Simulation: simulation.md
       - Driving the train: motion.md
+      - Outlines, maps, swept path: world.md
       - Dynamics: dynamics.md
       - Odometry: odometry.md
       - Tables: tables.md

@@ -29,7 +29,8 @@ def plot_envelope(
 ) -> Axes:
     """The swept area of ``envelope`` (filled) under the top view of ``trajectory`` with
     ``snapshots`` instants, over the ``map``'s obstacles and walls, with the point of the
-    smallest clearance marked and its figures in the title.
+    smallest clearance marked and its figures in the title; the view holds the swept area
+    and, with a map, the obstacles within 15 % of its size (at least 0.5 m) around it.
 
     Parameters
     ----------
@@ -58,7 +59,8 @@ def plot_envelope(
     draw_region(ax, envelope.swept, SWEPT, label="swept area")
     plot_top_view(trajectory, ax, snapshots=snapshots, map=map)
     x0, y0, x1, y1 = envelope.swept.bounds
-    margin = 0.05 * max(x1 - x0, y1 - y0)
+    size = max(x1 - x0, y1 - y0)
+    margin = 0.05 * size if map is None else max(0.15 * size, 0.5)  # the obstacles nearby
     (a, b), (c, d) = ax.get_xlim(), ax.get_ylim()
     ax.set_xlim(min(a, x0 - margin), max(b, x1 + margin))
     ax.set_ylim(min(c, y0 - margin), max(d, y1 + margin))
@@ -73,5 +75,5 @@ def plot_envelope(
             f"{envelope.body} and {envelope.obstacle} at t = {t:.3g} s"
         )
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="best", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0.0)
     return ax
