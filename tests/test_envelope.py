@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 import shapely
 
+import collision_check
 import mecatrail as mt
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import preset
+from mecatrail.simulation.poses import poses
 from mecatrail.simulation.simulator import simulate
 from mecatrail.world.envelope import envelope
 from mecatrail.world.maps import WorldMap
@@ -131,3 +133,29 @@ def test_envelope_is_exported_and_refuses_what_is_not_a_run() -> None:
     _, run, *_ = circle_run(800)
     with pytest.raises(MecatrailError, match="not a WorldMap"):
         envelope(run, "map.yaml")  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+def test_envelope_clearance_agrees_with_the_independent_check() -> None:
+    """The run's clearance from :mod:`collision_check` (numpy, per sample and bounded between
+    samples) brackets the envelope's: the envelope is conservative (not above the per-sample
+    minimum) and within the independent between-sample bound plus 2 mm."""
+    train, run, centre, *_ = circle_run(800)
+    lead = np.array(train.outlines[0].points)
+    in_c, _ = rectangle_radii(lead, centre)
+    post = shapely.Point(*centre).buffer(in_c - 0.25, quad_segs=16)
+    wall = shapely.box(centre[0] - 0.05, centre[1] + 0.9, centre[0] + 0.05, centre[1] + 3.5)
+    outlines = {
+        b.name: np.array(o.points) for b, o in zip(train.bodies, train.outlines, strict=True)
+    }
+    for obstacles in ([post], [post, wall]):
+        rings = [[np.asarray(o.exterior.coords)[:-1]] for o in obstacles]
+        lower, per_sample, body = collision_check.run_clearance(outlines, poses(run), rings)
+        result = envelope(run, WorldMap(tuple(obstacles)))
+        assert result.clearance is not None
+        assert result.clearance <= per_sample + 1e-9
+        assert result.clearance >= lower - 2e-3
+        if len(obstacles) == 2:  # the wall crosses the circle: both see the collision
+            assert lower == 0.0 and result.clearance == 0.0
+        else:
+            assert lower > 0.2 and result.body == body

@@ -14,6 +14,7 @@ import pytest
 import shapely
 from PIL import Image
 
+import collision_check
 from mecatrail.core.errors import MecatrailError
 from mecatrail.model.presets import preset
 from mecatrail.world.maps import WorldMap, read_map
@@ -183,42 +184,13 @@ def test_same_obstacles_from_ros_toml_and_dxf_give_the_same_clearance(tmp_path: 
 # --- an independent check of clearance and collision ------------------------------------------
 
 
-def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance of each of ``points`` (N, 2) to each segment ``a[k] b[k]`` (M, 2): (N, M)."""
-    ab = b - a
-    ap = points[:, None, :] - a[None, :, :]
-    s = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
-    closest = a[None] + s[..., None] * ab[None]
-    return np.hypot(*(points[:, None, :] - closest).transpose(2, 0, 1))
-
-
 def ring(polygon: shapely.Polygon) -> np.ndarray:
     return np.asarray(polygon.exterior.coords)[:-1]
 
 
-def inside(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
-    """Even-odd ray casting: which points lie inside the polygon ``vertices``."""
-    x, y = points[:, 0][:, None], points[:, 1][:, None]
-    x0, y0 = vertices[:, 0][None], vertices[:, 1][None]
-    x1, y1 = np.roll(vertices[:, 0], -1)[None], np.roll(vertices[:, 1], -1)[None]
-    crosses = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / (y1 - y0 + 1e-300))
-    return crosses.sum(axis=1) % 2 == 1
-
-
 def independent_clearance(shape: shapely.Polygon, obstacles: list[np.ndarray]) -> float:
-    """The distance of two disjoint polygons is attained at a vertex of one of them: the
-    smallest vertex-to-edge distance both ways; 0 if a vertex of one is inside the other
-    or an edge of one crosses the other's edges (sampled densely along the edges)."""
-    mine = ring(shape)
-    best = math.inf
-    for other in obstacles:
-        a, b = other, np.roll(other, -1, axis=0)
-        c, d = mine, np.roll(mine, -1, axis=0)
-        best = min(best, segment_distance(mine, a, b).min(), segment_distance(other, c, d).min())
-        dense = np.concatenate([c + f * (d - c) for f in np.linspace(0, 1, 200)])
-        if inside(dense, other).any() or inside(other, mine).any():
-            return 0.0
-    return float(best)
+    """:func:`collision_check.clearance` of the footprint's vertices, each rack one ring."""
+    return collision_check.clearance([ring(shape)], [[o] for o in obstacles])
 
 
 def test_clearance_agrees_with_an_independent_check_and_a_wall_is_caught(tmp_path: Path) -> None:
@@ -240,7 +212,7 @@ def test_clearance_agrees_with_an_independent_check_and_a_wall_is_caught(tmp_pat
     mid = rack_corners((c0, c1, r0, r1))
     centre = np.mean(mid, axis=0)
     through = footprint(float(centre[0]), float(centre[1]), ORIGIN[2])
-    assert not inside(ring(through), np.array(mid)).any()
+    assert not collision_check.inside(ring(through), [np.array(mid)]).any()
     assert independent_clearance(through, racks) == 0.0
     assert world.collides(through) and world.clearance(through) == 0.0
     distance, name, point = world.nearest(through)
