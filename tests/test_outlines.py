@@ -124,3 +124,19 @@ def test_outline_rejects_what_is_not_one() -> None:
                    outline=[(0, 0), (1, 0), (1, 1)])  # type: ignore[arg-type]  # fmt: skip
     assert polygon([(0, 0), (1, 0), (1, 1), (0, 0)]).points == ((0, 0), (1, 0), (1, 1))
     assert isinstance(rectangle(1, 1), Outline)
+
+
+def test_top_views_urdf_and_viewer_draw_the_outlines() -> None:
+    """Every drawing takes its hull from :func:`mecatrail.present.topview.shapes`, which is
+    the body's outline (the old drawing was its own rectangle about the wheels)."""
+    from mecatrail.present.scene import spec
+    from mecatrail.present.topview import shapes
+    from mecatrail.simulation.simulator import simulate
+
+    for name in ("four-mecanum-trailer", "differential-trailer"):
+        train = preset(name).train
+        for shape, outline in zip(shapes(train), train.outlines, strict=True):
+            assert shape.hull.tolist() == [list(p) for p in outline.points]
+    run = simulate("four-mecanum-trailer", t_end=0.2, dt=0.1)
+    bodies = spec(run)["bodies"]
+    assert bodies[1]["hull"] == [list(p) for p in rectangle(0.20, 0.26).points]  # type: ignore[index]
