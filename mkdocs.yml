@@ -51,8 +51,8 @@ nav:
       - Train files: trainfile.md
       - Analysis: analysis.md
       - Simulation: simulation.md
-      - Driving the train: motion.md
       - Outlines, maps, swept path: world.md
+      - Driving the train: motion.md
       - Dynamics: dynamics.md
       - Odometry: odometry.md
       - Tables: tables.md
