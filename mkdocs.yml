@@ -51,6 +51,7 @@ nav:
       - Train files: trainfile.md
       - Analysis: analysis.md
       - Simulation: simulation.md
+      - Outlines, maps, swept path: world.md
       - Driving the train: motion.md
       - Dynamics: dynamics.md
       - Odometry: odometry.md

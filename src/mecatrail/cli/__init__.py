@@ -23,6 +23,7 @@ COMMANDS: tuple[str, ...] = (
     "dynamics", "torques",
     "validate",
     "odometry",
+    "envelope",
     "view",
     "follow",
     "bench_derivation",

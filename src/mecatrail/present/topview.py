@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sp
@@ -22,6 +23,9 @@ from mecatrail.model.geometry import Train, WheelKind
 from mecatrail.present.labels import TimeLabels
 from mecatrail.present.style import body_color
 from mecatrail.simulation.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mecatrail.world.maps import WorldMap
 
 
 @dataclass(frozen=True)
@@ -40,22 +44,20 @@ def _rectangle(cx: float, cy: float, half_l: float, half_w: float, angle: float)
 
 
 def shapes(train: Train) -> tuple[_Shape, ...]:
-    """Each body's outline, wheels and roller stripes in its frame, from the geometry."""
+    """Each body's outline (its own, else the one derived from its wheels:
+    :meth:`~mecatrail.model.geometry.Train.outline`), wheels and roller stripes in its frame,
+    from the geometry."""
     values = train.parameter_symbols
 
     def num(expr: sp.Expr) -> float:
         return float(expr.subs(values))
 
-    result = []
+    result: list[_Shape] = []
     for body in train.bodies:
         wheels, stripes = [], []
-        xis, etas, radii = [], [], []
         for wheel in body.wheels:
             xi, eta = num(wheel.position[0]), num(wheel.position[1])
             radius, heading = num(wheel.radius), num(wheel.heading)
-            xis.append(xi)
-            etas.append(eta)
-            radii.append(radius)
             wheels.append(_rectangle(xi, eta, radius, 0.35 * radius, heading))
             if wheel.kind is WheelKind.MECANUM:
                 angle = heading + num(wheel.roller_angle) + math.pi / 2
@@ -66,10 +68,7 @@ def shapes(train: Train) -> tuple[_Shape, ...]:
                     np.array([centre - d, centre + d]) + f * radius * along
                     for f in (-0.55, 0.0, 0.55)
                 ]
-        radius = max(radii)
-        front, back = max(xis) + 1.3 * radius, min(xis) - 1.3 * radius
-        half_w = max(max(abs(e) for e in etas) - 0.55 * radius, 0.6 * radius)
-        hull = _rectangle((front + back) / 2, 0.0, (front - back) / 2, half_w, 0.0)
+        hull = np.asarray(train.outline(len(result)).points, dtype=np.float64)
         result.append(_Shape(hull, tuple(wheels), tuple(stripes)))
     return tuple(result)
 
@@ -253,16 +252,22 @@ def plot_top_view(
     ax: Axes | None = None,
     snapshots: int = 4,
     reference: Reference | None = None,
+    map: WorldMap | None = None,
 ) -> Axes:
     """The paths of every body's reference point in the plane XOY, with the train drawn at
     ``snapshots`` instants (faint to solid from start to end), each with its time where the
-    label covers nothing (:class:`~mecatrail.present.labels.TimeLabels`), and the
-    ``reference`` path ``(x, y)`` [m] of a ``follow`` run (black dashes) when given."""
+    label covers nothing (:class:`~mecatrail.present.labels.TimeLabels`), the ``reference``
+    path ``(x, y)`` [m] of a ``follow`` run (black dashes) when given, and the ``map``'s
+    obstacles and walls beneath (:func:`mecatrail.present.mapview.draw_map`)."""
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots()
     train = trajectory.train
+    if map is not None:
+        from mecatrail.present.mapview import draw_map
+
+        draw_map(ax, map)
     if reference is not None:
         ax.plot(*reference, "k--", lw=1.0, label="reference", zorder=1)
     for k, (body, name) in enumerate(zip(train.bodies, body_names(train), strict=True)):
