@@ -30,7 +30,6 @@ from mecatrail.simulation.compiled.paths import (
     LINKED_ROWS,
     Compiled,
     choose_path,
-    precompile,
 )
 from mecatrail.simulation.compiled.shared import integrator
 
@@ -97,19 +96,6 @@ def test_one_shared_integrator_serves_every_train(fresh: Path) -> None:
     assert len(taped.simulate_rows.signatures) == max(before, 1)
     assert not list((fresh / "kernels").glob("*.linked"))
     assert not list((fresh / "kernels").glob("*.inlined"))
-
-
-@pytest.mark.slow
-def test_precompile_uses_the_types_of_every_run(fresh: Path) -> None:
-    precompile()
-    linked, taped = integrator("linked"), integrator("taped")
-    assert len(linked.simulate_rows.signatures) == 1
-    assert len(taped.simulate_rows.signatures) == 1
-    precompile()  # nothing new
-    for path in ("taped", "linked"):  # a new train, on either shared integrator
-        _batch("four-mecanum-trailer", 2, path, rtol=1e-9)
-    assert len(linked.simulate_rows.signatures) == 1
-    assert len(taped.simulate_rows.signatures) == 1
 
 
 def test_inlined_rendering_has_no_kernel_argument() -> None:

@@ -139,19 +139,34 @@ import numpy as np
 from mecatrail.simulation.compiled.batch import simulate_batch
 from mecatrail.simulation.compiled.paths import Compiled
 from mecatrail.simulation.compiled.paths import precompile
+from mecatrail.simulation.compiled.shared import integrator
 
 precompile()
+linked, taped = integrator("linked"), integrator("taped")
+assert len(linked.simulate_rows.signatures) == 1, linked.simulate_rows.signatures
+assert len(taped.simulate_rows.signatures) == 1, taped.simulate_rows.signatures
+precompile()  # nothing new
 runs = [simulate_batch("differential-trailer", 3, options=Compiled(path=path))
         for path in ("taped", "linked")]
 assert all(r.ok.all() for r in runs)
 assert all(np.array_equal(r.q_end, runs[0].q_end) for r in runs)
+rng = np.random.default_rng(14)
+for path in ("taped", "linked"):  # a new train with every kind of option, either integrator
+    simulate_batch("four-mecanum-trailer", 2, parameters={"b_S": rng.uniform(0.08, 0.16, 2)},
+                   initial={"alpha": rng.uniform(-1.5, 1.5, 2)}, t_eval=np.linspace(0, 1, 3),
+                   options=Compiled(path=path), rtol=1e-9)
+# precompile used the types of every run: nothing was compiled again
+assert len(linked.simulate_rows.signatures) == 1, linked.simulate_rows.signatures
+assert len(taped.simulate_rows.signatures) == 1, taped.simulate_rows.signatures
 """
 
 
 @pytest.mark.slow
 def test_a_run_writes_no_numba_cache_into_the_source_tree(tmp_path: Path) -> None:
     """A fresh cache, numba's cache beside the modules (no ``NUMBA_CACHE_DIR``): precompile
-    and a batch on the taped and the linked path leave the package's source tree as it was,
+    compiles each shared integrator once, with the types of every later run (two trains,
+    every option, either path: nothing compiled again); it and the runs on the taped and
+    the linked path leave the package's source tree as it was,
     and numba's files lie beside the generated modules in the cache directory (the
     integrators' and the train's compiled functions'; the inlined module is one more module
     of the same cache, and ``tests/test_coldstart.py`` compiles it)."""
