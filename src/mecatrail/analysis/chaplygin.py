@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -34,6 +35,14 @@ MAX_CHOICES = 256
 """How many distinct elimination choices the test checks before it answers "undetermined"
 (choices that repeat an earlier set of eliminations, or eliminate one coordinate twice, are
 skipped without counting)."""
+
+MAX_OPS = 4000
+"""The largest coefficient (in SymPy operations, after the eliminations) the test examines;
+a larger one makes that choice undecided, and a negative answer "undetermined"."""
+
+BUDGET = 5.0
+"""Seconds the search may take before it stops and answers "undetermined" (with the choices
+checked so far); a bound on the work, like :data:`MAX_CHOICES`."""
 
 CRITERION = (
     "Neimark-Fufaev (paper Sec. 3): after eliminating coordinates by the holonomic integrals, "
@@ -114,12 +123,16 @@ def chaplygin_test(
         options.append(choices or [(sp.Integer(0), sp.Integer(0))])
     total = math.prod(len(o) for o in options)
     first_reason = ""
+    undecided = ""
     seen: set[frozenset[sp.Symbol]] = set()
     complete = True
+    start = time.perf_counter()
     for n_listed, choice in enumerate(itertools.product(*options)):
         if n_listed >= _MAX_LISTED:
             complete = False
             break
+        if time.perf_counter() - start > BUDGET:
+            return _stopped(len(seen), total, first_reason, f"the {BUDGET:g} s budget ran out")
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
@@ -128,8 +141,12 @@ def chaplygin_test(
         if len(seen) >= limit:
             return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
-        substitution = _resolve(eliminated)
-        failure = _chaplygin_failure(kin, independent_q, substitution)
+        try:
+            substitution = _resolve(eliminated)
+            failure = _chaplygin_failure(kin, independent_q, substitution)
+        except _Undecided as why:
+            undecided = undecided or str(why)
+            continue
         if failure is None:
             names = ", ".join(str(c) for c in substitution) or "nothing"
             return Verdict(
@@ -141,6 +158,12 @@ def chaplygin_test(
             first_reason = failure
     if not complete:
         return _stopped(len(seen), total, first_reason)
+    if undecided:
+        return Verdict(
+            None,
+            f"undetermined: {undecided}, so a choice that works may have been missed"
+            + (f" (first failure: {first_reason})" if first_reason else ""),
+        )
     if holonomic is not None and len(integrals) < holonomic:
         return Verdict(
             None,
@@ -150,13 +173,18 @@ def chaplygin_test(
     return Verdict(False, first_reason)
 
 
-def _stopped(checked: int, total: int, first_reason: str) -> Verdict:
+def _stopped(checked: int, total: int, first_reason: str, why: str = "") -> Verdict:
     failure = f" (first failure: {first_reason})" if first_reason else ""
+    because = f" ({why})" if why else ""
     return Verdict(
         None,
-        f"undetermined: the search stopped after {checked} of {total} elimination choices "
-        f"without finding one that works{failure}",
+        f"undetermined: the search stopped after {checked} of {total} elimination choices"
+        f"{because} without finding one that works{failure}",
     )
+
+
+class _Undecided(Exception):
+    """One elimination choice could not be checked within the bounds (the reason as text)."""
 
 
 def _preference(kin: Kinematics) -> list[sp.Symbol]:
@@ -258,10 +286,23 @@ def _chaplygin_failure(
             continue
         for j, u in enumerate(kin.independent):
             coefficient = kin.G[i, j].xreplace(substitution)
+            size = sp.count_ops(coefficient)
+            if size > MAX_OPS:
+                raise _Undecided(
+                    f"the coefficient of {u} in {rate} has {size} operations after the "
+                    f"eliminations, over the limit of {MAX_OPS}"
+                )
             suspects = sorted(
                 (s for s in coefficient.free_symbols & q if s not in independent_q), key=str
             )
-            bad = [str(s) for s in suspects if depends_on(coefficient, s)]
+            try:
+                bad = [str(s) for s in suspects if depends_on(coefficient, s)]
+            except (ValueError, OverflowError, MemoryError, RecursionError) as error:
+                # an internal limit of SymPy or Python (a number it cannot print or convert)
+                raise _Undecided(
+                    f"the coefficient of {u} in {rate} could not be evaluated "
+                    f"({type(error).__name__})"
+                ) from None
             if bad:
                 return (
                     f"{rate}: the coefficient of {u} depends on the dependent coordinate"

@@ -9,6 +9,7 @@ angles expanded) into irreducible factors. A factor in the coordinates vanishes 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -20,6 +21,13 @@ from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 
 _VANISH_TOL = 1e-9
+
+FACTOR_OPS = 3000
+"""The largest entry of :math:`G` (in SymPy operations) whose denominator is factored; a
+larger one is left unsearched and reported so (see :func:`search`)."""
+
+FACTOR_BUDGET = 20.0
+"""Seconds the search may take; the entries left when it runs out are reported unsearched."""
 
 
 @dataclass(frozen=True)
@@ -145,13 +153,40 @@ def parameter_value(factor: sp.Expr, train: Train) -> float:
     return 0.0 if abs(value) <= _VANISH_TOL * max(size, 1e-300) else value
 
 
-@lru_cache(maxsize=64)
 def factors(kinematics: Kinematics) -> tuple[Factor, ...]:
+    """The factors :func:`search` found."""
+    return search(kinematics)[0]
+
+
+@lru_cache(maxsize=64)
+def search(kinematics: Kinematics) -> tuple[tuple[Factor, ...], tuple[str, ...]]:
+    """The factors of the denominators of :math:`G`, and the reasons some entries were not
+    searched (bounded work: entries over :data:`FACTOR_OPS` operations, or left when
+    :data:`FACTOR_BUDGET` seconds are spent; also an entry SymPy cannot factor, such as one
+    with a number it cannot print). The skipped entries are named ``rate (input)``."""
     coordinates = {str(q) for q in kinematics.coordinates}
     found: dict[sp.Expr, list[str]] = {}
+    skipped: dict[str, list[str]] = {}
+    start = time.perf_counter()
     for i, rate in enumerate(kinematics.rates):
         for j in range(kinematics.G.shape[1]):
-            for factor in denominator_factors(kinematics.G[i, j]):
+            entry = kinematics.G[i, j]
+            name = f"{rate} ({kinematics.independent[j]})"
+            if entry.is_number:
+                continue
+            if time.perf_counter() - start > FACTOR_BUDGET:
+                skipped.setdefault(f"past the {FACTOR_BUDGET:g} s budget", []).append(name)
+                continue
+            size = sp.count_ops(entry)
+            if size > FACTOR_OPS:
+                skipped.setdefault(f"over {FACTOR_OPS} operations", []).append(name)
+                continue
+            try:
+                pieces = denominator_factors(entry)
+            except (ValueError, OverflowError, MemoryError, RecursionError, sp.PolynomialError):
+                skipped.setdefault("SymPy could not factor them", []).append(name)
+                continue
+            for factor in pieces:
                 rows = found.setdefault(factor, [])
                 if str(rate) not in rows:
                     rows.append(str(rate))
@@ -168,6 +203,6 @@ def factors(kinematics: Kinematics) -> tuple[Factor, ...]:
             raise MecatrailError(f"singular: factor {factor} has unknown names {unknown}")
         value = None if depends else parameter_value(factor, kinematics.train)
         result.append(Factor(factor, depends, tuple(rows), value))
-    return tuple(
-        sorted(result, key=lambda f: (len(f.coordinates) == 0, sp.default_sort_key(f.expr)))
-    )
+    ordered = sorted(result, key=lambda f: (len(f.coordinates) == 0, sp.default_sort_key(f.expr)))
+    reasons = tuple(f"{', '.join(names)}: {why}" for why, names in skipped.items())
+    return tuple(ordered), reasons

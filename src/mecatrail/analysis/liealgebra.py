@@ -12,6 +12,7 @@ iterated brackets
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -25,6 +26,11 @@ from mecatrail.core.errors import MecatrailWarning
 
 MAX_ORDER = 24
 """The highest jet order :func:`closure` raises the order to before it gives up."""
+
+MAX_JET_SIZE = 60_000
+"""The most coefficients a jet may have (``comb(variables + order, order)``): a higher order
+in as many variables is not tried, and the rank found so far is a lower bound (the work of
+one product grows with the square of this)."""
 
 
 class RankUncertainWarning(MecatrailWarning):
@@ -45,11 +51,14 @@ class Closure:
         rank is only a lower bound.
     order
         The jet order of the last search.
+    reason
+        Why the search stopped short, when ``certain`` is false.
     """
 
     rank: int
     certain: bool
     order: int
+    reason: str = ""
 
 
 def bracket(f: sp.Matrix, g: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
@@ -95,9 +104,12 @@ def closure_rank(
 
 def warn_uncertain(found: Closure) -> None:
     """Issue the :class:`RankUncertainWarning` for an uncertain closure rank."""
+    why = found.reason or (
+        f"the jets ran out of order at {found.order} before the bracket search ended "
+        "(raise max_order)"
+    )
     warnings.warn(
-        f"closure rank {found.rank} is a lower bound: the jets ran out of order at "
-        f"{found.order} before the bracket search ended (raise max_order)",
+        f"closure rank {found.rank} is a lower bound: {why}",
         RankUncertainWarning,
         stacklevel=3,
     )
@@ -129,7 +141,17 @@ def closure(
     coordinates = list(q)
     used = sorted(set().union(*(f.free_symbols for f in fields)) & set(coordinates), key=str)
     order = min(order, max_order)
+    rank = 0
     while True:
+        size = math.comb(max(len(used), 1) + order, order)
+        if size > MAX_JET_SIZE:
+            return Closure(
+                rank,
+                False,
+                order,
+                f"jets of order {order} in {len(used)} variables would have {size} "
+                f"coefficients, over the limit of {MAX_JET_SIZE}",
+            )
         rank, exhausted = _closure_rank_jets(fields, coordinates, used, points, max_depth, order)
         if not exhausted or rank == n:
             return Closure(rank, True, order)

@@ -10,6 +10,8 @@ Everything is computed from the derived constraints by general methods:
   (:mod:`mecatrail.analysis.liealgebra`); **nonholonomic** = equations - holonomic. If the
   jets run out of order, ``rank_certain`` is false and a
   :class:`~mecatrail.analysis.liealgebra.RankUncertainWarning` is issued;
+* both counts are composed along the chain of hitches (:func:`composed_counts`,
+  ``docs/analysis.md`` "Long trains"); :func:`whole_counts` takes the whole train at once;
 * the **integrals** are found in closed form (:mod:`mecatrail.analysis.integrals`);
 * the **Chaplygin test** (:mod:`mecatrail.analysis.chaplygin`) answers yes, no or
   undetermined, with the reason.
@@ -19,6 +21,7 @@ The JSON keys of :meth:`Analysis.to_dict` are documented in ``docs/analysis.md``
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -29,17 +32,17 @@ from mecatrail.analysis.chaplygin import CRITERION, chaplygin_test
 from mecatrail.analysis.integrals import Integral, find_integrals
 from mecatrail.analysis.kinematics import Kinematics, solve
 from mecatrail.analysis.liealgebra import MAX_ORDER, Closure, closure, warn_uncertain
-from mecatrail.analysis.rank import generic_points, generic_rank
+from mecatrail.analysis.rank import evaluate_at, generic_points, generic_rank, max_rank
 from mecatrail.analysis.singular import singularities
+from mecatrail.constraints.derive import Constraints
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.symbols import symbol
-from mecatrail.model.geometry import Train
+from mecatrail.model.geometry import Body, Hitch, Train
 from mecatrail.model.source import Source, as_scenario
 
-__all__ = ["Analysis", "Integral", "analyze", "find_integrals"]
+__all__ = ["Analysis", "Counts", "Integral", "analyze", "composed_counts", "find_integrals"]
 
 _SEEDS = (11, 12, 13)
-
 
 @dataclass(frozen=True)
 class Analysis:
@@ -125,6 +128,7 @@ def analyze(
     independent: Sequence[str] | None = None,
     *,
     max_order: int | None = None,
+    composed: bool = True,
 ) -> Analysis:
     """Count, classify and test the constraints of a train: equations, degrees of freedom,
     the rank of the Lie-bracket closure (holonomic = coordinates - closure rank), the
@@ -141,6 +145,10 @@ def analyze(
     max_order
         Cap on the jet order of the Lie closure (default
         :data:`~mecatrail.analysis.liealgebra.MAX_ORDER`).
+    composed
+        Compose the counts along the chain of hitches (:mod:`mecatrail.analysis.chain`,
+        the default); ``False`` computes them on the whole train at once (the check on
+        short trains: the cost of the whole-train closure grows quickly with the carts).
 
     Returns
     -------
@@ -167,7 +175,12 @@ def analyze(
     kin = solve(source, None if independent is None else tuple(independent))
     cap = MAX_ORDER if max_order is None else max_order
     # the search limits are part of what the answer means
-    limits = {"max_order": cap, "max_choices": chaplygin.MAX_CHOICES}
+    limits = {
+        "max_order": cap,
+        "max_choices": chaplygin.MAX_CHOICES,
+        "max_ops": chaplygin.MAX_OPS,
+        "composed": composed,
+    }
     content = kin.train.fingerprint([str(u) for u in kin.independent]) | limits
     key = digest_key(content, DERIVATION, "analysis")
     stored = load_pickle("analysis", key)
@@ -177,22 +190,18 @@ def analyze(
             if not found.certain:
                 warn_uncertain(found)
             return result
-    result, found = _analyze(kin, cap)
+    result, found = _analyze(kin, cap, composed)
     store_pickle("analysis", key, (result, found))
     return result
 
 
-def _analyze(kin: Kinematics, cap: int) -> tuple[Analysis, Closure]:
+def _analyze(kin: Kinematics, cap: int, composed: bool = True) -> tuple[Analysis, Closure]:
     """The analysis of ``kin`` and its closure (see :func:`analyze`)."""
     train = kin.train
     constraints = kin.constraints
     n = len(constraints.coordinates)
-    points = generic_points(constraints, _SEEDS)
-    a_rank = generic_rank(constraints.expanded_pfaffian, points)
-    values = {symbol(p.name): p.value for p in train.parameters}
-    g_numeric = kin.G.subs(values)
-    fields = [g_numeric[:, j] for j in range(g_numeric.cols)]
-    found = closure(fields, sp.Matrix(constraints.coordinates), points, max_order=cap)
+    counts = composed_counts(kin, cap) if composed else whole_counts(kin, cap)
+    a_rank, found = counts.equations, counts.closure
     if not found.certain:
         warn_uncertain(found)
     holonomic = n - found.rank
@@ -215,3 +224,152 @@ def _analyze(kin: Kinematics, cap: int) -> tuple[Analysis, Closure]:
         chaplygin_criterion=verdict.criterion,
     )
     return result, found
+
+
+@dataclass(frozen=True)
+class Counts:
+    """Equations and closure rank of a train, and whether the closure rank is certain.
+
+    Attributes
+    ----------
+    equations
+        Generic rank of the Pfaffian :math:`A(q)`.
+    closure
+        The closure's rank, whether it is certain and the jet order used.
+    """
+
+    equations: int
+    closure: Closure
+
+
+def whole_counts(kin: Kinematics, cap: int) -> Counts:
+    """The counts of the whole train at once: the rank of its Pfaffian and the Lie closure of
+    all the columns of its ``G`` (the check of :func:`composed_counts` on short trains)."""
+    constraints = kin.constraints
+    points = generic_points(constraints, _SEEDS)
+    a_rank = generic_rank(constraints.expanded_pfaffian, points)
+    values = {symbol(p.name): p.value for p in kin.train.parameters}
+    g_numeric = kin.G.subs(values)
+    fields = [g_numeric[:, j] for j in range(g_numeric.cols)]
+    found = closure(fields, sp.Matrix(constraints.coordinates), points, max_order=cap)
+    return Counts(a_rank, found)
+
+
+def composed_counts(kin: Kinematics | Constraints, cap: int) -> Counts:
+    """The counts composed along the chain (``docs/analysis.md``, "Long trains"): the lead
+    body's own, plus per hitch the rank of its trailer's own Pfaffian rows (the Pfaffian is
+    block lower triangular) and the closure increment of its local two-body train (body
+    ``k - 1`` as the lead, the hitch, trailer ``k``), computed once per kind of hitch.
+
+    Only the constraints of the whole train are needed (its trailers' rows); the local
+    trains are solved. Falls back to :func:`whole_counts` (which solves the whole train) when a
+    trailer's rows constrain the bodies in front
+    (:math:`\\operatorname{rank}[B_k\\ D_k] > \\operatorname{rank} D_k`)."""
+    constraints = kin if isinstance(kin, Constraints) else kin.constraints
+    train = constraints.train
+    if len(train.bodies) == 1:
+        return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
+    lead = _single(train, 0)
+    base = whole_counts(solve(lead), cap)
+    equations, rank, certain = base.equations, base.closure.rank, base.closure.certain
+    order, reason = base.closure.order, base.closure.reason
+    for k in range(1, len(train.bodies)):
+        own = _own_rank(constraints, k)
+        if own is None:
+            return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
+        increment = _increment(train, k, cap)
+        equations += own
+        rank += increment.rank
+        certain = certain and increment.certain
+        order = max(order, increment.order)
+        reason = reason or increment.reason
+    return Counts(equations, Closure(rank, certain, order, reason))
+
+
+def _own_rank(constraints: Constraints, k: int) -> int | None:
+    """Rank of trailer ``k``'s Pfaffian rows in its own rates, ``None`` if their rank in all
+    rates is larger (then the trailer constrains the bodies in front)."""
+    train = constraints.train
+    owned = [i for i, name in enumerate(train.coordinates) if train.owner(name) == k]
+    rows = [i for i, row in enumerate(constraints.rows) if row.body == k]
+    matrix = _pfaffian_rows(constraints, rows)
+    samples = evaluate_at(matrix, generic_points(constraints, _SEEDS))
+    own = max_rank(samples, columns=owned)
+    return own if max_rank(samples) == own else None
+
+
+def _pfaffian_rows(constraints: Constraints, rows: list[int]) -> sp.Matrix:
+    """Rows of the expanded Pfaffian (the quasi-velocities replaced by eq. 1), only these."""
+    substitution = constraints.quasi_in_rates
+    result = []
+    for i in rows:
+        expr = sp.expand(constraints.rows[i].expr.xreplace(substitution))
+        result.append([expr.coeff(r) for r in constraints.rates])
+    return sp.Matrix(result)
+
+
+_MEMO: dict[str, Closure] = {}
+
+
+def _increment(train: Train, k: int, cap: int) -> Closure:
+    """What hitch ``k`` and its trailer add to the closure rank: the closure rank of the local
+    two-body train (body ``k - 1`` as its lead, the hitch, trailer ``k``) minus that of body
+    ``k - 1`` alone. Memoized per kind: the local train up to names, with its values."""
+    local = _local(train, k)
+    key = _kind(local) + f"|{cap}"
+    if key not in _MEMO:
+        pair = whole_counts(solve(local), cap).closure
+        alone = whole_counts(solve(_single(local, 0)), cap).closure
+        certain = pair.certain and alone.certain
+        reason = pair.reason or alone.reason
+        _MEMO[key] = Closure(pair.rank - alone.rank, certain, pair.order, reason)
+    return _MEMO[key]
+
+
+def _used(train: Train, bodies: tuple[Body, ...], hitches: tuple[Hitch, ...]):
+    names: set[str] = set()
+    for body in bodies:
+        for wheel in body.wheels:
+            names |= {str(s) for s in _exprs(wheel)}
+    for hitch in hitches:
+        names |= {str(s) for s in (hitch.b_front.free_symbols | hitch.b_rear.free_symbols)}
+    return tuple(p for p in train.parameters if p.name in names)
+
+
+def _exprs(wheel: object) -> set[sp.Symbol]:
+    found: set[sp.Symbol] = set()
+    for value in vars(wheel).values():
+        items = value if isinstance(value, tuple) else (value,)
+        for item in items:
+            if isinstance(item, sp.Basic):
+                found |= {s for s in item.free_symbols if isinstance(s, sp.Symbol)}
+    return found
+
+
+def _single(train: Train, k: int) -> Train:
+    """Body ``k`` of ``train`` alone, as a lead body (a trailer's heading its coordinate)."""
+    body = train.bodies[k]
+    return Train((body,), (), _used(train, (body,), ()), f"{train.name}:{body.name}")
+
+
+def _local(train: Train, k: int) -> Train:
+    """The two-body train of hitch ``k``: body ``k - 1`` as the lead, the hitch, trailer ``k``."""
+    bodies = (train.bodies[k - 1], train.bodies[k])
+    hitches = (train.hitches[k - 1],)
+    return Train(bodies, hitches, _used(train, bodies, hitches), f"{train.name}:hitch{k}")
+
+
+def _kind(local: Train) -> str:
+    """The local train up to names: its structure with every name replaced by its place of
+    first appearance, and the parameter values in that order."""
+    names = [*local.coordinates, *(b.name for b in local.bodies)]
+    names += [b.heading for b in local.bodies] + [p.name for p in local.parameters]
+    text = repr((local.bodies, local.hitches))
+    longest_first = sorted(set(names), key=len, reverse=True)
+    pattern = re.compile("|".join(rf"\b{re.escape(n)}\b" for n in longest_first))
+    tokens: dict[str, str] = {}
+    for match in pattern.finditer(text):
+        tokens.setdefault(match.group(0), f"@{len(tokens)}")
+    canonical = pattern.sub(lambda m: tokens[m.group(0)], text)
+    values = sorted((tokens.get(p.name, p.name), p.unit, p.value) for p in local.parameters)
+    return canonical + repr(values)

@@ -38,7 +38,14 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from mecatrail.analysis.factors import Factor, denominator_factors, factors, parameter_value, scale
+from mecatrail.analysis.factors import (
+    Factor,
+    denominator_factors,
+    factors,
+    parameter_value,
+    scale,
+    search,
+)
 from mecatrail.analysis.kinematics import Kinematics
 from mecatrail.analysis.layout import LayoutIssue, layout_issues
 
@@ -76,11 +83,15 @@ class Singularities:
         :math:`G` undefined everywhere.
     layout
         Bodies whose wheel constraints lose rank everywhere.
+    unsearched
+        Entries of :math:`G` whose denominators were not factored, with the bound that
+        stopped it (:func:`~mecatrail.analysis.factors.search`); empty when all were.
     """
 
     configuration: tuple[Factor, ...]
     parameter: tuple[Factor, ...]
     layout: tuple[LayoutIssue, ...]
+    unsearched: tuple[str, ...] = ()
 
     @property
     def vanishing(self) -> tuple[Factor, ...]:
@@ -103,6 +114,7 @@ class Singularities:
             f"singular configurations: {f.expr} = 0 (rows {', '.join(f.rates)})"
             for f in self.configuration
         ]
+        lines += [f"singular configurations not searched in {why}" for why in self.unsearched]
         return lines
 
 
@@ -145,11 +157,12 @@ def _key(kinematics: Kinematics) -> str:
 
 
 def _singularities(kinematics: Kinematics) -> Singularities:
-    found = factors(kinematics)
+    found, unsearched = search(kinematics)
     return Singularities(
         configuration=tuple(f for f in found if f.coordinates),
         parameter=tuple(f for f in found if not f.coordinates),
         layout=layout_issues(kinematics.train),
+        unsearched=unsearched,
     )
 
 

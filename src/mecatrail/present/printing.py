@@ -20,6 +20,7 @@ carts). So the work is bounded and its result kept:
 from __future__ import annotations
 
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -147,6 +148,24 @@ def _time_limit(seconds: float) -> Iterator[None]:
         signal.signal(signal.SIGALRM, previous)
 
 
+@contextmanager
+def _all_digits() -> Iterator[None]:
+    """Lift Python's limit on the digits of an integer converted to text
+    (``sys.set_int_max_str_digits``) inside the block: an exact coefficient may hold an
+    integer of thousands of digits, which SymPy prints through ``str`` (a ``ValueError``
+    beyond 4300 digits otherwise)."""
+    getter = getattr(sys, "get_int_max_str_digits", None)
+    if getter is None:  # pragma: no cover - Python before 3.11 has no limit
+        yield
+        return
+    previous = getter()
+    sys.set_int_max_str_digits(0)
+    try:
+        yield
+    finally:
+        sys.set_int_max_str_digits(previous)
+
+
 def _readable(coefficient: sp.Expr) -> sp.Expr:
     """One coefficient simplified for reading (the slow step)."""
     return sp.factor_terms(sp.simplify(coefficient))
@@ -219,10 +238,14 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
                 reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
             else:
                 try:
-                    with _time_limit(left):
+                    with _time_limit(left), _all_digits():
                         simple = _readable(coefficient)
                 except _OutOfTime:
                     reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
+                except (ValueError, OverflowError, RecursionError, MemoryError):
+                    # a limit inside SymPy (e.g. a number Python would not convert): the
+                    # entry is printed as derived
+                    reasons.add("SymPy could not simplify it")
             if simple is None:
                 skipped.append(f"{eq.lhs} ({u})")
                 # the entry of G as derived (cancelled, exact), with the substitution
@@ -230,10 +253,13 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
             terms.append(simple * u)
         total = sum(terms, sp.Integer(0))
         lhs.append(str(eq.lhs))
-        rhs_forms.append(sp.srepr(total))
-        text.append(f"{eq.lhs} = {sp.sstr(total)}")
         symbols = _names(eq.lhs) | _names(total)
-        latex.append(f"  {latex_name(str(eq.lhs))} &= {sp.latex(total, symbol_names=symbols)}")
+        with _all_digits():  # an integer of more digits than Python prints by default
+            rhs_forms.append(sp.srepr(total))
+            text.append(f"{eq.lhs} = {sp.sstr(total)}")
+            latex.append(
+                f"  {latex_name(str(eq.lhs))} &= {sp.latex(total, symbol_names=symbols)}"
+            )
     return Printed(
         tuple(lhs), tuple(rhs_forms), tuple(text), tuple(latex), tuple(skipped),
         "; ".join(sorted(reasons)),
