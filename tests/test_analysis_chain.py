@@ -2,11 +2,11 @@
 
 The composition (``mecatrail.analysis.report.composed_counts``, ``docs/analysis.md``,
 "Long trains"): the equations add trailer by trailer (block-triangular Pfaffian) and the
-closure rank adds the increment of each hitch's local two-body train. For N <= 3 carts the composed counts equal
-the whole-train counts (Pfaffian rank and Lie closure of the whole ``G``). For larger N the
-test checks the pattern the composition proves: every cart of one hitch kind adds the same
-increment (5 equations, 2 to the closure rank, 3 holonomic), the increment measured on the
-short trains here.
+closure rank adds the increment of each hitch's local two-body train. For N <= 3 carts the
+composed counts equal the whole-train counts (Pfaffian rank and Lie closure of the whole
+``G``). For larger N the test checks the pattern the composition proves: every cart of one
+hitch kind adds the same increment (5 equations, 2 to the closure rank, 3 holonomic), the
+increment measured on the short trains here.
 """
 
 from __future__ import annotations
