@@ -1,0 +1,100 @@
+"""The recursive form of a train's kinematics (analysis/chain.py) against the whole-train
+solution: the composed G equals the G of solve_uncached at random states."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from mecatrail.analysis.chain import chain_of
+from mecatrail.analysis.kinematics import solve_uncached
+from mecatrail.core.symbols import symbol
+from mecatrail.model import parts
+from mecatrail.model.geometry import Hitch, Train
+from mecatrail.model.presets import preset
+
+
+def tug(n: int, lead: str = "four", on_axle: bool = False) -> Train:
+    """``n`` carts behind a four-Mecanum robot or a differential drive (the README's names)."""
+    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "b_C": 0.2}
+    if lead == "four":
+        values["delta"] = 0.6
+        body = parts.four_mecanum(roller_angle="delta")
+    else:
+        del values["rho"]
+        body = parts.axle("C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C")
+    for k in range(1, n + 1):
+        tail = "" if n == 1 else str(k)
+        values |= {f"l_S{tail}": 0.1, f"R_S{tail}": 0.04, f"b_S{tail}": 0.25 + 0.01 * k}
+        if k > 1:
+            values[f"b_T{k}"] = 0.12
+    hitched = parts.trailers(n)
+    if on_axle:  # every joint on the axle of the body in front (b_front = 0)
+        hitched = [(Hitch(0, h.b_rear, h.angle), b) for h, b in hitched]
+        values = {k: v for k, v in values.items() if not k.startswith(("b_C", "b_T"))}
+    return parts.train(body, hitched, values, f"tug-{lead}-{n}")
+
+
+def worst_difference(train: Train, independent: list[str] | None = None) -> float:
+    """The largest difference of the composed and the whole-train G over random states,
+    relative to the largest entry, parameters at random positive values too."""
+    chain = chain_of(train, independent)
+    assert chain is not None
+    whole = solve_uncached(train, independent)
+    assert chain.independent == whole.independent
+    symbols = [*whole.coordinates, *whole.constraints.parameter_symbols]
+    composed = sp.lambdify(symbols, chain.G, "numpy")
+    solved = sp.lambdify(symbols, whole.G, "numpy")
+    rng = np.random.default_rng(23)
+    worst = 0.0
+    for _ in range(25):
+        q = rng.uniform(-1.2, 1.2, len(whole.coordinates))
+        p = rng.uniform(0.05, 0.4, len(whole.constraints.parameter_symbols))
+        a = np.array(composed(*q, *p), dtype=float)
+        b = np.array(solved(*q, *p), dtype=float)
+        worst = max(worst, float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b))))))
+    return worst
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_recursive_g_equals_whole_train_g(n: int) -> None:
+    assert worst_difference(tug(n)) <= 1e-12
+
+
+@pytest.mark.slow
+def test_recursive_g_equals_whole_train_g_four_carts() -> None:
+    assert worst_difference(tug(4)) <= 1e-12
+
+
+@pytest.mark.parametrize("on_axle", [False, True])
+def test_recursive_g_behind_a_differential_drive(on_axle: bool) -> None:
+    assert worst_difference(tug(3, "differential", on_axle)) <= 1e-12
+
+
+def test_recursive_g_with_the_lead_path_prescribed() -> None:
+    """The lead's position and heading rates independent: the lead's frame relations (eq. 2)
+    enter its block, which then depends on the heading."""
+    assert worst_difference(tug(2), ["x_C_dot", "y_C_dot", "psi_dot"]) <= 1e-12
+
+
+def test_paper_trains_are_chains() -> None:
+    for name in ("four-mecanum-trailer", "two-mecanum-trailer", "differential-trailer"):
+        assert worst_difference(preset(name).train) <= 1e-12
+
+
+def test_a_trailer_rate_as_input_is_not_a_chain() -> None:
+    """An independent velocity of a trailer: the recursion from the lead does not apply."""
+    assert chain_of(tug(1), ["theta1_dot", "phi2_dot", "phi3_dot"]) is None
+
+
+def test_each_cart_adds_one_bounded_link() -> None:
+    """The link of cart k holds only its hitch angle and the parameters, and its size does
+    not grow along the chain (cart 8's matrix is cart 2's with the names changed)."""
+    chain = chain_of(tug(8))
+    assert chain is not None and len(chain.links) == 9
+    ops = [sp.count_ops(link.matrix) for link in chain.links[2:]]
+    assert max(ops) == min(ops)
+    for k, link in enumerate(chain.links[1:], start=1):
+        coordinates = link.matrix.free_symbols & set(chain.constraints.coordinates)
+        assert coordinates == {symbol(f"alpha{k}")}
