@@ -8,11 +8,12 @@ import pytest
 import sympy as sp
 
 from mecatrail.analysis.chain import chain_of
-from mecatrail.analysis.kinematics import solve_uncached
+from mecatrail.analysis.kinematics import solve, solve_uncached
 from mecatrail.core.symbols import symbol
 from mecatrail.model import parts
 from mecatrail.model.geometry import Hitch, Train
 from mecatrail.model.presets import preset
+from mecatrail.simulation.simulator import simulate
 
 
 def tug(n: int, lead: str = "four", on_axle: bool = False) -> Train:
@@ -98,3 +99,37 @@ def test_each_cart_adds_one_bounded_link() -> None:
     for k, link in enumerate(chain.links[1:], start=1):
         coordinates = link.matrix.free_symbols & set(chain.constraints.coordinates)
         assert coordinates == {symbol(f"alpha{k}")}
+
+
+@pytest.mark.slow
+def test_ten_carts_keep_their_constraints_for_100_s() -> None:
+    """A 10-cart train simulated from its recursive G (no whole-train solve): every
+    Pfaffian row A(q) q_dot and every hitch closure (eq. 23) stays below 1e-8 along 100 s."""
+    train = tug(10)
+    kinematics = solve(train)
+    assert kinematics.chain is not None  # composed from the links
+    traj = simulate(
+        train,
+        {"phi1_dot": 2.0, "phi2_dot": 1.0, "phi3_dot": 1.5},
+        initial={f"alpha{k}": 0.05 * (-1) ** k for k in range(1, 11)},
+        t_end=100.0,
+        dt=0.5,
+    )
+    c = kinematics.constraints
+    names = [str(s) for s in c.coordinates]
+    q = np.column_stack([traj[n] for n in names])
+    qdot = np.column_stack([traj[n + "_dot"] for n in names])
+    p = [train.parameter_values[str(s)] for s in c.parameter_symbols]
+    args = [*c.coordinates, *c.parameter_symbols]
+    pfaffian = sp.lambdify(args, c.expanded_pfaffian, "numpy", cse=True)
+    closure = sp.lambdify(args, sp.Matrix(c.closures), "numpy", cse=True)
+    worst_rows = max(
+        float(np.max(np.abs(np.array(pfaffian(*qi, *p), dtype=float) @ vi)))
+        for qi, vi in zip(q, qdot, strict=True)
+    )
+    worst_closure = max(
+        float(np.max(np.abs(np.array(closure(*qi, *p), dtype=float)))) for qi in q
+    )
+    assert float(np.max(np.abs(qdot))) > 1.0  # it moved
+    assert worst_rows <= 1e-8
+    assert worst_closure <= 1e-8

@@ -13,6 +13,7 @@ from functools import cached_property, lru_cache
 
 import sympy as sp
 
+from mecatrail.analysis.chain import Chain, chain_of
 from mecatrail.analysis.independent import (
     check_independent,
     default_independent,
@@ -40,6 +41,11 @@ __all__ = [
     "solve_uncached",
 ]
 
+#: Trains of this many carts or more are solved by the recursion along the chain
+#: (:mod:`mecatrail.analysis.chain`) where it applies; shorter ones whole, as before, with
+#: simplified entries of ``G`` (the recursion's ``G`` equals theirs, ``tests/test_chain.py``).
+CHAIN_FROM = 3
+
 _TRIGSIMP_OPS = 24
 #: Coefficients of more operations than this are put over a common denominator, not
 #: cancelled (see :func:`_tidy`).
@@ -61,12 +67,18 @@ class Kinematics:
     solved
         Each body-frame velocity as solved, a linear form in ``u`` not yet simplified
         (see :attr:`quasi`).
+    chain
+        The recursive form (:mod:`mecatrail.analysis.chain`) where ``G`` was composed from
+        it (trains of :data:`CHAIN_FROM` carts or more): ``G``'s entries are then the
+        unexpanded products of the links, and numbers come from the chain's
+        :math:`O(N)` program. ``None`` for a train solved whole.
     """
 
     constraints: Constraints
     independent: tuple[sp.Symbol, ...]
     G: sp.Matrix
     solved: dict[sp.Symbol, sp.Expr] = field(repr=False)
+    chain: Chain | None = field(default=None, repr=False)
 
     @cached_property
     def quasi(self) -> dict[sp.Symbol, sp.Expr]:
@@ -182,6 +194,8 @@ def _solve_cached(train: Train, independent: tuple[str, ...] | None) -> Kinemati
 def solve_uncached(
     train_or_constraints: Train | Constraints,
     independent: Sequence[str] | None = None,
+    *,
+    recursive: bool | None = None,
 ) -> Kinematics:
     """Solve the constraints for ``q_dot = G(q) u``.
 
@@ -199,6 +213,10 @@ def solve_uncached(
     MecatrailError
         If a name is unknown, the count differs from the degrees of freedom, or the chosen
         velocities do not determine the others.
+
+    ``recursive``: compose ``G`` along the chain (:mod:`mecatrail.analysis.chain`);
+    ``False``: solve the whole train at once; default: the chain for trains of
+    :data:`CHAIN_FROM` carts or more where the recursion applies.
     """
     constraints = (
         train_or_constraints
@@ -210,6 +228,11 @@ def solve_uncached(
         independent = default_independent(constraints, sampled=sampled)
     independent = tuple(independent)
     keep = check_independent(constraints, independent, sampled)
+    if recursive is None:
+        recursive = len(constraints.train.hitches) >= CHAIN_FROM
+    chain = chain_of(constraints, independent) if recursive else None
+    if chain is not None:
+        return _from_chain(chain)
     matrix, variables, _ = velocity_system(constraints)
     u = [symbol(n) for n in independent]
     solution = solve_staged(constraints, matrix, variables, keep, independent)
@@ -222,6 +245,22 @@ def solve_uncached(
     g_rows = [row(expr) for expr in exprs]
     solved = {v: solution[v] for v in constraints.quasi}
     kinematics = Kinematics(constraints, tuple(u), sp.Matrix(g_rows), solved)
+    check_solution(kinematics)
+    return kinematics
+
+
+def _from_chain(chain: Chain) -> Kinematics:
+    """The kinematics composed from ``chain``, checked as the whole-train solution is."""
+    columns = chain.rate_columns()
+    rates = chain.constraints.rates
+    twists = chain.twist_columns()
+    u = chain.independent
+    solved = {
+        v: sum((c * w for c, w in zip(twists[v], u, strict=True)), sp.Integer(0))
+        for v in chain.constraints.quasi
+    }
+    G = sp.Matrix(len(rates), len(u), lambda i, j: columns[i][j])
+    kinematics = Kinematics(chain.constraints, u, G, solved, chain)
     check_solution(kinematics)
     return kinematics
 

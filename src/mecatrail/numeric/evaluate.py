@@ -87,7 +87,12 @@ class NumericKinematics:
 
 def compile_kinematics(kinematics: Kinematics) -> NumericKinematics:
     """Generate and compile the numeric form of ``kinematics`` once."""
-    source = generate_source(kinematics)
+    if kinematics.chain is not None:  # O(N) statements, from the links (numeric/chainsource)
+        from mecatrail.numeric.chainsource import generate_chain_source
+
+        source = generate_chain_source(kinematics.chain)
+    else:
+        source = generate_source(kinematics)
     namespace = run(source, f"G of {kinematics.train.name or 'train'}")
     return NumericKinematics(
         coordinates=tuple(str(s) for s in kinematics.coordinates),

@@ -8,7 +8,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from mecatrail.analysis.singular import factor_scale, singularities
+from mecatrail.analysis.chain.factors import singularities_of
+from mecatrail.analysis.singular import factor_scale
 from mecatrail.numeric.printer import compile_expressions
 from mecatrail.simulation.request import Request
 
@@ -25,7 +26,7 @@ def singular_events(
     solution cannot be continued to the crossing itself, so the run stops this close to it.
     """
     kin = request.kinematics
-    factors = singularities(kin).configuration
+    factors = singularities_of(kin).configuration
     if not factors:
         return [], []
     exprs = [f.expr for f in factors] + [factor_scale(f.expr) for f in factors]

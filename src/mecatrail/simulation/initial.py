@@ -38,17 +38,21 @@ def initial_state(constraints: Constraints, values: Mapping[str, float]) -> np.n
             raise unknown_name("initial value", name, names)
         if not math.isfinite(float(value)):
             raise MecatrailError(f"initial value {name}: {value!r} is not finite")
-    point: dict[sp.Symbol, float] = dict(constraints.train.parameter_symbols)
+    point: dict[sp.Symbol, sp.Expr] = {
+        s: sp.Float(v) for s, v in constraints.train.parameter_symbols.items()
+    }
     hitched = constraints.hitched_positions
     for q in constraints.coordinates:
         if q not in hitched:
-            point[q] = float(values.get(str(q), 0.0))
+            point[q] = sp.Float(float(values.get(str(q), 0.0)))
     for q, expr in hitched.items():
-        closed = float(expr.subs(point))
+        # one simultaneous replacement by numbers (xreplace), not subs: subs tries each of
+        # the train's symbols in turn and took seconds for ten carts
+        closed = float(expr.xreplace(point).evalf())
         if str(q) in values and abs(float(values[str(q)]) - closed) > _HOLONOMIC_TOL:
             raise MecatrailError(
                 f"initial value {q}: {values[str(q)]!r} breaks the hitch closure (eq. 23), "
                 f"which gives {q} = {closed!r}; leave it out or give that value"
             )
-        point[q] = closed
+        point[q] = sp.Float(closed)
     return np.array([point[q] for q in constraints.coordinates], dtype=float)

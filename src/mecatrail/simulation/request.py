@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mecatrail.analysis.chain.factors import check_parameters_of
 from mecatrail.analysis.kinematics import Kinematics, solve
-from mecatrail.analysis.singular import check_parameters
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
@@ -223,6 +223,6 @@ def resolve(
         if name[: -len(DOT)] in prescribed
     ]
     q0 = _start(scenario, kinematics, train, held, initial)
-    check_parameters(kinematics, train)
+    check_parameters_of(kinematics, train)
     p = np.array([train.parameter_values[n] for n in nk.parameters])
     return Request(train, kinematics, nk, names, sigs, tuple(prescribed), q0, times, p)

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mecatrail.analysis.singular import closest
+from mecatrail.analysis.chain.factors import closest_of
 from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import DOT
 from mecatrail.simulation.events import NEAR
@@ -67,7 +67,7 @@ def near_hint(request: Request, q: np.ndarray) -> str:
 
 
 def _near(request: Request, q: np.ndarray) -> tuple[str, float] | None:
-    near = closest(request.kinematics, q) if np.all(np.isfinite(q)) else None
+    near = closest_of(request.kinematics, q) if np.all(np.isfinite(q)) else None
     return near if near is not None and near[1] < 10 * NEAR else None
 
 

@@ -40,6 +40,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
+import numpy as np
 import sympy as sp
 
 from mecatrail.analysis.staged import solve_linear
@@ -126,36 +127,110 @@ class Chain:
         return sp.Matrix([[e for e in row] for row in self.rate_columns()])
 
     def rate_columns(self) -> list[list[sp.Expr]]:
-        """Each rate of the train as its row of coefficients of ``u`` (see :attr:`G`)."""
-        train, c = self.train, self.constraints
+        """Each rate of the train as its row of coefficients of ``u`` (see :attr:`G`): the
+        straight-line :meth:`program` with its assignments substituted in turn."""
+        return self._columns()[0]
+
+    def twist_columns(self) -> dict[sp.Symbol, list[sp.Expr]]:
+        """Each body-frame velocity ``V_xi_<body>``, ``V_eta_<body>`` as its coefficients
+        of ``u``, composed as :meth:`rate_columns`."""
+        return self._columns()[1]
+
+    @lru_cache(maxsize=1)  # noqa: B019 - one chain, kept alive by its kinematics anyway
+    def _columns(self) -> tuple[list[list[sp.Expr]], dict[sp.Symbol, list[sp.Expr]]]:
+        blocks, rates = self.program()
+        assignments = [a for block in blocks for a in block]
         m = len(self.independent)
-        found: dict[sp.Symbol, list[sp.Expr]] = {
-            w: [sp.Integer(int(w == v)) for v in self.independent] for w in self.independent
-        }
-        twist: sp.Matrix = sp.eye(m)
-        omega_front: sp.Matrix | None = None
+        columns, twists = [], []
+        for j in range(m):
+            values: dict[sp.Symbol, sp.Expr] = {
+                w: sp.Integer(int(i == j)) for i, w in enumerate(self.independent)
+            }
+            for target, expr in assignments:
+                values[target] = expr.xreplace(values)
+            columns.append([r.xreplace(values) for r in rates])
+            twists.append(values)
+        quasi = self.constraints.quasi
+        return (
+            [[columns[j][i] for j in range(m)] for i in range(len(rates))],
+            {v: [twists[j][v] for j in range(m)] for v in quasi},
+        )
+
+    def program(self) -> tuple[list[list[tuple[sp.Symbol, sp.Expr]]], list[sp.Expr]]:
+        r""":math:`\dot q = G(q)\,u` as a straight-line program, front to back.
+
+        Returns the assignments ``(symbol, expr)`` in order, one block per body -- the
+        cosine and sine of its heading (``_c_<body>``, ``_s_<body>``: the lead's from its
+        heading, each trailer's from the one in front by the addition theorem, :math:`\theta_k =
+        \theta_{k-1} + \alpha_k`), then its link's unknowns from the twist in front (or
+        from ``u``) -- and each rate of :attr:`Constraints.rates` as an expression in the
+        assigned symbols, the coordinates and ``u``: position rates by eq. (2),
+        :math:`\dot\alpha_k = \Omega_k - \Omega_{k-1}`. Every expression is of bounded
+        size: the work is :math:`O(N)`.
+        """
+        train, c = self.train, self.constraints
+        blocks: list[list[tuple[sp.Symbol, sp.Expr]]] = []
+        rates: dict[sp.Symbol, sp.Expr] = {w: w for w in self.independent}
+        cos_sin: list[tuple[sp.Symbol, sp.Symbol]] = []
         for link in self.links:
             k = link.body
-            local = link.matrix * twist
-            for r, w in enumerate(link.unknown[3:], start=3):
-                found[w] = list(local[r, :])
-            twist = local[:3, :]
             body = train.bodies[k]
-            world = laws.rotation(c.headings[k]) * twist[:2, :]
-            for axis, name in enumerate(body.position):
-                found.setdefault(rate(name), list(world[axis, :]))
-            if k == 0:
-                found.setdefault(rate(body.heading), list(twist[2, :]))
+            cs = (symbol(f"_c_{body.name}"), symbol(f"_s_{body.name}"))
+            if k > 0 and sp.expand(c.headings[k] - c.headings[k - 1]) == symbol(train.own_angle(k)):
+                h = sp.Dummy("h")
+                front = {sp.cos(h): cos_sin[-1][0], sp.sin(h): cos_sin[-1][1]}
+                angle = symbol(train.own_angle(k))
+                heading = (
+                    sp.expand_trig(sp.cos(h + angle)).xreplace(front),
+                    sp.expand_trig(sp.sin(h + angle)).xreplace(front),
+                )
             else:
-                assert omega_front is not None
-                found[rate(train.own_angle(k))] = list(twist[2, :] - omega_front)
-            omega_front = twist[2, :]
-        return [found[r] for r in c.rates]
+                heading = (sp.cos(c.headings[k]), sp.sin(c.headings[k]))
+            cos_sin.append(cs)
+            known = self.independent if k == 0 else twist_symbols(train, k - 1)
+            values = link.matrix * sp.Matrix(known)
+            blocks.append(
+                [
+                    *zip(cs, heading, strict=True),
+                    *((w, values[r]) for r, w in enumerate(link.unknown)),
+                ]
+            )
+            for w in link.unknown[3:]:
+                rates[w] = w
+            v_xi, v_eta, omega = twist_symbols(train, k)
+            h = sp.Dummy("h")
+            world = laws.world_velocity(sp.Matrix([v_xi, v_eta]), h).xreplace(
+                {sp.cos(h): cs[0], sp.sin(h): cs[1]}
+            )
+            for axis, name in enumerate(body.position):
+                rates.setdefault(rate(name), world[axis])
+            if k == 0:
+                rates.setdefault(rate(body.heading), omega)
+            else:
+                rates[rate(train.own_angle(k))] = omega - twist_symbols(train, k - 1)[2]
+        return blocks, [rates[r] for r in c.rates]
+
+    def evaluate(self, q: Sequence[float], p: Sequence[float]) -> np.ndarray:
+        """:math:`G(q)` as numbers (``q`` in coordinate order, ``p`` in parameter order),
+        by :meth:`program`: :math:`O(N)`."""
+        c = self.constraints
+        env: dict[sp.Symbol, sp.Expr] = {
+            s: sp.Float(float(v)) for s, v in zip(c.coordinates, q, strict=True)
+        }
+        env |= {s: sp.Float(float(v)) for s, v in zip(c.parameter_symbols, p, strict=True)}
+        blocks, rates = self.program()
+        assignments = [a for block in blocks for a in block]
+        g = np.empty((len(rates), len(self.independent)))
+        for j in range(len(self.independent)):
+            values = dict(env)
+            values |= {w: sp.Integer(int(i == j)) for i, w in enumerate(self.independent)}
+            for target, expr in assignments:
+                values[target] = sp.sympify(expr.xreplace(values)).evalf()
+            g[:, j] = [float(sp.sympify(r.xreplace(values)).evalf()) for r in rates]
+        return g
 
 
-def chain_of(
-    source: Train | Constraints, independent: Sequence[str] | None = None
-) -> Chain | None:
+def chain_of(source: Train | Constraints, independent: Sequence[str] | None = None) -> Chain | None:
     """The chain of ``source`` for the independent velocities ``independent`` (names such
     as ``"phi1_dot"``; default: the lead's rates chosen by
     :func:`~mecatrail.analysis.independent.default_independent`), or ``None`` where the
@@ -281,8 +356,6 @@ def _point(a: sp.Matrix, b: sp.Matrix, seed: int) -> dict[sp.Symbol, sp.Float]:
 
 def _independent_rows(a: sp.Matrix, point: dict[sp.Symbol, sp.Float]) -> list[int]:
     """A maximal set of rows of ``a`` independent at ``point``, greedily front to back."""
-    import numpy as np
-
     values = np.array(a.xreplace(point).evalf(), dtype=float)
     keep: list[int] = []
     rank = 0

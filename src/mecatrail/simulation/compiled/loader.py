@@ -149,14 +149,15 @@ class FastKernel:
 def _generate(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
 ) -> None:
+    from mecatrail.analysis.chain.factors import singularities_of
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.analysis.singular import factor_scale, singularities
+    from mecatrail.analysis.singular import factor_scale
     from mecatrail.numeric.kernel import checks_source, generate_kernel
     from mecatrail.numeric.render import Tableau, module_source
 
     kinematics = solve(train, independent)
     kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
-    parameter_factors = [f.expr for f in singularities(kinematics).parameter]
+    parameter_factors = [f.expr for f in singularities_of(kinematics).parameter]
     angles = [(w.name, w.roller_angle) for w in train.wheels if not w.roller_angle.is_number]
     checks = checks_source(
         kinematics.constraints.parameter_symbols,
