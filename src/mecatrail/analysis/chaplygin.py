@@ -40,7 +40,7 @@ MAX_OPS = 4000
 """The largest coefficient (in SymPy operations, after the eliminations) the test examines;
 a larger one makes that choice undecided, and a negative answer "undetermined"."""
 
-BUDGET = 5.0
+BUDGET = 3.0
 """Seconds the search may take before it stops and answers "undetermined" (with the choices
 checked so far); a bound on the work, like :data:`MAX_CHOICES`."""
 
@@ -143,7 +143,9 @@ def chaplygin_test(
         seen.add(frozenset(eliminated))
         try:
             substitution = _resolve(eliminated)
-            failure = _chaplygin_failure(kin, independent_q, substitution)
+            failure = _chaplygin_failure(kin, independent_q, substitution, start + BUDGET)
+        except _OutOfBudget:
+            return _stopped(len(seen) - 1, total, first_reason, f"the {BUDGET:g} s budget ran out")
         except _Undecided as why:
             undecided = undecided or str(why)
             continue
@@ -185,6 +187,10 @@ def _stopped(checked: int, total: int, first_reason: str, why: str = "") -> Verd
 
 class _Undecided(Exception):
     """One elimination choice could not be checked within the bounds (the reason as text)."""
+
+
+class _OutOfBudget(Exception):
+    """The search's time budget ran out inside the check of one choice."""
 
 
 def _preference(kin: Kinematics) -> list[sp.Symbol]:
@@ -277,7 +283,10 @@ def _resolve(eliminated: dict[sp.Symbol, sp.Expr]) -> dict[sp.Symbol, sp.Expr]:
 
 
 def _chaplygin_failure(
-    kin: Kinematics, independent_q: set[sp.Symbol], substitution: dict[sp.Symbol, sp.Expr]
+    kin: Kinematics,
+    independent_q: set[sp.Symbol],
+    substitution: dict[sp.Symbol, sp.Expr],
+    deadline: float = math.inf,
 ) -> str | None:
     q = set(kin.coordinates)
     for i, rate in enumerate(kin.rates):
@@ -285,6 +294,8 @@ def _chaplygin_failure(
         if rate in kin.independent or coordinate in substitution:
             continue
         for j, u in enumerate(kin.independent):
+            if time.perf_counter() > deadline:
+                raise _OutOfBudget
             coefficient = kin.G[i, j].xreplace(substitution)
             size = sp.count_ops(coefficient)
             if size > MAX_OPS:

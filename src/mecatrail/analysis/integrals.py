@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -69,7 +70,6 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
     train = kin.train
     result: list[Integral] = []
     constants = iter(sp.numbered_symbols("c", start=1))
-    simplify = _memoized_simplify()
 
     for target, expr in constraints.hitched_positions.items():
         result.append(Integral(target - expr, target, expr + next(constants), "hitch"))
@@ -91,21 +91,13 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
         matrix = sp.Matrix([[e.coeff(v) for v in quasi + columns] for e in exprs])
         if matrix.free_symbols & set(q):  # pragma: no cover - wheel rows are constant by law
             raise MecatrailError("analysis: wheel rows depend on the configuration")
-        v_block, r_block = matrix[:, : len(quasi)], matrix[:, len(quasi) :]
-        forms = [(null.T * r_block) for null in v_block.T.nullspace()]
-        forms = [f.applyfunc(simplify) for f in forms]
-        forms = [f for f in forms if not f.is_zero_matrix]
-        if not forms:
-            continue
-        reduced, pivots = sp.Matrix.vstack(*forms).rref(simplify=simplify)
         heading_expr = constraints.headings[k]
-        for row, pivot in enumerate(pivots):
+        for pivot, coefficients in _relations(matrix, len(quasi)):
             if columns[pivot] in inputs:  # pragma: no cover - would make the inputs dependent
                 raise MecatrailError(
                     f"analysis: a wheel relation of body {body.name} involves only independent "
                     "velocities"
                 )
-            coefficients = [simplify(c) for c in reduced[row, :]]
             target_rate = columns[pivot]
             others = [
                 -coefficients[j] * _angle(columns[j], rate_of, heading_expr, omega)
@@ -126,6 +118,35 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
                 Integral(sp.expand(expr), solved_for, solution + next(constants), "wheels", note)
             )
     return result
+
+
+def _relations(matrix: sp.Matrix, n_quasi: int) -> list[tuple[int, list[sp.Expr]]]:
+    """The constant-coefficient relations of one body's wheel rows ``matrix`` (columns: its
+    ``n_quasi`` body-frame velocities, then its rates): the left null vectors of the velocity
+    columns applied to the rate columns, in reduced row echelon form, as ``(pivot column,
+    coefficients)`` per relation. Computed once per kind of body: the parameters are renamed
+    to placeholders in their order of appearance (every cart of ``parts.trailers`` has the
+    same rows up to its own ``R_S<k>``, ``l_S<k>``), the result renamed back."""
+    names = sorted(matrix.free_symbols, key=sp.default_sort_key)
+    forward = {s: sp.Symbol(f"_p{i}", **s.assumptions0) for i, s in enumerate(names)}
+    backward = {v: k for k, v in forward.items()}
+    canonical = _relations_of(sp.ImmutableMatrix(matrix.xreplace(forward)), n_quasi)
+    return [(pivot, [c.xreplace(backward) for c in row]) for pivot, row in canonical]
+
+
+@lru_cache(maxsize=256)
+def _relations_of(matrix: sp.ImmutableMatrix, n_quasi: int) -> tuple[tuple[int, tuple], ...]:
+    simplify = _memoized_simplify()
+    v_block, r_block = matrix[:, :n_quasi], matrix[:, n_quasi:]
+    forms = [(null.T * r_block) for null in v_block.T.nullspace()]
+    forms = [f.applyfunc(simplify) for f in forms]
+    forms = [f for f in forms if not f.is_zero_matrix]
+    if not forms:
+        return ()
+    reduced, pivots = sp.Matrix.vstack(*forms).rref(simplify=simplify)
+    return tuple(
+        (pivot, tuple(simplify(c) for c in reduced[row, :])) for row, pivot in enumerate(pivots)
+    )
 
 
 def _memoized_simplify() -> Callable[[sp.Expr], sp.Expr]:

@@ -28,12 +28,12 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from mecatrail.analysis import chaplygin
+from mecatrail.analysis.chain.factors import singularities_of
 from mecatrail.analysis.chaplygin import CRITERION, chaplygin_test
 from mecatrail.analysis.integrals import Integral, find_integrals
-from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.analysis.kinematics import Kinematics, solve, solve_uncached
 from mecatrail.analysis.liealgebra import MAX_ORDER, Closure, closure, warn_uncertain
 from mecatrail.analysis.rank import evaluate_at, generic_points, generic_rank, max_rank
-from mecatrail.analysis.singular import singularities
 from mecatrail.constraints.derive import Constraints
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.symbols import symbol
@@ -80,6 +80,9 @@ class Analysis:
         ``holonomic`` may be too high and ``nonholonomic`` too low.
     chaplygin_criterion
         The criterion the Chaplygin test applies, in words.
+    rank_reason
+        Why the closure rank is only a lower bound (a bound of the bracket search), when
+        ``rank_certain`` is false; else empty.
     """
 
     train: Train = field(repr=False)
@@ -96,6 +99,7 @@ class Analysis:
     singularities: tuple[str, ...] = ()
     rank_certain: bool = True
     chaplygin_criterion: str = CRITERION
+    rank_reason: str = ""
 
     @property
     def chaplygin_text(self) -> str:
@@ -219,8 +223,9 @@ def _analyze(kin: Kinematics, cap: int, composed: bool = True) -> tuple[Analysis
         integrals=tuple(integrals),
         chaplygin=verdict.value,
         chaplygin_reason=verdict.reason,
-        singularities=tuple(singularities(kin).messages()),
+        singularities=tuple(singularities_of(kin).messages()),
         rank_certain=found.certain,
+        rank_reason=found.reason,
         chaplygin_criterion=verdict.criterion,
     )
     return result, found
@@ -270,7 +275,7 @@ def composed_counts(kin: Kinematics | Constraints, cap: int) -> Counts:
     if len(train.bodies) == 1:
         return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
     lead = _single(train, 0)
-    base = whole_counts(solve(lead), cap)
+    base = _local_counts(lead, cap)
     equations, rank, certain = base.equations, base.closure.rank, base.closure.certain
     order, reason = base.closure.order, base.closure.reason
     for k in range(1, len(train.bodies)):
@@ -308,22 +313,35 @@ def _pfaffian_rows(constraints: Constraints, rows: list[int]) -> sp.Matrix:
     return sp.Matrix(result)
 
 
-_MEMO: dict[str, Closure] = {}
+_MEMO: dict[str, Counts] = {}
 
 
 def _increment(train: Train, k: int, cap: int) -> Closure:
     """What hitch ``k`` and its trailer add to the closure rank: the closure rank of the local
     two-body train (body ``k - 1`` as its lead, the hitch, trailer ``k``) minus that of body
-    ``k - 1`` alone. Memoized per kind: the local train up to names, with its values."""
+    ``k - 1`` alone."""
     local = _local(train, k)
-    key = _kind(local) + f"|{cap}"
-    if key not in _MEMO:
-        pair = whole_counts(solve(local), cap).closure
-        alone = whole_counts(solve(_single(local, 0)), cap).closure
-        certain = pair.certain and alone.certain
-        reason = pair.reason or alone.reason
-        _MEMO[key] = Closure(pair.rank - alone.rank, certain, pair.order, reason)
-    return _MEMO[key]
+    pair = _local_counts(local, cap).closure
+    alone = _local_counts(_single(local, 0), cap).closure
+    reason = pair.reason or alone.reason
+    return Closure(pair.rank - alone.rank, pair.certain and alone.certain, pair.order, reason)
+
+
+def _local_counts(local: Train, cap: int) -> Counts:
+    """:func:`whole_counts` of a small local train, once per kind (the train up to names,
+    with its values): memoized in the process and on disk. ``G`` is composed from the
+    chain's links where it can be (no simplification: the closure needs numbers only)."""
+    key = digest_key({"kind": _kind(local), "cap": cap}, DERIVATION, "local-counts")
+    if key in _MEMO:
+        return _MEMO[key]
+    stored = load_pickle("local-counts", key)
+    if isinstance(stored, Counts):
+        _MEMO[key] = stored
+        return stored
+    result = whole_counts(solve_uncached(local, recursive=True), cap)
+    store_pickle("local-counts", key, result)
+    _MEMO[key] = result
+    return result
 
 
 def _used(train: Train, bodies: tuple[Body, ...], hitches: tuple[Hitch, ...]):

@@ -45,7 +45,7 @@ def report(analysis: Analysis) -> str:
         f"equations:       {analysis.equations}",
         f"dof:             {analysis.dof} (independent: {' '.join(analysis.independent)})",
         f"closure rank:    {analysis.closure_rank}"
-        + ("" if analysis.rank_certain else " (a lower bound: the jets ran out of order)"),
+        + ("" if analysis.rank_certain else f" (a lower bound: {_why_uncertain(analysis)})"),
         f"holonomic:       {analysis.holonomic}",
         f"non-holonomic:   {analysis.nonholonomic}",
         f"chaplygin:       {analysis.chaplygin_text} ({_reason(analysis)})",
@@ -55,6 +55,10 @@ def report(analysis: Analysis) -> str:
     lines.append(f"singularities:   {'none' if not analysis.singularities else ''}".rstrip())
     lines += [f"  {message}" for message in analysis.singularities]
     return "\n".join(lines)
+
+
+def _why_uncertain(analysis: Analysis) -> str:
+    return analysis.rank_reason or "the jets ran out of order"
 
 
 def _reason(analysis: Analysis) -> str:
