@@ -106,6 +106,7 @@ def chaplygin_test(
         there are more and none works, the answer is undetermined.
     """
     limit = MAX_CHOICES if max_choices is None else max_choices
+    start = time.perf_counter()
     q = kin.coordinates
     independent_q = {q[kin.rates.index(u)] for u in kin.independent}
     options: list[list[tuple[sp.Symbol, sp.Expr]]] = []
@@ -126,7 +127,6 @@ def chaplygin_test(
     undecided = ""
     seen: set[frozenset[sp.Symbol]] = set()
     complete = True
-    start = time.perf_counter()
     for n_listed, choice in enumerate(itertools.product(*options)):
         if n_listed >= _MAX_LISTED:
             complete = False
@@ -142,7 +142,7 @@ def chaplygin_test(
             return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
         try:
-            substitution = _resolve(eliminated)
+            substitution = _resolve(eliminated, start + BUDGET)
             failure = _chaplygin_failure(kin, independent_q, substitution, start + BUDGET)
         except _OutOfBudget:
             return _stopped(len(seen) - 1, total, first_reason, f"the {BUDGET:g} s budget ran out")
@@ -272,10 +272,15 @@ def _clearly_depends(expr: sp.Expr, derivative: sp.Expr, symbols: list[sp.Symbol
     return False
 
 
-def _resolve(eliminated: dict[sp.Symbol, sp.Expr]) -> dict[sp.Symbol, sp.Expr]:
-    """Substitute eliminated coordinates into each other until none is left on the right."""
+def _resolve(
+    eliminated: dict[sp.Symbol, sp.Expr], deadline: float = math.inf
+) -> dict[sp.Symbol, sp.Expr]:
+    """Substitute eliminated coordinates into each other until none is left on the right
+    (raises :class:`_OutOfBudget` past ``deadline``)."""
     result = dict(eliminated)
     for _ in range(len(result) + 1):
+        if time.perf_counter() > deadline:
+            raise _OutOfBudget
         if not any(e.has(*result) for e in result.values()):
             break
         result = {c: e.xreplace(result) for c, e in result.items()}
