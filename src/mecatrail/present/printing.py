@@ -52,6 +52,10 @@ SIMPLIFY_OPS = 400
 """Coefficients with more operations than this (``sp.count_ops``) are not simplified."""
 
 SIMPLIFY_BUDGET = 60.0
+
+#: Entries printed as derived are tidied by ``factor_terms`` up to this size, beyond it
+#: printed exactly as composed.
+_PLAIN_OPS = 20_000
 """Seconds of simplification per set of equations; the coefficients after it are printed
 as derived."""
 
@@ -222,12 +226,16 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
     skipped: list[str] = []
     reasons: set[str] = set()
     lhs, rhs_forms, text, latex = [], [], [], []
-    for eq in kin.equations:
-        row = rates.index(eq.lhs)
-        rhs = sp.expand(eq.rhs.subs(substitution))
+    for row, lhs_rate in enumerate(rates):
+        if lhs_rate in kin.independent:
+            continue
         terms = []
         for j, u in enumerate(kin.independent):
-            coefficient = rhs.coeff(u)
+            # the entry of G as derived; expanded (the printed form of a short entry) only
+            # when short: a long train's entries are products along the chain, whose
+            # expansion is the unbounded step
+            entry = kin.G[row, j].subs(substitution)
+            coefficient = entry if sp.count_ops(entry) > SIMPLIFY_OPS else sp.expand(entry)
             left = SIMPLIFY_BUDGET - (_clock() - start)
             simple = None
             if coefficient == 0 or coefficient.is_number:
@@ -247,18 +255,18 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
                     # entry is printed as derived
                     reasons.add("SymPy could not simplify it")
             if simple is None:
-                skipped.append(f"{eq.lhs} ({u})")
+                skipped.append(f"{lhs_rate} ({u})")
                 # the entry of G as derived (cancelled, exact), with the substitution
-                simple = sp.factor_terms(kin.G[row, j].subs(substitution))
+                simple = entry if sp.count_ops(entry) > _PLAIN_OPS else sp.factor_terms(entry)
             terms.append(simple * u)
         total = sum(terms, sp.Integer(0))
-        lhs.append(str(eq.lhs))
-        symbols = _names(eq.lhs) | _names(total)
+        lhs.append(str(lhs_rate))
+        symbols = _names(lhs_rate) | _names(total)
         with _all_digits():  # an integer of more digits than Python prints by default
             rhs_forms.append(sp.srepr(total))
-            text.append(f"{eq.lhs} = {sp.sstr(total)}")
+            text.append(f"{lhs_rate} = {sp.sstr(total)}")
             latex.append(
-                f"  {latex_name(str(eq.lhs))} &= {sp.latex(total, symbol_names=symbols)}"
+                f"  {latex_name(str(lhs_rate))} &= {sp.latex(total, symbol_names=symbols)}"
             )
     return Printed(
         tuple(lhs), tuple(rhs_forms), tuple(text), tuple(latex), tuple(skipped),
