@@ -3,6 +3,8 @@ solution: the composed G equals the G of solve_uncached at random states."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -13,6 +15,7 @@ from mecatrail.core.symbols import symbol
 from mecatrail.model import parts
 from mecatrail.model.geometry import Hitch, Train
 from mecatrail.model.presets import preset
+from mecatrail.numeric.chainkernel import generate_chain_kernel
 from mecatrail.simulation.simulator import simulate
 
 
@@ -133,3 +136,37 @@ def test_ten_carts_keep_their_constraints_for_100_s() -> None:
     assert float(np.max(np.abs(qdot))) > 1.0  # it moved
     assert worst_rows <= 1e-8
     assert worst_closure <= 1e-8
+
+
+@pytest.mark.slow
+def test_compiled_kernel_of_a_chain_reduced_and_full_agree_with_scipy() -> None:
+    """The compiled kernel printed from the links (numeric/chainkernel.py): the reduced run
+    (lead pose in closed form, cart positions from the closures, hitch and wheel angles
+    integrated) and the full run both match the SciPy run of the same G to 1e-8."""
+    train = tug(4)
+    inputs = {"phi1_dot": 1.0, "phi2_dot": 1.4, "phi3_dot": 0.6}
+    initial = {f"alpha{k}": 0.1 * (-1) ** k for k in range(1, 5)}
+    reference = simulate(train, inputs, initial=initial, t_end=8.0, dt=0.1)
+    for reduce in (True, False):
+        run = simulate(
+            train, inputs, initial=initial, t_end=8.0, dt=0.1, backend="compiled", reduce=reduce
+        )
+        for name in train.coordinates:
+            assert np.max(np.abs(run[name] - reference[name])) <= 1e-8, (reduce, name)
+    kernel = generate_chain_kernel(solve(train))
+    integrated = {kernel.coordinates[i] for i in kernel.active}
+    assert integrated == {f"alpha{k}" for k in range(1, 5)} | {
+        f"theta{k}_{w}" for k in range(1, 5) for w in (1, 2)
+    }
+
+
+def test_chain_kernel_source_grows_linearly() -> None:
+    """Statements of the compiled right-hand side per cart: the same for every cart added
+    (no expansion of the angle sums), so the kernel is O(N) per evaluation."""
+    sizes = []
+    for n in (3, 4, 5, 6):
+        source = generate_chain_kernel(solve(tug(n))).source
+        rhs = source.split("def rhs")[1].split("@njit")[0]
+        sizes.append(len(rhs.splitlines()))
+    steps = {b - a for a, b in itertools.pairwise(sizes)}
+    assert len(steps) == 1 and steps.pop() <= 40

@@ -156,7 +156,12 @@ def _generate(
     from mecatrail.numeric.render import Tableau, module_source
 
     kinematics = solve(train, independent)
-    kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
+    if kinematics.chain is not None:  # a long train: O(N) statements from its links
+        from mecatrail.numeric.chainkernel import generate_chain_kernel
+
+        kernel = generate_chain_kernel(kinematics, reduce=reduce, lift=lift)
+    else:
+        kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
     parameter_factors = [f.expr for f in singularities_of(kinematics).parameter]
     angles = [(w.name, w.roller_angle) for w in train.wheels if not w.roller_angle.is_number]
     checks = checks_source(
