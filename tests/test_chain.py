@@ -164,7 +164,7 @@ def test_chain_kernel_source_grows_linearly() -> None:
     """Statements of the compiled right-hand side per cart: the same for every cart added
     (no expansion of the angle sums), so the kernel is O(N) per evaluation."""
     sizes = []
-    for n in (3, 4, 5, 6):
+    for n in (4, 5, 6, 7):
         source = generate_chain_kernel(solve(tug(n))).source
         rhs = source.split("def rhs")[1].split("@njit")[0]
         sizes.append(len(rhs.splitlines()))

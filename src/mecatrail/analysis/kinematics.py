@@ -44,7 +44,7 @@ __all__ = [
 #: Trains of this many carts or more are solved by the recursion along the chain
 #: (:mod:`mecatrail.analysis.chain`) where it applies; shorter ones whole, as before, with
 #: simplified entries of ``G`` (the recursion's ``G`` equals theirs, ``tests/test_chain.py``).
-CHAIN_FROM = 3
+CHAIN_FROM = 4
 
 _TRIGSIMP_OPS = 24
 #: Coefficients of more operations than this are put over a common denominator, not

@@ -63,11 +63,21 @@ def _tidy(coefficient: sp.Expr) -> sp.Expr:
     return sp.simplify(coefficient)
 
 
-@lru_cache(maxsize=1024)
 def _simplified_coefficient(coefficient: sp.Expr) -> sp.Expr:
-    """``trigsimp(factor_terms(simplify(coefficient)))``, memoized: the hitch rows of a
-    train share coefficients (``-b_S3 - b_T3*cos(alpha3)`` in six rows of three trailers),
-    and the same coefficient always simplifies to the same expression."""
+    """``trigsimp(factor_terms(simplify(coefficient)))``, memoized up to the names of its
+    symbols: the hitch rows of a train share coefficients (``-b_S3 - b_T3*cos(alpha3)`` in
+    six rows of three trailers), and every cart of a chain has its front cart's coefficients
+    with its own names (``-b_S4 - b_T4*cos(alpha4)``), so each kind of coefficient is
+    simplified once, in placeholder symbols, and renamed back."""
+    names = sorted(coefficient.free_symbols, key=str)
+    placeholders = tuple(sp.Symbol(f"_c{k}", **s.assumptions0) for k, s in enumerate(names))
+    canonical = coefficient.xreplace(dict(zip(names, placeholders, strict=True)))
+    simple = _simplified_canonical(canonical)
+    return simple.xreplace(dict(zip(placeholders, names, strict=True)))
+
+
+@lru_cache(maxsize=1024)
+def _simplified_canonical(coefficient: sp.Expr) -> sp.Expr:
     return sp.trigsimp(sp.factor_terms(sp.simplify(coefficient)))
 
 
@@ -255,7 +265,7 @@ def derive(source: Source) -> Constraints:
 
     # each hitch's rows are simplified on their own, once the frame rows are all known
     solved = [
-        _hitch_rows(a[0], a[1], coordinates, rates, list(a[2]), list(a[3]), train, a[4])
+        _hitch_rows(a[0], a[1], rates, list(a[2]), list(a[3]), train, a[4], omegas)
         for _, a in hitch_rows
     ]
     for (at, _), found in reversed(list(zip(hitch_rows, solved, strict=True))):
@@ -282,37 +292,56 @@ def derived(train: Train) -> Constraints:
 def _hitch_rows(
     closure: sp.Matrix,
     angle: str,
-    coordinates: tuple[sp.Symbol, ...],
     rates: tuple[sp.Symbol, ...],
     headings: list[sp.Expr],
     quasi: list[sp.Symbol],
     train: Train,
     k: int,
+    omegas: list[sp.Expr],
 ) -> list[Row]:
     """Time derivative of a hitch closure, world rates replaced by eq. (2), in the trailer's
     frame (rotated by :math:`R(\\theta_k)^T`), so its coefficients depend on the hitch angle
-    only."""
-    derivative = closure.jacobian(sp.Matrix(coordinates)) * sp.Matrix(rates)
-    substitution = {}
-    for j in (k - 1, k):
+    only.
+
+    The closure depends on the two bodies' positions and on their headings
+    :math:`\\theta_{k-1}, \\theta_k` only, so by the chain rule its derivative is taken in
+    those, with :math:`\\dot\\theta_j = \\Omega_j` (the sums of rates of eq. 24) put in
+    at the end: the work per hitch does not grow with the number of angles in front.
+    """
+    front_h, rear_h = sp.Dummy("front"), sp.Dummy("rear")
+    omega_front, omega_rear = sp.Dummy("omega_front"), sp.Dummy("omega_rear")
+    local = closure.xreplace({headings[k]: rear_h, headings[k - 1]: front_h})
+    derivative = local.diff(front_h) * omega_front + local.diff(rear_h) * omega_rear
+    for j, h in ((k - 1, front_h), (k, rear_h)):
         body = train.bodies[j]
         v = sp.Matrix(quasi[2 * j : 2 * j + 2])
-        world = laws.world_velocity(v, headings[j])
+        world = laws.world_velocity(v, h)
         for axis, name in enumerate(body.position):
-            substitution[rate(name)] = world[axis]
-    in_trailer = laws.rotation(headings[k]).T * derivative.subs(substitution)
+            derivative += local.diff(symbol(name)) * world[axis]
+    in_trailer = laws.rotation(rear_h).T * derivative
+    alpha = symbol(angle)
     variables = tuple(quasi) + rates
     axes = ("xi", "eta")
-    return [
-        Row(
-            f"hitch {angle}: closure along {axes[i]} (eq. 23)",
-            simplify_linear(_without_front_heading(in_trailer[i], headings, k, angle), variables),
-            k,
-            "hitch",
-            angle,
+    result = []
+    for i in range(2):
+        # theta_k = theta_{k-1} + alpha_k: the front heading cancels (see
+        # _without_front_heading), then the heading rates are put in
+        reduced = _without_front_heading(
+            in_trailer[i].xreplace({rear_h: front_h + alpha}), [front_h, front_h + alpha], 1, angle
         )
-        for i in range(2)
-    ]
+        row = reduced.xreplace(
+            {front_h: headings[k - 1], omega_front: omegas[k - 1], omega_rear: omegas[k]}
+        )
+        result.append(
+            Row(
+                f"hitch {angle}: closure along {axes[i]} (eq. 23)",
+                simplify_linear(row, variables),
+                k,
+                "hitch",
+                angle,
+            )
+        )
+    return result
 
 
 def _without_front_heading(expr: sp.Expr, headings: list[sp.Expr], k: int, angle: str) -> sp.Expr:
