@@ -140,15 +140,20 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--max-carts", type=int, default=10)
     parser.add_argument("--samples", type=int, default=10_000)
+    parser.add_argument("--carts", type=int, nargs="*", help="these carts only (default 1..max)")
     parser.add_argument("--timeout", type=float, default=300.0)
+    parser.add_argument("--analyze-timeout", type=float, default=None)
+    parser.add_argument("--shared", help="a cache directory with the integrators compiled")
     args = parser.parse_args()
-    shared = _shared()
-    sources = [str(n) for n in range(1, args.max_carts + 1)] + list(PAPER)
+    shared = args.shared or _shared()
+    carts = args.carts or range(1, args.max_carts + 1)
+    sources = [str(n) for n in carts] + list(PAPER)
     rows: dict[str, dict] = {}
     for source in sources:
         row: dict = {}
         for kind in ("analyze", "simulate"):
-            found = _run(kind, source, shared, args.samples, args.timeout)
+            limit = args.analyze_timeout if kind == "analyze" and args.analyze_timeout else None
+            found = _run(kind, source, shared, args.samples, limit or args.timeout)
             if "error" in found:
                 row[f"{kind} error"] = found["error"]
             row |= found
