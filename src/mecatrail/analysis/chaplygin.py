@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -34,6 +35,14 @@ MAX_CHOICES = 256
 """How many distinct elimination choices the test checks before it answers "undetermined"
 (choices that repeat an earlier set of eliminations, or eliminate one coordinate twice, are
 skipped without counting)."""
+
+MAX_OPS = 4000
+"""The largest coefficient (in SymPy operations, after the eliminations) the test examines;
+a larger one makes that choice undecided, and a negative answer "undetermined"."""
+
+BUDGET = 3.0
+"""Seconds the search may take before it stops and answers "undetermined" (with the choices
+checked so far); a bound on the work, like :data:`MAX_CHOICES`."""
 
 CRITERION = (
     "Neimark-Fufaev (paper Sec. 3): after eliminating coordinates by the holonomic integrals, "
@@ -97,6 +106,7 @@ def chaplygin_test(
         there are more and none works, the answer is undetermined.
     """
     limit = MAX_CHOICES if max_choices is None else max_choices
+    start = time.perf_counter()
     q = kin.coordinates
     independent_q = {q[kin.rates.index(u)] for u in kin.independent}
     options: list[list[tuple[sp.Symbol, sp.Expr]]] = []
@@ -114,12 +124,15 @@ def chaplygin_test(
         options.append(choices or [(sp.Integer(0), sp.Integer(0))])
     total = math.prod(len(o) for o in options)
     first_reason = ""
+    undecided = ""
     seen: set[frozenset[sp.Symbol]] = set()
     complete = True
     for n_listed, choice in enumerate(itertools.product(*options)):
         if n_listed >= _MAX_LISTED:
             complete = False
             break
+        if time.perf_counter() - start > BUDGET:
+            return _stopped(len(seen), total, first_reason, f"the {BUDGET:g} s budget ran out")
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
@@ -128,8 +141,14 @@ def chaplygin_test(
         if len(seen) >= limit:
             return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
-        substitution = _resolve(eliminated)
-        failure = _chaplygin_failure(kin, independent_q, substitution)
+        try:
+            substitution = _resolve(eliminated, start + BUDGET)
+            failure = _chaplygin_failure(kin, independent_q, substitution, start + BUDGET)
+        except _OutOfBudget:
+            return _stopped(len(seen) - 1, total, first_reason, f"the {BUDGET:g} s budget ran out")
+        except _Undecided as why:
+            undecided = undecided or str(why)
+            continue
         if failure is None:
             names = ", ".join(str(c) for c in substitution) or "nothing"
             return Verdict(
@@ -141,6 +160,12 @@ def chaplygin_test(
             first_reason = failure
     if not complete:
         return _stopped(len(seen), total, first_reason)
+    if undecided:
+        return Verdict(
+            None,
+            f"undetermined: {undecided}, so a choice that works may have been missed"
+            + (f" (first failure: {first_reason})" if first_reason else ""),
+        )
     if holonomic is not None and len(integrals) < holonomic:
         return Verdict(
             None,
@@ -150,13 +175,22 @@ def chaplygin_test(
     return Verdict(False, first_reason)
 
 
-def _stopped(checked: int, total: int, first_reason: str) -> Verdict:
+def _stopped(checked: int, total: int, first_reason: str, why: str = "") -> Verdict:
     failure = f" (first failure: {first_reason})" if first_reason else ""
+    because = f" ({why})" if why else ""
     return Verdict(
         None,
-        f"undetermined: the search stopped after {checked} of {total} elimination choices "
-        f"without finding one that works{failure}",
+        f"undetermined: the search stopped after {checked} of {total} elimination choices"
+        f"{because} without finding one that works{failure}",
     )
+
+
+class _Undecided(Exception):
+    """One elimination choice could not be checked within the bounds (the reason as text)."""
+
+
+class _OutOfBudget(Exception):
+    """The search's time budget ran out inside the check of one choice."""
 
 
 def _preference(kin: Kinematics) -> list[sp.Symbol]:
@@ -238,10 +272,15 @@ def _clearly_depends(expr: sp.Expr, derivative: sp.Expr, symbols: list[sp.Symbol
     return False
 
 
-def _resolve(eliminated: dict[sp.Symbol, sp.Expr]) -> dict[sp.Symbol, sp.Expr]:
-    """Substitute eliminated coordinates into each other until none is left on the right."""
+def _resolve(
+    eliminated: dict[sp.Symbol, sp.Expr], deadline: float = math.inf
+) -> dict[sp.Symbol, sp.Expr]:
+    """Substitute eliminated coordinates into each other until none is left on the right
+    (raises :class:`_OutOfBudget` past ``deadline``)."""
     result = dict(eliminated)
     for _ in range(len(result) + 1):
+        if time.perf_counter() > deadline:
+            raise _OutOfBudget
         if not any(e.has(*result) for e in result.values()):
             break
         result = {c: e.xreplace(result) for c, e in result.items()}
@@ -249,7 +288,10 @@ def _resolve(eliminated: dict[sp.Symbol, sp.Expr]) -> dict[sp.Symbol, sp.Expr]:
 
 
 def _chaplygin_failure(
-    kin: Kinematics, independent_q: set[sp.Symbol], substitution: dict[sp.Symbol, sp.Expr]
+    kin: Kinematics,
+    independent_q: set[sp.Symbol],
+    substitution: dict[sp.Symbol, sp.Expr],
+    deadline: float = math.inf,
 ) -> str | None:
     q = set(kin.coordinates)
     for i, rate in enumerate(kin.rates):
@@ -257,11 +299,26 @@ def _chaplygin_failure(
         if rate in kin.independent or coordinate in substitution:
             continue
         for j, u in enumerate(kin.independent):
+            if time.perf_counter() > deadline:
+                raise _OutOfBudget
             coefficient = kin.G[i, j].xreplace(substitution)
+            size = sp.count_ops(coefficient)
+            if size > MAX_OPS:
+                raise _Undecided(
+                    f"the coefficient of {u} in {rate} has {size} operations after the "
+                    f"eliminations, over the limit of {MAX_OPS}"
+                )
             suspects = sorted(
                 (s for s in coefficient.free_symbols & q if s not in independent_q), key=str
             )
-            bad = [str(s) for s in suspects if depends_on(coefficient, s)]
+            try:
+                bad = [str(s) for s in suspects if depends_on(coefficient, s)]
+            except (ValueError, OverflowError, MemoryError, RecursionError) as error:
+                # an internal limit of SymPy or Python (a number it cannot print or convert)
+                raise _Undecided(
+                    f"the coefficient of {u} in {rate} could not be evaluated "
+                    f"({type(error).__name__})"
+                ) from None
             if bad:
                 return (
                     f"{rate}: the coefficient of {u} depends on the dependent coordinate"

@@ -20,6 +20,7 @@ carts). So the work is bounded and its result kept:
 from __future__ import annotations
 
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -51,6 +52,10 @@ SIMPLIFY_OPS = 400
 """Coefficients with more operations than this (``sp.count_ops``) are not simplified."""
 
 SIMPLIFY_BUDGET = 60.0
+
+#: Entries printed as derived are tidied by ``factor_terms`` up to this size, beyond it
+#: printed exactly as composed.
+_PLAIN_OPS = 20_000
 """Seconds of simplification per set of equations; the coefficients after it are printed
 as derived."""
 
@@ -147,6 +152,24 @@ def _time_limit(seconds: float) -> Iterator[None]:
         signal.signal(signal.SIGALRM, previous)
 
 
+@contextmanager
+def _all_digits() -> Iterator[None]:
+    """Lift Python's limit on the digits of an integer converted to text
+    (``sys.set_int_max_str_digits``) inside the block: an exact coefficient may hold an
+    integer of thousands of digits, which SymPy prints through ``str`` (a ``ValueError``
+    beyond 4300 digits otherwise)."""
+    getter = getattr(sys, "get_int_max_str_digits", None)
+    if getter is None:  # pragma: no cover - Python before 3.11 has no limit
+        yield
+        return
+    previous = getter()
+    sys.set_int_max_str_digits(0)
+    try:
+        yield
+    finally:
+        sys.set_int_max_str_digits(previous)
+
+
 def _readable(coefficient: sp.Expr) -> sp.Expr:
     """One coefficient simplified for reading (the slow step)."""
     return sp.factor_terms(sp.simplify(coefficient))
@@ -203,12 +226,16 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
     skipped: list[str] = []
     reasons: set[str] = set()
     lhs, rhs_forms, text, latex = [], [], [], []
-    for eq in kin.equations:
-        row = rates.index(eq.lhs)
-        rhs = sp.expand(eq.rhs.subs(substitution))
+    for row, lhs_rate in enumerate(rates):
+        if lhs_rate in kin.independent:
+            continue
         terms = []
         for j, u in enumerate(kin.independent):
-            coefficient = rhs.coeff(u)
+            # the entry of G as derived; expanded (the printed form of a short entry) only
+            # when short: a long train's entries are products along the chain, whose
+            # expansion is the unbounded step
+            entry = kin.G[row, j].subs(substitution)
+            coefficient = entry if sp.count_ops(entry) > SIMPLIFY_OPS else sp.expand(entry)
             left = SIMPLIFY_BUDGET - (_clock() - start)
             simple = None
             if coefficient == 0 or coefficient.is_number:
@@ -219,21 +246,28 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
                 reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
             else:
                 try:
-                    with _time_limit(left):
+                    with _time_limit(left), _all_digits():
                         simple = _readable(coefficient)
                 except _OutOfTime:
                     reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
+                except (ValueError, OverflowError, RecursionError, MemoryError):
+                    # a limit inside SymPy (e.g. a number Python would not convert): the
+                    # entry is printed as derived
+                    reasons.add("SymPy could not simplify it")
             if simple is None:
-                skipped.append(f"{eq.lhs} ({u})")
+                skipped.append(f"{lhs_rate} ({u})")
                 # the entry of G as derived (cancelled, exact), with the substitution
-                simple = sp.factor_terms(kin.G[row, j].subs(substitution))
+                simple = entry if sp.count_ops(entry) > _PLAIN_OPS else sp.factor_terms(entry)
             terms.append(simple * u)
         total = sum(terms, sp.Integer(0))
-        lhs.append(str(eq.lhs))
-        rhs_forms.append(sp.srepr(total))
-        text.append(f"{eq.lhs} = {sp.sstr(total)}")
-        symbols = _names(eq.lhs) | _names(total)
-        latex.append(f"  {latex_name(str(eq.lhs))} &= {sp.latex(total, symbol_names=symbols)}")
+        lhs.append(str(lhs_rate))
+        symbols = _names(lhs_rate) | _names(total)
+        with _all_digits():  # an integer of more digits than Python prints by default
+            rhs_forms.append(sp.srepr(total))
+            text.append(f"{lhs_rate} = {sp.sstr(total)}")
+            latex.append(
+                f"  {latex_name(str(lhs_rate))} &= {sp.latex(total, symbol_names=symbols)}"
+            )
     return Printed(
         tuple(lhs), tuple(rhs_forms), tuple(text), tuple(latex), tuple(skipped),
         "; ".join(sorted(reasons)),

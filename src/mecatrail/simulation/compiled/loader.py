@@ -149,14 +149,20 @@ class FastKernel:
 def _generate(
     train: Train, independent: Sequence[str] | None, reduce: bool, lift: bool, path: Path
 ) -> None:
+    from mecatrail.analysis.chain.factors import singularities_of
     from mecatrail.analysis.kinematics import solve
-    from mecatrail.analysis.singular import factor_scale, singularities
+    from mecatrail.analysis.singular import factor_scale
     from mecatrail.numeric.kernel import checks_source, generate_kernel
     from mecatrail.numeric.render import Tableau, module_source
 
     kinematics = solve(train, independent)
-    kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
-    parameter_factors = [f.expr for f in singularities(kinematics).parameter]
+    if kinematics.chain is not None:  # a long train: O(N) statements from its links
+        from mecatrail.numeric.chainkernel import generate_chain_kernel
+
+        kernel = generate_chain_kernel(kinematics, reduce=reduce, lift=lift)
+    else:
+        kernel = generate_kernel(kinematics, reduce=reduce, lift=lift)
+    parameter_factors = [f.expr for f in singularities_of(kinematics).parameter]
     angles = [(w.name, w.roller_angle) for w in train.wheels if not w.roller_angle.is_number]
     checks = checks_source(
         kinematics.constraints.parameter_symbols,
