@@ -5,8 +5,11 @@ The YAML keys (as nav2's ``map_io``): ``image`` (path, relative to the YAML file
 corner in the world, yaw [rad]), ``negate`` (0 or 1), ``occupied_thresh``, ``free_thresh``
 (in [0, 1]) and ``mode`` (``trinary``, the default, ``scale`` or ``raw``).
 
-Each pixel's shade :math:`s \in [0, 1]` (the mean of its colour channels over 255) gives the
-occupancy :math:`p = 1 - s`, or :math:`p = s` with ``negate``. Then
+Each pixel's shade :math:`s \in [0, 1]` (the mean of its colour channels over their full
+scale: 255, or 65535 for a 16-bit image; a 1-bit image's white is 1) gives the occupancy
+:math:`p = 1 - s`, or :math:`p = s` with ``negate``. In ``trinary`` mode an image with an
+alpha channel averages the alpha in as a fourth channel, :math:`s = (R + G + B + A) / 4`
+over 255, as nav2 does (a transparent white pixel is then unknown, not free). Then
 
 * ``trinary``: occupied if :math:`p >` ``occupied_thresh``, free if :math:`p <`
   ``free_thresh``, unknown otherwise;
@@ -27,6 +30,7 @@ runs of cells as boxes, their union by Shapely); the image's rectangle is the ma
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -126,13 +130,16 @@ def occupancy(
     (rows, columns[, channels], 0-255), by the rules of the module docstring."""
     data = np.asarray(pixels, dtype=float)
     alpha = np.full(data.shape[:2], 255.0)
+    has_alpha = data.ndim == 3 and data.shape[2] in (2, 4)
     if data.ndim == 3:
-        if data.shape[2] in (2, 4):
+        if has_alpha:
             alpha = data[..., -1]
             data = data[..., :-1]
         value = data.mean(axis=2)
     else:
         value = data
+    if mode == "trinary" and has_alpha:  # nav2: R, G, B and alpha averaged
+        value = (3.0 * value + alpha) / 4.0
     if mode == "raw":
         return (value / 100.0 > occupied) | (value > 100)
     shade = value / 255.0
@@ -149,24 +156,43 @@ def _pixels(picture: Path, fail: Any) -> np.ndarray:
     if not picture.is_file():
         raise fail("image", f"{str(picture)!r} does not exist", str(picture),
                    "an existing PGM or PNG file (relative to the YAML file)")  # fmt: skip
+    too_large = f"at most {_MAX_CELLS} pixels"
     try:
-        with Image.open(picture) as opened:
-            img: Image.Image = opened
-            if img.width * img.height > _MAX_CELLS:
-                raise fail("image", f"{img.width} x {img.height} pixels is too large",
-                           [img.width, img.height], f"at most {_MAX_CELLS} pixels")  # fmt: skip
-            mode = img.mode
-            if mode in ("P", "PA"):
-                img = img.convert("RGBA")
-            elif mode.startswith("I") or mode == "F":
-                img = img.convert("L")
-            data = np.asarray(img)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            with Image.open(picture) as opened:
+                img: Image.Image = opened
+                if img.width * img.height > _MAX_CELLS:
+                    raise fail("image", f"{img.width} x {img.height} pixels is too large",
+                               [img.width, img.height], too_large)  # fmt: skip
+                data = _channels(img)
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
+        raise fail("image", f"{str(picture)!r} is too large ({exc})", str(picture),
+                   too_large) from None  # fmt: skip
     except (UnidentifiedImageError, OSError) as exc:
         raise fail("image", f"cannot read {str(picture)!r}: {exc}", str(picture),
                    "a PGM or PNG image") from None  # fmt: skip
     if data.ndim not in (2, 3) or data.size == 0:
         raise fail("image", f"{str(picture)!r} has no pixels", str(picture), "a non-empty image")
     return data
+
+
+def _channels(img: Any) -> np.ndarray:
+    """The pixels of the PIL image ``img`` on the 0-255 scale: a 1-bit image as 0 and 255, a
+    16-bit one (Pillow's ``I`` modes, 0-65535) scaled by 255 / 65535, a palette expanded
+    (with an alpha channel only where the palette has a transparent entry)."""
+    mode = img.mode
+    if mode == "1":
+        img = img.convert("L")
+    elif mode == "P":
+        img = img.convert("RGBA" if "transparency" in img.info else "RGB")
+    elif mode == "PA":
+        img = img.convert("RGBA")
+    elif mode.startswith("I"):
+        return np.asarray(img, dtype=float) * (255.0 / 65535.0)
+    elif mode == "F":
+        img = img.convert("L")
+    return np.asarray(img)
 
 
 def _merge(blocked: np.ndarray) -> list[shapely.Polygon]:
