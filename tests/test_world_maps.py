@@ -311,3 +311,21 @@ def test_dxf_unknown_layer_lists_the_layers(tmp_path: Path) -> None:
     assert caught.value.field == "layers"
     with pytest.raises(MecatrailError, match="no closed polyline on layers NOTES"):
         read_map(tmp_path / "racks.dxf", layers=["NOTES"])
+
+
+def test_dxf_polyline_drawn_closed_without_the_flag_is_an_obstacle(tmp_path: Path) -> None:
+    """A rack drawn by snapping the last vertex onto the first (no closed flag) is as closed
+    as one with the flag: both are obstacles, none silently dropped."""
+    doc = ezdxf.new(units=4)  # millimetres
+    space = doc.modelspace()
+    space.add_lwpolyline([(0, 0), (1000, 0), (1000, 500), (0, 500)], close=True)
+    space.add_lwpolyline([(3000, 0), (4000, 0), (4000, 500), (3000, 500), (3000, 0)])
+    space.add_polyline2d([(6000, 0), (7000, 0), (7000, 500), (6000, 500), (6000, 0)])
+    space.add_lwpolyline([(0, 2000), (1000, 2000), (1000, 2500)])  # open: ignored
+    doc.saveas(tmp_path / "snapped.dxf")
+    world = read_map(tmp_path / "snapped.dxf")
+    expected = [shapely.box(x, 0.0, x + 1.0, 0.5) for x in (0.0, 3.0, 6.0)]
+    assert len(world.obstacles) == 3
+    for got, want in zip(world.obstacles, expected, strict=True):
+        assert got.symmetric_difference(want).area < 1e-12
+    assert world.collides(shapely.Point(3.5, 0.25))

@@ -1,10 +1,11 @@
 """DXF floor plans: the closed polylines of the model space as obstacles (``ezdxf``).
 
 Every closed ``LWPOLYLINE`` and 2D ``POLYLINE`` on the chosen layers (all layers by default)
-is an obstacle named ``LAYER #HANDLE``; arcs (bulges) are flattened to within 1 mm. Open
-polylines and other entities are ignored. Drawing units come from the header's
-``$INSUNITS`` (millimetres, centimetres, metres, inches, feet...), converted to metres;
-a unitless drawing is taken to be in metres.
+is an obstacle named ``LAYER #HANDLE``, and so is an open one whose last vertex is its first
+(within a micrometre: drawn closed by snapping, the closed flag not set); arcs (bulges) are
+flattened to within 1 mm. Other open polylines and other entities are ignored. Drawing
+units come from the header's ``$INSUNITS`` (millimetres, centimetres, metres, inches,
+feet...), converted to metres; a unitless drawing is taken to be in metres.
 """
 
 from __future__ import annotations
@@ -85,15 +86,15 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         if entity.dxftype() == "POLYLINE" and not entity.is_2d_polyline:
             continue
         closed = entity.closed if entity.dxftype() == "LWPOLYLINE" else entity.is_closed
-        if not closed:
-            open_count += 1
-            continue
-        name = f"{layer} #{entity.dxf.handle}"
         points = np.array(
             [(v.x, v.y) for v in dxfpath.make_path(entity).flattening(FLATTENING / scale)]
         )
         points = points * scale
-        if len(points) > 1 and np.allclose(points[0], points[-1]):
+        if not closed and not (len(points) > 3 and _same(points[0], points[-1])):
+            open_count += 1
+            continue
+        name = f"{layer} #{entity.dxf.handle}"
+        if len(points) > 1 and _same(points[0], points[-1]):
             points = points[:-1]
         if len(points) < 3:
             raise fail(name, f"{len(points)} distinct points do not make a closed polygon",
@@ -109,3 +110,8 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         raise fail("polylines", f"no closed polyline on {where} ({open_count} open ones)",
                    open_count, "closed LWPOLYLINE or POLYLINE entities")  # fmt: skip
     return WorldMap(tuple(obstacles), tuple(names), None, 0.0, (), source)
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two vertices [m] coincide: within a micrometre."""
+    return bool(np.hypot(*(a - b)) <= 1e-6)
