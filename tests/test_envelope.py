@@ -159,3 +159,20 @@ def test_envelope_clearance_agrees_with_the_independent_check() -> None:
             assert lower == 0.0 and result.clearance == 0.0
         else:
             assert lower > 0.2 and result.body == body
+
+
+@pytest.mark.parametrize("speed", [10.0, -10.0])  # forwards, and in reverse (the cart ahead)
+def test_straight_run_has_no_off_tracking_and_the_overhang_is_the_half_width(speed) -> None:
+    """Driving straight at heading psi, the train stays on one line: every reference point is
+    on the lead's path (off-tracking 0), every outline reaches its largest |eta| across it
+    (the overhang): closed forms from the outlines alone, not distances along the path from
+    its start and end points."""
+    scenario = preset("four-mecanum-trailer")
+    rates = dict.fromkeys(("phi1_dot", "phi2_dot", "phi3_dot"), speed)
+    run = simulate(scenario, inputs=rates, initial={"psi": 0.3, "alpha": 0.0}, t_end=5.0, dt=0.05)
+    assert np.ptp(run["psi"]) < 1e-12 and np.ptp(run["alpha"]) < 1e-12
+    result = envelope(run)
+    for body, outline in zip(scenario.train.bodies, scenario.train.outlines, strict=True):
+        half = max(abs(eta) for _, eta in outline.points)
+        assert result.off_tracking[body.name] == pytest.approx(0.0, abs=1e-9)
+        assert result.overhang[body.name] == pytest.approx(half, abs=1e-9)

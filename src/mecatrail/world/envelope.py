@@ -22,8 +22,12 @@ of its two copies also covers the wedge between them, a sliver of the order of
 (the inner side of a turn); finer samples (a smaller ``dt``) shrink it in proportion.
 
 **Off-tracking** of a body: the largest distance of its reference point (``C``, ``S``...)
-from the lead point's path (the polyline through the lead body's reference point at every
-sample), :math:`\max_k d(P_k, \Gamma)`. The lead body's is 0. **Overhang**: the same for
+from the lead point's path :math:`\Gamma` (the polyline through the lead body's reference
+point at every sample, extended straight by one train length :math:`L` before its start and
+after its end along its first and last directions of travel, so that a trailer behind the
+lead at the start, or ahead of it at the end of a reverse run, is measured across the path,
+not along it), :math:`\max_k d(P_k, \Gamma)`. The lead body's is 0; on a straight run
+every body's is 0. **Overhang**: the same for
 every point of the body's outline (boundary points at most :data:`SPACING` apart).
 
 **Corridor**: at each sample where the lead point moves, the swept area's extent along the
@@ -194,14 +198,15 @@ def envelope(trajectory: Trajectory, map: WorldMap | None = None) -> Envelope:
     if bound > 0:
         swept = shapely.buffer(swept, bound, quad_segs=16)
     lead = train.bodies[0].name
-    path = _path(where_pose[lead])
+    length = _length(train, shapes)
+    path = _path(where_pose[lead], length)
     off_tracking, overhang = {}, {}
     for name, shape in shapes.items():
         x, y, h = where_pose[name]
         off_tracking[name] = _farthest(np.column_stack([x, y]), path)
         boundary = np.asarray(shapely.segmentize(shape, SPACING).exterior.coords)[:-1]
         overhang[name] = _farthest(world_coordinates(boundary, x, y, h).reshape(-1, 2), path)
-    corridor = _corridor(swept, where_pose[lead], where_rate[lead], _length(train, shapes))
+    corridor = _corridor(swept, where_pose[lead], where_rate[lead], length)
     result = Envelope(float(swept.area), swept, off_tracking, overhang, corridor, float(bound))
     if map is None:
         return result
@@ -237,12 +242,19 @@ def _deviation(ring: np.ndarray, t: np.ndarray, h: np.ndarray, rate: tuple) -> f
     return value
 
 
-def _path(pose: tuple[np.ndarray, np.ndarray, np.ndarray]) -> shapely.Geometry:
-    """The lead point's path: a line through every sample (a point if it never moves)."""
+def _path(pose: tuple[np.ndarray, np.ndarray, np.ndarray], length: float) -> shapely.Geometry:
+    """The lead point's path: a line through every sample, extended by ``length`` straight
+    back from its start and straight on from its end, along its first and last directions
+    of travel (a point if it never moves)."""
     xy = np.column_stack(pose[:2])
     keep = np.concatenate([[True], np.any(np.diff(xy, axis=0) != 0, axis=1)])
     xy = xy[keep]
-    return shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
+    if len(xy) == 1:
+        return shapely.Point(xy[0])
+    first, last = xy[1] - xy[0], xy[-1] - xy[-2]
+    before = xy[0] - length * first / np.hypot(*first)
+    after = xy[-1] + length * last / np.hypot(*last)
+    return shapely.LineString(np.vstack([before, xy, after]))
 
 
 def _farthest(points: np.ndarray, path: shapely.Geometry) -> float:
