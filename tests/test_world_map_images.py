@@ -89,3 +89,15 @@ def test_an_image_too_large_for_pillow_is_refused(
     monkeypatch.setattr(Image, "MAX_IMAGE_PIXELS", limit)
     with pytest.raises(MecatrailError, match=r"image: .*too large"):
         read_map(yaml_for(tmp_path, "big.png"))
+
+
+def test_exponent_without_a_dot_is_a_number_as_in_ros(tmp_path: Path) -> None:
+    """PyYAML (YAML 1.1) reads ``5e-2`` as a string; yaml-cpp, which ROS uses, as 0.05."""
+    Image.fromarray(np.full((4, 4), 254, dtype=np.uint8)).save(tmp_path / "w.pgm")
+    (tmp_path / "w.yaml").write_text("image: w.pgm\nresolution: 5e-2\norigin: [1e0, 0, 0]\n")
+    world = read_map(tmp_path / "w.yaml")
+    assert world.resolution == 0.05
+    assert world.bounds == pytest.approx((1.0, 0.0, 1.2, 0.2))
+    (tmp_path / "x.yaml").write_text("image: w.pgm\nresolution: fine\n")
+    with pytest.raises(MecatrailError, match="resolution: expected a number, got 'fine'"):
+        read_map(tmp_path / "x.yaml")

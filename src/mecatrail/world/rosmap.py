@@ -29,6 +29,7 @@ runs of cells as boxes, their union by Shapely); the image's rectangle is the ma
 
 from __future__ import annotations
 
+import contextlib
 import math
 import warnings
 from pathlib import Path
@@ -217,6 +218,9 @@ def _merge(blocked: np.ndarray) -> list[shapely.Polygon]:
 
 
 def _number(value: object, key: str, fail: Any) -> float:
+    if isinstance(value, str):  # YAML 1.1 reads 5e-2 (no dot) as text; ROS reads a number
+        with contextlib.suppress(ValueError):
+            value = float(value.strip())
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise fail(key, f"expected a number, got {value!r}", value, "a finite number")
     number = float(value)
