@@ -176,3 +176,19 @@ def test_straight_run_has_no_off_tracking_and_the_overhang_is_the_half_width(spe
         half = max(abs(eta) for _, eta in outline.points)
         assert result.off_tracking[body.name] == pytest.approx(0.0, abs=1e-9)
         assert result.overhang[body.name] == pytest.approx(half, abs=1e-9)
+
+
+@pytest.mark.parametrize("turn", [0.5, 1.5, 2.0])  # heading change per step, in turns
+def test_swept_area_holds_the_finely_sampled_one_however_coarse_the_steps(turn) -> None:
+    """Turning in place at a constant rate, sampled once per ``turn`` revolutions: the
+    rates at both samples are equal for whole turns, yet the body sweeps a disc of its
+    outline's reach. The coarse envelope must hold the one sampled 1000 times finer."""
+    scenario = preset("four-mecanum")
+    rates = {"phi1_dot": -10.0, "phi2_dot": 10.0, "phi3_dot": -10.0}
+    omega = float(simulate(scenario, inputs=rates, t_end=0.1, dt=0.1)["psi_dot"][0])
+    step = 2 * math.pi * turn / abs(omega)
+    fine = envelope(simulate(scenario, inputs=rates, t_end=step, dt=step / 1000))
+    coarse = envelope(simulate(scenario, inputs=rates, t_end=step, dt=step))
+    reach = max(math.hypot(*p) for p in scenario.train.outlines[0].points)
+    assert fine.area == pytest.approx(math.pi * reach**2, rel=1e-3)  # the disc, turn >= 0.5
+    assert fine.swept.difference(coarse.swept).area < 1e-6 * fine.area

@@ -14,7 +14,11 @@ and step,
 .. math:: \delta = 2 \max_{k, \text{vertex}} \tfrac{h}{8} |\dot w_{k+1} - \dot w_k|,
    \qquad \dot w = (\dot x, \dot y) + \dot h\, J R(h) (\xi, \eta),
 
-from the table's rates (:func:`~mecatrail.simulation.poses.velocities`). The swept area is
+from the table's rates (:func:`~mecatrail.simulation.poses.velocities`); where a step turns
+the body by :math:`\Delta h`, a vertex at :math:`r` from the reference point also counts with
+the sagitta :math:`r (1 - \cos(\min(|\Delta h|, 2\pi) / 2))` of its arc, so that a turn the
+rates alias (a full turn between two samples has equal rates at both) is covered too.
+The swept area is
 the union of every hull of every body, grown by :math:`\delta` (:attr:`Envelope.bound`).
 It is conservative, not tight: where a body turns by :math:`\Delta h` in a step, the hull
 of its two copies also covers the wedge between them, a sliver of the order of
@@ -222,7 +226,8 @@ def _convex_pieces(shape: shapely.Polygon) -> list[shapely.Polygon]:
 
 def _deviation(ring: np.ndarray, t: np.ndarray, h: np.ndarray, rate: tuple) -> float:
     """The largest ``h |w_dot(k+1) - w_dot(k)| / 8`` over the ``ring``'s vertices and the
-    steps (module docstring)."""
+    steps, or the sagitta ``r (1 - cos(dh / 2))`` of the arc a vertex at ``r`` from the
+    reference point turns through where that is larger (module docstring)."""
     if t.size < 2:
         return 0.0
     x_dot, y_dot, h_dot = rate
@@ -233,7 +238,9 @@ def _deviation(ring: np.ndarray, t: np.ndarray, h: np.ndarray, rate: tuple) -> f
     vy = y_dot[:, None] + h_dot[:, None] * rx
     change = np.hypot(np.diff(vx, axis=0), np.diff(vy, axis=0))
     steps = np.diff(t)[:, None]
-    value = float((steps * change).max()) / 8.0
+    turn = np.minimum(np.abs(np.diff(h)), 2.0 * math.pi)[:, None]
+    arc = np.hypot(xi, eta) * (1.0 - np.cos(turn / 2.0))  # an arc's sagitta: no aliasing
+    value = float(np.maximum(steps * change / 8.0, arc).max())
     if not math.isfinite(value):
         raise MecatrailError(
             "envelope: a rate of the table is not finite", field="rates", value="nan",
