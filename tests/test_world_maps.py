@@ -329,3 +329,31 @@ def test_dxf_polyline_drawn_closed_without_the_flag_is_an_obstacle(tmp_path: Pat
     for got, want in zip(world.obstacles, expected, strict=True):
         assert got.symmetric_difference(want).area < 1e-12
     assert world.collides(shapely.Point(3.5, 0.25))
+
+
+def test_dxf_racks_as_block_references_and_pillars_as_circles(tmp_path: Path) -> None:
+    """Floor plans draw racks as inserted blocks and pillars as circles: both are obstacles,
+    a block placed by its reference's insertion point, rotation and scale, its contents on
+    layer 0 taking the reference's layer (the DXF rule), so a layer filter finds them."""
+    doc = ezdxf.new(units=6)
+    for layer in ("RACKS", "PILLARS", "OTHER"):
+        doc.layers.add(layer)
+    block = doc.blocks.new("RACK")
+    block.add_lwpolyline([(0, 0), (2, 0), (2, 1), (0, 1)], close=True)  # on layer 0
+    space = doc.modelspace()
+    space.add_blockref("RACK", (5, 1), dxfattribs={"layer": "RACKS", "rotation": 90,
+                                                    "xscale": 0.5, "yscale": 0.5})  # fmt: skip
+    space.add_circle((0, 4), 0.3, dxfattribs={"layer": "PILLARS"})
+    space.add_lwpolyline([(9, 9), (10, 9), (10, 10), (9, 10)], close=True,
+                         dxfattribs={"layer": "OTHER"})  # fmt: skip
+    doc.saveas(tmp_path / "plan.dxf")
+    # the block (0..2 x 0..1), halved, turned by 90 degrees about (0, 0), then moved to (5, 1)
+    rack = shapely.box(4.5, 1.0, 5.0, 2.0)
+    world = read_map(tmp_path / "plan.dxf", layers=["RACKS", "PILLARS"])
+    assert len(world.obstacles) == 2
+    assert world.obstacles[0].symmetric_difference(rack).area < 1e-9
+    assert world.names[0].startswith("RACKS #")
+    pillar = world.obstacles[1]
+    assert shapely.Point(0, 4).buffer(0.3 - 1e-3).within(pillar)
+    vertices = np.asarray(pillar.exterior.coords)
+    assert np.hypot(vertices[:, 0], vertices[:, 1] - 4).max() < 0.3 + 1e-3  # flattened to 1 mm

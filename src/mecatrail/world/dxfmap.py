@@ -1,11 +1,14 @@
-"""DXF floor plans: the closed polylines of the model space as obstacles (``ezdxf``).
+"""DXF floor plans: the closed outlines of the model space as obstacles (``ezdxf``).
 
-Every closed ``LWPOLYLINE`` and 2D ``POLYLINE`` on the chosen layers (all layers by default)
-is an obstacle named ``LAYER #HANDLE``, and so is an open one whose last vertex is its first
-(within a micrometre: drawn closed by snapping, the closed flag not set); arcs (bulges) are
-flattened to within 1 mm. Other open polylines and other entities are ignored. Drawing
-units come from the header's ``$INSUNITS`` (millimetres, centimetres, metres, inches,
-feet...), converted to metres; a unitless drawing is taken to be in metres.
+Every closed ``LWPOLYLINE`` and 2D ``POLYLINE``, and every ``CIRCLE`` (a pillar), on the
+chosen layers (all layers by default), also inside block references (``INSERT``: the
+reference's transform applied, block contents on layer ``0`` taking the reference's layer),
+is an obstacle named ``LAYER #HANDLE`` (inside a block, the outermost reference's handle);
+so is an open polyline whose last vertex is its first (within a micrometre: drawn closed by
+snapping, the closed flag not set). Arcs (bulges) are flattened to within 1 mm. Other open
+polylines and other entities are ignored. Drawing units come from the header's
+``$INSUNITS`` (millimetres, centimetres, metres, inches, feet...), converted to metres; a
+unitless drawing is taken to be in metres.
 """
 
 from __future__ import annotations
@@ -78,14 +81,13 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
             what = f"no layer {missing[0]!r} in the file ({have})" if missing else "empty"
             raise fail("layers", what, chosen, have)
     obstacles, names, open_count = [], [], 0
-    for found in document.modelspace().query("LWPOLYLINE POLYLINE"):
-        entity: Any = found  # an LWPolyline or a Polyline
-        layer = entity.dxf.layer
+    for entity, layer, handle in _entities(document.modelspace(), None, None, 0):
         if chosen is not None and layer not in chosen:
             continue
-        if entity.dxftype() == "POLYLINE" and not entity.is_2d_polyline:
+        kind = entity.dxftype()
+        if kind == "POLYLINE" and not entity.is_2d_polyline:
             continue
-        closed = entity.closed if entity.dxftype() == "LWPOLYLINE" else entity.is_closed
+        closed = kind == "CIRCLE" or (entity.closed if kind == "LWPOLYLINE" else entity.is_closed)
         points = np.array(
             [(v.x, v.y) for v in dxfpath.make_path(entity).flattening(FLATTENING / scale)]
         )
@@ -93,7 +95,7 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         if not closed and not (len(points) > 3 and _same(points[0], points[-1])):
             open_count += 1
             continue
-        name = f"{layer} #{entity.dxf.handle}"
+        name = f"{layer} #{handle}"
         if len(points) > 1 and _same(points[0], points[-1]):
             points = points[:-1]
         if len(points) < 3:
@@ -115,3 +117,23 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
     """Whether two vertices [m] coincide: within a micrometre."""
     return bool(np.hypot(*(a - b)) <= 1e-6)
+
+
+#: The entities read as outlines; block references (``INSERT``) are expanded.
+_KINDS = ("LWPOLYLINE", "POLYLINE", "CIRCLE")
+
+
+def _entities(space: Any, layer: str | None, handle: str | None, depth: int) -> Any:
+    """``(entity, layer, handle)`` of every outline entity of ``space``, the contents of
+    each block reference in world coordinates (its transform applied), on the reference's
+    layer where drawn on layer ``0`` (the DXF rule) and named by the outermost reference's
+    handle, nested references to a depth of 8."""
+    for entity in space:
+        kind = entity.dxftype()
+        own = entity.dxf.layer
+        on = layer if layer is not None and own == "0" else own
+        if kind == "INSERT" and depth < 8:
+            yield from _entities(entity.virtual_entities(), on, handle or entity.dxf.handle,
+                                 depth + 1)  # fmt: skip
+        elif kind in _KINDS:
+            yield entity, on, handle or entity.dxf.handle
