@@ -140,3 +140,12 @@ def test_top_views_urdf_and_viewer_draw_the_outlines() -> None:
     run = simulate("four-mecanum-trailer", t_end=0.2, dt=0.1)
     bodies = spec(run)["bodies"]
     assert bodies[1]["hull"] == [list(p) for p in rectangle(0.20, 0.26).points]  # type: ignore[index]
+
+
+def test_a_vertex_repeated_in_place_is_dropped_not_called_a_crossing() -> None:
+    from mecatrail.model.outline import polygon
+
+    square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+    given = polygon([[0, 0], [1, 0], [1, 0], [1, 1], [0, 1], [0, 1], [0, 0]])
+    assert given.points == tuple(square)
+    assert given.area == pytest.approx(1.0)

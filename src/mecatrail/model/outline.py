@@ -110,10 +110,10 @@ def derived(wheels: Sequence[tuple[float, float, float]]) -> Outline:
 
 
 def check_points(points: object, field: str) -> tuple[Point, ...]:
-    """``points`` as a tuple of float pairs, refused unless they make a closed simple
-    polygon: at least three distinct vertices, every coordinate a finite number within the
-    length limit, a positive area, no two edges meeting except neighbours at their shared
-    vertex."""
+    """``points`` as a tuple of float pairs (a vertex repeated right after itself dropped),
+    refused unless they make a closed simple polygon: at least three distinct vertices,
+    every coordinate a finite number within the length limit, a positive area, no two edges
+    meeting except neighbours at their shared vertex."""
     if isinstance(points, str | bytes) or not isinstance(points, Sequence):
         raise MecatrailError(
             f"{field}: expected an array of [xi, eta] points, got {points!r}",
@@ -129,6 +129,7 @@ def check_points(points: object, field: str) -> tuple[Point, ...]:
             )  # fmt: skip
         x, y = (_number(c, where) for c in point)
         result.append((x, y))
+    result = [p for k, p in enumerate(result) if k == 0 or p != result[k - 1]]  # repeats
     if len(result) > 1 and result[0] == result[-1]:
         result.pop()
     if len(result) > MAX_VERTICES:
