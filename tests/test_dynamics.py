@@ -91,7 +91,9 @@ def test_kane_agrees_with_offsets(name: str) -> None:
     scenario = SCENARIOS[name]
     dyn = derive_dynamics(scenario.train, scenario.independent or None, offsets=True)
     kane = _kane(name, offsets=True)
-    offsets = {n: 0.02 * (-1) ** k for k, n in enumerate(inertia.optional(scenario.train)[:-1])}
+    train = scenario.train
+    names = [n for b in range(len(train.bodies)) for n in inertia.offset_names(train, b)]
+    offsets = {n: 0.02 * (-1) ** k for k, n in enumerate(names)}
     masses = _masses(scenario, c_w=0.002, **offsets)
     rng = np.random.default_rng(3)
     point = {symbol(k): v for k, v in (scenario.train.parameter_values | masses).items()}

@@ -3,8 +3,8 @@
 ::
 
     mecatrail validate PRESET_OR_FILE [--motion NAME] [--rollers N] [--friction MU]
-        [--roller-shape barrel|ellipsoid] [--t-end T] [--speed V] [--timestep DT]
-        [--output REPORT.json] [--plot DIR]
+        [--roller-shape barrel|ellipsoid] [--changeover overlap|single] [--t-end T]
+        [--speed V] [--timestep DT] [--output REPORT.json] [--plot DIR]
     mecatrail validate PRESET_OR_FILE --export-mjcf FILE.xml
     mecatrail validate PRESET_OR_FILE --dynamics PLAN [--torque TAU0] [--t-end T] [--output ...]
 
@@ -12,8 +12,11 @@ Prints, per motion, a table (quantity, max deviation, at time, final) and writes
 as JSON. Without ``--motion`` it runs the standard set: the train's example and every stress
 motion its lead body can make. ``--export-mjcf`` only writes the generated model.
 ``--dynamics`` instead drives both the ideal dynamics and the contact model (with the
-scenario's masses) by the wheel torques of a plan (``equal``, ``constant``, ``varying``;
-:mod:`mecatrail.validation.dynamics`) from rest and compares pose, wheel rates and twist.
+scenario's masses) by the wheel torques of a plan (``equal``, ``constant``, ``varying``,
+``follow``, ``reverse-follow``; :mod:`mecatrail.validation.dynamics`) from rest and compares
+pose, wheel rates and twist, twice: the ideal model as it is, and with the contact model's
+roller resistance (:func:`~mecatrail.validation.dynamics.contact_resistance`), both against
+the same contact run.
 """
 
 from __future__ import annotations
@@ -49,6 +52,11 @@ def register(subparsers: Any) -> None:
         "--roller-shape", choices=("barrel", "ellipsoid"),
         help="roller geoms: meshed barrel (default) or ellipsoid (default of --dynamics)",
     )  # fmt: skip
+    parser.add_argument(
+        "--changeover", choices=("overlap", "single"),
+        help="rollers that may touch the floor: all (default) or the lowest of each wheel "
+        "(default of --dynamics)",
+    )  # fmt: skip
     parser.add_argument("--timestep", type=float, metavar="DT", help="MuJoCo step [s] (0.001)")
     parser.add_argument(
         "--speed", type=float, default=0.2, metavar="V",
@@ -58,8 +66,10 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--output", metavar="REPORT.json", help="write the report (JSON)")
     parser.add_argument("--plot", metavar="DIR", help="write overlay figures into DIR")
     parser.add_argument(
-        "--dynamics", choices=("equal", "constant", "varying"), metavar="PLAN",
-        help="compare the dynamics under the torques of PLAN (equal, constant, varying)",
+        "--dynamics", choices=("equal", "constant", "varying", "follow", "reverse-follow"),
+        metavar="PLAN",
+        help="compare the dynamics under the torques of PLAN (equal, constant, varying, "
+        "follow, reverse-follow)",
     )  # fmt: skip
     parser.add_argument(
         "--torque", type=float, default=0.1, metavar="TAU0",
@@ -93,6 +103,7 @@ def handler(args: argparse.Namespace) -> int:
             ("friction", args.friction),
             ("timestep", args.timestep),
             ("roller_shape", args.roller_shape),
+            ("changeover", args.changeover),
         )
         if v is not None
     }
@@ -115,7 +126,11 @@ def handler(args: argparse.Namespace) -> int:
             allowed="a .json file",
         )  # fmt: skip
     if args.dynamics:
-        from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics
+        from mecatrail.validation.dynamics import (
+            DYNAMIC_OPTIONS,
+            compare_dynamics,
+            contact_resistance,
+        )
 
         if args.motion or args.plot:
             raise MecatrailError(
@@ -127,12 +142,15 @@ def handler(args: argparse.Namespace) -> int:
         changes.setdefault("mesh_around", DYNAMIC_OPTIONS.mesh_around)
         changes.setdefault("mesh_stations", DYNAMIC_OPTIONS.mesh_stations)
         changes.setdefault("roller_shape", DYNAMIC_OPTIONS.roller_shape)
-        results = Validation((
-            compare_dynamics(
-                scenario, args.dynamics, PhysicsOptions(**changes), level=args.torque,
-                t_end=args.t_end if args.t_end is not None else 1.0,
-            ),
-        ))  # fmt: skip
+        changes.setdefault("changeover", DYNAMIC_OPTIONS.changeover)
+        dynamic = PhysicsOptions(**changes)
+        t_end = args.t_end if args.t_end is not None else 1.0
+        plain = compare_dynamics(scenario, args.dynamics, dynamic, level=args.torque, t_end=t_end)
+        resisted = compare_dynamics(
+            scenario, args.dynamics, dynamic, level=args.torque, t_end=t_end,
+            resistance=contact_resistance(scenario.train, dynamic), reuse=plain,
+        )  # fmt: skip
+        results = Validation((plain, resisted))
     else:  # one motion, or the standard set without --motion
         results = validate(scenario, args.motion, options, speed=args.speed, t_end=args.t_end)
     print(results.table())

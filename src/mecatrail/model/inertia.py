@@ -23,6 +23,15 @@ from mecatrail.model.geometry import Train
 
 #: Viscous wheel friction coefficient.
 FRICTION = "c_w"
+#: The optional resistance of the wheels and rollers (default 0, none;
+#: :mod:`mecatrail.simulation.dynamic.resistance`): rolling resistance coefficient, roller
+#: scrub coefficient, roller hinge damping [N m s] and roller spin inertia [kg m^2].
+RESISTANCE = {
+    "c_rr": ("", "rolling resistance coefficient of every wheel"),
+    "c_sc": ("", "Coulomb resistance coefficient against the rollers' rolling"),
+    "c_r": ("N m s", "viscous damping of each roller's hinge"),
+    "J_r": ("kg m^2", "spin inertia of each roller about its own axis"),
+}
 
 
 def body_names(train: Train, body: int) -> tuple[str, str, str]:
@@ -43,12 +52,16 @@ def required(train: Train) -> tuple[str, ...]:
 
 
 def optional(train: Train) -> tuple[str, ...]:
-    """The mass parameters a train may have (offsets and friction; default 0)."""
-    return (*(n for k in range(len(train.bodies)) for n in offset_names(train, k)), FRICTION)
+    """The mass parameters a train may have (offsets, friction, then the resistance;
+    default 0)."""
+    offsets = (n for k in range(len(train.bodies)) for n in offset_names(train, k))
+    return (*offsets, FRICTION, *RESISTANCE)
 
 
 def describe(name: str) -> tuple[str, str]:
     """``(unit, description)`` of a mass parameter name."""
+    if name in RESISTANCE:
+        return RESISTANCE[name]
     for prefix, unit, text in (
         ("m_", "kg", "mass of body {}, wheels included"),
         ("J_w", "kg m^2", "spin inertia of each wheel of body {} about its axle"),
@@ -113,13 +126,16 @@ def check_masses(train: Train, values: Mapping[str, float]) -> dict[str, float]:
                 value=result[name],
                 allowed="a positive number",
             )
-    if result[FRICTION] < 0:
-        raise MecatrailError(
-            f"mass parameter {FRICTION}: {result[FRICTION]!r} N m s must not be negative",
-            field=FRICTION,
-            value=result[FRICTION],
-            allowed="a number >= 0",
-        )
+    for name in (FRICTION, *RESISTANCE):
+        if result[name] < 0:
+            unit = describe(name)[0]
+            raise MecatrailError(
+                f"mass parameter {name}: {result[name]!r}{' ' + unit if unit else ''} "
+                "must not be negative",
+                field=name,
+                value=result[name],
+                allowed="a number >= 0",
+            )
     for k in range(len(train.bodies)):
         m, j, _ = body_names(train, k)
         xi, eta = offset_names(train, k)

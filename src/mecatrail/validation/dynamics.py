@@ -31,29 +31,54 @@ import numpy as np
 
 from mecatrail.core.errors import MecatrailError
 from mecatrail.dynamics.equations import torque_name
-from mecatrail.model.geometry import Body
+from mecatrail.model.geometry import Body, Train, WheelKind
 from mecatrail.model.presets import Scenario
 from mecatrail.simulation.dynamic.forward import simulate_dynamics
+from mecatrail.simulation.dynamic.resistance import Resistance
 from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.simulation.times import sample_times
 from mecatrail.validation.compare import Comparison, Deviation, _distance, slip_summary
 from mecatrail.validation.engine import compile_model, run
 from mecatrail.validation.inertial import split_masses
+from mecatrail.validation.mjcf import ROLLER_HINGE, wheel_specs
 from mecatrail.validation.motions import MotionPlan
 from mecatrail.validation.options import PhysicsOptions
 
-PLANS = ("equal", "constant", "varying")
+PLANS = ("equal", "constant", "varying", "follow", "reverse-follow")
+#: The plans whose torques come from a ``follow`` plan (trains with a trailer only).
+FOLLOW_PLANS = ("follow", "reverse-follow")
 
 #: The contact model for the dynamics comparison: light rollers (0.002 kg; the ideal model's
 #: are massless), contacts five times stiffer than the kinematic comparison's (``solref``
-#: timeconst 0.002 s, two timesteps) and smooth ellipsoid rollers, since a meshed barrel's
-#: facet edges resist the rollers' spin (with ``roller_shape="barrel"`` the mesh is four
-#: times finer around and twice along, 160 x 65). ``docs/validation.md`` measures each:
-#: the ellipsoids halve the sideways deviation (62 % -> 33 %) at half the cost.
+#: timeconst 0.002 s, two timesteps), smooth ellipsoid rollers (a meshed barrel's facet
+#: edges resist the rollers' spin; with ``roller_shape="barrel"`` the mesh is four times
+#: finer around and twice along, 160 x 65) and one roller per wheel on the floor
+#: (``changeover="single"``: two overlapping rollers touching at once lock the wheel's
+#: sideways freedom, which made every turning torque run lag by 25-95 %).
+#: ``docs/validation.md`` (Part 3) measures each.
 DYNAMIC_OPTIONS = PhysicsOptions(
     mass_roller=0.002, solref=(0.002, 1.0), mesh_around=160, mesh_stations=65,
-    roller_shape="ellipsoid",
+    roller_shape="ellipsoid", changeover="single",
 )  # fmt: skip
+
+def contact_resistance(train: Train, options: PhysicsOptions, rolling: float = 0.0) -> Resistance:
+    """The resistance the contact model's rollers put on the ideal model, from its own
+    parameters: the roller hinge's damping :math:`c_r` and the roller's spin inertia
+    :math:`J_r = m_r (d R)^2 / 2 + J_{arm}` (the generator's :math:`I_a` plus the hinge's
+    armature, :data:`~mecatrail.validation.mjcf.ROLLER_HINGE`; ``d`` the roller depth, ``R``
+    the radius of the lead body's first wheel with rollers), ``options.rollers`` and
+    ``options.roller_depth``; ``rolling`` is :math:`c_{rr}` (default 0)."""
+    damping, armature = ROLLER_HINGE
+    radii = [
+        s.radius
+        for s in wheel_specs(train)
+        if s.body == 0 and s.kind is not WheelKind.CONVENTIONAL
+    ]
+    spin = options.mass_roller * (options.roller_depth * radii[0]) ** 2 / 2 if radii else 0.0
+    return Resistance(
+        rolling=rolling, roller_damping=damping if radii else 0.0, rollers=options.rollers,
+        roller_radius=options.roller_depth, roller_inertia=spin + armature if radii else 0.0,
+    )  # fmt: skip
 
 
 def torque_plan(
@@ -80,6 +105,52 @@ def torque_plan(
     )
 
 
+#: Where a follow plan's torques start, as a fraction of the plan's duration: in the quarter
+#: circle (the path is 1 m straight, the arc, 0.5 m straight; the arc spans 0.33-0.84).
+FOLLOW_START = 0.4
+
+
+def follow_torques(
+    scenario: Scenario, plan: str, level: float, t_end: float, dt: float
+) -> tuple[dict[str, float | Callable[[float], float]], dict[str, float]]:
+    """The torques of a ``follow`` plan and the pose they start from.
+
+    The plan is :func:`~mecatrail.validation.following.follow_plan`'s (the trailer along 1 m,
+    a quarter circle and 0.5 m, forwards or backed), taken from :data:`FOLLOW_START` of its
+    duration (in the arc) and retimed from rest there
+    (:func:`~mecatrail.validation.following.along`); the torques are the ideal inverse
+    dynamics of that motion, scaled so that the largest is ``level``, linear between the
+    samples every ``dt``. Returns the torques and the start pose (lead body and hitches).
+    """
+    from mecatrail.simulation.dynamic.inverse import inverse_dynamics
+    from mecatrail.simulation.trajectory import Trajectory
+    from mecatrail.validation.following import along, follow_plan
+
+    times = sample_times(t_end, dt)
+    reference = follow_plan(scenario, plan).reference
+    if reference is None:  # pragma: no cover - follow_plan always sets it
+        raise MecatrailError(f"torque plan {plan!r}: no path")
+    i0 = int(np.searchsorted(reference.t, FOLLOW_START * float(reference.t[-1])))
+    part = Trajectory(
+        reference.train, reference.t[i0:] - reference.t[i0], reference.q[i0:],
+        reference.qdot[i0:], reference.independent, dict(reference.info),
+    )  # fmt: skip
+    motion = along(part, times)
+    back = inverse_dynamics(scenario, motion)
+    names = [n for n in back.extras if n.startswith("tau")]
+    peak = max(float(np.max(np.abs(back[n]))) for n in names)
+    scale = level / peak if peak > 0 else 0.0
+
+    def table(values: np.ndarray) -> Callable[[float], float]:
+        return lambda t: float(np.interp(t, times, values))
+
+    train = scenario.train
+    lead = train.bodies[0]
+    pose = [*lead.position, lead.heading, *(h.angle for h in train.hitches)]
+    start = {n: float(motion[n][0]) for n in pose}
+    return {n: table(scale * np.asarray(back[n])) for n in names}, start
+
+
 def compare_dynamics(
     scenario: Scenario,
     plan: str = "equal",
@@ -89,6 +160,8 @@ def compare_dynamics(
     t_end: float = 1.0,
     dt: float = 0.01,
     ideal_parameters: Mapping[str, float] | None = None,
+    resistance: Resistance | None = None,
+    reuse: Comparison | None = None,
 ) -> Comparison:
     """Drive both models with the torques of ``plan`` from rest and compare them.
 
@@ -107,6 +180,9 @@ def compare_dynamics(
     ideal_parameters
         Mass parameters changed in the ideal model only (to show that the comparison fails
         for a wrong model); the contact model keeps the scenario's.
+    resistance
+        Resistance added to the ideal model (:func:`contact_resistance` gives the contact
+        model's; default none, the ideal model).
 
     Returns
     -------
@@ -123,9 +199,14 @@ def compare_dynamics(
     train, masses = split_parameters(scenario, None)
     pm = compile_model(train, options, masses=split_masses(train, masses, options))
     torque_names = tuple(torque_name(w) for w in pm.driven)
-    torques = torque_plan(torque_names, plan, float(level), t_end)
+    initial: dict[str, float] = {}
+    if plan in FOLLOW_PLANS:
+        torques, initial = follow_torques(scenario, plan, float(level), t_end, dt)
+    else:
+        torques = torque_plan(torque_names, plan, float(level), t_end)
     ideal = simulate_dynamics(
-        scenario, torques=torques, t_end=t_end, dt=dt, parameters=dict(ideal_parameters or {})
+        scenario, torques=torques, t_end=t_end, dt=dt, parameters=dict(ideal_parameters or {}),
+        resistance=resistance, initial=initial,
     )
     schedule = {
         n: np.array([f(float(t)) if callable(f) else f for t in times]) for n, f in torques.items()
@@ -133,7 +214,10 @@ def compare_dynamics(
     lead = train.bodies[0]
     start = {n: float(ideal[n][0]) for n in (*lead.position, lead.heading)}
     start.update({h.angle: float(ideal[h.angle][0]) for h in train.hitches})
-    contact = run(pm, times, schedule, start, controls=list(torque_names))
+    if reuse is not None:
+        contact = reuse.contact
+    else:
+        contact = run(pm, times, schedule, start, controls=list(torque_names))
     deviations: list[Deviation] = []
     errors: dict[str, np.ndarray] = {}
     t = contact.t
@@ -170,12 +254,18 @@ def compare_dynamics(
     slip = slip_summary(contact, pm.wheels, distance / t_end)
     inputs = tuple((n, float(schedule[n][0])) for n in torque_names)
     what = {
+        "follow": "a follow plan's (forwards) scaled to a peak tau0",
+        "reverse-follow": "a follow plan's (in reverse) scaled to a peak tau0",
         "equal": "tau_k = tau0",
         "constant": "tau_k = tau0 (k+1)/n",
         "varying": "tau_k = tau0 cos(2 pi t/T + 2 pi k/n)",
     }[plan]
     description = f"torques {what}, tau0 = {level:g} N m, from rest"
-    motion = MotionPlan(f"dynamics-{plan}", inputs, t_end, 1.0, description)
+    resisted = resistance is not None and resistance.active
+    if resisted:
+        description += ", the ideal model with the contact model's roller resistance"
+    name = f"dynamics-{plan}{'+resistance' if resisted else ''}"
+    motion = MotionPlan(name, inputs, t_end, 1.0, description)
     return Comparison(motion, ideal, contact, tuple(deviations), distance, slip, options, errors)
 
 

@@ -31,6 +31,10 @@ from mecatrail.validation.options import PhysicsOptions
 Correction = Callable[[float, Mapping[str, float]], Mapping[str, float]]
 """A controller: ``(t, measured) -> corrections of the rates by name``."""
 
+Observer = Callable[[Any, Any, np.ndarray], None]
+"""Watches every physics step of the motion: ``(model, data, qvel before the step)``,
+called after ``mj_step`` (:mod:`mecatrail.validation.energy` accounts the energy with it)."""
+
 
 def _mujoco() -> Any:
     try:
@@ -212,6 +216,20 @@ def _slips(pm: PhysicsModel, data: Any) -> np.ndarray:
     return slips
 
 
+def select_contacts(pm: PhysicsModel, data: Any) -> None:
+    """With ``options.changeover == "single"``: let only the lowest roller of each wheel
+    touch the floor in the next step (switches the rollers' ``geom_contype``)."""
+    if pm.options.changeover != "single":
+        return
+    model = pm.model
+    for wheel in pm.wheels:
+        ids = np.array(pm.geom_ids(wheel), dtype=int)
+        if ids.size < 2:
+            continue
+        model.geom_contype[ids] = 0
+        model.geom_contype[ids[int(np.argmin(data.geom_xpos[ids, 2]))]] = 1
+
+
 def run(
     pm: PhysicsModel,
     times: np.ndarray,
@@ -220,6 +238,7 @@ def run(
     *,
     controls: list[str] | None = None,
     correction: Correction | None = None,
+    observer: Observer | None = None,
 ) -> ContactRun:
     r"""Drive the lead body's wheels at ``rates`` (linear between ``times``) and record.
 
@@ -243,6 +262,9 @@ def run(
         pose and rates (:attr:`ContactRun.series` keys), it returns a correction for each
         key of ``rates`` (missing keys: 0), added to the scheduled rates and held until
         the next sample (a discrete controller at the sample rate).
+    observer
+        Called after every physics step of the motion (not the settling) with the model,
+        the data and the velocities before the step (:data:`Observer`).
     """
     mj = _mujoco()
     model = pm.model
@@ -262,6 +284,7 @@ def run(
     dt = model.opt.timestep
     for _ in range(round(pm.options.settle / dt)):
         data.ctrl[:] = 0.0
+        select_contacts(pm, data)
         mj.mj_step(model, data)
     start = data.time
     joints = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, w) for w in pm.wheels]
@@ -309,7 +332,13 @@ def run(
                 raise MecatrailError("run: the correction is not finite", field="correction")
         while data.time - start < t_next - 0.5 * dt:
             data.ctrl[:] = targets[min(k, len(targets) - 1)] + hold
-            mj.mj_step(model, data)
+            select_contacts(pm, data)
+            if observer is None:
+                mj.mj_step(model, data)
+            else:
+                before = data.qvel.copy()
+                mj.mj_step(model, data)
+                observer(model, data, before)
             k += 1
         record()
     if not all(math.isfinite(v) for rec in records for v in rec.values()):

@@ -40,7 +40,11 @@ from mecatrail.validation.inertial import ModelMasses
 from mecatrail.validation.options import PhysicsOptions
 from mecatrail.validation.specs import WheelSpec, wheel_specs
 
-__all__ = ["WheelSpec", "mjcf", "wheel_specs"]
+__all__ = ["ROLLER_HINGE", "WheelSpec", "mjcf", "wheel_specs"]
+
+#: Every roller's hinge: damping [N m s] and armature [kg m^2] (the ideal model's
+#: :func:`~mecatrail.validation.dynamics.contact_resistance` takes both from here).
+ROLLER_HINGE = (1e-5, 1e-6)
 
 
 def _vec(values: object) -> str:
@@ -125,7 +129,7 @@ def _wheel_xml(
                 f'{indent}    <inertial pos="0 0 0" mass="{mr:g}" '
                 f'diaginertia="{_vec([mr * rr * rr / 3, mr * rr * rr / 3, mr * rr * rr / 2])}"/>',
                 f'{indent}    <joint name="roller_{spec.name}_{k}" type="hinge" axis="0 0 1" '
-                'damping="1e-5" armature="1e-6"/>',
+                f'damping="{ROLLER_HINGE[0]:g}" armature="{ROLLER_HINGE[1]:g}"/>',
                 f'{indent}    <geom name="roller_{spec.name}_{k}" class="roller" {shape}/>',
                 f"{indent}  </body>",
             ]

@@ -14,6 +14,7 @@ from mecatrail.core.errors import MecatrailError
 CONES = ("elliptic", "pyramidal")
 INTEGRATORS = ("implicitfast", "implicit", "Euler", "RK4")
 ROLLER_SHAPES = ("barrel", "ellipsoid")
+CHANGEOVERS = ("overlap", "single")
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,14 @@ class PhysicsOptions:
         Vertices around and stations along each roller's barrel mesh (defaults 40 and 33).
         The mesh is a polygon: a roller turning about its own axis rolls over facet edges,
         which resists small forces (``docs/validation.md``, part 3).
+    changeover
+        ``"overlap"`` (default): every roller may touch the floor, so near the changeover
+        two neighbouring rollers touch at once (the ellipsoids always overlap; the barrels
+        by ``overlap``); ``"single"``: before every step only the roller of each wheel whose
+        centre is lowest may touch (its geom's ``contype`` is switched), one contact per
+        wheel as in the ideal model. Two rollers on the floor at once, turning about
+        different axes, lock the wheel's sideways freedom: ``docs/validation.md`` (Part 3)
+        shows this is what made the torque runs lag.
     settle
         Time [s] the model rests on the floor with the wheels held before the motion starts
         (default 0.3), so the contacts reach equilibrium first.
@@ -95,6 +104,7 @@ class PhysicsOptions:
     mesh_around: int = 40
     mesh_stations: int = 33
     roller_shape: str = "barrel"
+    changeover: str = "overlap"
 
     def __post_init__(self) -> None:
         rollers = self.rollers
@@ -155,6 +165,11 @@ class PhysicsOptions:
             raise MecatrailError(
                 f"roller_shape: {self.roller_shape!r} is not one of {', '.join(ROLLER_SHAPES)}",
                 field="roller_shape", value=self.roller_shape, allowed=", ".join(ROLLER_SHAPES),
+            )  # fmt: skip
+        if self.changeover not in CHANGEOVERS:
+            raise MecatrailError(
+                f"changeover: {self.changeover!r} is not one of {', '.join(CHANGEOVERS)}",
+                field="changeover", value=self.changeover, allowed=", ".join(CHANGEOVERS),
             )  # fmt: skip
         if self.integrator not in INTEGRATORS:
             raise MecatrailError(

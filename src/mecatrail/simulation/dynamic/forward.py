@@ -31,6 +31,7 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.compiled.arguments import outputs, settings
 from mecatrail.simulation.dynamic.model import DynamicModel, load_model
+from mecatrail.simulation.dynamic.resistance import Resistance, ResistanceForce, resistance_force
 from mecatrail.simulation.dynamic.start import (
     initial_coordinates,
     initial_velocities,
@@ -99,6 +100,7 @@ def simulate_dynamics(
     atol: float = 1e-12,
     max_step: float = math.inf,
     backend: str = "scipy",
+    resistance: Resistance | None = None,
 ) -> DynamicTrajectory:
     r"""Integrate the equations of motion from :math:`q(0)`, :math:`u(0)` under torques.
 
@@ -129,6 +131,12 @@ def simulate_dynamics(
         ``method="DOP853"`` only). Its first use for a train generates and compiles a kernel
         (tens of seconds, then cached on disk); each run is then about a thousand times
         faster than on SciPy.
+    resistance
+        Rolling and roller resistance added as a generalized force :math:`G^T Q`
+        (:mod:`mecatrail.simulation.dynamic.resistance`); default: the mass parameters
+        ``c_rr``, ``c_sc``, ``c_r``, ``J_r`` (12 rollers, roller depth 0.3), all 0 unless
+        given, which is the ideal model.
+        SciPy backend only; the trajectory then has a column ``D``, the resistance's power.
 
     Returns
     -------
@@ -182,15 +190,28 @@ def simulate_dynamics(
             allowed="'scipy', or 'compiled' with constant torques and DOP853",
         )
     y0 = np.concatenate([q0, u0])
+    if resistance is None:
+        resistance = Resistance(
+            rolling=masses["c_rr"], scrub=masses["c_sc"], roller_damping=masses["c_r"],
+            roller_inertia=masses["J_r"],
+        )  # fmt: skip
+    rf = None
+    if resistance.active:
+        if compiled:
+            raise MecatrailError(
+                "backend 'compiled': has no resistance; use backend 'scipy'",
+                field="backend", value=backend, allowed="'scipy' with a resistance",
+            )  # fmt: skip
+        rf = resistance_force(train, masses, model.coordinates, resistance)
     if compiled:
         tau = np.array([s.constant for s in signals], dtype=float)
         y, info = _integrate_compiled(model, y0, p, tau, t_end, times, rtol, atol)
     else:
         y, info = _integrate_scipy(
-            model, y0, p, signals, t_end, times, method, rtol, atol, max_step
+            model, y0, p, signals, t_end, times, method, rtol, atol, max_step, rf
         )
     info |= {"rtol": rtol, "atol": atol}
-    return _trajectory(model, train, times, y, p, signals, info)
+    return _trajectory(model, train, times, y, p, signals, info, rf)
 
 
 def _integrate_compiled(
@@ -233,13 +254,18 @@ def _integrate_scipy(
     rtol: float,
     atol: float,
     max_step: float,
+    rf: ResistanceForce | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
     n = len(model.coordinates)
     numeric = model.numeric
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         tau = np.array([s.value(t) for s in signals], dtype=float)
-        qdot, udot = numeric.accelerations(y[:n], y[n:], p, tau)
+        if rf is None:
+            qdot, udot = numeric.accelerations(y[:n], y[n:], p, tau)
+        else:
+            M, f, qdot = numeric.terms(y[:n], y[n:], p, tau)
+            udot = np.linalg.solve(M, f + _resisting(model, rf, y[:n], qdot, p))
         return np.concatenate([qdot, udot])
 
     try:
@@ -264,10 +290,11 @@ def _trajectory(
     p: np.ndarray,
     signals: list[Signal],
     info: dict[str, object],
+    rf: ResistanceForce | None = None,
 ) -> DynamicTrajectory:
     n = len(model.coordinates)
     numeric = model.numeric
-    qdots, energy, power, taus, udots = [], [], [], [], []
+    qdots, energy, power, taus, udots, loss = [], [], [], [], [], []
     for t, row in zip(times, y, strict=True):
         q, u = row[:n], row[n:]
         tau = np.array([s.value(float(t)) for s in signals], dtype=float)
@@ -276,8 +303,14 @@ def _trajectory(
         energy.append(0.5 * u @ M @ u)
         power.append(tau @ (numeric.B(q, p).T @ u))
         taus.append(tau)
-        udots.append(np.linalg.solve(M, f))
+        if rf is None:
+            udots.append(np.linalg.solve(M, f))
+        else:
+            udots.append(np.linalg.solve(M, f + _resisting(model, rf, q, qdot, p)))
+            loss.append(float(rf.force(q, qdot) @ qdot))
     extras: dict[str, np.ndarray] = {"T": np.array(energy), "P": np.array(power)}
+    if rf is not None:
+        extras["D"] = np.array(loss)
     extras.update({name: np.array(taus)[:, j] for j, name in enumerate(model.torques)})
     accel = np.array(udots)
     extras.update(
@@ -289,3 +322,11 @@ def _trajectory(
     return DynamicTrajectory(
         train, times, y[:, :n], np.array(qdots), model.independent, info, extras
     )
+
+
+def _resisting(
+    model: DynamicModel, rf: ResistanceForce, q: np.ndarray, qdot: np.ndarray, p: np.ndarray
+) -> np.ndarray:
+    """:math:`G^T Q`: the resistance projected onto the independent velocities."""
+    G = model.kinematics.G(q, p[: len(model.kinematics.parameters)])
+    return np.asarray(G.T @ rf.force(q, qdot))

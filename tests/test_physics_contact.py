@@ -1,0 +1,92 @@
+"""Why the contact model lagged under torque, and that it no longer does.
+
+The energy of a contact-model run is accounted term by term and closes; the missing work goes
+into the contacts of two rollers on the floor at once; a contact model that lets only one
+roller per wheel touch (``changeover="single"``) agrees with the ideal dynamics in every
+torque plan, and the old one (both rollers) fails the same check.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.dynamics.equations import torque_name
+from mecatrail.model.presets import preset
+from mecatrail.simulation.dynamic.start import split_parameters
+from mecatrail.simulation.times import sample_times
+from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics, torque_plan
+from mecatrail.validation.energy import EnergyMeter
+from mecatrail.validation.engine import compile_model, run
+from mecatrail.validation.inertial import split_masses
+from mecatrail.validation.options import PhysicsOptions
+
+#: The issue's bound on wheel rates, v and omega, in percent of the ideal model's peak.
+_BOUND = 10.0
+_OVERLAP = dataclasses.replace(DYNAMIC_OPTIONS, changeover="overlap")
+
+
+def _worst(comparison: object) -> dict[str, float]:
+    out = {}
+    for d in comparison.deviations:  # type: ignore[attr-defined]
+        if d.percent is not None and (d.quantity.endswith("_dot") or d.quantity in ("v", "omega")):
+            out[d.quantity] = d.percent
+    return out
+
+
+def _balance(options: PhysicsOptions, plan: str, t_end: float) -> object:
+    train, masses = split_parameters(preset("four-mecanum"), None)
+    pm = compile_model(train, options, masses=split_masses(train, masses, options))
+    names = [torque_name(w) for w in pm.driven]
+    times = sample_times(t_end, 0.01)
+    plan_torques = torque_plan(tuple(names), plan, 0.1, 1.0)
+    schedule = {
+        n: np.array([f(float(t)) if callable(f) else f for t in times])
+        for n, f in plan_torques.items()
+    }
+    meter = EnergyMeter(pm)
+    run(pm, times, schedule, {}, controls=names, observer=meter)
+    return meter.balance()
+
+
+def test_the_energy_accounting_closes_and_finds_the_double_contacts() -> None:
+    """Measured (0.5 s, ``constant``): closure 1e-4 of the work; with both rollers touching
+    the contacts take 0.05 of the work (0.01 along the roller axis), with one roller 0.002."""
+    both = _balance(_OVERLAP, "constant", 0.5)
+    one = _balance(DYNAMIC_OPTIONS, "constant", 0.5)
+    for b in (both, one):
+        assert b.closure < 0.01  # type: ignore[attr-defined]
+        assert b.motors > 0.1  # type: ignore[attr-defined]
+    # the balance is not trivially closed: leaving out the contacts would miss it by far
+    assert abs(both.residual - both.contacts) > 0.02 * both.motors  # type: ignore[attr-defined]
+    assert -both.contacts > 5 * -one.contacts  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(
+    ("train", "plan"),
+    [
+        ("four-mecanum", "equal"),
+        ("four-mecanum", "constant"),
+        ("four-mecanum", "varying"),
+        pytest.param("four-mecanum-trailer", "equal", marks=pytest.mark.slow),
+        pytest.param("four-mecanum-trailer", "constant", marks=pytest.mark.slow),
+        pytest.param("four-mecanum-trailer", "varying", marks=pytest.mark.slow),
+    ],
+)
+def test_every_torque_plan_agrees_with_one_roller_per_wheel(train: str, plan: str) -> None:
+    worst = _worst(compare_dynamics(preset(train), plan, t_end=1.0))
+    assert worst and max(worst.values()) < _BOUND, worst
+
+
+def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
+    """The old contact model (every roller may touch): ``constant`` omega 61 % (measured)."""
+    worst = _worst(compare_dynamics(preset("four-mecanum"), "constant", _OVERLAP, t_end=1.0))
+    assert worst["omega"] > 4 * _BOUND
+
+
+def test_changeover_is_checked() -> None:
+    with pytest.raises(MecatrailError, match="changeover"):
+        PhysicsOptions(changeover="both")
