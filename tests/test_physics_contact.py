@@ -2,8 +2,10 @@
 
 The energy of a contact-model run is accounted term by term and closes; the missing work goes
 into the contacts of two rollers on the floor at once; a contact model that lets only one
-roller per wheel touch (``changeover="single"``) agrees with the ideal dynamics in every
-torque plan, and the old one (both rollers) fails the same check.
+roller per wheel touch (``changeover="single"``) agrees with the ideal dynamics -- with the
+rollers' own resistance (hinge damping and spin inertia, from the contact model's parameters,
+:func:`~mecatrail.validation.dynamics.contact_resistance`) -- in every torque plan, and the
+old one (both rollers) fails the same check.
 """
 
 from __future__ import annotations
@@ -18,7 +20,12 @@ from mecatrail.dynamics.equations import torque_name
 from mecatrail.model.presets import preset
 from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.simulation.times import sample_times
-from mecatrail.validation.dynamics import DYNAMIC_OPTIONS, compare_dynamics, torque_plan
+from mecatrail.validation.dynamics import (
+    DYNAMIC_OPTIONS,
+    compare_dynamics,
+    contact_resistance,
+    torque_plan,
+)
 from mecatrail.validation.energy import EnergyMeter
 from mecatrail.validation.engine import compile_model, run
 from mecatrail.validation.inertial import split_masses
@@ -77,8 +84,22 @@ def test_the_energy_accounting_closes_and_finds_the_double_contacts() -> None:
     ],
 )
 def test_every_torque_plan_agrees_with_one_roller_per_wheel(train: str, plan: str) -> None:
-    worst = _worst(compare_dynamics(preset(train), plan, t_end=1.0))
+    scenario = preset(train)
+    resistance = contact_resistance(scenario.train, DYNAMIC_OPTIONS)
+    worst = _worst(compare_dynamics(scenario, plan, t_end=1.0, resistance=resistance))
     assert worst and max(worst.values()) < _BOUND, worst
+
+
+def test_the_rollers_resistance_is_what_is_left_at_a_high_torque() -> None:
+    """``constant`` at 0.3 N m (measured): without the resistance v 10.9 %, with it 1.9 %."""
+    scenario = preset("four-mecanum")
+    plain = compare_dynamics(scenario, "constant", level=0.3, t_end=1.0)
+    resistance = contact_resistance(scenario.train, DYNAMIC_OPTIONS)
+    better = compare_dynamics(
+        scenario, "constant", level=0.3, t_end=1.0, resistance=resistance, reuse=plain
+    )
+    assert plain.deviation("v").percent > 7.0  # type: ignore[operator]
+    assert better.deviation("v").percent < 0.5 * plain.deviation("v").percent  # type: ignore[operator]
 
 
 def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
