@@ -59,3 +59,21 @@ def test_the_compiled_backend_refuses_a_resistance() -> None:
             "four-mecanum", {"tau1": 0.1}, t_end=0.1, backend="compiled",
             resistance=Resistance(rolling=0.01),
         )  # fmt: skip
+
+
+def test_tread_scrub_acts_on_conventional_wheels_only() -> None:
+    """The robot's Mecanum wheels have no tread: the scrub leaves it alone; the trailer's
+    conventional wheels resist its yaw (it dissipates, and the trailer turns less)."""
+    res = Resistance(tread_scrub=1.0)
+    plain = simulate_dynamics("four-mecanum", _TORQUES, t_end=0.3, dt=0.1)
+    robot = simulate_dynamics("four-mecanum", _TORQUES, t_end=0.3, dt=0.1, resistance=res)
+    assert np.array_equal(plain.q, robot.q)
+    free = simulate_dynamics("four-mecanum-trailer", _TORQUES, t_end=0.5, dt=0.05)
+    held = simulate_dynamics("four-mecanum-trailer", _TORQUES, t_end=0.5, dt=0.05, resistance=res)
+    assert np.all(held["D"] <= 1e-15) and held["D"].min() < -1e-4
+
+    def turned(traj: object) -> float:
+        chi = traj["psi"] + traj["alpha"]  # type: ignore[index]
+        return abs(float(chi[-1] - chi[0]))
+
+    assert turned(held) < 0.9 * turned(free)

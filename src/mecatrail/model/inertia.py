@@ -25,12 +25,14 @@ from mecatrail.model.geometry import Train
 FRICTION = "c_w"
 #: The optional resistance of the wheels and rollers (default 0, none;
 #: :mod:`mecatrail.simulation.dynamic.resistance`): rolling resistance coefficient, roller
-#: scrub coefficient, roller hinge damping [N m s] and roller spin inertia [kg m^2].
+#: scrub coefficient, roller hinge damping [N m s], roller spin inertia [kg m^2] and the
+#: tread scrub coefficient of conventional wheels.
 RESISTANCE = {
     "c_rr": ("", "rolling resistance coefficient of every wheel"),
     "c_sc": ("", "Coulomb resistance coefficient against the rollers' rolling"),
     "c_r": ("N m s", "viscous damping of each roller's hinge"),
     "J_r": ("kg m^2", "spin inertia of each roller about its own axis"),
+    "c_ts": ("", "friction coefficient of a conventional wheel's tread scrub"),
 }
 
 

@@ -40,7 +40,7 @@ from mecatrail.simulation.times import sample_times
 from mecatrail.validation.compare import Comparison, Deviation, _distance, slip_summary
 from mecatrail.validation.engine import compile_model, run
 from mecatrail.validation.inertial import split_masses
-from mecatrail.validation.mjcf import ROLLER_HINGE, wheel_specs
+from mecatrail.validation.mjcf import ROLLER_HINGE, TREAD, wheel_specs
 from mecatrail.validation.motions import MotionPlan
 from mecatrail.validation.options import PhysicsOptions
 
@@ -67,7 +67,9 @@ def contact_resistance(train: Train, options: PhysicsOptions, rolling: float = 0
     :math:`J_r = m_r (d R)^2 / 2 + J_{arm}` (the generator's :math:`I_a` plus the hinge's
     armature, :data:`~mecatrail.validation.mjcf.ROLLER_HINGE`; ``d`` the roller depth, ``R``
     the radius of the lead body's first wheel with rollers), ``options.rollers`` and
-    ``options.roller_depth``; ``rolling`` is :math:`c_{rr}` (default 0)."""
+    ``options.roller_depth``; and the tread scrub of every conventional wheel (a MuJoCo
+    cylinder touches the floor at both edges of its tread, ``0.5 R`` wide, the generator's)
+    with the contact model's friction :math:`\\mu`; ``rolling`` is :math:`c_{rr}` (default 0)."""
     damping, armature = ROLLER_HINGE
     radii = [
         s.radius
@@ -78,6 +80,7 @@ def contact_resistance(train: Train, options: PhysicsOptions, rolling: float = 0
     return Resistance(
         rolling=rolling, roller_damping=damping if radii else 0.0, rollers=options.rollers,
         roller_radius=options.roller_depth, roller_inertia=spin + armature if radii else 0.0,
+        tread_scrub=options.friction, tread=TREAD,
     )  # fmt: skip
 
 

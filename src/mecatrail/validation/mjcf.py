@@ -40,11 +40,13 @@ from mecatrail.validation.inertial import ModelMasses
 from mecatrail.validation.options import PhysicsOptions
 from mecatrail.validation.specs import WheelSpec, wheel_specs
 
-__all__ = ["ROLLER_HINGE", "WheelSpec", "mjcf", "wheel_specs"]
+__all__ = ["ROLLER_HINGE", "TREAD", "WheelSpec", "mjcf", "wheel_specs"]
 
 #: Every roller's hinge: damping [N m s] and armature [kg m^2] (the ideal model's
 #: :func:`~mecatrail.validation.dynamics.contact_resistance` takes both from here).
 ROLLER_HINGE = (1e-5, 1e-6)
+#: A hub's (and a conventional wheel's tread) width as a fraction of its radius.
+TREAD = 0.5
 
 
 def _vec(values: object) -> str:
@@ -87,7 +89,7 @@ def _wheel_xml(
     x, y = spec.position
     x += shift
     r = spec.radius
-    width = 0.5 * r
+    width = TREAD * r
     m = options.mass_wheel
     hub, damping = (m, (m * r * r / 4, m * r * r / 2, m * r * r / 4)), 0.001
     if masses is not None:

@@ -134,7 +134,7 @@ def simulate_dynamics(
     resistance
         Rolling and roller resistance added as a generalized force :math:`G^T Q`
         (:mod:`mecatrail.simulation.dynamic.resistance`); default: the mass parameters
-        ``c_rr``, ``c_sc``, ``c_r``, ``J_r`` (12 rollers, roller depth 0.3), all 0 unless
+        ``c_rr``, ``c_sc``, ``c_r``, ``J_r``, ``c_ts`` (12 rollers, roller depth 0.3), all 0 unless
         given, which is the ideal model.
         SciPy backend only; the trajectory then has a column ``D``, the resistance's power.
 
@@ -193,7 +193,7 @@ def simulate_dynamics(
     if resistance is None:
         resistance = Resistance(
             rolling=masses["c_rr"], scrub=masses["c_sc"], roller_damping=masses["c_r"],
-            roller_inertia=masses["J_r"],
+            roller_inertia=masses["J_r"], tread_scrub=masses["c_ts"],
         )  # fmt: skip
     rf = None
     if resistance.active:

@@ -22,7 +22,15 @@ MuJoCo model), modelled here per wheel :math:`i` with its static load :math:`N_i
   then damped away after it leaves the floor) -- the rollers' spin inertia :math:`J_r`
   averaged over the changeovers;
 
-with :math:`\mathrm{sg}(x) = x / \sqrt{x^2 + \varepsilon^2}` a smooth sign. The speeds are
+and, for a conventional wheel of tread width :math:`t R_i` on body :math:`k`, the scrub of
+its contact patch when the body yaws at :math:`\Omega_k` (a tread touching at both edges
+must slide to turn about the vertical: each edge carries :math:`N_i/2` at :math:`t R_i/2`
+from the centre),
+
+.. math:: T_{\Omega,i} = -\mu_t N_i \frac{t R_i}{2}\,\mathrm{sg}_\Omega(\Omega_k),
+
+with :math:`\mathrm{sg}(x) = x / \sqrt{x^2 + \varepsilon^2}` a smooth sign
+(:math:`\varepsilon` in m/s, and :math:`\varepsilon_\Omega` in rad/s for the yaw). The speeds are
 linear in :math:`\dot q` (the lead body's twist from :math:`\dot x, \dot y, \dot\psi`), so
 the generalized force is :math:`Q = \sum_i (\partial s_i/\partial\dot q)^T F_{s,i} +
 (\partial w_i/\partial\dot q)^T F_{w,i}`, and the equations of motion become
@@ -70,6 +78,12 @@ class Resistance:
         roller axis, the roller depth; default 0.3).
     smoothing
         :math:`\\varepsilon` of the smooth sign [m/s] (default 0.005).
+    tread_scrub
+        :math:`\\mu_t`, friction coefficient of a conventional wheel's tread scrub [-].
+    tread
+        :math:`t`, a conventional wheel's tread width as a fraction of its radius (0.5).
+    yaw_smoothing
+        :math:`\\varepsilon_\\Omega` of the yaw's smooth sign [rad/s] (default 0.05).
     """
 
     rolling: float = 0.0
@@ -79,16 +93,19 @@ class Resistance:
     rollers: int = 12
     roller_radius: float = 0.3
     smoothing: float = 0.005
+    tread_scrub: float = 0.0
+    tread: float = 0.5
+    yaw_smoothing: float = 0.05
 
     def __post_init__(self) -> None:
-        for name in ("rolling", "scrub", "roller_damping", "roller_inertia"):
+        for name in ("rolling", "scrub", "roller_damping", "roller_inertia", "tread_scrub"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise MecatrailError(
                     f"resistance {name}: {value!r} is not a non-negative number",
                     field=name, value=value, allowed="a non-negative number",
                 )  # fmt: skip
-        for name in ("roller_radius", "smoothing"):
+        for name in ("roller_radius", "smoothing", "tread", "yaw_smoothing"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise MecatrailError(
@@ -104,7 +121,8 @@ class Resistance:
     @property
     def active(self) -> bool:
         """Whether any term is non-zero."""
-        return any((self.rolling, self.scrub, self.roller_damping, self.roller_inertia))
+        terms = (self.rolling, self.scrub, self.roller_damping, self.roller_inertia)
+        return any((*terms, self.tread_scrub))
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +136,7 @@ class ResistanceForce:
     psi: int
     xy: tuple[int, int]
     n: int
+    treads: tuple[tuple[np.ndarray, float], ...] = ()  # (row of Omega_k, N_i t R_i / 2)
 
     def force(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """:math:`Q(q, \\dot q)`, length ``n`` (module docstring)."""
@@ -126,6 +145,11 @@ class ResistanceForce:
         Q = np.zeros(self.n)
         s = self.rows_s @ qdot
         Q -= self.rows_s.T @ (r.rolling * self.loads * s / np.sqrt(s * s + eps * eps))
+        if r.tread_scrub:
+            e_yaw = r.yaw_smoothing
+            for row, moment in self.treads:
+                omega = float(row @ qdot)
+                Q -= row * (r.tread_scrub * moment * omega / math.sqrt(omega**2 + e_yaw**2))
         if not self.roller_wheels:
             return Q
         psi = q[self.psi]
@@ -182,11 +206,21 @@ def resistance_force(
     rows = np.zeros((len(wheels), n))
     loads = np.zeros(len(wheels))
     roller_wheels = []
+    treads = []
     lead = train.bodies[0]
+    headings = [np.zeros(n) for _ in train.bodies]
+    headings[0][index[lead.heading]] = 1.0
+    for k, hitch in enumerate(train.hitches):  # chi_k = chi_(k-1) + alpha_k
+        headings[k + 1] = headings[k].copy()
+        headings[k + 1][index[hitch.angle]] += 1.0
+    body_of = {w.name: k for k, body in enumerate(train.bodies) for w in body.wheels}
     for i, wheel in enumerate(wheels):
         radius = float(sp.sympify(wheel.radius).subs(values))
         rows[i, index[wheel.name]] = radius
         loads[i] = loads_by_name[wheel.name]
+        if wheel.kind is WheelKind.CONVENTIONAL:
+            moment = loads[i] * resistance.tread * radius / 2
+            treads.append((headings[body_of[wheel.name]], moment))
         if wheel in lead.wheels and wheel.kind is not WheelKind.CONVENTIONAL:
             beta = float(sp.sympify(wheel.heading).subs(values))
             delta = float(sp.sympify(wheel.roller_angle).subs(values))
@@ -197,5 +231,5 @@ def resistance_force(
             roller_wheels.append((i, index[wheel.name], x, y, radius, b[0], b[1], e_dot_b))
     return ResistanceForce(
         resistance, rows, loads, roller_wheels, index[lead.heading],
-        (index[lead.position[0]], index[lead.position[1]]), n,
+        (index[lead.position[0]], index[lead.position[1]]), n, tuple(treads),
     )  # fmt: skip
