@@ -18,9 +18,10 @@ from mecatrail.validation.inertial import split_masses
 from mecatrail.validation.options import PhysicsOptions
 
 # Measured (docs/validation.md): plan "equal", tau0 = 0.1 N m, 1 s, four-mecanum: the contact
-# model's wheel rates and speed lag the ideal model's by 7.2-8.1 % of their peak (6.7 % of
-# the distance for C; rolling resistance of the soft contacts and the meshed rollers); with
-# doubled masses in the ideal model by 84-87 %. The tolerance sits at 1.5 times the measured
+# model's wheel rates and speed lag the ideal model's by 7.2-8.1 % of their peak with every
+# roller touching (two rollers on the floor at the changeover), 0.4-0.7 % with one roller
+# per wheel (DYNAMIC_OPTIONS since issue 24); with doubled masses in the ideal model by
+# 84-87 %. The tolerance sits at 1.5 times the measured
 # deviation, and the wrong model must exceed three times the tolerance.
 _TOLERANCE_PERCENT = 12.0
 
