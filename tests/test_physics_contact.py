@@ -114,6 +114,16 @@ def test_the_trailer_agrees_with_its_tread_scrub() -> None:
     assert plain["omega"] > 4 * _BOUND, plain
 
 
+@pytest.mark.slow
+def test_the_trailers_constant_plan_agrees_with_its_tread_scrub() -> None:
+    """Measured: wheel rates 1.2-2.6 %, v 0.9 %, omega 3.1 % (without the resistance
+    5.0-30.0 %, 30.7 %, 36.7 %)."""
+    scenario = preset("four-mecanum-trailer")
+    resistance = contact_resistance(scenario.train, DYNAMIC_OPTIONS)
+    worst = _worst(compare_dynamics(scenario, "constant", t_end=1.0, resistance=resistance))
+    assert max(worst.values()) < _BOUND, worst
+
+
 def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
     """The old contact model (every roller may touch): ``constant`` omega 61 % (measured)."""
     worst = _worst(compare_dynamics(preset("four-mecanum"), "constant", _OVERLAP, t_end=1.0))
