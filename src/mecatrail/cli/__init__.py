@@ -25,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "odometry",
     "view",
     "follow",
+    "plan",
     "bench_derivation",
     "cache",
     "export",

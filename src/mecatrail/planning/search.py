@@ -1,0 +1,138 @@
+r"""The search: OMPL's RRT-Connect over the followed point's pose, then OMPL's path
+simplification, every edge the steering curve of :mod:`mecatrail.planning.steer`.
+
+The state space is :math:`SE(2)`, the pose :math:`(x_S, y_S, \chi)` of the last trailer's
+axle centre, with the Reeds-Shepp metric (Dubins when only forwards is allowed) of a
+turning radius :math:`r`: nearest neighbours and the extension step follow curves a train
+can drive, so the search's states come with headings along the motion. The edges OMPL asks
+about are judged by :class:`~mecatrail.planning.check.Checker` for the steering curve
+between the two states (a custom ``MotionValidator``), in the order OMPL gives them (the
+goal tree's edges backwards): every edge of the path returned is a curve the plan will
+drive. RRT-Connect is probabilistically complete for this steering (it connects every
+pair of close poses, the curve converging to the straight segment), not asymptotically
+optimal; the simplifier (shortcuts, vertex reduction) shortens the path within its own
+time. The search is reproducible: its random numbers come from a seed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from mecatrail.core.errors import MecatrailError
+from mecatrail.planning.check import Checker
+from mecatrail.planning.omplib import load
+
+Pose = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Found:
+    """The search's result: the vertices (poses, start to goal), whether they reach the
+    goal, the distance of the best attempt's end to the goal (0 when solved), the time
+    searched and simplified [s], and the checker's counts."""
+
+    poses: tuple[Pose, ...]
+    solved: bool
+    gap: float
+    seconds: float
+    edges: int
+    states: int
+
+
+def _motion_validator(base: Any, si: Any, checker: Checker) -> Any:
+    class Validator(base.MotionValidator):
+        def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:
+            a = (s1.getX(), s1.getY(), s1.getYaw())
+            b = (s2.getX(), s2.getY(), s2.getYaw())
+            return checker.edge_ok(a, b)
+
+    return Validator(si)
+
+
+def search(
+    checker: Checker,
+    start: Pose,
+    goal: Pose,
+    bounds: tuple[float, ...],
+    *,
+    time_limit: float,
+    seed: int,
+    radius: float,
+    step: float,
+) -> Found:
+    """Search from ``start`` to ``goal`` within ``bounds`` for at most ``time_limit``
+    seconds (the simplification included); ``radius``: the metric's turning radius,
+    ``step``: RRT-Connect's range [m]."""
+    base, geometric, _control, util = load()
+    util.RNG.setSeed(int(seed))
+    if checker.direction == "forward":
+        space = base.DubinsStateSpace(radius, False)
+    else:
+        space = base.ReedsSheppStateSpace(radius)
+    limits = base.RealVectorBounds(2)
+    limits.setLow(0, bounds[0])
+    limits.setLow(1, bounds[1])
+    limits.setHigh(0, bounds[2])
+    limits.setHigh(1, bounds[3])
+    space.setBounds(limits)
+    si = base.SpaceInformation(space)
+    si.setStateValidityChecker(
+        lambda s: checker.pose_ok((s.getX(), s.getY(), s.getYaw()))
+    )
+    validator = _motion_validator(base, si, checker)
+    si.setMotionValidator(validator)
+    si.setup()
+    setup = geometric.SimpleSetup(si)
+    a, b = space.allocState(), space.allocState()
+    for state, pose in ((a, start), (b, goal)):
+        state.setX(pose[0])
+        state.setY(pose[1])
+        state.setYaw(math.remainder(pose[2], 2 * math.pi))
+    setup.setStartAndGoalStates(a, b, 1e-6)
+    planner = geometric.RRTConnect(si)
+    planner.setRange(step)
+    setup.setPlanner(planner)
+    began = time.perf_counter()
+    status = setup.solve(float(time_limit))
+    text = str(status)
+    solved = "Exact" in text
+    poses: tuple[Pose, ...] = ()
+    gap = math.inf
+    if solved or "Approximate" in text:
+        if solved:
+            left = time_limit - (time.perf_counter() - began)
+            if left > 0.02:
+                setup.simplifySolution(min(0.5 * left, 0.3))
+        path = setup.getSolutionPath()
+        poses = tuple(
+            (path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw())
+            for i in range(path.getStateCount())
+        )
+        end = poses[-1]
+        gap = 0.0 if solved else math.hypot(end[0] - goal[0], end[1] - goal[1])
+    seconds = time.perf_counter() - began
+    setup.clear()
+    return Found(poses, solved, gap, seconds, checker.edges, checker.poses)
+
+
+def unsolved(found: Found, goal: Pose, time_limit: float) -> MecatrailError:
+    """The error for a search that found no plan: how far its best attempt got."""
+    if found.poses:
+        end = found.poses[-1]
+        best = (
+            f"; the best attempt ends {found.gap:.3g} m from the goal, at "
+            f"({end[0]:.3g}, {end[1]:.3g}, {end[2]:.3g})"
+        )
+    else:
+        best = "; no attempt left the start"
+    return MecatrailError(
+        f"plan: no plan found within the time limit of {time_limit:g} s "
+        f"({found.edges} motions tried){best}; give more time (--time-limit), a smaller "
+        "clearance, or check that the goal can be reached",
+        field="time_limit",
+        value=time_limit,
+        allowed="a reachable goal",
+    )
