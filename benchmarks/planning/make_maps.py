@@ -11,7 +11,6 @@ outside it). ``scenarios.toml`` names the map, start and goal of every scenario.
 
 from __future__ import annotations
 
-
 from pathlib import Path
 
 import numpy as np

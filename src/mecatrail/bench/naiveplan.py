@@ -63,7 +63,8 @@ def naive(
     nk = compiled(kinematics)
     p = np.array([train.parameter_values[n] for n in nk.parameters])
     coords = list(train.coordinates)
-    reduced = [*train.bodies[0].position, train.bodies[0].heading, *(h.angle for h in train.hitches)]
+    lead = train.bodies[0]
+    reduced = [*lead.position, lead.heading, *(h.angle for h in train.hitches)]
     zi = [coords.index(n) for n in reduced]
     shapes = outlines(train)
     points = tuple(samples(shapes[b.name], SPACING) for b in train.bodies)
@@ -78,7 +79,8 @@ def naive(
             x, y, th = out[link.index, 0]
             rear = th + z[3 + link.index]
             qx, qy = x - link.b_front * math.cos(th), y - link.b_front * math.sin(th)
-            out[link.index + 1, 0] = qx - link.b_rear * math.cos(rear), qy - link.b_rear * math.sin(rear), rear
+            sx, sy = qx - link.b_rear * math.cos(rear), qy - link.b_rear * math.sin(rear)
+            out[link.index + 1, 0] = sx, sy, rear
         return Poses(out, np.array(z[3:])[:, None], 1.0)
 
     def full(z: np.ndarray) -> np.ndarray:
@@ -149,7 +151,8 @@ def naive(
     length = 0.0
     if solved:
         path = setup.getSolutionPath().asGeometric()
-        xy = np.array([[path.getState(i)[0], path.getState(i)[1]] for i in range(path.getStateCount())])
+        xy = np.array([[path.getState(i)[0], path.getState(i)[1]]
+                       for i in range(path.getStateCount())])  # fmt: skip
         length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
     setup.clear()
     return Naive(solved, seconds, length)

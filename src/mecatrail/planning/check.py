@@ -15,11 +15,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
 from mecatrail.motion.flatness import Structure
 from mecatrail.planning.field import Field
 from mecatrail.planning.poses import Poses, along, order_for
 from mecatrail.planning.steer import Edge, edge, sign_of
+from mecatrail.world.maps import WorldMap
 
 #: An edge's followed point must keep this fraction of its chord as speed ``|P'|``.
 _SLOWEST = 0.2
@@ -57,7 +59,10 @@ class Checker:
     direction: str
     m: int
     alpha0: float = 0.0
+    world: WorldMap | None = None
+    shapes: tuple[shapely.Polygon, ...] = ()
     edges: int = 0
+    exact: int = 0
     poses: int = 0
     radii: np.ndarray = dataclasses.field(init=False)
 
@@ -77,8 +82,13 @@ class Checker:
         return along(self.structure, derivatives, 1.0, chi, self.alpha0)
 
     def margin(self, poses: Poses) -> np.ndarray:
-        """The field's clearance bound of every body at every sample ``(N,)``: the smallest
-        over the bodies."""
+        """The field's lower bound on every body's clearance at every sample ``(N,)``: the
+        smallest over the bodies (the motion between samples included)."""
+        return self._field(poses)[0]
+
+    def _field(self, poses: Poses) -> tuple[np.ndarray, np.ndarray]:
+        """Per sample, the field's lower bound (between samples included) and its upper
+        bound at the sample points themselves."""
         worst = np.full(poses.poses.shape[1], np.inf)
         for k, pts in enumerate(self.points):
             x, y, th = poses.poses[k, :, 0:1], poses.poses[k, :, 1:2], poses.poses[k, :, 2:3]
@@ -86,12 +96,36 @@ class Checker:
             world = np.stack([x + c * pts[:, 0] - s * pts[:, 1],
                               y + s * pts[:, 0] + c * pts[:, 1]], axis=-1)  # fmt: skip
             worst = np.minimum(worst, self.field.at(world).min(axis=1))
-        return worst
+        return worst, worst + self.field.margin + math.sqrt(2) * self.field.h
+
+    def clear(self, poses: Poses, motion: bool = True) -> bool:
+        r"""Every body clear by the clearance at every sample (and, ``motion``, between
+        them): sure from the field where its bounds decide, else Shapely's exact distance
+        of the placed outlines, less :math:`\delta/2` for the motion between samples."""
+        lower, upper = self._field(poses)
+        if (upper < self.clearance).any():
+            return False
+        unsure = np.flatnonzero(lower < self.clearance)
+        if unsure.size == 0:
+            return True
+        if self.world is None:
+            return False
+        self.exact += int(unsure.size)
+        need = self.clearance + (0.5 * self.spacing() if motion else 0.0)
+        for k, shape in enumerate(self.shapes):
+            ring = np.asarray(shape.exterior.coords)[:-1]
+            x, y, th = (poses.poses[k, unsure, i][:, None] for i in range(3))
+            c, s = np.cos(th), np.sin(th)
+            corners = np.stack([x + c * ring[:, 0] - s * ring[:, 1],
+                                y + s * ring[:, 0] + c * ring[:, 1]], axis=-1)  # fmt: skip
+            if (self.world.clearances(shapely.polygons(corners)) < need).any():
+                return False
+        return True
 
     def pose_ok(self, pose: tuple[float, float, float]) -> bool:
         """The straight train at ``pose`` is clear."""
         self.poses += 1
-        return bool(self.margin(self.straight(pose))[0] >= self.clearance)
+        return self.clear(self.straight(pose), motion=False)
 
     def curve(self, a: tuple[float, ...], b: tuple[float, ...]) -> Edge | None:
         """The steering curve from ``a`` to ``b``, ``None`` if the direction is not allowed
@@ -120,12 +154,16 @@ class Checker:
             n = math.ceil(n * moved / self.spacing()) + 1
         return poses
 
-    def _fails(self, poses: Poses, chord: float) -> bool:
-        return bool(
-            poses.slowest < _SLOWEST * chord
-            or np.abs(poses.alpha).max(initial=0.0) > self.hitch_limit
-            or self.margin(poses).min() < self.clearance
-        )
+    def _fails(self, poses: Poses, chord: float, coarse: bool = False) -> bool:
+        """Whether the sampled edge fails; ``coarse``: only what surely fails (the followed
+        point stopping, a hitch beyond its limit, a sample point too close)."""
+        if poses.slowest < _SLOWEST * chord:
+            return True
+        if np.abs(poses.alpha).max(initial=0.0) > self.hitch_limit:
+            return True
+        if coarse:
+            return bool((self._field(poses)[1] < self.clearance).any())
+        return not self.clear(poses)
 
     def edge_ok(self, a: tuple[float, ...], b: tuple[float, ...]) -> bool:
         """The motion from ``a`` to ``b`` along the steering curve is admissible and clear
@@ -136,7 +174,7 @@ class Checker:
             turn = abs((b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi)
             return math.hypot(b[0] - a[0], b[1] - a[1]) < 1e-9 and turn < 1e-9
         chord = math.hypot(b[0] - a[0], b[1] - a[1])
-        if self._fails(self.sampled(e, 8, refine=False), chord):
+        if self._fails(self.sampled(e, 8, refine=False), chord, coarse=True):
             return False
         n = max(8, math.ceil(e.length() / self.spacing()))
         return not self._fails(self.sampled(e, n), chord)

@@ -156,23 +156,35 @@ def plan(
     names = [b.name for b in train.bodies]
     points = tuple(samples(shapes[n], SPACING) for n in names)
     m = max(2, 1 + sum(1 for k in st.links if k.kind != "given"))
-    checker = Checker(st, points, build(world.obstacles, world.walls, tuple(world.bounds),
-                                        SPACING, world.resolution),
-                      clearance, min(hitch_limit, 3.0) * (0.98 if st.flat else 0.8),
-                      direction, m, alpha0)  # fmt: skip
     for where, p in (("start", start), ("goal", goal)):
         inputs.inside(where, p, tuple(world.bounds))
-        straight = checker.straight(p).poses[:, 0, :]
-        inputs.clear(where, {n: placed(shapes[n], *straight[k]) for k, n in enumerate(names)},
-                     world, clearance)  # fmt: skip
-    left = time_limit - (time.perf_counter() - began)
-    found = search(checker, start, goal, tuple(world.bounds), time_limit=max(left, 0.05),
-                   seed=seed, radius=_radius(st), step=1.0)  # fmt: skip
-    if not found.solved:
-        raise unsolved(found, goal, time_limit)
-    planning_time = time.perf_counter() - began
-    result = _realise(train, base, st, scenario, checker, found.poses, speed, dt, alpha0,
-                      offset, hitch_limit, wheel_limit)  # fmt: skip
+    setup = time.perf_counter()
+    field = build(world.obstacles, world.walls, tuple(world.bounds), SPACING, world.resolution)
+    limit = min(hitch_limit, 3.0) * (0.98 if st.flat else 0.7)
+    searched = 0.0
+    while True:
+        checker = Checker(st, points, field, clearance, limit, direction, m, alpha0, world,
+                          tuple(shapes[n] for n in names))  # fmt: skip
+        if not searched:
+            for where, p in (("start", start), ("goal", goal)):
+                straight = checker.straight(p).poses[:, 0, :]
+                inputs.clear(where, {n: placed(shapes[n], *straight[k])
+                                     for k, n in enumerate(names)}, world, clearance)  # fmt: skip
+        left = time_limit - (time.perf_counter() - began)
+        found = search(checker, start, goal, tuple(world.bounds), time_limit=max(left, 0.05),
+                       seed=seed, radius=_radius(st), step=1.0)  # fmt: skip
+        searched += found.seconds
+        if not found.solved:
+            raise unsolved(found, goal, time_limit)
+        planning_time = time.perf_counter() - setup
+        try:
+            result = _realise(train, base, st, scenario, checker, found.poses, speed, dt,
+                              alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
+            break
+        except MecatrailError as exc:  # the realisation left a limit: search again, stricter
+            if time.perf_counter() - began > time_limit or "limit" not in str(exc):
+                raise
+            seed, limit = seed + 1, 0.8 * limit
     smallest, body, when = realised(result, world)
     if smallest < clearance - 1e-9:
         raise MecatrailError(  # pragma: no cover - the search's field is conservative
@@ -187,6 +199,7 @@ def plan(
         "length": float(sum(c.length() for c in curves if c is not None)),
         "clearance": smallest,
         "planning_time": planning_time,
+        "search_time": searched,
         "edges": found.edges,
         "vertices": [list(p) for p in found.poses],
         "seed": seed,
