@@ -39,7 +39,7 @@ from mecatrail.motion.tracking import Tracker, track
 from mecatrail.planning import inputs
 from mecatrail.planning.check import Checker
 from mecatrail.planning.field import build, samples
-from mecatrail.planning.search import search, unsolved
+from mecatrail.planning.search import Found, search, unsolved
 from mecatrail.planning.timed import SPEED, TURN_RATE, timed
 from mecatrail.planning.verify import clearance as realised
 from mecatrail.simulation.times import sample_times
@@ -170,9 +170,8 @@ def plan(
                 straight = checker.straight(p).poses[:, 0, :]
                 inputs.clear(where, {n: placed(shapes[n], *straight[k])
                                      for k, n in enumerate(names)}, world, clearance)  # fmt: skip
-        left = time_limit - (time.perf_counter() - began)
-        found = search(checker, start, goal, tuple(world.bounds), time_limit=max(left, 0.05),
-                       seed=seed, radius=_radius(st), step=1.0)  # fmt: skip
+        found = _staged(checker, start, goal, tuple(world.bounds), began + time_limit, seed,
+                        _radius(st))  # fmt: skip
         searched += found.seconds
         if not found.solved:
             raise unsolved(found, goal, time_limit)
@@ -209,6 +208,27 @@ def plan(
         "map": world.source,
     })  # fmt: skip
     return result
+
+
+def _staged(
+    checker: Checker, start: Any, goal: Any, bounds: tuple[float, ...], deadline: float,
+    seed: int, radius: float,
+) -> Found:  # fmt: skip
+    """Search one way first, then the other, then both (see the module doc): a plan that
+    needs no switch is found by the one-way search, which is faster."""
+    stages = ["forward", "reverse", "both"] if checker.direction == "both" else [checker.direction]
+    edges = 0
+    for k, way in enumerate(stages):
+        left = deadline - time.perf_counter()
+        last = k == len(stages) - 1
+        budget = left if last else min(0.15 * left, 1.5)
+        staged = dataclasses.replace(checker, direction=way, edges=edges)
+        found = search(staged, start, goal, bounds, time_limit=max(budget, 0.05), seed=seed,
+                       radius=radius, step=1.0)  # fmt: skip
+        edges = found.edges
+        if found.solved or last:
+            return dataclasses.replace(found, seconds=found.seconds)
+    raise AssertionError  # pragma: no cover - the last stage returns
 
 
 def _initial(st: Any, initial: dict[str, float]) -> tuple[float, dict[str, float]]:
@@ -261,6 +281,9 @@ def _realise(
     check_hitch(fine.fine, hitch_limit, "the planned motion folds the train")
     check_wheels(fine.fine, wheel_limit)
     followed = np.column_stack([result[n] for n in st.followed])
+    stops = np.append(schedule.starts, schedule.t_end)
+    info["stops"] = (timing.t_of(stops)[0] if timing is not None else stops).tolist()
+    result.info["stops"] = info["stops"]
     if st.flat:
         result.info["mode"] = "plan"
         result.info.update(fine.largest())

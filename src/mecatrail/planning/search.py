@@ -42,11 +42,11 @@ class Found:
     states: int
 
 
-def _motion_validator(base: Any, si: Any, checker: Checker) -> Any:
+def _motion_validator(base: Any, si: Any, checker: Checker, turn: float) -> Any:
     class Validator(base.MotionValidator):
         def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:
-            a = (s1.getX(), s1.getY(), s1.getYaw())
-            b = (s2.getX(), s2.getY(), s2.getYaw())
+            a = (s1.getX(), s1.getY(), s1.getYaw() + turn)
+            b = (s2.getX(), s2.getY(), s2.getYaw() + turn)
             return checker.edge_ok(a, b)
 
     return Validator(si)
@@ -68,10 +68,11 @@ def search(
     ``step``: RRT-Connect's range [m]."""
     base, geometric, _control, util = load()
     util.RNG.setSeed(int(seed))
-    if checker.direction == "forward":
-        space = base.DubinsStateSpace(radius, False)
-    else:
-        space = base.ReedsSheppStateSpace(radius)
+    one_way = checker.direction != "both"
+    # one way: Dubins curves, in reverse those of the pose turned by pi (a pose driven
+    # backwards is the turned pose driven forwards)
+    turn = math.pi if checker.direction == "reverse" else 0.0
+    space = base.DubinsStateSpace(radius, False) if one_way else base.ReedsSheppStateSpace(radius)
     limits = base.RealVectorBounds(2)
     limits.setLow(0, bounds[0])
     limits.setLow(1, bounds[1])
@@ -80,9 +81,9 @@ def search(
     space.setBounds(limits)
     si = base.SpaceInformation(space)
     si.setStateValidityChecker(
-        lambda s: checker.pose_ok((s.getX(), s.getY(), s.getYaw()))
+        lambda s: checker.pose_ok((s.getX(), s.getY(), s.getYaw() + turn))
     )
-    validator = _motion_validator(base, si, checker)
+    validator = _motion_validator(base, si, checker, turn)
     si.setMotionValidator(validator)
     si.setup()
     setup = geometric.SimpleSetup(si)
@@ -90,10 +91,14 @@ def search(
     for state, pose in ((a, start), (b, goal)):
         state.setX(pose[0])
         state.setY(pose[1])
-        state.setYaw(math.remainder(pose[2], 2 * math.pi))
+        state.setYaw(math.remainder(pose[2] - turn, 2 * math.pi))
     setup.setStartAndGoalStates(a, b, 1e-6)
-    planner = geometric.RRTConnect(si)
+    # both ways: two trees (the goal's grows backwards, its edges driven either way);
+    # one way: one tree from the start, a tenth of its samples the goal
+    planner = geometric.RRT(si) if one_way else geometric.RRTConnect(si)
     planner.setRange(step)
+    if one_way:
+        planner.setGoalBias(0.1)
     setup.setPlanner(planner)
     began = time.perf_counter()
     status = setup.solve(float(time_limit))
@@ -108,7 +113,7 @@ def search(
                 setup.simplifySolution(min(0.5 * left, 0.3))
         path = setup.getSolutionPath()
         poses = tuple(
-            (path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw())
+            (path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw() + turn)
             for i in range(path.getStateCount())
         )
         end = poses[-1]
