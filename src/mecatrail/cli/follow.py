@@ -2,7 +2,8 @@
 
 ::
 
-    mecatrail follow PRESET_OR_FILE (--path NAME=EXPR ... | --waypoints FILE.csv --speed V)
+    mecatrail follow PRESET_OR_FILE (--path NAME=EXPR ... | --waypoints FILE.csv --speed V
+        | --plan PLAN.csv [--map MAP [--clearance M]])
         [--path alpha=EXPR | --path psi=EXPR] [--reverse] [--initial NAME=VALUE ...]
         [--feedback] [--hitch-limit RAD] [--wheel-limit RAD_PER_S] [--slow-down]
         [--t-end T] [--dt DT] (--output FILE.csv | --mcap FILE.mcap | both)
@@ -13,6 +14,9 @@ centre) at that time. One line on stdout says what was done (exact plan, closed 
 loop; flat or not and why; the largest hitch angle against its limit, the largest wheel rate,
 where the followed point ends); a note on stderr when ``--t-end`` ends a waypoint path early.
 ``--mcap`` writes the run as MCAP for Foxglove, the reference path drawn (docs/export.md).
+``--plan`` tracks a plan table (``mecatrail plan``'s output) from ``--initial`` (closed loop
+with ``--feedback``); with ``--map`` the executed run's swept area must keep ``--clearance``
+(default 0: no contact) from every obstacle.
 """
 
 from __future__ import annotations
@@ -51,6 +55,9 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument("--waypoints", metavar="FILE.csv", help="CSV with columns x, y [m]")
     parser.add_argument("--speed", type=float, metavar="V", help="speed along waypoints [m/s]")
+    parser.add_argument("--plan", metavar="PLAN.csv", help="a plan table to track (mecatrail plan)")
+    parser.add_argument("--map", metavar="MAP", help="with --plan: check the run against a map")
+    parser.add_argument("--clearance", metavar="M", help="with --map: least clearance [m] (0)")
     parser.add_argument("--reverse", action="store_true", help="the trailer leads (backing up)")
     parser.add_argument(
         "--initial",
@@ -110,6 +117,10 @@ def handler(args: argparse.Namespace) -> int:
     if args.output is not None and Path(args.output).suffix.lower() not in (".csv", ".json"):
         raise MecatrailError(f"--output: {args.output!r} must end in .csv or .json")
     check_mcap(args)
+    if args.plan is not None:
+        return _tracked(args)
+    if args.map is not None or args.clearance is not None:
+        raise MecatrailError("--map, --clearance: only with --plan", field="--map")
     if args.waypoints is None and not args.path:
         raise MecatrailError("follow: give --path NAME=EXPR (x and y) or --waypoints FILE.csv")
     if args.speed is not None and args.waypoints is None:
@@ -140,4 +151,46 @@ def handler(args: argparse.Namespace) -> int:
     if cut:
         print(cut, file=sys.stderr)
     print(summary(traj))
+    return 0
+
+
+def _tracked(args: argparse.Namespace) -> int:
+    """``follow --plan``: track a plan table, check the run against ``--map``."""
+    from mecatrail.io.readback import read_table
+    from mecatrail.io.sidecar import write_table
+    from mecatrail.motion.summary import summary
+    from mecatrail.motion.tabled import track_table
+    from mecatrail.motion.tracking import Tracker
+
+    if args.path or args.waypoints is not None or args.reverse or args.slow_down:
+        raise MecatrailError("--plan: the plan fixes the path; give no --path, --waypoints, "
+                             "--reverse or --slow-down with it", field="--plan")  # fmt: skip
+    if args.clearance is not None and args.map is None:
+        raise MecatrailError("--clearance: only with --map", field="--clearance")
+    world = None
+    if args.map is not None:
+        from mecatrail.world.maps import read_map
+
+        world = read_map(args.map)
+    table = read_table(args.plan, load_source(args.source)).trajectory
+    initial = {k: number(v, f"--initial {k}") for k, v in pairs(args.initial, "--initial").items()}
+    traj = track_table(
+        table,
+        initial=initial,
+        feedback=Tracker() if args.feedback else None,
+        hitch_limit=_hitch_limit(args.hitch_limit),
+        wheel_limit=_optional(args.wheel_limit, "--wheel-limit"),
+        world=world,
+        clearance=0.0 if args.clearance is None else number(args.clearance, "--clearance"),
+    )
+    used = traj.info.get("hitch_limit")
+    limit = float(used) if isinstance(used, float) and math.isfinite(used) else None
+    if args.output is not None:
+        write_table(args.output, traj, source=args.source, command="follow", hitch_limit=limit,
+                    inputs={"plan": args.plan})  # fmt: skip
+    write_mcap_option(args, traj, "follow")
+    line = summary(traj)
+    if "clearance" in traj.info:
+        line += f"; smallest clearance on the map {traj.info['clearance']:.3g} m"
+    print(line)
     return 0
