@@ -1,21 +1,29 @@
-r"""The search: OMPL's RRT-Connect over the followed point's pose, then OMPL's path
-simplification, every edge the steering curve of :mod:`mecatrail.planning.steer`.
+r"""The search: OMPL's RRT (one way) or RRT-Connect (both ways) over the followed point's
+pose, then OMPL's vertex reduction, every edge the steering curve of
+:mod:`mecatrail.planning.steer`.
 
 The state space is :math:`SE(2)`, the pose :math:`(x_S, y_S, \chi)` of the last trailer's
-axle centre, with the Reeds-Shepp metric (Dubins when only forwards is allowed) of a
-turning radius :math:`r`: nearest neighbours and the extension step follow curves a train
-can drive, so the search's states come with headings along the motion. The edges OMPL asks
-about are judged by :class:`~mecatrail.planning.check.Checker` for the steering curve
-between the two states (a custom ``MotionValidator``), in the order OMPL gives them (the
-goal tree's edges backwards): every edge of the path returned is a curve the plan will
-drive. RRT-Connect is probabilistically complete for this steering (it connects every
-pair of close poses, the curve converging to the straight segment), not asymptotically
-optimal; the simplifier (shortcuts, vertex reduction) shortens the path within its own
-time. The search is reproducible: its random numbers come from a seed.
+axle centre. Driving one way, it has the Dubins metric of a turning radius :math:`r` (in
+reverse, of the pose turned by :math:`\pi`: a pose driven backwards is the turned pose
+driven forwards) and one tree grows from the start (RRT, a tenth of its samples the goal);
+both ways, the Reeds-Shepp metric and two trees (RRT-Connect, the goal's grown backwards).
+Nearest neighbours and the extension step follow curves a train can drive, so the states
+come with headings along the motion. The edges OMPL asks about are judged by
+:class:`~mecatrail.planning.check.Checker` for the steering curve between the two states (a
+custom ``MotionValidator``), in the order OMPL gives them: every edge of the path returned
+is a curve the plan will drive. Both are probabilistically complete for this steering (it
+connects every pair of close poses, the curve converging to the straight segment), not asymptotically
+optimal; OMPL's path simplifier then drops vertices (``reduceVertices``,
+``collapseCloseVertices``: every new edge checked). Its other steps (shortcuts between
+points inside edges, B-spline smoothing) subdivide edges along the state space's own curves,
+assuming that a part of a valid motion is valid -- true for those curves, not for this
+steering -- so they are not used; the returned edges are all checked once more. The
+search is reproducible: its random numbers come from a seed.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -107,17 +115,22 @@ def search(
     poses: tuple[Pose, ...] = ()
     gap = math.inf
     if solved or "Approximate" in text:
-        if solved:
-            left = time_limit - (time.perf_counter() - began)
-            if left > 0.02:
-                setup.simplifySolution(min(0.5 * left, 0.3))
         path = setup.getSolutionPath()
+        if solved:  # only the steps that keep vertices (see the module doc)
+            simplifier = geometric.PathSimplifier(si)
+            for _ in range(3):
+                if not simplifier.reduceVertices(path) and not simplifier.collapseCloseVertices(
+                    path
+                ):
+                    break
         poses = tuple(
             (path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw() + turn)
             for i in range(path.getStateCount())
         )
         end = poses[-1]
         gap = 0.0 if solved else math.hypot(end[0] - goal[0], end[1] - goal[1])
+        if solved and not all(checker.edge_ok(a, b) for a, b in itertools.pairwise(poses)):
+            solved, gap = False, math.nan  # pragma: no cover - every edge was checked
     seconds = time.perf_counter() - began
     setup.clear()
     return Found(poses, solved, gap, seconds, checker.edges, checker.poses)
