@@ -128,3 +128,23 @@ def test_goal_outside_the_map() -> None:
 def test_bad_options(option: str, value: object, message: str) -> None:
     with pytest.raises(MecatrailError, match=message.replace("(", r"\(").replace(")", r"\)")):
         plan(FOUR, L_MAP, START, GOAL, **{option: value})  # type: ignore[arg-type]
+
+
+def test_backing_into_a_bay_is_collision_free() -> None:
+    """The figure's manoeuvre (seed 1): its search once kept edges OMPL's B-spline smoothing
+    had made by subdividing along Reeds-Shepp curves, never checked; this run then backed
+    the robot into the rack (-0.01 m)."""
+    import tomllib
+
+    from mecatrail.present.figures import PARKING_GOAL, PARKING_START, WAREHOUSE, parking
+
+    data = tomllib.loads(WAREHOUSE.read_text())
+    racks = [np.array(o["polygon"], dtype=float) for o in data["obstacles"]]
+    walls = np.array(data["walls"]["polygon"], dtype=float)
+    run = parking(0.05)
+    assert smallest_clearance(run, racks, walls) >= 0.05 - 1e-9
+    assert run.info["switches"] >= 1  # forwards along the aisle, then back into the bay
+    chi = run["psi"][-1] + run["alpha"][-1]
+    assert math.hypot(run["x_S"][-1] - PARKING_GOAL[0], run["y_S"][-1] - PARKING_GOAL[1]) < 0.02
+    assert abs(math.remainder(chi - PARKING_GOAL[2], 2 * math.pi)) < 0.02
+    assert (run["x_S"][0], run["y_S"][0]) == pytest.approx(PARKING_START[:2])

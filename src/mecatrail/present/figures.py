@@ -7,9 +7,10 @@
   wheel rates 5, 10, 15 rad/s, :math:`\\psi(0) = \\pi/4`, :math:`\\alpha(0) = \\pi/2`).
 
 Each example also gets a top view of the robot's and the trailer's paths. Beyond the paper,
-``top-reverse-parking`` shows the differential-drive robot backing its trailer into a bay
-under closed-loop tracking (:func:`mecatrail.motion.follow.follow`, from a 0.1 m offset):
-the reference path, the train at several times, and the hitch angle against its limit.
+``top-reverse-parking`` shows a planned manoeuvre (:func:`mecatrail.planning.plan.plan`):
+the four-wheel Mecanum robot backs its trailer into the middle bay of a small warehouse
+(``present/maps/warehouse.toml``, drawn), the planned path, the train at several times,
+and the lead's heading.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.motion.follow import follow
+from mecatrail.planning.plan import plan
 from mecatrail.present.plotting import extent, plot_top_view, plot_trajectory, style, unit
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
@@ -105,57 +106,60 @@ FIGURES: tuple[Figure, ...] = (
     ),
     Figure(
         "top-reverse-parking",
-        "differential-trailer",
-        ("alpha",),
-        "Reverse parking: the trailer backed into a bay (closed loop)",
+        FOUR,
+        ("psi",),
+        "Reverse parking: a planned manoeuvre into a warehouse bay",
     ),
 )
 """Every figure :func:`write_figures` writes, in order."""
 
 
-#: The parking manoeuvre: a line, a quarter circle of radius 1.5 m, into the bay [m].
-_ARC = np.radians(np.arange(90.0, 181.0, 15.0))
-PARKING_WAYPOINTS = np.vstack(
-    [
-        [[4.0, 0.0], [3.0, 0.0], [2.25, 0.0]],
-        np.column_stack([1.5 + 1.5 * np.cos(_ARC), -1.5 + 1.5 * np.sin(_ARC)]),
-        [[0.0, -2.25], [0.0, -3.0], [0.0, -3.5]],
-    ]
-)
+#: The warehouse of the parking figure, and the followed point's start and goal in it.
+WAREHOUSE = Path(__file__).parent / "maps" / "warehouse.toml"
+PARKING_START = (0.6, 1.1, 0.0)
+PARKING_GOAL = (2.7, 2.35, -np.pi / 2)
 PARKING_HITCH_LIMIT = 1.0
 """Hitch-angle limit of the parking figure [rad]."""
 
 
 def parking(dt: float = 0.01) -> Trajectory:
-    """The reverse parking run of ``top-reverse-parking``: waypoints at 0.2 m/s, the robot
-    starting 0.1 m to the side, LQR tracking."""
-    start = follow("differential-trailer", waypoints=PARKING_WAYPOINTS, speed=0.2, reverse=True,
-                   t_end=0.1, dt=0.05).at(0)  # fmt: skip
-    return follow(
-        "differential-trailer",
-        waypoints=PARKING_WAYPOINTS,
-        speed=0.2,
-        reverse=True,
-        initial={"y_C": start["y_C"] + 0.1},
-        feedback=True,
-        hitch_limit=PARKING_HITCH_LIMIT,
-        dt=dt,
-    )
+    """The planned manoeuvre of ``top-reverse-parking`` (seed 1, sampled every ``dt``, at
+    least 0.02 s)."""
+    return plan(FOUR, WAREHOUSE, PARKING_START, PARKING_GOAL, hitch_limit=PARKING_HITCH_LIMIT,
+                time_limit=30.0, seed=1, dt=max(dt, 0.02))  # fmt: skip
+
+
+def draw_map(ax: object, path: Path = WAREHOUSE) -> None:
+    """The map at ``path`` on ``ax``: obstacles filled grey, walls a black line."""
+    from mecatrail.world.maps import read_map
+
+    world = read_map(path)
+    for k, obstacle in enumerate(world.obstacles):
+        ax.fill(*obstacle.exterior.xy, color="0.82", zorder=0,  # type: ignore[attr-defined]
+                label="racks" if k == 0 else None)  # fmt: skip
+    if world.walls is not None:
+        ax.plot(*world.walls.exterior.xy, color="k", lw=1.2, zorder=0)  # type: ignore[attr-defined]
+    x0, y0, x1, y1 = world.bounds
+    ax.set_xlim(x0 - 0.1, x1 + 0.1)  # type: ignore[attr-defined]
+    ax.set_ylim(y0 - 0.1, y1 + 0.1)  # type: ignore[attr-defined]
+    ax.set_aspect("equal")  # type: ignore[attr-defined]
 
 
 def _draw_parking(trajectory: Trajectory) -> tuple[object, object]:
     import matplotlib.pyplot as plt
 
-    fig, (top, hitch) = plt.subplots(
-        2, 1, figsize=(6.0, 8.0), gridspec_kw={"height_ratios": [2.2, 1.0]}
+    fig, (top, heading) = plt.subplots(
+        2, 1, figsize=(7.0, 6.4), gridspec_kw={"height_ratios": [1.6, 1.0]}
     )
     reference = trajectory.reference
-    assert reference is not None  # a follow run
-    plot_top_view(trajectory, top, snapshots=5, reference=(reference[:, 0], reference[:, 1]))
-    plot_trajectory(trajectory, ["alpha"], hitch)
-    for sign in (1, -1):
-        hitch.axhline(sign * PARKING_HITCH_LIMIT, color="0.4", ls=":", lw=1.0)
-    hitch.text(0.01, 0.9, f"limit $\\pm${PARKING_HITCH_LIMIT:g} rad", transform=hitch.transAxes)
+    assert reference is not None  # a plan
+    plot_top_view(trajectory, top, snapshots=6, reference=(reference[:, 0], reference[:, 1]))
+    draw_map(top)
+    plot_trajectory(trajectory, ["psi"], heading)
+    switches = trajectory.info.get("switches", 0)
+    heading.text(0.01, 0.9, f"{switches} direction switch(es), smallest clearance "
+                 f"{trajectory.info.get('clearance', float('nan')):.3g} m",
+                 transform=heading.transAxes)  # fmt: skip
     return fig, top
 
 
