@@ -52,6 +52,7 @@ nav:
       - Analysis: analysis.md
       - Simulation: simulation.md
       - Driving the train: motion.md
+      - Planning on a map: planning.md
       - Dynamics: dynamics.md
       - Odometry: odometry.md
       - Tables: tables.md
