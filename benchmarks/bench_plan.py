@@ -4,7 +4,9 @@ For every scenario: ``four-mecanum-trailer`` ("omni") and ``differential-trailer
 the car-like baseline) planned by ``mt.plan`` (seed 1, the scenario's time limit, default
 10 s), and the naive baseline (OMPL's control RRT in the full configuration space with the
 exact kinematics, :mod:`mecatrail.bench.naiveplan`) on the omni train. Per scenario and
-planner: solved or not, planning time [s] (the search and its setup, not the realisation),
+planner: solved or not, planning time [s] (the search and its setup, not the realisation;
+the process's CPU time, so that a loaded machine does not inflate it: ``--wall`` gives every
+search that many wall-clock seconds instead of its time limit, default the limit),
 length of the followed point's path [m], direction switches, smallest clearance of the
 realised motion [m]. Then the performance targets of issue 22, checked.
 
@@ -32,16 +34,19 @@ ROOT = Path(__file__).parent.parent
 TRAINS = {"omni": "four-mecanum-trailer", "car": "differential-trailer"}
 
 
-def _run(train: str, world: object, s: dict) -> dict:
-    began = time.perf_counter()
+def _run(train: str, world: object, s: dict, wall: float | None) -> dict:
+    began, cpu = time.perf_counter(), time.process_time()
+    limit = s.get("time_limit", 10.0) if wall is None or not s.get("solvable", True) else wall
     try:
         traj = plan(train, world, tuple(s["start"]), tuple(s["goal"]),
-                    direction=s.get("direction", "both"), time_limit=s.get("time_limit", 10.0),
+                    direction=s.get("direction", "both"), time_limit=limit,
                     seed=1)  # type: ignore[arg-type]  # fmt: skip
     except MecatrailError as exc:
-        return {"solved": False, "time": time.perf_counter() - began, "error": str(exc)[:160]}
+        return {"solved": False, "time": time.process_time() - cpu,
+                "wall": time.perf_counter() - began, "error": str(exc)[:160]}  # fmt: skip
     info = traj.info
-    return {"solved": True, "time": info["planning_time"], "length": info["length"],
+    return {"solved": True, "time": info["planning_cpu"], "wall": info["planning_time"],
+            "length": info["length"],
             "switches": info["switches"], "clearance": info["clearance"],
             "total": time.perf_counter() - began}  # fmt: skip
 
@@ -51,6 +56,7 @@ def main() -> int:
     parser.add_argument("--only", action="append")
     parser.add_argument("--no-naive", action="store_true")
     parser.add_argument("--json")
+    parser.add_argument("--wall", type=float, help="wall-clock seconds for every search")
     args = parser.parse_args()
     scenarios = tomllib.loads((HERE / "scenarios.toml").read_text())["scenario"]
     rows = []
@@ -62,14 +68,16 @@ def main() -> int:
         results = {}
         if trains:
             for t in trains:
-                results["omni"] = _run(str(ROOT / t), world, s)
+                results["omni"] = _run(str(ROOT / t), world, s, args.wall)
         else:
             for key, name in TRAINS.items():
-                results[key] = _run(name, world, s)
+                results[key] = _run(name, world, s, args.wall)
         if not args.no_naive and not trains:
+            cpu = time.process_time()
             n = naive(TRAINS["omni"], world, tuple(s["start"]), tuple(s["goal"]),
                       time_limit=s.get("time_limit", 10.0))  # type: ignore[arg-type]  # fmt: skip
-            results["naive"] = {"solved": n.solved, "time": n.seconds, "length": n.length}
+            results["naive"] = {"solved": n.solved, "time": time.process_time() - cpu,
+                                "wall": n.seconds, "length": n.length}  # fmt: skip
         row = {"name": s["name"], "solvable": s.get("solvable", True), **results}
         rows.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)

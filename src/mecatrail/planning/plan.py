@@ -125,7 +125,8 @@ def plan(
         The plan in ``follow``'s table format (every coordinate and rate, the reference
         ``x_ref``, ``y_ref``), with ``info``: ``switches``, ``length`` [m] of the followed
         point's path, ``clearance`` [m] (exact, of the realised motion), ``planning_time``
-        [s], ``edges`` tried, ``vertices``, ``mode``.
+        [s] (wall clock, from the map's field to the search's end; ``planning_cpu`` the
+        process's CPU time over the same span), ``edges`` tried, ``vertices``, ``mode``.
 
     Raises
     ------
@@ -158,7 +159,7 @@ def plan(
     m = max(2, 1 + sum(1 for k in st.links if k.kind != "given"))
     for where, p in (("start", start), ("goal", goal)):
         inputs.inside(where, p, tuple(world.bounds))
-    setup = time.perf_counter()
+    setup, cpu = time.perf_counter(), time.process_time()
     field = build(world.obstacles, world.walls, tuple(world.bounds), SPACING, world.resolution)
     limit = min(hitch_limit, 3.0) * (0.98 if st.flat else 0.7)
     searched = 0.0
@@ -176,6 +177,7 @@ def plan(
         if not found.solved:
             raise unsolved(found, goal, time_limit)
         planning_time = time.perf_counter() - setup
+        planning_cpu = time.process_time() - cpu
         try:
             result = _realise(train, base, st, scenario, checker, found.poses, speed, dt,
                               alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
@@ -199,6 +201,7 @@ def plan(
         "clearance": smallest,
         "planning_time": planning_time,
         "search_time": searched,
+        "planning_cpu": planning_cpu,
         "edges": found.edges,
         "vertices": [list(p) for p in found.poses],
         "seed": seed,
