@@ -1,0 +1,69 @@
+"""The search's flat map in the curve's parameter (planning/poses.py) and ``follow``'s
+reference in time (motion/reference.py) are two derivations of the same train along the
+same path: they agree; and a train that is not flat is planned through the closed loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from constraint_check import residuals
+from mecatrail.model.source import as_train
+from mecatrail.motion.flatness import structure
+from mecatrail.motion.reference import Reference
+from mecatrail.planning.poses import along, order_for
+from mecatrail.planning.steer import edge
+from mecatrail.planning.timed import timed
+
+
+@pytest.mark.parametrize("source", ["four-mecanum-trailer", "two-mecanum-trailer", "on-axle"])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_poses_along_a_curve_agree_with_the_reference(source: str, sign: float) -> None:
+    # "on-axle": the differential-drive lead with its joint on its axle (b_C ~ 0), flat
+    train = (as_train("differential-trailer").with_parameters({"b_C": 1e-12})
+             if source == "on-axle" else as_train(source))  # fmt: skip
+    st = structure(train)
+    assert st.flat
+    a, b = (0.0, 0.0, 0.3), (1.2, 0.5, 1.1) if sign > 0 else (-1.2, -0.5, 1.1)
+    e = edge(a, b, sign, 2)
+    schedule = timed([e], [1.0], 0.3, 0.8)
+    reference = Reference(st, schedule.path(st.followed), schedule.t_end, sign < 0)
+    t = np.linspace(0.05, 0.95, 19) * schedule.t_end
+    tau = t / schedule.t_end
+    s = 3 * tau**2 - 2 * tau**3
+    mine = along(st, e.derivatives(s, order_for(st) + 1), sign, a[2])
+    theirs = reference.at(t)
+    assert np.abs(mine.poses[:, :, :2] - theirs.P).max() < 1e-9
+    assert np.abs(mine.poses[:, :, 2] - theirs.theta).max() < 1e-9
+
+
+def test_poses_can_disagree() -> None:  # the comparison above can fail: another curve
+    st = structure("four-mecanum-trailer")
+    e = edge((0.0, 0.0, 0.3), (1.2, 0.5, 1.1), 1.0, 2)
+    other = edge((0.0, 0.0, 0.3), (1.2, 0.5, 1.0), 1.0, 2)
+    s = np.linspace(0.1, 0.9, 9)
+    a = along(st, e.derivatives(s, 2), 1.0, 0.3).poses
+    b = along(st, other.derivatives(s, 2), 1.0, 0.3).poses
+    assert np.abs(a - b).max() > 1e-3
+
+
+@pytest.mark.slow
+def test_a_train_that_is_not_flat_is_planned_in_closed_loop() -> None:
+    from plan_check import smallest_clearance
+
+    from mecatrail.planning.plan import plan
+    from mecatrail.world.maps import WorldMap
+
+    walls = np.array([[0, 0], [3, 0], [3, 1.2], [1.2, 1.2], [1.2, 3], [0, 3]], dtype=float)
+    hall = WorldMap((), walls=shapely.Polygon(walls), source="L")
+    run = plan("differential-trailer", hall, (0.6, 2.5, -math.pi / 2), (2.4, 0.6, 0.0),
+               time_limit=30.0, seed=1)  # fmt: skip
+    assert run.info["mode"] == "closed loop"
+    assert smallest_clearance(run, [], walls) >= 0.05 - 1e-9
+    assert np.abs(run["alpha"]).max() <= 1.4
+    rate, closure = residuals(run)
+    assert rate <= 1e-8 and closure <= 1e-7
+    assert math.hypot(run["x_S"][-1] - 2.4, run["y_S"][-1] - 0.6) < 0.02
