@@ -55,6 +55,8 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--only", action="append")
     parser.add_argument("--no-naive", action="store_true")
+    parser.add_argument("--planners", default="omni,car,naive",
+                        help="comma-separated: omni, car, naive")  # fmt: skip
     parser.add_argument("--json")
     parser.add_argument("--wall", type=float, help="wall-clock seconds for every search")
     args = parser.parse_args()
@@ -71,11 +73,12 @@ def main() -> int:
                 results["omni"] = _run(str(ROOT / t), world, s, args.wall)
         else:
             for key, name in TRAINS.items():
-                results[key] = _run(name, world, s, args.wall)
-        if not args.no_naive and not trains:
+                if key in args.planners.split(","):
+                    results[key] = _run(name, world, s, args.wall)
+        if not args.no_naive and not trains and "naive" in args.planners.split(","):
             cpu = time.process_time()
             n = naive(TRAINS["omni"], world, tuple(s["start"]), tuple(s["goal"]),
-                      time_limit=s.get("time_limit", 10.0))  # type: ignore[arg-type]  # fmt: skip
+                      time_limit=args.wall or s.get("time_limit", 10.0))  # type: ignore[arg-type]  # fmt: skip
             results["naive"] = {"solved": n.solved, "time": time.process_time() - cpu,
                                 "wall": n.seconds, "length": n.length}  # fmt: skip
         row = {"name": s["name"], "solvable": s.get("solvable", True), **results}

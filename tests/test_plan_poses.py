@@ -52,10 +52,9 @@ def test_poses_can_disagree() -> None:  # the comparison above can fail: another
 
 @pytest.mark.slow
 def test_a_train_that_is_not_flat_is_planned_in_closed_loop() -> None:
-    from plan_check import smallest_clearance
-
     from mecatrail.planning.plan import plan
     from mecatrail.world.maps import WorldMap
+    from plan_check import smallest_clearance
 
     walls = np.array([[0, 0], [3, 0], [3, 1.2], [1.2, 1.2], [1.2, 3], [0, 3]], dtype=float)
     hall = WorldMap((), walls=shapely.Polygon(walls), source="L")
