@@ -101,9 +101,10 @@ def test_no_solution_ends_within_its_time_limit_with_a_clear_message() -> None:
     room = [shapely.box(1.5, 1.5, 3.0, 1.6), shapely.box(1.5, 2.9, 3.0, 3.0),
             shapely.box(1.5, 1.6, 1.6, 2.9), shapely.box(2.9, 1.6, 3.0, 2.9)]  # fmt: skip
     closed = WorldMap(tuple(room), walls=shapely.box(0, 0, 4, 4), source="closed")
-    with pytest.raises(MecatrailError, match=r"no plan found within the time limit of 0\.5 s"
-                       r".*the best attempt ends [0-9.]+ m from the goal"):  # fmt: skip
-        plan(FOUR, closed, (0.6, 0.6, 0.0), (2.2, 2.25, 0.0), time_limit=0.5)
+    with pytest.raises(MecatrailError, match=r"no plan found within the time limit of 1 s"
+                       r".*(the best attempt ends|no motion left the start,) [0-9.]+ m from the "
+                       r"goal"):  # fmt: skip
+        plan(FOUR, closed, (0.6, 0.6, 0.0), (2.2, 2.25, 0.0), time_limit=1.0)
 
 
 def test_start_in_collision_names_the_body_and_the_obstacle() -> None:

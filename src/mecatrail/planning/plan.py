@@ -175,7 +175,7 @@ def plan(
                         _radius(st))  # fmt: skip
         searched += found.seconds
         if not found.solved:
-            raise unsolved(found, goal, time_limit)
+            raise unsolved(found, start, goal, time_limit)
         planning_time = time.perf_counter() - setup
         planning_cpu = time.process_time() - cpu
         try:

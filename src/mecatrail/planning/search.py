@@ -136,16 +136,17 @@ def search(
     return Found(poses, solved, gap, seconds, checker.edges, checker.poses)
 
 
-def unsolved(found: Found, goal: Pose, time_limit: float) -> MecatrailError:
+def unsolved(found: Found, start: Pose, goal: Pose, time_limit: float) -> MecatrailError:
     """The error for a search that found no plan: how far its best attempt got."""
-    if found.poses:
+    if found.poses and math.isfinite(found.gap):
         end = found.poses[-1]
         best = (
             f"; the best attempt ends {found.gap:.3g} m from the goal, at "
             f"({end[0]:.3g}, {end[1]:.3g}, {end[2]:.3g})"
         )
     else:
-        best = "; no attempt left the start"
+        far = math.hypot(goal[0] - start[0], goal[1] - start[1])
+        best = f"; no motion left the start, {far:.3g} m from the goal"
     return MecatrailError(
         f"plan: no plan found within the time limit of {time_limit:g} s "
         f"({found.edges} motions tried){best}; give more time (--time-limit), a smaller "
