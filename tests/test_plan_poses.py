@@ -66,3 +66,21 @@ def test_a_train_that_is_not_flat_is_planned_in_closed_loop() -> None:
     rate, closure = residuals(run)
     assert rate <= 1e-8 and closure <= 1e-7
     assert math.hypot(run["x_S"][-1] - 2.4, run["y_S"][-1] - 0.6) < 0.02
+
+
+def test_an_edge_that_needs_too_many_samples_is_refused_without_exploding() -> None:
+    """The refinement of an edge once asked for billions of samples (a benchmark run ran out
+    of memory on a curve whose heading turned on the spot); it stops at MAX_SAMPLES and
+    refuses the edge. Here a spacing of 1e-7 m asks for ~1e7 samples."""
+    from mecatrail.planning.check import MAX_SAMPLES, Checker
+    from mecatrail.planning.field import build, samples
+
+    st = structure("four-mecanum-trailer")
+    box = shapely.box(-0.2, -0.2, 0.2, 0.2)
+    field = build((), shapely.box(-1, -1, 2, 2), (-1.0, -1.0, 2.0, 2.0), 1e-7)
+    checker = Checker(st, (samples(box, 0.1), samples(box, 0.1)), field, 0.0, 1.4, "both", 2)
+    e = checker.curve((0.0, 0.0, 0.0), (1.0, 0.5, 0.5))
+    assert e is not None
+    poses = checker.sampled(e, 8)
+    assert poses.poses.shape[1] <= MAX_SAMPLES + 1 and poses.slowest == 0.0
+    assert not checker.edge_ok((0.0, 0.0, 0.0), (1.0, 0.5, 0.5))

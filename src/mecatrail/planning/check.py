@@ -25,6 +25,8 @@ from mecatrail.world.maps import WorldMap
 
 #: An edge's followed point must keep this fraction of its chord as speed ``|P'|``.
 _SLOWEST = 0.2
+#: Most samples of one edge: an edge that needs more turns a body on the spot (refused).
+MAX_SAMPLES = 4000
 
 
 @dataclass(eq=False)
@@ -152,6 +154,8 @@ class Checker:
             if moved <= self.spacing():
                 break
             n = math.ceil(n * moved / self.spacing()) + 1
+            if n > MAX_SAMPLES:  # a heading that turns on the spot: refused as a stop
+                return dataclasses.replace(poses, slowest=0.0)
         return poses
 
     def _fails(self, poses: Poses, chord: float, coarse: bool = False) -> bool:
