@@ -53,6 +53,7 @@ nav:
       - Simulation: simulation.md
       - Outlines, maps, swept path: world.md
       - Driving the train: motion.md
+      - Planning on a map: planning.md
       - Dynamics: dynamics.md
       - Odometry: odometry.md
       - Tables: tables.md

@@ -26,6 +26,7 @@ COMMANDS: tuple[str, ...] = (
     "envelope",
     "view",
     "follow",
+    "plan",
     "bench_derivation",
     "cache",
     "export",
