@@ -89,3 +89,36 @@ def test_one_increment_per_hitch_kind() -> None:
     train = _train(3, "four", False)
     assert chain._kind(chain._local(train, 2)) == chain._kind(chain._local(train, 3))
     assert chain._kind(chain._local(train, 1)) != chain._kind(chain._local(train, 2))
+
+
+def _pivot_train(n: int) -> Train:
+    # a lead on two fixed conventional wheels with crossing axles: it can only turn about
+    # its centre (1 degree of freedom), so the whole train moves along one vector field and
+    # its closure rank is 1 for any number of carts (the whole-train count below)
+    from mecatrail.model.geometry import Body, conventional
+
+    lead = Body(
+        "C",
+        "psi",
+        (
+            conventional("phi1", (0, "l_C"), "R_C"),
+            conventional("phi2", ("rho", 0), "R_C", "pi/2"),
+        ),
+    )
+    values = {"l_C": 0.15, "R_C": 0.05, "rho": 0.2, "b_C": 0.3}
+    for k in range(1, n + 1):
+        values |= {f"l_S{k}": 0.1, f"R_S{k}": 0.04, f"b_S{k}": 0.25}
+        if k > 1:
+            values[f"b_T{k}"] = 0.12
+    return parts.train(lead, parts.trailers(n), values, f"pivot-{n}")
+
+
+def test_composed_counts_of_a_lead_that_cannot_move_freely() -> None:
+    # the local two-body train of hitch 2 drives cart 1 by any twist its wheels admit; in
+    # this train cart 1 only swings with the lead, so the local increment (2) is wrong:
+    # the composed rank must not be 3 where the whole train's is 1
+    kin = solve(_pivot_train(2))
+    coordinates = len(kin.coordinates)
+    whole = chain.whole_counts(kin, CAP)
+    assert whole.closure.rank == 1
+    assert _counts(chain.composed_counts(kin, CAP), coordinates) == _counts(whole, coordinates)

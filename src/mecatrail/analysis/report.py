@@ -44,6 +44,7 @@ __all__ = ["Analysis", "Counts", "Integral", "analyze", "composed_counts", "find
 
 _SEEDS = (11, 12, 13)
 
+
 @dataclass(frozen=True)
 class Analysis:
     """What the analysis of a train finds. See the module docstring for the methods.
@@ -275,6 +276,10 @@ def composed_counts(kin: Kinematics | Constraints, cap: int) -> Counts:
     if len(train.bodies) == 1:
         return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
     lead = _single(train, 0)
+    if len(train.bodies) > 2 and not _moves_freely(lead, cap):
+        # the local trains drive each cart by any twist its wheels admit; behind a lead that
+        # cannot reach every pose of the plane that is not what the carts do
+        return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
     base = _local_counts(lead, cap)
     equations, rank, certain = base.equations, base.closure.rank, base.closure.certain
     order, reason = base.closure.order, base.closure.reason
@@ -289,6 +294,34 @@ def composed_counts(kin: Kinematics | Constraints, cap: int) -> Counts:
         order = max(order, increment.order)
         reason = reason or increment.reason
     return Counts(equations, Closure(rank, certain, order, reason))
+
+
+def _moves_freely(lead: Train, cap: int) -> bool:
+    r"""Whether the lead body alone reaches every pose of the plane: the closure of its
+    fields projected on :math:`(x, y, \psi)` (they depend on :math:`\psi` only) has rank 3.
+    The composition's increments assume it (``docs/analysis.md``, "Long trains"): a cart
+    behind a lead that cannot is not driven by every twist its wheels admit."""
+    key = digest_key({"kind": _kind(lead), "cap": cap}, DERIVATION, "lead-moves")
+    if key in _FREE:
+        return _FREE[key]
+    kin = solve_uncached(lead)
+    body = lead.bodies[0]
+    names = (*body.position, body.heading)
+    rows = [kin.coordinates.index(symbol(n)) for n in names]
+    values = {symbol(p.name): p.value for p in lead.parameters}
+    g = kin.G.extract(rows, list(range(kin.G.cols))).subs(values)
+    fields = [g[:, j] for j in range(g.cols)]
+    found = closure(
+        fields,
+        sp.Matrix([symbol(n) for n in names]),
+        generic_points(kin.constraints, _SEEDS),
+        max_order=cap,
+    )
+    _FREE[key] = result = found.certain and found.rank == 3
+    return result
+
+
+_FREE: dict[str, bool] = {}
 
 
 def _own_rank(constraints: Constraints, k: int) -> int | None:
