@@ -21,7 +21,6 @@ The JSON keys of :meth:`Analysis.to_dict` are documented in ``docs/analysis.md``
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -29,6 +28,9 @@ import sympy as sp
 
 from mecatrail.analysis import chaplygin
 from mecatrail.analysis.chain.factors import singularities_of
+from mecatrail.analysis.chain.local import kind as _kind
+from mecatrail.analysis.chain.local import local as _local
+from mecatrail.analysis.chain.local import single as _single
 from mecatrail.analysis.chaplygin import CRITERION, chaplygin_test
 from mecatrail.analysis.integrals import Integral, find_integrals
 from mecatrail.analysis.kinematics import Kinematics, solve, solve_uncached
@@ -37,7 +39,7 @@ from mecatrail.analysis.rank import evaluate_at, generic_points, generic_rank, m
 from mecatrail.constraints.derive import Constraints
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
 from mecatrail.core.symbols import symbol
-from mecatrail.model.geometry import Body, Hitch, Train
+from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_scenario
 
 __all__ = ["Analysis", "Counts", "Integral", "analyze", "composed_counts", "find_integrals"]
@@ -375,52 +377,3 @@ def _local_counts(local: Train, cap: int) -> Counts:
     store_pickle("local-counts", key, result)
     _MEMO[key] = result
     return result
-
-
-def _used(train: Train, bodies: tuple[Body, ...], hitches: tuple[Hitch, ...]):
-    names: set[str] = set()
-    for body in bodies:
-        for wheel in body.wheels:
-            names |= {str(s) for s in _exprs(wheel)}
-    for hitch in hitches:
-        names |= {str(s) for s in (hitch.b_front.free_symbols | hitch.b_rear.free_symbols)}
-    return tuple(p for p in train.parameters if p.name in names)
-
-
-def _exprs(wheel: object) -> set[sp.Symbol]:
-    found: set[sp.Symbol] = set()
-    for value in vars(wheel).values():
-        items = value if isinstance(value, tuple) else (value,)
-        for item in items:
-            if isinstance(item, sp.Basic):
-                found |= {s for s in item.free_symbols if isinstance(s, sp.Symbol)}
-    return found
-
-
-def _single(train: Train, k: int) -> Train:
-    """Body ``k`` of ``train`` alone, as a lead body (a trailer's heading its coordinate)."""
-    body = train.bodies[k]
-    return Train((body,), (), _used(train, (body,), ()), f"{train.name}:{body.name}")
-
-
-def _local(train: Train, k: int) -> Train:
-    """The two-body train of hitch ``k``: body ``k - 1`` as the lead, the hitch, trailer ``k``."""
-    bodies = (train.bodies[k - 1], train.bodies[k])
-    hitches = (train.hitches[k - 1],)
-    return Train(bodies, hitches, _used(train, bodies, hitches), f"{train.name}:hitch{k}")
-
-
-def _kind(local: Train) -> str:
-    """The local train up to names: its structure with every name replaced by its place of
-    first appearance, and the parameter values in that order."""
-    names = [*local.coordinates, *(b.name for b in local.bodies)]
-    names += [b.heading for b in local.bodies] + [p.name for p in local.parameters]
-    text = repr((local.bodies, local.hitches))
-    longest_first = sorted(set(names), key=len, reverse=True)
-    pattern = re.compile("|".join(rf"\b{re.escape(n)}\b" for n in longest_first))
-    tokens: dict[str, str] = {}
-    for match in pattern.finditer(text):
-        tokens.setdefault(match.group(0), f"@{len(tokens)}")
-    canonical = pattern.sub(lambda m: tokens[m.group(0)], text)
-    values = sorted((tokens.get(p.name, p.name), p.unit, p.value) for p in local.parameters)
-    return canonical + repr(values)
