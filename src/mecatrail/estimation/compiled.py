@@ -9,7 +9,9 @@ A replay needs, from the geometry:
 * the hitch closure (eq. 23): each trailer's position from the other coordinates
   (:attr:`~mecatrail.constraints.derive.Constraints.hitched_positions`);
 * for trailers without logged hitch angles, :math:`\dot q = G(q)\,u` with the lead body's
-  velocities as :math:`u` (:func:`~mecatrail.estimation.trailers.lead_inputs`), integrated
+  velocities as :math:`u` (:func:`~mecatrail.estimation.trailers.lead_inputs`; for a long
+  train printed from its chain, :func:`~mecatrail.numeric.chainsource.generate_chain_source`:
+  each cart's link from the twist in front, :math:`O(N)` statements), integrated
   over each sample interval by the classical Runge-Kutta scheme (fourth order):
 
   .. math:: k_1 = f(q),\ k_2 = f(q + \tfrac h2 k_1),\ k_3 = f(q + \tfrac h2 k_2),\
@@ -63,7 +65,9 @@ _MODULE = "mecatrail_odometry_"
 _HOLONOMIC_TOL = 1e-9
 _DAMAGED = store.DAMAGED
 
-#: The Runge-Kutta loop (the module docstring's scheme), ``sub`` steps per interval.
+#: The Runge-Kutta loop (the module docstring's scheme), ``sub`` steps per interval. The four
+#: stages run in one loop, so ``rhs`` has one call site: compiled (and inlined) once, not four
+#: times (a long train's ``rhs`` is the bulk of the compile time).
 _RK4 = '''
 @njit(cache=True, error_model="numpy")
 def rk4(q0, u, dt, p, sub):
@@ -71,23 +75,22 @@ def rk4(q0, u, dt, p, sub):
     out = np.empty((u.shape[0] + 1, n))
     q, y = q0.copy(), np.empty(n)
     out[0] = q
-    k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    k = np.zeros((4, n))
     for i in range(u.shape[0]):
         h = dt[i] / sub
         ui = u[i]
         for _ in range(sub):
-            rhs(q, ui, p, k1)
+            for s in range(4):
+                if s == 0:
+                    for j in range(n):
+                        y[j] = q[j]
+                else:
+                    a = h if s == 3 else 0.5 * h
+                    for j in range(n):
+                        y[j] = q[j] + a * k[s - 1, j]
+                rhs(y, ui, p, k[s])
             for j in range(n):
-                y[j] = q[j] + 0.5 * h * k1[j]
-            rhs(y, ui, p, k2)
-            for j in range(n):
-                y[j] = q[j] + 0.5 * h * k2[j]
-            rhs(y, ui, p, k3)
-            for j in range(n):
-                y[j] = q[j] + h * k3[j]
-            rhs(y, ui, p, k4)
-            for j in range(n):
-                q[j] += (h / 6.0) * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+                q[j] += (h / 6.0) * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
         out[i + 1] = q
     return out
 '''
@@ -325,6 +328,7 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
     from mecatrail.analysis.body import body_rows
     from mecatrail.constraints.derive import derived
     from mecatrail.estimation.trailers import lead_inputs
+    from mecatrail.numeric.chainsource import generate_chain_source
     from mecatrail.numeric.evaluate import generate_source
     from mecatrail.numeric.printer import function_source
 
@@ -365,7 +369,10 @@ def _generate(train: Train, independent: tuple[str, ...] | None, path: Path) -> 
         f"from math import {', '.join(MATH_NAMES)}\n\nAbs = abs\n\n"
     )
     if kinematics is not None:
-        source = generate_source(kinematics).replace(
+        # a long train's G from its chain: O(N) statements, nothing expanded
+        chain = kinematics.chain
+        printed = generate_source(kinematics) if chain is None else generate_chain_source(chain)
+        source = printed.replace(
             "\ndef ", '\n@njit(cache=True, error_model="numpy")\ndef '
         )
         text += '\n@njit(cache=True, error_model="numpy")\n' + source.lstrip("\n") + "\n" + _RK4

@@ -1,0 +1,64 @@
+"""Odometry of a long train from its chain (issue 23, item 4).
+
+A 6-cart train behind a four-Mecanum robot (the issue's names and values: b_T<k> = 0.12,
+l_S<k> = 0.1, R_S<k> = 0.04, b_S<k> = 0.25) is simulated for 1 s; its lead's wheel angles,
+sampled at 100 Hz, are replayed by ``odometry`` without hitch angles, so every trailer is
+integrated from the lead's motion. Round trip: every coordinate of every body agrees with the
+simulation to 1e-8 (RK4 at the log's interval under constant wheel rates; the simulation's own
+tolerance is below that). The replay's right-hand side is printed from the chain, one link
+per cart: its statement count grows by the same amount for each cart (measured here on 5
+and 6 carts) -- the whole-train G, expanded, grows far faster.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mecatrail.estimation import odometry
+from mecatrail.estimation.compiled import odometry_code
+from mecatrail.model import parts
+from mecatrail.model.geometry import Train
+from mecatrail.simulation.simulator import simulate
+
+INPUTS = {"phi1_dot": 2.0, "phi2_dot": 1.5, "phi3_dot": 2.0}
+
+
+def tug(n: int) -> Train:
+    """``n`` carts behind a four-Mecanum robot, the issue's parameter values."""
+    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "delta": math.pi / 4, "b_C": 0.3}
+    for k in range(1, n + 1):
+        s = "" if n == 1 else str(k)
+        values |= {f"l_S{s}": 0.1, f"R_S{s}": 0.04, f"b_S{s}": 0.25}
+        if k > 1:
+            values[f"b_T{k}"] = 0.12
+    return parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(n), values)
+
+
+def _rhs_lines(train: Train) -> int:
+    text = odometry_code(train).path.read_text()
+    body = text.split("\ndef rhs(", 1)[1].split("\n\n", 1)[0]
+    return len(body.splitlines())
+
+
+@pytest.mark.slow
+def test_six_carts_replay_the_simulated_poses() -> None:
+    train = tug(6)
+    initial = {f"alpha{k}": 0.1 * (-1) ** k for k in range(1, 7)}
+    traj = simulate(train, INPUTS, initial=initial, t_end=1.0, dt=0.01)
+    wheels = [w.name for w in train.bodies[0].wheels]
+    log = {"t": traj.t, **{w: np.array(traj[w]) for w in wheels}}
+    est = odometry(train, log, initial=initial)
+    assert est.info["trailers"].startswith("integrated")
+    assert float(np.ptp(traj["alpha6"])) > 1e-3  # the last cart swung
+    worst = max(float(np.abs(est[n] - traj[n]).max()) for n in train.coordinates)
+    assert worst <= 1e-8
+
+
+@pytest.mark.slow
+def test_the_replay_adds_one_bounded_link_per_cart() -> None:
+    lines = [_rhs_lines(tug(n)) for n in (4, 5, 6)]
+    assert lines[2] - lines[1] == lines[1] - lines[0]
+    assert lines[2] - lines[1] <= 40
