@@ -10,6 +10,8 @@ of freedom). An end time lies in [0, :data:`MAX_T_END`] s.
 
 from __future__ import annotations
 
+from mecatrail.core.errors import MecatrailError
+
 MIN_SIZE = 1e-15
 """The smallest size of a nonzero parameter value or length (SI)."""
 
@@ -21,3 +23,24 @@ MAX_ANGLE = 1e3
 
 MAX_T_END = 1e6
 """The largest end time of a simulation [s] (11.6 days)."""
+
+MAX_DYNAMIC_CARTS = 3
+"""The longest train whose equations of motion are derived [carts]
+(:mod:`mecatrail.dynamics.equations`, ``docs/dynamics.md``): the whole-train projection on
+the composed ``G`` grows roughly geometrically with the carts (5 carts did not finish in
+240 s on 2 cores), and no per-link form of the dynamics exists yet."""
+
+
+def check_dynamic_carts(carts: int, name: str, verb: str = "dynamics") -> None:
+    """Refuse a train of more than :data:`MAX_DYNAMIC_CARTS` carts (``carts`` hitches,
+    ``name`` the train's) with a :class:`MecatrailError` naming its length and the limit,
+    rather than a derivation that does not end."""
+    if carts > MAX_DYNAMIC_CARTS:
+        raise MecatrailError(
+            f"{verb}: train {name!r} has {carts} carts; the equations of motion are derived "
+            f"for trains of at most {MAX_DYNAMIC_CARTS} carts (the whole-train projection "
+            "grows too fast beyond; see docs/dynamics.md)",
+            field="train",
+            value=carts,
+            allowed=f"at most {MAX_DYNAMIC_CARTS} carts",
+        )

@@ -33,6 +33,7 @@ from functools import cached_property, lru_cache
 import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.core.limits import MAX_DYNAMIC_CARTS, check_dynamic_carts
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.dynamics.energy import kinetic_energy, mass_symbols
 from mecatrail.model import inertia
@@ -40,6 +41,20 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_train
 
 DDOT = "_ddot"
+
+#: The longest train whose equations of motion are derived [carts]. The projection above
+#: runs on the composed ``G`` of the whole train: :math:`M = G^T M_q G` and the derivatives
+#: of ``G`` in :math:`\dot G u` hold every cart's twist expanded into the lead's inputs, and
+#: their size (and the time to derive them) grows roughly geometrically with the carts --
+#: 5 carts did not finish in 240 s on 2 cores. No per-link (recursive) form of the dynamics
+#: exists yet (``docs/dynamics.md``); beyond this length the derivation is refused.
+MAX_CARTS = MAX_DYNAMIC_CARTS
+
+
+def check_length(train: Train, verb: str = "dynamics") -> None:
+    """Refuse a train longer than :data:`MAX_CARTS` carts with a :class:`MecatrailError`
+    naming its length and the limit (:func:`~mecatrail.core.limits.check_dynamic_carts`)."""
+    check_dynamic_carts(len(train.hitches), train.name, verb)
 
 
 def torque_name(wheel: str) -> str:
@@ -159,6 +174,11 @@ def derive_dynamics(
         Keep the centre-of-mass offsets ``xi_mB``, ``eta_mB`` as symbols (else they are 0
         and the equations are shorter).
 
+    Raises
+    ------
+    MecatrailError
+        For a train of more than :data:`MAX_CARTS` carts (:func:`check_length`).
+
     Examples
     --------
     >>> from mecatrail.model.presets import preset
@@ -166,11 +186,13 @@ def derive_dynamics(
     >>> dyn.M.shape, dyn.B.shape, [str(t) for t in dyn.torques]
     ((3, 3), (3, 4), ['tau1', 'tau2', 'tau3', 'tau4'])
     """
-    kin = (
-        source
-        if isinstance(source, Kinematics)
-        else solve(as_train(source, "derive_dynamics"), independent)
-    )
+    if isinstance(source, Kinematics):
+        kin = source
+        check_length(kin.train, "derive_dynamics")
+    else:
+        train = as_train(source, "derive_dynamics")
+        check_length(train, "derive_dynamics")
+        kin = solve(train, independent)
     return _derive(kin, offsets)
 
 

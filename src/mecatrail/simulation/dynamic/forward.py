@@ -26,6 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from mecatrail.core.errors import MecatrailError, unknown_name
+from mecatrail.core.limits import check_dynamic_carts
 from mecatrail.core.symbols import DOT
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_scenario
@@ -154,6 +155,8 @@ def simulate_dynamics(
             value=backend, allowed=", ".join(BACKENDS),
         )  # fmt: skip
     scenario = as_scenario(source)
+    # before the masses: a long train is refused first (docs/dynamics.md)
+    check_dynamic_carts(len(scenario.train.hitches), scenario.train.name)
     train, masses = split_parameters(scenario, parameters)
     chosen = tuple(independent) if independent is not None else (scenario.independent or None)
     model = load_model(scenario.train, chosen)

@@ -43,6 +43,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from mecatrail.core.errors import MecatrailError
+from mecatrail.core.limits import check_dynamic_carts
 from mecatrail.core.symbols import DOT
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.dynamic.forward import DynamicTrajectory
@@ -109,6 +110,8 @@ def inverse_dynamics(
     (True, True)
     """
     scenario = as_scenario(source)
+    # before the masses: a long train is refused first (docs/dynamics.md)
+    check_dynamic_carts(len(scenario.train.hitches), scenario.train.name)
     train, masses = split_parameters(scenario, parameters)
     if trajectory.train.coordinates != train.coordinates:
         raise MecatrailError(

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from mecatrail.core import store
+from mecatrail.core.limits import check_dynamic_carts
 from mecatrail.model.geometry import Train
 from mecatrail.numeric import cache
 from mecatrail.numeric.cache import DERIVATION
@@ -152,7 +153,9 @@ _LOADED: dict[str, DynamicModel] = {}
 
 
 def load_model(train: Train, independent: Sequence[str] | None = None) -> DynamicModel:
-    """The numeric equations of motion of ``train`` (memoized; cached on disk)."""
+    """The numeric equations of motion of ``train`` (memoized; cached on disk); a train
+    longer than :data:`~mecatrail.core.limits.MAX_DYNAMIC_CARTS` carts is refused."""
+    check_dynamic_carts(len(train.hitches), train.name)
     chosen = None if independent is None else tuple(independent)
     key = _key(train, chosen)
     model = _LOADED.get(key)
