@@ -72,6 +72,21 @@ def test_the_energy_accounting_closes_and_finds_the_double_contacts() -> None:
     assert -both.contacts > 5 * -one.contacts  # type: ignore[attr-defined]
 
 
+def test_the_energy_accounting_misses_no_term() -> None:
+    """``varying`` (0.5 s), where every term is large: the balance closes to 1e-3 of the work
+    (measured 7e-5 with one roller per wheel, 2e-4 with every roller), and each term is larger
+    than that, so leaving any one out (or getting its sign wrong) fails. Measured, one roller:
+    along 0.4 %, across 1.4 %, normal 0.6 %, roller damping 4.6 %, gravity 1.0 % of the work
+    (every roller: 27 %, 1.1 %, 13 %, 5.1 %, gravity 0.2 %, not checked)."""
+    terms_of = ("along", "across", "normal", "roller_damping")
+    for options, names in ((DYNAMIC_OPTIONS, (*terms_of, "gravity")), (_OVERLAP, terms_of)):
+        b = _balance(options, "varying", 0.5)
+        assert b.closure < 1e-3, b.as_dict()  # type: ignore[attr-defined]
+        terms = b.as_dict()  # type: ignore[attr-defined]
+        for name in names:
+            assert abs(terms[name]) > 2e-3 * abs(terms["motors"]), (name, terms)
+
+
 @pytest.mark.parametrize(
     ("train", "plan"),
     [
