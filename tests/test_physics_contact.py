@@ -148,3 +148,16 @@ def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
 def test_changeover_is_checked() -> None:
     with pytest.raises(MecatrailError, match="changeover"):
         PhysicsOptions(changeover="both")
+
+
+def test_a_contact_run_of_another_experiment_is_not_reused() -> None:
+    """``reuse`` takes the contact run of the same plan, level, duration and options only: a
+    run at 0.1 N m compared with the ideal model at 0.3 N m was a silently wrong table."""
+    scenario = preset("four-mecanum")
+    first = compare_dynamics(scenario, "equal", level=0.1, t_end=0.2)
+    again = compare_dynamics(scenario, "equal", level=0.1, t_end=0.2, reuse=first)
+    assert again.deviations == first.deviations
+    for change in ({"level": 0.3}, {"plan": "constant"}, {"t_end": 0.1}, {"options": _OVERLAP}):
+        kwargs = {"plan": "equal", "level": 0.1, "t_end": 0.2} | change
+        with pytest.raises(MecatrailError, match="reuse"):
+            compare_dynamics(scenario, reuse=first, **kwargs)  # type: ignore[arg-type]

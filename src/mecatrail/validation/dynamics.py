@@ -186,6 +186,10 @@ def compare_dynamics(
     resistance
         Resistance added to the ideal model (:func:`contact_resistance` gives the contact
         model's; default none, the ideal model).
+    reuse
+        A comparison of the same train, plan, level, duration, samples and options whose
+        contact run to take instead of running the contact model again (to compare two
+        ideal models with one contact run); anything else is refused.
 
     Returns
     -------
@@ -218,6 +222,7 @@ def compare_dynamics(
     start = {n: float(ideal[n][0]) for n in (*lead.position, lead.heading)}
     start.update({h.angle: float(ideal[h.angle][0]) for h in train.hitches})
     if reuse is not None:
+        _check_reuse(reuse, plan, float(level), t_end, times, options, train)
         contact = reuse.contact
     else:
         contact = run(pm, times, schedule, start, controls=list(torque_names))
@@ -270,6 +275,28 @@ def compare_dynamics(
     name = f"dynamics-{plan}{'+resistance' if resisted else ''}"
     motion = MotionPlan(name, inputs, t_end, 1.0, description)
     return Comparison(motion, ideal, contact, tuple(deviations), distance, slip, options, errors)
+
+
+def _check_reuse(
+    reuse: Comparison, plan: str, level: float, t_end: float, times: np.ndarray,
+    options: PhysicsOptions, train: Train,
+) -> None:
+    """Refuse a contact run of another experiment (``reuse`` of :func:`compare_dynamics`)."""
+    want = f"{plan}, tau0 = {level:g} N m, t_end = {t_end:g} s"
+    name = reuse.motion.name.removeprefix("dynamics-").removesuffix("+resistance")
+    got = f"{name}, tau0 = {_level(reuse.motion.description)} N m, t_end = {reuse.motion.t_end:g} s"
+    same_times = len(reuse.contact.t) == len(times) and np.allclose(reuse.contact.t, times)
+    if got != want or not same_times or reuse.options != options or reuse.ideal.train != train:
+        raise MecatrailError(
+            f"reuse: the contact run is of {got} (or other samples, options or train), "
+            f"not of {want}", field="reuse", value=got, allowed=want,
+        )  # fmt: skip
+
+
+def _level(description: str) -> str:
+    """The ``tau0`` of a comparison's description (``"..., tau0 = 0.1 N m, ..."``)."""
+    tail = description.partition("tau0 = ")[2]
+    return tail.split(" ", 1)[0] if tail else "?"
 
 
 def _twist(series: Any, lead: Body) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
