@@ -77,3 +77,15 @@ def test_tread_scrub_acts_on_conventional_wheels_only() -> None:
         return abs(float(chi[-1] - chi[0]))
 
     assert turned(held) < 0.9 * turned(free)
+
+
+def test_the_trailers_tread_scrub_closes_the_energy_balance() -> None:
+    """With a hitch the tread scrub acts on the trailer's yaw (heading plus hitch angle):
+    ``T(t) - T(0) = int (P + D) dt`` still holds (measured 2e-7 of the work at 5 ms samples),
+    and the scrub takes a quarter of the work."""
+    res = Resistance(tread_scrub=1.0)
+    traj = simulate_dynamics("four-mecanum-trailer", _TORQUES, t_end=1.0, dt=0.005, resistance=res)
+    loss = np.trapezoid(traj["D"], traj.t)
+    work = np.trapezoid(traj["P"], traj.t)
+    assert traj["T"][-1] - traj["T"][0] == pytest.approx(work + loss, rel=1e-5)
+    assert loss < -0.15 * work
