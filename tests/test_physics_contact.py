@@ -139,6 +139,21 @@ def test_the_trailers_constant_plan_agrees_with_its_tread_scrub() -> None:
     assert max(worst.values()) < _BOUND, worst
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("plan", ["constant", "varying"])
+def test_the_trailer_agrees_at_a_torque_level_it_was_not_set_on(plan: str) -> None:
+    """0.3 N m (measured, with the resistance): ``constant`` 1.1-2.0 % / 0.8 % / 1.5 %,
+    ``varying`` 2.2-3.9 % / 1.7 % / 8.8 %; without it 5.9-13.9 / 16.0 / 11.6 and
+    2.6-19.7 / 16.7 / 23.9 (each above 10 %: the check can fail)."""
+    scenario = preset("four-mecanum-trailer")
+    resistance = contact_resistance(scenario.train, DYNAMIC_OPTIONS)
+    right = compare_dynamics(scenario, plan, level=0.3, t_end=1.0, resistance=resistance)
+    plain = _worst(compare_dynamics(scenario, plan, level=0.3, t_end=1.0, reuse=right))
+    worst = _worst(right)
+    assert max(worst.values()) < _BOUND, worst
+    assert max(plain.values()) > _BOUND, plain
+
+
 def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
     """The old contact model (every roller may touch): ``constant`` omega 61 % (measured)."""
     worst = _worst(compare_dynamics(preset("four-mecanum"), "constant", _OVERLAP, t_end=1.0))
