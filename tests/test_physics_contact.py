@@ -176,3 +176,13 @@ def test_a_contact_run_of_another_experiment_is_not_reused() -> None:
         kwargs = {"plan": "equal", "level": 0.1, "t_end": 0.2} | change
         with pytest.raises(MecatrailError, match="reuse"):
             compare_dynamics(scenario, reuse=first, **kwargs)  # type: ignore[arg-type]
+
+
+def test_the_energy_meter_refuses_a_pyramidal_cone() -> None:
+    """A pyramidal cone's constraint rows are not normal and tangential forces: the split
+    read them as such (along-axis friction doing +0.015 J of work, closure 3.7 %)."""
+    options = dataclasses.replace(DYNAMIC_OPTIONS, cone="pyramidal")
+    train, masses = split_parameters(preset("four-mecanum"), None)
+    pm = compile_model(train, options, masses=split_masses(train, masses, options))
+    with pytest.raises(MecatrailError, match="cone"):
+        EnergyMeter(pm)

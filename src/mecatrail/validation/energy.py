@@ -22,8 +22,10 @@ energy up to the change of :math:`M(q)` within a step (the residual, reported).
 * ``roller_spin``: the rollers' own spin kinetic energy :math:`\tfrac12 (I_a + J_{arm})
   \dot\theta_r^2` at the end (a part of the kinetic energy, reported to compare).
 
-The balance closes when ``motors + gravity + contacts + damping = kinetic change``; the
-residual is reported in J and as a fraction of the motors' work.
+Only for elliptic friction cones (MuJoCo's pyramidal cone has other constraint rows;
+:class:`EnergyMeter` refuses it: its split had friction doing positive work). The balance
+closes when ``motors + gravity + contacts + damping = kinetic change``; the residual is
+reported in J and as a fraction of the motors' work.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from mecatrail.core.errors import MecatrailError
 from mecatrail.validation.engine import PhysicsModel, _mujoco
 
 #: How long after a roller first touches the floor its contact counts as a changeover [s].
@@ -107,6 +110,12 @@ class EnergyMeter:
     _setup: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.pm.options.cone != "elliptic":  # pyramidal: efc rows are the pyramid's edges
+            raise MecatrailError(
+                f"EnergyMeter: cone {self.pm.options.cone!r} is not 'elliptic' (a pyramidal "
+                "cone's constraint rows are not the contact frame's forces)",
+                field="cone", value=self.pm.options.cone, allowed="'elliptic'",
+            )  # fmt: skip
         mj = _mujoco()
         model = self.pm.model
         model.opt.enableflags |= int(mj.mjtEnableBit.mjENBL_ENERGY)
