@@ -72,6 +72,21 @@ def test_the_energy_accounting_closes_and_finds_the_double_contacts() -> None:
     assert -both.contacts > 5 * -one.contacts  # type: ignore[attr-defined]
 
 
+def test_the_energy_accounting_misses_no_term() -> None:
+    """``varying`` (0.5 s), where every term is large: the balance closes to 1e-3 of the work
+    (measured 7e-5 with one roller per wheel, 2e-4 with every roller), and each term is larger
+    than that, so leaving any one out (or getting its sign wrong) fails. Measured, one roller:
+    along 0.4 %, across 1.4 %, normal 0.6 %, roller damping 4.6 %, gravity 1.0 % of the work
+    (every roller: 27 %, 1.1 %, 13 %, 5.1 %, gravity 0.2 %, not checked)."""
+    terms_of = ("along", "across", "normal", "roller_damping")
+    for options, names in ((DYNAMIC_OPTIONS, (*terms_of, "gravity")), (_OVERLAP, terms_of)):
+        b = _balance(options, "varying", 0.5)
+        assert b.closure < 1e-3, b.as_dict()  # type: ignore[attr-defined]
+        terms = b.as_dict()  # type: ignore[attr-defined]
+        for name in names:
+            assert abs(terms[name]) > 2e-3 * abs(terms["motors"]), (name, terms)
+
+
 @pytest.mark.parametrize(
     ("train", "plan"),
     [
@@ -124,6 +139,21 @@ def test_the_trailers_constant_plan_agrees_with_its_tread_scrub() -> None:
     assert max(worst.values()) < _BOUND, worst
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("plan", ["constant", "varying"])
+def test_the_trailer_agrees_at_a_torque_level_it_was_not_set_on(plan: str) -> None:
+    """0.3 N m (measured, with the resistance): ``constant`` 1.1-2.0 % / 0.8 % / 1.5 %,
+    ``varying`` 2.2-3.9 % / 1.7 % / 8.8 %; without it 5.9-13.9 / 16.0 / 11.6 and
+    2.6-19.7 / 16.7 / 23.9 (each above 10 %: the check can fail)."""
+    scenario = preset("four-mecanum-trailer")
+    resistance = contact_resistance(scenario.train, DYNAMIC_OPTIONS)
+    right = compare_dynamics(scenario, plan, level=0.3, t_end=1.0, resistance=resistance)
+    plain = _worst(compare_dynamics(scenario, plan, level=0.3, t_end=1.0, reuse=right))
+    worst = _worst(right)
+    assert max(worst.values()) < _BOUND, worst
+    assert max(plain.values()) > _BOUND, plain
+
+
 def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
     """The old contact model (every roller may touch): ``constant`` omega 61 % (measured)."""
     worst = _worst(compare_dynamics(preset("four-mecanum"), "constant", _OVERLAP, t_end=1.0))
@@ -133,3 +163,26 @@ def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
 def test_changeover_is_checked() -> None:
     with pytest.raises(MecatrailError, match="changeover"):
         PhysicsOptions(changeover="both")
+
+
+def test_a_contact_run_of_another_experiment_is_not_reused() -> None:
+    """``reuse`` takes the contact run of the same plan, level, duration and options only: a
+    run at 0.1 N m compared with the ideal model at 0.3 N m was a silently wrong table."""
+    scenario = preset("four-mecanum")
+    first = compare_dynamics(scenario, "equal", level=0.1, t_end=0.2)
+    again = compare_dynamics(scenario, "equal", level=0.1, t_end=0.2, reuse=first)
+    assert again.deviations == first.deviations
+    for change in ({"level": 0.3}, {"plan": "constant"}, {"t_end": 0.1}, {"options": _OVERLAP}):
+        kwargs = {"plan": "equal", "level": 0.1, "t_end": 0.2} | change
+        with pytest.raises(MecatrailError, match="reuse"):
+            compare_dynamics(scenario, reuse=first, **kwargs)  # type: ignore[arg-type]
+
+
+def test_the_energy_meter_refuses_a_pyramidal_cone() -> None:
+    """A pyramidal cone's constraint rows are not normal and tangential forces: the split
+    read them as such (along-axis friction doing +0.015 J of work, closure 3.7 %)."""
+    options = dataclasses.replace(DYNAMIC_OPTIONS, cone="pyramidal")
+    train, masses = split_parameters(preset("four-mecanum"), None)
+    pm = compile_model(train, options, masses=split_masses(train, masses, options))
+    with pytest.raises(MecatrailError, match="cone"):
+        EnergyMeter(pm)
