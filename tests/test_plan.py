@@ -149,3 +149,10 @@ def test_backing_into_a_bay_is_collision_free() -> None:
     assert math.hypot(run["x_S"][-1] - PARKING_GOAL[0], run["y_S"][-1] - PARKING_GOAL[1]) < 0.02
     assert abs(math.remainder(chi - PARKING_GOAL[2], 2 * math.pi)) < 0.02
     assert (run["x_S"][0], run["y_S"][0]) == pytest.approx(PARKING_START[:2])
+
+
+def test_a_goal_that_is_the_start_is_refused_with_a_clear_message() -> None:
+    """Review of issue 22: the goal equal to the start once ended in an AssertionError (a
+    traceback from the CLI) in the realisation of a zero-length edge."""
+    with pytest.raises(MecatrailError, match=r"goal: \(0.6, 2.5, -1.5708\) is the start"):
+        plan(FOUR, L_MAP, START, START, time_limit=1.0)

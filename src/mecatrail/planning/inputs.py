@@ -68,6 +68,18 @@ def seed(value: object) -> int:
     return int(value)
 
 
+def distinct(start: tuple[float, float, float], goal: tuple[float, float, float]) -> None:
+    """Refuse a goal that is the start (nothing to plan): the same point and heading."""
+    turn = abs(math.remainder(goal[2] - start[2], 2 * math.pi))
+    if math.hypot(goal[0] - start[0], goal[1] - start[1]) < 1e-9 and turn < 1e-9:
+        raise MecatrailError(
+            f"goal: ({goal[0]:g}, {goal[1]:g}, {goal[2]:g}) is the start; there is nothing to plan",
+            field="goal",
+            value=list(goal),
+            allowed="a pose other than the start",
+        )
+
+
 def inside(where: str, p: tuple[float, float, float], bounds: tuple[float, ...]) -> None:
     """Refuse a pose outside the map's bounds."""
     x0, y0, x1, y1 = bounds

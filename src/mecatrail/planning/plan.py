@@ -142,6 +142,7 @@ def plan(
     st = structure(train, base)
     start = inputs.pose(start, "start")
     goal = inputs.pose(goal, "goal")
+    inputs.distinct(start, goal)
     direction = inputs.direction(direction)
     clearance = inputs.positive(clearance, "clearance", zero=True)
     time_limit = inputs.positive(time_limit, "time_limit", top=inputs.MAX_TIME)
