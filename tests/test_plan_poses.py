@@ -84,3 +84,19 @@ def test_an_edge_that_needs_too_many_samples_is_refused_without_exploding() -> N
     poses = checker.sampled(e, 8)
     assert poses.poses.shape[1] <= MAX_SAMPLES + 1 and poses.slowest == 0.0
     assert not checker.edge_ok((0.0, 0.0, 0.0), (1.0, 0.5, 0.5))
+
+
+def test_initial_hitch_angle_keeps_the_followed_point_at_the_start() -> None:
+    """Review of issue 22: ``--initial alpha=...`` on a lead that is not omnidirectional
+    once turned the trailers about the straight lead, so the plan's followed point started
+    2.4 cm and 0.2 rad away from ``--start`` (documented as the followed point's pose)."""
+    from mecatrail.planning.plan import plan
+    from mecatrail.world.maps import WorldMap
+
+    hall = WorldMap((), walls=shapely.box(0.0, 0.0, 6.0, 3.0), source="hall")
+    run = plan("differential-trailer", hall, (1.5, 1.5, 0.0), (4.5, 1.5, 0.0),
+               initial={"alpha": 0.2}, time_limit=10.0, seed=1)  # fmt: skip
+    assert run["alpha"][0] == pytest.approx(0.2, abs=1e-12)
+    assert run["x_S"][0] == pytest.approx(1.5, abs=1e-9)
+    assert run["y_S"][0] == pytest.approx(1.5, abs=1e-9)
+    assert run["psi"][0] + run["alpha"][0] == pytest.approx(0.0, abs=1e-9)

@@ -249,6 +249,23 @@ def _initial(st: Any, initial: dict[str, float]) -> tuple[float, dict[str, float
     return 0.0, ({angle: value} if initial else {})
 
 
+def _lead(st: Any, straight: np.ndarray, offset: dict[str, float]) -> np.ndarray:
+    r"""The lead's start pose ``(x, y, psi)`` with the first hitch at ``offset`` (else
+    straight), every body behind it where the straight train at the start puts it, so the
+    followed point starts at the start pose: :math:`\psi = \theta_1 - \alpha`,
+    :math:`C = Q + b_{front}\,e(\psi)`, :math:`Q = C_0 - b_{front}\,e(\theta_1)` the hitch
+    point of the straight train (``straight``: its poses ``(bodies, 3)``)."""
+    lead = np.array(straight[0], dtype=float)
+    if not offset:
+        return lead
+    link = next(k for k in st.links if k.index == 0)
+    front = link.b_front if link.kind != "on-axle" else 0.0
+    theta = float(straight[1, 2])
+    psi = theta - float(next(iter(offset.values())))
+    q = lead[:2] - front * np.array([math.cos(theta), math.sin(theta)])
+    return np.array([*(q + front * np.array([math.cos(psi), math.sin(psi)])), psi])
+
+
 def _realise(
     train: Any, base: Any, st: Any, scenario: Any, checker: Checker, vertices: tuple[Any, ...],
     speed: float, dt: float, alpha0: float, offset: dict[str, float], hitch_limit: float,
@@ -293,7 +310,7 @@ def _realise(
         result.info.update(fine.largest())
     else:
         x, y, chi = vertices[0]
-        lead = checker.straight((x, y, chi)).poses[0, 0]
+        lead = _lead(st, checker.straight((x, y, chi)).poses[:, 0], offset)
         begin = {**dict(zip(train.bodies[0].position, lead[:2], strict=True)),
                  train.bodies[0].heading: float(lead[2]), train.hitches[0].angle: 0.0}
         begin.update(offset)
