@@ -156,3 +156,21 @@ def test_a_goal_that_is_the_start_is_refused_with_a_clear_message() -> None:
     traceback from the CLI) in the realisation of a zero-length edge."""
     with pytest.raises(MecatrailError, match=r"goal: \(0.6, 2.5, -1.5708\) is the start"):
         plan(FOUR, L_MAP, START, START, time_limit=1.0)
+
+
+def test_a_coarse_table_interval_keeps_the_plan_and_its_clearance() -> None:
+    """Review of issue 22: the realised motion's clearance was bounded from the table's own
+    samples, so ``dt=0.4`` refused a valid plan through the benchmark's 0.8 m doorway
+    ("closer than the clearance ... try another seed") that ``dt=0.02`` accepts: the same
+    motion, only sampled more coarsely."""
+    from pathlib import Path
+
+    from mecatrail.world.maps import read_map
+
+    door = read_map(Path(__file__).parents[1] / "benchmarks/planning/maps/doorway-0.8.dxf")
+    ends = (1.0, 2.3, 0.0), (5.0, 0.8, 0.0)
+    fine = plan(FOUR, door, *ends, time_limit=20.0, seed=1, dt=0.02)
+    coarse = plan(FOUR, door, *ends, time_limit=20.0, seed=1, dt=0.4)
+    assert coarse.info["vertices"] == fine.info["vertices"]
+    assert coarse.info["clearance"] >= 0.05
+    assert fine.info["clearance"] >= 0.05

@@ -180,14 +180,14 @@ def plan(
         planning_time = time.perf_counter() - setup
         planning_cpu = time.process_time() - cpu
         try:
-            result = _realise(train, base, st, scenario, checker, found.poses, speed, dt,
-                              alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
+            result, grid = _realise(train, base, st, scenario, checker, found.poses, speed,
+                                    dt, alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
             break
         except MecatrailError as exc:  # the realisation left a limit: search again, stricter
             if time.perf_counter() - began > time_limit or "limit" not in str(exc):
                 raise
             seed, limit = seed + 1, 0.8 * limit
-    smallest, body, when = realised(result, world)
+    smallest, body, when = realised(grid, world)  # on the fine grid, whatever ``dt``
     if smallest < clearance - 1e-9:
         raise MecatrailError(  # pragma: no cover - the search's field is conservative
             f"plan: the realised plan's {body} comes {smallest:.3g} m from an obstacle at "
@@ -270,8 +270,9 @@ def _realise(
     train: Any, base: Any, st: Any, scenario: Any, checker: Checker, vertices: tuple[Any, ...],
     speed: float, dt: float, alpha0: float, offset: dict[str, float], hitch_limit: float,
     wheel_limit: float | None,
-) -> Trajectory:  # fmt: skip
-    """The exact plan (or, not flat, the closed loop along it) through ``vertices``."""
+) -> tuple[Trajectory, Trajectory]:  # fmt: skip
+    """The exact plan (or, not flat, the closed loop along it) through ``vertices``, and
+    the same motion on its fine grid (where the limits and the clearance are checked)."""
     edges, rates = [], []
     for a, b in itertools.pairwise(vertices):
         e = checker.curve(a, b)
@@ -308,6 +309,7 @@ def _realise(
     if st.flat:
         result.info["mode"] = "plan"
         result.info.update(fine.largest())
+        grid = fine.fine
     else:
         x, y, chi = vertices[0]
         lead = _lead(st, checker.straight((x, y, chi)).poses[:, 0], offset)
@@ -317,7 +319,7 @@ def _realise(
         run = track(fine, result.t, begin, Tracker(), wheel_limit=wheel_limit, base=base)
         check_hitch(run.fine, hitch_limit, "the closed loop along the plan folds the train")
         check_wheels(run.fine, wheel_limit, "the tracker's corrections go beyond it")
-        result = run.samples
+        result, grid = run.samples, run.fine
         result.info.update(info)
         result.info["mode"] = "closed loop"
-    return dataclasses.replace(result, reference=followed)
+    return dataclasses.replace(result, reference=followed), grid
