@@ -46,6 +46,8 @@ def test_a_plan_prints_one_line_and_nothing_from_ompl(hall: Path, tmp_path: Path
     ("change", "message"),
     [({"--start": "0.6,2.5"}, "--start: '0.6,2.5' is not X,Y,HEADING"),
      ({"--goal": "7,0.6,0"}, "goal: (7, 0.6) is outside the map"),
+     ({"--goal": "-0.5,0.6,0"}, "goal: (-0.5, 0.6) is outside the map"),  # not an option
+     ({"--start": "-.5,0.6,0"}, "start: (-0.5, 0.6) is outside the map"),
      ({"--goal": "2.9,0.6,0"}, "goal: body C collides with walls"),
      ({"--time-limit": "0"}, "time_limit: 0 must be a number > 0"),
      ({"--clearance": "x"}, "--clearance"),

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +40,8 @@ def register(subparsers: Any) -> None:
         help="a collision-free motion on a map, forwards and in reverse (OMPL)",
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
+    # a pose may start with a minus sign (--start -1.5,0.6,0): a value, not an option
+    parser._negative_number_matcher = re.compile(r"^-\.?\d")
     add_source(parser)
     parser.add_argument("--map", required=True, metavar="MAP",
                         help="ROS map .yaml, polygon .toml or .dxf")  # fmt: skip
