@@ -174,3 +174,14 @@ def test_a_coarse_table_interval_keeps_the_plan_and_its_clearance() -> None:
     assert coarse.info["vertices"] == fine.info["vertices"]
     assert coarse.info["clearance"] >= 0.05
     assert fine.info["clearance"] >= 0.05
+
+
+def test_a_straight_plan_along_an_axis() -> None:
+    """Review of issue 22: a plan whose edge keeps one coordinate constant (straight along
+    x) once ended in a ValueError from numpy (its polynomial in time trimmed to a constant
+    for that axis, of another length than the other's)."""
+    aisle = WorldMap((), walls=shapely.box(0.0, 1.0, 6.0, 2.0), source="aisle")
+    run = plan("differential-trailer", aisle, (1.5, 1.45, 0.0), (4.5, 1.45, 0.0),
+               time_limit=5.0)  # fmt: skip
+    assert run["x_S"][-1] == pytest.approx(4.5, abs=0.02)
+    assert np.abs(run["y_S"] - 1.45).max() < 0.02

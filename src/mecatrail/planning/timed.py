@@ -37,7 +37,8 @@ def _composed(coefficients: np.ndarray) -> np.ndarray:
             total = np.polynomial.polynomial.polyadd(total, c * power)
             power = np.polynomial.polynomial.polymul(power, law)
         out.append(total)
-    return np.array(out)
+    size = max(p.size for p in out)  # numpy trims trailing zeros: an axis held constant
+    return np.array([np.pad(p, (0, size - p.size)) for p in out])
 
 
 @dataclass(frozen=True, eq=False)
