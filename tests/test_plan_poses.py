@@ -100,3 +100,17 @@ def test_initial_hitch_angle_keeps_the_followed_point_at_the_start() -> None:
     assert run["x_S"][0] == pytest.approx(1.5, abs=1e-9)
     assert run["y_S"][0] == pytest.approx(1.5, abs=1e-9)
     assert run["psi"][0] + run["alpha"][0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_start_whose_turned_lead_collides_is_refused_naming_the_body() -> None:
+    """Review of issue 22: the start was checked with the train straight, whatever
+    ``--initial``; a lead turned by the offset into the wall surfaced only later as an
+    unrelated tracking error."""
+    from mecatrail.core.errors import MecatrailError
+    from mecatrail.planning.plan import plan
+    from mecatrail.world.maps import WorldMap
+
+    aisle = WorldMap((), walls=shapely.box(0.0, 1.0, 6.0, 2.0), source="aisle")
+    with pytest.raises(MecatrailError, match=r"start: body C is 0.035[0-9]* m from walls"):
+        plan("differential-trailer", aisle, (1.5, 1.3, 0.0), (4.5, 1.3, 0.0),
+             initial={"alpha": 1.2}, time_limit=5.0)  # fmt: skip

@@ -170,6 +170,8 @@ def plan(
         if not searched:
             for where, p in (("start", start), ("goal", goal)):
                 straight = checker.straight(p).poses[:, 0, :]
+                if where == "start" and offset:  # the lead turned by --initial
+                    straight[0] = _lead(st, straight, offset)
                 inputs.clear(where, {n: placed(shapes[n], *straight[k])
                                      for k, n in enumerate(names)}, world, clearance)  # fmt: skip
         found = _staged(checker, start, goal, tuple(world.bounds), began + time_limit, seed,
