@@ -142,6 +142,7 @@ def plan(
     st = structure(train, base)
     start = inputs.pose(start, "start")
     goal = inputs.pose(goal, "goal")
+    inputs.distinct(start, goal)
     direction = inputs.direction(direction)
     clearance = inputs.positive(clearance, "clearance", zero=True)
     time_limit = inputs.positive(time_limit, "time_limit", top=inputs.MAX_TIME)
@@ -169,6 +170,8 @@ def plan(
         if not searched:
             for where, p in (("start", start), ("goal", goal)):
                 straight = checker.straight(p).poses[:, 0, :]
+                if where == "start" and offset:  # the lead turned by --initial
+                    straight[0] = _lead(st, straight, offset)
                 inputs.clear(where, {n: placed(shapes[n], *straight[k])
                                      for k, n in enumerate(names)}, world, clearance)  # fmt: skip
         found = _staged(checker, start, goal, tuple(world.bounds), began + time_limit, seed,
@@ -179,14 +182,14 @@ def plan(
         planning_time = time.perf_counter() - setup
         planning_cpu = time.process_time() - cpu
         try:
-            result = _realise(train, base, st, scenario, checker, found.poses, speed, dt,
-                              alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
+            result, grid = _realise(train, base, st, scenario, checker, found.poses, speed,
+                                    dt, alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
             break
         except MecatrailError as exc:  # the realisation left a limit: search again, stricter
             if time.perf_counter() - began > time_limit or "limit" not in str(exc):
                 raise
             seed, limit = seed + 1, 0.8 * limit
-    smallest, body, when = realised(result, world)
+    smallest, body, when = realised(grid, world)  # on the fine grid, whatever ``dt``
     if smallest < clearance - 1e-9:
         raise MecatrailError(  # pragma: no cover - the search's field is conservative
             f"plan: the realised plan's {body} comes {smallest:.3g} m from an obstacle at "
@@ -248,12 +251,30 @@ def _initial(st: Any, initial: dict[str, float]) -> tuple[float, dict[str, float
     return 0.0, ({angle: value} if initial else {})
 
 
+def _lead(st: Any, straight: np.ndarray, offset: dict[str, float]) -> np.ndarray:
+    r"""The lead's start pose ``(x, y, psi)`` with the first hitch at ``offset`` (else
+    straight), every body behind it where the straight train at the start puts it, so the
+    followed point starts at the start pose: :math:`\psi = \theta_1 - \alpha`,
+    :math:`C = Q + b_{front}\,e(\psi)`, :math:`Q = C_0 - b_{front}\,e(\theta_1)` the hitch
+    point of the straight train (``straight``: its poses ``(bodies, 3)``)."""
+    lead = np.array(straight[0], dtype=float)
+    if not offset:
+        return lead
+    link = next(k for k in st.links if k.index == 0)
+    front = link.b_front if link.kind != "on-axle" else 0.0
+    theta = float(straight[1, 2])
+    psi = theta - float(next(iter(offset.values())))
+    q = lead[:2] - front * np.array([math.cos(theta), math.sin(theta)])
+    return np.array([*(q + front * np.array([math.cos(psi), math.sin(psi)])), psi])
+
+
 def _realise(
     train: Any, base: Any, st: Any, scenario: Any, checker: Checker, vertices: tuple[Any, ...],
     speed: float, dt: float, alpha0: float, offset: dict[str, float], hitch_limit: float,
     wheel_limit: float | None,
-) -> Trajectory:  # fmt: skip
-    """The exact plan (or, not flat, the closed loop along it) through ``vertices``."""
+) -> tuple[Trajectory, Trajectory]:  # fmt: skip
+    """The exact plan (or, not flat, the closed loop along it) through ``vertices``, and
+    the same motion on its fine grid (where the limits and the clearance are checked)."""
     edges, rates = [], []
     for a, b in itertools.pairwise(vertices):
         e = checker.curve(a, b)
@@ -290,16 +311,17 @@ def _realise(
     if st.flat:
         result.info["mode"] = "plan"
         result.info.update(fine.largest())
+        grid = fine.fine
     else:
         x, y, chi = vertices[0]
-        lead = checker.straight((x, y, chi)).poses[0, 0]
+        lead = _lead(st, checker.straight((x, y, chi)).poses[:, 0], offset)
         begin = {**dict(zip(train.bodies[0].position, lead[:2], strict=True)),
                  train.bodies[0].heading: float(lead[2]), train.hitches[0].angle: 0.0}
         begin.update(offset)
         run = track(fine, result.t, begin, Tracker(), wheel_limit=wheel_limit, base=base)
         check_hitch(run.fine, hitch_limit, "the closed loop along the plan folds the train")
         check_wheels(run.fine, wheel_limit, "the tracker's corrections go beyond it")
-        result = run.samples
+        result, grid = run.samples, run.fine
         result.info.update(info)
         result.info["mode"] = "closed loop"
-    return dataclasses.replace(result, reference=followed)
+    return dataclasses.replace(result, reference=followed), grid
