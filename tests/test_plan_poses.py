@@ -11,6 +11,7 @@ import pytest
 import shapely
 
 from constraint_check import residuals
+from mecatrail.core.errors import MecatrailError
 from mecatrail.model.source import as_train
 from mecatrail.motion.flatness import structure
 from mecatrail.motion.reference import Reference
@@ -114,3 +115,43 @@ def test_a_start_whose_turned_lead_collides_is_refused_naming_the_body() -> None
     with pytest.raises(MecatrailError, match=r"start: body C is 0.035[0-9]* m from walls"):
         plan("differential-trailer", aisle, (1.5, 1.3, 0.0), (4.5, 1.3, 0.0),
              initial={"alpha": 1.2}, time_limit=5.0)  # fmt: skip
+
+
+def test_the_closed_loop_of_a_plan_stops_at_the_time_limit(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The time limit bounds the closed-loop run too (a review found a 5 s limit ending after
+    14.6 s): the run is given what is left of the limit and stops there, and `plan` says
+    that a path was found but the closed loop ran out of time. The tracker's clock is a fake
+    one that advances 1 s at every reading, and the limit is 4 readings away: the run stops
+    after a few steps, whatever the machine's speed."""
+    import itertools
+    import types
+
+    from mecatrail.motion import tracking
+    from mecatrail.planning import plan as plan_module
+    from mecatrail.world.maps import WorldMap
+
+    clock = itertools.count()
+    monkeypatch.setattr(tracking, "time", types.SimpleNamespace(perf_counter=lambda: next(clock)))
+    real = plan_module.track
+    seen: list[str] = []
+
+    def hurried(*args: object, **kwargs: object) -> object:
+        kwargs["deadline"] = next(clock) + 4
+        try:
+            return real(*args, **kwargs)  # type: ignore[arg-type]
+        except MecatrailError as exc:
+            seen.append(str(exc))
+            raise
+
+    monkeypatch.setattr(plan_module, "track", hurried)
+    walls = np.array([[0, 0], [3, 0], [3, 1.2], [1.2, 1.2], [1.2, 3], [0, 3]], dtype=float)
+    hall = WorldMap((), walls=shapely.Polygon(walls), source="L")
+    with pytest.raises(MecatrailError, match="a path was found, but tracking: out of time at") as e:
+        plan_module.plan("differential-trailer", hall, (0.6, 2.5, -math.pi / 2), (2.4, 0.6, 0.0),
+                         time_limit=30.0, seed=1)  # fmt: skip
+    assert e.value.field == "time_limit"
+    assert len(seen) == 1 and seen[0].startswith("tracking: out of time at t = ")
+    t_stop = float(seen[0].split("t = ")[1].split(" s")[0])
+    assert 0.0 < t_stop < 1.0  # a few steps into a run of several seconds

@@ -209,7 +209,7 @@ def follow(
         :math:`\dot\varphi_{max}` [rad/s] for the lead body's wheels: a plan beyond it is
         refused (or retimed, ``slow_down``); in closed loop the tracker's input is projected
         onto the nearest admissible one (every lead wheel, dependent ones too, within the
-        limit; :func:`~mecatrail.motion.tracking._saturate`); every run is checked, on the
+        limit; :func:`~mecatrail.motion.saturate.saturate`); every run is checked, on the
         same grids as the hitch.
     slow_down
         Retime the reference (same path, slower) so that ``wheel_limit`` holds.

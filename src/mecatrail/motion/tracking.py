@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,6 +51,7 @@ from mecatrail.core.errors import MecatrailError
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 from mecatrail.motion.dense import Dense
+from mecatrail.motion.saturate import saturate as _saturate
 from mecatrail.numeric.evaluate import compiled as numeric
 from mecatrail.simulation.initial import initial_state
 from mecatrail.simulation.trajectory import Trajectory
@@ -136,6 +138,7 @@ def track(
     base: Train | None = None,
     rtol: float = 1e-9,
     atol: float = 1e-11,
+    deadline: float | None = None,
 ) -> Run:
     """Drive ``plan.fine.train`` from ``initial`` along ``plan`` (a feasible plan), sampled
     at ``times`` (ending at the plan's end).
@@ -149,6 +152,8 @@ def track(
     ``wheel_limit`` [rad/s]: the input is projected (:func:`_saturate`) so that every wheel
     of the lead body, dependent ones too, keeps it. ``base``: the
     geometry whose derivation to reuse (the train with other parameter values).
+    ``deadline``: a ``time.perf_counter()`` value; the run stops there with a
+    :class:`MecatrailError` naming ``time_limit`` and how far it got.
     """
     reference = plan.fine
     train = reference.train
@@ -202,9 +207,20 @@ def track(
             )
         return rates(t, q)
 
-    result = solve_ivp(
-        rhs, (0.0, plan.t_end), q0, method="DOP853", dense_output=True, rtol=rtol, atol=atol
-    )
+    if deadline is not None and time.perf_counter() >= deadline:
+        raise MecatrailError("tracking: out of time before the run began", field="time_limit",
+                             value=0.0, allowed="a longer time limit")  # fmt: skip
+
+    def timed(t: float, y: np.ndarray) -> np.ndarray:
+        if deadline is not None and time.perf_counter() >= deadline:
+            raise MecatrailError(
+                f"tracking: out of time at t = {t:.3g} s of {plan.t_end:.3g} s",
+                field="time_limit", value=float(t), allowed="a longer time limit",
+            )  # fmt: skip
+        return rhs(t, y)
+
+    result = solve_ivp(timed, (0.0, plan.t_end), q0, method="DOP853", dense_output=True,
+                       rtol=rtol, atol=atol)  # fmt: skip
     if result.status != 0 or result.sol is None:
         raise MecatrailError(f"tracking: the integrator stopped: {result.message}")
     info: dict[str, Any] = {"method": "DOP853", "rtol": rtol, "atol": atol}
@@ -226,43 +242,6 @@ def _sampled(
     q = np.asarray(sol(times)).T
     qdot = np.array([rates(t, x) for t, x in zip(times, q, strict=True)])
     return Trajectory(train, np.asarray(times, dtype=float), q, qdot, names, info)
-
-
-def _saturate(rows: np.ndarray, u: np.ndarray, du: np.ndarray, limit: float) -> np.ndarray:
-    r"""The input nearest :math:`x = u + \delta u` with every lead wheel within the limit:
-    :math:`\min_v |v - x|` subject to :math:`|r_i\cdot v| \le L` for each lead wheel's row
-    :math:`r_i` of :math:`G(q)` (dependent wheels too). The Euclidean projection onto a
-    polytope that holds 0, so it exists and is Lipschitz in the state (the integrator sees a
-    continuous law). Primal active set, started from the feasible :math:`x` scaled into the
-    polytope: step towards :math:`x` within the active wheels' planes, stop at the first
-    blocking wheel, release a wheel whose multiplier is negative."""
-    x = u + du
-    planes = np.vstack([rows, -rows])
-    if float((planes @ x).max()) <= limit:
-        return np.asarray(x)
-    v = x * (limit / float((planes @ x).max()))
-    active = [int(np.argmax(planes @ v))]
-    for _ in range(8 * len(planes)):
-        a = planes[active]
-        inverse = np.linalg.pinv(a @ a.T)
-        step = (x - v) - a.T @ (inverse @ (a @ (x - v)))
-        if np.abs(step).max() <= 1e-14 * (1.0 + np.abs(x).max()):
-            multipliers = inverse @ (a @ (x - v))
-            if multipliers.min() >= -1e-14 * (1.0 + np.abs(multipliers).max()):
-                break
-            active.pop(int(np.argmin(multipliers)))
-            continue
-        rise = planes @ step
-        up = rise > 1e-300
-        room = np.where(up, (limit - planes @ v) / np.where(up, rise, 1.0), np.inf)
-        room[active] = np.inf
-        blocking = int(np.argmin(room))
-        if room[blocking] >= 1.0:
-            v = v + step
-        else:
-            v = v + max(room[blocking], 0.0) * step
-            active.append(blocking)
-    return np.asarray(v)
 
 
 def _interp(times: np.ndarray, table: np.ndarray, t: float) -> np.ndarray:

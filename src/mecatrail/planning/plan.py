@@ -183,10 +183,17 @@ def plan(
         planning_cpu = time.process_time() - cpu
         try:
             result, grid = _realise(train, base, st, scenario, checker, found.poses, speed,
-                                    dt, alpha0, offset, hitch_limit, wheel_limit)  # fmt: skip
+                                    dt, alpha0, offset, hitch_limit, wheel_limit,
+                                    began + time_limit)  # fmt: skip
             break
         except MecatrailError as exc:  # the realisation left a limit: search again, stricter
-            if time.perf_counter() - began > time_limit or "limit" not in str(exc):
+            if exc.field == "time_limit" or time.perf_counter() - began > time_limit:
+                raise MecatrailError(
+                    f"plan: no plan within the time limit of {time_limit:g} s: a path was "
+                    f"found, but {exc}; give a longer --time-limit",
+                    field="time_limit", value=time_limit, allowed="a longer time limit",
+                ) from None  # fmt: skip
+            if "limit" not in str(exc):
                 raise
             seed, limit = seed + 1, 0.8 * limit
     smallest, body, when = realised(grid, world)  # on the fine grid, whatever ``dt``
@@ -271,7 +278,7 @@ def _lead(st: Any, straight: np.ndarray, offset: dict[str, float]) -> np.ndarray
 def _realise(
     train: Any, base: Any, st: Any, scenario: Any, checker: Checker, vertices: tuple[Any, ...],
     speed: float, dt: float, alpha0: float, offset: dict[str, float], hitch_limit: float,
-    wheel_limit: float | None,
+    wheel_limit: float | None, deadline: float,
 ) -> tuple[Trajectory, Trajectory]:  # fmt: skip
     """The exact plan (or, not flat, the closed loop along it) through ``vertices``, and
     the same motion on its fine grid (where the limits and the clearance are checked)."""
@@ -318,7 +325,11 @@ def _realise(
         begin = {**dict(zip(train.bodies[0].position, lead[:2], strict=True)),
                  train.bodies[0].heading: float(lead[2]), train.hitches[0].angle: 0.0}
         begin.update(offset)
-        run = track(fine, result.t, begin, Tracker(), wheel_limit=wheel_limit, base=base)
+        if time.perf_counter() >= deadline:
+            raise MecatrailError("the time ran out before the closed loop began",
+                                 field="time_limit", value=deadline)  # fmt: skip
+        run = track(fine, result.t, begin, Tracker(), wheel_limit=wheel_limit, base=base,
+                    deadline=deadline)  # fmt: skip
         check_hitch(run.fine, hitch_limit, "the closed loop along the plan folds the train")
         check_wheels(run.fine, wheel_limit, "the tracker's corrections go beyond it")
         result, grid = run.samples, run.fine

@@ -12,7 +12,9 @@ come with headings along the motion. The edges OMPL asks about are judged by
 :class:`~mecatrail.planning.check.Checker` for the steering curve between the two states (a
 custom ``MotionValidator``), in the order OMPL gives them: every edge of the path returned
 is a curve the plan will drive. Both are probabilistically complete for this steering (it
-connects every pair of close poses, the curve converging to the straight segment), neither
+connects poses close in the Dubins/Reeds-Shepp sense, the curve converging to the straight
+segment; not every pair close in position: a chord across the heading needs a curvature
+like 1/L), neither
 is asymptotically optimal; OMPL's path simplifier then drops vertices (``reduceVertices``,
 ``collapseCloseVertices``: every new edge checked). Its other steps (shortcuts between
 points inside edges, B-spline smoothing) subdivide edges along the state space's own curves,
