@@ -357,3 +357,25 @@ def test_dxf_racks_as_block_references_and_pillars_as_circles(tmp_path: Path) ->
     assert shapely.Point(0, 4).buffer(0.3 - 1e-3).within(pillar)
     vertices = np.asarray(pillar.exterior.coords)
     assert np.hypot(vertices[:, 0], vertices[:, 1] - 4).max() < 0.3 + 1e-3  # flattened to 1 mm
+
+
+def test_unitless_dxf_wider_than_ten_km_is_refused_naming_the_fix(tmp_path: Path) -> None:
+    """A floor plan drawn in millimetres without ``$INSUNITS`` is read as metres: a 40 m hall
+    becomes 40 km. Refused with the fix named (set $INSUNITS or pass units); with
+    ``units=0.001`` it reads as the 40 m hall, and a unitless 40 m drawing still reads."""
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 0  # unitless
+    doc.modelspace().add_lwpolyline([(0, 0), (40000, 0), (40000, 500), (0, 500)], close=True)
+    doc.saveas(tmp_path / "mm.dxf")
+    with pytest.raises(MecatrailError, match=r"40000 m.*set \$INSUNITS.*pass units") as caught:
+        read_map(tmp_path / "mm.dxf")
+    assert caught.value.field == "$INSUNITS"
+    world = read_map(tmp_path / "mm.dxf", units=0.001)
+    assert world.obstacles[0].symmetric_difference(shapely.box(0, 0, 40, 0.5)).area < 1e-12
+    small = ezdxf.new()
+    small.header["$INSUNITS"] = 0
+    small.modelspace().add_lwpolyline([(0, 0), (40, 0), (40, 0.5), (0, 0.5)], close=True)
+    small.saveas(tmp_path / "m.dxf")
+    assert read_map(tmp_path / "m.dxf").obstacles[0].area == pytest.approx(20.0, abs=1e-12)
+    with pytest.raises(MecatrailError, match="units"):
+        read_map(tmp_path / "m.dxf", units=-1.0)

@@ -8,7 +8,10 @@ so is an open polyline whose last vertex is its first (within a micrometre: draw
 snapping, the closed flag not set). Arcs (bulges) are flattened to within 1 mm. Other open
 polylines and other entities are ignored. Drawing units come from the header's
 ``$INSUNITS`` (millimetres, centimetres, metres, inches, feet...), converted to metres; a
-unitless drawing is taken to be in metres.
+unitless drawing (no ``$INSUNITS``, or 0) is taken to be in metres, unless ``units`` (metres
+per drawing unit) says otherwise. A unitless drawing whose obstacles span more than
+:data:`PLAUSIBLE` metres is refused (most likely millimetres read as metres), naming the fix:
+set ``$INSUNITS`` in the drawing or pass ``units``.
 """
 
 from __future__ import annotations
@@ -29,11 +32,16 @@ __all__ = ["read_dxf"]
 #: How far a flattened arc may stray from the true one [m].
 FLATTENING = 1e-3
 
+#: The largest extent [m] accepted from a unitless drawing read as metres (10 km).
+PLAUSIBLE = 10_000.0
+
 #: Metres per drawing unit, by ``$INSUNITS`` (0 unitless: metres).
 _UNITS = {0: 1.0, 1: 0.0254, 2: 0.3048, 4: 1e-3, 5: 1e-2, 6: 1.0, 7: 1e3, 14: 0.1}
 
 
-def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldMap:
+def read_dxf(
+    path: str | Path, *, layers: Sequence[str] | None = None, units: float | None = None
+) -> WorldMap:
     """The obstacles of the DXF floor plan at ``path`` (module docstring).
 
     Parameters
@@ -42,11 +50,15 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         The DXF file.
     layers
         The layers to read (``None``: every layer).
+    units
+        Metres per drawing unit (e.g. ``0.001`` for millimetres), instead of ``$INSUNITS``
+        (``None``: from ``$INSUNITS``, metres when the drawing is unitless).
 
     Raises
     ------
     MecatrailError
-        A file ezdxf cannot read, a layer the file does not have, units it cannot convert,
+        A file ezdxf cannot read, a layer the file does not have, units it cannot convert
+        or that are not a positive number, a unitless drawing wider than :data:`PLAUSIBLE`,
         no closed polyline on the chosen layers, or a closed polyline that crosses itself
         (naming its layer and handle).
     """
@@ -67,11 +79,18 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
     except (OSError, ezdxf.DXFError) as exc:
         reason = str(exc).replace("\n", " ") or type(exc).__name__
         raise fail("file", f"not a readable DXF file ({reason})", source, "a DXF file") from None
-    units = int(document.header.get("$INSUNITS", 0))
-    if units not in _UNITS:
-        raise fail("$INSUNITS", f"drawing units {units} cannot be converted to metres", units,
+    code = int(document.header.get("$INSUNITS", 0))
+    if units is not None:
+        if isinstance(units, bool) or not isinstance(units, int | float) or not units > 0 \
+                or not np.isfinite(units):
+            raise fail("units", f"{units!r} is not a positive number of metres per unit",
+                       units, "metres per drawing unit > 0, e.g. 0.001 for mm")  # fmt: skip
+        scale = float(units)
+    elif code not in _UNITS:
+        raise fail("$INSUNITS", f"drawing units {code} cannot be converted to metres", code,
                    "unitless, mm, cm, m, km, inches or feet")  # fmt: skip
-    scale = _UNITS[units]
+    else:
+        scale = _UNITS[code]
     known = sorted({layer.dxf.name for layer in document.layers})
     chosen = None if layers is None else list(layers)
     if chosen is not None:
@@ -111,6 +130,14 @@ def read_dxf(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         where = "any layer" if chosen is None else "layers " + ", ".join(chosen)
         raise fail("polylines", f"no closed polyline on {where} ({open_count} open ones)",
                    open_count, "closed LWPOLYLINE or POLYLINE entities")  # fmt: skip
+    if units is None and code == 0:
+        low_x, low_y, high_x, high_y = shapely.total_bounds(obstacles)
+        span = float(max(high_x - low_x, high_y - low_y))
+        if span > PLAUSIBLE:
+            raise fail("$INSUNITS", f"the drawing has no units and spans {span:g} m read as "
+                       f"metres, more than {PLAUSIBLE:g} m: set $INSUNITS in the drawing "
+                       "(4 for millimetres) or pass units (metres per drawing unit)", span,
+                       f"a unitless drawing at most {PLAUSIBLE:g} m wide")  # fmt: skip
     return WorldMap(tuple(obstacles), tuple(names), None, 0.0, (), source)
 
 

@@ -190,7 +190,9 @@ def check_polygon(polygon: object, where: str) -> shapely.Polygon:
     return polygon
 
 
-def read_map(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldMap:
+def read_map(
+    path: str | Path, *, layers: Sequence[str] | None = None, units: float | None = None
+) -> WorldMap:
     """Read the map at ``path``, by its suffix.
 
     Parameters
@@ -202,6 +204,8 @@ def read_map(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         (:func:`mecatrail.world.dxfmap.read_dxf`).
     layers
         DXF only: the layers whose closed polylines are obstacles (``None``: every layer).
+    units
+        DXF only: metres per drawing unit, instead of the file's ``$INSUNITS``.
 
     Raises
     ------
@@ -227,6 +231,11 @@ def read_map(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
             f"map {path}: layers apply to DXF files only", field="layers", value=list(layers),
             allowed="no layers for a .yaml or .toml map",
         )  # fmt: skip
+    if units is not None and suffix != ".dxf":
+        raise MecatrailError(
+            f"map {path}: units apply to DXF files only", field="units", value=units,
+            allowed="no units for a .yaml or .toml map",
+        )  # fmt: skip
     if suffix in (".yaml", ".yml"):
         from mecatrail.world.rosmap import read_ros_map
 
@@ -237,4 +246,4 @@ def read_map(path: str | Path, *, layers: Sequence[str] | None = None) -> WorldM
         return read_polygon_file(path)
     from mecatrail.world.dxfmap import read_dxf
 
-    return read_dxf(path, layers=layers)
+    return read_dxf(path, layers=layers, units=units)

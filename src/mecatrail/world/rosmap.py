@@ -15,8 +15,9 @@ over 255, as nav2 does (a transparent white pixel is then unknown, not free). Th
   ``free_thresh``, unknown otherwise;
 * ``scale``: as trinary, except that values in between are free (a cost, not unknown) and a
   pixel with alpha below 255 is unknown;
-* ``raw``: the pixel value :math:`v` itself is the occupancy in percent: occupied if
-  :math:`v/100 >` ``occupied_thresh``, unknown if :math:`v > 100`, free otherwise.
+* ``raw``: the pixel value :math:`v` itself is the occupancy in percent (``negate`` is
+  ignored, as nav2 does): occupied if :math:`v/100 >` ``occupied_thresh``, unknown if
+  :math:`v > 100`, free otherwise.
 
 Occupied and unknown cells are obstacles (nothing is known to be free there). Image row 0 is
 the top of the map: the cell in row :math:`r`, column :math:`c` of an image :math:`H` rows high
