@@ -192,3 +192,54 @@ def test_swept_area_holds_the_finely_sampled_one_however_coarse_the_steps(turn) 
     reach = max(math.hypot(*p) for p in scenario.train.outlines[0].points)
     assert fine.area == pytest.approx(math.pi * reach**2, rel=1e-3)  # the disc, turn >= 0.5
     assert fine.swept.difference(coarse.swept).area < 1e-6 * fine.area
+
+
+def test_off_tracking_and_overhang_equal_a_plain_per_sample_distance() -> None:
+    """The fast farthest-distance (k-d bound, exact distances only where they can win) gives
+    what Shapely's plain distance does, sample by sample, from each outline point (boundary
+    at SPACING, placed here by its own rotation) to the lead's path (the lead point's
+    polyline, extended by one train length straight back and on), to 1e-9: the outline
+    on a coarse circle, the reference points on the fine one and on the same run started
+    straight (the cart swinging out), whose 1.02 turns bring the path back onto itself (there
+    the nearest path vertex's two segments missed the nearest segment by 8e-4 m)."""
+    from mecatrail.world.envelope import SPACING, _length
+    from mecatrail.world.outlines import outlines
+
+    def lead_path(run):
+        xy = np.column_stack(poses(run)[run.train.bodies[0].name][:2])
+        length = _length(run.train, outlines(run.train))
+        first, last = xy[1] - xy[0], xy[-1] - xy[-2]
+        return shapely.LineString(np.vstack([
+            xy[0] - length * first / np.hypot(*first), xy,
+            xy[-1] + length * last / np.hypot(*last),
+        ]))  # fmt: skip
+
+    fine = circle_run()[1]
+    dt = float(fine.t[1] - fine.t[0])
+    straight = simulate(preset("four-mecanum-trailer"), inputs=RATES, t_end=float(fine.t[-1]),
+                        initial={"psi": 0.0, "alpha": 0.0}, dt=dt)  # fmt: skip
+    for each in (fine, straight):
+        path = lead_path(each)
+        got = envelope(each).off_tracking
+        for name, (x, y, _) in poses(each).items():
+            points = shapely.points(np.column_stack([x, y]))
+            assert got[name] == pytest.approx(float(shapely.distance(points, path).max()), abs=1e-9)
+    train, run, *_ = circle_run(300)
+    shapes = outlines(train)
+    where = poses(run)
+    path = lead_path(run)
+    result = envelope(run)
+    for name, shape in shapes.items():
+        x, y, h = where[name]
+        ring = np.asarray(shapely.segmentize(shape, SPACING).exterior.coords)[:-1]
+        reference_point, reference_outline = 0.0, 0.0
+        for k in range(len(x)):
+            c, s = math.cos(h[k]), math.sin(h[k])
+            placed = np.column_stack([x[k] + c * ring[:, 0] - s * ring[:, 1],
+                                      y[k] + s * ring[:, 0] + c * ring[:, 1]])  # fmt: skip
+            reference_outline = max(
+                reference_outline, float(shapely.distance(shapely.points(placed), path).max())
+            )
+            reference_point = max(reference_point, shapely.Point(x[k], y[k]).distance(path))
+        assert result.off_tracking[name] == pytest.approx(reference_point, abs=1e-9)
+        assert result.overhang[name] == pytest.approx(reference_outline, abs=1e-9)

@@ -265,23 +265,31 @@ def _path(pose: tuple[np.ndarray, np.ndarray, np.ndarray], length: float) -> sha
 
 
 def _farthest(points: np.ndarray, path: shapely.Geometry) -> float:
-    """The largest distance of ``points`` (N, 2) from ``path``: the path's vertices (at most
-    :data:`SPACING` apart) in a k-d tree, then the exact distance to the two segments at the
-    nearest vertex (exact unless the path comes back within a spacing of itself)."""
+    r"""The largest distance of ``points`` (N, 2) from ``path``, exact (Shapely's distance
+    to the path's segments), computed only for the points that can be the farthest.
+
+    With the path segmentized to segments at most :math:`s` long (:data:`SPACING`), a
+    point's distance :math:`d_v` to the nearest vertex (a k-d tree) brackets its distance
+    :math:`d` to the path: :math:`\sqrt{d_v^2 - s^2/4} \le d \le d_v` (the nearest point of
+    the path is a vertex or the foot of a perpendicular within :math:`s/2` of one). So
+    :math:`\max d \ge \max \sqrt{d_v^2 - s^2/4}`, and only the points with :math:`d_v` at
+    least that can reach the maximum: their exact distances (nearest segment in an STRtree)
+    give it.
+    """
     from scipy.spatial import cKDTree
 
     coords = shapely.get_coordinates(shapely.segmentize(path, SPACING))
     if len(coords) == 1:
         return float(np.hypot(*(points - coords[0]).T).max())
-    _, nearest = cKDTree(coords).query(points)
-    best = np.full(len(points), np.inf)
-    for first in (nearest - 1, nearest):
-        j = np.clip(first, 0, len(coords) - 2)
-        a, b = coords[j], coords[j + 1]
-        ab = b - a
-        s = np.clip(((points - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
-        best = np.minimum(best, np.hypot(*(points - a - s[:, None] * ab).T))
-    return float(best.max())
+    step = float(np.hypot(*np.diff(coords, axis=0).T).max())
+    vertex, _ = cKDTree(coords).query(points)
+    low = np.sqrt(np.maximum(vertex * vertex - 0.25 * step * step, 0.0))
+    candidates = points[vertex >= low.max()]
+    segments = shapely.linestrings(np.stack([coords[:-1], coords[1:]], axis=1))
+    _, exact = shapely.STRtree(segments).query_nearest(
+        shapely.points(candidates), return_distance=True, all_matches=False
+    )
+    return float(exact.max())
 
 
 def _length(train: Any, shapes: dict[str, shapely.Polygon]) -> float:
