@@ -379,3 +379,66 @@ def test_unitless_dxf_wider_than_ten_km_is_refused_naming_the_fix(tmp_path: Path
     assert read_map(tmp_path / "m.dxf").obstacles[0].area == pytest.approx(20.0, abs=1e-12)
     with pytest.raises(MecatrailError, match="units"):
         read_map(tmp_path / "m.dxf", units=-1.0)
+
+
+def fragmented_mask() -> np.ndarray:
+    """Blocked cells of a 30 x 40 image: a checkerboard band (cells meeting only at corners),
+    a ring with an island in its hole, and a staircase of cells meeting diagonally."""
+    mask = np.zeros((30, 40), dtype=bool)
+    mask[0:10] = np.indices((10, 40)).sum(axis=0) % 2 == 1
+    mask[14:26, 4:18] = True
+    mask[16:24, 6:16] = False
+    mask[19:21, 10:12] = True
+    for k in range(8):
+        mask[14 + k, 24 + k] = mask[14 + k, 25 + k] = True
+    mask[22, 24] = True  # touches the staircase at a corner only
+    return mask
+
+
+def test_fragmented_ros_map_has_the_exact_area_and_the_clearances_of_its_cells(
+    tmp_path: Path,
+) -> None:
+    """The merged polygons of a fragmented map cover exactly its blocked cells: the area is
+    the cell count times RES^2, the parts do not overlap, and the clearance of footprints
+    equals that of the map made of one box per blocked cell (placed here from the YAML's
+    origin and yaw), to 1e-9 m."""
+    origin = (1.5, -2.0, 0.4)
+    mask = fragmented_mask()
+    world = read_map(write_ros(tmp_path, np.where(mask, 0, 254), origin))
+    rows = mask.shape[0]
+    cells = [
+        shapely.Polygon([world_of(u * RES, v * RES, origin)
+                         for u, v in ((c, rows - 1 - r), (c + 1, rows - 1 - r),
+                                      (c + 1, rows - r), (c, rows - r))])
+        for r, c in zip(*np.nonzero(mask), strict=True)
+    ]  # fmt: skip
+    reference = WorldMap(tuple(cells), tuple(f"cell {k}" for k in range(len(cells))),
+                         world.walls, RES, world.bounds)  # fmt: skip
+    area = sum(o.area for o in world.obstacles)
+    assert area == pytest.approx(mask.sum() * RES**2, rel=1e-12)
+    assert shapely.union_all(world.obstacles).area == pytest.approx(area, rel=1e-12)
+    assert all(o.is_valid for o in world.obstacles)
+    rng = np.random.default_rng(3)
+    probes = [
+        shapely.Point(world_of(u, v, origin)).buffer(radius)
+        for u, v, radius in zip(rng.uniform(0.1, 1.9, 40), rng.uniform(0.1, 1.4, 40),
+                                rng.uniform(0.005, 0.05, 40), strict=True)
+    ]  # fmt: skip
+    got = world.clearances(probes)
+    want = reference.clearances(probes)
+    assert np.allclose(got, want, rtol=0.0, atol=1e-9)
+    assert (got == 0).any() and (got > 0).any()
+
+
+def test_ros_map_over_the_run_cap_is_refused_with_the_count(tmp_path: Path) -> None:
+    """A 6 x 6 checkerboard has 18 blocked cells meeting only at corners: each of their
+    4 edges is a boundary run of its own, 72 in all; a cap of 71 refuses it, naming both
+    numbers, and a cap of 72 reads it."""
+    from mecatrail.world.rosmap import read_ros_map
+
+    board = np.indices((6, 6)).sum(axis=0) % 2 == 1
+    path = write_ros(tmp_path, np.where(board, 0, 254), (0.0, 0.0, 0.0))
+    with pytest.raises(MecatrailError, match=r"72 boundary runs.*more than 71") as caught:
+        read_ros_map(path, max_runs=71)
+    assert caught.value.field == "image"
+    assert len(read_ros_map(path, max_runs=72).obstacles) == 18

@@ -23,9 +23,14 @@ Occupied and unknown cells are obstacles (nothing is known to be free there). Im
 the top of the map: the cell in row :math:`r`, column :math:`c` of an image :math:`H` rows high
 covers :math:`[c, c+1] \times [H-1-r, H-r]` times the resolution in the map frame, which the
 origin puts in the world: :math:`X = x_0 + u\cos\theta - v\sin\theta`,
-:math:`Y = y_0 + u\sin\theta + v\cos\theta`. The cells are merged into polygons (each row's
-runs of cells as boxes, their union by Shapely); the image's rectangle is the map's walls
-(beyond it nothing is known).
+:math:`Y = y_0 + u\sin\theta + v\cos\theta`. The cells are merged into polygons, exactly
+and in time linear in the boundary: each 4-connected component of blocked cells (SciPy's
+``label``) is, if one cell, its box, else the faces that Shapely's ``polygonize`` forms from
+its boundary (the cell edges between it and the rest, merged into straight runs, split at
+the vertices where two of its cells meet only at a corner) that lie on blocked cells. A map
+with more than ``max_runs`` (:data:`MAX_RUNS`) such runs is refused (too fragmented to merge
+in reasonable time: a noise pattern, not a floor plan). The image's rectangle is the map's
+walls (beyond it nothing is known).
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ from mecatrail.core.textfile import read_text
 from mecatrail.world.maps import WorldMap
 from mecatrail.world.shapelib import require
 
-__all__ = ["MODES", "occupancy", "read_ros_map"]
+__all__ = ["MAX_RUNS", "MODES", "occupancy", "read_ros_map"]
 
 #: The modes of nav2's map files.
 MODES = ("trinary", "scale", "raw")
@@ -52,9 +57,21 @@ MODES = ("trinary", "scale", "raw")
 _KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 _MAX_CELLS = 64_000_000
 
+#: The most boundary runs (straight runs of cell edges between blocked and free cells) a map
+#: may have; more is refused (a 1000 x 1000 image of 50 % noise has 750000, a floor plan far
+#: fewer).
+MAX_RUNS = 1_000_000
 
-def read_ros_map(path: str | Path) -> WorldMap:
+
+def read_ros_map(path: str | Path, *, max_runs: int = MAX_RUNS) -> WorldMap:
     """The map described by the ROS map YAML file at ``path`` (module docstring).
+
+    Parameters
+    ----------
+    path
+        The map's YAML file.
+    max_runs
+        The most boundary runs of blocked cells accepted (:data:`MAX_RUNS`).
 
     Raises
     ------
@@ -62,7 +79,8 @@ def read_ros_map(path: str | Path) -> WorldMap:
         Naming the file and the key: YAML that does not parse, a missing ``image`` or
         ``resolution``, a resolution that is not positive, an origin that is not three
         finite numbers, thresholds outside [0, 1] or free above occupied, an unknown mode,
-        an image that does not exist or cannot be read.
+        an image that does not exist or cannot be read, a map with more than ``max_runs``
+        boundary runs.
     """
     require("yaml", "a ROS map")
     require("PIL", "a ROS map image")
@@ -115,6 +133,11 @@ def read_ros_map(path: str | Path) -> WorldMap:
     pixels = _pixels(picture, fail)
     blocked = occupancy(pixels, mode=mode, negate=bool(negate), occupied=occupied, free=free)
     rows, cols = blocked.shape
+    count = _count_runs(blocked)
+    if count > max_runs:
+        raise fail("image", f"{count} boundary runs of blocked cells, more than {max_runs}: too "
+                   "fragmented to merge (raise occupied_thresh / free_thresh, clean the image, "
+                   "or pass max_runs)", count, f"at most {max_runs} runs")  # fmt: skip
     polygons = _merge(blocked)
     c, s = math.cos(yaw), math.sin(yaw)
     move = [c * resolution, -s * resolution, s * resolution, c * resolution, x0, y0]
@@ -197,25 +220,70 @@ def _channels(img: Any) -> np.ndarray:
     return np.asarray(img)
 
 
+def _boundary(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cell edges between ``mask`` (rows, columns) and the rest, and the grid vertices
+    where two cells of ``mask`` meet only at a corner: ``(horizontal (rows + 1, columns),
+    vertical (rows, columns + 1), corners (rows + 1, columns + 1))``, row 0 on top."""
+    p = np.zeros((mask.shape[0] + 2, mask.shape[1] + 2), dtype=bool)
+    p[1:-1, 1:-1] = mask
+    a, b, c, d = p[:-1, :-1], p[:-1, 1:], p[1:, :-1], p[1:, 1:]
+    return p[:-1, 1:-1] != p[1:, 1:-1], p[1:-1, :-1] != p[1:-1, 1:], (a == d) & (b == c) & (a != b)
+
+
+def _runs(edge: np.ndarray, corner: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The straight runs of ``edge`` (lines, n) along each line, split at ``corner``
+    (lines, n + 1): ``(line, first, end)`` with the run covering ``[first, end]``."""
+    before = np.zeros_like(edge)
+    before[:, 1:] = edge[:, :-1]
+    after = np.zeros_like(edge)
+    after[:, :-1] = edge[:, 1:]
+    line, first = np.nonzero(edge & (~before | corner[:, :-1]))
+    _, last = np.nonzero(edge & (~after | corner[:, 1:]))
+    return line, first, last + 1
+
+
+def _count_runs(blocked: np.ndarray) -> int:
+    """How many boundary runs the blocked cells have (as :func:`_merge` polygonises them)."""
+    horizontal, vertical, corner = _boundary(blocked)
+    return len(_runs(horizontal, corner)[0]) + len(_runs(vertical.T, corner.T)[0])
+
+
+def _faces(mask: np.ndarray) -> np.ndarray:
+    """The polygons of the cells ``mask`` (rows, columns), in cell units (y up, row 0 on
+    top): the faces ``polygonize`` forms from their boundary runs that lie on ``mask``."""
+    rows = mask.shape[0]
+    horizontal, vertical, corner = _boundary(mask)
+    i, x0, x1 = _runs(horizontal, corner)
+    j, r0, r1 = _runs(vertical.T, corner.T)
+    ends = np.concatenate([
+        np.stack([np.column_stack([x0, rows - i]), np.column_stack([x1, rows - i])], axis=1),
+        np.stack([np.column_stack([j, rows - r0]), np.column_stack([j, rows - r1])], axis=1),
+    ]).astype(float)  # fmt: skip
+    faces = shapely.get_parts(shapely.polygonize(shapely.linestrings(ends)))
+    inside = shapely.get_coordinates(shapely.point_on_surface(faces))
+    column = np.floor(inside[:, 0]).astype(int)
+    row = rows - 1 - np.floor(inside[:, 1]).astype(int)
+    return np.asarray(faces[mask[row, column]])
+
+
 def _merge(blocked: np.ndarray) -> list[shapely.Polygon]:
     """The blocked cells as polygons in cell units (x to the right, y up, row 0 on top):
-    every row's runs of blocked cells as boxes, their union."""
+    a lone cell as its box, every other 4-connected component as its :func:`_faces`."""
+    from scipy import ndimage
+
     rows = blocked.shape[0]
-    boxes = []
-    padded = np.zeros((rows, blocked.shape[1] + 2), dtype=np.int8)
-    padded[:, 1:-1] = blocked
-    change = np.diff(padded, axis=1)
-    for r in range(rows):
-        starts = np.flatnonzero(change[r] == 1)
-        ends = np.flatnonzero(change[r] == -1)
-        top = rows - r
-        boxes += [shapely.box(a, top - 1, b, top) for a, b in zip(starts, ends, strict=True)]
-    if not boxes:
+    labels, count = ndimage.label(blocked)
+    if count == 0:
         return []
-    merged = shapely.union_all(boxes, grid_size=1.0)  # exact: the corners are whole cells
-    merged = shapely.simplify(merged, 0.0)  # drop the collinear vertices of the cell edges
-    parts = list(shapely.get_parts(merged))
-    return [p for p in parts if isinstance(p, shapely.Polygon) and not p.is_empty]
+    sizes = np.bincount(labels.ravel())
+    r, c = np.nonzero(blocked & (sizes[labels] == 1))
+    polygons = list(shapely.box(c, rows - 1 - r, c + 1, rows - r))
+    for k, (down, across) in enumerate(ndimage.find_objects(labels), start=1):
+        if sizes[k] > 1:
+            faces = _faces(labels[down, across] == k)
+            shift = np.array([across.start, rows - down.stop], dtype=float)
+            polygons += list(shapely.transform(faces, lambda q, shift=shift: q + shift))
+    return [p for p in polygons if isinstance(p, shapely.Polygon) and not p.is_empty]
 
 
 def _number(value: object, key: str, fail: Any) -> float:
