@@ -77,6 +77,9 @@ SPACING = 0.02
 #: At most this many samples for the corridor's normals (evenly picked).
 _CORRIDOR_SAMPLES = 1000
 
+#: Normals whose crossings with the swept boundary are solved at once (bounds the memory).
+_CHUNK = 64
+
 
 @dataclass(frozen=True)
 class Envelope:
@@ -326,9 +329,11 @@ def _corridor(swept: shapely.Geometry, pose: tuple, rate: tuple, length: float) 
 
 
 def _extent(swept: shapely.Geometry, ends: np.ndarray) -> float:
-    """The largest extent of ``swept`` along any of the segments ``ends`` (N, 2, 2), each
+    r"""The largest extent of ``swept`` along any of the segments ``ends`` (N, 2, 2), each
     through a point of ``swept`` at its middle: where the segment crosses the boundary
-    (boundary edges in a tree, crossings solved in numpy), and its ends where inside."""
+    (boundary edges in a tree, candidates by bounding box, the crossings of each pair solved
+    in numpy: :math:`p_0 + t d = a + u e` with :math:`t, u \in [0, 1]`), and its ends where
+    inside."""
     rings = [
         shapely.get_coordinates(r)
         for part in shapely.get_parts(swept)
@@ -337,18 +342,22 @@ def _extent(swept: shapely.Geometry, ends: np.ndarray) -> float:
     a = np.concatenate([r[:-1] for r in rings])
     b = np.concatenate([r[1:] for r in rings])
     tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
-    line, edge = tree.query(shapely.linestrings(ends), predicate="intersects")
-    p0, d = ends[line, 0], ends[line, 1] - ends[line, 0]
-    e = b[edge] - a[edge]
-    w = a[edge] - p0
-    cross = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
-    ok = np.abs(cross) > 1e-300
-    t = np.where(ok, (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / np.where(ok, cross, 1.0), 0.5)
-    t = np.clip(t, 0.0, 1.0)
     count = len(ends)
     low, high = np.full(count, 0.5), np.full(count, 0.5)  # the middle is in swept
-    np.minimum.at(low, line, t)
-    np.maximum.at(high, line, t)
+    for first in range(0, count, _CHUNK):
+        part = ends[first : first + _CHUNK]
+        line, edge = tree.query(shapely.linestrings(part))  # bounding boxes only
+        p0, d = part[line, 0], part[line, 1] - part[line, 0]
+        e = b[edge] - a[edge]
+        w = a[edge] - p0
+        cross = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
+        ok = np.abs(cross) > 1e-300  # parallel: no single crossing (t = 1/2, no effect)
+        safe = np.where(ok, cross, 1.0)
+        t = np.where(ok, (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / safe, 0.5)
+        u = np.where(ok, (w[:, 0] * d[:, 1] - w[:, 1] * d[:, 0]) / safe, 0.5)
+        hit = (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)  # the segments cross
+        np.minimum.at(low, first + line[hit], t[hit])
+        np.maximum.at(high, first + line[hit], t[hit])
     for k, end in ((0, 0.0), (1, 1.0)):
         inside = shapely.contains_xy(swept, ends[:, k, 0], ends[:, k, 1])
         low = np.where(inside & (end < low), end, low)
