@@ -243,9 +243,15 @@ def _runs(edge: np.ndarray, corner: np.ndarray) -> tuple[np.ndarray, np.ndarray,
 
 
 def _count_runs(blocked: np.ndarray) -> int:
-    """How many boundary runs the blocked cells have (as :func:`_merge` polygonises them)."""
+    """How many boundary runs the blocked cells have (as :func:`_merge` polygonises them):
+    the edges that start a run, counted without listing them."""
     horizontal, vertical, corner = _boundary(blocked)
-    return len(_runs(horizontal, corner)[0]) + len(_runs(vertical.T, corner.T)[0])
+    total = 0
+    for edge, at in ((horizontal, corner), (vertical.T, corner.T)):
+        before = np.zeros_like(edge)
+        before[:, 1:] = edge[:, :-1]
+        total += int(np.count_nonzero(edge & (~before | at[:, :-1])))
+    return total
 
 
 def _faces(mask: np.ndarray) -> np.ndarray:
