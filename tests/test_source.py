@@ -67,6 +67,8 @@ VERBS: dict[str, Callable[[Any, Path], Any]] = {
         "tau1"
     ],
     "odometry": lambda s, _: mt.odometry(s, _log(), initial={"psi": 0.3})["x_S"],
+    # an open room: the first straight search finds the goal, the same plan from every source
+    "plan": lambda s, _: mt.plan(s, _room(), (0.8, 1.0, 0.0), (2.2, 1.0, 0.0), seed=1)["x_S"],
     "read_table": lambda s, tmp: mt.read_table(_table(tmp), s).trajectory["x_S"],
     "simulate": lambda s, _: mt.simulate(s, INPUTS, initial=INITIAL, t_end=0.2, dt=0.05)["x_S"],
     "simulate_batch": lambda s, _: mt.simulate_batch(
@@ -101,6 +103,14 @@ NOT_SOURCES = {
     "envelope": "sweeps a trajectory (which carries its train) over a map",
     "read_map": "reads a map file: its one argument is the path",
 }
+
+
+def _room() -> Any:
+    import shapely
+
+    from mecatrail.world.maps import WorldMap
+
+    return WorldMap((), walls=shapely.box(0.0, 0.0, 4.0, 2.0), source="room")
 
 
 def _sources(tmp: Path, name: str = NAME) -> dict[str, Any]:
