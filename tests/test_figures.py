@@ -267,3 +267,20 @@ def test_a_coordinates_figure_puts_each_unit_on_its_own_axes(short) -> None:  # 
     assert len(labels) == 2 and labels[0].endswith("[m]") and labels[1].endswith("[rad]")
     assert [len(ax.get_lines()) for ax in fig.axes] == [2, 2]
     plt.close(fig)
+
+
+def test_without_the_planner_the_paper_figures_are_drawn_and_parking_is_named(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A base install (no OMPL, no Shapely) draws the paper's figures and skips the planned
+    one with a note naming the extra; asked for by name, the planned one is refused so."""
+    from mecatrail.core.errors import MecatrailError, MecatrailWarning
+    from mecatrail.present import figures
+
+    monkeypatch.setattr(figures, "planning_installed", lambda: False)
+    monkeypatch.setattr(figures, "FIGURES", tuple(
+        f for f in figures.FIGURES if f.name == "top-reverse-parking"))  # fmt: skip
+    with pytest.warns(MecatrailWarning, match=r"skipped.*mecatrail\[planning\]"):
+        assert figures.write_figures(tmp_path, formats=("png",)) == []
+    with pytest.raises(MecatrailError, match=r"pip install 'mecatrail\[planning\]'"):
+        figures.write_figures(tmp_path, formats=("png",), names=["top-reverse-parking"])

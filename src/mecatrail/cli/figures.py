@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
 from typing import Any
+
+from mecatrail.core.errors import MecatrailWarning
 
 
 def register(subparsers: Any) -> None:
@@ -56,14 +60,14 @@ def handler(args: argparse.Namespace) -> int:
 
     if args.trajectory:
         return _from_file(args)
-    for path in write_figures(
-        args.out,
-        formats=args.formats or ("png", "pdf"),
-        dpi=args.dpi,
-        dt=args.dt,
-        names=args.only,
-    ):
+    with warnings.catch_warnings(record=True) as notes:  # one line each, after the files
+        warnings.simplefilter("always", MecatrailWarning)
+        written = write_figures(args.out, formats=args.formats or ("png", "pdf"), dpi=args.dpi,
+                                dt=args.dt, names=args.only)  # fmt: skip
+    for path in written:
         print(path)
+    for note in notes:
+        print(f"mecatrail figures: {note.message}", file=sys.stderr)
     return 0
 
 

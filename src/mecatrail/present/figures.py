@@ -15,14 +15,14 @@ and the lead's heading.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from mecatrail.core.errors import MecatrailError, unknown_name
-from mecatrail.planning.plan import plan
+from mecatrail.core.errors import MecatrailError, MecatrailWarning, unknown_name
 from mecatrail.present.plotting import extent, plot_top_view, plot_trajectory, style, unit
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
@@ -122,9 +122,24 @@ PARKING_HITCH_LIMIT = 1.0
 """Hitch-angle limit of the parking figure [rad]."""
 
 
+def planning_installed() -> bool:
+    """Whether the ``planning`` extra (OMPL, Shapely) is installed."""
+    import importlib.util
+
+    return all(importlib.util.find_spec(m) is not None for m in ("ompl", "shapely"))
+
+
 def parking(dt: float = 0.01) -> Trajectory:
     """The planned manoeuvre of ``top-reverse-parking`` (seed 1, sampled every ``dt``, at
-    least 0.02 s)."""
+    least 0.02 s). It plans with OMPL and Shapely (the ``planning`` extra)."""
+    if not planning_installed():
+        raise MecatrailError(
+            "figure top-reverse-parking: it plans with OMPL and Shapely, which are not "
+            "installed; pip install 'mecatrail[planning]'",
+            field="names", value="top-reverse-parking", allowed="the figures of the paper",
+        )  # fmt: skip
+    from mecatrail.planning.plan import plan
+
     return plan(FOUR, WAREHOUSE, PARKING_START, PARKING_GOAL, hitch_limit=PARKING_HITCH_LIMIT,
                 time_limit=30.0, seed=1, dt=max(dt, 0.02))  # fmt: skip
 
@@ -231,6 +246,10 @@ def write_figures(
 
     known = [f.name for f in FIGURES]
     chosen = list(FIGURES) if names is None else [f for f in FIGURES if f.name in names]
+    if names is None and not planning_installed():  # the paper's figures need no planner
+        note = "figure top-reverse-parking skipped: it plans with OMPL; pip install "
+        warnings.warn(note + "'mecatrail[planning]' to draw it", MecatrailWarning, stacklevel=2)
+        chosen = [f for f in chosen if f.name != "top-reverse-parking"]
     for name in names or ():
         if name not in known:
             raise unknown_name("figure", name, known)
