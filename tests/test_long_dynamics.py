@@ -7,32 +7,18 @@ and the limit (the CLI: exit status 2, one line on stderr), before any symbolic 
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pytest
 
+from long_trains import tug
 from mecatrail.cli import main
 from mecatrail.core.errors import MecatrailError
 from mecatrail.dynamics.equations import MAX_CARTS, check_length, derive_dynamics
 from mecatrail.io.writer import write
-from mecatrail.model import parts
-from mecatrail.model.geometry import Train
 from mecatrail.simulation.dynamic.forward import simulate_dynamics
 from mecatrail.simulation.dynamic.inverse import inverse_dynamics
 from mecatrail.simulation.simulator import simulate
-
-
-def tug(n: int) -> Train:
-    """``n`` carts behind a four-Mecanum robot, the issue's parameter values."""
-    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "delta": math.pi / 4, "b_C": 0.3}
-    for k in range(1, n + 1):
-        s = "" if n == 1 else str(k)
-        values |= {f"l_S{s}": 0.1, f"R_S{s}": 0.04, f"b_S{s}": 0.25}
-        if k > 1:
-            values[f"b_T{k}"] = 0.12
-    return parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(n), values)
-
 
 LONG = MAX_CARTS + 2
 MESSAGE = rf"has {LONG} carts; .* at most {MAX_CARTS} carts"

@@ -12,29 +12,16 @@ and 6 carts) -- the whole-train G, expanded, grows far faster.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
+from long_trains import tug
 from mecatrail.estimation import odometry
 from mecatrail.estimation.compiled import odometry_code
-from mecatrail.model import parts
 from mecatrail.model.geometry import Train
 from mecatrail.simulation.simulator import simulate
 
 INPUTS = {"phi1_dot": 2.0, "phi2_dot": 1.5, "phi3_dot": 2.0}
-
-
-def tug(n: int) -> Train:
-    """``n`` carts behind a four-Mecanum robot, the issue's parameter values."""
-    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "delta": math.pi / 4, "b_C": 0.3}
-    for k in range(1, n + 1):
-        s = "" if n == 1 else str(k)
-        values |= {f"l_S{s}": 0.1, f"R_S{s}": 0.04, f"b_S{s}": 0.25}
-        if k > 1:
-            values[f"b_T{k}"] = 0.12
-    return parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(n), values)
 
 
 def _rhs_lines(train: Train) -> int:

@@ -7,32 +7,20 @@ from __future__ import annotations
 
 import base64
 import json
-import math
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from long_trains import tug
 from mecatrail.cli import main
 from mecatrail.io.writer import write
-from mecatrail.model import parts
-from mecatrail.model.geometry import Train
 from mecatrail.present.viewer import view
 from mecatrail.simulation.simulator import simulate
 from mecatrail.simulation.trajectory import Trajectory
 
 N = 10
-
-
-def tug(n: int) -> Train:
-    """``n`` carts behind a four-Mecanum robot, the issue's parameter values."""
-    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "delta": math.pi / 4, "b_C": 0.3}
-    for k in range(1, n + 1):
-        values |= {f"l_S{k}": 0.1, f"R_S{k}": 0.04, f"b_S{k}": 0.25}
-        if k > 1:
-            values[f"b_T{k}"] = 0.12
-    return parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(n), values)
 
 
 @pytest.fixture(scope="module")
