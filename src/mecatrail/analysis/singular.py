@@ -31,9 +31,10 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -213,7 +214,12 @@ def check_parameters(kinematics: Kinematics, train: Train) -> None:
     MecatrailError
         Naming the factor and the rows of ``G`` it makes undefined.
     """
-    for factor in singularities(kinematics).parameter:
+    refuse_vanishing(singularities(kinematics).parameter, train)
+
+
+def refuse_vanishing(factors: Iterable[Any], train: Train) -> None:
+    """Refuse ``train``'s values if one of the parameter-only ``factors`` is 0 there."""
+    for factor in factors:
         if parameter_value(factor.expr, train) == 0.0:
             used = {str(s): train.parameter_values[str(s)] for s in factor.expr.free_symbols}
             raise MecatrailError(

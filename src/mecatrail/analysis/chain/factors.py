@@ -25,8 +25,13 @@ from mecatrail.analysis.chain.links import Chain
 from mecatrail.analysis.factors import Factor, denominator_factors, parameter_value, scale
 from mecatrail.analysis.kinematics import Kinematics
 from mecatrail.analysis.layout import layout_issues
-from mecatrail.analysis.singular import Singularities, check_parameters, closest, singularities
-from mecatrail.core.errors import MecatrailError
+from mecatrail.analysis.singular import (
+    Singularities,
+    check_parameters,
+    closest,
+    refuse_vanishing,
+    singularities,
+)
 from mecatrail.core.symbols import rate, symbol
 from mecatrail.model.geometry import Train
 
@@ -98,16 +103,7 @@ def check_parameters_of(kinematics: Kinematics, train: Train) -> None:
     if kinematics.chain is None:
         check_parameters(kinematics, train)
         return
-    for factor in _chain_singularities(kinematics.chain).parameter:
-        if parameter_value(factor.expr, train) == 0.0:
-            used = {str(s): train.parameter_values[str(s)] for s in factor.expr.free_symbols}
-            raise MecatrailError(
-                f"parameters: {factor.expr} = 0 at these values, so G is undefined everywhere "
-                f"(rows {', '.join(factor.rates)}); change the parameters",
-                field="parameters",
-                value=used,
-                allowed=f"values with {factor.expr} != 0",
-            )
+    refuse_vanishing(_chain_singularities(kinematics.chain).parameter, train)
 
 
 def closest_of(
