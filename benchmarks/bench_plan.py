@@ -47,7 +47,9 @@ def _run(train: str, world: object, s: dict, wall: float | None) -> dict:
     info = traj.info
     return {"solved": True, "time": info["planning_cpu"], "wall": info["planning_time"],
             "length": info["length"],
-            "switches": info["switches"], "clearance": info["clearance"],
+            "switches": info["switches"], "pivots": info.get("pivots", 0),
+            "crabs": info.get("crabs", 0),
+            "clearance": info["clearance"],
             "total": time.perf_counter() - began}  # fmt: skip
 
 
@@ -99,7 +101,10 @@ def _cell(r: dict | None) -> str:
     if not r["solved"]:
         return f"no ({r['time']:.2f} s)"
     extra = (
-        f", {r['switches']} sw, {r['length']:.1f} m, {r['clearance']:.3f} m"
+        f", {r['switches']} sw, {r.get('pivots', 0)} piv"
+        + (f" ({r['crabs']} crab)" if r.get("crabs") else "")
+        + f", {r['length']:.1f} m, "
+        f"{r['clearance']:.3f} m"
         if "switches" in r
         else ""
     )
@@ -132,7 +137,12 @@ def targets(rows: list[dict]) -> str:
     pairs = [r for r in solvable if r.get("car", {}).get("solved") and r["omni"]["solved"]]
     fewer = sum(r["omni"]["switches"] < r["car"]["switches"] for r in pairs)
     equal = sum(r["omni"]["switches"] == r["car"]["switches"] for r in pairs)
-    out.append(f"switches omni < car on {fewer}, equal on {equal} of {len(pairs)} solved by both")
+    more = [r["name"] for r in pairs if r["omni"]["switches"] > r["car"]["switches"]]
+    out.append(f"switches omni < car on {fewer}, equal on {equal} of {len(pairs)} solved by both"
+               f" (omni more on: {', '.join(more) or 'none'})")  # fmt: skip
+    alone = [r["name"] for r in solvable if r["omni"]["solved"] and "car" in r
+             and not r["car"]["solved"]]  # fmt: skip
+    out.append(f"solved by omni, not by car: {', '.join(alone) or 'none'}")
     unsolvable = [r for r in rows if not r["solvable"]]
     for r in unsolvable:
         verdict = "solved?!" if r["omni"]["solved"] else "refused"

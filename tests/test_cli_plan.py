@@ -70,3 +70,38 @@ def test_a_missing_map_and_no_output(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert "--map: " in capsys.readouterr().err
     assert main(["plan", "four-mecanum-trailer", "--map", "x.toml", *ARGS]) == 2
     assert "give --output" in capsys.readouterr().err
+
+
+def test_the_line_counts_crab_turns_apart_from_rigid_pivots(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the closed bay of test_plan_crab (1.4 m by 1.3 m): the half-turn is one crab turn, no
+    # rigid pivot (the rigid one does not fit), and the line says so
+    bay = tmp_path / "bay.toml"
+    bay.write_text("format = 1\n[walls]\npolygon = [[0, 0], [1.4, 0], [1.4, 1.3], [0, 1.3]]\n")
+    argv = ["plan", "four-mecanum-trailer", "--map", str(bay), "--start", "0.7,0.65,0",
+            "--goal", "0.7,0.65,pi", "--clearance", "0.05", "--wheel-limit", "12",
+            "--seed", "1", "--time-limit", "20", "--output", str(tmp_path / "p.csv")]  # fmt: skip
+    assert main(argv) == 0
+    line = capsys.readouterr().out
+    assert "0 edges, 0 pivots, 1 crab turns, 0 direction switches" in line
+
+
+def test_following_a_plan_with_a_crab_turn_prints_no_empty_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a plan table read back carries no flatness sentence: the line leaves the field out
+    # (it printed "s; ; largest"); the run ends on its reference and keeps off the walls
+    bay = tmp_path / "bay.toml"
+    bay.write_text("format = 1\n[walls]\npolygon = [[0, 0], [1.4, 0], [1.4, 1.3], [0, 1.3]]\n")
+    table = tmp_path / "p.csv"
+    assert main(["plan", "four-mecanum-trailer", "--map", str(bay), "--start", "0.7,0.65,0",
+                 "--goal", "0.7,0.65,pi", "--clearance", "0.05", "--wheel-limit", "12",
+                 "--seed", "1", "--output", str(table)]) == 0  # fmt: skip
+    capsys.readouterr()
+    assert main(["follow", "four-mecanum-trailer", "--plan", str(table), "--map", str(bay),
+                 "--clearance", "0.05", "--wheel-limit", "12", "--feedback",
+                 "--output", str(tmp_path / "run.csv")]) == 0  # fmt: skip
+    line = capsys.readouterr().out.strip()
+    assert line.startswith("follow: closed loop (LQR), ") and "; ;" not in line
+    assert "s; largest |alpha|" in line

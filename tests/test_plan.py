@@ -3,21 +3,19 @@ reproducible, unsolvable cases refused in time with a clear message."""
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 import pytest
 import shapely
-from scipy.interpolate import make_interp_spline
 
 from constraint_check import residuals
 from mecatrail.core.errors import MecatrailError
 from mecatrail.motion.follow import follow
 from mecatrail.planning.plan import plan
-from mecatrail.simulation.simulator import simulate
 from mecatrail.world.maps import WorldMap
 from plan_check import smallest_clearance
+from plan_replay import resimulated
 
 FOUR = "four-mecanum-trailer"
 #: An L-shaped corridor 1.2 m wide, legs 3 m long, and a box in the corner.
@@ -66,27 +64,7 @@ def test_goal_reached(turn) -> None:  # type: ignore[no-untyped-def]
 def test_resimulating_the_wheel_rates_reproduces_the_plan() -> None:
     forward = plan(FOUR, L_MAP, START, GOAL, direction="forward", time_limit=20.0, seed=2,
                    dt=0.01)  # fmt: skip
-    stops = forward.info["stops"]
-    t = forward.t
-    values = np.column_stack([forward[n] for n in forward.independent])
-    pieces = []
-    for a, b in itertools.pairwise(stops):  # smooth between stops, at rest there
-        inner = (t > a + 1e-9) & (t < b - 1e-9)
-        times = np.concatenate([[a], t[inner], [b]])
-        rows = np.vstack([np.zeros(values.shape[1]), values[inner], np.zeros(values.shape[1])])
-        pieces.append((a, b, make_interp_spline(times, rows, k=5)))
-
-    def column(j: int):  # type: ignore[no-untyped-def]
-        def value(time: float) -> float:
-            for a, b, spline in pieces:
-                if time <= b:
-                    return float(spline(min(max(time, a), b))[j])
-            return 0.0
-
-        return value
-
-    inputs = {n: column(j) for j, n in enumerate(forward.independent)}
-    run = simulate(FOUR, inputs, initial=forward.at(0), t_eval=t, t_end=float(t[-1]))
+    run = resimulated(forward, FOUR)
     assert float(np.hypot(run["x_S"] - forward["x_S"], run["y_S"] - forward["y_S"]).max()) <= 1e-6
 
 
@@ -144,7 +122,10 @@ def test_backing_into_a_bay_is_collision_free() -> None:
     walls = np.array(data["walls"]["polygon"], dtype=float)
     run = parking(0.05)
     assert smallest_clearance(run, racks, walls) >= 0.05 - 1e-9
-    assert run.info["switches"] >= 1  # forwards along the aisle, then back into the bay
+    # the trailer backs into the bay; the omnidirectional lead pivots it about its axle
+    # instead of shunting (it once drove forwards along the aisle and switched)
+    assert run.info["motions"][-1][2] == -1
+    assert run.info["switches"] == 0 and run.info["pivots"] >= 1
     chi = run["psi"][-1] + run["alpha"][-1]
     assert math.hypot(run["x_S"][-1] - PARKING_GOAL[0], run["y_S"][-1] - PARKING_GOAL[1]) < 0.02
     assert abs(math.remainder(chi - PARKING_GOAL[2], 2 * math.pi)) < 0.02

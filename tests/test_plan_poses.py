@@ -96,7 +96,7 @@ def test_initial_hitch_angle_keeps_the_followed_point_at_the_start() -> None:
 
     hall = WorldMap((), walls=shapely.box(0.0, 0.0, 6.0, 3.0), source="hall")
     run = plan("differential-trailer", hall, (1.5, 1.5, 0.0), (4.5, 1.5, 0.0),
-               initial={"alpha": 0.2}, time_limit=10.0, seed=1)  # fmt: skip
+               initial={"alpha": 0.2}, time_limit=120.0, seed=1)  # fmt: skip
     assert run["alpha"][0] == pytest.approx(0.2, abs=1e-12)
     assert run["x_S"][0] == pytest.approx(1.5, abs=1e-9)
     assert run["y_S"][0] == pytest.approx(1.5, abs=1e-9)

@@ -81,6 +81,35 @@ def dock() -> tuple[tuple[float, ...], list]:
     return (0.0, 0.0, 12.0, 8.0), [box(0.0, 5.0, 5.0, 8.0), box(6.5, 5.0, 12.0, 8.0)]
 
 
+def side_bay(w: float, bay: float = 0.6, depth: float = 0.9) -> tuple[tuple[float, ...], list]:
+    """An aisle ``w`` wide, 6 m long, with one bay ``bay`` wide and ``depth`` deep at right
+    angles off its top side, its left edge at x = 3."""
+    top = w + depth
+    return (0.0, 0.0, 6.0, top), [box(0.0, w, 3.0, top), box(3.0 + bay, w, 6.0, top)]
+
+
+def parallel_dock(
+    w: float, slot: float = 1.2, depth: float = 0.55
+) -> tuple[tuple[float, ...], list]:
+    """An aisle ``w`` wide, 6 m long, with a slot ``slot`` long and ``depth`` deep in its
+    bottom side, its left end at x = 3 (a dock parallel to the aisle)."""
+    return (0.0, 0.0, 6.0, depth + w), [box(0.0, 0.0, 3.0, depth), box(3.0 + slot, 0.0, 6.0, depth)]
+
+
+def pocket(w: float, room: float = 1.38) -> tuple[tuple[float, ...], list]:
+    """A narrow dead-end aisle ``w`` wide, 4 m long, ending in a square room ``room`` wide:
+    the only place to turn (a car-like train of the presets needs a little more to turn
+    round, the omnidirectional lead pivots its trailer there)."""
+    y0 = (room - w) / 2
+    return (0.0, 0.0, 4.0 + room, room), [box(0.0, 0.0, 4.0, y0), box(0.0, y0 + w, 4.0, room)]
+
+
+def turn_bay(w: float, length: float = 1.4) -> tuple[tuple[float, ...], list]:
+    """A closed bay ``length`` long and ``w`` wide, nothing in it: the train stands in its
+    middle and turns round on the spot (the omnidirectional lead's crab turn)."""
+    return (0.0, 0.0, length, w), []
+
+
 MAPS = {
     "corner-1.0": (corner(1.0), "toml"),
     "corner-1.3": (corner(1.3), "yaml"),
@@ -97,6 +126,12 @@ MAPS = {
     "pillars": (pillars(), "yaml"),
     "closed-room": (closed_room(), "toml"),
     "dock": (dock(), "toml"),
+    "corner-1.1": (corner(1.1), "dxf"),
+    "side-bay-1.4": (side_bay(1.4), "dxf"),
+    "parallel-dock-1.4": (parallel_dock(1.4), "toml"),
+    "pocket-0.8": (pocket(0.8), "dxf"),
+    "pocket-0.9": (pocket(0.9), "yaml"),
+    "turn-bay-1.3": (turn_bay(1.3), "toml"),
 }
 
 

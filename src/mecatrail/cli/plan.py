@@ -10,8 +10,8 @@
 ``--start`` and ``--goal`` are poses of the followed point (the last trailer's axle centre
 and its heading ``chi``). The table has ``follow``'s columns (``t``, every coordinate, every
 rate, ``x_ref``, ``y_ref``): ``mecatrail follow --plan plan.csv --feedback`` tracks it. One
-line on stdout says what was found (direction switches, length, smallest clearance,
-planning time).
+line on stdout says what was found (edges, rigid pivots, crab turns, direction switches,
+length, smallest clearance, planning time).
 """
 
 from __future__ import annotations
@@ -133,8 +133,10 @@ def handler(args: argparse.Namespace) -> int:
     x, y = traj.train.bodies[-1].position
     heading = traj.train.bodies[-1].heading
     print(
-        f"plan: {info['mode']}, {len(info['vertices']) - 1} edges, {info['switches']} direction "
-        f"switches, {info['length']:.3g} m, smallest clearance {info['clearance']:.3g} m, "
+        f"plan: {info['mode']}, {len(info['motions']) - info['pivots']} edges, "
+        f"{info['pivots'] - info['crabs']} pivots, {info['crabs']} crab turns, "
+        f"{info['switches']} direction switches (a pivot is none), "
+        f"{info['length']:.3g} m, smallest clearance {info['clearance']:.3g} m, "
         f"planned in {info['planning_time']:.3g} s; {traj.t.size} samples over "
         f"{traj.t[-1]:.4g} s; the followed point ends at ({traj[x][-1]:.4g}, "
         f"{traj[y][-1]:.4g}, {traj.headings[heading][-1]:.4g})"

@@ -38,8 +38,12 @@ from mecatrail.motion.reference import Reference
 from mecatrail.motion.tracking import Tracker, track
 from mecatrail.planning import inputs
 from mecatrail.planning.check import Checker
+from mecatrail.planning.crab import Crab, Swing
 from mecatrail.planning.field import build, samples
-from mecatrail.planning.search import Found, search, unsolved
+from mecatrail.planning.pieces import Pieces, Turning, turned
+from mecatrail.planning.pivot import Pivot, can_pivot
+from mecatrail.planning.search import STAGE_EDGES, STAGE_SHARE, Found, search, unsolved
+from mecatrail.planning.steer import Edge
 from mecatrail.planning.timed import SPEED, TURN_RATE, timed
 from mecatrail.planning.verify import clearance as realised
 from mecatrail.simulation.times import sample_times
@@ -140,8 +144,9 @@ def plan(
     base = scenario.train
     train = base.with_parameters(dict(parameters)) if parameters else base
     st = structure(train, base)
-    start = inputs.pose(start, "start")
-    goal = inputs.pose(goal, "goal")
+    # headings modulo 2 pi: a heading many turns round (1e12) keeps its rounding otherwise
+    start = _wrapped(inputs.pose(start, "start"))
+    goal = _wrapped(inputs.pose(goal, "goal"))
     inputs.distinct(start, goal)
     direction = inputs.direction(direction)
     clearance = inputs.positive(clearance, "clearance", zero=True)
@@ -166,7 +171,8 @@ def plan(
     searched = 0.0
     while True:
         checker = Checker(st, points, field, clearance, limit, direction, m, alpha0, world,
-                          tuple(shapes[n] for n in names))  # fmt: skip
+                          tuple(shapes[n] for n in names), pivots=can_pivot(st),
+                          goal=goal)  # fmt: skip
         if not searched:
             for where, p in (("start", start), ("goal", goal)):
                 straight = checker.straight(p).poses[:, 0, :]
@@ -174,15 +180,16 @@ def plan(
                     straight[0] = _lead(st, straight, offset)
                 inputs.clear(where, {n: placed(shapes[n], *straight[k])
                                      for k, n in enumerate(names)}, world, clearance)  # fmt: skip
-        found = _staged(checker, start, goal, tuple(world.bounds), began + time_limit, seed,
-                        _radius(st))  # fmt: skip
+        found, staged = _staged(checker, start, goal, tuple(world.bounds), began + time_limit,
+                                seed, _radius(st))  # fmt: skip
         searched += found.seconds
         if not found.solved:
             raise unsolved(found, start, goal, time_limit)
+        motions = staged.expand(found.poses)
         planning_time = time.perf_counter() - setup
         planning_cpu = time.process_time() - cpu
         try:
-            result, grid = _realise(train, base, st, scenario, checker, found.poses, speed,
+            result, grid = _realise(train, base, st, scenario, checker, motions, speed,
                                     dt, alpha0, offset, hitch_limit, wheel_limit,
                                     began + time_limit)  # fmt: skip
             break
@@ -203,17 +210,21 @@ def plan(
             f"t = {when:.3g} s, closer than the clearance {clearance:g} m; try another seed",
             field="clearance", value=smallest, allowed=f">= {clearance:g} m",
         )  # fmt: skip
-    curves = [checker.curve(a, b) for a, b in itertools.pairwise(found.poses)]
-    signs = [c.sign for c in curves if c is not None]
+    # a switch: two successive curves driven opposite ways (a pivot drives neither way)
+    signs = [c.sign for c in motions if isinstance(c, Edge)]
     result.info.update({
         "switches": int(sum(1 for a, b in itertools.pairwise(signs) if a != b)),
-        "length": float(sum(c.length() for c in curves if c is not None)),
+        "pivots": int(sum(1 for c in motions if isinstance(c, Pivot))),
+        "crabs": int(sum(1 for c in motions if isinstance(c, Crab))),
+        "length": float(sum(c.length() for c in motions)),
         "clearance": smallest,
         "planning_time": planning_time,
         "search_time": searched,
         "planning_cpu": planning_cpu,
         "edges": found.edges,
         "vertices": [list(p) for p in found.poses],
+        "motions": [[list(c.a), list(c.b), "pivot" if isinstance(c, Pivot) else int(c.sign)]
+                    for c in motions],
         "seed": seed,
         "direction": direction,
         "start": list(start),
@@ -223,24 +234,35 @@ def plan(
     return result
 
 
+def _wrapped(p: tuple[float, float, float]) -> tuple[float, float, float]:
+    r"""The pose with its heading in :math:`[-\pi, \pi]` (exact: ``math.remainder``)."""
+    return p[0], p[1], math.remainder(p[2], 2 * math.pi)
+
+
 def _staged(
     checker: Checker, start: Any, goal: Any, bounds: tuple[float, ...], deadline: float,
     seed: int, radius: float,
-) -> Found:  # fmt: skip
+) -> tuple[Found, Checker]:  # fmt: skip
     """Search one way first, then the other, then both (see the module doc): a plan that
-    needs no switch is found by the one-way search, which is faster."""
+    needs no switch is found by a one-way search, which is faster. Each one-way stage may
+    check at most :data:`~mecatrail.planning.search.STAGE_EDGES` motions (a count, not a
+    time, so a seed gives the same plan on any machine) and, on a machine too slow for
+    that, at most :data:`~mecatrail.planning.search.STAGE_SHARE` of the time left, so the
+    last stage (both ways, the only one that finds a plan needing a switch) keeps most of
+    the time limit; only the time limit is a clock."""
     stages = ["forward", "reverse", "both"] if checker.direction == "both" else [checker.direction]
     edges = 0
     for k, way in enumerate(stages):
-        left = deadline - time.perf_counter()
         last = k == len(stages) - 1
-        budget = left if last else min(0.15 * left, 1.5)
         staged = dataclasses.replace(checker, direction=way, edges=edges)
-        found = search(staged, start, goal, bounds, time_limit=max(budget, 0.05), seed=seed,
-                       radius=radius, step=1.0)  # fmt: skip
+        left = deadline - time.perf_counter()
+        found = search(staged, start, goal, bounds,
+                       time_limit=left if last else STAGE_SHARE * left,
+                       seed=seed, radius=radius, step=1.0,
+                       budget=None if last else STAGE_EDGES)  # fmt: skip
         edges = found.edges
         if found.solved or last:
-            return dataclasses.replace(found, seconds=found.seconds)
+            return found, staged
     raise AssertionError  # pragma: no cover - the last stage returns
 
 
@@ -275,44 +297,81 @@ def _lead(st: Any, straight: np.ndarray, offset: dict[str, float]) -> np.ndarray
     return np.array([*(q + front * np.array([math.cos(psi), math.sin(psi)])), psi])
 
 
+def _runs(motions: list[Edge | Pivot]) -> list[list[Edge] | Pivot]:
+    """The motions as runs of successive curves and single pivots."""
+    out: list[list[Edge] | Pivot] = []
+    for c in motions:
+        if isinstance(c, Pivot):
+            out.append(c)
+        elif out and isinstance(out[-1], list):
+            out[-1].append(c)
+        else:
+            out.append([c])
+    return out
+
+
+def _reference(
+    train: Any, st: Any, checker: Checker, motions: list[Edge | Pivot], speed: float,
+    alpha0: float,
+) -> tuple[Any, float, np.ndarray, str]:  # fmt: skip
+    """The reference through ``motions`` (a :class:`~mecatrail.motion.reference.Reference`,
+    or with pivots :class:`~mecatrail.planning.pieces.Pieces`), its horizon, the times of
+    its stops and its text."""
+    pieces: list[Reference | Turning | Swing] = []
+    piece: Reference | Turning | Swing
+    starts, stops, t = [], [], 0.0
+    for run in _runs(motions):
+        starts.append(t)
+        if isinstance(run, Pivot):  # rigid, or a crab turn (stops between its legs)
+            piece, local = turned(run, st, checker.straight(run.a).poses[:, 0, :], TURN_RATE)
+            stops.extend((t + local).tolist())
+            t += piece.duration
+        else:
+            rates = []
+            for e in run:
+                poses = checker.sampled(e, 64).poses
+                s = np.linspace(0.0, 1.0, poses.shape[1])
+                rates.append(float(np.abs(np.diff(poses[:, :, 2], axis=1) / np.diff(s)).max()))
+            schedule = timed(run, rates, speed, TURN_RATE)
+            path: Path = schedule.path(st.followed)
+            if alpha0 and st.omnidirectional:
+                extra = expression_path({train.hitches[0].angle: repr(alpha0)})
+                path = Path((*path.names, *extra.names), path.functions + extra.functions,
+                            path.t_end, path.text)  # fmt: skip
+            piece = Reference(st, path, schedule.t_end, schedule.reverse)
+            stops.extend((t + schedule.starts).tolist())
+            t += schedule.t_end
+        pieces.append(piece)
+    count = sum(1 for c in motions if isinstance(c, Pivot))
+    text = f"{len(motions) - count} planned edges" + (f", {count} pivots" if count else "")
+    if len(pieces) == 1 and isinstance(pieces[0], Reference):
+        return pieces[0], t, np.append(stops, t), pieces[0].path.text
+    return Pieces(tuple(pieces), np.array(starts), t, text), t, np.append(stops, t), text
+
+
 def _realise(
-    train: Any, base: Any, st: Any, scenario: Any, checker: Checker, vertices: tuple[Any, ...],
+    train: Any, base: Any, st: Any, scenario: Any, checker: Checker, motions: list[Any],
     speed: float, dt: float, alpha0: float, offset: dict[str, float], hitch_limit: float,
     wheel_limit: float | None, deadline: float,
 ) -> tuple[Trajectory, Trajectory]:  # fmt: skip
-    """The exact plan (or, not flat, the closed loop along it) through ``vertices``, and
+    """The exact plan (or, not flat, the closed loop along it) through ``motions``, and
     the same motion on its fine grid (where the limits and the clearance are checked)."""
-    edges, rates = [], []
-    for a, b in itertools.pairwise(vertices):
-        e = checker.curve(a, b)
-        assert e is not None
-        poses = checker.sampled(e, 64)
-        s = np.linspace(0.0, 1.0, poses.poses.shape[1])
-        rates.append(float(np.abs(np.diff(poses.poses[:, :, 2], axis=1) / np.diff(s)).max()))
-        edges.append(e)
-    schedule = timed(edges, rates, speed, TURN_RATE)
-    path: Path = schedule.path(st.followed)
-    if alpha0 and st.omnidirectional:
-        extra = expression_path({train.hitches[0].angle: repr(alpha0)})
-        path = Path((*path.names, *extra.names), path.functions + extra.functions, path.t_end,
-                    path.text)  # fmt: skip
-    reference = Reference(st, path, schedule.t_end, schedule.reverse)
+    reference, t_end, stops, text = _reference(train, st, checker, motions, speed, alpha0)
     independent = independent_of(base, scenario.drives)
-    info: dict[str, Any] = {"path": path.text, "flatness": st.why, "hitch_limit": hitch_limit}
+    info: dict[str, Any] = {"path": text, "flatness": st.why, "hitch_limit": hitch_limit}
     timing = None
     if wheel_limit is not None:
         info["wheel_limit"] = wheel_limit
-        timing = retime(reference, train, wheel_limit, dt, schedule.t_end, base)
+        timing = retime(reference, train, wheel_limit, dt, t_end, base)
         result = trajectory(train, reference, timing.tau, independent, info, timing.rate,
                             timing.t, base)  # fmt: skip
     else:
-        result = trajectory(train, reference, sample_times(schedule.t_end, dt), independent,
+        result = trajectory(train, reference, sample_times(t_end, dt), independent,
                             info, base=base)  # fmt: skip
     fine = dense(train, reference, independent, timing, base)
     check_hitch(fine.fine, hitch_limit, "the planned motion folds the train")
     check_wheels(fine.fine, wheel_limit)
     followed = np.column_stack([result[n] for n in st.followed])
-    stops = np.append(schedule.starts, schedule.t_end)
     info["stops"] = (timing.t_of(stops)[0] if timing is not None else stops).tolist()
     result.info["stops"] = info["stops"]
     if st.flat:
@@ -320,7 +379,7 @@ def _realise(
         result.info.update(fine.largest())
         grid = fine.fine
     else:
-        x, y, chi = vertices[0]
+        x, y, chi = motions[0].a
         lead = _lead(st, checker.straight((x, y, chi)).poses[:, 0], offset)
         begin = {**dict(zip(train.bodies[0].position, lead[:2], strict=True)),
                  train.bodies[0].heading: float(lead[2]), train.hitches[0].angle: 0.0}

@@ -7,6 +7,9 @@ axle centre. Driving one way, it has the Dubins metric of a turning radius :math
 reverse, of the pose turned by :math:`\pi`: a pose driven backwards is the turned pose
 driven forwards) and one tree grows from the start (RRT, a tenth of its samples the goal);
 both ways, the Reeds-Shepp metric and two trees (RRT-Connect, the goal's grown backwards).
+A train that pivots (:mod:`mecatrail.planning.pivot`) searches one way in :math:`SE(2)`
+with its own metric (straight chords: it turns on the spot), and its goal is a region:
+every state from which :meth:`~mecatrail.planning.check.Checker.route` reaches the goal.
 Nearest neighbours and the extension step follow curves a train can drive, so the states
 come with headings along the motion. The edges OMPL asks about are judged by
 :class:`~mecatrail.planning.check.Checker` for the steering curve between the two states (a
@@ -20,7 +23,10 @@ is asymptotically optimal; OMPL's path simplifier then drops vertices (``reduceV
 points inside edges, B-spline smoothing) subdivide edges along the state space's own curves,
 assuming that a part of a valid motion is valid -- true for those curves, not for this
 steering -- so they are not used; the returned edges are all checked once more. The
-search is reproducible: its random numbers come from a seed.
+search is reproducible: its random numbers come from a seed, and a search given a
+``budget`` stops after that many motions checked (OMPL's termination condition asks a count,
+not a clock), so the same seed gives the same plan on a fast or a loaded machine; the time
+limit is only the outer guard.
 """
 
 from __future__ import annotations
@@ -36,6 +42,12 @@ from mecatrail.planning.check import Checker
 from mecatrail.planning.omplib import load
 
 Pose = tuple[float, float, float]
+
+#: Motions a one-way stage of the staged search may check before the next stage begins.
+STAGE_EDGES = 600
+#: Largest share of the time left a one-way stage may take (a machine too slow for
+#: :data:`STAGE_EDGES` within it gets another plan, but the last stage keeps its time).
+STAGE_SHARE = 1 / 3
 
 
 @dataclass(frozen=True)
@@ -62,6 +74,32 @@ def _motion_validator(base: Any, si: Any, checker: Checker, turn: float) -> Any:
     return Validator(si)
 
 
+def _region(base: Any, si: Any, checker: Checker, goal: Pose, turn: float) -> Any:
+    """The goal as a region: every state from which :meth:`Checker.route` reaches it (a
+    train that pivots; its distance 0 there, else the distance to the goal plus 1 mm)."""
+
+    class Region(base.GoalSampleableRegion):
+        def __init__(self) -> None:
+            super().__init__(si)
+            self.setThreshold(1e-9)
+
+        def distanceGoal(self, state: Any) -> float:
+            here = (state.getX(), state.getY(), state.getYaw() + turn)
+            if checker.route(here, goal) is not None:
+                return 0.0
+            return math.hypot(here[0] - goal[0], here[1] - goal[1]) + 1e-3
+
+        def sampleGoal(self, state: Any) -> None:
+            state.setX(goal[0])
+            state.setY(goal[1])
+            state.setYaw(math.remainder(goal[2] - turn, 2 * math.pi))
+
+        def maxSampleCount(self) -> int:
+            return 1
+
+    return Region()
+
+
 def search(
     checker: Checker,
     start: Pose,
@@ -72,17 +110,24 @@ def search(
     seed: int,
     radius: float,
     step: float,
+    budget: int | None = None,
 ) -> Found:
     """Search from ``start`` to ``goal`` within ``bounds`` for at most ``time_limit``
-    seconds (the simplification included); ``radius``: the metric's turning radius,
-    ``step``: RRT-Connect's range [m]."""
+    seconds (the simplification included) and, given a ``budget``, at most that many
+    motions checked; ``radius``: the metric's turning radius, ``step``: RRT-Connect's
+    range [m]."""
     base, geometric, _control, util = load()
     util.RNG.setSeed(int(seed))
     one_way = checker.direction != "both"
     # one way: Dubins curves, in reverse those of the pose turned by pi (a pose driven
     # backwards is the turned pose driven forwards)
     turn = math.pi if checker.direction == "reverse" else 0.0
-    space = base.DubinsStateSpace(radius, False) if one_way else base.ReedsSheppStateSpace(radius)
+    if one_way and checker.pivots:  # it turns on the spot: straight chords, SE(2)'s metric
+        space = base.SE2StateSpace()
+    elif one_way:
+        space = base.DubinsStateSpace(radius, False)
+    else:
+        space = base.ReedsSheppStateSpace(radius)
     limits = base.RealVectorBounds(2)
     limits.setLow(0, bounds[0])
     limits.setLow(1, bounds[1])
@@ -102,7 +147,17 @@ def search(
         state.setX(pose[0])
         state.setY(pose[1])
         state.setYaw(math.remainder(pose[2] - turn, 2 * math.pi))
-    setup.setStartAndGoalStates(a, b, 1e-6)
+    region = None
+    if one_way and checker.pivots:  # a state that reaches the goal ends the search
+        if checker.route(start, goal) is not None:  # the start is in it (RRT asks no start)
+            setup.clear()
+            return Found((_pose(start), _pose(goal)), True, 0.0, 0.0, checker.edges,
+                         checker.poses)  # fmt: skip
+        region = _region(base, si, checker, goal, turn)
+        setup.setStartState(a)
+        setup.setGoal(region)
+    else:
+        setup.setStartAndGoalStates(a, b, 1e-6)
     # both ways: two trees (the goal's grows backwards, its edges driven either way);
     # one way: one tree from the start, a tenth of its samples the goal
     planner = geometric.RRT(si) if one_way else geometric.RRTConnect(si)
@@ -111,7 +166,14 @@ def search(
         planner.setGoalBias(0.1)
     setup.setPlanner(planner)
     began = time.perf_counter()
-    status = setup.solve(float(time_limit))
+    deadline = began + max(float(time_limit), 0.05)
+    first = checker.edges
+
+    def done() -> bool:
+        spent = budget is not None and checker.edges - first >= budget
+        return spent or time.perf_counter() >= deadline
+
+    status = setup.solve(base.PlannerTerminationCondition(done))
     text = str(status)
     solved = "Exact" in text
     poses: tuple[Pose, ...] = ()
@@ -129,13 +191,26 @@ def search(
             (path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw() + turn)
             for i in range(path.getStateCount())
         )
+        if solved and region is not None and not _same(poses[-1], goal):
+            poses = (*poses, _pose(goal))  # the route from the region's state to the goal
         end = poses[-1]
         gap = 0.0 if solved else math.hypot(end[0] - goal[0], end[1] - goal[1])
-        if solved and not all(checker.edge_ok(a, b) for a, b in itertools.pairwise(poses)):
+        if solved and not all(checker.route(a, b) is not None
+                              for a, b in itertools.pairwise(poses)):  # fmt: skip
             solved, gap = False, math.nan  # pragma: no cover - every edge was checked
     seconds = time.perf_counter() - began
     setup.clear()
     return Found(poses, solved, gap, seconds, checker.edges, checker.poses)
+
+
+def _pose(p: Any) -> Pose:
+    return float(p[0]), float(p[1]), float(p[2])
+
+
+def _same(a: Pose, b: Pose) -> bool:
+    """The same pose to rounding: the position, and the heading modulo 2 pi."""
+    turn = abs(math.remainder(a[2] - b[2], 2 * math.pi))
+    return math.hypot(a[0] - b[0], a[1] - b[1]) < 1e-9 and turn < 1e-9
 
 
 def unsolved(found: Found, start: Pose, goal: Pose, time_limit: float) -> MecatrailError:
