@@ -34,7 +34,7 @@ from mecatrail.dynamics.equations import torque_name
 from mecatrail.model.geometry import Body, Train, WheelKind
 from mecatrail.model.presets import Scenario
 from mecatrail.simulation.dynamic.forward import simulate_dynamics
-from mecatrail.simulation.dynamic.resistance import Resistance
+from mecatrail.simulation.dynamic.resistance import Resistance, shown
 from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.simulation.times import sample_times
 from mecatrail.validation.compare import Comparison, Deviation, _distance, slip_summary
@@ -61,26 +61,71 @@ DYNAMIC_OPTIONS = PhysicsOptions(
     roller_shape="ellipsoid", changeover="single",
 )  # fmt: skip
 
+#: How much of the Coulomb moment :math:`\mu N t R / 2` of two equally loaded tread edges
+#: the contact model's tyre loses per unit of its tread width :math:`t` (a fraction of
+#: :math:`R`): its moment is :math:`(1 - k_t t)\,\mu N t R / 2` (:func:`tread_scrub_share`).
+#: A free-rolling tyre touching at two edges slides at both only while their loads are equal;
+#: with loads :math:`N_1 \ne N_2` its rolling settles where the edges' longitudinal forces
+#: balance, the heavier edge sticks and the moment is :math:`2 \mu N_{light}\, t R / 2` --
+#: and the edges' load difference grows with their distance :math:`t R` (the tyre tilts
+#: with its cart). Identified with the :class:`~mecatrail.validation.energy.EnergyMeter` on
+#: one motion (``four-mecanum-trailer``, ``equal``, 0.1 N m, :math:`t = 0.5`: 0.950 of the
+#: Coulomb moment), validated on a contact model with the tread doubled (:math:`t = 1`:
+#: measured 0.903, :math:`1 - k_t t` = 0.90) and on the other plans and levels
+#: (``docs/validation.md`` Part 3).
+TREAD_EDGE_LOSS = 0.1
+
+
+def tread_scrub_share(tread: float) -> float:
+    """:math:`1 - k_t t`: the contact model's tread-scrub moment as a fraction of the Coulomb
+    moment of a tread ``tread`` radii wide (:data:`TREAD_EDGE_LOSS`), ``0 < tread < 1 / k_t``."""
+    if not (
+        isinstance(tread, int | float) and not isinstance(tread, bool)
+        and 0.0 < tread < 1.0 / TREAD_EDGE_LOSS
+    ):  # fmt: skip
+        raise MecatrailError(
+            f"tread: {shown(tread)} is not a tread width between 0 and "
+            f"{1.0 / TREAD_EDGE_LOSS:g} radii",
+            field="tread", value=tread, allowed=f"0 < tread < {1.0 / TREAD_EDGE_LOSS:g}",
+        )  # fmt: skip
+    return 1.0 - TREAD_EDGE_LOSS * tread
+
+
+#: The share for the generator's tread (:data:`~mecatrail.validation.mjcf.TREAD`, 0.5): 0.95.
+TREAD_SCRUB_SHARE = tread_scrub_share(TREAD)
+#: The yaw rate [rad/s] over which the contact model's tread moment falls from the full
+#: Coulomb moment at rest (its static value, :math:`s_t = 1 / (1 - k_t t)`) to the sliding
+#: one: measured at 0.1 N m (``equal``), 0.150 N m below 0.05 rad/s, 0.149 at 0.1-0.2, 0.140
+#: above 0.5 rad/s for the two tyres (``docs/validation.md`` Part 3). Identified, not
+#: validated: chosen among 0.1 / 0.3 / 1.0 rad/s having seen the 0.03 N m runs.
+TREAD_STRIBECK = 0.3
+#: :math:`\varepsilon_\Omega` of the tread scrub's smooth sign for the contact model [rad/s]:
+#: its tread sticks (the measured moment is the full one from 0.01 rad/s on).
+TREAD_YAW_SMOOTHING = 0.01
+
+
 def contact_resistance(train: Train, options: PhysicsOptions, rolling: float = 0.0) -> Resistance:
-    """The resistance the contact model's rollers put on the ideal model, from its own
+    r"""The resistance the contact model's rollers put on the ideal model, from its own
     parameters: the roller hinge's damping :math:`c_r` and the roller's spin inertia
-    :math:`J_r = m_r (d R)^2 / 2 + J_{arm}` (the generator's :math:`I_a` plus the hinge's
-    armature, :data:`~mecatrail.validation.mjcf.ROLLER_HINGE`; ``d`` the roller depth, ``R``
-    the radius of the lead body's first wheel with rollers), ``options.rollers`` and
+    :math:`J_{r,i} = m_r (d R_i)^2 / 2 + J_{arm}` (the generator's :math:`I_a` plus the
+    hinge's armature, :data:`~mecatrail.validation.mjcf.ROLLER_HINGE`; ``d`` the roller
+    depth, ``R_i`` the radius of wheel ``i``, on any body: ``roller_mass`` :math:`m_r` and
+    ``roller_inertia`` :math:`J_{arm}`), ``options.rollers`` and
     ``options.roller_depth``; and the tread scrub of every conventional wheel (a MuJoCo
     cylinder touches the floor at both edges of its tread, ``0.5 R`` wide, the generator's)
-    with the contact model's friction :math:`\\mu`; ``rolling`` is :math:`c_{rr}` (default 0)."""
+    with the contact model's friction :math:`\mu` times :func:`tread_scrub_share` (the
+    edges' unequal loads, identified on one motion), the full Coulomb moment at rest
+    falling to that over :data:`TREAD_STRIBECK`, and the smooth sign
+    :data:`TREAD_YAW_SMOOTHING`; ``rolling`` is :math:`c_{rr}` (default 0)."""
     damping, armature = ROLLER_HINGE
-    radii = [
-        s.radius
-        for s in wheel_specs(train)
-        if s.body == 0 and s.kind is not WheelKind.CONVENTIONAL
-    ]
-    spin = options.mass_roller * (options.roller_depth * radii[0]) ** 2 / 2 if radii else 0.0
+    rollers = any(s.kind is not WheelKind.CONVENTIONAL for s in wheel_specs(train))
     return Resistance(
-        rolling=rolling, roller_damping=damping if radii else 0.0, rollers=options.rollers,
-        roller_radius=options.roller_depth, roller_inertia=spin + armature if radii else 0.0,
-        tread_scrub=options.friction, tread=TREAD,
+        rolling=rolling, roller_damping=damping if rollers else 0.0, rollers=options.rollers,
+        roller_radius=options.roller_depth, roller_inertia=armature if rollers else 0.0,
+        roller_mass=options.mass_roller if rollers else 0.0,
+        tread_scrub=options.friction * tread_scrub_share(TREAD), tread=TREAD,
+        yaw_smoothing=TREAD_YAW_SMOOTHING, tread_static=1.0 / tread_scrub_share(TREAD),
+        tread_stribeck=TREAD_STRIBECK,
     )  # fmt: skip
 
 

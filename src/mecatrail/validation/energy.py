@@ -19,6 +19,13 @@ energy up to the change of :math:`M(q)` within a step (the residual, reported).
   (``changeover``, the impacts of the roller changeover, included in the three terms);
 * joint damping, :math:`-c\,v_{k+1}\cdot\bar v` (the implicit integrator takes the damping
   at the new velocity): ``roller_damping``, ``hub_damping``, ``hitch_damping``;
+* per wheel touching at several points (a conventional wheel's cylinder at both edges of
+  its tread): ``patch_spin``, the part of its contacts' tangential work that is not the
+  patch's net force at the patch's mean slip, :math:`h \sum_j f_j \cdot (v_j - \bar v)`
+  (the scrub of the patch turning about the vertical; included in ``across``), and
+  ``yaw_turn``, :math:`\int |\Omega|\,dt` of its hub's yaw rate over every step (a tyre's
+  contacts come and go: the soft contact chatters), so that
+  :meth:`EnergyBalance.scrub_moment` is the mean moment the tread resists the yaw with;
 * ``roller_spin``: the rollers' own spin kinetic energy :math:`\tfrac12 (I_a + J_{arm})
   \dot\theta_r^2` at the end (a part of the kinetic energy, reported to compare).
 
@@ -59,6 +66,18 @@ class EnergyBalance:
     kinetic_change: float
     roller_spin: float
     steps: int
+    patch_spin: dict[str, float] = field(default_factory=dict)
+    yaw_turn: dict[str, float] = field(default_factory=dict)
+
+    def scrub_moment(self, wheel: str) -> float:
+        """``-patch_spin / yaw_turn`` of ``wheel`` [N m]: the mean moment its contact patch
+        resists the yaw with, weighted by the yaw rate."""
+        if wheel not in self.patch_spin:
+            raise MecatrailError(
+                f"scrub_moment: wheel {wheel!r} never touched at two points",
+                field="wheel", value=wheel, allowed=", ".join(sorted(self.patch_spin)) or "none",
+            )  # fmt: skip
+        return -self.patch_spin[wheel] / max(self.yaw_turn[wheel], 1e-300)
 
     @property
     def contacts(self) -> float:
@@ -135,6 +154,9 @@ class EnergyMeter:
             elif int(model.jnt_type[j]) == 1:
                 kind["hitch"] += dofs
         self._setup = {k: np.array(v, dtype=int) for k, v in kind.items()} | {"spins": rollers}
+        self._setup["hubs"] = [
+            mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, f"hub_{w}") for w in self.pm.wheels
+        ]
         self._sums = dict.fromkeys(
             ("motors", "along", "across", "normal", "changeover", "roller_damping",
              "hub_damping", "hitch_damping"), 0.0,
@@ -148,7 +170,7 @@ class EnergyMeter:
             self._energy0 = 0.0
         elif self._pending is not None:  # the previous step's work: its end state is known now
             for key, value in self._pending.items():
-                self._sums[key] += value
+                self._sums[key] = self._sums.get(key, 0.0) + value
             self._steps += 1
             self._kinetic, self._potential = kinetic, potential
             spins = self._setup["spins"]
@@ -167,6 +189,7 @@ class EnergyMeter:
         along = across = normal = changeover = 0.0
         t = float(data.time)
         touching: set[int] = set()
+        patches: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
         for i in range(data.ncon):
             contact = data.contact[i]
             adr, dim = int(contact.efc_address), int(contact.dim)
@@ -191,6 +214,8 @@ class EnergyMeter:
             across += p_across
             geom = contact.geom2 if self.pm.wheel_of_geom(contact.geom2) >= 0 else contact.geom1
             geom = int(geom)
+            if self.pm.wheel_of_geom(geom) >= 0:
+                patches.setdefault(self.pm.wheel_of_geom(geom), []).append((f_t, v_t))
             touching.add(geom)
             start = self._first_touch.setdefault(geom, t)
             if t - start < CHANGEOVER:
@@ -199,6 +224,17 @@ class EnergyMeter:
             if geom not in touching:
                 del self._first_touch[geom]
         work.update(along=along, across=across, normal=normal, changeover=changeover)
+        for wheel, name in enumerate(self.pm.wheels):  # every step, touching or not
+            yaw = float(data.cvel[self._setup["hubs"][wheel]][2])
+            work[f"turn:{name}"] = h * abs(yaw)
+        for wheel, patch in patches.items():
+            if len(patch) < 2:
+                continue
+            name = self.pm.wheels[wheel]
+            mean_slip = np.mean([v for _, v in patch], axis=0)
+            net = np.sum([f for f, _ in patch], axis=0)
+            spin = sum(float(f @ v) for f, v in patch) - float(net @ mean_slip)
+            work[f"spin:{name}"] = h * spin
         self._pending = work
 
     def _axis(self, model: Any, data: Any, contact: Any) -> np.ndarray | None:
@@ -234,4 +270,6 @@ class EnergyMeter:
             kinetic_change=self._kinetic - self._kinetic0,
             roller_spin=self._spin,
             steps=self._steps,
+            patch_spin={k[5:]: v for k, v in s.items() if k.startswith("spin:")},
+            yaw_turn={k[5:]: v for k, v in s.items() if f"spin:{k[5:]}" in s and k[:5] == "turn:"},
         )
