@@ -11,7 +11,11 @@ cold:
 * ``analyze``: ``mt.analyze`` cold, then again in the same process (warm);
 * ``simulate``: ``mt.simulate`` (SciPy backend, 10 s) cold, then warm; then ``mt.sweep`` of
   ``--samples`` trajectories (10 s each, one parameter drawn) gathered with ``to_arrays()``:
-  the first (cold: the train's compiled kernel is generated) and a second one (warm).
+  the first (cold: the train's compiled kernel is generated) and a second one (warm); then
+  ``mt.odometry`` of the lead's wheel angles of the 10 s run (sampled at the run's ``dt``,
+  no hitch angles: every cart integrated from the lead), the first (cold: the replay's
+  module derived and written; since issue 23 its integration taped, nothing compiled for the
+  train) and a second one (warm).
 
 A child that fails or runs past ``--timeout`` seconds is reported as such. The growth
 exponent ``k`` of ``time ~ N^k`` is the least-squares slope of ``log time`` on ``log N``
@@ -69,7 +73,7 @@ def _child(kind: str, source: str) -> None:
     import mecatrail as mt
 
     scenario = _scenario(source)
-    result: dict[str, list[float]] = {}
+    result: dict[str, object] = {}
     if kind == "analyze":
         result["analyze cold"] = _timed(lambda: mt.analyze(scenario))
         result["analyze warm"] = _timed(lambda: mt.analyze(scenario))
@@ -81,6 +85,14 @@ def _child(kind: str, source: str) -> None:
         samples = int(os.environ["BENCH_SAMPLES"])
         result["sweep cold"] = _timed(lambda: mt.sweep(scenario, samples, ranges).to_arrays())
         result["sweep warm"] = _timed(lambda: mt.sweep(scenario, samples, ranges).to_arrays())
+        traj = mt.simulate(scenario)
+        wheels = [w.name for w in scenario.train.bodies[0].wheels]
+        log = {"t": traj.t, **{w: traj[w] for w in wheels}}
+        try:
+            result["odometry cold"] = _timed(lambda: mt.odometry(scenario, log))
+            result["odometry warm"] = _timed(lambda: mt.odometry(scenario, log))
+        except mt.MecatrailError as exc:  # e.g. a lead whose wheels do not fix its twist
+            result["odometry error"] = str(exc)[:80]
     print(json.dumps(result))
 
 
@@ -93,7 +105,8 @@ def _env(cache: str, samples: int) -> dict[str, str]:
 def _shared() -> str:
     root = tempfile.mkdtemp(prefix="bench-chain-shared-")
     start = time.perf_counter()
-    code = "from mecatrail.simulation.compiled.paths import precompile; precompile()"
+    code = "from mecatrail.simulation.compiled.paths import precompile; precompile()\n"
+    code += "from mecatrail.estimation.taped import precompile; precompile()"
     subprocess.run([sys.executable, "-c", code], env=_env(root, 0), check=True)
     print(f"shared integrators compiled in {time.perf_counter() - start:.1f} s (once)")
     return root
@@ -118,7 +131,8 @@ def _run(kind: str, source: str, shared: str, samples: int, timeout: float) -> d
 
 
 COLUMNS = (
-    "analyze cold", "analyze warm", "simulate cold", "simulate warm", "sweep cold", "sweep warm"
+    "analyze cold", "analyze warm", "simulate cold", "simulate warm", "sweep cold", "sweep warm",
+    "odometry cold", "odometry warm",
 )  # fmt: skip
 
 

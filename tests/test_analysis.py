@@ -118,7 +118,7 @@ def test_a_train_that_is_no_preset() -> None:
     # the elimination choices outnumber the search limit and none checked works: the old
     # code answered "no" here, which it had not shown (issue 8)
     assert a.chaplygin is None
-    # (or the time budget, chaplygin.BUDGET, stops it first on a loaded machine)
+    # (the work bound, chaplygin.MAX_WORK, stops it: a count, the same on any machine)
     assert a.chaplygin_reason.startswith("undetermined: the search stopped after")
 
 

@@ -11,10 +11,15 @@ increment measured on the short trains here.
 
 from __future__ import annotations
 
+import warnings
+
 import pytest
 
-from mecatrail.analysis import report as chain
+from mecatrail.analysis import report
+from mecatrail.analysis.chain import counts as chain
 from mecatrail.analysis.kinematics import solve
+from mecatrail.analysis.liealgebra import RankUncertainWarning
+from mecatrail.cli.analyze import report as analyze_report
 from mecatrail.constraints.derive import derive
 from mecatrail.model import parts
 from mecatrail.model.geometry import Hitch, Train
@@ -40,8 +45,20 @@ def _train(n: int, lead: str, on_axle: bool) -> Train:
     return parts.train(body, hitched, values, f"{lead}-{n}")
 
 
-def _counts(counts: chain.Counts, n: int) -> tuple[int, int, int, bool]:
-    return counts.equations, counts.closure.rank, n - counts.closure.rank, counts.closure.certain
+def _counts(counts: chain.Counts, n: int) -> tuple[int, int, int]:
+    return counts.equations, counts.closure.rank, n - counts.closure.rank
+
+
+def _honest(counts: chain.Counts, carts: int) -> None:
+    """One cart: the composed count is the whole-train count (the local train of hitch 1 is
+    the train), certain. Two or more: the composition is proved an upper bound only
+    (``docs/analysis.md``), so it must not claim certainty, and must say why."""
+    found = counts.closure
+    if carts == 1:
+        assert found.certain and found.reason == ""
+    else:
+        assert not found.certain and found.bound == "upper"
+        assert found.reason == chain.COMPOSED_REASON
 
 
 # the lead alone: (equations, closure rank) and its coordinates
@@ -54,9 +71,10 @@ CASES = [("four", False), ("four", True), ("diff", False), ("diff", True)]
 def test_composed_counts_equal_the_whole_train(lead: str, on_axle: bool, n: int) -> None:
     kin = solve(_train(n, lead, on_axle))
     coordinates = len(kin.coordinates)
-    assert _counts(chain.composed_counts(kin, CAP), coordinates) == _counts(
-        chain.whole_counts(kin, CAP), coordinates
-    )
+    composed, whole = chain.composed_counts(kin, CAP), chain.whole_counts(kin, CAP)
+    assert whole.closure.certain
+    assert _counts(composed, coordinates) == _counts(whole, coordinates)
+    _honest(composed, n)
 
 
 @pytest.mark.slow
@@ -66,7 +84,9 @@ def test_composed_counts_equal_the_whole_train_three_carts(lead: str, on_axle: b
     coordinates = len(kin.coordinates)
     whole = chain.whole_counts(kin, CAP)
     assert whole.closure.certain
-    assert _counts(chain.composed_counts(kin, CAP), coordinates) == _counts(whole, coordinates)
+    composed = chain.composed_counts(kin, CAP)
+    assert _counts(composed, coordinates) == _counts(whole, coordinates)
+    _honest(composed, 3)
 
 
 @pytest.mark.slow
@@ -80,7 +100,7 @@ def test_counts_for_one_to_eight_carts_follow_the_pattern(lead: str, on_axle: bo
         constraints = derive(_train(n, lead, on_axle))
         counts = chain.composed_counts(constraints, CAP)
         assert len(constraints.coordinates) == coordinates + 5 * n
-        assert counts.closure.certain
+        _honest(counts, n)
         assert (counts.equations, counts.closure.rank) == (equations + 5 * n, rank + 2 * n)
 
 
@@ -121,4 +141,33 @@ def test_composed_counts_of_a_lead_that_cannot_move_freely() -> None:
     coordinates = len(kin.coordinates)
     whole = chain.whole_counts(kin, CAP)
     assert whole.closure.rank == 1
-    assert _counts(chain.composed_counts(kin, CAP), coordinates) == _counts(whole, coordinates)
+    composed = chain.composed_counts(kin, CAP)  # computed whole: certain
+    assert _counts(composed, coordinates) == _counts(whole, coordinates)
+    assert composed.closure.certain
+
+
+def test_a_composed_rank_says_it_is_an_upper_bound_once(monkeypatch, tmp_path) -> None:
+    # the analysis of two on-axle carts behind a differential drive: the closure rank (the
+    # whole-train count, 8) composed, so not certain; one warning that says why, computed
+    # and again loaded from the cache; one cart: certain, no warning
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path / "cache"))
+    for _ in range(2):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            found = report.analyze(_train(2, "diff", True))
+        uncertain = [w for w in caught if issubclass(w.category, RankUncertainWarning)]
+        assert len(uncertain) == 1
+        assert (
+            str(uncertain[0].message)
+            == f"closure rank 8 is an upper bound: {chain.COMPOSED_REASON}"
+        )
+        assert (found.closure_rank, found.rank_certain, found.rank_bound) == (8, False, "upper")
+        data = found.to_dict()
+        assert (data["rank_certain"], data["rank_bound"]) == (False, "upper")
+        assert data["rank_reason"] == chain.COMPOSED_REASON
+    text = analyze_report(found).splitlines()
+    assert f"closure rank:    8 (an upper bound: {chain.COMPOSED_REASON})" in text
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RankUncertainWarning)
+        one = report.analyze(_train(1, "diff", True))
+    assert one.rank_certain and one.rank_bound == "" and one.closure_rank == 6

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from long_trains import varied
 from mecatrail.analysis.chain import chain_of
 from mecatrail.analysis.kinematics import solve, solve_uncached
 from mecatrail.core.symbols import symbol
-from mecatrail.model import parts
-from mecatrail.model.geometry import Hitch, Train
+from mecatrail.model.geometry import Train
 from mecatrail.model.presets import preset
 from mecatrail.numeric.chainkernel import generate_chain_kernel
 from mecatrail.simulation.simulator import simulate
@@ -21,23 +21,7 @@ from mecatrail.simulation.simulator import simulate
 
 def tug(n: int, lead: str = "four", on_axle: bool = False) -> Train:
     """``n`` carts behind a four-Mecanum robot or a differential drive (the README's names)."""
-    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "b_C": 0.2}
-    if lead == "four":
-        values["delta"] = 0.6
-        body = parts.four_mecanum(roller_angle="delta")
-    else:
-        del values["rho"]
-        body = parts.axle("C", "psi", wheels=("phi1", "phi2"), half_track="l_C", radius="R_C")
-    for k in range(1, n + 1):
-        tail = "" if n == 1 else str(k)
-        values |= {f"l_S{tail}": 0.1, f"R_S{tail}": 0.04, f"b_S{tail}": 0.25 + 0.01 * k}
-        if k > 1:
-            values[f"b_T{k}"] = 0.12
-    hitched = parts.trailers(n)
-    if on_axle:  # every joint on the axle of the body in front (b_front = 0)
-        hitched = [(Hitch(0, h.b_rear, h.angle), b) for h, b in hitched]
-        values = {k: v for k, v in values.items() if not k.startswith(("b_C", "b_T"))}
-    return parts.train(body, hitched, values, f"tug-{lead}-{n}")
+    return varied(n, lead, on_axle, f"tug-{lead}-{n}")
 
 
 def worst_difference(train: Train, independent: list[str] | None = None) -> float:
@@ -130,9 +114,7 @@ def test_ten_carts_keep_their_constraints_for_100_s() -> None:
         float(np.max(np.abs(np.array(pfaffian(*qi, *p), dtype=float) @ vi)))
         for qi, vi in zip(q, qdot, strict=True)
     )
-    worst_closure = max(
-        float(np.max(np.abs(np.array(closure(*qi, *p), dtype=float)))) for qi in q
-    )
+    worst_closure = max(float(np.max(np.abs(np.array(closure(*qi, *p), dtype=float)))) for qi in q)
     assert float(np.max(np.abs(qdot))) > 1.0  # it moved
     assert worst_rows <= 1e-8
     assert worst_closure <= 1e-8

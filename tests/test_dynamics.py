@@ -22,7 +22,7 @@ from mecatrail.dynamics.voronets import voronets
 from mecatrail.model import inertia, parts
 from mecatrail.model.presets import PRESETS, Scenario, preset
 from mecatrail.simulation.dynamic.forward import simulate_dynamics
-from mecatrail.simulation.dynamic.model import load_model
+from mecatrail.simulation.dynamic.model import _key, _load_chain, load_model
 
 TWO_TRAILERS = Scenario(
     parts.train(
@@ -70,9 +70,18 @@ def _relative(a: np.ndarray, b: np.ndarray) -> float:
 @pytest.mark.parametrize("name", list(SCENARIOS))
 def test_kane_agrees_with_maggi(name: str) -> None:
     """u_dot of sympy.physics.mechanics' KanesMethod equals mecatrail's to 1e-10 relative at
-    random states, with torques and friction."""
+    random states, with torques and friction.
+
+    Two trailers: against the per-link form (``dynamics/perlink.py``), which
+    ``tests/test_chain_dynamics.py`` holds equal to the whole-train equations for one and two
+    carts; the whole-train derivation and code of this train took 100 s of the suite."""
     scenario = SCENARIOS[name]
-    model = load_model(scenario.train, scenario.independent or None)
+    chosen = scenario.independent or None
+    if len(scenario.train.hitches) > 1:
+        model = _load_chain(scenario.train, chosen, _key(scenario.train, chosen, True))
+        assert model.per_link
+    else:
+        model = load_model(scenario.train, chosen)
     kane = _kane(name)
     masses = _masses(scenario, c_w=0.003)
     p = model.parameter_vector(scenario.train, masses)

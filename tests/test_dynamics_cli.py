@@ -142,6 +142,8 @@ CASES = [
     (["dynamics", "four-mecanum", "--param", "m_C=0"], "must be positive"),
     (["dynamics", "four-mecanum", "--param", "J_wC=-1e-4"], "must be positive"),
     (["dynamics", "four-mecanum", "--param", "c_w=-1"], "must not be negative"),
+    # a centre-of-mass offset the numeric equations would ignore (a silent wrong answer)
+    (["dynamics", "four-mecanum-trailer", "--param", "xi_mS=0.05"], "would ignore the offset"),
     (["dynamics", "four-mecanum", "--torque", "tau5=1"], "unknown name 'tau5'"),
     (["dynamics", "four-mecanum-trailer", "--torque", "theta1=1"], "trailer wheel"),
     (["dynamics", "four-mecanum-trailer", "--torque", "tau_theta2=1"], "trailer wheel"),

@@ -5,7 +5,9 @@ l_S<k> = 0.1, R_S<k> = 0.04, b_S<k> = 0.25) is simulated for 1 s; its lead's whe
 sampled at 100 Hz, are replayed by ``odometry`` without hitch angles, so every trailer is
 integrated from the lead's motion. Round trip: every coordinate of every body agrees with the
 simulation to 1e-8 (RK4 at the log's interval under constant wheel rates; the simulation's own
-tolerance is below that). The replay's right-hand side is printed from the chain, one link
+tolerance is below that). A first replay runs the right-hand side on the tape interpreter
+(nothing compiled for the train), with the compiled replay's poses bit for bit. The replay's
+right-hand side is printed from the chain, one link
 per cart: its statement count grows by the same amount for each cart (measured here on 5
 and 6 carts) -- the whole-train G, expanded, grows far faster.
 """
@@ -16,7 +18,8 @@ import numpy as np
 import pytest
 
 from long_trains import tug
-from mecatrail.estimation import odometry
+from mecatrail.core.errors import MecatrailError
+from mecatrail.estimation import odometry, taped
 from mecatrail.estimation.compiled import odometry_code
 from mecatrail.model.geometry import Train
 from mecatrail.simulation.simulator import simulate
@@ -49,3 +52,30 @@ def test_the_replay_adds_one_bounded_link_per_cart() -> None:
     lines = [_rhs_lines(tug(n)) for n in (4, 5, 6)]
     assert lines[2] - lines[1] == lines[1] - lines[0]
     assert lines[2] - lines[1] <= 40
+
+
+@pytest.mark.parametrize("carts", [1, 4])
+def test_a_first_replay_runs_taped_with_the_compiled_poses(carts: int) -> None:
+    # a short replay of a train not compiled yet runs its rhs (the whole train's G for one
+    # cart, the chain's links for four) on the shared loop: nothing compiled for the train
+    # (no marker), the compiled loop's poses bit for bit; once compiled, "auto" takes it
+    code = odometry_code(tug(carts))
+    marker = taped.marker(code.path)
+    marker.unlink(missing_ok=True)
+    angles = [h.angle for h in code.train.hitches]
+    q0 = code.initial_state({a: 0.1 * (-1) ** k for k, a in enumerate(angles, start=1)})
+    rng = np.random.default_rng(4)
+    u = rng.uniform(-2.0, 2.0, (50, len(code.independent)))
+    dt = rng.uniform(0.005, 0.02, 50)
+    first = code.integrate(q0, u, dt, substeps=2)
+    assert not marker.exists()
+    compiled = code.integrate(q0, u, dt, substeps=2, path="compiled")
+    assert marker.exists()
+    np.testing.assert_array_equal(first, compiled)
+    assert float(np.ptp(first[:, code.coordinates.index(angles[-1])])) > 1e-3  # it swung
+    assert taped.choose(code.path, 10) == "compiled"
+    marker.unlink()
+    assert taped.choose(code.path, taped.COMPILED_STEPS - 1) == "taped"
+    assert taped.choose(code.path, taped.COMPILED_STEPS) == "compiled"
+    with pytest.raises(MecatrailError, match="path: 'jit' is not one of auto, taped, compiled"):
+        code.integrate(q0, u, dt, path="jit")

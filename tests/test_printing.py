@@ -87,17 +87,38 @@ def test_long_coefficients_are_printed_as_derived_with_a_note(
     assert latex.splitlines()[-1].startswith("% not simplified (over 6 operations): ")
 
 
-def test_the_time_budget_stops_the_simplification(
+def test_the_work_bound_stops_the_simplification_and_is_kept(
     cache, monkeypatch: pytest.MonkeyPatch
 ) -> None:  # type: ignore[no-untyped-def]
-    # a clock that moves 100 s per reading: the budget (60 s) is spent after the first
-    ticks = itertools.count(0, 100.0)
-    monkeypatch.setattr(printing, "_clock", lambda: float(next(ticks)))
+    # the differential drive's coefficients hold 17 operations in all: a bound of 10 stops
+    # the simplification part way, whatever the clock says, and the result is cached
+    monkeypatch.setattr(printing, "SIMPLIFY_WORK", 10)
     kin = solve(preset("differential").train)
     result = printing.printed(kin)
-    assert "past the 60 s budget" in result.reason
-    assert len(result.unsimplified) >= 2
+    assert "past the work bound of 10 operations" in result.reason
+    assert result.unsimplified and not result.clocked
     _agrees_with_G(kin, result.equations)
+    monkeypatch.setattr(printing, "_readable", _never)
+    assert printing.printed(kin) == result
+
+
+def test_what_the_wall_clock_guard_decided_is_not_cached(
+    cache, monkeypatch: pytest.MonkeyPatch
+) -> None:  # type: ignore[no-untyped-def]
+    # a clock that moves 1000 s per reading (a very loaded machine): the guard (120 s)
+    # stops the simplification at the first coefficient; the plain forms it left are printed
+    # but not stored, so the next call, on an unloaded machine, simplifies them all
+    ticks = itertools.count(0, 1000.0)
+    monkeypatch.setattr(printing, "_clock", lambda: float(next(ticks)))
+    kin = solve(preset("differential").train)
+    slow = printing.printed(kin)
+    assert len(slow.unsimplified) >= 2
+    _agrees_with_G(kin, slow.equations)
+    monkeypatch.setattr(printing, "_clock", time.monotonic)
+    again = printing.printed(kin)
+    assert again.unsimplified == () and again.reason == ""
+    assert slow.clocked and "past the 120 s wall-clock guard" in slow.reason
+    assert not again.clocked
 
 
 def test_a_simplification_that_does_not_end_is_cut(
@@ -111,5 +132,6 @@ def test_a_simplification_that_does_not_end_is_cut(
     monkeypatch.setattr(printing, "_readable", forever)
     kin = solve(preset("differential").train)
     result = printing.printed(kin)
-    assert "past the 0.3 s budget" in result.reason
+    assert "past the 0.3 s wall-clock guard" in result.reason and result.clocked
     _agrees_with_G(kin, result.equations)
+    assert not list(cache.glob("equations/*"))  # not stored

@@ -13,6 +13,7 @@ answers and their ``G`` against independent checks.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ import pytest
 import sympy as sp
 
 from mecatrail.analysis.kinematics import solve, solve_uncached
+from mecatrail.analysis.liealgebra import RankUncertainWarning
 from mecatrail.analysis.rank import evaluate_at, numeric_rank
 from mecatrail.analysis.report import analyze
 from mecatrail.core.symbols import symbol
@@ -182,10 +184,16 @@ def test_a_wrong_model_fails_the_numpy_check() -> None:
 )
 def test_analysis_counts(name: str, counts: tuple[int, int, int, int]) -> None:
     scenario = _scenario(name)
-    result = analyze(scenario.train, scenario.drives or None)
+    three = name == "three-trailer"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = analyze(scenario.train, scenario.drives or None)
+    said = [str(w.message) for w in caught if issubclass(w.category, RankUncertainWarning)]
+    # three carts: the closure rank composed along the chain, proved an upper bound only
+    assert len(said) == three and all("is an upper bound: composed" in m for m in said)
     n, equations, dof, holonomic = counts
     assert (len(result.coordinates), result.equations, result.dof) == (n, equations, dof)
-    assert result.rank_certain
+    assert (result.rank_certain, result.rank_bound) == ((False, "upper") if three else (True, ""))
     assert (result.holonomic, result.nonholonomic) == (holonomic, equations - holonomic)
     assert len(result.integrals) == holonomic
     # the numerical rank of A at a random point, from the expanded Pfaffian

@@ -14,6 +14,11 @@ tried, with all the holonomic integrals at hand, leaves a coefficient that depen
 dependent coordinate, named in the reason) or **undetermined** (``None``): the search
 stopped at its limit before trying every choice, or fewer integrals were found in closed
 form than the holonomic count, so a coordinate the test would eliminate is not available.
+
+The limits are counts of the work done (:data:`MAX_CHOICES` choices, :data:`MAX_WORK`
+operations examined, :data:`MAX_OPS` per coefficient), so the same train gets the same
+verdict on any machine, however loaded. Only a last-resort wall-clock guard (:data:`GUARD`)
+depends on the machine; a verdict it decides says so (:attr:`Verdict.clocked`), uncached.
 """
 
 from __future__ import annotations
@@ -22,13 +27,12 @@ import itertools
 import math
 import time
 from dataclasses import dataclass
-from functools import lru_cache
 
-import numpy as np
 import sympy as sp
 
 from mecatrail.analysis.integrals import Integral
 from mecatrail.analysis.kinematics import Kinematics
+from mecatrail.analysis.rank import depends_on
 from mecatrail.core.symbols import symbol
 
 MAX_CHOICES = 256
@@ -40,9 +44,20 @@ MAX_OPS = 4000
 """The largest coefficient (in SymPy operations, after the eliminations) the test examines;
 a larger one makes that choice undecided, and a negative answer "undetermined"."""
 
-BUDGET = 3.0
-"""Seconds the search may take before it stops and answers "undetermined" (with the choices
-checked so far); a bound on the work, like :data:`MAX_CHOICES`."""
+MAX_WORK = 6000
+"""The work the search may do before it stops and answers "undetermined" (with the choices
+checked so far), in operations examined: each coefficient checked costs its SymPy operation
+count (after the eliminations) times one more than the coordinates it is differentiated by;
+a coefficient met again with the same eliminations of its own coordinates is not checked
+again and costs nothing, and each resolution of the eliminations 10. A count, not seconds:
+the verdict does not depend on the machine. Two carts behind ``four_mecanum`` need 3451 for
+their "no" (99 choices); three carts stop here before the 256 choices of
+:data:`MAX_CHOICES`."""
+
+GUARD = 600.0
+"""Seconds after which the search stops whatever its count (a last resort against a step that
+runs away inside SymPy); the verdict is then undetermined and :attr:`Verdict.clocked`, so it
+is not cached."""
 
 CRITERION = (
     "Neimark-Fufaev (paper Sec. 3): after eliminating coordinates by the holonomic integrals, "
@@ -51,11 +66,6 @@ CRITERION = (
 """The criterion, in words, as the analysis reports it."""
 
 _MAX_LISTED = 1 << 16  # choices listed (most are repeats or clashes, skipped at no cost)
-_DEPENDENCE_POINTS = 8
-_DEPENDENCE_DIGITS = 40
-_DEPENDENCE_TOL = 1e-20
-#: The relative size of a derivative that double precision reports as a dependence.
-_QUICK_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -71,11 +81,15 @@ class Verdict:
         stopped the test.
     criterion
         The criterion applied (:data:`CRITERION`).
+    clocked
+        True if the wall-clock guard (:data:`GUARD`) stopped the test: the verdict depends on
+        the machine's speed and is not to be cached.
     """
 
     value: bool | None
     reason: str
     criterion: str = CRITERION
+    clocked: bool = False
 
     @property
     def text(self) -> str:
@@ -127,12 +141,15 @@ def chaplygin_test(
     undecided = ""
     seen: set[frozenset[sp.Symbol]] = set()
     complete = True
+    work = _Work(start + GUARD)
     for n_listed, choice in enumerate(itertools.product(*options)):
         if n_listed >= _MAX_LISTED:
             complete = False
             break
-        if time.perf_counter() - start > BUDGET:
-            return _stopped(len(seen), total, first_reason, f"the {BUDGET:g} s budget ran out")
+        if work.clocked():
+            return _stopped(len(seen), total, first_reason, _GUARD_TEXT, clocked=True)
+        if work.spent > MAX_WORK:
+            return _stopped(len(seen), total, first_reason, _work_text(work.spent))
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
@@ -142,10 +159,11 @@ def chaplygin_test(
             return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
         try:
-            substitution = _resolve(eliminated, start + BUDGET)
-            failure = _chaplygin_failure(kin, independent_q, substitution, start + BUDGET)
-        except _OutOfBudget:
-            return _stopped(len(seen) - 1, total, first_reason, f"the {BUDGET:g} s budget ran out")
+            substitution = _resolve(eliminated, work)
+            failure = _chaplygin_failure(kin, independent_q, substitution, work)
+        except _OutOfBudget as why:
+            clocked = why.args[0] == _GUARD_TEXT
+            return _stopped(len(seen) - 1, total, first_reason, why.args[0], clocked=clocked)
         except _Undecided as why:
             undecided = undecided or str(why)
             continue
@@ -175,22 +193,63 @@ def chaplygin_test(
     return Verdict(False, first_reason)
 
 
-def _stopped(checked: int, total: int, first_reason: str, why: str = "") -> Verdict:
+def _stopped(
+    checked: int, total: int, first_reason: str, why: str = "", clocked: bool = False
+) -> Verdict:
     failure = f" (first failure: {first_reason})" if first_reason else ""
     because = f" ({why})" if why else ""
     return Verdict(
         None,
         f"undetermined: the search stopped after {checked} of {total} elimination choices"
         f"{because} without finding one that works{failure}",
+        clocked=clocked,
     )
+
+
+_GUARD_TEXT = "the wall-clock guard ran out"
+
+
+def _work_text(spent: int) -> str:
+    return f"the work bound of {MAX_WORK} operations examined ran out at {spent}"
+
+
+class _Work:
+    """The work done by one test (operations examined, see :data:`MAX_WORK`), the
+    coefficients already checked under the same eliminations of their own coordinates, and
+    the wall-clock guard's deadline."""
+
+    def __init__(self, deadline: float) -> None:
+        self.spent = 0
+        self.deadline = deadline
+        self.checked: dict[tuple[int, int, frozenset], str | _Undecided | None] = {}
+        self.symbols: dict[tuple[int, int], frozenset[sp.Symbol]] = {}
+        self.expanded: dict[sp.Expr, sp.Expr] = {}
+        self.resolved: dict[tuple[sp.Expr, frozenset], sp.Expr] = {}
+
+    def expand(self, expr: sp.Expr) -> sp.Expr:
+        """``sp.expand(expr)``, once per expression (choices share eliminations)."""
+        if expr not in self.expanded:
+            self.expanded[expr] = sp.expand(expr)
+        return self.expanded[expr]
+
+    def clocked(self) -> bool:
+        return time.perf_counter() > self.deadline
+
+    def charge(self, amount: int) -> None:
+        """Count ``amount`` operations; raise :class:`_OutOfBudget` past either bound."""
+        self.spent += amount
+        if self.spent > MAX_WORK:
+            raise _OutOfBudget(_work_text(self.spent))
+        if self.clocked():
+            raise _OutOfBudget(_GUARD_TEXT)
 
 
 class _Undecided(Exception):
     """One elimination choice could not be checked within the bounds (the reason as text)."""
 
 
-class _OutOfBudget(Exception):
-    """The search's time budget ran out inside the check of one choice."""
+class _OutOfBudget(Exception):  # a bound of the search ran out inside one choice (its text)
+    pass
 
 
 def _preference(kin: Kinematics) -> list[sp.Symbol]:
@@ -212,116 +271,130 @@ def _ordered_candidates(kin: Kinematics, integral: Integral) -> list[sp.Symbol]:
     return first + sorted((c for c in present if c not in first), key=preference.index)
 
 
-@lru_cache(maxsize=4096)
-def depends_on(expr: sp.Expr, variable: sp.Symbol) -> bool:
-    r"""Whether ``expr`` changes with ``variable``.
-
-    Decided in two steps. Symbolically: if ``variable`` is not among the free symbols of
-    ``expr``, or :math:`\partial expr / \partial variable` is identically zero as SymPy
-    writes it, the answer is no. Otherwise numerically, at 8 random points (every symbol
-    uniform in (0.2, 1.3)) with 40-digit arithmetic: the answer is yes if the derivative
-    exceeds :math:`10^{-20}` of ``max(1, |expr|)`` at any of them. An analytic derivative
-    that is not identically zero vanishes only on a set of measure zero, so a false
-    "independent" needs all 8 independent random points to land on it (probability zero),
-    and terms that cancel leave residues near :math:`10^{-38}`, far below the threshold,
-    so a false "depends" is implausible too.
-    """
-    if variable not in expr.free_symbols:
-        return False
-    derivative = sp.diff(expr, variable)
-    if derivative == 0:
-        return False
-    rng = np.random.default_rng(7)
-    symbols = sorted(expr.free_symbols | derivative.free_symbols, key=str)
-    if _clearly_depends(expr, derivative, symbols):
-        return True
-    for _ in range(_DEPENDENCE_POINTS):
-        point = {s: sp.Float(rng.uniform(0.2, 1.3), _DEPENDENCE_DIGITS) for s in symbols}
-        # compared as multiprecision numbers: a coefficient beyond double range (an integer
-        # of thousands of digits) would overflow to inf as a complex and compare false
-        slope = sp.Abs(derivative.evalf(_DEPENDENCE_DIGITS, subs=point)).evalf(_DEPENDENCE_DIGITS)
-        size = sp.Abs(expr.evalf(_DEPENDENCE_DIGITS, subs=point)).evalf(_DEPENDENCE_DIGITS)
-        if not (isinstance(slope, sp.Float) and isinstance(size, sp.Float)):
-            continue  # not a finite number here (a singular point): the other points decide
-        if slope > _DEPENDENCE_TOL * max(sp.Float(1), size):
-            return True
-    return False
-
-
-def _clearly_depends(expr: sp.Expr, derivative: sp.Expr, symbols: list[sp.Symbol]) -> bool:
-    """A first look in double precision at the points of :func:`depends_on`: true if the
-    derivative exceeds :data:`_QUICK_TOL` of ``max(1, |expr|)`` at one of them (a residue of
-    terms that cancel stays near 1e-16 there, ten orders below); false when undecided (then
-    the 40-digit test decides). Saves the slow multiprecision evaluation where the
-    dependence is plain, as it is for most coefficients."""
-    try:
-        function = sp.lambdify(symbols, (derivative, expr), modules="math")
-    except (SyntaxError, TypeError, NameError, ValueError):
-        # lambdify's own limits: an integer of more digits than Python prints
-        # (sys.get_int_max_str_digits) raises ValueError; the 40-digit test decides then
-        return False
-    rng = np.random.default_rng(7)
-    for _ in range(_DEPENDENCE_POINTS):
-        point = [float(v) for v in rng.uniform(0.2, 1.3, len(symbols))]
-        try:
-            slope, size = (abs(complex(v)) for v in function(*point))
-        except (ArithmeticError, ValueError, TypeError):
-            return False
-        if math.isfinite(slope) and math.isfinite(size) and slope > _QUICK_TOL * max(1.0, size):
-            return True
-    return False
-
-
 def _resolve(
-    eliminated: dict[sp.Symbol, sp.Expr], deadline: float = math.inf
+    eliminated: dict[sp.Symbol, sp.Expr], work: _Work | None = None
 ) -> dict[sp.Symbol, sp.Expr]:
-    """Substitute eliminated coordinates into each other until none is left on the right
-    (raises :class:`_OutOfBudget` past ``deadline``)."""
+    """Substitute eliminated coordinates into each other until none is left on the right,
+    expanded.
+
+    Each coordinate is resolved after those its expression contains, once per expression
+    and resolution of its own coordinates (kept in ``work``: choices share most of their
+    eliminations); each resolution computed costs :data:`_RESOLVE_COST` operations.
+    Eliminations that refer to each other in a cycle are substituted pass by pass instead
+    (:func:`_resolve_passes`)."""
+    work = _Work(math.inf) if work is None else work
+    order: list[sp.Symbol] = []
+    state: dict[sp.Symbol, int] = {}
+
+    def visit(c: sp.Symbol) -> bool:  # depth first; False on a cycle
+        if state.get(c) == 2:
+            return True
+        if state.get(c) == 1:
+            return False
+        state[c] = 1
+        if not all(visit(d) for d in _inside(eliminated, c)):
+            return False
+        state[c] = 2
+        order.append(c)
+        return True
+
+    if not all(visit(c) for c in eliminated):
+        return _resolve_passes(eliminated, work)
+    resolved: dict[sp.Symbol, sp.Expr] = {}
+    for c in order:
+        expr = eliminated[c]
+        inner = {d: resolved[d] for d in _inside(eliminated, c)}
+        key = (expr, frozenset(inner.items()))
+        if key not in work.resolved:
+            work.charge(_RESOLVE_COST)
+            work.resolved[key] = sp.expand(expr.xreplace(inner)) if inner else work.expand(expr)
+        resolved[c] = work.resolved[key]
+    return {c: resolved[c] for c in eliminated}
+
+
+_RESOLVE_COST = 10
+
+
+def _inside(eliminated: dict[sp.Symbol, sp.Expr], c: sp.Symbol) -> list[sp.Symbol]:
+    """The eliminated coordinates in the expression that eliminates ``c``."""
+    return [d for d in eliminated if d != c and d in eliminated[c].free_symbols]
+
+
+def _resolve_passes(eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> dict[sp.Symbol, sp.Expr]:
+    """:func:`_resolve` by whole passes of substitution, at most one more than there are
+    eliminations; pass ``k`` costs ``2**k`` resolutions per elimination (the expressions of a
+    cycle grow with each pass)."""
     result = dict(eliminated)
-    for _ in range(len(result) + 1):
-        if time.perf_counter() > deadline:
-            raise _OutOfBudget
+    for k in range(len(result) + 1):
+        work.charge(len(result) * _RESOLVE_COST * 2**k)
         if not any(e.has(*result) for e in result.values()):
             break
         result = {c: e.xreplace(result) for c, e in result.items()}
-    return {c: sp.expand(e) for c, e in result.items()}
+    return {c: work.expand(e) for c, e in result.items()}
 
 
 def _chaplygin_failure(
     kin: Kinematics,
     independent_q: set[sp.Symbol],
     substitution: dict[sp.Symbol, sp.Expr],
-    deadline: float = math.inf,
+    work: _Work | None = None,
 ) -> str | None:
+    work = _Work(math.inf) if work is None else work
     q = set(kin.coordinates)
     for i, rate in enumerate(kin.rates):
         coordinate = kin.coordinates[i]
         if rate in kin.independent or coordinate in substitution:
             continue
-        for j, u in enumerate(kin.independent):
-            if time.perf_counter() > deadline:
-                raise _OutOfBudget
-            coefficient = kin.G[i, j].xreplace(substitution)
-            size = sp.count_ops(coefficient)
-            if size > MAX_OPS:
-                raise _Undecided(
-                    f"the coefficient of {u} in {rate} has {size} operations after the "
-                    f"eliminations, over the limit of {MAX_OPS}"
+        for j in range(len(kin.independent)):
+            own = work.symbols.get((i, j))
+            if own is None:
+                own = work.symbols[(i, j)] = frozenset(kin.G[i, j].free_symbols & q)
+            key = (i, j, frozenset((c, e) for c, e in substitution.items() if c in own))
+            if key not in work.checked:
+                work.checked[key] = _coefficient_failure(
+                    kin, independent_q, substitution, i, j, work
                 )
-            suspects = sorted(
-                (s for s in coefficient.free_symbols & q if s not in independent_q), key=str
-            )
-            try:
-                bad = [str(s) for s in suspects if depends_on(coefficient, s)]
-            except (ValueError, OverflowError, MemoryError, RecursionError) as error:
-                # an internal limit of SymPy or Python (a number it cannot print or convert)
-                raise _Undecided(
-                    f"the coefficient of {u} in {rate} could not be evaluated "
-                    f"({type(error).__name__})"
-                ) from None
-            if bad:
-                return (
-                    f"{rate}: the coefficient of {u} depends on the dependent coordinate"
-                    f"{'s' if len(bad) > 1 else ''} {', '.join(bad)}"
-                )
+            found = work.checked[key]
+            if isinstance(found, _Undecided):
+                raise found
+            if found is not None:
+                return found
+    return None
+
+
+def _coefficient_failure(
+    kin: Kinematics,
+    independent_q: set[sp.Symbol],
+    substitution: dict[sp.Symbol, sp.Expr],
+    i: int,
+    j: int,
+    work: _Work,
+) -> str | _Undecided | None:
+    """Why the coefficient of input ``j`` in rate ``i`` fails the criterion after
+    ``substitution`` (``None`` if it passes, :class:`_Undecided` if it cannot be checked)."""
+    rate, u = kin.rates[i], kin.independent[j]
+    coefficient = kin.G[i, j].xreplace(substitution)
+    size = int(sp.count_ops(coefficient))
+    if size > MAX_OPS:
+        return _Undecided(
+            f"the coefficient of {u} in {rate} has {size} operations after the "
+            f"eliminations, over the limit of {MAX_OPS}"
+        )
+    suspects = sorted(
+        (s for s in coefficient.free_symbols & set(kin.coordinates) if s not in independent_q),
+        key=str,
+    )
+    work.charge(max(size, 1) * (1 + len(suspects)))
+    try:
+        bad = [str(s) for s in suspects if depends_on(coefficient, s)]
+    except (ValueError, OverflowError, MemoryError, RecursionError) as error:
+        # an internal limit of SymPy or Python (a number it cannot print or convert)
+        return _Undecided(
+            f"the coefficient of {u} in {rate} could not be evaluated ({type(error).__name__})"
+        )
+    if bad:
+        return (
+            f"{rate}: the coefficient of {u} depends on the dependent coordinate"
+            f"{'s' if len(bad) > 1 else ''} {', '.join(bad)}"
+        )
     return None

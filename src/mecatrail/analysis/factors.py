@@ -26,8 +26,15 @@ FACTOR_OPS = 3000
 """The largest entry of :math:`G` (in SymPy operations) whose denominator is factored; a
 larger one is left unsearched and reported so (see :func:`search`)."""
 
-FACTOR_BUDGET = 20.0
-"""Seconds the search may take; the entries left when it runs out are reported unsearched."""
+FACTOR_WORK = 30_000
+"""The total size (SymPy operations) of the entries the search factors; the entries left when
+it is reached are reported unsearched. A count, not seconds, so the same train gets the same
+factors on any machine (the three-cart train's ``G`` has 3871 operations in all)."""
+
+GUARD = 600.0
+"""Seconds after which the search stops whatever its count (a last resort against a step that
+runs away inside SymPy); the entries left are reported unsearched and the result is
+:attr:`Search.clocked`, never cached."""
 
 
 @dataclass(frozen=True)
@@ -158,29 +165,58 @@ def factors(kinematics: Kinematics) -> tuple[Factor, ...]:
     return search(kinematics)[0]
 
 
-@lru_cache(maxsize=64)
-def search(kinematics: Kinematics) -> tuple[tuple[Factor, ...], tuple[str, ...]]:
+class Search(tuple[tuple[Factor, ...], tuple[str, ...]]):
+    """What :func:`search` returns: ``(factors, reasons)``, and whether the wall-clock
+    guard stopped it (``clocked``: the result depends on the machine, not to be cached)."""
+
+    clocked: bool = False
+
+
+def search(kinematics: Kinematics) -> Search:
     """The factors of the denominators of :math:`G`, and the reasons some entries were not
     searched (bounded work: entries over :data:`FACTOR_OPS` operations, or left when
-    :data:`FACTOR_BUDGET` seconds are spent; also an entry SymPy cannot factor, such as one
-    with a number it cannot print). The skipped entries are named ``rate (input)``."""
+    :data:`FACTOR_WORK` operations are factored; also an entry SymPy cannot factor, such as
+    one with a number it cannot print). The skipped entries are named ``rate (input)``.
+
+    Memoized in the process unless the wall-clock guard (:data:`GUARD`) stopped it."""
+    if kinematics in _SEARCHED:
+        return _SEARCHED[kinematics]
+    result = _search(kinematics)
+    if not result.clocked:
+        if len(_SEARCHED) >= 64:  # as many as the process kept before (an lru_cache of 64)
+            _SEARCHED.pop(next(iter(_SEARCHED)))
+        _SEARCHED[kinematics] = result
+    return result
+
+
+_SEARCHED: dict[Kinematics, Search] = {}
+
+
+def _search(kinematics: Kinematics) -> Search:
     coordinates = {str(q) for q in kinematics.coordinates}
     found: dict[sp.Expr, list[str]] = {}
     skipped: dict[str, list[str]] = {}
-    start = time.perf_counter()
+    deadline = time.perf_counter() + GUARD
+    spent = 0
+    clocked = False
     for i, rate in enumerate(kinematics.rates):
         for j in range(kinematics.G.shape[1]):
             entry = kinematics.G[i, j]
             name = f"{rate} ({kinematics.independent[j]})"
             if entry.is_number:
                 continue
-            if time.perf_counter() - start > FACTOR_BUDGET:
-                skipped.setdefault(f"past the {FACTOR_BUDGET:g} s budget", []).append(name)
+            if clocked or time.perf_counter() > deadline:
+                clocked = True
+                skipped.setdefault(f"past the {GUARD:g} s wall-clock guard", []).append(name)
                 continue
-            size = sp.count_ops(entry)
+            size = int(sp.count_ops(entry))
             if size > FACTOR_OPS:
                 skipped.setdefault(f"over {FACTOR_OPS} operations", []).append(name)
                 continue
+            if spent + size > FACTOR_WORK:
+                skipped.setdefault(f"past {FACTOR_WORK} operations factored", []).append(name)
+                continue
+            spent += size
             try:
                 pieces = denominator_factors(entry)
             except (ValueError, OverflowError, MemoryError, RecursionError, sp.PolynomialError):
@@ -205,4 +241,6 @@ def search(kinematics: Kinematics) -> tuple[tuple[Factor, ...], tuple[str, ...]]
         result.append(Factor(factor, depends, tuple(rows), value))
     ordered = sorted(result, key=lambda f: (len(f.coordinates) == 0, sp.default_sort_key(f.expr)))
     reasons = tuple(f"{', '.join(names)}: {why}" for why, names in skipped.items())
-    return tuple(ordered), reasons
+    out = Search((tuple(ordered), reasons))
+    out.clocked = clocked
+    return out

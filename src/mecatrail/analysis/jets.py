@@ -63,10 +63,17 @@ class JetAlgebra:
         return jet
 
     def mul(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Product, truncated at the order (``b`` may be a stack of jets, shape (..., N))."""
-        out = np.zeros(np.broadcast_shapes(a.shape, b.shape))
-        np.add.at(out.T, self._k, (a[..., self._i] * b[..., self._j]).T)
-        return out
+        """Product, truncated at the order (``b`` may be a stack of jets, shape (..., N)):
+        :math:`(ab)_\\gamma = \\sum_{\\alpha + \\beta = \\gamma} a_\\alpha b_\\beta`.
+
+        The pair products are summed into their ``gamma`` by ``np.bincount``, in the same
+        order as ``np.add.at`` would (bit for bit the same sums), several times faster."""
+        products = a[..., self._i] * b[..., self._j]
+        shape = products.shape[:-1]
+        rows = math.prod(shape)
+        index = (self._k + self.size * np.arange(rows)[:, None]).ravel()
+        out = np.bincount(index, weights=products.ravel(), minlength=rows * self.size)
+        return out.reshape(*shape, self.size)
 
     def derivative(self, jet: np.ndarray, v: int) -> np.ndarray:
         """Partial derivative by variable ``v`` (the result is exact to one order less)."""

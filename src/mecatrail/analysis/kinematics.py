@@ -8,7 +8,7 @@ inputs ``u``, the rest (and the quasi-velocities) follow by solving that linear 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 
 import sympy as sp
@@ -186,6 +186,11 @@ def _solve_cached(train: Train, independent: tuple[str, ...] | None) -> Kinemati
     stored = load_pickle("kinematics", key)
     if isinstance(stored, Kinematics) and stored.train == train:
         return stored
+    if isinstance(stored, Kinematics) and replace(stored.train, name=train.name) == train:
+        # the same train under another name (the key leaves the name out): nothing derived
+        # depends on the name, so the stored solution is this train's
+        constraints = replace(stored.constraints, train=train)
+        return replace(stored, constraints=constraints)
     kinematics = solve_uncached(derived(train), independent)
     store_pickle("kinematics", key, kinematics)
     return kinematics

@@ -33,9 +33,15 @@ in as many variables is not tried, and the rank found so far is a lower bound (t
 one product grows with the square of this)."""
 
 
+BOUND_TEXT = {"lower": "a lower bound", "upper": "an upper bound", "neither": "uncertain"}
+"""How the text, the CLI and :class:`RankUncertainWarning` name :attr:`Closure.bound`."""
+
+
 class RankUncertainWarning(MecatrailWarning):
-    """The closure's rank is a lower bound only: the jets ran out of order before the
-    bracket search ended, so deeper brackets might still raise it."""
+    """The closure's rank is not certain: a lower bound only (the jets ran out of order
+    before the bracket search ended, so deeper brackets might still raise it), or an upper
+    bound only (composed along a chain of two or more carts, ``docs/analysis.md``), or
+    neither (both at once); the message says which, and why (:attr:`Closure.bound`)."""
 
 
 @dataclass(frozen=True)
@@ -53,12 +59,17 @@ class Closure:
         The jet order of the last search.
     reason
         Why the search stopped short, when ``certain`` is false.
+    bound
+        What ``rank`` is when ``certain`` is false: ``"lower"`` (the search stopped
+        short), ``"upper"`` (a rank composed along a chain, proved an upper bound only,
+        :func:`mecatrail.analysis.report.composed_counts`) or ``"neither"`` (both).
     """
 
     rank: int
     certain: bool
     order: int
     reason: str = ""
+    bound: str = "lower"
 
 
 def bracket(f: sp.Matrix, g: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
@@ -109,7 +120,7 @@ def warn_uncertain(found: Closure) -> None:
         "(raise max_order)"
     )
     warnings.warn(
-        f"closure rank {found.rank} is a lower bound: {why}",
+        f"closure rank {found.rank} is {BOUND_TEXT[found.bound]}: {why}",
         RankUncertainWarning,
         stacklevel=3,
     )

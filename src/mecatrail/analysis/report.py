@@ -11,7 +11,10 @@ Everything is computed from the derived constraints by general methods:
   jets run out of order, ``rank_certain`` is false and a
   :class:`~mecatrail.analysis.liealgebra.RankUncertainWarning` is issued;
 * both counts are composed along the chain of hitches (:func:`composed_counts`,
-  ``docs/analysis.md`` "Long trains"); :func:`whole_counts` takes the whole train at once;
+  ``docs/analysis.md`` "Long trains"); :func:`whole_counts` takes the whole train at once.
+  With two or more carts behind the lead the composed closure rank is proved an upper bound
+  only, so ``rank_certain`` is false then too (``rank_bound`` ``"upper"``, the reason
+  :data:`COMPOSED_REASON`);
 * the **integrals** are found in closed form (:mod:`mecatrail.analysis.integrals`);
 * the **Chaplygin test** (:mod:`mecatrail.analysis.chaplygin`) answers yes, no or
   undetermined, with the reason.
@@ -24,27 +27,27 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import sympy as sp
-
 from mecatrail.analysis import chaplygin
+from mecatrail.analysis.chain.counts import COMPOSED_REASON, Counts, composed_counts, whole_counts
 from mecatrail.analysis.chain.factors import singularities_of
-from mecatrail.analysis.chain.local import kind as _kind
-from mecatrail.analysis.chain.local import local as _local
-from mecatrail.analysis.chain.local import single as _single
 from mecatrail.analysis.chaplygin import CRITERION, chaplygin_test
 from mecatrail.analysis.integrals import Integral, find_integrals
-from mecatrail.analysis.kinematics import Kinematics, solve, solve_uncached
-from mecatrail.analysis.liealgebra import MAX_ORDER, Closure, closure, warn_uncertain
-from mecatrail.analysis.rank import evaluate_at, generic_points, generic_rank, max_rank
-from mecatrail.constraints.derive import Constraints
+from mecatrail.analysis.kinematics import Kinematics, solve
+from mecatrail.analysis.liealgebra import MAX_ORDER, Closure, warn_uncertain
 from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
-from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_scenario
 
-__all__ = ["Analysis", "Counts", "Integral", "analyze", "composed_counts", "find_integrals"]
-
-_SEEDS = (11, 12, 13)
+__all__ = [
+    "COMPOSED_REASON",
+    "Analysis",
+    "Counts",
+    "Integral",
+    "analyze",
+    "composed_counts",
+    "find_integrals",
+    "whole_counts",
+]
 
 
 @dataclass(frozen=True)
@@ -79,13 +82,19 @@ class Analysis:
         undefined everywhere, wheel layouts that lose rank, and singular configurations
         (:mod:`mecatrail.analysis.singular`); empty when there are none.
     rank_certain
-        False if the closure rank is only a lower bound (the jets ran out of order), so
-        ``holonomic`` may be too high and ``nonholonomic`` too low.
+        False if the closure rank is not certain: only a lower bound (the jets ran out of
+        order, so ``holonomic`` may be too high and ``nonholonomic`` too low) or only an
+        upper bound (composed over two or more carts, so ``holonomic`` may be too low); see
+        ``rank_bound``.
     chaplygin_criterion
         The criterion the Chaplygin test applies, in words.
     rank_reason
-        Why the closure rank is only a lower bound (a bound of the bracket search), when
-        ``rank_certain`` is false; else empty.
+        Why the closure rank is not certain (a bound of the bracket search,
+        :data:`COMPOSED_REASON`), when ``rank_certain`` is false; else empty.
+    rank_bound
+        When ``rank_certain`` is false, what the closure rank is: ``"lower"``, ``"upper"``
+        or ``"neither"`` (:attr:`~mecatrail.analysis.liealgebra.Closure.bound`); else
+        empty.
     """
 
     train: Train = field(repr=False)
@@ -103,6 +112,7 @@ class Analysis:
     rank_certain: bool = True
     chaplygin_criterion: str = CRITERION
     rank_reason: str = ""
+    rank_bound: str = ""
 
     @property
     def chaplygin_text(self) -> str:
@@ -119,6 +129,8 @@ class Analysis:
             "dof": self.dof,
             "closure_rank": self.closure_rank,
             "rank_certain": self.rank_certain,
+            "rank_bound": self.rank_bound,
+            "rank_reason": self.rank_reason,
             "holonomic": self.holonomic,
             "nonholonomic": self.nonholonomic,
             "integrals": [str(i) for i in self.integrals],
@@ -165,7 +177,8 @@ def analyze(
     Warns
     -----
     RankUncertainWarning
-        If the closure rank is only a lower bound (then ``rank_certain`` is false).
+        Once, if the closure rank is not certain (then ``rank_certain`` is false): a lower
+        bound, or an upper bound composed over two or more carts.
 
     Examples
     --------
@@ -186,6 +199,7 @@ def analyze(
         "max_order": cap,
         "max_choices": chaplygin.MAX_CHOICES,
         "max_ops": chaplygin.MAX_OPS,
+        "max_work": chaplygin.MAX_WORK,
         "composed": composed,
     }
     content = kin.train.fingerprint([str(u) for u in kin.independent]) | limits
@@ -197,13 +211,15 @@ def analyze(
             if not found.certain:
                 warn_uncertain(found)
             return result
-    result, found = _analyze(kin, cap, composed)
-    store_pickle("analysis", key, (result, found))
+    result, found, clocked = _analyze(kin, cap, composed)
+    if not clocked:  # a verdict the wall-clock guard decided depends on the machine
+        store_pickle("analysis", key, (result, found))
     return result
 
 
-def _analyze(kin: Kinematics, cap: int, composed: bool = True) -> tuple[Analysis, Closure]:
-    """The analysis of ``kin`` and its closure (see :func:`analyze`)."""
+def _analyze(kin: Kinematics, cap: int, composed: bool = True) -> tuple[Analysis, Closure, bool]:
+    """The analysis of ``kin``, its closure, and whether a wall-clock guard decided part of
+    it (then it is not cached; see :func:`analyze`)."""
     train = kin.train
     constraints = kin.constraints
     n = len(constraints.coordinates)
@@ -214,6 +230,7 @@ def _analyze(kin: Kinematics, cap: int, composed: bool = True) -> tuple[Analysis
     holonomic = n - found.rank
     integrals = find_integrals(kin)
     verdict = chaplygin_test(kin, integrals, holonomic)
+    found_singular = singularities_of(kin)
     result = Analysis(
         train=train,
         coordinates=tuple(str(q) for q in constraints.coordinates),
@@ -226,154 +243,10 @@ def _analyze(kin: Kinematics, cap: int, composed: bool = True) -> tuple[Analysis
         integrals=tuple(integrals),
         chaplygin=verdict.value,
         chaplygin_reason=verdict.reason,
-        singularities=tuple(singularities_of(kin).messages()),
+        singularities=tuple(found_singular.messages()),
         rank_certain=found.certain,
         rank_reason=found.reason,
+        rank_bound="" if found.certain else found.bound,
         chaplygin_criterion=verdict.criterion,
     )
-    return result, found
-
-
-@dataclass(frozen=True)
-class Counts:
-    """Equations and closure rank of a train, and whether the closure rank is certain.
-
-    Attributes
-    ----------
-    equations
-        Generic rank of the Pfaffian :math:`A(q)`.
-    closure
-        The closure's rank, whether it is certain and the jet order used.
-    """
-
-    equations: int
-    closure: Closure
-
-
-def whole_counts(kin: Kinematics, cap: int) -> Counts:
-    """The counts of the whole train at once: the rank of its Pfaffian and the Lie closure of
-    all the columns of its ``G`` (the check of :func:`composed_counts` on short trains)."""
-    constraints = kin.constraints
-    points = generic_points(constraints, _SEEDS)
-    a_rank = generic_rank(constraints.expanded_pfaffian, points)
-    values = {symbol(p.name): p.value for p in kin.train.parameters}
-    g_numeric = kin.G.subs(values)
-    fields = [g_numeric[:, j] for j in range(g_numeric.cols)]
-    found = closure(fields, sp.Matrix(constraints.coordinates), points, max_order=cap)
-    return Counts(a_rank, found)
-
-
-def composed_counts(kin: Kinematics | Constraints, cap: int) -> Counts:
-    """The counts composed along the chain (``docs/analysis.md``, "Long trains"): the lead
-    body's own, plus per hitch the rank of its trailer's own Pfaffian rows (the Pfaffian is
-    block lower triangular) and the closure increment of its local two-body train (body
-    ``k - 1`` as the lead, the hitch, trailer ``k``), computed once per kind of hitch.
-
-    Only the constraints of the whole train are needed (its trailers' rows); the local
-    trains are solved. Falls back to :func:`whole_counts` (which solves the whole train) when a
-    trailer's rows constrain the bodies in front
-    (:math:`\\operatorname{rank}[B_k\\ D_k] > \\operatorname{rank} D_k`)."""
-    constraints = kin if isinstance(kin, Constraints) else kin.constraints
-    train = constraints.train
-    if len(train.bodies) == 1:
-        return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
-    lead = _single(train, 0)
-    if len(train.bodies) > 2 and not _moves_freely(lead, cap):
-        # the local trains drive each cart by any twist its wheels admit; behind a lead that
-        # cannot reach every pose of the plane that is not what the carts do
-        return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
-    base = _local_counts(lead, cap)
-    equations, rank, certain = base.equations, base.closure.rank, base.closure.certain
-    order, reason = base.closure.order, base.closure.reason
-    for k in range(1, len(train.bodies)):
-        own = _own_rank(constraints, k)
-        if own is None:
-            return whole_counts(solve(train) if isinstance(kin, Constraints) else kin, cap)
-        increment = _increment(train, k, cap)
-        equations += own
-        rank += increment.rank
-        certain = certain and increment.certain
-        order = max(order, increment.order)
-        reason = reason or increment.reason
-    return Counts(equations, Closure(rank, certain, order, reason))
-
-
-def _moves_freely(lead: Train, cap: int) -> bool:
-    r"""Whether the lead body alone reaches every pose of the plane: the closure of its
-    fields projected on :math:`(x, y, \psi)` (they depend on :math:`\psi` only) has rank 3.
-    The composition's increments assume it (``docs/analysis.md``, "Long trains"): a cart
-    behind a lead that cannot is not driven by every twist its wheels admit."""
-    key = digest_key({"kind": _kind(lead), "cap": cap}, DERIVATION, "lead-moves")
-    if key in _FREE:
-        return _FREE[key]
-    kin = solve_uncached(lead)
-    body = lead.bodies[0]
-    names = (*body.position, body.heading)
-    rows = [kin.coordinates.index(symbol(n)) for n in names]
-    values = {symbol(p.name): p.value for p in lead.parameters}
-    g = kin.G.extract(rows, list(range(kin.G.cols))).subs(values)
-    fields = [g[:, j] for j in range(g.cols)]
-    found = closure(
-        fields,
-        sp.Matrix([symbol(n) for n in names]),
-        generic_points(kin.constraints, _SEEDS),
-        max_order=cap,
-    )
-    _FREE[key] = result = found.certain and found.rank == 3
-    return result
-
-
-_FREE: dict[str, bool] = {}
-
-
-def _own_rank(constraints: Constraints, k: int) -> int | None:
-    """Rank of trailer ``k``'s Pfaffian rows in its own rates, ``None`` if their rank in all
-    rates is larger (then the trailer constrains the bodies in front)."""
-    train = constraints.train
-    owned = [i for i, name in enumerate(train.coordinates) if train.owner(name) == k]
-    rows = [i for i, row in enumerate(constraints.rows) if row.body == k]
-    matrix = _pfaffian_rows(constraints, rows)
-    samples = evaluate_at(matrix, generic_points(constraints, _SEEDS))
-    own = max_rank(samples, columns=owned)
-    return own if max_rank(samples) == own else None
-
-
-def _pfaffian_rows(constraints: Constraints, rows: list[int]) -> sp.Matrix:
-    """Rows of the expanded Pfaffian (the quasi-velocities replaced by eq. 1), only these."""
-    substitution = constraints.quasi_in_rates
-    result = []
-    for i in rows:
-        expr = sp.expand(constraints.rows[i].expr.xreplace(substitution))
-        result.append([expr.coeff(r) for r in constraints.rates])
-    return sp.Matrix(result)
-
-
-_MEMO: dict[str, Counts] = {}
-
-
-def _increment(train: Train, k: int, cap: int) -> Closure:
-    """What hitch ``k`` and its trailer add to the closure rank: the closure rank of the local
-    two-body train (body ``k - 1`` as its lead, the hitch, trailer ``k``) minus that of body
-    ``k - 1`` alone."""
-    local = _local(train, k)
-    pair = _local_counts(local, cap).closure
-    alone = _local_counts(_single(local, 0), cap).closure
-    reason = pair.reason or alone.reason
-    return Closure(pair.rank - alone.rank, pair.certain and alone.certain, pair.order, reason)
-
-
-def _local_counts(local: Train, cap: int) -> Counts:
-    """:func:`whole_counts` of a small local train, once per kind (the train up to names,
-    with its values): memoized in the process and on disk. ``G`` is composed from the
-    chain's links where it can be (no simplification: the closure needs numbers only)."""
-    key = digest_key({"kind": _kind(local), "cap": cap}, DERIVATION, "local-counts")
-    if key in _MEMO:
-        return _MEMO[key]
-    stored = load_pickle("local-counts", key)
-    if isinstance(stored, Counts):
-        _MEMO[key] = stored
-        return stored
-    result = whole_counts(solve_uncached(local, recursive=True), cap)
-    store_pickle("local-counts", key, result)
-    _MEMO[key] = result
-    return result
+    return result, found, verdict.clocked or found_singular.clocked

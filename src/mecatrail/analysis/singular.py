@@ -87,12 +87,16 @@ class Singularities:
     unsearched
         Entries of :math:`G` whose denominators were not factored, with the bound that
         stopped it (:func:`~mecatrail.analysis.factors.search`); empty when all were.
+    clocked
+        True if the search's wall-clock guard stopped it: the result depends on the
+        machine's speed and is not cached.
     """
 
     configuration: tuple[Factor, ...]
     parameter: tuple[Factor, ...]
     layout: tuple[LayoutIssue, ...]
     unsearched: tuple[str, ...] = ()
+    clocked: bool = False
 
     @property
     def vanishing(self) -> tuple[Factor, ...]:
@@ -134,7 +138,8 @@ def singularities(kinematics: Kinematics) -> Singularities:
 
     Memoized in the process and on disk like the kinematics (:mod:`mecatrail.core.cache`,
     keyed by the train's fingerprint with the independent velocities and the derivation's
-    source), so a second ``simulate`` of a train does not factor ``G`` again.
+    source), so a second ``simulate`` of a train does not factor ``G`` again; not a result
+    the wall-clock guard decided (``clocked``).
     """
     key = _key(kinematics)
     if key in _MEMO:
@@ -144,8 +149,9 @@ def singularities(kinematics: Kinematics) -> Singularities:
         _MEMO[key] = stored
         return stored
     result = _singularities(kinematics)
-    store_pickle("singularities", key, result)
-    _MEMO[key] = result
+    if not result.clocked:
+        store_pickle("singularities", key, result)
+        _MEMO[key] = result
     return result
 
 
@@ -158,12 +164,14 @@ def _key(kinematics: Kinematics) -> str:
 
 
 def _singularities(kinematics: Kinematics) -> Singularities:
-    found, unsearched = search(kinematics)
+    searched = search(kinematics)
+    found, unsearched = searched
     return Singularities(
         configuration=tuple(f for f in found if f.coordinates),
         parameter=tuple(f for f in found if not f.coordinates),
         layout=layout_issues(kinematics.train),
         unsearched=unsearched,
+        clocked=searched.clocked,
     )
 
 
@@ -285,8 +293,8 @@ def _evaluators(
     p = list(kinematics.constraints.parameter_symbols)
     compiled = []
     for factor in _configuration(kinematics):
-        value = sp.lambdify([q, p], factor.expr, modules="math")
-        size = sp.lambdify([q, p], scale(factor.expr), modules="math")
+        value = sp.lambdify([q, p], factor.expr, modules="math", docstring_limit=0)
+        size = sp.lambdify([q, p], scale(factor.expr), modules="math", docstring_limit=0)
         compiled.append((value, size))
 
     def evaluate(qv: np.ndarray, pv: np.ndarray) -> list[tuple[float, float]]:

@@ -45,7 +45,7 @@ def report(analysis: Analysis) -> str:
         f"equations:       {analysis.equations}",
         f"dof:             {analysis.dof} (independent: {' '.join(analysis.independent)})",
         f"closure rank:    {analysis.closure_rank}"
-        + ("" if analysis.rank_certain else f" (a lower bound: {_why_uncertain(analysis)})"),
+        + ("" if analysis.rank_certain else f" ({_why_uncertain(analysis)})"),
         f"holonomic:       {analysis.holonomic}",
         f"non-holonomic:   {analysis.nonholonomic}",
         f"chaplygin:       {analysis.chaplygin_text} ({_reason(analysis)})",
@@ -58,7 +58,11 @@ def report(analysis: Analysis) -> str:
 
 
 def _why_uncertain(analysis: Analysis) -> str:
-    return analysis.rank_reason or "the jets ran out of order"
+    """``a lower bound: ...``, ``an upper bound: ...`` or ``uncertain: ...``."""
+    from mecatrail.analysis.liealgebra import BOUND_TEXT
+
+    reason = analysis.rank_reason or "the jets ran out of order"
+    return f"{BOUND_TEXT.get(analysis.rank_bound or 'lower', 'uncertain')}: {reason}"
 
 
 def _reason(analysis: Analysis) -> str:
@@ -76,7 +80,7 @@ def handler(args: argparse.Namespace) -> int:
         if args.independent
         else scenario.drives or None
     )
-    with warnings.catch_warnings():  # the text and JSON say it: rank_certain, "a lower bound"
+    with warnings.catch_warnings():  # the text and JSON say it: rank_certain, rank_bound
         warnings.simplefilter("ignore", MecatrailWarning)
         analysis = analyze(scenario.train, independent)
     if args.json:

@@ -75,9 +75,10 @@ def handler(args: argparse.Namespace) -> int:
         else scenario.drives or None
     )
     if args.dynamics:
-        from mecatrail.dynamics.equations import derive_dynamics
+        from mecatrail.dynamics.equations import check_length, derive_dynamics
         from mecatrail.present.dynamics import dynamics_latex, dynamics_text
 
+        check_length(scenario.train, "equations --dynamics")  # before the kinematics
         dyn = derive_dynamics(solve(scenario.train, independent))
         print(dynamics_latex(dyn, values) if args.latex else dynamics_text(dyn, values))
         return 0

@@ -19,6 +19,8 @@ J_{wS}\sum\dot\theta_j^2`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import sympy as sp
 
 from mecatrail.constraints import laws
@@ -38,26 +40,53 @@ def mass_symbols(train: Train, *, offsets: bool = False) -> tuple[sp.Symbol, ...
     return tuple(symbol(n) for n in names)
 
 
+def body_energy(
+    train: Train,
+    k: int,
+    heading: sp.Expr,
+    coordinates: Sequence[sp.Symbol],
+    rates: Sequence[sp.Symbol],
+    *,
+    offsets: bool = False,
+) -> sp.Expr:
+    r"""The kinetic energy of body ``k`` with its wheels, the summand of the module
+    docstring: its heading ``heading`` is an expression in ``coordinates`` (whose rates are
+    ``rates``), its position the body's own coordinates, its wheels' rates
+    ``<wheel>_dot``. The one implementation of the law: :func:`kinetic_energy` sums it over
+    the bodies with the train's headings, the per-link dynamics
+    (:mod:`mecatrail.dynamics.perlink`) takes it once per body in the body's own
+    coordinates."""
+    body = train.bodies[k]
+    q = sp.Matrix(list(coordinates))
+    qdot = sp.Matrix(list(rates))
+    m, j, jw = (symbol(n) for n in inertia.body_names(train, k))
+    omega = (sp.Matrix([heading]).jacobian(q) * qdot)[0]
+    position = sp.Matrix([symbol(n) for n in body.position])
+    if offsets:
+        xi, eta = (symbol(n) for n in inertia.offset_names(train, k))
+        d = sp.Matrix([xi, eta])
+        centre = position + laws.rotation(heading) * d
+        d2 = xi**2 + eta**2
+    else:
+        centre, d2 = position, sp.Integer(0)
+    v = centre.jacobian(q) * qdot
+    total = m * (v.T * v)[0] / 2 + (j - m * d2) * omega**2 / 2
+    for wheel in body.wheels:
+        total += jw * symbol(wheel.name + "_dot") ** 2 / 2
+    return total
+
+
 def kinetic_energy(constraints: Constraints, *, offsets: bool = False) -> sp.Expr:
     """The kinetic energy :math:`T(q, \\dot q)` of the module docstring."""
     train = constraints.train
-    q = sp.Matrix(constraints.coordinates)
-    qdot = sp.Matrix(constraints.rates)
     total = sp.Integer(0)
-    for k, body in enumerate(train.bodies):
-        m, j, jw = (symbol(n) for n in inertia.body_names(train, k))
-        heading = constraints.headings[k]
-        omega = (sp.Matrix([heading]).jacobian(q) * qdot)[0]
-        position = sp.Matrix([symbol(n) for n in body.position])
-        if offsets:
-            xi, eta = (symbol(n) for n in inertia.offset_names(train, k))
-            d = sp.Matrix([xi, eta])
-            centre = position + laws.rotation(heading) * d
-            d2 = xi**2 + eta**2
-        else:
-            centre, d2 = position, sp.Integer(0)
-        v = centre.jacobian(q) * qdot
-        total += m * (v.T * v)[0] / 2 + (j - m * d2) * omega**2 / 2
-        for wheel in body.wheels:
-            total += jw * symbol(wheel.name + "_dot") ** 2 / 2
+    for k in range(len(train.bodies)):
+        total += body_energy(
+            train,
+            k,
+            constraints.headings[k],
+            constraints.coordinates,
+            constraints.rates,
+            offsets=offsets,
+        )
     return sp.expand(total)

@@ -33,7 +33,7 @@ from functools import cached_property, lru_cache
 import sympy as sp
 
 from mecatrail.analysis.kinematics import Kinematics, solve
-from mecatrail.core.limits import MAX_DYNAMIC_CARTS, check_dynamic_carts
+from mecatrail.core.limits import MAX_SYMBOLIC_CARTS, check_symbolic_carts
 from mecatrail.core.symbols import DOT, symbol
 from mecatrail.dynamics.energy import kinetic_energy, mass_symbols
 from mecatrail.model import inertia
@@ -42,19 +42,20 @@ from mecatrail.model.source import Source, as_train
 
 DDOT = "_ddot"
 
-#: The longest train whose equations of motion are derived [carts]. The projection above
-#: runs on the composed ``G`` of the whole train: :math:`M = G^T M_q G` and the derivatives
-#: of ``G`` in :math:`\dot G u` hold every cart's twist expanded into the lead's inputs, and
-#: their size (and the time to derive them) grows roughly geometrically with the carts --
-#: 5 carts did not finish in 240 s on 2 cores. No per-link (recursive) form of the dynamics
-#: exists yet (``docs/dynamics.md``); beyond this length the derivation is refused.
-MAX_CARTS = MAX_DYNAMIC_CARTS
+#: The longest train whose equations of motion are derived whole, as expressions [carts]
+#: (:data:`~mecatrail.core.limits.MAX_SYMBOLIC_CARTS`). The projection above runs on the
+#: composed ``G`` of the whole train: :math:`M = G^T M_q G` and the derivatives of ``G`` in
+#: :math:`\dot G u` hold every cart's twist expanded into the lead's inputs, and their size
+#: (and the time to derive them) grows roughly geometrically with the carts -- 5 carts did
+#: not finish in 240 s on 2 cores. Longer trains are simulated from the per-link form
+#: (:mod:`mecatrail.dynamics.perlink`), which prints no equations.
+MAX_CARTS = MAX_SYMBOLIC_CARTS
 
 
 def check_length(train: Train, verb: str = "dynamics") -> None:
     """Refuse a train longer than :data:`MAX_CARTS` carts with a :class:`MecatrailError`
-    naming its length and the limit (:func:`~mecatrail.core.limits.check_dynamic_carts`)."""
-    check_dynamic_carts(len(train.hitches), train.name, verb)
+    naming its length and the limit (:func:`~mecatrail.core.limits.check_symbolic_carts`)."""
+    check_symbolic_carts(len(train.hitches), train.name, verb)
 
 
 def torque_name(wheel: str) -> str:

@@ -25,8 +25,11 @@ wheel rows and closure (plain Python in the printer's ``math`` names, run with N
 functions, :data:`mecatrail.simulation.compiled.rows.NUMPY_NAMES`; the closure over whole
 columns),
 then the right-hand side and the Runge-Kutta loop, compiled by numba with ``cache=True``,
-which keeps their machine code beside the module. A later process reads the module and
-numba's cache: no derivation, no compilation. The key (:func:`mecatrail.numeric.cache.key`)
+which keeps their machine code beside the module, for long replays; a short one of a
+train whose loop is not compiled yet runs the same ``rhs`` on the tape interpreter
+instead (:mod:`mecatrail.estimation.taped`: nothing compiled for the train, the same
+poses). A later process reads the module and numba's cache: no derivation, no
+compilation. The key (:func:`mecatrail.numeric.cache.key`)
 covers the train's structure (not its parameter values: the functions take them as an
 array), the choice of independent velocities, the source of the derivation and of this
 generator, and SymPy's, NumPy's and numba's versions; a damaged module is made again.
@@ -187,21 +190,30 @@ class OdometryCode:
         return q
 
     def integrate(
-        self, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, substeps: int = 1
-    ) -> np.ndarray:
+        self, q0: np.ndarray, u: np.ndarray, dt: np.ndarray, substeps: int = 1,
+        path: str = "auto",
+    ) -> np.ndarray:  # fmt: skip
         """Coordinates ``(N + 1, n)`` from ``q0`` under the lead body's velocities ``u``
         ``(N, m)``, each held over its interval ``dt`` ``(N,)`` (the module docstring's
-        scheme, ``substeps`` steps per interval)."""
+        scheme, ``substeps`` steps per interval). ``path``: ``"taped"`` (the shared loop
+        runs ``rhs`` on the interpreter, nothing compiled for the train), ``"compiled"``
+        (the module's own loop) or ``"auto"`` (:func:`mecatrail.estimation.taped.choose`:
+        taped for a short replay of a train not compiled yet); the same poses."""
+        from mecatrail.estimation import taped
+
         if self.lead_error:
             raise MecatrailError(self.lead_error, field="independent", value=self.independent)
         start_numba()
-        found: np.ndarray = self._module.rk4(
-            np.ascontiguousarray(q0, dtype=float),
-            np.ascontiguousarray(u, dtype=float),
-            np.ascontiguousarray(dt, dtype=float),
-            self.p,
-            int(substeps),
-        )
+        q0, u, dt = (np.ascontiguousarray(a, dtype=float) for a in (q0, u, dt))
+        chosen = taped.choose(self.path, len(dt) * int(substeps), path)
+        if chosen == "taped":
+            sizes = {"q": len(self.coordinates), "u": len(self.independent),
+                     "p": len(self.parameters), "out": len(self.coordinates)}  # fmt: skip
+            program = taped.rhs_tape(self.path, sizes)
+            if program is not None:
+                return taped.integrate(program, q0, u, dt, self.p, int(substeps))
+        found: np.ndarray = self._module.rk4(q0, u, dt, self.p, int(substeps))
+        taped.marker(self.path).touch()
         return found
 
 

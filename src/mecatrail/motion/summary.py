@@ -52,10 +52,10 @@ def summary(traj: Trajectory) -> str:
         ends = f"the followed point ends {end:.3g} m from its reference"
     else:
         ends = "no reference"
+    flatness = f"{info['flatness']}; " if info.get("flatness") else ""  # a read plan has none
     return (
         f"follow: {what}, {traj.t.size} samples over {traj.t[-1]:g} s; "
-        f"{info.get('flatness', '')}; largest |{hitch}| {alpha:.4g} rad ({bound}); {wheels}; "
-        f"{ends}"
+        f"{flatness}largest |{hitch}| {alpha:.4g} rad ({bound}); {wheels}; {ends}"
     )
 
 

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
+from mecatrail.constraints.derive import Constraints
 from mecatrail.dynamics.equations import Dynamics
 from mecatrail.numeric.printer import cse_lines, free, unpack
 
@@ -73,10 +74,15 @@ def generate_source(dyn: Dynamics) -> str:
 
 
 def constraint_names(dyn: Dynamics) -> tuple[str, ...]:
+    """Names of the constraint forces of ``dyn`` (:func:`row_names`)."""
+    return row_names(dyn.kinematics.constraints)
+
+
+def row_names(constraints: Constraints) -> tuple[str, ...]:
     """Names of the constraint forces, one per derived row: ``lambda_phi1`` (a Mecanum or
     omni wheel), ``lambda_theta1_roll`` and ``lambda_theta1_lat`` (a conventional wheel),
     ``lambda_alpha_xi`` and ``lambda_alpha_eta`` (a hitch, in the trailer's frame)."""
-    rows = dyn.kinematics.constraints.rows
+    rows = constraints.rows
     names = []
     for row in rows:
         head, _, law = row.label.partition(": ")

@@ -5,12 +5,16 @@ symbols: ``phi1_dot`` -> ``\\dot{\\varphi}_{1}``, ``x_S`` -> ``x_{S}``, ``rho`` 
 
 Each coefficient of an independent velocity is simplified for reading (SymPy's
 ``simplify``), which is where the time goes (seconds per coefficient for a train with two
-carts). So the work is bounded and its result kept:
+carts). So the work is bounded, by counts, and its result kept:
 
 * a coefficient of more than :data:`SIMPLIFY_OPS` operations, and every coefficient once
-  :data:`SIMPLIFY_BUDGET` seconds of simplification are spent, is printed as derived (the
-  entry of ``G``, exact but longer), and the output says which ones (a ``#`` line in text,
-  a ``%`` line in LaTeX);
+  the coefficients simplified so far hold :data:`SIMPLIFY_WORK` operations in all, is
+  printed as derived (the entry of ``G``, exact but longer), and the output says which ones
+  (a ``#`` line in text, a ``%`` line in LaTeX). Counts, not seconds: the same train is
+  printed the same way on any machine, however loaded;
+* a last-resort wall-clock guard (:data:`SIMPLIFY_BUDGET` seconds) stops a simplification
+  that runs away inside SymPy; what it decides depends on the machine, so such a result is
+  :attr:`Printed.clocked` and never stored;
 * the printed forms are stored in the on-disk cache (:mod:`mecatrail.core.cache`), keyed
   by the train's structure, ``G`` itself, the choice of independent velocities, the
   substitutions, the source of the derivation and of this module and the library
@@ -38,6 +42,7 @@ from mecatrail.model.geometry import Train
 __all__ = [
     "SIMPLIFY_BUDGET",
     "SIMPLIFY_OPS",
+    "SIMPLIFY_WORK",
     "Printed",
     "equations_latex",
     "equations_text",
@@ -51,13 +56,21 @@ __all__ = [
 SIMPLIFY_OPS = 400
 """Coefficients with more operations than this (``sp.count_ops``) are not simplified."""
 
-SIMPLIFY_BUDGET = 60.0
+SIMPLIFY_WORK = 4000
+"""The operations (``sp.count_ops``) of all the coefficients simplified in one set of
+equations; the coefficients after it are printed as derived. A count, so the printed form
+does not depend on the machine: ``four-mecanum-trailer`` simplifies 1019 operations (8 s on
+a loaded 2-core machine), two carts behind ``four_mecanum`` 3619 (37 s), a third cart
+reaches the bound."""
+
+SIMPLIFY_BUDGET = 120.0
+"""Seconds of simplification per set of equations after which the coefficients left are
+printed as derived: a wall-clock guard, the last resort against a simplification that runs
+away inside SymPy. A result it decided is :attr:`Printed.clocked` and never cached."""
 
 #: Entries printed as derived are tidied by ``factor_terms`` up to this size, beyond it
 #: printed exactly as composed.
 _PLAIN_OPS = 20_000
-"""Seconds of simplification per set of equations; the coefficients after it are printed
-as derived."""
 
 #: The sources the printed forms depend on (with the train's G and the substitutions).
 SOURCES = (*DERIVATION, "present/printing.py")
@@ -101,6 +114,9 @@ class Printed:
         ``"theta2_1_dot (phi2_dot)"``.
     reason
         Why those were not simplified ("" if all were).
+    clocked
+        True if the wall-clock guard (:data:`SIMPLIFY_BUDGET`) decided which: the form
+        depends on the machine, and is not stored in the cache.
     """
 
     lhs: tuple[str, ...]
@@ -109,6 +125,7 @@ class Printed:
     latex: tuple[str, ...]
     unsimplified: tuple[str, ...] = ()
     reason: str = ""
+    clocked: bool = False
 
     @property
     def equations(self) -> tuple[sp.Eq, ...]:
@@ -187,7 +204,7 @@ def _key(
     (:func:`mecatrail.analysis.kinematics.solve`), with the substitutions and this module."""
     content = train.fingerprint(None if independent is None else list(independent)) | {
         "subs": {k: sp.srepr(v) for k, v in sorted((values or {}).items())},
-        "limits": [SIMPLIFY_OPS, SIMPLIFY_BUDGET],
+        "limits": [SIMPLIFY_OPS, SIMPLIFY_WORK],
     }
     return digest_key(content, SOURCES, "equations")
 
@@ -197,7 +214,8 @@ def _cached(key: str, make: Callable[[], Printed]) -> Printed:
     if isinstance(stored, Printed):
         return stored
     result = make()
-    store_pickle("equations", key, result)
+    if not result.clocked:  # what the clock decided depends on the machine: not kept
+        store_pickle("equations", key, result)
     return result
 
 
@@ -223,8 +241,11 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
     substitution = _substitution(values)
     rates = list(kin.rates)
     start = _clock()
+    spent = 0  # operations of the coefficients simplified so far (SIMPLIFY_WORK)
+    clocked = False
     skipped: list[str] = []
     reasons: set[str] = set()
+    guard = f"past the {SIMPLIFY_BUDGET:g} s wall-clock guard"
     lhs, rhs_forms, text, latex = [], [], [], []
     for row, lhs_rate in enumerate(rates):
         if lhs_rate in kin.independent:
@@ -236,20 +257,25 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
             # expansion is the unbounded step
             entry = kin.G[row, j].subs(substitution)
             coefficient = entry if sp.count_ops(entry) > SIMPLIFY_OPS else sp.expand(entry)
-            left = SIMPLIFY_BUDGET - (_clock() - start)
+            ops = sp.count_ops(coefficient)
             simple = None
             if coefficient == 0 or coefficient.is_number:
                 simple = coefficient
-            elif sp.count_ops(coefficient) > SIMPLIFY_OPS:
+            elif ops > SIMPLIFY_OPS:
                 reasons.add(f"over {SIMPLIFY_OPS} operations")
-            elif left <= 0:
-                reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
+            elif spent + ops > SIMPLIFY_WORK:
+                reasons.add(f"past the work bound of {SIMPLIFY_WORK} operations")
+            elif clocked or (left := SIMPLIFY_BUDGET - (_clock() - start)) <= 0:
+                clocked = True
+                reasons.add(guard)
             else:
+                spent += ops
                 try:
                     with _time_limit(left), _all_digits():
                         simple = _readable(coefficient)
                 except _OutOfTime:
-                    reasons.add(f"past the {SIMPLIFY_BUDGET:g} s budget")
+                    clocked = True
+                    reasons.add(guard)
                 except (ValueError, OverflowError, RecursionError, MemoryError):
                     # a limit inside SymPy (e.g. a number Python would not convert): the
                     # entry is printed as derived
@@ -270,7 +296,7 @@ def _printed(kin: Kinematics, values: Mapping[str, sp.Expr] | None) -> Printed:
             )
     return Printed(
         tuple(lhs), tuple(rhs_forms), tuple(text), tuple(latex), tuple(skipped),
-        "; ".join(sorted(reasons)),
+        "; ".join(sorted(reasons)), clocked,
     )  # fmt: skip
 
 

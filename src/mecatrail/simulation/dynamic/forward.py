@@ -32,7 +32,12 @@ from mecatrail.model.geometry import Train
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.compiled.arguments import outputs, settings
 from mecatrail.simulation.dynamic.model import DynamicModel, load_model
-from mecatrail.simulation.dynamic.resistance import Resistance, ResistanceForce, resistance_force
+from mecatrail.simulation.dynamic.resistance import (
+    Resistance,
+    ResistanceForce,
+    resistance_force,
+    resistance_of,
+)
 from mecatrail.simulation.dynamic.start import (
     initial_coordinates,
     initial_velocities,
@@ -131,7 +136,10 @@ def simulate_dynamics(
         ``"scipy"`` (default) or ``"compiled"``: the compiled DOP853 (constant torques and
         ``method="DOP853"`` only). Its first use for a train generates and compiles a kernel
         (tens of seconds, then cached on disk); each run is then about a thousand times
-        faster than on SciPy.
+        faster than on SciPy. Trains of at most
+        :data:`~mecatrail.core.limits.MAX_SYMBOLIC_CARTS` carts only: a longer one (up to
+        :data:`~mecatrail.core.limits.MAX_DYNAMIC_CARTS`) runs the per-link equations of
+        motion (:mod:`mecatrail.dynamics.perlink`) on SciPy.
     resistance
         Rolling and roller resistance added as a generalized force :math:`G^T Q`
         (:mod:`mecatrail.simulation.dynamic.resistance`); default: the mass parameters
@@ -194,10 +202,7 @@ def simulate_dynamics(
         )
     y0 = np.concatenate([q0, u0])
     if resistance is None:
-        resistance = Resistance(
-            rolling=masses["c_rr"], scrub=masses["c_sc"], roller_damping=masses["c_r"],
-            roller_inertia=masses["J_r"], tread_scrub=masses["c_ts"],
-        )  # fmt: skip
+        resistance = resistance_of(masses)
     rf = None
     if resistance.active:
         if compiled:

@@ -7,9 +7,12 @@ forward-dynamics trajectory), else from a cubic spline through :math:`u(t)` (sci
 
 .. math::
 
-    B(q)\,\tau = M(q)\,\dot u + h(q, u)
+    B(q)\,\tau = M(q)\,\dot u + h(q, u) - G^T Q(q, \dot q)
 
-in the least-squares sense with least norm, :math:`\tau = B^+ (M\dot u + h)`: for the
+(:math:`Q` the rolling and roller resistance of the mass parameters ``c_rr``, ``c_sc``,
+``c_r``, ``J_r``, ``c_ts``, :mod:`~mecatrail.simulation.dynamic.resistance`, 0 unless
+given, as in :func:`~mecatrail.simulation.dynamic.forward.simulate_dynamics`) in the
+least-squares sense with least norm, :math:`\tau = B^+ (M\dot u + h - G^T Q)`: for the
 four-wheel robot (four torques, three degrees of freedom) the null space of :math:`B`, the
 torque pattern that only strains the rollers, is left out. The residual
 :math:`r = \|M\dot u + h - B\tau\|_\infty` [N m] is the part of the generalized force the
@@ -20,7 +23,7 @@ equations in the coordinates,
 
 .. math::
 
-    A^T(q)\,\lambda = M_q\ddot q + c(q, \dot q) + c_w W\dot q - S\tau, \qquad
+    A^T(q)\,\lambda = M_q\ddot q + c(q, \dot q) + c_w W\dot q - S\tau - Q, \qquad
     \ddot q = G\dot u + \dot G u,
 
 solved in the least-squares sense with least norm (two coaxial wheels share a lateral
@@ -48,6 +51,7 @@ from mecatrail.core.symbols import DOT
 from mecatrail.model.source import Source, as_scenario
 from mecatrail.simulation.dynamic.forward import DynamicTrajectory
 from mecatrail.simulation.dynamic.model import load_model
+from mecatrail.simulation.dynamic.resistance import resistance_force, resistance_of
 from mecatrail.simulation.dynamic.start import split_parameters
 from mecatrail.simulation.trajectory import Trajectory
 
@@ -122,6 +126,12 @@ def inverse_dynamics(
     chosen = tuple(independent) if independent is not None else (scenario.independent or None)
     model = load_model(scenario.train, chosen)
     p = model.parameter_vector(train, masses)
+    resistance = resistance_of(masses)
+    rf = (
+        resistance_force(train, masses, model.coordinates, resistance)
+        if resistance.active
+        else None
+    )
     names = model.independent
     u_all = np.column_stack([trajectory[name] for name in names])
     udot_all = _accelerations(trajectory, names)
@@ -136,7 +146,9 @@ def inverse_dynamics(
     for q, qdot, u, udot in zip(trajectory.q, trajectory.qdot, u_all, udot_all, strict=True):
         M, minus_h, qdot_model = numeric.terms(q, u, p, zero)
         B = numeric.B(q, p)
-        demand = M @ udot - minus_h
+        G = model.kinematics.G(q, p[: len(model.kinematics.parameters)])
+        Q = np.zeros(len(q)) if rf is None else rf.force(q, qdot)
+        demand = M @ udot - minus_h - G.T @ Q
         tau, *_ = np.linalg.lstsq(B, demand, rcond=None)
         taus.append(tau)
         rows["T"].append(0.5 * u @ M @ u)
@@ -144,8 +156,8 @@ def inverse_dynamics(
         rows["residual"].append(float(np.max(np.abs(demand - B @ tau))))
         rows["velocity_residual"].append(float(np.max(np.abs(qdot - qdot_model))))
         Mq, bias, Gdu, A = numeric.constraint_terms(q, qdot, u, p, n_rows)
-        qddot = model.kinematics.G(q, p) @ udot + Gdu
-        generalized = Mq @ qddot + bias
+        qddot = G @ udot + Gdu
+        generalized = Mq @ qddot + bias - Q
         generalized[driven] -= tau
         lam, *_ = np.linalg.lstsq(A.T, generalized, rcond=None)
         lambdas.append(lam)
