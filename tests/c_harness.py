@@ -14,7 +14,7 @@ import numpy as np
 
 from mecatrail.analysis.body import body_map
 from mecatrail.analysis.rank import numeric_rank
-from mecatrail.export.c import c_code, write_c
+from mecatrail.export.c import write_c
 from mecatrail.model.scenario import Scenario
 from mecatrail.model.source import as_scenario
 from mecatrail.simulation.trajectory import Trajectory
@@ -94,8 +94,8 @@ def library(source: str, world: bool = False) -> tuple[ctypes.CDLL, str]:
     and the harness, compiled once per train."""
     directory = Path(scratch()) / (source.replace("/", "_") + ("-world" if world else ""))
     given: str | Scenario = world_scenario(source) if world else source
-    prefix, _, _ = c_code(given)
-    write_c(given, directory)
+    header = write_c(given, directory)[0]
+    prefix = header.stem  # the train's name as a C identifier (c_code once, not twice)
     train = as_scenario(given).train
     load = " ".join(f"p->{x.name} = row[{k}];" for k, x in enumerate(train.parameters))
     step = "code = {P}_odometry_step(&p, now, dphi + {P}_N_WHEELS * k, dt[k], gyro[k], next);"

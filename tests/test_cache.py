@@ -119,3 +119,33 @@ def test_the_derivation_and_analysis_come_from_disk(
     kinematics.solve(TRAIN)
     assert calls == ["solve", "solve"]
     kinematics._solve_cached.cache_clear()
+
+
+def test_a_renamed_train_reuses_the_stored_solution(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The key leaves the name out; a stored solution of the same train under another name
+    once failed the equality check and was derived again (and overwritten, so two names in
+    turn derived every time). It is now this train's, with this train's name."""
+    import dataclasses
+
+    import numpy as np
+    import sympy as sp
+
+    from mecatrail.analysis import kinematics
+
+    monkeypatch.setenv("MECATRAIL_CACHE_DIR", str(tmp_path / "cache"))
+    first = kinematics.solve(TRAIN)
+    renamed = dataclasses.replace(TRAIN, name="my-robot")
+    kinematics._solve_cached.cache_clear()
+
+    def refuse(*args: object, **kwargs: object) -> object:
+        raise AssertionError("derived again")
+
+    monkeypatch.setattr(kinematics, "solve_uncached", refuse)
+    again = kinematics.solve(renamed)
+    assert again.train == renamed and again.constraints.train.name == "my-robot"
+    point = {s: 0.3 + 0.1 * k for k, s in enumerate(sorted(first.G.free_symbols, key=str))}
+    assert np.allclose(np.array(sp.N(again.G.subs(point)), dtype=float),
+                       np.array(sp.N(first.G.subs(point)), dtype=float))  # fmt: skip
+    kinematics._solve_cached.cache_clear()

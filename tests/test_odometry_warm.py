@@ -1,6 +1,8 @@
 """The warm path of ``mecatrail odometry``: a second replay of the same train in a new process
 derives nothing and compiles nothing (the trailers' integrator comes from numba's cache beside
-the generated module, :mod:`mecatrail.estimation.compiled`), and writes the same bytes.
+the generated module, :mod:`mecatrail.estimation.compiled`), and writes the same bytes. The
+first replay compiles nothing for the train either: it runs the train's ``rhs`` on the tape
+interpreter of the shared loop (:mod:`mecatrail.estimation.taped`), compiled once per cache.
 
 Checked by what the process did, not by how long it took: a numba listener records every
 function numba compiles, and the derivation's memo (:func:`mecatrail.constraints.derive.derived`)
@@ -77,7 +79,9 @@ def test_a_second_replay_derives_and_compiles_nothing(log: Path, tmp_path: Path)
         NUMBA_CACHE_DIR=str(tmp_path / "numba"),
     )
     cold = _replay(log, tmp_path / "first.csv", env)
-    assert "rhs" in cold["compiled"].split(","), "the first replay must compile the integrator"
+    compiled = cold["compiled"].split(",")
+    assert "rhs" not in compiled, "the first replay must not compile the train's integrator"
+    assert "rk4" in compiled, "the first replay compiles the shared loop (once per cache)"
     assert cold["derived"] == "1", "the first replay must derive the train"
     warm = _replay(log, tmp_path / "second.csv", env)
     assert warm == {"compiled": "", "derived": "0"}, f"the warm replay did work: {warm}"

@@ -143,16 +143,27 @@ def test_pfaffian_annihilates_G_for_random_parameters(name: str, data: st.DataOb
     assert np.abs(product).max() < 1e-10
 
 
+def _milli(draw: Any, bound: float) -> float:
+    """A value in [-bound, bound] on the grid of 1e-3."""
+    return draw(st.integers(-int(bound * 1000), int(bound * 1000))) / 1000
+
+
 @st.composite
 def layouts(draw: Any) -> Train:
-    """A body on three wheels of random kinds at random places."""
+    """A body on three wheels of random kinds at random places: positions to the millimetre,
+    angles to the milliradian.
+
+    A train file's lengths are 0 or at least 1e-15 m (``docs/trainfile.md``); free floats
+    drew subnormal numbers (2e-309 m), whose exact rationals sent SymPy's factoring into
+    primality tests of 300-digit integers (77 s for one layout), outside what a train may be.
+    """
     n = 3
     wheels = []
     for k in range(n):
         kind = draw(st.sampled_from([WheelKind.MECANUM, WheelKind.OMNI]))
-        position = (draw(st.floats(-0.5, 0.5)), draw(st.floats(-0.5, 0.5)))
-        roller = draw(st.floats(-1.2, 1.2)) if kind is WheelKind.MECANUM else 0.0
-        heading = draw(st.floats(-math.pi, math.pi))
+        position = (_milli(draw, 0.5), _milli(draw, 0.5))
+        roller = _milli(draw, 1.2) if kind is WheelKind.MECANUM else 0.0
+        heading = _milli(draw, math.pi)
         wheels.append(Wheel(f"w{k + 1}", kind, position, "R", roller, heading))
     return Train((Body("C", "psi", tuple(wheels)),), (), (Parameter("R", 0.05),))
 

@@ -85,20 +85,21 @@ def test_a_warm_sweep_skips_sympy_and_writes_the_same_bytes(
 def test_another_train_file_is_another_problem(
     tmp_path: Path, private_cache: dict[str, str]
 ) -> None:
-    """Same path, new bytes (a parameter changed): the warm path must not reuse the old
-    problem; the table follows the file."""
+    """Same path, new bytes (a wheel rate of ``[motion.inputs]`` changed: the same train,
+    the same derivation, another problem): the warm path must not reuse the old problem;
+    the table follows the file."""
     path = tmp_path / "train.toml"
     text = (ROOT / "examples" / "omni-cart.toml").read_text()
     path.write_text(text)
     _sweep(str(path), tmp_path / "a.csv", private_cache)
-    old = "[parameters.b_C]\nvalue = 0.3\n"
-    assert old in text, "omni-cart.toml has b_C = 0.3"
-    path.write_text(text.replace(old, "[parameters.b_C]\nvalue = 0.45\n"))
+    old = "[motion.inputs]\nphi1_dot = 2.0\n"
+    assert old in text, "omni-cart.toml drives phi1_dot = 2.0"
+    path.write_text(text.replace(old, "[motion.inputs]\nphi1_dot = 3.0\n"))
     _sweep(str(path), tmp_path / "b.csv", private_cache)
     a = np.genfromtxt(tmp_path / "a.csv", delimiter=",", names=True)
     b = np.genfromtxt(tmp_path / "b.csv", delimiter=",", names=True)
     assert np.array_equal(a["b_S"], b["b_S"])  # the same draws ...
-    assert not np.allclose(a["alpha"], b["alpha"])  # ... of another trailer
+    assert not np.allclose(a["alpha"], b["alpha"])  # ... driven otherwise
 
 
 def test_a_problem_integrates_as_its_scenario() -> None:
