@@ -4,6 +4,7 @@ every bad input exit 2 with one line."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -103,5 +104,9 @@ def test_following_a_plan_with_a_crab_turn_prints_no_empty_field(
                  "--clearance", "0.05", "--wheel-limit", "12", "--feedback",
                  "--output", str(tmp_path / "run.csv")]) == 0  # fmt: skip
     line = capsys.readouterr().out.strip()
-    assert line.startswith("follow: closed loop (LQR), ") and "; ;" not in line
+    # where the lead turns in place the linearization is not stabilizable: those gains are
+    # held, and the line says how many (the search stages share the time left, so the plan,
+    # and with it that count, may differ on a loaded machine)
+    head = r"follow: closed loop \(LQR(, \d+ of \d+ Riccati solves failed \(gain held\))?\), "
+    assert re.match(head, line) and "; ;" not in line and ", ," not in line
     assert "s; largest |alpha|" in line

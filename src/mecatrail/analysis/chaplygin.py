@@ -159,7 +159,7 @@ def chaplygin_test(
             return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
         try:
-            substitution = _resolve(eliminated, work)
+            substitution = _Resolution(eliminated, work)
             failure = _chaplygin_failure(kin, independent_q, substitution, work)
         except _OutOfBudget as why:
             clocked = why.args[0] == _GUARD_TEXT
@@ -168,7 +168,7 @@ def chaplygin_test(
             undecided = undecided or str(why)
             continue
         if failure is None:
-            names = ", ".join(str(c) for c in substitution) or "nothing"
+            names = ", ".join(str(c) for c in substitution.names()) or "nothing"
             return Verdict(
                 True,
                 f"with {names} eliminated by the integrals, the coefficients of the dependent "
@@ -271,45 +271,69 @@ def _ordered_candidates(kin: Kinematics, integral: Integral) -> list[sp.Symbol]:
     return first + sorted((c for c in present if c not in first), key=preference.index)
 
 
-def _resolve(
-    eliminated: dict[sp.Symbol, sp.Expr], work: _Work | None = None
-) -> dict[sp.Symbol, sp.Expr]:
-    """Substitute eliminated coordinates into each other until none is left on the right,
-    expanded.
+class _Resolution:
+    """The eliminations of one choice, each resolved (the eliminated coordinates it contains
+    substituted in, recursively, expanded) only when a coefficient that contains it is
+    checked: most choices fail at their first coefficients, so most eliminations are never
+    needed.
 
-    Each coordinate is resolved after those its expression contains, once per expression
-    and resolution of its own coordinates (kept in ``work``: choices share most of their
+    A coordinate is resolved after those its expression contains, once per expression and
+    resolution of its own coordinates (kept in ``work``: choices share most of their
     eliminations); each resolution computed costs :data:`_RESOLVE_COST` operations.
-    Eliminations that refer to each other in a cycle are substituted pass by pass instead
-    (:func:`_resolve_passes`)."""
-    work = _Work(math.inf) if work is None else work
-    order: list[sp.Symbol] = []
-    state: dict[sp.Symbol, int] = {}
+    Eliminations that refer to each other in a cycle are substituted pass by pass instead, all
+    at once (:func:`_resolve_passes`)."""
 
-    def visit(c: sp.Symbol) -> bool:  # depth first; False on a cycle
-        if state.get(c) == 2:
-            return True
-        if state.get(c) == 1:
-            return False
-        state[c] = 1
-        if not all(visit(d) for d in _inside(eliminated, c)):
-            return False
-        state[c] = 2
-        order.append(c)
-        return True
+    def __init__(self, eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> None:
+        self.eliminated = eliminated
+        self.work = work
+        self._done: dict[sp.Symbol, sp.Expr] = {}
+        self._passes: dict[sp.Symbol, sp.Expr] | None = None
 
-    if not all(visit(c) for c in eliminated):
-        return _resolve_passes(eliminated, work)
-    resolved: dict[sp.Symbol, sp.Expr] = {}
-    for c in order:
-        expr = eliminated[c]
-        inner = {d: resolved[d] for d in _inside(eliminated, c)}
+    def __contains__(self, c: object) -> bool:
+        return c in self.eliminated
+
+    def names(self) -> list[sp.Symbol]:
+        """The eliminated coordinates, in the choice's order."""
+        return list(self.eliminated)
+
+    def value(self, c: sp.Symbol) -> sp.Expr:
+        """The resolved expression that eliminates ``c``."""
+        if self._passes is None:
+            try:
+                return self._visit(c, set())
+            except _Cycle:
+                self._passes = _resolve_passes(self.eliminated, self.work)
+        return self._passes[c]
+
+    def restricted(self, own: frozenset[sp.Symbol]) -> dict[sp.Symbol, sp.Expr]:
+        """The resolved eliminations of the coordinates in ``own`` only."""
+        return {c: self.value(c) for c in self.eliminated if c in own}
+
+    def whole(self) -> dict[sp.Symbol, sp.Expr]:
+        """Every elimination, resolved."""
+        return {c: self.value(c) for c in self.eliminated}
+
+    def _visit(self, c: sp.Symbol, path: set[sp.Symbol]) -> sp.Expr:
+        if c in self._done:
+            return self._done[c]
+        if c in path:
+            raise _Cycle
+        path.add(c)
+        inner = {d: self._visit(d, path) for d in _inside(self.eliminated, c)}
+        path.discard(c)
+        expr = self.eliminated[c]
         key = (expr, frozenset(inner.items()))
-        if key not in work.resolved:
-            work.charge(_RESOLVE_COST)
-            work.resolved[key] = sp.expand(expr.xreplace(inner)) if inner else work.expand(expr)
-        resolved[c] = work.resolved[key]
-    return {c: resolved[c] for c in eliminated}
+        if key not in self.work.resolved:
+            self.work.charge(_RESOLVE_COST)
+            self.work.resolved[key] = (
+                sp.expand(expr.xreplace(inner)) if inner else self.work.expand(expr)
+            )
+        self._done[c] = self.work.resolved[key]
+        return self._done[c]
+
+
+class _Cycle(Exception):  # eliminations that contain each other
+    pass
 
 
 _RESOLVE_COST = 10
@@ -321,7 +345,7 @@ def _inside(eliminated: dict[sp.Symbol, sp.Expr], c: sp.Symbol) -> list[sp.Symbo
 
 
 def _resolve_passes(eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> dict[sp.Symbol, sp.Expr]:
-    """:func:`_resolve` by whole passes of substitution, at most one more than there are
+    """:class:`_Resolution` by whole passes of substitution, at most one more than there are
     eliminations; pass ``k`` costs ``2**k`` resolutions per elimination (the expressions of a
     cycle grow with each pass)."""
     result = dict(eliminated)
@@ -336,10 +360,14 @@ def _resolve_passes(eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> dict[s
 def _chaplygin_failure(
     kin: Kinematics,
     independent_q: set[sp.Symbol],
-    substitution: dict[sp.Symbol, sp.Expr],
+    substitution: _Resolution | dict[sp.Symbol, sp.Expr],
     work: _Work | None = None,
 ) -> str | None:
+    """The first coefficient of a dependent velocity that depends on a dependent coordinate
+    after the eliminations (why, in words), ``None`` if there is none."""
     work = _Work(math.inf) if work is None else work
+    if isinstance(substitution, dict):
+        substitution = _Resolution(dict(substitution), work)
     q = set(kin.coordinates)
     for i, rate in enumerate(kin.rates):
         coordinate = kin.coordinates[i]
@@ -349,11 +377,10 @@ def _chaplygin_failure(
             own = work.symbols.get((i, j))
             if own is None:
                 own = work.symbols[(i, j)] = frozenset(kin.G[i, j].free_symbols & q)
-            key = (i, j, frozenset((c, e) for c, e in substitution.items() if c in own))
+            mine = substitution.restricted(own)
+            key = (i, j, frozenset(mine.items()))
             if key not in work.checked:
-                work.checked[key] = _coefficient_failure(
-                    kin, independent_q, substitution, i, j, work
-                )
+                work.checked[key] = _coefficient_failure(kin, independent_q, mine, i, j, work)
             found = work.checked[key]
             if isinstance(found, _Undecided):
                 raise found

@@ -83,7 +83,7 @@ def find_integrals(kin: Kinematics) -> list[Integral]:
         heading_rate = _heading_rate(kin, k)
         own = symbol(train.own_angle(k) + DOT)
         omega = symbol(f"{body.heading}{DOT}")
-        exprs = [sp.expand(row.expr.subs(own, omega - (heading_rate - own))) for row in rows]
+        exprs = [sp.expand(row.expr.xreplace({own: omega - (heading_rate - own)})) for row in rows]
         wheel_rates = [symbol(w.name + DOT) for w in body.wheels]
         inputs = set(kin.independent) | ({omega} if own in kin.independent else set())
         preferred = [omega, *reversed(wheel_rates)]

@@ -146,7 +146,7 @@ class Constraints:
         substitution = self.quasi_in_rates
         matrix = []
         for row in self.rows:
-            expr = sp.expand(row.expr.subs(substitution))
+            expr = sp.expand(row.expr.xreplace(substitution))
             matrix.append([expr.coeff(r) for r in self.rates])
         return sp.Matrix(matrix)
 

@@ -6,6 +6,7 @@ of hitch; and the whole-train counts they are checked against on short trains.""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -55,7 +56,7 @@ def whole_counts(kin: Kinematics, cap: int) -> Counts:
     points = generic_points(constraints, _SEEDS)
     a_rank = generic_rank(constraints.expanded_pfaffian, points)
     values = {symbol(p.name): p.value for p in kin.train.parameters}
-    g_numeric = kin.G.subs(values)
+    g_numeric = kin.G.xreplace(values)
     fields = [g_numeric[:, j] for j in range(g_numeric.cols)]
     found = closure(fields, sp.Matrix(constraints.coordinates), points, max_order=cap)
     return Counts(a_rank, found)
@@ -108,12 +109,12 @@ def _moves_freely(lead: Train, cap: int) -> bool:
     key = digest_key({"kind": _kind(lead), "cap": cap}, DERIVATION, "lead-moves")
     if key in _FREE:
         return _FREE[key]
-    kin = solve_uncached(lead)
+    kin = _solved(lead)
     body = lead.bodies[0]
     names = (*body.position, body.heading)
     rows = [kin.coordinates.index(symbol(n)) for n in names]
     values = {symbol(p.name): p.value for p in lead.parameters}
-    g = kin.G.extract(rows, list(range(kin.G.cols))).subs(values)
+    g = kin.G.extract(rows, list(range(kin.G.cols))).xreplace(values)
     fields = [g[:, j] for j in range(g.cols)]
     found = closure(
         fields,
@@ -142,15 +143,17 @@ def _own_rank(constraints: Constraints, k: int) -> int | None:
 
 def _pfaffian_rows(constraints: Constraints, rows: list[int]) -> sp.Matrix:
     """Rows of the expanded Pfaffian (the quasi-velocities replaced by eq. 1), only these."""
-    substitution = constraints.quasi_in_rates
-    result = []
-    for i in rows:
-        expr = sp.expand(constraints.rows[i].expr.xreplace(substitution))
-        result.append([expr.coeff(r) for r in constraints.rates])
-    return sp.Matrix(result)
+    return constraints.expanded_pfaffian.extract(rows, list(range(len(constraints.rates))))
 
 
 _MEMO: dict[str, Counts] = {}
+
+
+@lru_cache(maxsize=16)
+def _solved(local: Train) -> Kinematics:
+    """``solve_uncached(local, recursive=True)``, once per local train in the process: the
+    lead alone is asked for twice (whether it moves freely, and its own counts)."""
+    return solve_uncached(local, recursive=True)
 
 
 def _increment(train: Train, k: int, cap: int) -> Closure:
@@ -175,7 +178,7 @@ def _local_counts(local: Train, cap: int) -> Counts:
     if isinstance(stored, Counts):
         _MEMO[key] = stored
         return stored
-    result = whole_counts(solve_uncached(local, recursive=True), cap)
+    result = whole_counts(_solved(local), cap)
     store_pickle("local-counts", key, result)
     _MEMO[key] = result
     return result
