@@ -49,10 +49,10 @@ MAX_WORK = 6000
 checked so far), in operations examined: each coefficient checked costs its SymPy operation
 count (after the eliminations) times one more than the coordinates it is differentiated by;
 a coefficient met again with the same eliminations of its own coordinates is not checked
-again and costs nothing, and each resolution of the eliminations 10. A count, not seconds:
-the verdict does not depend on the machine. Two carts behind ``four_mecanum`` need 3451 for
-their "no" (99 choices); three carts stop here before the 256 choices of
-:data:`MAX_CHOICES`."""
+again and costs nothing, and each elimination resolved 10 (an elimination is resolved only
+when a checked coefficient contains it). A count, not seconds: the verdict does not depend
+on the machine. Two carts behind ``four_mecanum`` need 2821 for their "no" (99 choices);
+three carts stop here after 12 of their 7680 choices."""
 
 GUARD = 600.0
 """Seconds after which the search stops whatever its count (a last resort against a step that
