@@ -27,6 +27,7 @@ import itertools
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import sympy as sp
 
@@ -34,6 +35,7 @@ from mecatrail.analysis.integrals import Integral
 from mecatrail.analysis.kinematics import Kinematics
 from mecatrail.analysis.rank import depends_on
 from mecatrail.core.symbols import symbol
+from mecatrail.core.work import GUARD_TEXT, OutOfBudget, Work
 
 MAX_CHOICES = 256
 """How many distinct elimination choices the test checks before it answers "undetermined"
@@ -141,15 +143,15 @@ def chaplygin_test(
     undecided = ""
     seen: set[frozenset[sp.Symbol]] = set()
     complete = True
-    work = _Work(start + GUARD)
+    work = _Work(MAX_WORK, start + GUARD, time.perf_counter)
     for n_listed, choice in enumerate(itertools.product(*options)):
         if n_listed >= _MAX_LISTED:
             complete = False
             break
         if work.clocked():
-            return _stopped(len(seen), total, first_reason, _GUARD_TEXT, clocked=True)
+            return _stopped(len(seen), total, first_reason, GUARD_TEXT, clocked=True)
         if work.spent > MAX_WORK:
-            return _stopped(len(seen), total, first_reason, _work_text(work.spent))
+            return _stopped(len(seen), total, first_reason, work.text())
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
@@ -161,8 +163,8 @@ def chaplygin_test(
         try:
             substitution = _Resolution(eliminated, work)
             failure = _chaplygin_failure(kin, independent_q, substitution, work)
-        except _OutOfBudget as why:
-            clocked = why.args[0] == _GUARD_TEXT
+        except OutOfBudget as why:
+            clocked = why.args[0] == GUARD_TEXT
             return _stopped(len(seen) - 1, total, first_reason, why.args[0], clocked=clocked)
         except _Undecided as why:
             undecided = undecided or str(why)
@@ -206,50 +208,8 @@ def _stopped(
     )
 
 
-_GUARD_TEXT = "the wall-clock guard ran out"
-
-
-def _work_text(spent: int) -> str:
-    return f"the work bound of {MAX_WORK} operations examined ran out at {spent}"
-
-
-class _Work:
-    """The work done by one test (operations examined, see :data:`MAX_WORK`), the
-    coefficients already checked under the same eliminations of their own coordinates, and
-    the wall-clock guard's deadline."""
-
-    def __init__(self, deadline: float) -> None:
-        self.spent = 0
-        self.deadline = deadline
-        self.checked: dict[tuple[int, int, frozenset], str | _Undecided | None] = {}
-        self.symbols: dict[tuple[int, int], frozenset[sp.Symbol]] = {}
-        self.expanded: dict[sp.Expr, sp.Expr] = {}
-        self.resolved: dict[tuple[sp.Expr, frozenset], sp.Expr] = {}
-
-    def expand(self, expr: sp.Expr) -> sp.Expr:
-        """``sp.expand(expr)``, once per expression (choices share eliminations)."""
-        if expr not in self.expanded:
-            self.expanded[expr] = sp.expand(expr)
-        return self.expanded[expr]
-
-    def clocked(self) -> bool:
-        return time.perf_counter() > self.deadline
-
-    def charge(self, amount: int) -> None:
-        """Count ``amount`` operations; raise :class:`_OutOfBudget` past either bound."""
-        self.spent += amount
-        if self.spent > MAX_WORK:
-            raise _OutOfBudget(_work_text(self.spent))
-        if self.clocked():
-            raise _OutOfBudget(_GUARD_TEXT)
-
-
 class _Undecided(Exception):
     """One elimination choice could not be checked within the bounds (the reason as text)."""
-
-
-class _OutOfBudget(Exception):  # a bound of the search ran out inside one choice (its text)
-    pass
 
 
 def _preference(kin: Kinematics) -> list[sp.Symbol]:
@@ -271,17 +231,36 @@ def _ordered_candidates(kin: Kinematics, integral: Integral) -> list[sp.Symbol]:
     return first + sorted((c for c in present if c not in first), key=preference.index)
 
 
+class _Work(Work):
+    """The work done by one test (:data:`MAX_WORK`), with what the test has done so far: the
+    coefficients already checked under the same eliminations of their own coordinates, the
+    expansions and the resolutions made."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
+        self.checked: dict[tuple[int, int, frozenset], str | _Undecided | None] = {}
+        self.symbols: dict[tuple[int, int], frozenset[sp.Symbol]] = {}
+        self.expanded: dict[sp.Expr, sp.Expr] = {}
+        self.resolved: dict[tuple[sp.Expr, frozenset], sp.Expr] = {}
+
+    def expand(self, expr: sp.Expr) -> sp.Expr:
+        """``sp.expand(expr)``, once per expression (choices share eliminations)."""
+        if expr not in self.expanded:
+            self.expanded[expr] = sp.expand(expr)
+        return self.expanded[expr]
+
+
+_RESOLVE_COST = 10
+"""Operations counted for each elimination resolved (once per expression and resolution of
+the coordinates it contains)."""
+
+
 class _Resolution:
     """The eliminations of one choice, each resolved (the eliminated coordinates it contains
-    substituted in, recursively, expanded) only when a coefficient that contains it is
-    checked: most choices fail at their first coefficients, so most eliminations are never
-    needed.
-
-    A coordinate is resolved after those its expression contains, once per expression and
-    resolution of its own coordinates (kept in ``work``: choices share most of their
-    eliminations); each resolution computed costs :data:`_RESOLVE_COST` operations.
-    Eliminations that refer to each other in a cycle are substituted pass by pass instead, all
-    at once (:func:`_resolve_passes`)."""
+    replaced by their own resolved expressions, expanded) only when a checked coefficient
+    contains it: most choices fail at their first coefficients. Once per expression and
+    resolution of its own coordinates (kept in ``work``), :data:`_RESOLVE_COST` each;
+    eliminations in a cycle are substituted pass by pass, all at once (:func:`_passes`)."""
 
     def __init__(self, eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> None:
         self.eliminated = eliminated
@@ -302,16 +281,12 @@ class _Resolution:
             try:
                 return self._visit(c, set())
             except _Cycle:
-                self._passes = _resolve_passes(self.eliminated, self.work)
+                self._passes = _passes(self.eliminated, self.work)
         return self._passes[c]
 
     def restricted(self, own: frozenset[sp.Symbol]) -> dict[sp.Symbol, sp.Expr]:
         """The resolved eliminations of the coordinates in ``own`` only."""
         return {c: self.value(c) for c in self.eliminated if c in own}
-
-    def whole(self) -> dict[sp.Symbol, sp.Expr]:
-        """Every elimination, resolved."""
-        return {c: self.value(c) for c in self.eliminated}
 
     def _visit(self, c: sp.Symbol, path: set[sp.Symbol]) -> sp.Expr:
         if c in self._done:
@@ -336,15 +311,12 @@ class _Cycle(Exception):  # eliminations that contain each other
     pass
 
 
-_RESOLVE_COST = 10
-
-
 def _inside(eliminated: dict[sp.Symbol, sp.Expr], c: sp.Symbol) -> list[sp.Symbol]:
     """The eliminated coordinates in the expression that eliminates ``c``."""
     return [d for d in eliminated if d != c and d in eliminated[c].free_symbols]
 
 
-def _resolve_passes(eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> dict[sp.Symbol, sp.Expr]:
+def _passes(eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> dict[sp.Symbol, sp.Expr]:
     """:class:`_Resolution` by whole passes of substitution, at most one more than there are
     eliminations; pass ``k`` costs ``2**k`` resolutions per elimination (the expressions of a
     cycle grow with each pass)."""
@@ -365,7 +337,7 @@ def _chaplygin_failure(
 ) -> str | None:
     """The first coefficient of a dependent velocity that depends on a dependent coordinate
     after the eliminations (why, in words), ``None`` if there is none."""
-    work = _Work(math.inf) if work is None else work
+    work = _Work() if work is None else work
     if isinstance(substitution, dict):
         substitution = _Resolution(dict(substitution), work)
     q = set(kin.coordinates)
@@ -385,7 +357,7 @@ def _chaplygin_failure(
             if isinstance(found, _Undecided):
                 raise found
             if found is not None:
-                return found
+                return str(found)
     return None
 
 
