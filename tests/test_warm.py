@@ -39,6 +39,7 @@ from mecatrail.simulation.compiled.paths import Compiled
 from mecatrail.simulation.compiled.problem import Problem, problem, recall, remember
 from mecatrail.simulation.compiled.rows import compile_checks
 from mecatrail.simulation.sweep import plan, run_chunk
+from seeded import seed_integrators
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = preset("four-mecanum-trailer")
@@ -51,9 +52,12 @@ REPORT = (
 
 @pytest.fixture(scope="module")
 def private_cache(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
-    """An environment with a cache of its own, empty at first: the first sweep of each
-    source is really cold."""
-    return dict(os.environ, MECATRAIL_CACHE_DIR=str(tmp_path_factory.mktemp("cache")))
+    """An environment with a cache of its own, holding only the shared integrators (compiled
+    once, as ``precompile()`` after installing does; ``tests/test_shared.py`` compiles them
+    in an empty cache): the first sweep of each source derives and compiles its train."""
+    directory = tmp_path_factory.mktemp("cache")
+    seed_integrators(directory)
+    return dict(os.environ, MECATRAIL_CACHE_DIR=str(directory))
 
 
 def _sweep(source: str, output: Path, env: dict[str, str]) -> str:
