@@ -166,6 +166,26 @@ def test_the_trailer_agrees_at_a_torque_level_it_was_not_set_on(plan: str) -> No
     assert max(plain.values()) > _BOUND, plain
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("plan", "level"),
+    [("varying", 0.1), ("follow", 0.1), ("reverse-follow", 0.1), ("equal", 0.2)],
+)
+def test_every_trailer_plan_agrees_with_its_tread_scrub(plan: str, level: float) -> None:
+    """The trailer's other plans at 0.1 N m, and 0.2 N m, a level nothing was identified or
+    chosen on (measured, with the resistance; without it, in brackets): ``varying`` 2.6-4.2 /
+    3.3 / 7.2 % (omega 13.6 %), ``follow`` (a follow plan's torques, forwards) 0.6-2.4 / 1.0 /
+    1.9 % (omega 63.1 %), ``reverse-follow`` 0.7-2.3 / 1.0 / 3.0 % (omega 23.9 %), ``equal``
+    at 0.2 N m 0.5-2.4 / 0.5 / 4.1 %; each fails the bound without the resistance."""
+    scenario = preset("four-mecanum-trailer")
+    resistance = contact_resistance(scenario.train, DYNAMIC_OPTIONS)
+    right = compare_dynamics(scenario, plan, level=level, t_end=1.0, resistance=resistance)
+    plain = _worst(compare_dynamics(scenario, plan, level=level, t_end=1.0, reuse=right))
+    worst = _worst(right)
+    assert max(worst.values()) < _BOUND, worst
+    assert max(plain.values()) > _BOUND, plain
+
+
 def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
     """The old contact model (every roller may touch): ``constant`` omega 61 % (measured)."""
     worst = _worst(compare_dynamics(preset("four-mecanum"), "constant", _OVERLAP, t_end=1.0))
