@@ -186,6 +186,31 @@ def test_every_trailer_plan_agrees_with_its_tread_scrub(plan: str, level: float)
     assert max(plain.values()) > _BOUND, plain
 
 
+@pytest.mark.slow
+def test_below_the_tested_levels_the_wheels_roller_count_decides_not_the_friction() -> None:
+    """The trailer's ``varying`` plan at 0.03 N m fails with 12 rollers per wheel (omega
+    79.8 %, measured), the same with both models' friction at 0.5 or 2 (79.8 %: not a
+    friction threshold), and holds to 10 % with 24 rollers (1.3-1.8 / 1.0 / 5.1 %; 16
+    rollers: omega 38.1 %): the low-torque failure is the contact model's coarse wheel
+    (docs/validation.md, Part 3, 7.; found by the review of issue 24)."""
+    scenario = preset("four-mecanum-trailer")
+
+    def worst(**change: object) -> dict[str, float]:
+        options = dataclasses.replace(DYNAMIC_OPTIONS, **change)  # type: ignore[arg-type]
+        resistance = contact_resistance(scenario.train, options)
+        found = compare_dynamics(
+            scenario, "varying", options, level=0.03, t_end=1.0, resistance=resistance
+        )
+        return _worst(found)
+
+    twelve = worst()
+    assert twelve["omega"] > 50.0, twelve
+    slippery = worst(friction=0.5)
+    assert abs(slippery["omega"] - twelve["omega"]) < 1.0, (slippery, twelve)
+    fine = worst(rollers=24)
+    assert max(fine.values()) < _BOUND, fine
+
+
 def test_two_rollers_on_the_floor_fail_the_same_check() -> None:
     """The old contact model (every roller may touch): ``constant`` omega 61 % (measured)."""
     worst = _worst(compare_dynamics(preset("four-mecanum"), "constant", _OVERLAP, t_end=1.0))

@@ -95,10 +95,37 @@ def test_equal_torques_agree_and_doubled_masses_do_not() -> None:
     assert right.ideal["phi1_dot"][-1] > 15.0  # it did accelerate
 
 
-def test_cli_dynamics_prints_the_table(capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_dynamics_prints_both_tables(capsys: pytest.CaptureFixture[str]) -> None:
+    """The ideal model's table and the one with the contact model's resistance (issue 24)."""
     assert main(["validate", "four-mecanum", "--dynamics", "equal", "--t-end", "0.3"]) == 0
     out = capsys.readouterr().out
-    assert "dynamics-equal" in out and "phi1_dot" in out
+    assert "dynamics-equal:" in out and "dynamics-equal+resistance:" in out and "phi1_dot" in out
+
+
+def test_cli_dynamics_with_the_default_timestep_keeps_the_documented_contacts(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """``--timestep`` set the contact time constant to the kinematic comparison's 0.01 s
+    before the ``--dynamics`` branch, so ``--timestep 0.001`` (the default step) ran the
+    torque comparison on contacts five times softer than ``DYNAMIC_OPTIONS`` (review of
+    issue 24): the same options whether the default step is given or not."""
+    import mecatrail.validation.dynamics as dynamics
+
+    seen: list[PhysicsOptions] = []
+
+    def record(scenario: object, plan: str, options: PhysicsOptions, **kwargs: object) -> None:
+        seen.append(options)
+        raise KeyboardInterrupt  # stop before the runs
+
+    monkeypatch.setattr(dynamics, "compare_dynamics", record)
+    base = ["validate", "four-mecanum", "--dynamics", "equal", "--t-end", "0.1"]
+    for argv in (base, [*base, "--timestep", "0.001"], [*base, "--timestep", "0.002"]):
+        with pytest.raises(KeyboardInterrupt):
+            main(argv)
+    plain, given, coarse = seen
+    assert plain.solref == given.solref == DYNAMIC_OPTIONS.solref
+    assert given.timestep == plain.timestep == 0.001
+    assert coarse.solref == (0.004, 1.0)  # two steps, as MuJoCo asks
 
 
 def test_cli_dynamics_refuses_a_motion(capsys: pytest.CaptureFixture[str]) -> None:

@@ -108,7 +108,14 @@ def handler(args: argparse.Namespace) -> int:
         if v is not None
     }
     if "timestep" in changes:
-        changes["solref"] = (max(0.01, 2 * changes["timestep"]), 1.0)
+        # the contact time constant: the mode's own (the kinematic comparison's 0.01 s, the
+        # torque runs' DYNAMIC_OPTIONS), and never under two steps, as MuJoCo asks
+        floor = PhysicsOptions().solref[0]
+        if args.dynamics:
+            from mecatrail.validation.dynamics import DYNAMIC_OPTIONS
+
+            floor = DYNAMIC_OPTIONS.solref[0]
+        changes["solref"] = (max(floor, 2 * changes["timestep"]), 1.0)
     options = PhysicsOptions(**changes)
     if args.export_mjcf:
         if args.output or args.plot or args.motion:
