@@ -34,6 +34,7 @@ import sympy as sp
 from mecatrail.dynamics.perlink import ChainDynamics
 from mecatrail.model import inertia
 from mecatrail.model.geometry import Train
+from mecatrail.numeric.dynamics import Solved
 from mecatrail.numeric.printer import Printer, cse_lines, free, function_source, run, unpack
 
 
@@ -121,7 +122,7 @@ def generate_chain_dynamics(dyn: ChainDynamics) -> str:
 
 
 @dataclass(frozen=True, eq=False)
-class ChainNumericDynamics:
+class ChainNumericDynamics(Solved):
     """The per-link equations of motion as functions of float arrays, with the interface of
     :class:`~mecatrail.numeric.dynamics.NumericDynamics`.
 
@@ -238,16 +239,6 @@ class ChainNumericDynamics:
 
         return evaluate
 
-    def close(self, q: np.ndarray, p: np.ndarray) -> None:
-        """Set the trailer positions in ``q`` from the hitch closure (in place)."""
-        self._namespace["close"](q, p)
-
-    def accelerations(
-        self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        r"""``(q_dot, u_dot)`` with :math:`\dot u = M^{-1}(B\tau - h)`."""
-        M, f, qdot = self.terms(q, u, p, tau)
-        return qdot, np.linalg.solve(M, f)
 
 
 def chain_meta(dyn: ChainDynamics) -> dict[str, Any]:

@@ -173,8 +173,33 @@ def generate_kernel_block(dyn: Dynamics) -> str:
     return "\n\n\n".join("\n".join(block) for block in (prepare, rhs, close)) + "\n"
 
 
+class Solved:
+    """What both numeric forms of the equations of motion (the whole train's,
+    :class:`NumericDynamics`, and the per-link one,
+    :class:`~mecatrail.numeric.chaindynamics.ChainNumericDynamics`) do with their
+    ``terms``: the accelerations, and the hitch closure of their generated ``close``."""
+
+    _namespace: dict[str, Any]
+
+    def terms(
+        self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover - each form has its own
+        raise NotImplementedError
+
+    def close(self, q: np.ndarray, p: np.ndarray) -> None:
+        """Set the trailer positions in ``q`` from the hitch closure (in place)."""
+        self._namespace["close"](q, p)
+
+    def accelerations(
+        self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        r"""``(q_dot, u_dot)`` with :math:`\dot u = M^{-1}(B\tau - h)`."""
+        M, f, qdot = self.terms(q, u, p, tau)
+        return qdot, np.linalg.solve(M, f)
+
+
 @dataclass(frozen=True, eq=False)
-class NumericDynamics:
+class NumericDynamics(Solved):
     """The equations of motion as plain Python functions of float arrays.
 
     Attributes
@@ -217,14 +242,4 @@ class NumericDynamics:
         self._namespace["constraint_terms"](q, qdot, u, p, Mq, bias, Gdu, A)
         return Mq, bias, Gdu, A
 
-    def close(self, q: np.ndarray, p: np.ndarray) -> None:
-        """Set the trailer positions in ``q`` from the hitch closure (in place)."""
-        self._namespace["close"](q, p)
-
-    def accelerations(
-        self, q: np.ndarray, u: np.ndarray, p: np.ndarray, tau: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        r"""``(q_dot, u_dot)`` with :math:`\dot u = M^{-1}(B\tau - h)`."""
-        M, f, qdot = self.terms(q, u, p, tau)
-        return qdot, np.linalg.solve(M, f)
 
