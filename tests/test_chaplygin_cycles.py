@@ -1,0 +1,84 @@
+"""Eliminations that contain each other in a cycle (review of issue 23's lazy resolution).
+
+Each integral eliminates one coordinate; when the expression that eliminates ``a`` contains
+``b`` and the one that eliminates ``b`` contains ``a``, substituting them into each other
+pass by pass never ends. Such a choice is either invalid (the integrals depend on the
+eliminated coordinates only through fewer combinations than there are of them: they cannot
+be solved for them) or a linear system to solve. Either way a coefficient checked after the
+eliminations must not contain an eliminated coordinate, and a failure must not blame one.
+
+Three carts behind ``four_mecanum`` (benchmarks/bench_chain.py's train): the 13th distinct
+choice eliminates ``alpha1`` by cart 2's heading integral (``alpha1 + alpha2 + psi + ...``)
+and ``alpha2`` by cart 3's (``alpha1 + alpha2 + alpha3 + psi + ...``): singular (both see
+``alpha1 + alpha2`` only). 32 of the 720 distinct choices are such cycles, all singular.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import sympy as sp
+
+from mecatrail.analysis import chaplygin
+from mecatrail.analysis.integrals import find_integrals
+from mecatrail.analysis.kinematics import solve
+from mecatrail.core.symbols import symbol
+from mecatrail.model import parts
+
+
+def _three_carts():
+    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "delta": 0.5236, "b_C": 0.2}
+    for k in (1, 2, 3):
+        values |= {f"l_S{k}": 0.1, f"R_S{k}": 0.04, f"b_S{k}": 0.25}
+        if k > 1:
+            values[f"b_T{k}"] = 0.12
+    return parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(3), values)
+
+
+def _choices(kin, integrals):  # type: ignore[no-untyped-def]
+    """The distinct elimination choices, in the order chaplygin_test lists them."""
+    q = kin.coordinates
+    independent_q = {q[kin.rates.index(u)] for u in kin.independent}
+    parameters = set(kin.constraints.parameter_symbols)
+    options = []
+    for integral in integrals:
+        found = []
+        for c in chaplygin._ordered_candidates(kin, integral):
+            coefficient = sp.diff(integral.expr, c)
+            if c in independent_q or coefficient == 0 or coefficient.free_symbols & set(q):
+                continue
+            constant = next(iter(integral.solution.free_symbols - set(q) - parameters), 0)
+            rest = sp.expand(integral.expr - coefficient * c)
+            found.append((c, sp.expand((constant - rest) / coefficient)))
+        options.append(found or [(sp.Integer(0), sp.Integer(0))])
+    seen: set[frozenset] = set()
+    for choice in itertools.product(*options):
+        eliminated = {c: e for c, e in choice if c != 0}
+        if len(eliminated) < len([c for c, _ in choice if c != 0]):
+            continue
+        if frozenset(eliminated) in seen:
+            continue
+        seen.add(frozenset(eliminated))
+        yield eliminated, independent_q
+
+
+def test_a_failure_never_blames_a_coordinate_it_eliminated() -> None:
+    kin = solve(_three_carts())
+    integrals = find_integrals(kin)
+    eliminated, independent_q = next(itertools.islice(_choices(kin, integrals), 12, None))
+    alpha1, alpha2 = symbol("alpha1"), symbol("alpha2")
+    # the cycle: alpha1's expression holds alpha2 and alpha2's holds alpha1
+    assert alpha2 in eliminated[alpha1].free_symbols
+    assert alpha1 in eliminated[alpha2].free_symbols
+    failure = chaplygin._chaplygin_failure(kin, independent_q, eliminated)
+    blamed = set(failure.split("dependent coordinate")[1].lstrip("s ").split(", ")) if failure else set()
+    # today: "theta1_1_dot: ... depends on the dependent coordinates alpha1, alpha3, ..."
+    assert not blamed & {str(c) for c in eliminated}, failure
+
+
+def test_a_solvable_cycle_is_resolved() -> None:
+    # a = k1 - 2 b and b = k2 - a (a + 2 b = k1, a + b = k2): a = 2 k2 - k1, b = k1 - k2
+    a, b, k1, k2 = sp.symbols("a b k1 k2")
+    resolution = chaplygin._Resolution({a: k1 - 2 * b, b: k2 - a}, chaplygin._Work())
+    assert sp.expand(resolution.value(a) - (2 * k2 - k1)) == 0, resolution.value(a)
+    assert sp.expand(resolution.value(b) - (k1 - k2)) == 0, resolution.value(b)
