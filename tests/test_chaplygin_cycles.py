@@ -82,3 +82,30 @@ def test_a_solvable_cycle_is_resolved() -> None:
     resolution = chaplygin._Resolution({a: k1 - 2 * b, b: k2 - a}, chaplygin._Work())
     assert sp.expand(resolution.value(a) - (2 * k2 - k1)) == 0, resolution.value(a)
     assert sp.expand(resolution.value(b) - (k1 - k2)) == 0, resolution.value(b)
+
+
+def _two_carts():
+    values = {"rho": 0.2, "l_C": 0.15, "R_C": 0.05, "delta": 0.5236, "b_C": 0.2, "b_T2": 0.12}
+    for k in (1, 2):
+        values |= {f"l_S{k}": 0.1, f"R_S{k}": 0.04, f"b_S{k}": 0.25}
+    return parts.train(parts.four_mecanum(roller_angle="delta"), parts.trailers(2), values)
+
+
+def test_lazy_resolution_gives_each_choice_the_eager_answer() -> None:
+    # every one of the 99 distinct choices of two carts: the failure found with the
+    # eliminations resolved on demand (one _Work shared, as chaplygin_test does) is the one
+    # found with all of them substituted into each other first (a fresh _Work each)
+    kin = solve(_two_carts())
+    integrals = find_integrals(kin)
+    shared = chaplygin._Work()
+    n = 0
+    for eliminated, independent_q in _choices(kin, integrals):
+        eager = dict(eliminated)
+        for _ in range(len(eager) + 1):
+            eager = {c: sp.expand(e.xreplace(eager)) for c, e in eager.items()}
+        assert not any(e.has(*eager) for e in eager.values())  # no cycle in two carts
+        lazy = chaplygin._Resolution(eliminated, shared)
+        got = chaplygin._chaplygin_failure(kin, independent_q, lazy, shared)
+        assert got == chaplygin._chaplygin_failure(kin, independent_q, eager), eliminated
+        n += 1
+    assert n == 99
