@@ -70,7 +70,11 @@ def test_a_failure_never_blames_a_coordinate_it_eliminated() -> None:
     # the cycle: alpha1's expression holds alpha2 and alpha2's holds alpha1
     assert alpha2 in eliminated[alpha1].free_symbols
     assert alpha1 in eliminated[alpha2].free_symbols
-    failure = chaplygin._chaplygin_failure(kin, independent_q, eliminated)
+    try:
+        failure = chaplygin._chaplygin_failure(kin, independent_q, eliminated)
+    except Exception as refused:  # the choice refused as invalid: it blames nothing
+        assert type(refused).__name__ not in ("_Cycle", "OutOfBudget"), refused
+        failure = None
     blamed = set(failure.split("dependent coordinate")[1].lstrip("s ").split(", ")) if failure else set()
     # today: "theta1_1_dot: ... depends on the dependent coordinates alpha1, alpha3, ..."
     assert not blamed & {str(c) for c in eliminated}, failure

@@ -54,7 +54,9 @@ a coefficient met again with the same eliminations of its own coordinates is not
 again and costs nothing, and each elimination resolved 10 (an elimination is resolved only
 when a checked coefficient contains it). A count, not seconds: the verdict does not depend
 on the machine. Two carts behind ``four_mecanum`` need 2821 for their "no" (99 choices);
-three carts stop here after 12 of their 7680 choices."""
+three carts reach the 256 choices of :data:`MAX_CHOICES` (of their 7680), a choice whose
+coordinates its integrals cannot be solved for (a singular cycle) skipped at 10 per coordinate
+of the cycle."""
 
 GUARD = 600.0
 """Seconds after which the search stops whatever its count (a last resort against a step that
@@ -169,6 +171,8 @@ def chaplygin_test(
         except _Undecided as why:
             undecided = undecided or str(why)
             continue
+        except _Invalid:
+            continue  # every assignment of these coordinates is singular: not a choice
         if failure is None:
             names = ", ".join(str(c) for c in substitution.names()) or "nothing"
             return Verdict(
@@ -281,7 +285,12 @@ class _Resolution:
             try:
                 return self._visit(c, set())
             except _Cycle:
-                self._passes = _passes(self.eliminated, self.work)
+                untangled = _untangled(self.eliminated, self.work)
+                if untangled is None:  # not linear in the coordinates of the cycle
+                    self._passes = _passes(self.eliminated, self.work)
+                else:
+                    self.eliminated, self._done = untangled, {}
+                    return self._visit(c, set())
         return self._passes[c]
 
     def restricted(self, own: frozenset[sp.Symbol]) -> dict[sp.Symbol, sp.Expr]:
@@ -309,6 +318,42 @@ class _Resolution:
 
 class _Cycle(Exception):  # eliminations that contain each other
     pass
+
+
+class _Invalid(Exception):
+    """A choice whose integrals cannot be solved for the coordinates it eliminates (they
+    depend on the coordinates of a cycle through fewer combinations than there are)."""
+
+
+def _untangled(
+    eliminated: dict[sp.Symbol, sp.Expr], work: _Work
+) -> dict[sp.Symbol, sp.Expr] | None:
+    """The eliminations with those on a cycle solved together (a linear system: each
+    integral is linear in its own coordinate, and here in the others of the cycle), so that
+    none contains another of the cycle; ``None`` if the system is not linear in them.
+    Raises :class:`_Invalid` if it is singular."""
+    def reach(c: sp.Symbol) -> set[sp.Symbol]:
+        seen: set[sp.Symbol] = set()
+        stack = list(_inside(eliminated, c))
+        while stack:
+            d = stack.pop()
+            if d not in seen:
+                seen.add(d)
+                stack.extend(_inside(eliminated, d))
+        return seen
+
+    cyclic = [c for c in eliminated if c in reach(c)]
+    work.charge(_RESOLVE_COST * len(cyclic))
+    rows = [c - eliminated[c] for c in cyclic]
+    jacobian = sp.Matrix([[sp.diff(r, d) for d in cyclic] for r in rows])
+    if jacobian.free_symbols & set(cyclic):
+        return None
+    if jacobian.rank(simplify=True) < len(cyclic):
+        raise _Invalid
+    solution = sp.solve(rows, cyclic, dict=True)
+    if len(solution) != 1:
+        return None
+    return {c: (sp.expand(solution[0][c]) if c in solution[0] else e) for c, e in eliminated.items()}
 
 
 def _inside(eliminated: dict[sp.Symbol, sp.Expr], c: sp.Symbol) -> list[sp.Symbol]:
