@@ -17,12 +17,15 @@ from __future__ import annotations
 
 import itertools
 
+import pytest
 import sympy as sp
 
 from mecatrail.analysis import chaplygin
 from mecatrail.analysis.integrals import find_integrals
 from mecatrail.analysis.kinematics import solve
+from mecatrail.core.eliminate import Eliminations, Invalid
 from mecatrail.core.symbols import symbol
+from mecatrail.core.work import Work
 from mecatrail.model import parts
 
 
@@ -70,20 +73,24 @@ def test_a_failure_never_blames_a_coordinate_it_eliminated() -> None:
     # the cycle: alpha1's expression holds alpha2 and alpha2's holds alpha1
     assert alpha2 in eliminated[alpha1].free_symbols
     assert alpha1 in eliminated[alpha2].free_symbols
-    try:
-        failure = chaplygin._chaplygin_failure(kin, independent_q, eliminated)
-    except Exception as refused:  # the choice refused as invalid: it blames nothing
-        assert type(refused).__name__ not in ("_Cycle", "OutOfBudget"), refused
-        failure = None
-    blamed = set(failure.split("dependent coordinate")[1].lstrip("s ").split(", ")) if failure else set()
-    # today: "theta1_1_dot: ... depends on the dependent coordinates alpha1, alpha3, ..."
-    assert not blamed & {str(c) for c in eliminated}, failure
+    # the pass-by-pass substitution blamed "theta1_1_dot: ... depends on the dependent
+    # coordinates alpha1, alpha3, ...": now the choice is refused as one that cannot be made
+    with pytest.raises(Invalid):
+        chaplygin._chaplygin_failure(kin, independent_q, eliminated)
+
+
+def test_the_test_skips_a_singular_cycle_and_still_says_no() -> None:
+    # two carts have no cycle; three carts' "undetermined" stops at the choice limit now (the
+    # passes of the singular cycles spent 6930 of its 8619 operations before)
+    kin = solve(_three_carts())
+    verdict = chaplygin.chaplygin_test(kin, find_integrals(kin), None)
+    assert verdict.value is None and "256 of 7680" in verdict.reason, verdict.reason
 
 
 def test_a_solvable_cycle_is_resolved() -> None:
     # a = k1 - 2 b and b = k2 - a (a + 2 b = k1, a + b = k2): a = 2 k2 - k1, b = k1 - k2
     a, b, k1, k2 = sp.symbols("a b k1 k2")
-    resolution = chaplygin._Resolution({a: k1 - 2 * b, b: k2 - a}, chaplygin._Work())
+    resolution = Eliminations({a: k1 - 2 * b, b: k2 - a}, Work())
     assert sp.expand(resolution.value(a) - (2 * k2 - k1)) == 0, resolution.value(a)
     assert sp.expand(resolution.value(b) - (k1 - k2)) == 0, resolution.value(b)
 
@@ -108,7 +115,7 @@ def test_lazy_resolution_gives_each_choice_the_eager_answer() -> None:
         for _ in range(len(eager) + 1):
             eager = {c: sp.expand(e.xreplace(eager)) for c, e in eager.items()}
         assert not any(e.has(*eager) for e in eager.values())  # no cycle in two carts
-        lazy = chaplygin._Resolution(eliminated, shared)
+        lazy = shared.eliminations(eliminated)
         got = chaplygin._chaplygin_failure(kin, independent_q, lazy, shared)
         assert got == chaplygin._chaplygin_failure(kin, independent_q, eager), eliminated
         n += 1

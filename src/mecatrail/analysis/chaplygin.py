@@ -34,6 +34,7 @@ import sympy as sp
 from mecatrail.analysis.integrals import Integral
 from mecatrail.analysis.kinematics import Kinematics
 from mecatrail.analysis.rank import depends_on
+from mecatrail.core.eliminate import Eliminations, Invalid, Tangled
 from mecatrail.core.symbols import symbol
 from mecatrail.core.work import GUARD_TEXT, OutOfBudget, Work
 
@@ -163,16 +164,21 @@ def chaplygin_test(
             return _stopped(len(seen), total, first_reason)
         seen.add(frozenset(eliminated))
         try:
-            substitution = _Resolution(eliminated, work)
+            substitution = work.eliminations(eliminated)
             failure = _chaplygin_failure(kin, independent_q, substitution, work)
+            if failure is None:  # a "yes" needs every elimination made, not only those checked
+                substitution.restricted(set(substitution.names()))
         except OutOfBudget as why:
             clocked = why.args[0] == GUARD_TEXT
             return _stopped(len(seen) - 1, total, first_reason, why.args[0], clocked=clocked)
         except _Undecided as why:
             undecided = undecided or str(why)
             continue
-        except _Invalid:
-            continue  # every assignment of these coordinates is singular: not a choice
+        except Invalid:
+            continue  # the integrals cannot be solved for these coordinates: not a choice
+        except Tangled as why:
+            undecided = undecided or f"eliminations of {why} contain each other non-linearly"
+            continue
         if failure is None:
             names = ", ".join(str(c) for c in substitution.names()) or "nothing"
             return Verdict(
@@ -237,154 +243,32 @@ def _ordered_candidates(kin: Kinematics, integral: Integral) -> list[sp.Symbol]:
 
 class _Work(Work):
     """The work done by one test (:data:`MAX_WORK`), with what the test has done so far: the
-    coefficients already checked under the same eliminations of their own coordinates, the
-    expansions and the resolutions made."""
+    coefficients already checked under the same eliminations of their own coordinates, and
+    the resolutions made (shared by the choices)."""
 
     def __init__(self, *args: Any) -> None:
         super().__init__(*args)
         self.checked: dict[tuple[int, int, frozenset], str | _Undecided | None] = {}
         self.symbols: dict[tuple[int, int], frozenset[sp.Symbol]] = {}
-        self.expanded: dict[sp.Expr, sp.Expr] = {}
         self.resolved: dict[tuple[sp.Expr, frozenset], sp.Expr] = {}
 
-    def expand(self, expr: sp.Expr) -> sp.Expr:
-        """``sp.expand(expr)``, once per expression (choices share eliminations)."""
-        if expr not in self.expanded:
-            self.expanded[expr] = sp.expand(expr)
-        return self.expanded[expr]
-
-
-_RESOLVE_COST = 10
-"""Operations counted for each elimination resolved (once per expression and resolution of
-the coordinates it contains)."""
-
-
-class _Resolution:
-    """The eliminations of one choice, each resolved (the eliminated coordinates it contains
-    replaced by their own resolved expressions, expanded) only when a checked coefficient
-    contains it: most choices fail at their first coefficients. Once per expression and
-    resolution of its own coordinates (kept in ``work``), :data:`_RESOLVE_COST` each;
-    eliminations in a cycle are substituted pass by pass, all at once (:func:`_passes`)."""
-
-    def __init__(self, eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> None:
-        self.eliminated = eliminated
-        self.work = work
-        self._done: dict[sp.Symbol, sp.Expr] = {}
-        self._passes: dict[sp.Symbol, sp.Expr] | None = None
-
-    def __contains__(self, c: object) -> bool:
-        return c in self.eliminated
-
-    def names(self) -> list[sp.Symbol]:
-        """The eliminated coordinates, in the choice's order."""
-        return list(self.eliminated)
-
-    def value(self, c: sp.Symbol) -> sp.Expr:
-        """The resolved expression that eliminates ``c``."""
-        if self._passes is None:
-            try:
-                return self._visit(c, set())
-            except _Cycle:
-                untangled = _untangled(self.eliminated, self.work)
-                if untangled is None:  # not linear in the coordinates of the cycle
-                    self._passes = _passes(self.eliminated, self.work)
-                else:
-                    self.eliminated, self._done = untangled, {}
-                    return self._visit(c, set())
-        return self._passes[c]
-
-    def restricted(self, own: frozenset[sp.Symbol]) -> dict[sp.Symbol, sp.Expr]:
-        """The resolved eliminations of the coordinates in ``own`` only."""
-        return {c: self.value(c) for c in self.eliminated if c in own}
-
-    def _visit(self, c: sp.Symbol, path: set[sp.Symbol]) -> sp.Expr:
-        if c in self._done:
-            return self._done[c]
-        if c in path:
-            raise _Cycle
-        path.add(c)
-        inner = {d: self._visit(d, path) for d in _inside(self.eliminated, c)}
-        path.discard(c)
-        expr = self.eliminated[c]
-        key = (expr, frozenset(inner.items()))
-        if key not in self.work.resolved:
-            self.work.charge(_RESOLVE_COST)
-            self.work.resolved[key] = (
-                sp.expand(expr.xreplace(inner)) if inner else self.work.expand(expr)
-            )
-        self._done[c] = self.work.resolved[key]
-        return self._done[c]
-
-
-class _Cycle(Exception):  # eliminations that contain each other
-    pass
-
-
-class _Invalid(Exception):
-    """A choice whose integrals cannot be solved for the coordinates it eliminates (they
-    depend on the coordinates of a cycle through fewer combinations than there are)."""
-
-
-def _untangled(
-    eliminated: dict[sp.Symbol, sp.Expr], work: _Work
-) -> dict[sp.Symbol, sp.Expr] | None:
-    """The eliminations with those on a cycle solved together (a linear system: each
-    integral is linear in its own coordinate, and here in the others of the cycle), so that
-    none contains another of the cycle; ``None`` if the system is not linear in them.
-    Raises :class:`_Invalid` if it is singular."""
-    def reach(c: sp.Symbol) -> set[sp.Symbol]:
-        seen: set[sp.Symbol] = set()
-        stack = list(_inside(eliminated, c))
-        while stack:
-            d = stack.pop()
-            if d not in seen:
-                seen.add(d)
-                stack.extend(_inside(eliminated, d))
-        return seen
-
-    cyclic = [c for c in eliminated if c in reach(c)]
-    work.charge(_RESOLVE_COST * len(cyclic))
-    rows = [c - eliminated[c] for c in cyclic]
-    jacobian = sp.Matrix([[sp.diff(r, d) for d in cyclic] for r in rows])
-    if jacobian.free_symbols & set(cyclic):
-        return None
-    if jacobian.rank(simplify=True) < len(cyclic):
-        raise _Invalid
-    solution = sp.solve(rows, cyclic, dict=True)
-    if len(solution) != 1:
-        return None
-    return {c: (sp.expand(solution[0][c]) if c in solution[0] else e) for c, e in eliminated.items()}
-
-
-def _inside(eliminated: dict[sp.Symbol, sp.Expr], c: sp.Symbol) -> list[sp.Symbol]:
-    """The eliminated coordinates in the expression that eliminates ``c``."""
-    return [d for d in eliminated if d != c and d in eliminated[c].free_symbols]
-
-
-def _passes(eliminated: dict[sp.Symbol, sp.Expr], work: _Work) -> dict[sp.Symbol, sp.Expr]:
-    """:class:`_Resolution` by whole passes of substitution, at most one more than there are
-    eliminations; pass ``k`` costs ``2**k`` resolutions per elimination (the expressions of a
-    cycle grow with each pass)."""
-    result = dict(eliminated)
-    for k in range(len(result) + 1):
-        work.charge(len(result) * _RESOLVE_COST * 2**k)
-        if not any(e.has(*result) for e in result.values()):
-            break
-        result = {c: e.xreplace(result) for c, e in result.items()}
-    return {c: work.expand(e) for c, e in result.items()}
+    def eliminations(self, eliminated: dict[sp.Symbol, sp.Expr]) -> Eliminations:
+        """One choice's eliminations, resolved lazily: an elimination only when a checked
+        coefficient contains it (most choices fail at their first coefficients)."""
+        return Eliminations(eliminated, self, self.resolved)
 
 
 def _chaplygin_failure(
     kin: Kinematics,
     independent_q: set[sp.Symbol],
-    substitution: _Resolution | dict[sp.Symbol, sp.Expr],
+    substitution: Eliminations | dict[sp.Symbol, sp.Expr],
     work: _Work | None = None,
 ) -> str | None:
     """The first coefficient of a dependent velocity that depends on a dependent coordinate
     after the eliminations (why, in words), ``None`` if there is none."""
     work = _Work() if work is None else work
     if isinstance(substitution, dict):
-        substitution = _Resolution(dict(substitution), work)
+        substitution = work.eliminations(substitution)
     q = set(kin.coordinates)
     for i, rate in enumerate(kin.rates):
         coordinate = kin.coordinates[i]
