@@ -16,6 +16,8 @@ Each resolution computed is charged to a :class:`~mecatrail.core.work.Work`
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy as sp
 
 from mecatrail.core.work import Work
@@ -99,7 +101,15 @@ class _Cycle(Exception):  # eliminations that contain each other
 
 def _inside(eliminated: dict[sp.Symbol, sp.Expr], c: sp.Symbol) -> list[sp.Symbol]:
     """The eliminated coordinates in the expression that eliminates ``c``."""
-    return [d for d in eliminated if d != c and d in eliminated[c].free_symbols]
+    symbols = _symbols(eliminated[c])
+    return [d for d in eliminated if d != c and d in symbols]
+
+
+@lru_cache(maxsize=4096)
+def _symbols(expr: sp.Expr) -> frozenset[sp.Basic]:
+    """``expr.free_symbols``, once per expression (SymPy walks the tree on every call; a
+    search asks for the same eliminations' symbols choice after choice)."""
+    return frozenset(expr.free_symbols)
 
 
 def _untangled(found: Eliminations) -> dict[sp.Symbol, sp.Expr]:
