@@ -49,7 +49,9 @@ from mecatrail.simulation.compiled.rows import NUMPY_NAMES
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted(str(Path(p).relative_to(ROOT)) for p in glob.glob(str(ROOT / "examples/*.toml")))
-TRAINS = [*PRESET_NAMES, *EXAMPLES]
+# the presets, and the example files that are not a preset written out (those equal their
+# preset, tests/test_trainfile.py, and would export the same C again)
+TRAINS = [*PRESET_NAMES, *(e for e in EXAMPLES if Path(e).stem not in PRESET_NAMES)]
 TOL = 1e-12
 N_SETS, PER_SET = 100, 100
 # return codes (the order of mecatrail.export.cheader.ERRORS)
