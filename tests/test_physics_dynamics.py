@@ -113,14 +113,17 @@ def test_cli_dynamics_with_the_default_timestep_keeps_the_documented_contacts(
 
     seen: list[PhysicsOptions] = []
 
+    class Stop(Exception):  # stop before the runs
+        pass
+
     def record(scenario: object, plan: str, options: PhysicsOptions, **kwargs: object) -> None:
         seen.append(options)
-        raise KeyboardInterrupt  # stop before the runs
+        raise Stop
 
     monkeypatch.setattr(dynamics, "compare_dynamics", record)
     base = ["validate", "four-mecanum", "--dynamics", "equal", "--t-end", "0.1"]
     for argv in (base, [*base, "--timestep", "0.001"], [*base, "--timestep", "0.002"]):
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(Stop):
             main(argv)
     plain, given, coarse = seen
     assert plain.solref == given.solref == DYNAMIC_OPTIONS.solref

@@ -65,7 +65,7 @@ __all__ = [
     "singular_factors",
     "singularities",
 ]
-from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
+from mecatrail.core.cache import DERIVATION, digest_key, remembered
 from mecatrail.core.errors import MecatrailError, unknown_name
 from mecatrail.model.geometry import Train
 
@@ -141,18 +141,10 @@ def singularities(kinematics: Kinematics) -> Singularities:
     source), so a second ``simulate`` of a train does not factor ``G`` again; not a result
     the wall-clock guard decided (``clocked``).
     """
-    key = _key(kinematics)
-    if key in _MEMO:
-        return _MEMO[key]
-    stored = load_pickle("singularities", key)
-    if isinstance(stored, Singularities):
-        _MEMO[key] = stored
-        return stored
-    result = _singularities(kinematics)
-    if not result.clocked:
-        store_pickle("singularities", key, result)
-        _MEMO[key] = result
-    return result
+    return remembered(
+        "singularities", _key(kinematics), _MEMO, Singularities,
+        lambda: _singularities(kinematics), keep=lambda found: not found.clocked,
+    )  # fmt: skip
 
 
 _MEMO: dict[str, Singularities] = {}

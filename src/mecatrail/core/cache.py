@@ -21,12 +21,15 @@ import json
 import os
 import pickle
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
+from typing import TypeVar
 
 _ROOT = Path(__file__).resolve().parent.parent
+
+T = TypeVar("T")
 
 #: The sub-packages whose source every derived artefact depends on.
 DERIVATION = ("core", "model", "constraints", "analysis", "numeric")
@@ -122,6 +125,30 @@ def store_pickle(kind: str, key: str, value: object) -> None:
         write_atomic(artefact_path(kind, key, ".pickle"), pickle.dumps(value))
     except (OSError, pickle.PicklingError, RecursionError):
         return
+
+
+def remembered(
+    kind: str,
+    key: str,
+    memo: dict[str, T],
+    expected: type[T],
+    compute: Callable[[], T],
+    keep: Callable[[T], bool] = lambda _: True,
+) -> T:
+    """The artefact ``kind``/``key``: from ``memo`` (this process), else from the disk (a
+    stored value of another type is a miss), else ``compute()``, stored in both where
+    ``keep`` says so (a result a wall-clock guard decided is not)."""
+    if key in memo:
+        return memo[key]
+    stored = load_pickle(kind, key)
+    if isinstance(stored, expected):
+        memo[key] = stored
+        return stored
+    result = compute()
+    if keep(result):
+        store_pickle(kind, key, result)
+        memo[key] = result
+    return result
 
 
 def write_atomic(path: Path, data: bytes) -> None:

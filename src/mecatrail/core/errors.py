@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 
 class MecatrailError(ValueError):
@@ -70,6 +70,15 @@ def unknown_name(field: str, value: str, known: Iterable[str]) -> MecatrailError
         value=value,
         allowed=allowed,
     )
+
+
+def check_choice(field: str, value: object, allowed: Sequence[str]) -> None:
+    """Raise the package's error naming ``field`` unless ``value`` is one of ``allowed``."""
+    if value not in allowed:
+        raise MecatrailError(
+            f"{field}: {value!r} is not one of {', '.join(allowed)}", field=field, value=value,
+            allowed=", ".join(allowed),
+        )  # fmt: skip
 
 
 class MecatrailWarning(UserWarning):

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mecatrail.core import cache, store
-from mecatrail.core.errors import MecatrailError
+from mecatrail.core.errors import check_choice
 from mecatrail.numeric.tape import TapeError, tape
 
 #: What the shared loop is rendered from or imports (the key's sources).
@@ -141,11 +141,7 @@ def marker(module: Path) -> Path:
 def choose(module: Path, steps: int, path: str = "auto") -> str:
     """``"taped"`` or ``"compiled"`` for a replay of ``steps`` steps (module docstring)."""
     if path != "auto":
-        if path not in PATHS:
-            raise MecatrailError(
-                f"path: {path!r} is not one of {', '.join(PATHS)}", field="path", value=path,
-                allowed=", ".join(PATHS),
-            )  # fmt: skip
+        check_choice("path", path, PATHS)
         return path
     if steps >= COMPILED_STEPS or marker(module).exists():
         return "compiled"

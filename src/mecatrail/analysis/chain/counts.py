@@ -17,7 +17,7 @@ from mecatrail.analysis.kinematics import Kinematics, solve, solve_uncached
 from mecatrail.analysis.liealgebra import Closure, closure
 from mecatrail.analysis.rank import evaluate_at, generic_points, generic_rank, max_rank
 from mecatrail.constraints.derive import Constraints
-from mecatrail.core.cache import DERIVATION, digest_key, load_pickle, store_pickle
+from mecatrail.core.cache import DERIVATION, digest_key, remembered
 from mecatrail.core.symbols import symbol
 from mecatrail.model.geometry import Train
 
@@ -172,13 +172,4 @@ def _local_counts(local: Train, cap: int) -> Counts:
     with its values): memoized in the process and on disk. ``G`` is composed from the
     chain's links where it can be (no simplification: the closure needs numbers only)."""
     key = digest_key({"kind": _kind(local), "cap": cap}, DERIVATION, "local-counts")
-    if key in _MEMO:
-        return _MEMO[key]
-    stored = load_pickle("local-counts", key)
-    if isinstance(stored, Counts):
-        _MEMO[key] = stored
-        return stored
-    result = whole_counts(_solved(local), cap)
-    store_pickle("local-counts", key, result)
-    _MEMO[key] = result
-    return result
+    return remembered("local-counts", key, _MEMO, Counts, lambda: whole_counts(_solved(local), cap))

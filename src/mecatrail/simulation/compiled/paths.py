@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from mecatrail.core import cache
-from mecatrail.core.errors import MecatrailError
+from mecatrail.core.errors import MecatrailError, check_choice
 from mecatrail.simulation.compiled.arguments import Outputs, Settings, layout, outputs, settings
 from mecatrail.simulation.compiled.loader import FastKernel
 from mecatrail.simulation.compiled.pointers import KernelFunctions, kernel_functions
@@ -150,11 +150,7 @@ def choose_path(kernel: FastKernel, rows: int, path: str = "auto") -> str:
     """The path (``"taped"``, ``"linked"`` or ``"inlined"``) a run of ``rows`` rows takes:
     ``path`` itself unless ``"auto"``, else chosen as the module docstring says."""
     if path != "auto":
-        if path not in PATHS:
-            raise MecatrailError(
-                f"path: {path!r} is not one of {', '.join(PATHS)}", field="path", value=path,
-                allowed=", ".join(PATHS),
-            )  # fmt: skip
+        check_choice("path", path, PATHS)
         return path
     if rows >= INLINED_ROWS or _marker(kernel, "inlined").exists():
         return "inlined"
