@@ -145,6 +145,7 @@ def chaplygin_test(
     first_reason = ""
     undecided = ""
     seen: set[frozenset[sp.Symbol]] = set()
+    invalid: set[frozenset[sp.Symbol]] = set()  # choices the integrals cannot make
     complete = True
     work = _Work(MAX_WORK, start + GUARD, time.perf_counter)
     for n_listed, choice in enumerate(itertools.product(*options)):
@@ -152,16 +153,16 @@ def chaplygin_test(
             complete = False
             break
         if work.clocked():
-            return _stopped(len(seen), total, first_reason, GUARD_TEXT, clocked=True)
+            return _stopped(len(seen), total, first_reason, GUARD_TEXT, True, len(invalid))
         if work.spent > MAX_WORK:
-            return _stopped(len(seen), total, first_reason, work.text())
+            return _stopped(len(seen), total, first_reason, work.text(), invalid=len(invalid))
         eliminated = {c: e for c, e in choice if c != 0}
         if len(eliminated) < len([c for c, _ in choice if c != 0]):
             continue  # two integrals eliminating the same coordinate
         if frozenset(eliminated) in seen:
             continue
         if len(seen) >= limit:
-            return _stopped(len(seen), total, first_reason)
+            return _stopped(len(seen), total, first_reason, invalid=len(invalid))
         seen.add(frozenset(eliminated))
         try:
             substitution = work.eliminations(eliminated)
@@ -170,12 +171,13 @@ def chaplygin_test(
                 substitution.restricted(set(substitution.names()))
         except OutOfBudget as why:
             clocked = why.args[0] == GUARD_TEXT
-            return _stopped(len(seen) - 1, total, first_reason, why.args[0], clocked=clocked)
+            return _stopped(len(seen) - 1, total, first_reason, why.args[0], clocked, len(invalid))
         except _Undecided as why:
             undecided = undecided or str(why)
             continue
-        except Invalid:
-            continue  # the integrals cannot be solved for these coordinates: not a choice
+        except Invalid:  # the integrals cannot be solved for these coordinates: not a choice
+            invalid.add(frozenset(eliminated))  # (it counts as checked: the text says how many)
+            continue
         except Tangled as why:
             undecided = undecided or f"eliminations of {why} contain each other non-linearly"
             continue
@@ -189,7 +191,7 @@ def chaplygin_test(
         if not first_reason:
             first_reason = failure
     if not complete:
-        return _stopped(len(seen), total, first_reason)
+        return _stopped(len(seen), total, first_reason, invalid=len(invalid))
     if undecided:
         return Verdict(
             None,
@@ -206,14 +208,20 @@ def chaplygin_test(
 
 
 def _stopped(
-    checked: int, total: int, first_reason: str, why: str = "", clocked: bool = False
+    checked: int,
+    total: int,
+    first_reason: str,
+    why: str = "",
+    clocked: bool = False,
+    invalid: int = 0,
 ) -> Verdict:
     failure = f" (first failure: {first_reason})" if first_reason else ""
     because = f" ({why})" if why else ""
+    cannot = f", {invalid} of them ones the integrals cannot make" if invalid else ""
     return Verdict(
         None,
         f"undetermined: the search stopped after {checked} of {total} elimination choices"
-        f"{because} without finding one that works{failure}",
+        f"{cannot}{because} without finding one that works{failure}",
         clocked=clocked,
     )
 
